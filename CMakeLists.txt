@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.16)
+# PCL's VTK configuration needs the C language enabled.
+project(spatialrel VERSION 0.1.0 LANGUAGES C CXX)
+
+option(BUILD_SHARED_LIBS "Build libspatialrel as a shared library" ON)
+option(SPATIALREL_BUILD_APPS "Build the command-line tools" ON)
+option(SPATIALREL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SPATIALREL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SPATIALREL_NATIVE "Compile with -march=native (local builds; not portable)" OFF)
+set(SPATIALREL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
+    "Folder with the shared test fixtures (golden projections, real objects)")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(assimp 5.2 REQUIRED)
+find_package(CGAL 5.5 REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
+
+# Flags shared by every target of this project (not exported).
+add_library(spatialrel_build_flags INTERFACE)
+target_compile_options(spatialrel_build_flags INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
+if(SPATIALREL_NATIVE)
+  target_compile_options(spatialrel_build_flags INTERFACE -march=native)
+endif()
+
+add_subdirectory(src)
+
+if(SPATIALREL_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(SPATIALREL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SPATIALREL_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# --- installation and the CMake package -------------------------------------
+include(CMakePackageConfigHelpers)
+install(TARGETS spatialrel EXPORT spatialrelTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/spatialrel DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT spatialrelTargets NAMESPACE spatialrel::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/spatialrel)
+configure_package_config_file(cmake/spatialrelConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/spatialrelConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/spatialrel)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/spatialrelConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/spatialrelConfig.cmake
+              ${PROJECT_BINARY_DIR}/spatialrelConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/spatialrel)

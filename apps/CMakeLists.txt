@@ -1,0 +1,9 @@
+# Command-line tools: thin main()s over the library (parse flags, call, print, exit).
+add_library(spatialrel_cli STATIC cli.cpp)
+target_link_libraries(spatialrel_cli PUBLIC spatialrel PRIVATE spatialrel_build_flags)
+
+function(spatialrel_add_app name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE spatialrel spatialrel_cli spatialrel_build_flags)
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()

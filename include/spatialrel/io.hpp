@@ -1,0 +1,105 @@
+// Files in and out: scene files (PCD with x y z label), object files (PCD and
+// PLY clouds; OBJ, STL, PLY, DAE, glTF meshes sampled to clouds) and the
+// triangle meshes behind them.
+//
+// Every reader validates before it allocates: a header that promises more
+// points than the file can hold, a truncated or corrupt body, NaN or Inf
+// coordinates, labels other than 0/1, a directory instead of a file - each is
+// a typed spatialrel::Error naming the file (error.hpp), never a crash or a
+// huge allocation. Every writer writes a temporary file and renames it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "spatialrel/scene.hpp"
+
+namespace spatialrel {
+
+// ---------------------------------------------------------------- scene files
+//
+// A scene file is one PCD whose points carry the fields x y z label, in the
+// world frame; label 0 and 1 mark the two objects. ASCII, binary and
+// binary_compressed PCD are read; the label field may have any numeric type.
+
+enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
+
+// Reads a scene file. Each object's frame is put at the centroid of its points
+// with identity rotation (pose.translation = centroid), so rotations act about
+// the object's centre. Throws IoError / FormatError / DataError naming `path`.
+Scene load_scene(const std::string& path);
+
+// Writes the world-frame points of both objects with their labels.
+void save_scene(const std::string& path, const Scene& scene,
+                PcdEncoding encoding = PcdEncoding::kBinary);
+
+// --------------------------------------------------------------- triangle meshes
+
+struct TriangleMesh {
+  Eigen::Matrix3Xd vertices;  // 3 x V
+  Eigen::Matrix3Xi faces;     // 3 x F, vertex indices, counter-clockwise seen from outside
+
+  // Sum of the triangle areas.
+  double surface_area() const;
+};
+
+// Uniform sampling by area: about area / spacing^2 points (at least one per
+// mesh), drawn with a generator seeded by `seed` so the same inputs give the
+// same cloud. Throws DataError for an empty mesh or zero area and OptionsError
+// when spacing <= 0 or the count would exceed `max_points`.
+Eigen::Matrix3Xf sample_surface(const TriangleMesh& mesh, double spacing, std::uint64_t seed,
+                                std::size_t max_points = 5'000'000);
+
+// ---------------------------------------------------------------- object files
+
+enum class UpAxis { kZ, kY, kX, kMinusZ, kMinusY, kMinusX };
+enum class ObjectOrigin {
+  kAsIs,              // keep the file's origin
+  kBoundingBoxCenter,
+  kBoundingBoxBottom  // centre of the bottom face of the bounding box (after up-axis fix)
+};
+
+struct ObjectLoadOptions {
+  // Meshes are sampled at this spacing (units after scaling; the Freiburg
+  // clouds use 1 mm = 0.001).
+  double point_spacing = 0.002;
+  std::uint64_t seed = 1;
+  std::size_t max_points = 2'000'000;
+  // Applied first: coordinates are multiplied by this factor.
+  double scale = 1.0;
+  // If > 0, scale so that the largest bounding-box side has this length
+  // (replaces `scale`).
+  double fit_to_size = 0.0;
+  // Which axis of the file points up; rotated so that it becomes +z.
+  UpAxis up_axis = UpAxis::kZ;
+  ObjectOrigin origin = ObjectOrigin::kAsIs;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct ObjectLoadSummary {
+  std::string format;             // "pcd", "ply-cloud", "mesh:obj", ...
+  std::size_t source_vertices = 0;
+  std::size_t source_faces = 0;   // 0 for clouds
+  double surface_area = 0.0;      // meshes, after scaling
+  double applied_scale = 1.0;
+  std::vector<std::string> warnings;  // e.g. "material file 'x.mtl' not found; geometry only"
+};
+
+// Reads a point cloud (PCD, PLY without faces) or a mesh (OBJ, STL, PLY with
+// faces, DAE, glTF/GLB, anything assimp reads) and returns the object's points
+// in its frame after the options' scale, up axis and origin.
+ObjectCloud load_object(const std::string& path, const ObjectLoadOptions& options = {},
+                        ObjectLoadSummary* summary = nullptr);
+
+// Reads a mesh file as triangles (no sampling, no options applied).
+TriangleMesh load_mesh(const std::string& path, ObjectLoadSummary* summary = nullptr);
+
+// Writes an object's points as a PCD with fields x y z.
+void save_object_cloud(const std::string& path, const ObjectCloud& object,
+                       PcdEncoding encoding = PcdEncoding::kBinary);
+
+}  // namespace spatialrel

@@ -1,0 +1,54 @@
+// Scenes: two objects, each a point cloud in its own frame, with a pose each
+// (paper Sec. III; SPEC §1). World frame: z up, gravity along -z. Units are
+// whatever the clouds use (metres for everything spatialrel makes).
+#pragma once
+
+#include <array>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace spatialrel {
+
+// A rigid pose: p_world = R(q / |q|) p_object + translation.
+//
+// The rotation is kept as a raw 4-vector in (w, x, y, z) order - the order of
+// the paper and of Ceres' rotation helpers, NOT Eigen::Quaternion's storage
+// order (x, y, z, w). It need not be unit length: the imitator optimises it
+// freely and every use normalises it (see transform.hpp for the Jacobians
+// through that normalisation). It must not be zero.
+struct Pose {
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  Eigen::Vector4d rotation = Eigen::Vector4d(1.0, 0.0, 0.0, 0.0);  // (w, x, y, z)
+
+  static Pose Identity() { return Pose{}; }
+  // Rotation of `angle_rad` about `axis` (need not be unit), then translation.
+  static Pose FromAxisAngle(const Eigen::Vector3d& axis, double angle_rad,
+                            const Eigen::Vector3d& translation = Eigen::Vector3d::Zero());
+  // The normalised rotation as a 3x3 matrix.
+  Eigen::Matrix3d rotation_matrix() const;
+};
+
+// One object: its points in its own frame and a name for messages.
+struct ObjectCloud {
+  std::string name;
+  Eigen::Matrix3Xf points;  // 3 x N, object frame
+
+  Eigen::Index size() const { return points.cols(); }
+};
+
+// Two objects and their poses. Object 0 is the paper's o_m, object 1 is o_n;
+// the projection puts them in separate channels in that order (SPEC §2).
+struct Scene {
+  std::array<ObjectCloud, 2> objects;
+  std::array<Pose, 2> poses;
+
+  // psi: the points of object `i` (0 or 1) in the world frame.
+  Eigen::Matrix3Xf world_points(int i) const;
+  // Throws DataError (naming `origin`, e.g. the file it came from) unless both
+  // objects have points, every coordinate is finite, both quaternions are
+  // non-zero and finite, and the world-frame points do not all coincide.
+  void validate(const std::string& origin = std::string()) const;
+};
+
+}  // namespace spatialrel

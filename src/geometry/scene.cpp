@@ -1,0 +1,66 @@
+#include "spatialrel/scene.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "spatialrel/error.hpp"
+#include "spatialrel/transform.hpp"
+
+namespace spatialrel {
+
+Pose Pose::FromAxisAngle(const Eigen::Vector3d& axis, double angle_rad,
+                         const Eigen::Vector3d& translation) {
+  Pose pose;
+  pose.translation = translation;
+  const double n = axis.norm();
+  if (n == 0.0 || !std::isfinite(n)) throw OptionsError("rotation axis must be non-zero and finite");
+  pose.rotation << std::cos(angle_rad / 2), (axis / n * std::sin(angle_rad / 2));
+  return pose;
+}
+
+Eigen::Matrix3d Pose::rotation_matrix() const {
+  Eigen::Matrix3d r;
+  for (int k = 0; k < 3; ++k) {
+    r.col(k) = rotate_point<double>(rotation, Eigen::Vector3d::Unit(k));
+  }
+  return r;
+}
+
+Eigen::Matrix3Xf Scene::world_points(int i) const {
+  SPATIALREL_CHECK(i == 0 || i == 1, "object index must be 0 or 1");
+  // R x + t for all points at once; R from the normalised quaternion.
+  const Eigen::Matrix3f r = poses[i].rotation_matrix().cast<float>();
+  const Eigen::Vector3f t = poses[i].translation.cast<float>();
+  return (r * objects[i].points).colwise() + t;
+}
+
+void Scene::validate(const std::string& origin) const {
+  for (int i = 0; i < 2; ++i) {
+    const std::string who = "object " + std::to_string(i) +
+                            (objects[i].name.empty() ? "" : " ('" + objects[i].name + "')");
+    if (objects[i].points.cols() == 0) throw DataError(origin, who + " has no points");
+    if (!objects[i].points.allFinite()) {
+      throw DataError(origin, who + " has NaN or infinite coordinates");
+    }
+    const Pose& p = poses[i];
+    if (!p.translation.allFinite() || !p.rotation.allFinite()) {
+      throw DataError(origin, who + " has a non-finite pose");
+    }
+    if (p.rotation.squaredNorm() < 1e-24) {
+      throw DataError(origin, who + " has a zero rotation quaternion");
+    }
+  }
+  Eigen::Array3f lo = Eigen::Array3f::Constant(std::numeric_limits<float>::max());
+  Eigen::Array3f hi = -lo;
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix3Xf w = world_points(i);
+    lo = lo.min(w.rowwise().minCoeff().array());
+    hi = hi.max(w.rowwise().maxCoeff().array());
+  }
+  if (!((hi - lo) > 0.0f).any()) {
+    throw DataError(origin, "all points coincide; the scene has no extent to project");
+  }
+}
+
+}  // namespace spatialrel

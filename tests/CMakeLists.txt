@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# spatialrel_add_test(NAME SOURCES...): one GoogleTest binary, its tests
+# registered with CTest one by one. Tests may include internal headers from
+# src/ and the helpers in tests/support/.
+function(spatialrel_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE spatialrel spatialrel_build_flags
+                        GTest::gtest GTest::gtest_main GTest::gmock)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    SPATIALREL_SHARED_DIR="${SPATIALREL_SHARED_DIR}"
+    SPATIALREL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SPATIALREL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(geometry)
+add_subdirectory(projection)
+add_subdirectory(nn)
