@@ -1,0 +1,2 @@
+spatialrel_add_test(projection_test projection_test.cpp)
+spatialrel_add_test(projection_gradient_test projection_gradient_test.cpp)

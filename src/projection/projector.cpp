@@ -1,0 +1,360 @@
+#include "spatialrel/projection.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "spatialrel/error.hpp"
+#include "spatialrel/transform.hpp"
+
+namespace spatialrel {
+namespace {
+
+// How one view reads a scaled point p' (SPEC §2). `axis` is the world axis
+// and `inverted` says whether the view uses inv(v) = H - 1 - v of it.
+struct AxisUse {
+  int axis;
+  bool inverted;
+};
+struct ViewAxes {
+  AxisUse image_x, image_y, depth;
+};
+constexpr std::array<ViewAxes, 3> kViews = {{
+    {{1, false}, {0, false}, {2, true}},   // U0 top:  x = y,      y = x,      d = inv(z)
+    {{0, false}, {2, true}, {1, false}},   // U1 side: x = x,      y = inv(z), d = y
+    {{1, true}, {2, true}, {0, false}},    // U2 side: x = inv(y), y = inv(z), d = x
+}};
+
+// d(image coordinate)/d(p'_axis): -1 for inverted axes.
+inline float axis_sign(const AxisUse& a) { return a.inverted ? -1.0f : 1.0f; }
+
+Eigen::MatrixXf make_kernel_x(GradientKernel kind, int size) {
+  Eigen::MatrixXf k(size, size);
+  if (kind == GradientKernel::kSobel) {
+    // Correlation form: positive on the right, so the result estimates
+    // +d/dx (the paper's S_x applied as a true convolution).
+    k << -1, 0, 1, -2, 0, 2, -1, 0, 1;
+    return k;
+  }
+  const int c = size / 2;
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) {
+      const int dx = x - c, dy = y - c;
+      k(y, x) = (dx == 0 && dy == 0) ? 0.0f : static_cast<float>(dx) / (dx * dx + dy * dy);
+    }
+  }
+  return k;
+}
+
+// The scene normalisation of SPEC §2 computed on the world points.
+struct Normalization {
+  float scale;
+  Eigen::Vector3f shift, min, max;
+  std::array<Eigen::Index, 3> argmin, argmax;
+};
+
+Normalization normalize(const Eigen::Matrix3Xf& pts, const ProjectionOptions& o) {
+  Normalization n{};
+  for (int a = 0; a < 3; ++a) {
+    Eigen::Index imin = 0, imax = 0;
+    float lo = pts.row(a).minCoeff(&imin);
+    float hi = pts.row(a).maxCoeff(&imax);
+    if (o.extent_quantum > 0.0) {
+      // Truncation toward zero, as the reference's cast to int32 does; the
+      // arithmetic stays in float to reproduce its rounding.
+      const float inv = static_cast<float>(1.0 / o.extent_quantum);
+      lo = std::trunc(lo * inv) / inv;
+      hi = std::trunc(hi * inv) / inv;
+    }
+    n.min[a] = lo;
+    n.max[a] = hi;
+    n.argmin[a] = imin;
+    n.argmax[a] = imax;
+  }
+  const Eigen::Vector3f span = n.max - n.min;
+  const float max_span = span.maxCoeff();
+  if (!(max_span > 0.0f) || !std::isfinite(max_span)) {
+    throw DataError("all points coincide; the scene has no extent to project");
+  }
+  const float cube = static_cast<float>(o.resolution - 2);
+  n.scale = cube / max_span;
+  for (int a = 0; a < 3; ++a) {
+    n.shift[a] = -n.min[a] * n.scale + (cube - span[a] * n.scale) / 2.0f;
+  }
+  return n;
+}
+
+Eigen::Matrix3Xf gather_world_points(const Scene& scene, std::array<Eigen::Index, 2>* sizes) {
+  for (int i = 0; i < 2; ++i) {
+    const auto& obj = scene.objects[i];
+    const std::string who = "object " + std::to_string(i) +
+                            (obj.name.empty() ? std::string() : " ('" + obj.name + "')");
+    if (obj.points.cols() == 0) throw DataError(who + " has no points");
+    const Pose& p = scene.poses[i];
+    if (!p.translation.allFinite() || !p.rotation.allFinite() ||
+        p.rotation.squaredNorm() < 1e-24) {
+      throw DataError(who + " has an invalid pose (non-finite or zero quaternion)");
+    }
+  }
+  const Eigen::Index n0 = scene.objects[0].points.cols(), n1 = scene.objects[1].points.cols();
+  Eigen::Matrix3Xf pts(3, n0 + n1);
+  pts.leftCols(n0) = scene.world_points(0);
+  pts.rightCols(n1) = scene.world_points(1);
+  if (!pts.allFinite()) throw DataError("a point has a NaN or infinite coordinate");
+  (*sizes)[0] = n0;
+  (*sizes)[1] = n1;
+  return pts;
+}
+
+// The forward pass shared by project() (with tape) and project_images().
+template <bool kTape>
+void forward(const ProjectionOptions& o, const Eigen::Matrix3Xf& pts,
+             const std::array<Eigen::Index, 2>& sizes, const Normalization& n, float* images,
+             Projection* tape_owner, std::vector<std::int32_t>* point_pixel,
+             std::vector<std::int32_t>* winner, std::vector<std::int32_t>* count) {
+  const int H = o.resolution;
+  const std::size_t plane = static_cast<std::size_t>(H) * H;
+  const float inv_base = static_cast<float>(H - 1);
+  constexpr float kEmpty = std::numeric_limits<float>::infinity();
+  std::fill(images, images + 6 * plane, kEmpty);
+  const Eigen::Index total = pts.cols();
+  if constexpr (kTape) {
+    point_pixel->assign(3 * static_cast<std::size_t>(total), 0);
+    winner->assign(6 * plane, -1);
+    count->assign(6 * plane, 0);
+  }
+  auto to_index = [H](float v) {
+    // Round half to even (the default FE_TONEAREST mode), like tf.round.
+    const long r = std::lrint(v);
+    return static_cast<int>(std::clamp<long>(r, 0, H - 1));
+  };
+  for (int object = 0; object < 2; ++object) {
+    const Eigen::Index begin = object == 0 ? 0 : sizes[0];
+    const Eigen::Index end = object == 0 ? sizes[0] : total;
+    for (Eigen::Index i = begin; i < end; ++i) {
+      // Same operation order as the reference: p * s, then + shift.
+      const float q[3] = {pts(0, i) * n.scale + n.shift[0], pts(1, i) * n.scale + n.shift[1],
+                          pts(2, i) * n.scale + n.shift[2]};
+      for (int v = 0; v < 3; ++v) {
+        const ViewAxes& va = kViews[v];
+        const float ix = va.image_x.inverted ? inv_base - q[va.image_x.axis] : q[va.image_x.axis];
+        const float iy = va.image_y.inverted ? inv_base - q[va.image_y.axis] : q[va.image_y.axis];
+        const float d = (va.depth.inverted ? inv_base - q[va.depth.axis] : q[va.depth.axis]) +
+                        o.depth_bias;
+        const int pixel = to_index(iy) * H + to_index(ix);
+        const std::size_t slot = (2 * v + object) * plane + pixel;
+        if constexpr (kTape) {
+          (*point_pixel)[static_cast<std::size_t>(v) * total + i] = pixel;
+          ++(*count)[slot];
+          if (d < images[slot]) {
+            images[slot] = d;
+            (*winner)[slot] = static_cast<std::int32_t>(i);
+          }
+        } else {
+          images[slot] = std::min(images[slot], d);
+        }
+      }
+    }
+  }
+  for (std::size_t k = 0; k < 6 * plane; ++k) {
+    if (images[k] == kEmpty) images[k] = 0.0f;
+  }
+  (void)tape_owner;
+}
+
+}  // namespace
+
+bool ProjectionOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (resolution < 8 || resolution > 4096) return fail("resolution must be in [8, 4096]");
+  if (!std::isfinite(depth_bias) || depth_bias <= 0.0f) return fail("depth_bias must be > 0");
+  if (!(extent_quantum >= 0.0) || !std::isfinite(extent_quantum)) {
+    return fail("extent_quantum must be >= 0");
+  }
+  if (gradient_kernel_size < 3 || gradient_kernel_size % 2 == 0 || gradient_kernel_size > 31) {
+    return fail("gradient_kernel_size must be odd and in [3, 31]");
+  }
+  if (gradient_kernel == GradientKernel::kSobel && gradient_kernel_size != 3) {
+    return fail("the Sobel gradient kernel is 3 x 3 only");
+  }
+  if (!std::isfinite(image_axis_gain) || image_axis_gain <= 0.0f) {
+    return fail("image_axis_gain must be > 0");
+  }
+  if (!std::isfinite(empty_threshold) || empty_threshold < 0.0f || empty_threshold >= depth_bias) {
+    return fail("empty_threshold must be in [0, depth_bias)");
+  }
+  return true;
+}
+
+Projector::Projector(const ProjectionOptions& options) : options_(options) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw OptionsError("projection options: " + why);
+  kernel_x_ = make_kernel_x(options_.gradient_kernel, options_.gradient_kernel_size);
+}
+
+std::size_t Projector::image_size() const {
+  return 6 * static_cast<std::size_t>(options_.resolution) * options_.resolution;
+}
+
+Projection Projector::project(const Scene& scene) const {
+  Projection p;
+  p.resolution_ = options_.resolution;
+  p.world_points_ = gather_world_points(scene, &p.object_sizes_);
+  const Normalization n = normalize(p.world_points_, options_);
+  p.scale_ = n.scale;
+  p.shift_ = n.shift;
+  p.extent_min_ = n.min;
+  p.extent_max_ = n.max;
+  p.argmin_ = n.argmin;
+  p.argmax_ = n.argmax;
+  p.images_.resize(image_size());
+  forward<true>(options_, p.world_points_, p.object_sizes_, n, p.images_.data(), &p,
+                &p.point_pixel_, &p.winner_, &p.count_);
+  return p;
+}
+
+void Projector::project_images(const Scene& scene, float* out) const {
+  std::array<Eigen::Index, 2> sizes{};
+  const Eigen::Matrix3Xf pts = gather_world_points(scene, &sizes);
+  const Normalization n = normalize(pts, options_);
+  forward<false>(options_, pts, sizes, n, out, nullptr, nullptr, nullptr, nullptr);
+}
+
+void Projector::project_batch(const std::vector<Scene>& scenes, float* out) const {
+  const long count = static_cast<long>(scenes.size());
+  const std::size_t stride = image_size();
+  // Exceptions must not leave an OpenMP region: keep the first and rethrow.
+  std::string first_error;
+  long failed_scene = -1;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long k = 0; k < count; ++k) {
+    try {
+      project_images(scenes[static_cast<std::size_t>(k)], out + static_cast<std::size_t>(k) * stride);
+    } catch (const std::exception& e) {
+#pragma omp critical(spatialrel_project_batch)
+      if (failed_scene < 0 || k < failed_scene) {
+        failed_scene = k;
+        first_error = e.what();
+      }
+    }
+  }
+  if (failed_scene >= 0) {
+    throw DataError("scene " + std::to_string(failed_scene) + " of the batch: " + first_error);
+  }
+}
+
+ImageAxisGradients Projector::image_axis_gradients(const Projection& projection,
+                                                   const float* dL_dU) const {
+  SPATIALREL_CHECK(projection.resolution() == options_.resolution,
+                   "projection was made with another resolution");
+  const int H = options_.resolution;
+  const std::size_t plane = static_cast<std::size_t>(H) * H;
+  ImageAxisGradients g;
+  g.along_x.resize(6 * plane);
+  g.along_y.resize(6 * plane);
+  cv::Mat kx(kernel_x_.rows(), kernel_x_.cols(), CV_32F);
+  for (int r = 0; r < kx.rows; ++r)
+    for (int c = 0; c < kx.cols; ++c) kx.at<float>(r, c) = kernel_x_(r, c);
+  const cv::Mat ky = kx.t();
+  for (int ch = 0; ch < 6; ++ch) {
+    // filter2D is a correlation with zero padding (SAME), like the
+    // reference's depthwise_conv2d.
+    const cv::Mat grad(H, H, CV_32F, const_cast<float*>(dL_dU + ch * plane));
+    cv::Mat gx(H, H, CV_32F, g.along_x.data() + ch * plane);
+    cv::Mat gy(H, H, CV_32F, g.along_y.data() + ch * plane);
+    cv::filter2D(grad, gx, CV_32F, kx, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+    cv::filter2D(grad, gy, CV_32F, ky, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+    const float* img = projection.images().data() + ch * plane;
+    float* px = g.along_x.data() + ch * plane;
+    float* py = g.along_y.data() + ch * plane;
+    for (std::size_t k = 0; k < plane; ++k) {
+      if (img[k] <= options_.empty_threshold) {
+        px[k] = py[k] = 0.0f;
+      } else {
+        px[k] *= options_.image_axis_gain;
+        py[k] *= options_.image_axis_gain;
+      }
+    }
+  }
+  return g;
+}
+
+ProjectionGradient Projector::backward(const Scene& scene, const Projection& projection,
+                                       const float* dL_dU) const {
+  const Eigen::Index total = projection.world_points_.cols();
+  SPATIALREL_CHECK(scene.objects[0].points.cols() == projection.object_sizes_[0] &&
+                       scene.objects[1].points.cols() == projection.object_sizes_[1],
+                   "backward() needs the scene the projection was made from");
+  const int H = options_.resolution;
+  const std::size_t plane = static_cast<std::size_t>(H) * H;
+  const ImageAxisGradients axis_grad = image_axis_gradients(projection, dL_dU);
+
+  // dL/dp' for every point (scaled frame).
+  Eigen::Matrix3Xf g_scaled = Eigen::Matrix3Xf::Zero(3, total);
+  // Per channel and pixel, the image-axis gradient a single point receives.
+  std::vector<float> share_x(6 * plane), share_y(6 * plane);
+  for (std::size_t k = 0; k < 6 * plane; ++k) {
+    const std::int32_t c = projection.count_[k];
+    share_x[k] = c > 0 ? axis_grad.along_x[k] / static_cast<float>(c) : 0.0f;
+    share_y[k] = c > 0 ? axis_grad.along_y[k] / static_cast<float>(c) : 0.0f;
+  }
+  const Eigen::Index n0 = projection.object_sizes_[0];
+  for (int v = 0; v < 3; ++v) {
+    const ViewAxes& va = kViews[v];
+    const float sx = axis_sign(va.image_x), sy = axis_sign(va.image_y);
+    const std::int32_t* pix = projection.point_pixel_.data() + static_cast<std::size_t>(v) * total;
+    for (Eigen::Index i = 0; i < total; ++i) {
+      const int object = i < n0 ? 0 : 1;
+      const std::size_t slot = (2 * v + object) * plane + pix[i];
+      g_scaled(va.image_x.axis, i) += sx * share_x[slot];
+      g_scaled(va.image_y.axis, i) += sy * share_y[slot];
+    }
+    // Depth axis: the z-buffer winner of each pixel.
+    const float sd = axis_sign(va.depth);
+    for (int object = 0; object < 2; ++object) {
+      const std::size_t base = (2 * v + object) * plane;
+      for (std::size_t k = 0; k < plane; ++k) {
+        const std::int32_t w = projection.winner_[base + k];
+        if (w >= 0) g_scaled(va.depth.axis, w) += sd * dL_dU[base + k];
+      }
+    }
+  }
+
+  ProjectionGradient out;
+  out.world_points = projection.scale_ * g_scaled;
+  if (options_.differentiate_normalization) {
+    // p' = s (p - c) + (H - 2) / 2; see the header for the derivation.
+    const float s = projection.scale_;
+    const Eigen::Vector3f c = (projection.extent_min_ + projection.extent_max_) / 2.0f;
+    const Eigen::Vector3f sum_g = g_scaled.rowwise().sum();
+    const float dL_ds =
+        (g_scaled.array() * (projection.world_points_.colwise() - c).array()).sum();
+    const Eigen::Vector3f dL_dc = -s * sum_g;
+    const Eigen::Vector3f span = projection.extent_max_ - projection.extent_min_;
+    Eigen::Index major = 0;
+    span.maxCoeff(&major);
+    for (int a = 0; a < 3; ++a) {
+      out.world_points(a, projection.argmin_[a]) += 0.5f * dL_dc[a];
+      out.world_points(a, projection.argmax_[a]) += 0.5f * dL_dc[a];
+    }
+    out.world_points(major, projection.argmax_[major]) += dL_ds * (-s / span[major]);
+    out.world_points(major, projection.argmin_[major]) += dL_ds * (s / span[major]);
+  }
+
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Index begin = i == 0 ? 0 : n0;
+    accumulate_pose_gradient<double>(scene.poses[i].rotation, scene.objects[i].points,
+                                     out.world_points.middleCols(begin, projection.object_sizes_[i]),
+                                     &out.translation[i], &out.rotation[i]);
+  }
+  return out;
+}
+
+}  // namespace spatialrel

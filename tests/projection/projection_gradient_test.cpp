@@ -1,0 +1,251 @@
+// The backward pass of rho (SPEC §3): signs and axes of the approximate
+// image-axis gradients, the exact depth-axis path, the kernels, and the
+// optional differentiation through the scene normalisation.
+//
+// The image axes are discrete, so these gradients cannot be compared with
+// finite differences. Instead each test builds L = sum (U - U_target)^2
+// between a scene and the same scene with one object moved by a few pixels,
+// and checks that the descent direction -dL/d(pose) points toward the move.
+#include <cmath>
+#include <numeric>
+
+#include <gtest/gtest.h>
+
+#include "projection/projection_test_util.hpp"
+#include "spatialrel/projection.hpp"
+#include "spatialrel/transform.hpp"
+
+namespace spatialrel {
+namespace {
+
+using testing::box_surface;
+using testing::scene_from_world;
+
+// dL/dU of L = sum (U - target)^2.
+std::vector<float> ssd_gradient(const Projection& p, const std::vector<float>& target) {
+  std::vector<float> g(p.images().size());
+  for (std::size_t k = 0; k < g.size(); ++k) g[k] = 2.0f * (p.images()[k] - target[k]);
+  return g;
+}
+
+double cosine(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  const double n = a.norm() * b.norm();
+  return n > 0 ? a.dot(b) / n : 0.0;
+}
+
+// The descent direction for the translation of `object` when the target is
+// `scene` with that object moved by `move` (world units).
+Eigen::Vector3d translation_descent(const Projector& projector, const Scene& scene, int object,
+                                    const Eigen::Vector3d& move) {
+  Scene target = scene;
+  target.poses[object].translation += move;
+  const std::vector<float> goal = projector.project(target).images();
+  const Projection p = projector.project(scene);
+  const std::vector<float> g = ssd_gradient(p, goal);
+  return -projector.backward(scene, p, g.data()).translation[object];
+}
+
+// Object `mover` is a 0.3 x 0.2 x 0.15 box inside the hollow frame of a
+// unit box (the other object), so moving it leaves the scene's extent alone.
+Scene box_in_frame(int mover) {
+  const Eigen::Matrix3Xf frame = box_surface({0, 0, 0}, {1, 1, 1}, 0.02f);
+  const Eigen::Matrix3Xf box = box_surface({0.35f, 0.4f, 0.42f}, {0.65f, 0.6f, 0.57f}, 0.01f);
+  return mover == 1 ? scene_from_world(frame, box) : scene_from_world(box, frame);
+}
+
+// Two boxes side by side along y; each defines part of the scene's extent.
+Scene side_by_side() {
+  return scene_from_world(box_surface({0, 0, 0}, {0.3f, 0.3f, 0.4f}, 0.01f),
+                          box_surface({0.05f, 0.45f, 0}, {0.25f, 0.7f, 0.25f}, 0.01f));
+}
+
+constexpr double kPixel = 1.0 / 98.0;  // one pixel for scenes spanning 1 unit
+
+struct MoveCase {
+  int object, axis;
+  double pixels;
+};
+
+std::vector<MoveCase> all_moves() {
+  std::vector<MoveCase> cases;
+  for (int object = 0; object < 2; ++object)
+    for (int axis = 0; axis < 3; ++axis)
+      for (double px : {2.0, -3.0, 5.0}) cases.push_back({object, axis, px});
+  return cases;
+}
+
+TEST(ProjectionGradient, TranslationDescentPointsTowardTheShift) {
+  // Normalisation held constant (the reference's setting): valid whenever the
+  // moved object does not set the scene's extent.
+  const Projector projector;
+  for (const MoveCase& m : all_moves()) {
+    const Scene scene = box_in_frame(m.object);
+    const Eigen::Vector3d move = Eigen::Vector3d::Unit(m.axis) * m.pixels * kPixel;
+    const Eigen::Vector3d descent = translation_descent(projector, scene, m.object, move);
+    EXPECT_GT(cosine(descent, move), 0.9)
+        << "object " << m.object << " axis " << m.axis << " pixels " << m.pixels
+        << " descent " << descent.transpose();
+  }
+}
+
+TEST(ProjectionGradient, SobelKernelGivesTheSameDirections) {
+  ProjectionOptions o;
+  o.gradient_kernel = GradientKernel::kSobel;
+  o.gradient_kernel_size = 3;
+  const Projector projector(o);
+  for (const MoveCase& m : all_moves()) {
+    const Scene scene = box_in_frame(m.object);
+    const Eigen::Vector3d move = Eigen::Vector3d::Unit(m.axis) * m.pixels * kPixel;
+    EXPECT_GT(cosine(translation_descent(projector, scene, m.object, move), move), 0.9)
+        << "object " << m.object << " axis " << m.axis << " pixels " << m.pixels;
+  }
+}
+
+TEST(ProjectionGradient, DifferentiatedNormalizationHandlesObjectsThatSetTheExtent) {
+  ProjectionOptions o;
+  o.differentiate_normalization = true;
+  const Projector projector(o);
+  for (const MoveCase& m : all_moves()) {
+    for (const Scene& scene : {side_by_side(), box_in_frame(m.object), box_in_frame(1 - m.object)}) {
+      const Eigen::Vector3d move = Eigen::Vector3d::Unit(m.axis) * m.pixels * kPixel;
+      EXPECT_GT(cosine(translation_descent(projector, scene, m.object, move), move), 0.9)
+          << "object " << m.object << " axis " << m.axis << " pixels " << m.pixels;
+    }
+  }
+}
+
+TEST(ProjectionGradient, ConstantNormalizationFailsWhenTheMovedObjectSetsTheExtent) {
+  // The reference's failure the option exists for: the frame moves along x,
+  // the extent moves with it, so after re-normalisation it is the box inside
+  // that appears to move the other way.
+  const Projector fixed;
+  ProjectionOptions o;
+  o.differentiate_normalization = true;
+  const Projector differentiated(o);
+  const Scene scene = box_in_frame(1);  // object 0 is the frame
+  const Eigen::Vector3d move(4 * kPixel, 0, 0);
+  EXPECT_LT(cosine(translation_descent(fixed, scene, 0, move), move), 0.5);
+  EXPECT_GT(cosine(translation_descent(differentiated, scene, 0, move), move), 0.9);
+}
+
+// The descent direction for a small rotation of `object` about `axis`, as an
+// angular vector: at identity dq/dω = (0, I/2), so dL/dω = dL/dq_xyz / 2.
+Eigen::Vector3d rotation_descent(const Projector& projector, const Scene& scene, int object,
+                                 const Eigen::Vector3d& axis, double angle) {
+  Scene target = scene;
+  target.poses[object].rotation = Pose::FromAxisAngle(axis, angle).rotation;
+  const std::vector<float> goal = projector.project(target).images();
+  const Projection p = projector.project(scene);
+  const std::vector<float> g = ssd_gradient(p, goal);
+  const Eigen::Vector4d dq = projector.backward(scene, p, g.data()).rotation[object];
+  return -0.5 * dq.tail<3>();
+}
+
+TEST(ProjectionGradient, RotationDescentTurnsTowardTheTarget) {
+  const Projector projector;
+  for (int object = 0; object < 2; ++object)
+    for (int axis = 0; axis < 3; ++axis)
+      for (double degrees : {-8.0, 6.0}) {
+        const Scene scene = box_in_frame(object);
+        const Eigen::Vector3d a = Eigen::Vector3d::Unit(axis);
+        const Eigen::Vector3d descent =
+            rotation_descent(projector, scene, object, a, degrees * M_PI / 180.0);
+        EXPECT_GT(cosine(descent, a * degrees), 0.9)
+            << "object " << object << " axis " << axis << " degrees " << degrees
+            << " descent " << descent.transpose();
+      }
+}
+
+TEST(ProjectionGradient, DepthAxisPathMatchesFiniteDifferences) {
+  // With dL/dU constant over one channel the image-axis estimates vanish
+  // inside the object (the kernels are antisymmetric), so only the exact
+  // depth path is left: L = c * sum U_channel and moving the object along
+  // the view's depth axis by e changes L by c * pixels * s * e * sign.
+  const Projector projector;
+  for (int view = 0; view < 3; ++view) {
+    const Scene scene = box_in_frame(1);
+    const Projection p = projector.project(scene);
+    const int channel = 2 * view + 1;
+    const std::size_t plane = 100 * 100;
+    std::vector<float> g(p.images().size(), 0.0f);
+    std::fill(g.begin() + channel * plane, g.begin() + (channel + 1) * plane, 0.5f);
+    const Eigen::Vector3d analytic = projector.backward(scene, p, g.data()).translation[1];
+    auto loss = [&](const Scene& s) {
+      const Projection q = projector.project(s);
+      double sum = 0;
+      for (std::size_t k = 0; k < plane; ++k) sum += 0.5 * q.images()[channel * plane + k];
+      return sum;
+    };
+    const int depth_axis = view == 0 ? 2 : (view == 1 ? 1 : 0);
+    const double e = 1e-3 * kPixel;  // far below a pixel: no pixel changes
+    Scene plus = scene, minus = scene;
+    plus.poses[1].translation[depth_axis] += e;
+    minus.poses[1].translation[depth_axis] -= e;
+    const double numeric = (loss(plus) - loss(minus)) / (2 * e);
+    EXPECT_NEAR(analytic[depth_axis], numeric, 1e-2 * std::abs(numeric)) << "view " << view;
+    for (int a = 0; a < 3; ++a) {
+      if (a != depth_axis) EXPECT_NEAR(analytic[a], 0.0, 1e-6 * std::abs(numeric)) << view;
+    }
+  }
+}
+
+TEST(ProjectionGradient, ImageAxisKernelSignsAndEmptyPixelMask) {
+  // One object pixel row; an impulse of dL/dU right of a pixel means moving
+  // that pixel's content one step along +x raises L: positive x estimate.
+  Scene s = box_in_frame(1);
+  const Projector projector;
+  const Projection p = projector.project(s);
+  int r = -1, c = -1;
+  for (int row = 0; row < 100 && r < 0; ++row)
+    for (int col = 1; col < 99; ++col)
+      if (p.at(1, row, col) > 0 && p.at(1, row, col + 1) > 0 && p.at(1, row + 1, col) > 0) {
+        r = row;
+        c = col;
+        break;
+      }
+  ASSERT_GE(r, 0);
+  std::vector<float> g(p.images().size(), 0.0f);
+  const std::size_t plane = 100 * 100;
+  g[1 * plane + r * 100 + (c + 1)] = 1.0f;
+  const ImageAxisGradients ig = projector.image_axis_gradients(p, g.data());
+  EXPECT_FLOAT_EQ(ig.along_x[1 * plane + r * 100 + c], 1.0f);   // dx = +1: 1 / 1
+  EXPECT_FLOAT_EQ(ig.along_y[1 * plane + r * 100 + c], 0.0f);   // same row
+  g.assign(g.size(), 0.0f);
+  g[1 * plane + (r + 1) * 100 + c] = 1.0f;
+  const ImageAxisGradients iy = projector.image_axis_gradients(p, g.data());
+  EXPECT_FLOAT_EQ(iy.along_y[1 * plane + r * 100 + c], 1.0f);
+  // Empty pixels get nothing, even next to the impulse.
+  for (std::size_t k = 0; k < ig.along_x.size(); ++k) {
+    if (p.images()[k] <= 0.5f) {
+      ASSERT_EQ(ig.along_x[k], 0.0f);
+      ASSERT_EQ(iy.along_y[k], 0.0f);
+    }
+  }
+}
+
+TEST(ProjectionGradient, PointGradientsChainToThePose) {
+  // backward() must return the pose gradient implied by its own point
+  // gradients through psi: dL/dt = sum g_i, dL/dq = sum (dp_i/dq)^T g_i.
+  Scene s = box_in_frame(0);
+  s.poses[0].rotation = Eigen::Vector4d(0.9, 0.2, -0.3, 0.1);
+  const Projector projector;
+  const Projection p = projector.project(s);
+  Scene target = s;
+  target.poses[0].translation += Eigen::Vector3d(0.03, -0.02, 0.01);
+  const std::vector<float> g = ssd_gradient(p, projector.project(target).images());
+  const ProjectionGradient grad = projector.backward(s, p, g.data());
+  Eigen::Vector3d dt = Eigen::Vector3d::Zero();
+  Eigen::Vector4d dq = Eigen::Vector4d::Zero();
+  for (Eigen::Index i = 0; i < s.objects[0].size(); ++i) {
+    const Eigen::Vector3d gi = grad.world_points.col(i).cast<double>();
+    dt += gi;
+    dq += Dpoint_Dq<double>(s.poses[0].rotation, s.objects[0].points.col(i).cast<double>())
+              .transpose() * gi;
+  }
+  ASSERT_GT(dt.norm(), 0.0);
+  EXPECT_LT((dt - grad.translation[0]).norm(), 1e-4 * dt.norm());
+  EXPECT_LT((dq - grad.rotation[0]).norm(), 1e-4 * dq.norm());
+}
+
+}  // namespace
+}  // namespace spatialrel
