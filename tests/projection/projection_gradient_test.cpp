@@ -53,10 +53,12 @@ Scene box_in_frame(int mover) {
   return mover == 1 ? scene_from_world(frame, box) : scene_from_world(box, frame);
 }
 
-// Two boxes side by side along y; each defines part of the scene's extent.
+// Two boxes side by side along y; each defines part of the scene's extent
+// (object 0 the x extent and the top, object 1 the far end in y). Sampled at
+// 5 mm, finer than a pixel (the scene spans 0.7 m, so 1 px = 7.1 mm).
 Scene side_by_side() {
-  return scene_from_world(box_surface({0, 0, 0}, {0.3f, 0.3f, 0.4f}, 0.01f),
-                          box_surface({0.05f, 0.45f, 0}, {0.25f, 0.7f, 0.25f}, 0.01f));
+  return scene_from_world(box_surface({0, 0, 0}, {0.3f, 0.3f, 0.4f}, 0.005f),
+                          box_surface({0.05f, 0.45f, 0}, {0.25f, 0.7f, 0.25f}, 0.005f));
 }
 
 constexpr double kPixel = 1.0 / 98.0;  // one pixel for scenes spanning 1 unit
@@ -105,27 +107,52 @@ TEST(ProjectionGradient, DifferentiatedNormalizationHandlesObjectsThatSetTheExte
   ProjectionOptions o;
   o.differentiate_normalization = true;
   const Projector projector(o);
+  // The frame scenes, now also moving the frame, which sets every extent.
   for (const MoveCase& m : all_moves()) {
-    for (const Scene& scene : {side_by_side(), box_in_frame(m.object), box_in_frame(1 - m.object)}) {
+    for (int mover : {0, 1}) {
+      const Scene scene = box_in_frame(mover);
       const Eigen::Vector3d move = Eigen::Vector3d::Unit(m.axis) * m.pixels * kPixel;
       EXPECT_GT(cosine(translation_descent(projector, scene, m.object, move), move), 0.9)
-          << "object " << m.object << " axis " << m.axis << " pixels " << m.pixels;
+          << "box in frame, object " << m.object << " axis " << m.axis << " px " << m.pixels;
     }
+  }
+  // Side by side. Moves along x and z keep the scale and must point right;
+  // moves along y (the longest side) change the scale s as well, which couples
+  // y with the other axes in L, so there the bound is looser.
+  const Scene scene = side_by_side();
+  for (const MoveCase& m : all_moves()) {
+    const Eigen::Vector3d move = Eigen::Vector3d::Unit(m.axis) * m.pixels * (1.0 / 140.0);
+    const double c = cosine(translation_descent(projector, scene, m.object, move), move);
+    EXPECT_GT(c, m.axis == 1 ? 0.6 : 0.9)
+        << "side by side, object " << m.object << " axis " << m.axis << " px " << m.pixels;
   }
 }
 
-TEST(ProjectionGradient, ConstantNormalizationFailsWhenTheMovedObjectSetsTheExtent) {
-  // The reference's failure the option exists for: the frame moves along x,
-  // the extent moves with it, so after re-normalisation it is the box inside
-  // that appears to move the other way.
+TEST(ProjectionGradient, ConstantNormalizationLosesObjectsThatSetTheExtent) {
+  // The failure the option exists for. Moving the object that spans the
+  // extent moves the extent with it: after re-normalisation the object itself
+  // lands on the same pixels and it is the other object that appears to move,
+  // so with s and c held constant the mover gets no usable gradient at all.
   const Projector fixed;
   ProjectionOptions o;
   o.differentiate_normalization = true;
   const Projector differentiated(o);
-  const Scene scene = box_in_frame(1);  // object 0 is the frame
-  const Eigen::Vector3d move(4 * kPixel, 0, 0);
-  EXPECT_LT(cosine(translation_descent(fixed, scene, 0, move), move), 0.5);
-  EXPECT_GT(cosine(translation_descent(differentiated, scene, 0, move), move), 0.9);
+  struct Case {
+    Scene scene;
+    int object;
+    Eigen::Vector3d move;
+  };
+  const Case cases[] = {
+      {box_in_frame(1), 0, Eigen::Vector3d(4 * kPixel, 0, 0)},   // the frame, along x
+      {box_in_frame(0), 1, Eigen::Vector3d(0, 0, -3 * kPixel)},  // the frame, along z
+      {side_by_side(), 0, Eigen::Vector3d(3.0 / 140, 0, 0)},     // object 0 sets the x extent
+  };
+  for (const Case& k : cases) {
+    const Eigen::Vector3d lost = translation_descent(fixed, k.scene, k.object, k.move);
+    const Eigen::Vector3d kept = translation_descent(differentiated, k.scene, k.object, k.move);
+    EXPECT_GT(cosine(kept, k.move), 0.9);
+    EXPECT_LT(lost.norm(), 1e-3 * kept.norm()) << lost.transpose() << " vs " << kept.transpose();
+  }
 }
 
 // The descent direction for a small rotation of `object` about `axis`, as an
