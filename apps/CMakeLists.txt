@@ -7,3 +7,5 @@ function(spatialrel_add_app name)
   target_link_libraries(${name} PRIVATE spatialrel spatialrel_cli spatialrel_build_flags)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
+
+spatialrel_add_app(spatialrel_scene)

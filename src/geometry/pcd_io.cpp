@@ -1,0 +1,633 @@
+// Scene files and object clouds as PCD (and PLY clouds), read and written with
+// PCL. PCL trusts a file's header: it sizes its buffers from POINTS and, for
+// binary_compressed files, reads as many bytes as the body claims. So every
+// header is parsed and checked against the real file size here first, and
+// only a file whose body can hold what the header promises reaches PCL.
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include "core/atomic_file.hpp"
+#include "geometry/cloud_io.hpp"
+#include "spatialrel/error.hpp"
+#include "spatialrel/io.hpp"
+
+namespace spatialrel {
+namespace geometry {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Headers larger than this are not headers.
+constexpr std::size_t kMaxHeaderBytes = 1 << 20;
+
+std::uint64_t file_size_of(const std::string& path) {
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  if (ec) throw IoError(path, "cannot determine the file size: " + ec.message());
+  return size;
+}
+
+// The first bytes of a file (at most kMaxHeaderBytes).
+std::string read_prefix(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, std::string("cannot open: ") + std::strerror(errno));
+  std::string bytes(kMaxHeaderBytes, '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (in.bad()) throw IoError(path, "read failed");
+  bytes.resize(static_cast<std::size_t>(in.gcount()));
+  return bytes;
+}
+
+// A short, printable excerpt of a header line for error messages.
+std::string quote(const std::string& line) {
+  std::string out;
+  for (char c : line.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
+  if (line.size() > 40) out += "...";
+  return "'" + out + "'";
+}
+
+std::vector<std::string> split_words(const std::string& line) {
+  std::istringstream s(line);
+  std::vector<std::string> words;
+  for (std::string w; s >> w;) words.push_back(w);
+  return words;
+}
+
+bool parse_u64(const std::string& text, std::uint64_t* value) {
+  if (text.empty() || text.size() > 20) return false;
+  for (char c : text) {
+    if (c < '0' || c > '9') return false;
+  }
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+  if (errno == ERANGE || *end != '\0') return false;
+  *value = v;
+  return true;
+}
+
+std::uint64_t parse_count(const std::string& path, const std::string& keyword,
+                          const std::string& text) {
+  std::uint64_t v = 0;
+  if (!parse_u64(text, &v)) {
+    throw FormatError(path, "PCD header: " + keyword + " " + quote(text) +
+                                " is not a non-negative integer");
+  }
+  return v;
+}
+
+// Splits `bytes` into header lines up to and including the line starting with
+// `last_keyword`; returns the offset just past that line, or npos.
+std::size_t header_lines(const std::string& bytes, const std::string& last_keyword,
+                         std::vector<std::string>* lines) {
+  std::size_t pos = 0;
+  while (pos < bytes.size()) {
+    std::size_t end = bytes.find('\n', pos);
+    if (end == std::string::npos) return std::string::npos;
+    std::string line = bytes.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines->push_back(line);
+    pos = end + 1;
+    if (line.compare(0, last_keyword.size(), last_keyword) == 0) return pos;
+  }
+  // A last line without a newline (an empty cloud's "DATA ascii" at EOF).
+  if (pos < bytes.size() && bytes.size() < kMaxHeaderBytes &&
+      bytes.compare(pos, last_keyword.size(), last_keyword) == 0) {
+    lines->push_back(bytes.substr(pos));
+    return bytes.size();
+  }
+  return std::string::npos;
+}
+
+enum class PcdData { kAscii, kBinary, kCompressed };
+
+struct PcdHeader {
+  std::vector<std::string> fields;
+  std::uint64_t points = 0;
+  PcdData data = PcdData::kAscii;
+};
+
+// Parses and checks a PCD header (v0.5 to v0.7) against the size of the file.
+PcdHeader check_pcd_header(const std::string& path) {
+  const std::uint64_t size = file_size_of(path);
+  if (size == 0) throw FormatError(path, "file is empty, not a PCD file");
+  const std::string prefix = read_prefix(path);
+  std::vector<std::string> lines;
+  const std::size_t data_offset = header_lines(prefix, "DATA", &lines);
+
+  PcdHeader h;
+  std::vector<std::uint64_t> sizes, counts;
+  std::vector<char> types;
+  std::uint64_t width = 0, height = 1, points = 0;
+  bool has_width = false, has_points = false, has_data = false;
+  for (const std::string& line : lines) {
+    const auto words = split_words(line);
+    if (words.empty() || words[0][0] == '#') continue;
+    const std::string& key = words[0];
+    const std::vector<std::string> args(words.begin() + 1, words.end());
+    if (key == "VERSION" || key == "VIEWPOINT") {
+      // Not needed here; PCL interprets them.
+    } else if (key == "FIELDS" || key == "COLUMNS") {
+      h.fields = args;
+    } else if (key == "SIZE") {
+      for (const auto& a : args) sizes.push_back(parse_count(path, "SIZE", a));
+    } else if (key == "TYPE") {
+      for (const auto& a : args) {
+        if (a.size() != 1) throw FormatError(path, "PCD header: TYPE " + quote(a) + " is not I, U or F");
+        types.push_back(a[0]);
+      }
+    } else if (key == "COUNT") {
+      for (const auto& a : args) counts.push_back(parse_count(path, "COUNT", a));
+    } else if (key == "WIDTH" && args.size() == 1) {
+      width = parse_count(path, "WIDTH", args[0]);
+      has_width = true;
+    } else if (key == "HEIGHT" && args.size() == 1) {
+      height = parse_count(path, "HEIGHT", args[0]);
+    } else if (key == "POINTS" && args.size() == 1) {
+      points = parse_count(path, "POINTS", args[0]);
+      has_points = true;
+    } else if (key == "DATA" && args.size() == 1) {
+      has_data = true;
+      if (args[0] == "ascii") {
+        h.data = PcdData::kAscii;
+      } else if (args[0] == "binary") {
+        h.data = PcdData::kBinary;
+      } else if (args[0] == "binary_compressed") {
+        h.data = PcdData::kCompressed;
+      } else {
+        throw FormatError(path, "PCD header: unknown DATA encoding " + quote(args[0]));
+      }
+    } else {
+      throw FormatError(path, "not a PCD file: unexpected header line " + quote(line));
+    }
+  }
+  if (!has_data || data_offset == std::string::npos) {
+    throw FormatError(path, "not a PCD file: no DATA line in the header");
+  }
+  if (h.fields.empty()) throw FormatError(path, "PCD header has no FIELDS line");
+  const std::size_t nf = h.fields.size();
+  if (counts.empty()) counts.assign(nf, 1);
+  if (sizes.size() != nf || types.size() != nf || counts.size() != nf) {
+    throw FormatError(path, "PCD header: FIELDS, SIZE, TYPE and COUNT list different numbers of "
+                            "entries");
+  }
+  std::uint64_t point_size = 0, values = 0;
+  for (std::size_t i = 0; i < nf; ++i) {
+    const std::uint64_t s = sizes[i];
+    const char t = types[i];
+    const bool ok = (s == 1 || s == 2 || s == 4 || s == 8) &&
+                    (t == 'I' || t == 'U' || (t == 'F' && (s == 4 || s == 8)));
+    if (!ok) {
+      throw FormatError(path, "PCD header: field '" + h.fields[i] + "' has unsupported type " +
+                                  std::string(1, t) + std::to_string(s));
+    }
+    if (counts[i] == 0 || counts[i] > 1'000'000) {
+      throw FormatError(path, "PCD header: field '" + h.fields[i] + "' has COUNT " +
+                                  std::to_string(counts[i]));
+    }
+    point_size += s * counts[i];
+    values += counts[i];
+  }
+  if (!has_width) throw FormatError(path, "PCD header has no WIDTH line");
+  constexpr std::uint64_t kU32 = std::numeric_limits<std::uint32_t>::max();
+  if (width > kU32 || height > kU32 || (height != 0 && width > kU32 / height)) {
+    throw FormatError(path, "PCD header: WIDTH " + std::to_string(width) + " x HEIGHT " +
+                                std::to_string(height) + " is too large");
+  }
+  const std::uint64_t wh = width * height;
+  if (has_points && points != wh) {
+    throw FormatError(path, "PCD header: POINTS " + std::to_string(points) +
+                                " differs from WIDTH x HEIGHT = " + std::to_string(wh));
+  }
+  h.points = wh;
+
+  // Does the body hold what the header promises? (Checked with divisions so
+  // that no product can overflow.)
+  const std::uint64_t body = size - data_offset;
+  const std::string promise = "header promises " + std::to_string(h.points) + " points of " +
+                              std::to_string(point_size) + " bytes";
+  switch (h.data) {
+    case PcdData::kBinary:
+      if (h.points > body / point_size) {
+        throw FormatError(path, "truncated binary PCD: " + promise + " but the body has only " +
+                                    std::to_string(body) + " bytes");
+      }
+      break;
+    case PcdData::kCompressed: {
+      if (h.points == 0) break;
+      if (body < 8) {
+        throw FormatError(path, "truncated binary_compressed PCD: the body is " +
+                                    std::to_string(body) + " bytes, too short for its sizes");
+      }
+      std::uint32_t packed = 0, unpacked = 0;
+      if (data_offset + 8 > prefix.size()) throw FormatError(path, "PCD header too long");
+      std::memcpy(&packed, prefix.data() + data_offset, 4);
+      std::memcpy(&unpacked, prefix.data() + data_offset + 4, 4);
+      if (static_cast<std::uint64_t>(unpacked) != h.points * point_size) {
+        throw FormatError(path, "corrupt binary_compressed PCD: " + promise +
+                                    " but the body unpacks to " + std::to_string(unpacked) +
+                                    " bytes");
+      }
+      if (packed > body - 8) {
+        throw FormatError(path, "truncated binary_compressed PCD: the body claims " +
+                                    std::to_string(packed) + " compressed bytes but holds " +
+                                    std::to_string(body - 8));
+      }
+      // LZF expands one 3-byte back-reference to at most 264 bytes.
+      if (static_cast<std::uint64_t>(unpacked) > 100ull * packed + 1024) {
+        throw FormatError(path, "corrupt binary_compressed PCD: " + std::to_string(packed) +
+                                    " compressed bytes cannot hold " + std::to_string(unpacked));
+      }
+      break;
+    }
+    case PcdData::kAscii:
+      // Every value takes at least one character and one separator.
+      if (h.points > 0 && h.points > (body + 1) / (2 * values)) {
+        throw FormatError(path, "truncated ASCII PCD: header promises " +
+                                    std::to_string(h.points) + " points of " +
+                                    std::to_string(values) + " values but the body has only " +
+                                    std::to_string(body) + " bytes");
+      }
+      break;
+  }
+  return h;
+}
+
+const pcl::PCLPointField* find_field(const pcl::PCLPointCloud2& cloud, const std::string& name) {
+  for (const auto& f : cloud.fields) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+std::size_t field_bytes(std::uint8_t datatype) {
+  using F = pcl::PCLPointField;
+  switch (datatype) {
+    case F::INT8: case F::UINT8: return 1;
+    case F::INT16: case F::UINT16: return 2;
+    case F::INT32: case F::UINT32: case F::FLOAT32: return 4;
+    case F::INT64: case F::UINT64: case F::FLOAT64: return 8;
+    default: return 0;
+  }
+}
+
+template <typename T>
+double load_as(const std::uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return static_cast<double>(v);
+}
+
+double value_at(const std::uint8_t* p, std::uint8_t datatype) {
+  using F = pcl::PCLPointField;
+  switch (datatype) {
+    case F::INT8: return load_as<std::int8_t>(p);
+    case F::UINT8: return load_as<std::uint8_t>(p);
+    case F::INT16: return load_as<std::int16_t>(p);
+    case F::UINT16: return load_as<std::uint16_t>(p);
+    case F::INT32: return load_as<std::int32_t>(p);
+    case F::UINT32: return load_as<std::uint32_t>(p);
+    case F::INT64: return load_as<std::int64_t>(p);
+    case F::UINT64: return load_as<std::uint64_t>(p);
+    case F::FLOAT32: return load_as<float>(p);
+    case F::FLOAT64: return load_as<double>(p);
+    default: return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+// Copies the named fields out of a PCL cloud, converting any numeric type.
+CloudData extract(const std::string& path, const pcl::PCLPointCloud2& cloud, bool with_label,
+                  const std::string& what) {
+  const std::uint64_t n = static_cast<std::uint64_t>(cloud.width) * cloud.height;
+  if (cloud.is_bigendian) throw FormatError(path, "big-endian point data is not supported");
+  if (cloud.point_step == 0 || cloud.data.size() / cloud.point_step < n) {
+    throw FormatError(path, "the point data is shorter than the header promises");
+  }
+  std::vector<std::string> names = {"x", "y", "z"};
+  if (with_label) names.push_back("label");
+  std::vector<const pcl::PCLPointField*> fields;
+  for (const auto& name : names) {
+    const pcl::PCLPointField* f = find_field(cloud, name);
+    if (f == nullptr) {
+      std::string have;
+      for (const auto& g : cloud.fields) have += (have.empty() ? "" : " ") + g.name;
+      throw FormatError(path, "has no field '" + name + "' (fields: " + have + "); " + what);
+    }
+    const std::size_t bytes = field_bytes(f->datatype);
+    if (bytes == 0 || f->count < 1 || f->offset + bytes > cloud.point_step) {
+      throw FormatError(path, "field '" + name + "' has an unsupported type or layout");
+    }
+    fields.push_back(f);
+  }
+  CloudData out;
+  out.xyz.resize(3, static_cast<Eigen::Index>(n));
+  if (with_label) out.labels.resize(n);
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const std::uint8_t* point = cloud.data.data() + i * cloud.point_step;
+    for (int k = 0; k < 3; ++k) {
+      out.xyz(k, static_cast<Eigen::Index>(i)) =
+          static_cast<float>(value_at(point + fields[k]->offset, fields[k]->datatype));
+    }
+    if (with_label) out.labels[i] = value_at(point + fields[3]->offset, fields[3]->datatype);
+  }
+  return out;
+}
+
+// Builds a PCL cloud of float x y z and optionally uint32 label.
+pcl::PCLPointCloud2 make_cloud(const std::string& path, const Eigen::Matrix3Xf& xyz,
+                               const std::vector<std::uint32_t>* labels) {
+  const auto n = static_cast<std::uint64_t>(xyz.cols());
+  if (n > std::numeric_limits<std::uint32_t>::max()) {
+    throw DataError(path, "too many points for a PCD file");
+  }
+  pcl::PCLPointCloud2 cloud;
+  const char* names[] = {"x", "y", "z", "label"};
+  const int nfields = labels ? 4 : 3;
+  for (int k = 0; k < nfields; ++k) {
+    pcl::PCLPointField f;
+    f.name = names[k];
+    f.offset = static_cast<std::uint32_t>(4 * k);
+    f.datatype = k < 3 ? pcl::PCLPointField::FLOAT32 : pcl::PCLPointField::UINT32;
+    f.count = 1;
+    cloud.fields.push_back(f);
+  }
+  cloud.width = static_cast<std::uint32_t>(n);
+  cloud.height = 1;
+  cloud.point_step = static_cast<std::uint32_t>(4 * nfields);
+  cloud.row_step = cloud.point_step * cloud.width;
+  cloud.is_dense = true;
+  cloud.is_bigendian = false;
+  cloud.data.resize(static_cast<std::size_t>(cloud.row_step));
+  for (std::uint64_t i = 0; i < n; ++i) {
+    std::uint8_t* p = cloud.data.data() + i * cloud.point_step;
+    std::memcpy(p, xyz.col(static_cast<Eigen::Index>(i)).data(), 12);
+    if (labels) std::memcpy(p + 12, &(*labels)[i], 4);
+  }
+  return cloud;
+}
+
+// --- PLY headers --------------------------------------------------------------
+
+std::uint64_t ply_type_size(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" ||
+      t == "float32") {
+    return 4;
+  }
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+}  // namespace
+
+CloudData read_pcd_cloud(const std::string& path, bool with_label) {
+  core::require_regular_file(path);
+  const PcdHeader header = check_pcd_header(path);
+  const std::string what = with_label ? "a scene file needs x y z label" : "a cloud needs x y z";
+  if (header.points == 0) {
+    // Still report a missing field first: it says more about the file.
+    for (const char* name : {"x", "y", "z"}) {
+      if (std::find(header.fields.begin(), header.fields.end(), name) == header.fields.end()) {
+        throw FormatError(path, std::string("has no field '") + name + "'; " + what);
+      }
+    }
+    return CloudData{};
+  }
+  pcl::PCLPointCloud2 cloud;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  int rc = -1;
+  try {
+    pcl::PCDReader reader;
+    rc = reader.read(path, cloud, origin, orientation, version);
+  } catch (const std::bad_alloc&) {
+    throw FormatError(path, "PCL ran out of memory reading the file");
+  } catch (const std::exception& e) {
+    throw FormatError(path, std::string("PCL could not read the file: ") + e.what());
+  }
+  if (rc < 0) throw FormatError(path, "corrupt or truncated PCD file (PCL could not read it)");
+  if (static_cast<std::uint64_t>(cloud.width) * cloud.height != header.points) {
+    throw FormatError(path, "PCL read " +
+                                std::to_string(static_cast<std::uint64_t>(cloud.width) *
+                                               cloud.height) +
+                                " points, the header promises " + std::to_string(header.points));
+  }
+  return extract(path, cloud, with_label, what);
+}
+
+PlyInfo inspect_ply(const std::string& path) {
+  core::require_regular_file(path);
+  const std::uint64_t size = file_size_of(path);
+  const std::string prefix = read_prefix(path);
+  std::vector<std::string> lines;
+  const std::size_t body_offset = header_lines(prefix, "end_header", &lines);
+  if (lines.empty() || lines[0] != "ply") throw FormatError(path, "not a PLY file (no 'ply' magic)");
+  if (body_offset == std::string::npos) {
+    throw FormatError(path, "PLY header has no end_header line");
+  }
+  struct Element {
+    std::string name;
+    std::uint64_t count = 0;
+    std::uint64_t fixed_bytes = 0;  // scalar properties, plus the count of each list
+    std::uint64_t values = 0;       // minimum number of ASCII values per element
+  };
+  std::vector<Element> elements;
+  std::string format;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto w = split_words(lines[i]);
+    if (w.empty() || w[0] == "comment" || w[0] == "obj_info" || w[0] == "end_header") continue;
+    if (w[0] == "format" && w.size() >= 2) {
+      format = w[1];
+    } else if (w[0] == "element" && w.size() == 3) {
+      Element e;
+      e.name = w[1];
+      std::uint64_t count = 0;
+      if (!parse_u64(w[2], &count)) {
+        throw FormatError(path, "PLY header: element count " + quote(w[2]) + " is not an integer");
+      }
+      e.count = count;
+      elements.push_back(e);
+    } else if (w[0] == "property" && !elements.empty()) {
+      Element& e = elements.back();
+      if (w.size() == 5 && w[1] == "list") {
+        const std::uint64_t cs = ply_type_size(w[2]);
+        if (cs == 0 || ply_type_size(w[3]) == 0) {
+          throw FormatError(path, "PLY header: unknown list type in " + quote(lines[i]));
+        }
+        e.fixed_bytes += cs;
+        e.values += 1;
+      } else if (w.size() == 3 && ply_type_size(w[1]) != 0) {
+        e.fixed_bytes += ply_type_size(w[1]);
+        e.values += 1;
+      } else {
+        throw FormatError(path, "PLY header: cannot parse " + quote(lines[i]));
+      }
+    } else {
+      throw FormatError(path, "PLY header: unexpected line " + quote(lines[i]));
+    }
+  }
+  const bool ascii = format == "ascii";
+  if (!ascii && format != "binary_little_endian" && format != "binary_big_endian") {
+    throw FormatError(path, "PLY header: unknown format " + quote(format));
+  }
+  // The smallest body that can hold every element the header announces.
+  const std::uint64_t body = size - body_offset;
+  std::uint64_t need = 0;
+  PlyInfo info;
+  for (const Element& e : elements) {
+    const std::uint64_t per = ascii ? 2 * std::max<std::uint64_t>(e.values, 1) : e.fixed_bytes;
+    if (per > 0 && e.count > (body + 1) / per) {
+      throw FormatError(path, "truncated PLY: header promises " + std::to_string(e.count) + " " +
+                                  e.name + " elements but the body has only " +
+                                  std::to_string(body) + " bytes");
+    }
+    need += e.count * per;
+    if (need > body + 1) {
+      throw FormatError(path, "truncated PLY: the body (" + std::to_string(body) +
+                                  " bytes) cannot hold the elements the header promises");
+    }
+    if (e.name == "vertex") info.vertices = e.count;
+    if (e.name == "face") info.faces = e.count;
+  }
+  return info;
+}
+
+CloudData read_ply_cloud(const std::string& path) {
+  const PlyInfo info = inspect_ply(path);
+  if (info.vertices == 0) return CloudData{};
+  pcl::PCLPointCloud2 cloud;
+  int rc = -1;
+  try {
+    pcl::PLYReader reader;
+    rc = reader.read(path, cloud);
+  } catch (const std::bad_alloc&) {
+    throw FormatError(path, "PCL ran out of memory reading the file");
+  } catch (const std::exception& e) {
+    throw FormatError(path, std::string("PCL could not read the file: ") + e.what());
+  }
+  if (rc < 0) throw FormatError(path, "corrupt or truncated PLY file (PCL could not read it)");
+  if (static_cast<std::uint64_t>(cloud.width) * cloud.height != info.vertices) {
+    throw FormatError(path, "PCL read a different number of vertices than the header promises");
+  }
+  return extract(path, cloud, false, "a cloud needs x y z");
+}
+
+void write_pcd(const std::string& path, const Eigen::Matrix3Xf& xyz,
+               const std::vector<std::uint32_t>* labels, PcdEncoding encoding) {
+  if (xyz.cols() == 0) throw DataError(path, "refusing to write a cloud without points");
+  SPATIALREL_CHECK(labels == nullptr || labels->size() == static_cast<std::size_t>(xyz.cols()),
+                   "one label per point");
+  const pcl::PCLPointCloud2 cloud = make_cloud(path, xyz, labels);
+  core::AtomicFile file(path);
+  int rc = -1;
+  try {
+    pcl::PCDWriter writer;
+    switch (encoding) {
+      case PcdEncoding::kAscii:
+        // 9 significant digits round-trip any float exactly.
+        rc = writer.writeASCII(file.temp_path(), cloud, Eigen::Vector4f::Zero(),
+                               Eigen::Quaternionf::Identity(), 9);
+        break;
+      case PcdEncoding::kBinary:
+        rc = writer.writeBinary(file.temp_path(), cloud);
+        break;
+      case PcdEncoding::kBinaryCompressed:
+        rc = writer.writeBinaryCompressed(file.temp_path(), cloud);
+        break;
+    }
+  } catch (const std::exception& e) {
+    throw IoError(path, std::string("cannot write the PCD file: ") + e.what());
+  }
+  if (rc < 0) throw IoError(path, "cannot write the PCD file (disk full or no permission?)");
+  file.commit();
+}
+
+}  // namespace geometry
+
+// --- public API -----------------------------------------------------------------
+
+Scene load_scene(const std::string& path) {
+  const geometry::CloudData data = geometry::read_pcd_cloud(path, true);
+  const auto n = data.xyz.cols();
+  if (n == 0) throw DataError(path, "the scene file has no points");
+  if (!data.xyz.allFinite()) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!data.xyz.col(i).allFinite()) {
+        throw DataError(path, "point " + std::to_string(i) + " has a NaN or infinite coordinate");
+      }
+    }
+  }
+  Eigen::Index counts[2] = {0, 0};
+  for (std::size_t i = 0; i < data.labels.size(); ++i) {
+    const double l = data.labels[i];
+    if (l != 0.0 && l != 1.0) {
+      std::ostringstream v;
+      v << l;
+      throw DataError(path, "point " + std::to_string(i) + " has label " + v.str() +
+                                "; a scene file labels its two objects 0 and 1");
+    }
+    ++counts[l == 1.0 ? 1 : 0];
+  }
+  const std::string stem = std::filesystem::path(path).stem().string();
+  Scene scene;
+  for (int k = 0; k < 2; ++k) {
+    if (counts[k] == 0) {
+      throw DataError(path, "no points with label " + std::to_string(k) +
+                                "; a scene file needs both objects (labels 0 and 1)");
+    }
+    scene.objects[k].name = stem + "#" + std::to_string(k);
+    scene.objects[k].points.resize(3, counts[k]);
+  }
+  Eigen::Index fill[2] = {0, 0};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int k = data.labels[static_cast<std::size_t>(i)] == 1.0 ? 1 : 0;
+    scene.objects[k].points.col(fill[k]++) = data.xyz.col(i);
+  }
+  for (int k = 0; k < 2; ++k) {
+    // Centroid in double: a float sum over 10^5 points loses digits.
+    const Eigen::Vector3d c = scene.objects[k].points.cast<double>().rowwise().mean();
+    scene.poses[k] = Pose::Identity();
+    scene.poses[k].translation = c;
+    scene.objects[k].points.colwise() -= c.cast<float>();
+  }
+  scene.validate(path);
+  return scene;
+}
+
+void save_scene(const std::string& path, const Scene& scene, PcdEncoding encoding) {
+  scene.validate(path);
+  const Eigen::Index n0 = scene.objects[0].size(), n1 = scene.objects[1].size();
+  Eigen::Matrix3Xf xyz(3, n0 + n1);
+  xyz.leftCols(n0) = scene.world_points(0);
+  xyz.rightCols(n1) = scene.world_points(1);
+  std::vector<std::uint32_t> labels(static_cast<std::size_t>(n0 + n1), 0);
+  std::fill(labels.begin() + n0, labels.end(), 1u);
+  geometry::write_pcd(path, xyz, &labels, encoding);
+}
+
+void save_object_cloud(const std::string& path, const ObjectCloud& object,
+                       PcdEncoding encoding) {
+  if (object.size() == 0) throw DataError(path, "object '" + object.name + "' has no points");
+  if (!object.points.allFinite()) {
+    throw DataError(path, "object '" + object.name + "' has NaN or infinite coordinates");
+  }
+  geometry::write_pcd(path, object.points, nullptr, encoding);
+}
+
+}  // namespace spatialrel
