@@ -125,9 +125,9 @@ class Projection {
   std::array<Eigen::Index, 3> argmax_{};
   Eigen::Matrix3Xf world_points_;
   std::array<Eigen::Index, 2> object_sizes_{};
-  std::vector<std::int32_t> point_pixel_;  // [view][point]: row * H + col
-  std::vector<std::int32_t> winner_;       // [channel][pixel]: point index, -1 if empty
-  std::vector<std::int32_t> count_;        // [channel][pixel]: number of points
+  // [channel][pixel]: index of the point that won the z-buffer, -1 if empty.
+  // The pixel of every point is recomputed in backward(), not stored.
+  std::vector<std::int32_t> winner_;
 };
 
 // dL/d(pose) of both objects and dL/d(world points), from one backward pass.

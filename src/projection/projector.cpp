@@ -59,21 +59,33 @@ struct Normalization {
 
 Normalization normalize(const Eigen::Matrix3Xf& pts, const ProjectionOptions& o) {
   Normalization n{};
+  // One pass over the columns (the matrix is column-major).
+  Eigen::Vector3f lo = pts.col(0), hi = pts.col(0);
+  n.argmin = {0, 0, 0};
+  n.argmax = {0, 0, 0};
+  for (Eigen::Index i = 1; i < pts.cols(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const float v = pts(a, i);
+      if (v < lo[a]) {
+        lo[a] = v;
+        n.argmin[a] = i;
+      }
+      if (v > hi[a]) {
+        hi[a] = v;
+        n.argmax[a] = i;
+      }
+    }
+  }
   for (int a = 0; a < 3; ++a) {
-    Eigen::Index imin = 0, imax = 0;
-    float lo = pts.row(a).minCoeff(&imin);
-    float hi = pts.row(a).maxCoeff(&imax);
     if (o.extent_quantum > 0.0) {
       // Truncation toward zero, as the reference's cast to int32 does; the
       // arithmetic stays in float to reproduce its rounding.
       const float inv = static_cast<float>(1.0 / o.extent_quantum);
-      lo = std::trunc(lo * inv) / inv;
-      hi = std::trunc(hi * inv) / inv;
+      lo[a] = std::trunc(lo[a] * inv) / inv;
+      hi[a] = std::trunc(hi[a] * inv) / inv;
     }
-    n.min[a] = lo;
-    n.max[a] = hi;
-    n.argmin[a] = imin;
-    n.argmax[a] = imax;
+    n.min[a] = lo[a];
+    n.max[a] = hi[a];
   }
   const Eigen::Vector3f span = n.max - n.min;
   const float max_span = span.maxCoeff();
@@ -102,60 +114,72 @@ Eigen::Matrix3Xf gather_world_points(const Scene& scene, std::array<Eigen::Index
   }
   const Eigen::Index n0 = scene.objects[0].points.cols(), n1 = scene.objects[1].points.cols();
   Eigen::Matrix3Xf pts(3, n0 + n1);
-  pts.leftCols(n0) = scene.world_points(0);
-  pts.rightCols(n1) = scene.world_points(1);
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix3f r = scene.poses[i].rotation_matrix().cast<float>();
+    const Eigen::Vector3f t = scene.poses[i].translation.cast<float>();
+    auto dst = pts.middleCols(i == 0 ? 0 : n0, i == 0 ? n0 : n1);
+    dst.noalias() = r * scene.objects[i].points;
+    dst.colwise() += t;
+  }
   if (!pts.allFinite()) throw DataError("a point has a NaN or infinite coordinate");
   (*sizes)[0] = n0;
   (*sizes)[1] = n1;
   return pts;
 }
 
-// The forward pass shared by project() (with tape) and project_images().
-template <bool kTape>
-void forward(const ProjectionOptions& o, const Eigen::Matrix3Xf& pts,
-             const std::array<Eigen::Index, 2>& sizes, const Normalization& n, float* images,
-             Projection* tape_owner, std::vector<std::int32_t>* point_pixel,
-             std::vector<std::int32_t>* winner, std::vector<std::int32_t>* count) {
-  const int H = o.resolution;
-  const std::size_t plane = static_cast<std::size_t>(H) * H;
+// Where a point with scaled coordinates q lands in view v, and its depth
+// value. Forward and backward both use this, so the backward pass recomputes
+// exactly the forward's pixels instead of storing them.
+struct Landing {
+  int pixel;  // row * H + col
+  float value;
+};
+inline Landing land(const ViewAxes& va, const float* q, int H, float depth_bias) {
   const float inv_base = static_cast<float>(H - 1);
-  constexpr float kEmpty = std::numeric_limits<float>::infinity();
-  std::fill(images, images + 6 * plane, kEmpty);
-  const Eigen::Index total = pts.cols();
-  if constexpr (kTape) {
-    point_pixel->assign(3 * static_cast<std::size_t>(total), 0);
-    winner->assign(6 * plane, -1);
-    count->assign(6 * plane, 0);
-  }
+  auto read = [&](const AxisUse& a) { return a.inverted ? inv_base - q[a.axis] : q[a.axis]; };
   auto to_index = [H](float v) {
     // Round half to even (the default FE_TONEAREST mode), like tf.round.
     const long r = std::lrint(v);
     return static_cast<int>(std::clamp<long>(r, 0, H - 1));
   };
+  return {to_index(read(va.image_y)) * H + to_index(read(va.image_x)), read(va.depth) + depth_bias};
+}
+
+inline void scaled_point(const Eigen::Matrix3Xf& pts, Eigen::Index i, const Normalization& n,
+                         float* q) {
+  // Same operation order as the reference: p * s, then + shift.
+  for (int a = 0; a < 3; ++a) q[a] = pts(a, i) * n.scale + n.shift[a];
+}
+
+// The forward pass shared by project() (with the z-buffer winners as tape)
+// and project_images().
+template <bool kTape>
+void forward(const ProjectionOptions& o, const Eigen::Matrix3Xf& pts,
+             const std::array<Eigen::Index, 2>& sizes, const Normalization& n, float* images,
+             std::vector<std::int32_t>* winner) {
+  const int H = o.resolution;
+  const std::size_t plane = static_cast<std::size_t>(H) * H;
+  constexpr float kEmpty = std::numeric_limits<float>::infinity();
+  std::fill(images, images + 6 * plane, kEmpty);
+  if constexpr (kTape) winner->assign(6 * plane, -1);
   for (int object = 0; object < 2; ++object) {
     const Eigen::Index begin = object == 0 ? 0 : sizes[0];
-    const Eigen::Index end = object == 0 ? sizes[0] : total;
+    const Eigen::Index end = begin + sizes[object];
+    float* const views[3] = {images + object * plane, images + (2 + object) * plane,
+                             images + (4 + object) * plane};
     for (Eigen::Index i = begin; i < end; ++i) {
-      // Same operation order as the reference: p * s, then + shift.
-      const float q[3] = {pts(0, i) * n.scale + n.shift[0], pts(1, i) * n.scale + n.shift[1],
-                          pts(2, i) * n.scale + n.shift[2]};
+      float q[3];
+      scaled_point(pts, i, n, q);
       for (int v = 0; v < 3; ++v) {
-        const ViewAxes& va = kViews[v];
-        const float ix = va.image_x.inverted ? inv_base - q[va.image_x.axis] : q[va.image_x.axis];
-        const float iy = va.image_y.inverted ? inv_base - q[va.image_y.axis] : q[va.image_y.axis];
-        const float d = (va.depth.inverted ? inv_base - q[va.depth.axis] : q[va.depth.axis]) +
-                        o.depth_bias;
-        const int pixel = to_index(iy) * H + to_index(ix);
-        const std::size_t slot = (2 * v + object) * plane + pixel;
+        const Landing l = land(kViews[v], q, H, o.depth_bias);
+        float& cell = views[v][l.pixel];
         if constexpr (kTape) {
-          (*point_pixel)[static_cast<std::size_t>(v) * total + i] = pixel;
-          ++(*count)[slot];
-          if (d < images[slot]) {
-            images[slot] = d;
-            (*winner)[slot] = static_cast<std::int32_t>(i);
+          if (l.value < cell) {
+            cell = l.value;
+            (*winner)[(2 * v + object) * plane + l.pixel] = static_cast<std::int32_t>(i);
           }
         } else {
-          images[slot] = std::min(images[slot], d);
+          cell = std::min(cell, l.value);
         }
       }
     }
@@ -163,7 +187,6 @@ void forward(const ProjectionOptions& o, const Eigen::Matrix3Xf& pts,
   for (std::size_t k = 0; k < 6 * plane; ++k) {
     if (images[k] == kEmpty) images[k] = 0.0f;
   }
-  (void)tape_owner;
 }
 
 }  // namespace
@@ -215,8 +238,7 @@ Projection Projector::project(const Scene& scene) const {
   p.argmin_ = n.argmin;
   p.argmax_ = n.argmax;
   p.images_.resize(image_size());
-  forward<true>(options_, p.world_points_, p.object_sizes_, n, p.images_.data(), &p,
-                &p.point_pixel_, &p.winner_, &p.count_);
+  forward<true>(options_, p.world_points_, p.object_sizes_, n, p.images_.data(), &p.winner_);
   return p;
 }
 
@@ -224,7 +246,7 @@ void Projector::project_images(const Scene& scene, float* out) const {
   std::array<Eigen::Index, 2> sizes{};
   const Eigen::Matrix3Xf pts = gather_world_points(scene, &sizes);
   const Normalization n = normalize(pts, options_);
-  forward<false>(options_, pts, sizes, n, out, nullptr, nullptr, nullptr, nullptr);
+  forward<false>(options_, pts, sizes, n, out, nullptr);
 }
 
 void Projector::project_batch(const std::vector<Scene>& scenes, float* out) const {
@@ -298,32 +320,38 @@ ProjectionGradient Projector::backward(const Scene& scene, const Projection& pro
 
   // dL/dp' for every point (scaled frame).
   Eigen::Matrix3Xf g_scaled = Eigen::Matrix3Xf::Zero(3, total);
-  // Per channel and pixel, the image-axis gradient a single point receives.
-  std::vector<float> share_x(6 * plane), share_y(6 * plane);
-  for (std::size_t k = 0; k < 6 * plane; ++k) {
-    const std::int32_t c = projection.count_[k];
-    share_x[k] = c > 0 ? axis_grad.along_x[k] / static_cast<float>(c) : 0.0f;
-    share_y[k] = c > 0 ? axis_grad.along_y[k] / static_cast<float>(c) : 0.0f;
-  }
+  Normalization n{};
+  n.scale = projection.scale_;
+  n.shift = projection.shift_;
   const Eigen::Index n0 = projection.object_sizes_[0];
+  std::vector<std::int32_t> pixel_of(static_cast<std::size_t>(total));
+  std::vector<std::int32_t> count(2 * plane);
   for (int v = 0; v < 3; ++v) {
     const ViewAxes& va = kViews[v];
-    const float sx = axis_sign(va.image_x), sy = axis_sign(va.image_y);
-    const std::int32_t* pix = projection.point_pixel_.data() + static_cast<std::size_t>(v) * total;
+    // Each pixel's image-axis gradient is shared by the points that land in
+    // it: count them first.
+    std::fill(count.begin(), count.end(), 0);
     for (Eigen::Index i = 0; i < total; ++i) {
-      const int object = i < n0 ? 0 : 1;
-      const std::size_t slot = (2 * v + object) * plane + pix[i];
-      g_scaled(va.image_x.axis, i) += sx * share_x[slot];
-      g_scaled(va.image_y.axis, i) += sy * share_y[slot];
+      float q[3];
+      scaled_point(projection.world_points_, i, n, q);
+      const int pixel = land(va, q, H, options_.depth_bias).pixel;
+      pixel_of[static_cast<std::size_t>(i)] = pixel;
+      ++count[(i < n0 ? 0 : plane) + pixel];
+    }
+    const float sx = axis_sign(va.image_x), sy = axis_sign(va.image_y);
+    const float* gx = axis_grad.along_x.data() + 2 * v * plane;  // both objects' channels
+    const float* gy = axis_grad.along_y.data() + 2 * v * plane;
+    for (Eigen::Index i = 0; i < total; ++i) {
+      const std::size_t slot = (i < n0 ? 0 : plane) + pixel_of[static_cast<std::size_t>(i)];
+      const float share = 1.0f / static_cast<float>(count[slot]);
+      g_scaled(va.image_x.axis, i) += sx * share * gx[slot];
+      g_scaled(va.image_y.axis, i) += sy * share * gy[slot];
     }
     // Depth axis: the z-buffer winner of each pixel.
     const float sd = axis_sign(va.depth);
-    for (int object = 0; object < 2; ++object) {
-      const std::size_t base = (2 * v + object) * plane;
-      for (std::size_t k = 0; k < plane; ++k) {
-        const std::int32_t w = projection.winner_[base + k];
-        if (w >= 0) g_scaled(va.depth.axis, w) += sd * dL_dU[base + k];
-      }
+    for (std::size_t k = 2 * v * plane; k < 2 * (v + 1) * plane; ++k) {
+      const std::int32_t w = projection.winner_[k];
+      if (w >= 0) g_scaled(va.depth.axis, w) += sd * dL_dU[k];
     }
   }
 

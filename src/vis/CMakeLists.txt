@@ -1,1 +1,1 @@
-target_sources(spatialrel PRIVATE)
+target_sources(spatialrel PRIVATE figure.cpp)
