@@ -121,6 +121,71 @@ struct PcdHeader {
   PcdData data = PcdData::kAscii;
 };
 
+// PCL's ASCII parser reads a word that is no number as 0 and wraps integers
+// that overflow their field (257 in a uint8 label becomes 1), and a short line
+// shifts every later value. So the body is checked here, line by line: the
+// first `points` non-empty lines must hold one number per value, each fitting
+// its field's type.
+void check_ascii_body(const std::string& path, std::size_t data_offset, std::uint64_t points,
+                      const std::vector<std::string>& fields,
+                      const std::vector<std::uint64_t>& sizes, const std::vector<char>& types,
+                      const std::vector<std::uint64_t>& counts) {
+  // Per value: the field it belongs to.
+  std::vector<std::size_t> field_of;
+  for (std::size_t f = 0; f < fields.size(); ++f) field_of.insert(field_of.end(), counts[f], f);
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(data_offset));
+  if (!in) throw IoError(path, "cannot read the point data");
+  std::uint64_t line_no = 0, seen = 0;
+  std::string line;
+  std::vector<std::string> words;
+  while (seen < points && std::getline(in, line)) {
+    ++line_no;
+    words.clear();
+    std::size_t i = 0;
+    while (true) {
+      i = line.find_first_not_of(" \t\r", i);
+      if (i == std::string::npos) break;
+      const std::size_t j = line.find_first_of(" \t\r", i);
+      words.push_back(line.substr(i, j == std::string::npos ? std::string::npos : j - i));
+      if (j == std::string::npos) break;
+      i = j;
+    }
+    if (words.empty()) continue;
+    const std::string where = "ASCII PCD point " + std::to_string(seen) + " (data line " +
+                              std::to_string(line_no) + ")";
+    if (words.size() != field_of.size()) {
+      throw FormatError(path, where + " has " + std::to_string(words.size()) +
+                                  " values, the header says " + std::to_string(field_of.size()));
+    }
+    for (std::size_t k = 0; k < words.size(); ++k) {
+      const std::size_t f = field_of[k];
+      char* end = nullptr;
+      const double v = std::strtod(words[k].c_str(), &end);
+      if (end == words[k].c_str() || *end != '\0') {
+        throw FormatError(path, where + ": " + quote(words[k]) + " is not a number");
+      }
+      if (types[f] == 'F') continue;
+      // Integer fields: the value must be a whole number within the type.
+      const double bits = 8.0 * static_cast<double>(sizes[f]);
+      const double lo = types[f] == 'U' ? 0.0 : -std::ldexp(1.0, static_cast<int>(bits) - 1);
+      const double hi = types[f] == 'U' ? std::ldexp(1.0, static_cast<int>(bits)) - 1
+                                        : std::ldexp(1.0, static_cast<int>(bits) - 1) - 1;
+      if (!(v >= lo && v <= hi) || v != std::floor(v)) {
+        throw FormatError(path, where + ": " + quote(words[k]) + " does not fit field '" +
+                                    fields[f] + "' (" + std::string(1, types[f]) +
+                                    std::to_string(sizes[f]) + ")");
+      }
+    }
+    ++seen;
+  }
+  if (in.bad()) throw IoError(path, "read failed");
+  if (seen < points) {
+    throw FormatError(path, "truncated ASCII PCD: header promises " + std::to_string(points) +
+                                " points, the body holds " + std::to_string(seen));
+  }
+}
+
 // Parses and checks a PCD header (v0.5 to v0.7) against the size of the file.
 PcdHeader check_pcd_header(const std::string& path) {
   const std::uint64_t size = file_size_of(path);
@@ -262,6 +327,7 @@ PcdHeader check_pcd_header(const std::string& path) {
                                     std::to_string(values) + " values but the body has only " +
                                     std::to_string(body) + " bytes");
       }
+      check_ascii_body(path, data_offset, h.points, h.fields, sizes, types, counts);
       break;
   }
   return h;

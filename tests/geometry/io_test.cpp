@@ -174,6 +174,7 @@ TEST_F(IoTest, SaveSceneWritesBinaryByDefault) {
 struct LabelType {
   std::string size, type;
 };
+void PrintTo(const LabelType& t, std::ostream* os) { *os << t.type << t.size; }
 class SceneLabelTypeTest : public IoTest, public ::testing::WithParamInterface<LabelType> {};
 
 TEST_P(SceneLabelTypeTest, AsciiLabelOfAnyNumericType) {
@@ -291,6 +292,19 @@ TEST_F(IoTest, GarbageAndNonPcdFilesAreFormatErrors) {
        "HEIGHT 1\nPOINTS 3\nDATA ascii\n0 0 0 0\n1 1 1 1\n"},
       {"truncated_ascii.pcd", pcd_header("x y z label", "4 4 4 4", "F F F F", 100, "ascii") +
                                   "0 0 0 0\n1 1 1 1\n"},
+      // Enough bytes for the promised 3 points, but only 2 lines.
+      {"few_lines.pcd", pcd_header("x y z label", "4 4 4 4", "F F F F", 3, "ascii") +
+                            "0.000000000001 0.00000000001 0.000000000001 0\n"
+                            "1.00000000000001 1.0000000000001 1.000000000001 1\n"},
+      {"short_line.pcd", pcd_header("x y z label", "4 4 4 4", "F F F F", 3, "ascii") +
+                             "0.5 0.5 0.5 0\n1 1 1\n1.5 1.5 1.5 1\n"},
+      // PCL would read words as 0 and wrap 257 into a uint8 label of 1.
+      {"words.pcd", pcd_header("x y z label", "4 4 4 4", "F F F F", 2, "ascii") +
+                        "a b c d\ne f g h\n"},
+      {"label_overflow.pcd", pcd_header("x y z label", "4 4 4 1", "F F F U", 2, "ascii") +
+                                 "0 0 0 0\n1 1 1 257\n"},
+      {"label_fraction.pcd", pcd_header("x y z label", "4 4 4 4", "F F F I", 2, "ascii") +
+                                 "0 0 0 0\n1 1 1 0.5\n"},
   };
   for (const auto& [name, bytes] : cases) {
     SCOPED_TRACE(name);
@@ -766,6 +780,39 @@ TEST_F(IoTest, GltfWithEmbeddedBufferAndNodeTransform) {
   EXPECT_NEAR(std::abs(signed_volume(load_mesh(p))), 1.0 / 6.0, 1e-6);
 }
 
+// The same tetrahedron as a binary glTF: a JSON chunk and a BIN chunk.
+TEST_F(IoTest, GlbLoads) {
+  const float positions[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const std::uint16_t indices[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  std::string bin(reinterpret_cast<const char*>(positions), sizeof(positions));
+  bin.append(reinterpret_cast<const char*>(indices), sizeof(indices));
+  std::string json = R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+  "nodes": [{"mesh": 0}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+  "buffers": [{"byteLength": 72}],
+  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                  {"buffer": 0, "byteOffset": 48, "byteLength": 24}],
+  "accessors": [
+    {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+     "min": [0, 0, 0], "max": [1, 1, 1]},
+    {"bufferView": 1, "componentType": 5123, "count": 12, "type": "SCALAR"}]})";
+  while (json.size() % 4 != 0) json += ' ';
+  while (bin.size() % 4 != 0) bin += '\0';
+  auto u32 = [](std::uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+  const std::string glb = u32(0x46546C67) + u32(2) +
+                          u32(static_cast<std::uint32_t>(12 + 8 + json.size() + 8 + bin.size())) +
+                          u32(static_cast<std::uint32_t>(json.size())) + u32(0x4E4F534A) + json +
+                          u32(static_cast<std::uint32_t>(bin.size())) + u32(0x004E4942) + bin;
+  ObjectLoadSummary s;
+  const TriangleMesh m = load_mesh(write("tetra.glb", glb), &s);
+  EXPECT_EQ(s.format, "mesh:glb");
+  EXPECT_EQ(m.faces.cols(), 4);
+  EXPECT_NEAR(m.surface_area(), 1.5 + std::sqrt(3.0) / 2.0, 1e-6);
+  // A GLB cut short is refused.
+  const std::string cut = write("cut.glb", glb.substr(0, glb.size() - 30));
+  expect_error<FormatError>([&] { load_mesh(cut); }, cut);
+}
+
 TEST_F(IoTest, ColladaTriangleLoads) {
   const std::string dae = R"(<?xml version="1.0" encoding="utf-8"?>
 <COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
@@ -808,6 +855,11 @@ TEST_F(IoTest, ColladaTriangleLoads) {
   EXPECT_EQ(sq.size(), 1600);
   // Z_UP is kept as the file states it: the square lies in z = 0.
   EXPECT_LT(sq.points.row(2).cwiseAbs().maxCoeff(), 1e-6f);
+  // assimp applies COLLADA's <unit>: a file in centimetres comes out in metres.
+  std::string cm = dae;
+  cm.replace(cm.find("meter=\"1\""), 9, "meter=\"0.01\"");
+  const TriangleMesh small = load_mesh(write("square_cm.dae", cm));
+  EXPECT_NEAR(small.surface_area(), 4e-4, 1e-9);
 }
 
 TEST_F(IoTest, BadMeshFiles) {
