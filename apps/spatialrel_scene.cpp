@@ -46,8 +46,9 @@ world at its pose.
   -h, --help                     this text
 
 Example:
+  # a small can standing inside the bowl (whose inner bottom is at 4 mm)
   spatialrel_scene data/objects/bowl.obj data/objects/can.obj -o scene.pcd \
-      --pose1 0,0,0.01
+      --fit1 0.06 --pose1 0,0,0.004
 )";
 
 spatialrel::UpAxis parse_up(const std::string& flag, const std::string& v) {

@@ -359,14 +359,42 @@ TEST_F(IoTest, MissingFileDirectoryAndFifoAreIoErrors) {
   expect_error<IoError>([&] { load_object(fifo); }, fifo);
 }
 
+// Returns how loading `file` fails for the current user: 0 for an IoError
+// about permission, 1 for another error, 2 for none.
+int load_outcome(const std::string& file) {
+  try {
+    load_scene(file);
+  } catch (const IoError& e) {
+    return std::string(e.what()).find("permission") != std::string::npos ? 0 : 1;
+  } catch (...) {
+    return 1;
+  }
+  return 2;
+}
+
 TEST_F(IoTest, UnreadableFileIsAnIoError) {
   const std::string p = write("locked.pcd", ascii_scene({"0 0 0 0", "1 1 1 1"}));
   ASSERT_EQ(::chmod(p.c_str(), 0), 0);
-  if (std::ifstream(p).good()) {
-    GTEST_SKIP() << "running with privileges that read chmod 000 files (root)";
+  if (::geteuid() != 0) {
+    EXPECT_EQ(load_outcome(p), 0);
+    expect_error<IoError>([&] { load_object(p); }, p);
+    return;
   }
-  EXPECT_THAT(expect_error<IoError>([&] { load_scene(p); }, p), HasSubstr("permission"));
-  expect_error<IoError>([&] { load_object(p); }, p);
+  // Root reads anything; try as an unprivileged user in a child process.
+  ::chmod(dir_.c_str(), 0755);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    if (::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(3);
+    struct stat st;
+    if (::stat(p.c_str(), &st) != 0) ::_exit(3);  // the temp folder is closed to that user
+    ::_exit(load_outcome(p));
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 3) GTEST_SKIP() << "cannot test permissions as an unprivileged user here";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "0 = IoError naming the permission problem";
 }
 
 TEST_F(IoTest, FailedSaveLeavesNoFileBehind) {
