@@ -29,10 +29,12 @@ enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
 
 // Reads a scene file. Each object's frame is put at the centroid of its points
 // with identity rotation (pose.translation = centroid), so rotations act about
-// the object's centre. Throws IoError / FormatError / DataError naming `path`.
+// the object's centre; the objects are named "<file stem>#0" and "#1".
+// Throws IoError / FormatError / DataError naming `path`.
 Scene load_scene(const std::string& path);
 
-// Writes the world-frame points of both objects with their labels.
+// Writes the world-frame points of both objects (float x y z, uint32 label)
+// after Scene::validate. Throws DataError / IoError; never leaves a partial file.
 void save_scene(const std::string& path, const Scene& scene,
                 PcdEncoding encoding = PcdEncoding::kBinary);
 
@@ -46,9 +48,10 @@ struct TriangleMesh {
   double surface_area() const;
 };
 
-// Uniform sampling by area: about area / spacing^2 points (at least one per
+// Uniform sampling by area: round(area / spacing^2) points (at least one per
 // mesh), drawn with a generator seeded by `seed` so the same inputs give the
-// same cloud. Throws DataError for an empty mesh or zero area and OptionsError
+// same cloud on every platform. Points are spread systematically over the
+// cumulative area, so each triangle gets the floor or ceiling of its share. Throws DataError for an empty mesh or zero area and OptionsError
 // when spacing <= 0 or the count would exceed `max_points`.
 Eigen::Matrix3Xf sample_surface(const TriangleMesh& mesh, double spacing, std::uint64_t seed,
                                 std::size_t max_points = 5'000'000);
@@ -62,13 +65,17 @@ enum class ObjectOrigin {
   kBoundingBoxBottom  // centre of the bottom face of the bounding box (after up-axis fix)
 };
 
+// Applied in this order: up axis, then scale (or fit_to_size), then origin;
+// a mesh is sampled last, so point_spacing is in the final units.
 struct ObjectLoadOptions {
   // Meshes are sampled at this spacing (units after scaling; the Freiburg
-  // clouds use 1 mm = 0.001).
+  // clouds use 1 mm = 0.001). point_spacing, seed and max_points concern
+  // meshes only: clouds are used point for point.
   double point_spacing = 0.002;
   std::uint64_t seed = 1;
+  // A mesh whose area / point_spacing^2 exceeds this is refused (OptionsError).
   std::size_t max_points = 2'000'000;
-  // Applied first: coordinates are multiplied by this factor.
+  // Coordinates are multiplied by this factor.
   double scale = 1.0;
   // If > 0, scale so that the largest bounding-box side has this length
   // (replaces `scale`).
@@ -81,21 +88,29 @@ struct ObjectLoadOptions {
 };
 
 struct ObjectLoadSummary {
-  std::string format;             // "pcd", "ply-cloud", "mesh:obj", ...
+  std::string format;             // "pcd", "ply-cloud", "mesh:obj", "mesh:stl", "mesh:ply", ...
   std::size_t source_vertices = 0;
   std::size_t source_faces = 0;   // 0 for clouds
   double surface_area = 0.0;      // meshes, after scaling
   double applied_scale = 1.0;
-  std::vector<std::string> warnings;  // e.g. "material file 'x.mtl' not found; geometry only"
+  // One line each, starting with the file, e.g.
+  // "a/b.obj: material file 'b.mtl' not found; loaded the geometry only".
+  std::vector<std::string> warnings;
 };
 
 // Reads a point cloud (PCD, PLY without faces) or a mesh (OBJ, STL, PLY with
 // faces, DAE, glTF/GLB, anything assimp reads) and returns the object's points
-// in its frame after the options' scale, up axis and origin.
+// in its frame after the options' scale, up axis and origin. A PLY file is a
+// mesh when its header announces at least one face. Mesh files keep their own
+// axes (assimp's COLLADA up-axis conversion is off; its <unit> scale applies);
+// node transforms of DAE/glTF scene graphs are applied. `name` is the file's
+// stem. Throws IoError / FormatError / DataError naming `path`, OptionsError.
 ObjectCloud load_object(const std::string& path, const ObjectLoadOptions& options = {},
                         ObjectLoadSummary* summary = nullptr);
 
-// Reads a mesh file as triangles (no sampling, no options applied).
+// Reads a mesh file as triangles (no sampling, no options applied). Points
+// and lines in the file are skipped (with a warning); a file without
+// triangles is a DataError.
 TriangleMesh load_mesh(const std::string& path, ObjectLoadSummary* summary = nullptr);
 
 // Writes an object's points as a PCD with fields x y z.
