@@ -33,6 +33,8 @@ namespace fs = std::filesystem;
 
 // Headers larger than this are not headers.
 constexpr std::size_t kMaxHeaderBytes = 1 << 20;
+// No real cloud has more values per point (a 308-bin FPFH histogram has 308).
+constexpr std::uint64_t kMaxValuesPerPoint = 1 << 16;
 
 std::uint64_t file_size_of(const std::string& path) {
   std::error_code ec;
@@ -260,18 +262,24 @@ PcdHeader check_pcd_header(const std::string& path) {
       throw FormatError(path, "PCD header: field '" + h.fields[i] + "' has unsupported type " +
                                   std::string(1, t) + std::to_string(s));
     }
-    if (counts[i] == 0 || counts[i] > 1'000'000) {
+    if (counts[i] == 0 || counts[i] > kMaxValuesPerPoint) {
       throw FormatError(path, "PCD header: field '" + h.fields[i] + "' has COUNT " +
                                   std::to_string(counts[i]));
     }
     point_size += s * counts[i];
     values += counts[i];
+    // Bounds every product below (points < 2^32, point_size < 2^20).
+    if (values > kMaxValuesPerPoint) {
+      throw FormatError(path, "PCD header: more than " + std::to_string(kMaxValuesPerPoint) +
+                                  " values per point");
+    }
   }
   if (!has_width) throw FormatError(path, "PCD header has no WIDTH line");
   constexpr std::uint64_t kU32 = std::numeric_limits<std::uint32_t>::max();
   if (width > kU32 || height > kU32 || (height != 0 && width > kU32 / height)) {
-    throw FormatError(path, "PCD header: WIDTH " + std::to_string(width) + " x HEIGHT " +
-                                std::to_string(height) + " is too large");
+    throw FormatError(path, "PCD header promises WIDTH " + std::to_string(width) +
+                                " x HEIGHT " + std::to_string(height) +
+                                " points, more than a PCD file can hold (2^32 - 1)");
   }
   const std::uint64_t wh = width * height;
   if (has_points && points != wh) {

@@ -286,6 +286,8 @@ TEST_F(IoTest, GarbageAndNonPcdFilesAreFormatErrors) {
       {"text.pcd", "hello world\nthis is not a point cloud\n"},
       {"no_data_line.pcd", "VERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F F\n"},
       {"bad_type.pcd", pcd_header("x y z label", "4 4 4 3", "F F F F", 1, "ascii") + "0 0 0 0\n"},
+      {"huge_count.pcd", "VERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F F\n"
+                         "COUNT 1 1 1 100000\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n"},
       {"bad_encoding.pcd", pcd_header("x y z label", "4 4 4 4", "F F F F", 1, "zip") + "0 0 0 0"},
       {"points_mismatch.pcd",
        "VERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 2\n"
@@ -335,7 +337,7 @@ TEST_F(IoTest, HugePointCountFailsFastWithoutAllocating) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::string what = expect_error<FormatError>([&] { load_scene(p); }, p);
     EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
-    EXPECT_THAT(what, ::testing::AnyOf(HasSubstr("promises"), HasSubstr("too large")));
+    EXPECT_THAT(what, HasSubstr("promises"));
   }
   // The compressed header's own sizes are checked too: a tiny body cannot
   // unpack to gigabytes.
