@@ -1,1 +1,26 @@
-target_sources(spatialrel PRIVATE)
+# The metric network G_W (SPEC section 4): layers, network, losses,
+# optimisers, model files.
+target_sources(spatialrel PRIVATE
+  architecture.cpp
+  engine.cpp
+  kernels_dispatch.cpp
+  kernels_generic.cpp
+  kernels_avx2.cpp
+  kernels_avx512.cpp
+  layers.cpp
+  loss.cpp
+  model_file.cpp
+  network.cpp
+  optimizer.cpp)
+
+# The kernels are compiled once per instruction set and chosen at run time
+# (kernels_dispatch.cpp), so the portable default build is fast on AVX-512
+# machines too. -ffp-contract=fast lets a*b+c become one FMA (ISO C++ mode
+# turns contraction off by default). Source properties are directory-scoped,
+# hence TARGET_DIRECTORY (the library is defined in src/).
+set_source_files_properties(kernels_generic.cpp TARGET_DIRECTORY spatialrel PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=fast")
+set_source_files_properties(kernels_avx2.cpp TARGET_DIRECTORY spatialrel PROPERTIES
+  COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=fast")
+set_source_files_properties(kernels_avx512.cpp TARGET_DIRECTORY spatialrel PROPERTIES
+  COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-ffp-contract=fast")

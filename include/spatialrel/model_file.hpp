@@ -1,0 +1,53 @@
+// Model files: a trained metric network with everything needed to use it or
+// to resume its training.
+//
+// Format (version 1, all numbers little-endian):
+//   "SRNETMDL" magic (8 bytes), u32 format version, u32 reserved (0),
+//   u64 payload size, payload, u64 FNV-1a-64 checksum of all bytes before it.
+//   The payload holds, in order: the architecture (resolution, views,
+//   channels, input normalisation, both layer lists), a key/value block of
+//   settings (strings; e.g. the projection options the network was trained
+//   with), the training metadata, the moving distance mean, the weights
+//   (float32) and, optionally, the optimiser's options and state.
+// Loading checks the magic, the version, the sizes (before allocating), the
+// checksum, the architecture and that the weights fit it; any failure
+// raises FormatError (IoError for an unreadable file) naming the file.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "spatialrel/network.hpp"
+#include "spatialrel/optimizer.hpp"
+
+namespace spatialrel {
+
+struct TrainingMetadata {
+  std::string dataset;           // free text, e.g. the dataset root's name
+  std::uint64_t iterations = 0;  // training steps done
+  std::uint64_t seed = 0;        // the training run's seed
+};
+
+struct ModelFile {
+  static constexpr std::uint32_t kFormatVersion = 1;
+
+  Network network;
+  // Key/value settings, e.g. "projection.resolution" -> "100". Keys and
+  // values are arbitrary strings (at most 1 MiB each).
+  std::map<std::string, std::string> settings;
+  TrainingMetadata training;
+  std::optional<Optimizer> optimizer;
+};
+
+// Writes through a temporary file renamed over `path` (never a half-written
+// file). Throws IoError.
+void save_model(const std::string& path, const ModelFile& model);
+
+// Throws IoError / FormatError with what() = "path: problem".
+ModelFile load_model(const std::string& path);
+// The same, and FormatError unless the file's architecture equals `expected`.
+ModelFile load_model(const std::string& path, const NetworkArchitecture& expected);
+
+}  // namespace spatialrel

@@ -1,0 +1,194 @@
+// The metric network G_W of Jund et al. 2018 (paper Sec. IV-A, Fig. 4;
+// SPEC section 4): a sibling network that maps the three depth projections
+// of a scene to an embedding; the distance between two scenes is the
+// Euclidean distance of their embeddings.
+//
+// Input convention (SPEC section 2): one scene is views * channels_per_view
+// planes of resolution x resolution RAW projection values (object depth +
+// 100, empty pixels 0), in the order [U0 o_m, U0 o_n, U1 o_m, U1 o_n, U2 o_m,
+// U2 o_n], row-major within a plane. A batch is a matrix with one scene per
+// column (input_size() rows). The network itself applies the normalisation
+// value * input_scale + input_offset, so every input gradient it returns is
+// with respect to the raw projection values.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace spatialrel {
+
+// One entry of an architecture's layer list.
+struct LayerSpec {
+  enum class Type {
+    kConv,     // 2-D convolution, stride 1, SAME padding, square kernel
+    kElu,      // ELU, alpha = 1
+    kMaxPool,  // 2x2 max-pooling, stride 2, SAME (ceil) border
+    kDense,    // fully connected
+    kDropout,  // inverted dropout, active in training only
+  };
+  Type type = Type::kConv;
+  int units = 0;    // conv: filters; dense: outputs
+  int kernel = 0;   // conv: kernel size
+  double rate = 0;  // dropout: probability of dropping a unit
+
+  static LayerSpec Conv(int filters, int kernel) { return {Type::kConv, filters, kernel, 0}; }
+  static LayerSpec Elu() { return {Type::kElu, 0, 0, 0}; }
+  static LayerSpec MaxPool() { return {Type::kMaxPool, 0, 0, 0}; }
+  static LayerSpec Dense(int units) { return {Type::kDense, units, 0, 0}; }
+  static LayerSpec Dropout(double rate) { return {Type::kDropout, 0, 0, rate}; }
+  bool operator==(const LayerSpec& o) const {
+    return type == o.type && units == o.units && kernel == o.kernel && rate == o.rate;
+  }
+  bool operator!=(const LayerSpec& o) const { return !(*this == o); }
+};
+
+// The network as data. `view_layers` is the sub-network applied to every
+// view with shared weights: blocks of Conv, optionally followed by Elu, then
+// optionally MaxPool. The views' outputs are concatenated (view-major, then
+// channel, row, column) and `fusion_layers` follow: blocks of Dense,
+// optionally Elu, optionally Dropout. The last Dense gives the embedding.
+struct NetworkArchitecture {
+  int resolution = 100;
+  int views = 3;
+  int channels_per_view = 2;
+  std::vector<LayerSpec> view_layers;
+  std::vector<LayerSpec> fusion_layers;
+  double input_scale = 1.0 / 255.0;
+  double input_offset = -0.0138672649823;  // minus the reference code's data mean
+
+  // The paper's network (SPEC section 4): conv 32@10, 42@8, 64@6, 64@4, 128@4
+  // each with ELU and max-pooling, conv 128@4 and 128@2 with ELU, then dense
+  // 64 with ELU and dropout 0.5. Other resolutions keep the same layers.
+  static NetworkArchitecture Paper(int resolution = 100);
+
+  bool IsValid(std::string* why) const;
+  int input_channels() const { return views * channels_per_view; }
+  std::ptrdiff_t input_size() const {
+    return static_cast<std::ptrdiff_t>(input_channels()) * resolution * resolution;
+  }
+  // Output size of the last Dense (0 for an invalid architecture).
+  int embedding_size() const;
+  // Multiply-adds x 2 of one scene's forward pass.
+  double forward_flops() const;
+  // One line per layer, e.g. "conv 32@10x10 100x100 -> 100x100".
+  std::string Describe() const;
+
+  bool operator==(const NetworkArchitecture& o) const;
+  bool operator!=(const NetworkArchitecture& o) const { return !(*this == o); }
+};
+
+// The loss on a triplet (anchor, positive, negative) with embedding
+// distances d+ = |e_a - e_p|, d- = |e_a - e_n|, averaged over the batch.
+struct LossOptions {
+  enum class Type {
+    // Paper eq. (4): C = 1/2 d+^2 + 1/2 max(0, margin - d-)^2. It bounds the
+    // distances, so one imitation step size fits every trained model.
+    kPaperHinge,
+    // The reference code's softmax-ratio loss (Hoffer et al. 2015, SPEC
+    // section 5): with (p+, p-) = softmax(d+, d-), C = (p+ - p- + 1)^2.
+    kSoftmaxRatio,
+  };
+  Type type = Type::kPaperHinge;
+  double margin = 1.0;
+  bool IsValid(std::string* why) const;
+};
+
+struct TripletStats {
+  int triplets = 0;
+  double loss = 0;
+  double mean_positive_distance = 0;
+  double mean_negative_distance = 0;
+  double accuracy = 0;  // share of triplets with d+ < d-
+};
+
+// Loss of a batch of triplets and its gradient with respect to the
+// embeddings. `embeddings` holds 3 * T columns: anchor, positive, negative of
+// triplet 0, then triplet 1, ... `gradient` (may be null) gets dC/de, same
+// shape.
+TripletStats triplet_loss(const LossOptions& options, const Eigen::MatrixXf& embeddings,
+                          Eigen::MatrixXf* gradient);
+TripletStats triplet_loss(const LossOptions& options, const Eigen::MatrixXd& embeddings,
+                          Eigen::MatrixXd* gradient);
+
+// Activations of one forward pass, kept for an input gradient. Opaque;
+// filled by Network::embed(scenes, &tape).
+class ForwardTape {
+ public:
+  ForwardTape();
+  ~ForwardTape();
+  ForwardTape(ForwardTape&&) noexcept;
+  ForwardTape& operator=(ForwardTape&&) noexcept;
+  struct Impl;
+
+ private:
+  friend class Network;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The sibling network with its weights and the moving mean of training
+// distances. All const member functions are safe to call from several
+// threads at once (each call has its own workspace; there is no global
+// mutable state). Parallelism inside a call uses OpenMP (OMP_NUM_THREADS).
+class Network {
+ public:
+  // The paper's architecture at 100 x 100, initialised with seed 1.
+  Network();
+  // Weights Gaussian with variance 2.1 / fan_in (SPEC section 4), biases 0,
+  // from a generator seeded with `seed` (deterministic on every platform).
+  // Throws OptionsError for an invalid architecture.
+  explicit Network(const NetworkArchitecture& architecture, std::uint64_t seed = 1);
+  Network(const Network&);
+  Network& operator=(const Network&);
+  Network(Network&&) noexcept;
+  Network& operator=(Network&&) noexcept;
+  ~Network();
+
+  const NetworkArchitecture& architecture() const;
+  std::ptrdiff_t parameter_count() const;
+  // All weights and biases, layer by layer (conv: weights in
+  // [out][in][ky][kx] order, then biases; dense: weights [out][in], biases).
+  const Eigen::VectorXf& parameters() const;
+  void set_parameters(const Eigen::VectorXf& parameters);
+
+  // Inference: embeddings (embedding_size() x N) of N scenes, dropout off.
+  Eigen::MatrixXf embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes) const;
+  // The same, keeping the activations in `tape` for input_gradient().
+  Eigen::MatrixXf embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes, ForwardTape* tape) const;
+  // dL/d(raw scenes) (input_size() x N) from dL/d(embeddings) of the tape's
+  // pass. Computes no weight gradients (the imitator's entry point).
+  Eigen::MatrixXf input_gradient(const ForwardTape& tape,
+                                 const Eigen::Ref<const Eigen::MatrixXf>& dembeddings) const;
+
+  // Training: forward with dropout (mask drawn from `dropout_seed`), the
+  // loss on 3 * T scene columns (anchor, positive, negative, ...) and the
+  // gradient of the mean loss with respect to parameters() in `gradient`.
+  TripletStats triplet_gradient(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
+                                const LossOptions& loss, std::uint64_t dropout_seed,
+                                Eigen::VectorXf* gradient) const;
+
+  // The moving mean of training distances (d+ and d- averaged, SPEC
+  // section 4); 1 before any update. Imitation divides distances by it.
+  double distance_mean() const;
+  std::uint64_t distance_mean_updates() const;
+  // mean <- momentum * mean + (1 - momentum) * batch_mean; the first update
+  // sets mean = batch_mean.
+  void update_distance_mean(double batch_mean, double momentum);
+  void set_distance_mean(double mean, std::uint64_t updates);
+  // |a - b| / distance_mean().
+  double normalized_distance(const Eigen::Ref<const Eigen::VectorXf>& a,
+                             const Eigen::Ref<const Eigen::VectorXf>& b) const;
+
+  // Name of the kernel set in use ("avx512", "avx2" or "generic").
+  static const char* kernel_isa();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace spatialrel

@@ -1,0 +1,354 @@
+#include "nn/engine.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "nn/random.hpp"
+#include "spatialrel/error.hpp"
+
+namespace spatialrel::nn {
+
+namespace {
+
+// Runs fn(c0, c1) over channel ranges, split over the OpenMP team when
+// `parallel`.
+template <typename Fn>
+void for_channels(bool parallel, int channels, const Fn& fn) {
+  if (!parallel || channels < 2) {
+    fn(0, channels);
+    return;
+  }
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < channels; ++c) fn(c, c + 1);
+}
+
+// Channel range [c0, c1) of a layout, as a layout of its own.
+PlaneLayout shifted(PlaneLayout l, int c0) {
+  l.offset += c0 * l.plane;
+  return l;
+}
+
+// Whole images per thread pay off once there are enough images to share.
+bool images_in_parallel(std::ptrdiff_t images) {
+  const int threads = omp_get_max_threads();
+  return threads > 1 && images >= 2 * threads;
+}
+
+}  // namespace
+
+template <typename S>
+Engine<S>::Engine(const NetworkArchitecture& arch) : arch_(arch) {
+  std::string why;
+  if (!compile_plan(arch_, &plan_, &why)) throw OptionsError("network architecture: " + why);
+  params_ = Vec::Zero(plan_.parameters);
+  packed_.assign(plan_.packed_size, S(0));
+}
+
+template <typename S>
+void Engine<S>::set_parameters(const Vec& p) {
+  SPATIALREL_CHECK(p.size() == plan_.parameters, "parameter vector of the wrong size");
+  params_ = p;
+  for (const ConvStage& s : plan_.conv) {
+    const ConvGeometry& g = s.geo;
+    pack_conv_weights(params_.data() + s.weight_offset, g.co, g.ci, g.k, false,
+                      packed_.data() + s.packed_offset);
+    pack_conv_weights(params_.data() + s.weight_offset, g.co, g.ci, g.k, true,
+                      packed_.data() + s.packed_flip_offset);
+  }
+}
+
+template <typename S>
+void Engine<S>::initialize(std::uint64_t seed) {
+  Random rng(seed);
+  Vec p = Vec::Zero(plan_.parameters);
+  // He-style initialisation with the reference code's factor: N(0, 2.1 / fan_in).
+  auto fill = [&](std::ptrdiff_t offset, std::ptrdiff_t count, double fan_in) {
+    const double sd = std::sqrt(2.1 / fan_in);
+    for (std::ptrdiff_t i = 0; i < count; ++i) p[offset + i] = static_cast<S>(sd * rng.gaussian());
+  };
+  for (const ConvStage& s : plan_.conv) {
+    const ConvGeometry& g = s.geo;
+    fill(s.weight_offset, s.bias_offset - s.weight_offset, double(g.ci) * g.k * g.k);
+  }
+  for (const DenseStage& d : plan_.dense) fill(d.weight_offset, d.bias_offset - d.weight_offset, d.in);
+  set_parameters(p);
+}
+
+template <typename S>
+void Engine<S>::forward_image(const S* raw, S* arena, S* features, bool parallel) const {
+  const KernelTable<S>& K = kernels<S>();
+  const int R = arch_.resolution;
+  const std::size_t L = plan_.conv.size();
+  {
+    const ConvGeometry& g = plan_.conv[0].geo;
+    S* in = arena + plan_.conv[0].arena_in;
+    std::fill_n(in, g.ci * g.in_plane, S(0));
+    const PlaneLayout li = g.input_layout();
+    const S scale = static_cast<S>(arch_.input_scale), offset = static_cast<S>(arch_.input_offset);
+    for (int c = 0; c < g.ci; ++c)
+      for (int y = 0; y < R; ++y)
+        for (int x = 0; x < R; ++x) in[li.at(c, y, x)] = raw[(c * R + y) * R + x] * scale + offset;
+  }
+  for (std::size_t l = 0; l < L; ++l) {
+    const ConvStage& s = plan_.conv[l];
+    const ConvGeometry& g = s.geo;
+    S* out = arena + s.arena_out;
+    ConvArgs<S> a;
+    a.in = arena + s.arena_in;
+    a.in_plane = g.in_plane;
+    a.ci = g.ci;
+    a.kernel = g.k;
+    a.row = g.Wp;
+    a.packed_w = packed_.data() + s.packed_offset;
+    a.bias = params_.data() + s.bias_offset;
+    a.co = g.co;
+    a.out = out;
+    a.out_plane = g.positions;
+    a.positions = g.positions;
+    a.parallel = parallel;
+    K.conv(a);
+    S* dest;
+    PlaneLayout ld;
+    if (l + 1 < L) {
+      const ConvStage& n = plan_.conv[l + 1];
+      dest = arena + n.arena_in;
+      std::fill_n(dest, n.geo.ci * n.geo.in_plane, S(0));
+      ld = n.geo.input_layout();
+    } else {
+      dest = features;
+      ld = dense_layout(s.out_h, s.out_w);
+    }
+    const PlaneLayout lo = g.output_layout();
+    for_channels(parallel, g.co, [&](int c0, int c1) {
+      if (s.elu) K.elu(out + c0 * g.positions, (c1 - c0) * g.positions);
+      if (s.pool) {
+        maxpool_forward(out, shifted(lo, c0), c1 - c0, g.H, g.W, dest, shifted(ld, c0));
+      } else {
+        copy_planes(out, shifted(lo, c0), c1 - c0, g.H, g.W, dest, shifted(ld, c0));
+      }
+    });
+  }
+}
+
+template <typename S>
+void Engine<S>::backward_image(const S* arena, const S* dfeatures, S* draw, S* dparams,
+                               S* scratch_a, S* scratch_b, bool parallel) const {
+  const KernelTable<S>& K = kernels<S>();
+  const int L = static_cast<int>(plan_.conv.size());
+  const S* dnext = dfeatures;
+  PlaneLayout ln = dense_layout(plan_.conv.back().out_h, plan_.conv.back().out_w);
+  for (int l = L - 1; l >= 0; --l) {
+    const ConvStage& s = plan_.conv[l];
+    const ConvGeometry& g = s.geo;
+    const S* y = arena + s.arena_out;
+    const S* in = arena + s.arena_in;
+    // dL/d(conv output) in the mirrored padding (layers.hpp, dout_layout).
+    S* dpad = scratch_a;
+    const PlaneLayout ld = g.dout_layout(), lo = g.output_layout();
+    for_channels(parallel, g.co, [&](int c0, int c1) {
+      std::fill_n(dpad + c0 * g.in_plane, (c1 - c0) * g.in_plane, S(0));
+      if (s.pool) {
+        maxpool_backward(y, shifted(lo, c0), c1 - c0, g.H, g.W, dnext, shifted(ln, c0), dpad,
+                         shifted(ld, c0));
+      } else {
+        copy_planes(dnext, shifted(ln, c0), c1 - c0, g.H, g.W, dpad, shifted(ld, c0));
+      }
+      if (s.elu) elu_backward_inplace(y, shifted(lo, c0), c1 - c0, g.H, g.W, dpad, shifted(ld, c0));
+    });
+    if (dparams != nullptr) {
+      S* db = dparams + s.bias_offset;
+      for (int c = 0; c < g.co; ++c) {
+        S sum = 0;
+        for (int yy = 0; yy < g.H; ++yy) {
+          const S* r = dpad + ld.at(c, yy, 0);
+          for (int x = 0; x < g.W; ++x) sum += r[x];
+        }
+        db[c] += sum;
+      }
+      WeightGradArgs<S> w;
+      w.in = in;
+      w.in_plane = g.in_plane;
+      w.ci = g.ci;
+      w.kernel = g.k;
+      w.row = g.Wp;
+      w.dout = dpad + ld.offset;
+      w.dout_plane = g.in_plane;
+      w.co = g.co;
+      w.positions = g.positions;
+      w.dw = dparams + s.weight_offset;
+      K.weight_grad(w);
+    }
+    if (l == 0 && draw == nullptr) break;
+    // dL/d(input) = the convolution of dL/d(output) with the flipped kernel.
+    ConvArgs<S> a;
+    a.in = dpad;
+    a.in_plane = g.in_plane;
+    a.ci = g.co;
+    a.kernel = g.k;
+    a.row = g.Wp;
+    a.packed_w = packed_.data() + s.packed_flip_offset;
+    a.co = g.ci;
+    a.out = scratch_b;
+    a.out_plane = g.positions;
+    a.positions = g.positions;
+    a.parallel = parallel;
+    K.conv(a);
+    dnext = scratch_b;
+    ln = lo;
+  }
+  if (draw != nullptr) {
+    const int R = arch_.resolution;
+    const S scale = static_cast<S>(arch_.input_scale);
+    for (int c = 0; c < arch_.channels_per_view; ++c)
+      for (int yy = 0; yy < R; ++yy)
+        for (int x = 0; x < R; ++x) draw[(c * R + yy) * R + x] = dnext[ln.at(c, yy, x)] * scale;
+  }
+}
+
+template <typename S>
+typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, Tape* tape,
+                                           const std::uint64_t* dropout_seed) const {
+  if (scenes.rows() != arch_.input_size()) {
+    throw DataError("network input has " + std::to_string(scenes.rows()) +
+                    " rows, the architecture expects " + std::to_string(arch_.input_size()));
+  }
+  const int N = static_cast<int>(scenes.cols());
+  const int V = arch_.views;
+  const std::ptrdiff_t M = static_cast<std::ptrdiff_t>(N) * V;
+  const std::ptrdiff_t view_in = static_cast<std::ptrdiff_t>(arch_.channels_per_view) *
+                                 arch_.resolution * arch_.resolution;
+  Mat features(plan_.features, N);
+  S* arenas = nullptr;
+  if (tape != nullptr) {
+    tape->scenes = N;
+    tape->arenas.reset();
+    tape->arenas = std::unique_ptr<S[]>(new S[static_cast<std::size_t>(M * plan_.arena_size)]);
+    arenas = tape->arenas.get();
+  }
+  auto run = [&](std::ptrdiff_t m, S* local, bool parallel) {
+    const std::ptrdiff_t n = m / V, v = m % V;
+    S* arena = arenas != nullptr ? arenas + m * plan_.arena_size : local;
+    forward_image(scenes.col(n).data() + v * view_in, arena,
+                  features.col(n).data() + v * plan_.view_features, parallel);
+  };
+  const std::ptrdiff_t local_size = arenas != nullptr ? 0 : plan_.arena_size;
+  if (images_in_parallel(M)) {
+#pragma omp parallel
+    {
+      std::vector<S> local(local_size);
+#pragma omp for schedule(dynamic, 1)
+      for (std::ptrdiff_t m = 0; m < M; ++m) run(m, local.data(), false);
+    }
+  } else {
+    std::vector<S> local(local_size);
+    for (std::ptrdiff_t m = 0; m < M; ++m) run(m, local.data(), true);
+  }
+  if (tape != nullptr) {
+    tape->features = features;
+    tape->dense_out.assign(plan_.dense.size(), Mat());
+    tape->masks.assign(plan_.dense.size(), Mat());
+  }
+  Mat x = std::move(features);
+  for (std::size_t i = 0; i < plan_.dense.size(); ++i) {
+    const DenseStage& d = plan_.dense[i];
+    using RowMat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    Eigen::Map<const RowMat> W(params_.data() + d.weight_offset, d.out, d.in);
+    Eigen::Map<const Vec> b(params_.data() + d.bias_offset, d.out);
+    Mat z = W * x;
+    z.colwise() += b;
+    if (d.elu) elu_forward(z.data(), z.size());
+    if (tape != nullptr) tape->dense_out[i] = z;
+    if (dropout_seed != nullptr && d.dropout > 0) {
+      // Inverted dropout: kept units are scaled by 1 / (1 - rate) so that
+      // inference needs no rescaling.
+      Random rng(*dropout_seed * 0x9E3779B97F4A7C15ULL + i);
+      const double keep = 1.0 - d.dropout;
+      Mat mask(d.out, N);
+      for (std::ptrdiff_t j = 0; j < mask.size(); ++j)
+        mask.data()[j] = rng.uniform() < keep ? static_cast<S>(1.0 / keep) : S(0);
+      z = z.cwiseProduct(mask);
+      if (tape != nullptr) tape->masks[i] = std::move(mask);
+    }
+    x = std::move(z);
+  }
+  return x;
+}
+
+template <typename S>
+void Engine<S>::backward(const Tape& tape, const Eigen::Ref<const Mat>& dembedding, Mat* dinput,
+                         Vec* dparams) const {
+  const int N = tape.scenes;
+  SPATIALREL_CHECK(tape.arenas != nullptr && tape.dense_out.size() == plan_.dense.size(),
+                   "backward() needs the tape of a forward pass of this network");
+  if (dembedding.rows() != plan_.dense.back().out || dembedding.cols() != N) {
+    throw DataError("embedding gradient has the wrong shape");
+  }
+  if (dparams != nullptr) SPATIALREL_CHECK(dparams->size() == plan_.parameters, "gradient size");
+  Mat dx = dembedding;
+  using RowMat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  for (int i = static_cast<int>(plan_.dense.size()) - 1; i >= 0; --i) {
+    const DenseStage& d = plan_.dense[i];
+    if (tape.masks[i].size() > 0) dx = dx.cwiseProduct(tape.masks[i]);
+    if (d.elu) elu_backward_inplace(tape.dense_out[i].data(), dx.data(), dx.size());
+    Eigen::Map<const RowMat> W(params_.data() + d.weight_offset, d.out, d.in);
+    if (dparams != nullptr) {
+      Mat input;
+      if (i == 0) {
+        input = tape.features;
+      } else if (tape.masks[i - 1].size() > 0) {
+        input = tape.dense_out[i - 1].cwiseProduct(tape.masks[i - 1]);
+      } else {
+        input = tape.dense_out[i - 1];
+      }
+      Eigen::Map<RowMat> dW(dparams->data() + d.weight_offset, d.out, d.in);
+      dW.noalias() += dx * input.transpose();
+      Eigen::Map<Vec>(dparams->data() + d.bias_offset, d.out) += dx.rowwise().sum();
+    }
+    Mat prev = W.transpose() * dx;
+    dx = std::move(prev);
+  }
+  const int V = arch_.views;
+  const std::ptrdiff_t M = static_cast<std::ptrdiff_t>(N) * V;
+  const std::ptrdiff_t view_in = static_cast<std::ptrdiff_t>(arch_.channels_per_view) *
+                                 arch_.resolution * arch_.resolution;
+  if (dinput != nullptr) dinput->resize(arch_.input_size(), N);
+  auto run = [&](std::ptrdiff_t m, S* grad, S* a, S* b, bool parallel) {
+    const std::ptrdiff_t n = m / V, v = m % V;
+    backward_image(tape.arenas.get() + m * plan_.arena_size,
+                   dx.col(n).data() + v * plan_.view_features,
+                   dinput != nullptr ? dinput->col(n).data() + v * view_in : nullptr, grad, a, b,
+                   parallel);
+  };
+  const std::ptrdiff_t scratch = plan_.scratch_size;
+  if (images_in_parallel(M)) {
+    const int threads = omp_get_max_threads();
+    // Thread-private conv gradients, summed at the end in thread order (the
+    // result is deterministic for a given thread count).
+    std::vector<Vec> grads(dparams != nullptr ? threads : 0);
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+      std::vector<S> a(scratch), b(scratch);
+      S* g = nullptr;
+      if (dparams != nullptr) {
+        grads[t] = Vec::Zero(plan_.parameters);
+        g = grads[t].data();
+      }
+#pragma omp for schedule(dynamic, 1)
+      for (std::ptrdiff_t m = 0; m < M; ++m) run(m, g, a.data(), b.data(), false);
+    }
+    for (const Vec& g : grads) *dparams += g;
+  } else {
+    std::vector<S> a(scratch), b(scratch);
+    for (std::ptrdiff_t m = 0; m < M; ++m)
+      run(m, dparams != nullptr ? dparams->data() : nullptr, a.data(), b.data(), true);
+  }
+}
+
+template class Engine<float>;
+template class Engine<double>;
+
+}  // namespace spatialrel::nn

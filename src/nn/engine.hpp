@@ -1,0 +1,70 @@
+// The sibling network's forward and backward passes, templated on the scalar
+// so that the gradient tests run this very code in double precision
+// (the public Network uses Engine<float>).
+//
+// Execution: every view of every scene is one "image" that runs through the
+// conv stages in the padded layouts of kernels.hpp. With many images each
+// OpenMP thread takes whole images (no synchronisation inside a pass);
+// with few (imitation, batch 1) the images run one after another and every
+// convolution is split over the threads instead.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "nn/plan.hpp"
+
+namespace spatialrel::nn {
+
+template <typename S>
+class Engine {
+ public:
+  using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+
+  // Activations of one forward pass (see ForwardTape).
+  struct Tape {
+    int scenes = 0;
+    std::unique_ptr<S[]> arenas;  // images x plan.arena_size
+    Mat features;                 // plan.features x scenes
+    std::vector<Mat> dense_out;   // per dense stage, after ELU, before dropout
+    std::vector<Mat> masks;       // per dense stage: dropout scale (empty: none)
+  };
+
+  // Throws OptionsError for an invalid architecture. Parameters are zero.
+  explicit Engine(const NetworkArchitecture& arch);
+
+  const NetworkArchitecture& architecture() const { return arch_; }
+  const Plan& plan() const { return plan_; }
+  const Vec& parameters() const { return params_; }
+  // Replaces the parameters and repacks the conv weights.
+  void set_parameters(const Vec& p);
+  // Gaussian weights with variance 2.1 / fan_in, zero biases.
+  void initialize(std::uint64_t seed);
+
+  // Embeddings (embedding x N) of N scene columns. With a tape the
+  // activations are kept for backward(); `dropout_seed` non-null turns the
+  // dropout layers on (training).
+  Mat forward(const Eigen::Ref<const Mat>& scenes, Tape* tape,
+              const std::uint64_t* dropout_seed) const;
+  // From dL/d(embeddings) of the tape's pass: dL/d(raw scenes) into *dinput
+  // (resized; null to skip) and dL/dparameters ADDED to *dparams (null to
+  // skip, which also skips every weight-gradient computation).
+  void backward(const Tape& tape, const Eigen::Ref<const Mat>& dembedding, Mat* dinput,
+                Vec* dparams) const;
+
+ private:
+  void forward_image(const S* raw, S* arena, S* features, bool parallel) const;
+  void backward_image(const S* arena, const S* dfeatures, S* draw, S* dparams, S* scratch_a,
+                      S* scratch_b, bool parallel) const;
+
+  NetworkArchitecture arch_;
+  Plan plan_;
+  Vec params_;
+  std::vector<S> packed_;  // forward and flipped conv weights, see plan
+};
+
+}  // namespace spatialrel::nn

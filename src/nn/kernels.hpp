@@ -1,0 +1,104 @@
+// The hot loops of the metric network: the direct convolution (used for the
+// forward pass and, with flipped weights, for the input gradient), the
+// weight-gradient reduction and the ELU. They are compiled several times with
+// different target flags (kernels_sse2.cpp, kernels_avx2.cpp,
+// kernels_avx512.cpp, each inside its own namespace) and one table of function
+// pointers is chosen at run time from what the CPU supports, so a portable
+// build of the library still runs AVX-512 code on a machine that has it.
+//
+// Layout contract ("flattened padded planes", shared by every caller):
+//  * A padded input plane of a k x k SAME convolution of an H x W image has
+//    Hp = H + k - 1 rows of Wp = W + k - 1 values; the image sits at row
+//    pad_before, column pad_before (pad_before = (k - 1) / 2, the
+//    TensorFlow/PyTorch 'same' rule), the border is 0. Planes are
+//    `in_plane` values apart and every buffer ends with at least
+//    kPlaneTail zero values so that vector loads may run past the last row.
+//  * Output position p = y * Wp + x (x < W valid; columns x >= W are garbage
+//    that callers ignore) and out(co, p) = sum_{ci,ky,kx}
+//    w(co, ci, ky, kx) * in(ci, p + ky * Wp + kx). Computing the garbage
+//    columns too turns the 2-D convolution into a 1-D one over p, which
+//    vectorises along p for every image width.
+//  * Output planes are `out_plane` values apart, out_plane >= positions,
+//    and `positions` is a multiple of kPositionAlign.
+#pragma once
+
+#include <cstddef>
+
+namespace spatialrel::nn {
+
+// Output channels computed together by one conv micro-kernel; weights are
+// packed in blocks of this many output channels (zero-padded).
+inline constexpr int kCoBlock = 6;
+// Positions are processed in multiples of this (the largest vector block).
+inline constexpr int kPositionAlign = 64;
+
+inline constexpr std::ptrdiff_t round_up(std::ptrdiff_t n, std::ptrdiff_t m) {
+  return (n + m - 1) / m * m;
+}
+// Zero values every padded buffer needs after its last plane.
+inline constexpr std::ptrdiff_t plane_tail(int kernel) { return kPositionAlign + kernel + 16; }
+
+template <typename Scalar>
+struct ConvArgs {
+  const Scalar* in = nullptr;    // ci planes, in_plane apart
+  std::ptrdiff_t in_plane = 0;
+  int ci = 0;
+  int kernel = 0;
+  int row = 0;                   // Wp, the padded row length
+  const Scalar* packed_w = nullptr;  // pack_conv_weights() layout
+  const Scalar* bias = nullptr;  // co values, or null for none
+  int co = 0;
+  Scalar* out = nullptr;         // co planes, out_plane apart
+  std::ptrdiff_t out_plane = 0;
+  std::ptrdiff_t positions = 0;  // multiple of kPositionAlign
+  bool parallel = false;         // use an OpenMP team inside the call
+};
+
+// dw(co, ci, ky, kx) += sum_p dout(co, p) * in(ci, p + ky * Wp + kx), over
+// p in [0, positions). `dout` planes must be 0 at the garbage columns and
+// readable (0) up to `positions + kPositionAlign`.
+template <typename Scalar>
+struct WeightGradArgs {
+  const Scalar* in = nullptr;
+  std::ptrdiff_t in_plane = 0;
+  int ci = 0;
+  int kernel = 0;
+  int row = 0;
+  const Scalar* dout = nullptr;
+  std::ptrdiff_t dout_plane = 0;
+  int co = 0;
+  std::ptrdiff_t positions = 0;
+  Scalar* dw = nullptr;          // co x ci x k x k, accumulated into
+};
+
+template <typename Scalar>
+struct KernelTable {
+  const char* isa = "";
+  void (*conv)(const ConvArgs<Scalar>&) = nullptr;
+  void (*weight_grad)(const WeightGradArgs<Scalar>&) = nullptr;
+  // x <- elu(x) = x > 0 ? x : exp(x) - 1, in place.
+  void (*elu)(Scalar* x, std::ptrdiff_t n) = nullptr;
+};
+
+enum class Isa { kGeneric, kAvx2, kAvx512 };
+
+// The table for the best ISA this CPU supports. The environment variable
+// SPATIALREL_ISA=generic|avx2|avx512 lowers the choice (for measurements);
+// it is read once.
+template <typename Scalar>
+const KernelTable<Scalar>& kernels();
+
+// A specific table; null when the CPU lacks the instructions.
+template <typename Scalar>
+const KernelTable<Scalar>* kernels_for(Isa isa);
+
+// Packs w (co x ci x k x k, PyTorch OIHW order) for ConvArgs::packed_w:
+// blocks of kCoBlock output channels, inside a block [ci][ky][kx][kCoBlock].
+// `packed` must hold packed_conv_size(co, ci, k) values. With flip = true it
+// packs instead the weights of the input-gradient convolution: output
+// channel = ci, input channel = co, kernel rotated by 180 degrees.
+template <typename Scalar>
+void pack_conv_weights(const Scalar* w, int co, int ci, int k, bool flip, Scalar* packed);
+std::ptrdiff_t packed_conv_size(int co, int ci, int k);
+
+}  // namespace spatialrel::nn

@@ -1,0 +1,224 @@
+// Body of the ISA-specific kernels; included once by each kernels_<isa>.cpp,
+// which defines before the include:
+//   SPATIALREL_NN_ISA_NS     the namespace to put everything in
+//   SPATIALREL_NN_ISA_NAME   a string for KernelTable::isa
+//   SPATIALREL_NN_VEC_BYTES  the vector width in bytes (16, 32 or 64)
+//   SPATIALREL_NN_CONV_RP    vectors of positions per conv micro-tile
+//   SPATIALREL_NN_WG_RC, SPATIALREL_NN_WG_RK  output channels x weight taps
+//                            per weight-gradient micro-tile
+// The same source compiled with different -m flags must not emit any
+// out-of-line inline function or template shared with other translation
+// units (the linker would keep one arbitrary copy, possibly with
+// instructions the CPU lacks). Hence: no standard-library templates here,
+// GCC builtins only, everything in the ISA namespace with internal linkage
+// except the table getter.
+#include "nn/kernels.hpp"
+
+namespace spatialrel::nn::SPATIALREL_NN_ISA_NS {
+namespace {
+
+using Index = std::ptrdiff_t;
+constexpr int kVecBytes = SPATIALREL_NN_VEC_BYTES;
+
+template <typename S>
+struct Vec;
+template <>
+struct Vec<float> {
+  typedef float type __attribute__((vector_size(kVecBytes)));
+  typedef int itype __attribute__((vector_size(kVecBytes)));
+};
+template <>
+struct Vec<double> {
+  typedef double type __attribute__((vector_size(kVecBytes)));
+};
+
+template <typename S>
+constexpr int lanes() { return kVecBytes / static_cast<int>(sizeof(S)); }
+
+template <typename V, typename S>
+inline __attribute__((always_inline)) V load(const S* p) {
+  V v;
+  __builtin_memcpy(&v, p, sizeof(V));
+  return v;
+}
+template <typename V, typename S>
+inline __attribute__((always_inline)) void store(S* p, V v) {
+  __builtin_memcpy(p, &v, sizeof(V));
+}
+
+inline int imin(int a, int b) { return a < b ? a : b; }
+
+// ---------------------------------------------------------------- convolution
+// One micro-tile: RP vectors of consecutive positions starting at p0 times the
+// kCoBlock output channels of one packed weight block. The accumulators
+// (RP * kCoBlock vectors) stay in registers for the whole ci * k * k sweep;
+// each step loads RP input vectors and broadcasts kCoBlock weights.
+template <typename S, int RP>
+inline __attribute__((always_inline)) void conv_tile(const ConvArgs<S>& a, const S* wblock,
+                                                     int co0, Index p0) {
+  using V = typename Vec<S>::type;
+  constexpr int L = lanes<S>();
+  V acc[RP][kCoBlock];
+  const int nco = imin(kCoBlock, a.co - co0);
+#pragma GCC unroll 16
+  for (int j = 0; j < kCoBlock; ++j) {
+    const S b = (a.bias != nullptr && j < nco) ? a.bias[co0 + j] : S(0);
+#pragma GCC unroll 8
+    for (int r = 0; r < RP; ++r) acc[r][j] = V{} + b;
+  }
+  const S* w = wblock;
+  const int k = a.kernel;
+  for (int c = 0; c < a.ci; ++c) {
+    const S* plane = a.in + c * a.in_plane + p0;
+    for (int ky = 0; ky < k; ++ky) {
+      const S* x = plane + ky * a.row;
+      for (int kx = 0; kx < k; ++kx, w += kCoBlock) {
+        V xv[RP];
+#pragma GCC unroll 8
+        for (int r = 0; r < RP; ++r) xv[r] = load<V>(x + kx + r * L);
+#pragma GCC unroll 16
+        for (int j = 0; j < kCoBlock; ++j) {
+          const S wj = w[j];
+#pragma GCC unroll 8
+          for (int r = 0; r < RP; ++r) acc[r][j] += xv[r] * wj;
+        }
+      }
+    }
+  }
+  for (int j = 0; j < nco; ++j) {
+    S* o = a.out + (co0 + j) * a.out_plane + p0;
+#pragma GCC unroll 8
+    for (int r = 0; r < RP; ++r) store(o + r * L, acc[r][j]);
+  }
+}
+
+template <typename S>
+void conv(const ConvArgs<S>& a) {
+  constexpr int RP = SPATIALREL_NN_CONV_RP * (sizeof(S) == 4 ? 1 : 1);
+  constexpr Index tile = RP * lanes<S>();
+  const int blocks = (a.co + kCoBlock - 1) / kCoBlock;
+  const Index tiles = a.positions / tile;
+  const Index block_size = static_cast<Index>(a.ci) * a.kernel * a.kernel * kCoBlock;
+  // Work items: (weight block, run of tiles). Consecutive items share the
+  // weight block, which stays in L1/L2 while the positions stream by.
+  Index run = tiles;
+  if (a.parallel) {
+    run = tiles / 8 > 0 ? tiles / 8 : 1;
+  }
+  const Index runs = (tiles + run - 1) / run;
+  const Index items = blocks * runs;
+#pragma omp parallel for schedule(static) if (a.parallel)
+  for (Index item = 0; item < items; ++item) {
+    const int b = static_cast<int>(item / runs);
+    const Index t0 = (item % runs) * run;
+    const Index t1 = t0 + run < tiles ? t0 + run : tiles;
+    const S* wblock = a.packed_w + b * block_size;
+    for (Index t = t0; t < t1; ++t) conv_tile<S, RP>(a, wblock, b * kCoBlock, t * tile);
+  }
+}
+
+// ------------------------------------------------------------ weight gradient
+// One micro-tile: RC output channels times RK consecutive weight taps, reduced
+// over all positions. Tiles at the edges repeat the last channel / tap (their
+// extra results are dropped) so the inner loop has no remainder case.
+template <typename S>
+void weight_grad(const WeightGradArgs<S>& a) {
+  using V = typename Vec<S>::type;
+  constexpr int L = lanes<S>();
+  constexpr int RC = SPATIALREL_NN_WG_RC;
+  constexpr int RK = SPATIALREL_NN_WG_RK;
+  const int kk = a.kernel * a.kernel;
+  const int taps = a.ci * kk;
+  for (int co0 = 0; co0 < a.co; co0 += RC) {
+    const S* d[RC];
+#pragma GCC unroll 8
+    for (int i = 0; i < RC; ++i) d[i] = a.dout + imin(co0 + i, a.co - 1) * a.dout_plane;
+    for (int t0 = 0; t0 < taps; t0 += RK) {
+      const S* x[RK];
+#pragma GCC unroll 8
+      for (int j = 0; j < RK; ++j) {
+        const int t = imin(t0 + j, taps - 1);
+        const int c = t / kk;
+        const int ky = (t % kk) / a.kernel;
+        const int kx = t % a.kernel;
+        x[j] = a.in + c * a.in_plane + ky * a.row + kx;
+      }
+      V acc[RC][RK];
+#pragma GCC unroll 8
+      for (int i = 0; i < RC; ++i)
+#pragma GCC unroll 8
+        for (int j = 0; j < RK; ++j) acc[i][j] = V{};
+      for (Index p = 0; p < a.positions; p += L) {
+        V dv[RC];
+#pragma GCC unroll 8
+        for (int i = 0; i < RC; ++i) dv[i] = load<V>(d[i] + p);
+#pragma GCC unroll 8
+        for (int j = 0; j < RK; ++j) {
+          const V xv = load<V>(x[j] + p);
+#pragma GCC unroll 8
+          for (int i = 0; i < RC; ++i) acc[i][j] += dv[i] * xv;
+        }
+      }
+      const int nc = imin(RC, a.co - co0);
+      const int nt = imin(RK, taps - t0);
+      for (int i = 0; i < nc; ++i) {
+        for (int j = 0; j < nt; ++j) {
+          S sum = 0;
+          for (int l = 0; l < L; ++l) sum += acc[i][j][l];
+          a.dw[(co0 + i) * static_cast<Index>(taps) + t0 + j] += sum;
+        }
+      }
+    }
+  }
+}
+
+// ------------------------------------------------------------------------ ELU
+// float: exp by Cody-Waite range reduction x = n ln2 + r and the Cephes
+// degree-6 polynomial for exp(r) on |r| <= ln2 / 2 (relative error ~1e-7),
+// vectorised; double (used by the gradient tests): the libm expm1.
+void elu_float(float* x, Index n) {
+  using V = Vec<float>::type;
+  using VI = Vec<float>::itype;
+  constexpr int L = lanes<float>();
+  Index i = 0;
+  for (; i + L <= n; i += L) {
+    const V v = load<V>(x + i);
+    V t = v < 0.0f ? v : V{};
+    t = t > -87.0f ? t : V{} - 87.0f;
+    const V shifted = t * 1.44269504088896341f + 12582912.0f;  // round via 1.5 * 2^23
+    const V nf = shifted - 12582912.0f;
+    V r = t - nf * 0.693359375f;
+    r = r - nf * -2.12194440e-4f;
+    V p = V{} + 1.9875691500e-4f;
+    p = p * r + 1.3981999507e-3f;
+    p = p * r + 8.3334519073e-3f;
+    p = p * r + 4.1665795894e-2f;
+    p = p * r + 1.6666665459e-1f;
+    p = p * r + 5.0000001201e-1f;
+    const V e = p * r * r + r + 1.0f;
+    const VI bits = (__builtin_convertvector(nf, VI) + 127) << 23;
+    const V scale = (V)bits;  // same-size vector cast: a bit cast
+    const V em1 = e * scale - 1.0f;
+    store(x + i, v > 0.0f ? v : em1);
+  }
+  for (; i < n; ++i) x[i] = x[i] > 0.0f ? x[i] : __builtin_expm1f(x[i]);
+}
+
+void elu_double(double* x, Index n) {
+  for (Index i = 0; i < n; ++i) x[i] = x[i] > 0.0 ? x[i] : __builtin_expm1(x[i]);
+}
+
+}  // namespace
+
+const KernelTable<float>& table_float() {
+  static const KernelTable<float> t{SPATIALREL_NN_ISA_NAME, &conv<float>, &weight_grad<float>,
+                                    &elu_float};
+  return t;
+}
+const KernelTable<double>& table_double() {
+  static const KernelTable<double> t{SPATIALREL_NN_ISA_NAME, &conv<double>, &weight_grad<double>,
+                                     &elu_double};
+  return t;
+}
+
+}  // namespace spatialrel::nn::SPATIALREL_NN_ISA_NS

@@ -1,0 +1,170 @@
+#include "nn/layers.hpp"
+
+#include <algorithm>
+#include <vector>
+
+namespace spatialrel::nn {
+
+ConvGeometry::ConvGeometry(int ci_, int co_, int k_, int H_, int W_)
+    : ci(ci_), co(co_), k(k_), H(H_), W(W_) {
+  pad_before = (k - 1) / 2;
+  pad_after = k - 1 - pad_before;
+  Hp = H + k - 1;
+  Wp = W + k - 1;
+  in_plane = round_up(static_cast<std::ptrdiff_t>(Hp) * Wp + plane_tail(k), 16);
+  positions = round_up(static_cast<std::ptrdiff_t>(H) * Wp, kPositionAlign);
+}
+
+template <typename S>
+void maxpool_forward(const S* x, PlaneLayout lx, int C, int H, int W, S* y, PlaneLayout ly) {
+  const int Ho = pooled_size(H), Wo = pooled_size(W);
+  for (int c = 0; c < C; ++c) {
+    for (int i = 0; i < Ho; ++i) {
+      const S* r0 = x + lx.at(c, 2 * i, 0);
+      const S* r1 = 2 * i + 1 < H ? r0 + lx.row : r0;
+      S* out = y + ly.at(c, i, 0);
+      for (int j = 0; j < Wo; ++j) {
+        const int x0 = 2 * j, x1 = std::min(2 * j + 1, W - 1);
+        out[j] = std::max(std::max(r0[x0], r0[x1]), std::max(r1[x0], r1[x1]));
+      }
+    }
+  }
+}
+
+template <typename S>
+void maxpool_backward(const S* x, PlaneLayout lx, int C, int H, int W, const S* dy,
+                      PlaneLayout ldy, S* dx, PlaneLayout ldx) {
+  const int Ho = pooled_size(H), Wo = pooled_size(W);
+  for (int c = 0; c < C; ++c) {
+    for (int i = 0; i < Ho; ++i) {
+      const int y_end = std::min(2 * i + 2, H);
+      for (int j = 0; j < Wo; ++j) {
+        const int x_end = std::min(2 * j + 2, W);
+        int by = 2 * i, bx = 2 * j;
+        S best = x[lx.at(c, by, bx)];
+        for (int yy = 2 * i; yy < y_end; ++yy) {
+          for (int xx = 2 * j; xx < x_end; ++xx) {
+            const S v = x[lx.at(c, yy, xx)];
+            if (v > best) best = v, by = yy, bx = xx;
+          }
+        }
+        dx[ldx.at(c, by, bx)] += dy[ldy.at(c, i, j)];
+      }
+    }
+  }
+}
+
+template <typename S>
+void copy_planes(const S* x, PlaneLayout lx, int C, int H, int W, S* y, PlaneLayout ly) {
+  for (int c = 0; c < C; ++c)
+    for (int i = 0; i < H; ++i) std::copy_n(x + lx.at(c, i, 0), W, y + ly.at(c, i, 0));
+}
+
+template <typename S>
+void elu_forward(S* x, std::ptrdiff_t n) {
+  kernels<S>().elu(x, n);
+}
+
+template <typename S>
+void elu_backward_inplace(const S* y, PlaneLayout ly, int C, int H, int W, S* g, PlaneLayout lg) {
+  for (int c = 0; c < C; ++c) {
+    for (int i = 0; i < H; ++i) {
+      const S* yr = y + ly.at(c, i, 0);
+      S* gr = g + lg.at(c, i, 0);
+      for (int j = 0; j < W; ++j) gr[j] *= yr[j] > S(0) ? S(1) : yr[j] + S(1);
+    }
+  }
+}
+
+template <typename S>
+void elu_backward_inplace(const S* y, S* g, std::ptrdiff_t n) {
+  for (std::ptrdiff_t i = 0; i < n; ++i) g[i] *= y[i] > S(0) ? S(1) : y[i] + S(1);
+}
+
+template <typename S>
+void conv2d_forward(const ConvGeometry& g, const S* in, const S* w, const S* b, S* out,
+                    const KernelTable<S>* table) {
+  if (table == nullptr) table = &kernels<S>();
+  std::vector<S> pad(g.ci * g.in_plane, S(0)), res(g.co * g.positions);
+  std::vector<S> packed(packed_conv_size(g.co, g.ci, g.k));
+  pack_conv_weights(w, g.co, g.ci, g.k, false, packed.data());
+  copy_planes(in, dense_layout(g.H, g.W), g.ci, g.H, g.W, pad.data(), g.input_layout());
+  ConvArgs<S> a;
+  a.in = pad.data();
+  a.in_plane = g.in_plane;
+  a.ci = g.ci;
+  a.kernel = g.k;
+  a.row = g.Wp;
+  a.packed_w = packed.data();
+  a.bias = b;
+  a.co = g.co;
+  a.out = res.data();
+  a.out_plane = g.positions;
+  a.positions = g.positions;
+  table->conv(a);
+  copy_planes(res.data(), g.output_layout(), g.co, g.H, g.W, out, dense_layout(g.H, g.W));
+}
+
+template <typename S>
+void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* dout, S* din, S* dw,
+                     S* db, const KernelTable<S>* table) {
+  if (table == nullptr) table = &kernels<S>();
+  std::vector<S> pad(g.ci * g.in_plane, S(0)), dpad(g.co * g.in_plane, S(0));
+  copy_planes(in, dense_layout(g.H, g.W), g.ci, g.H, g.W, pad.data(), g.input_layout());
+  copy_planes(dout, dense_layout(g.H, g.W), g.co, g.H, g.W, dpad.data(), g.dout_layout());
+  if (db != nullptr) {
+    for (int o = 0; o < g.co; ++o)
+      for (std::ptrdiff_t p = 0; p < static_cast<std::ptrdiff_t>(g.H) * g.W; ++p)
+        db[o] += dout[o * static_cast<std::ptrdiff_t>(g.H) * g.W + p];
+  }
+  WeightGradArgs<S> wa;
+  wa.in = pad.data();
+  wa.in_plane = g.in_plane;
+  wa.ci = g.ci;
+  wa.kernel = g.k;
+  wa.row = g.Wp;
+  wa.dout = dpad.data() + g.dout_layout().offset;
+  wa.dout_plane = g.in_plane;
+  wa.co = g.co;
+  wa.positions = g.positions;
+  wa.dw = dw;
+  table->weight_grad(wa);
+  if (din == nullptr) return;
+  std::vector<S> packed(packed_conv_size(g.ci, g.co, g.k)), res(g.ci * g.positions);
+  pack_conv_weights(w, g.co, g.ci, g.k, true, packed.data());
+  ConvArgs<S> a;
+  a.in = dpad.data();
+  a.in_plane = g.in_plane;
+  a.ci = g.co;
+  a.kernel = g.k;
+  a.row = g.Wp;
+  a.packed_w = packed.data();
+  a.co = g.ci;
+  a.out = res.data();
+  a.out_plane = g.positions;
+  a.positions = g.positions;
+  table->conv(a);
+  const PlaneLayout lo = g.output_layout();
+  for (int c = 0; c < g.ci; ++c)
+    for (int y = 0; y < g.H; ++y)
+      for (int x = 0; x < g.W; ++x) din[(c * g.H + y) * g.W + x] += res[lo.at(c, y, x)];
+}
+
+#define SPATIALREL_NN_INSTANTIATE(S)                                                           \
+  template void maxpool_forward<S>(const S*, PlaneLayout, int, int, int, S*, PlaneLayout);    \
+  template void maxpool_backward<S>(const S*, PlaneLayout, int, int, int, const S*,           \
+                                    PlaneLayout, S*, PlaneLayout);                            \
+  template void copy_planes<S>(const S*, PlaneLayout, int, int, int, S*, PlaneLayout);        \
+  template void elu_forward<S>(S*, std::ptrdiff_t);                                           \
+  template void elu_backward_inplace<S>(const S*, PlaneLayout, int, int, int, S*,             \
+                                        PlaneLayout);                                         \
+  template void elu_backward_inplace<S>(const S*, S*, std::ptrdiff_t);                        \
+  template void conv2d_forward<S>(const ConvGeometry&, const S*, const S*, const S*, S*,      \
+                                  const KernelTable<S>*);                                     \
+  template void conv2d_backward<S>(const ConvGeometry&, const S*, const S*, const S*, S*, S*, \
+                                   S*, const KernelTable<S>*);
+SPATIALREL_NN_INSTANTIATE(float)
+SPATIALREL_NN_INSTANTIATE(double)
+#undef SPATIALREL_NN_INSTANTIATE
+
+}  // namespace spatialrel::nn

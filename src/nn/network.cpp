@@ -1,0 +1,121 @@
+#include "spatialrel/network.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nn/engine.hpp"
+#include "nn/kernels.hpp"
+#include "spatialrel/error.hpp"
+
+namespace spatialrel {
+
+struct ForwardTape::Impl {
+  const void* network = nullptr;  // the Network::Impl that filled it
+  nn::Engine<float>::Tape tape;
+};
+
+ForwardTape::ForwardTape() : impl_(std::make_unique<Impl>()) {}
+ForwardTape::~ForwardTape() = default;
+ForwardTape::ForwardTape(ForwardTape&&) noexcept = default;
+ForwardTape& ForwardTape::operator=(ForwardTape&&) noexcept = default;
+
+struct Network::Impl {
+  explicit Impl(const NetworkArchitecture& a) : engine(a) {}
+  nn::Engine<float> engine;
+  double distance_mean = 1.0;
+  std::uint64_t distance_updates = 0;
+};
+
+Network::Network() : Network(NetworkArchitecture::Paper()) {}
+
+Network::Network(const NetworkArchitecture& architecture, std::uint64_t seed)
+    : impl_(std::make_unique<Impl>(architecture)) {
+  impl_->engine.initialize(seed);
+}
+
+Network::Network(const Network& o) : impl_(std::make_unique<Impl>(*o.impl_)) {}
+Network& Network::operator=(const Network& o) {
+  if (this != &o) impl_ = std::make_unique<Impl>(*o.impl_);
+  return *this;
+}
+Network::Network(Network&&) noexcept = default;
+Network& Network::operator=(Network&&) noexcept = default;
+Network::~Network() = default;
+
+const NetworkArchitecture& Network::architecture() const { return impl_->engine.architecture(); }
+std::ptrdiff_t Network::parameter_count() const { return impl_->engine.plan().parameters; }
+const Eigen::VectorXf& Network::parameters() const { return impl_->engine.parameters(); }
+
+void Network::set_parameters(const Eigen::VectorXf& p) {
+  if (p.size() != parameter_count()) {
+    throw DataError("set_parameters: " + std::to_string(p.size()) + " values, the network has " +
+                    std::to_string(parameter_count()));
+  }
+  if (!p.allFinite()) throw DataError("set_parameters: non-finite parameter");
+  impl_->engine.set_parameters(p);
+}
+
+Eigen::MatrixXf Network::embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes) const {
+  return impl_->engine.forward(scenes, nullptr, nullptr);
+}
+
+Eigen::MatrixXf Network::embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes,
+                               ForwardTape* tape) const {
+  if (tape == nullptr) return embed(scenes);
+  tape->impl_->network = impl_.get();
+  return impl_->engine.forward(scenes, &tape->impl_->tape, nullptr);
+}
+
+Eigen::MatrixXf Network::input_gradient(const ForwardTape& tape,
+                                        const Eigen::Ref<const Eigen::MatrixXf>& dembeddings) const {
+  if (tape.impl_->network != impl_.get() || tape.impl_->tape.arenas == nullptr) {
+    throw DataError("input_gradient: the tape was not filled by embed() of this network");
+  }
+  Eigen::MatrixXf dinput;
+  impl_->engine.backward(tape.impl_->tape, dembeddings, &dinput, nullptr);
+  return dinput;
+}
+
+TripletStats Network::triplet_gradient(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
+                                       const LossOptions& loss, std::uint64_t dropout_seed,
+                                       Eigen::VectorXf* gradient) const {
+  nn::Engine<float>::Tape tape;
+  const Eigen::MatrixXf e = impl_->engine.forward(triplets, &tape, &dropout_seed);
+  Eigen::MatrixXf de;
+  const TripletStats stats = triplet_loss(loss, e, gradient != nullptr ? &de : nullptr);
+  if (gradient != nullptr) {
+    gradient->setZero(parameter_count());
+    impl_->engine.backward(tape, de, nullptr, gradient);
+  }
+  return stats;
+}
+
+double Network::distance_mean() const { return impl_->distance_mean; }
+std::uint64_t Network::distance_mean_updates() const { return impl_->distance_updates; }
+
+void Network::update_distance_mean(double batch_mean, double momentum) {
+  if (!(std::isfinite(batch_mean) && batch_mean >= 0)) {
+    throw DataError("distance mean update: batch mean must be finite and >= 0");
+  }
+  if (!(momentum >= 0 && momentum < 1)) throw OptionsError("distance mean momentum not in [0, 1)");
+  impl_->distance_mean = impl_->distance_updates == 0
+                             ? batch_mean
+                             : momentum * impl_->distance_mean + (1 - momentum) * batch_mean;
+  impl_->distance_mean = std::max(impl_->distance_mean, 1e-12);  // stays a valid divisor
+  ++impl_->distance_updates;
+}
+
+void Network::set_distance_mean(double mean, std::uint64_t updates) {
+  if (!(std::isfinite(mean) && mean > 0)) throw DataError("distance mean must be finite and > 0");
+  impl_->distance_mean = mean;
+  impl_->distance_updates = updates;
+}
+
+double Network::normalized_distance(const Eigen::Ref<const Eigen::VectorXf>& a,
+                                    const Eigen::Ref<const Eigen::VectorXf>& b) const {
+  return static_cast<double>((a - b).norm()) / impl_->distance_mean;
+}
+
+const char* Network::kernel_isa() { return nn::kernels<float>().isa; }
+
+}  // namespace spatialrel

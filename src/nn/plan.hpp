@@ -1,0 +1,47 @@
+// An architecture compiled into the stages the engine executes: each conv
+// block (conv + optional ELU + optional max-pool) and each dense block
+// (dense + optional ELU + optional dropout), with parameter offsets.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "nn/layers.hpp"
+#include "spatialrel/network.hpp"
+
+namespace spatialrel::nn {
+
+struct ConvStage {
+  ConvGeometry geo;  // input and output are geo.H x geo.W
+  bool elu = false;
+  bool pool = false;
+  int out_h = 0, out_w = 0;  // after the optional pooling
+  std::ptrdiff_t weight_offset = 0, bias_offset = 0;  // into the parameters
+  std::ptrdiff_t packed_offset = 0, packed_flip_offset = 0;  // into packed weights
+  std::ptrdiff_t arena_in = 0, arena_out = 0;  // into one image's tape arena
+};
+
+struct DenseStage {
+  int in = 0, out = 0;
+  bool elu = false;
+  double dropout = 0;
+  std::ptrdiff_t weight_offset = 0, bias_offset = 0;
+};
+
+struct Plan {
+  std::vector<ConvStage> conv;
+  std::vector<DenseStage> dense;
+  std::ptrdiff_t parameters = 0;
+  std::ptrdiff_t packed_size = 0;
+  std::ptrdiff_t arena_size = 0;      // one view image's activations
+  std::ptrdiff_t scratch_size = 0;    // one backward buffer (two are used)
+  std::ptrdiff_t view_features = 0;   // outputs of one view
+  int features = 0;                   // concatenated, the first dense input
+};
+
+// Builds the plan; returns false with the reason in *why for an unusable
+// architecture.
+bool compile_plan(const NetworkArchitecture& arch, Plan* plan, std::string* why);
+
+}  // namespace spatialrel::nn
