@@ -13,6 +13,8 @@ Args::Args(int argc, char** argv) : program_(argc > 0 ? argv[0] : "spatialrel") 
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       help_ = true;
+    } else if (a == "-o") {
+      args_.push_back("--output");  // the customary short form
     } else {
       args_.push_back(a);
     }

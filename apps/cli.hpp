@@ -23,7 +23,8 @@ class Args {
   const std::string& program() const { return program_; }
   bool wants_help() const { return help_; }
 
-  // --name VALUE or --name=VALUE; removes it from the list. Repeated flags:
+  // --name VALUE or --name=VALUE; removes it from the list. "-o" is read as
+  // "--output" everywhere. Repeated flags:
   // the last wins.
   std::optional<std::string> value(const std::string& name);
   std::string value_or(const std::string& name, const std::string& fallback);

@@ -97,7 +97,7 @@ void write_figure_png(const std::string& path, int resolution, const std::vector
       // Titles may be long: break them at spaces to fit the left margin.
       std::vector<std::string> lines(1);
       for (char ch : row.title) {
-        if (ch == ' ' && lines.back().size() > 14) {
+        if (ch == ' ' && lines.back().size() > 10) {
           lines.emplace_back();
         } else {
           lines.back() += ch;

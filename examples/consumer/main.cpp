@@ -1,0 +1,42 @@
+// Projects a two-box scene and pulls a loss gradient back to the poses,
+// using only the installed headers and library.
+#include <iostream>
+
+#include <spatialrel/projection.hpp>
+#include <spatialrel/scene.hpp>
+
+int main() {
+  spatialrel::Scene scene;
+  // Two boxes sampled on a 1 cm grid: a 30 cm base and a 10 cm box on top.
+  auto grid_box = [](float sx, float sy, float sz) {
+    const int nx = static_cast<int>(sx / 0.01f) + 1, ny = static_cast<int>(sy / 0.01f) + 1,
+              nz = static_cast<int>(sz / 0.01f) + 1;
+    Eigen::Matrix3Xf pts(3, nx * ny * nz);
+    int k = 0;
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < ny; ++j)
+        for (int l = 0; l < nz; ++l) pts.col(k++) = Eigen::Vector3f(i, j, l) * 0.01f;
+    return pts;
+  };
+  scene.objects[0].points = grid_box(0.3f, 0.3f, 0.2f);
+  scene.objects[1].points = grid_box(0.1f, 0.1f, 0.1f);
+  scene.poses[1].translation = Eigen::Vector3d(0.1, 0.1, 0.2);
+
+  const spatialrel::Projector projector;
+  const spatialrel::Projection projection = projector.project(scene);
+  int occupied = 0;
+  for (float v : projection.images()) occupied += v > 0;
+  // dL/dU = 1 on every pixel of the top view of object 1.
+  std::vector<float> grad(projector.image_size(), 0.0f);
+  for (int k = 0; k < 100 * 100; ++k) grad[100 * 100 + k] = 1.0f;
+  const spatialrel::ProjectionGradient g = projector.backward(scene, projection, grad.data());
+  std::cout << "occupied pixels " << occupied << ", dL/dt1 = " << g.translation[1].transpose()
+            << "\n";
+  // Raising the box makes it nearer in the top view (smaller value): dL/dz < 0.
+  if (occupied == 0 || !(g.translation[1].z() < 0)) {
+    std::cerr << "unexpected result\n";
+    return 1;
+  }
+  std::cout << "consumer ok\n";
+  return 0;
+}

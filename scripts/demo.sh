@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The README's main command: installs the dependencies, builds, and runs the
+# main job on the bundled defaults. Writes its results to demo-output/.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${SPATIALREL_BUILD_DIR:-$root/build}"
+out="${1:-$root/demo-output}"
+bash "$root/scripts/build.sh"
+mkdir -p "$out"
+bin="$build/apps"
+objects="$root/data/objects"
+
+# A can standing in a bowl, built from the bundled meshes (sampled at 1 mm).
+"$bin/spatialrel_scene" "$objects/bowl.obj" "$objects/can.obj" -o "$out/can_in_bowl.pcd" \
+    --spacing 0.001 --pose1 0.01,0,0.006
+"$bin/spatialrel_project" "$out/can_in_bowl.pcd" -o "$out/can_in_bowl.png"
+
+# The same can beside the bowl, and the backward pass that would move it back in.
+"$bin/spatialrel_scene" "$objects/bowl.obj" "$objects/can.obj" -o "$out/can_next_to_bowl.pcd" \
+    --spacing 0.001 --pose1 0.14,0.02,0
+"$bin/spatialrel_project" "$out/can_next_to_bowl.pcd" --gradient "$out/can_in_bowl.pcd" \
+    -o "$out/can_next_to_bowl_gradient.png"
+echo "results in $out"

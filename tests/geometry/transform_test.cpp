@@ -1,0 +1,147 @@
+// psi: conventions of the quaternion (w, x, y, z) and the analytic Jacobians
+// dp/dt and dp/dq (through the normalisation of q), checked against central
+// finite differences in double precision and against ceres::Jet autodiff.
+#include <random>
+
+#include <ceres/jet.h>
+#include <gtest/gtest.h>
+
+#include "spatialrel/error.hpp"
+#include "spatialrel/scene.hpp"
+#include "spatialrel/transform.hpp"
+#include "support/finite_difference.hpp"
+
+namespace spatialrel {
+namespace {
+
+using testing::CheckGradient;
+using testing::CheckJacobian;
+
+Eigen::Vector4d random_quaternion(std::mt19937& rng, double scale) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::Vector4d q(n(rng), n(rng), n(rng), n(rng));
+  return q.normalized() * scale;  // deliberately not unit
+}
+
+TEST(Transform, QuaternionOrderIsWxyzAndRotatesCounterClockwise) {
+  // 90 degrees about +z: x -> y, y -> -x.
+  const double h = std::sqrt(0.5);
+  const Eigen::Vector4d q(h, 0, 0, h);
+  EXPECT_TRUE(rotate_point<double>(q, {1, 0, 0}).isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));
+  EXPECT_TRUE(rotate_point<double>(q, {0, 1, 0}).isApprox(Eigen::Vector3d(-1, 0, 0), 1e-12));
+  // 90 degrees about +x: y -> z.
+  EXPECT_TRUE(rotate_point<double>({h, h, 0, 0}, {0, 1, 0}).isApprox(Eigen::Vector3d(0, 0, 1), 1e-12));
+  // Scaling q changes nothing.
+  EXPECT_TRUE(rotate_point<double>(q * 3.7, {0.3, -2, 1})
+                  .isApprox(rotate_point<double>(q, {0.3, -2, 1}), 1e-12));
+}
+
+TEST(Transform, AgreesWithEigenQuaternion) {
+  std::mt19937 rng(1);
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector4d q = random_quaternion(rng, 0.3 + k * 0.2);
+    const Eigen::Quaterniond e(q[0], q[1], q[2], q[3]);  // Eigen's constructor takes w first
+    const Eigen::Vector3d x(0.1 * k, -0.5, 1.0 - 0.05 * k);
+    EXPECT_TRUE(rotate_point<double>(q, x).isApprox(e.normalized() * x, 1e-12));
+    Pose p;
+    p.rotation = q;
+    EXPECT_TRUE(p.rotation_matrix().isApprox(e.normalized().toRotationMatrix(), 1e-12));
+  }
+}
+
+TEST(Transform, FromAxisAngleMatchesEigen) {
+  const Pose p = Pose::FromAxisAngle({1, 2, -1}, 0.7, {1, 2, 3});
+  const Eigen::AngleAxisd aa(0.7, Eigen::Vector3d(1, 2, -1).normalized());
+  EXPECT_TRUE(p.rotation_matrix().isApprox(aa.toRotationMatrix(), 1e-12));
+  EXPECT_EQ(p.translation, Eigen::Vector3d(1, 2, 3));
+  EXPECT_THROW(Pose::FromAxisAngle({0, 0, 0}, 1.0), Error);
+}
+
+TEST(Transform, JacobianWrtQuaternionMatchesFiniteDifferences) {
+  std::mt19937 rng(2);
+  for (int k = 0; k < 25; ++k) {
+    const Eigen::Vector4d q = random_quaternion(rng, 0.2 + 0.3 * k);
+    const Eigen::Vector3d x(std::sin(k), 0.4 * k - 3, std::cos(2.0 * k));
+    const Eigen::Vector3d t(0.5, -1, 2);
+    auto f = [&](const Eigen::VectorXd& qv) -> Eigen::VectorXd {
+      return transform_point<double>(qv.head<4>(), t, x);
+    };
+    const auto report = CheckJacobian(f, q, Dpoint_Dq<double>(q, x));
+    EXPECT_TRUE(report.ok) << report.log;
+  }
+}
+
+TEST(Transform, JacobianWrtTranslationIsIdentity) {
+  const Eigen::Vector4d q(0.3, -0.2, 0.9, 0.1);
+  const Eigen::Vector3d x(1, 2, 3);
+  auto f = [&](const Eigen::VectorXd& t) -> Eigen::VectorXd {
+    return transform_point<double>(q, t.head<3>(), x);
+  };
+  const auto report = CheckJacobian(f, Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Matrix3d::Identity());
+  EXPECT_TRUE(report.ok) << report.log;
+}
+
+TEST(Transform, JacobianIsOrthogonalToQuaternion) {
+  // p depends on q / |q| only, so scaling q along itself changes nothing:
+  // (dp/dq) q = 0.
+  const Eigen::Vector4d q(0.4, 1.2, -0.3, 0.8);
+  EXPECT_LT((Dpoint_Dq<double>(q, {0.3, -1, 2}) * q).norm(), 1e-12);
+}
+
+TEST(Transform, MatchesCeresJetAutodiff) {
+  using Jet = ceres::Jet<double, 4>;
+  const Eigen::Vector4d q(0.9, -0.3, 0.2, 0.5);
+  const Eigen::Vector3d x(0.25, -0.75, 1.5);
+  Eigen::Matrix<Jet, 4, 1> qj;
+  for (int i = 0; i < 4; ++i) qj[i] = Jet(q[i], i);
+  const Eigen::Matrix<Jet, 3, 1> p =
+      transform_point<Jet>(qj, Eigen::Matrix<Jet, 3, 1>::Zero(), x.cast<Jet>());
+  Eigen::Matrix<double, 3, 4> autodiff;
+  for (int r = 0; r < 3; ++r) autodiff.row(r) = p[r].v.transpose();
+  EXPECT_TRUE(autodiff.isApprox(Dpoint_Dq<double>(q, x), 1e-12));
+}
+
+TEST(Transform, PoseGradientAccumulationMatchesPerPointJacobians) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const int N = 50;
+  Eigen::Matrix3Xf pts(3, N), grads(3, N);
+  for (int i = 0; i < N; ++i) {
+    pts.col(i) = Eigen::Vector3f(n(rng), n(rng), n(rng));
+    grads.col(i) = Eigen::Vector3f(n(rng), n(rng), n(rng));
+  }
+  const Eigen::Vector4d q = random_quaternion(rng, 1.7);
+  Eigen::Vector3d dt = Eigen::Vector3d::Zero();
+  Eigen::Vector4d dq = Eigen::Vector4d::Zero();
+  accumulate_pose_gradient<double>(q, pts, grads, &dt, &dq);
+  // L(q, t) = sum_i g_i . p_i(q, t) has exactly these derivatives.
+  auto loss = [&](const Eigen::VectorXd& v) {
+    double sum = 0;
+    for (int i = 0; i < N; ++i) {
+      sum += grads.col(i).cast<double>().dot(
+          transform_point<double>(v.head<4>(), v.tail<3>(), pts.col(i).cast<double>()));
+    }
+    return sum;
+  };
+  Eigen::VectorXd v(7), analytic(7);
+  v << q, 0.2, -0.1, 0.3;
+  analytic << dq, dt;
+  testing::FiniteDifferenceOptions o;
+  o.relative_tolerance = 1e-5;  // the points are float
+  const auto report = CheckGradient(loss, v, analytic, o);
+  EXPECT_TRUE(report.ok) << report.log;
+}
+
+TEST(Transform, SceneWorldPointsApplyThePose) {
+  Scene s;
+  s.objects[0].points = Eigen::Matrix3Xf::Identity(3, 3);
+  s.objects[1].points = Eigen::Matrix3Xf::Zero(3, 1);
+  s.poses[0] = Pose::FromAxisAngle({0, 0, 1}, M_PI / 2, {1, 0, 0});
+  const Eigen::Matrix3Xf w = s.world_points(0);
+  EXPECT_TRUE(w.col(0).isApprox(Eigen::Vector3f(1, 1, 0), 1e-6f));  // x -> y, then +x
+  EXPECT_TRUE(w.col(1).isApprox(Eigen::Vector3f(0, 0, 0), 1e-6f));  // y -> -x, then +x
+  EXPECT_TRUE(w.col(2).isApprox(Eigen::Vector3f(1, 0, 1), 1e-6f));
+}
+
+}  // namespace
+}  // namespace spatialrel
