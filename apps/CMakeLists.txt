@@ -9,3 +9,6 @@ function(spatialrel_add_app name)
 endfunction()
 
 spatialrel_add_app(spatialrel_scene)
+spatialrel_add_app(spatialrel_project)
+spatialrel_add_app(spatialrel_synth)
+spatialrel_add_app(spatialrel_relation)

@@ -8,3 +8,6 @@ if(TARGET spatialrel_scene)
   target_compile_definitions(io_test PRIVATE
     SPATIALREL_SCENE_APP="$<TARGET_FILE:spatialrel_scene>")
 endif()
+
+spatialrel_add_test(transform_test transform_test.cpp)
+target_link_libraries(transform_test PRIVATE Ceres::ceres)
