@@ -138,9 +138,9 @@ TEST(Transform, SceneWorldPointsApplyThePose) {
   s.objects[1].points = Eigen::Matrix3Xf::Zero(3, 1);
   s.poses[0] = Pose::FromAxisAngle({0, 0, 1}, M_PI / 2, {1, 0, 0});
   const Eigen::Matrix3Xf w = s.world_points(0);
-  EXPECT_TRUE(w.col(0).isApprox(Eigen::Vector3f(1, 1, 0), 1e-6f));  // x -> y, then +x
-  EXPECT_TRUE(w.col(1).isApprox(Eigen::Vector3f(0, 0, 0), 1e-6f));  // y -> -x, then +x
-  EXPECT_TRUE(w.col(2).isApprox(Eigen::Vector3f(1, 0, 1), 1e-6f));
+  EXPECT_LT((w.col(0) - Eigen::Vector3f(1, 1, 0)).norm(), 1e-6f);  // x -> y, then +x
+  EXPECT_LT((w.col(1) - Eigen::Vector3f(0, 0, 0)).norm(), 1e-6f);  // y -> -x, then +x
+  EXPECT_LT((w.col(2) - Eigen::Vector3f(1, 0, 1)).norm(), 1e-6f);  // z stays, then +x
 }
 
 }  // namespace

@@ -211,7 +211,9 @@ TEST(ProjectionGradient, DepthAxisPathMatchesFiniteDifferences) {
     const double numeric = (loss(plus) - loss(minus)) / (2 * e);
     EXPECT_NEAR(analytic[depth_axis], numeric, 1e-2 * std::abs(numeric)) << "view " << view;
     for (int a = 0; a < 3; ++a) {
-      if (a != depth_axis) EXPECT_NEAR(analytic[a], 0.0, 1e-6 * std::abs(numeric)) << view;
+      if (a != depth_axis) {
+        EXPECT_NEAR(analytic[a], 0.0, 1e-6 * std::abs(numeric)) << "view " << view;
+      }
     }
   }
 }
