@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # spatialrel_add_test(NAME SOURCES...): one GoogleTest binary, its tests
-# registered with CTest one by one. Tests may include internal headers from
+# registered with CTest one by one as <binary>.<suite>.<test>, so
+# `ctest -R io_test` selects one binary. Tests may include internal headers from
 # src/ and the helpers in tests/support/.
 function(spatialrel_add_test name)
   add_executable(${name} ${ARGN})
@@ -13,7 +14,7 @@ function(spatialrel_add_test name)
     SPATIALREL_SHARED_DIR="${SPATIALREL_SHARED_DIR}"
     SPATIALREL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SPATIALREL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
                        PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
 endfunction()
 

@@ -1,7 +1,4 @@
 spatialrel_add_test(io_test io_test.cpp)
-# The whole binary once more under its own name, so that `ctest -R io_test`
-# selects it (the discovered tests are named after their suites).
-add_test(NAME io_test COMMAND io_test)
 # io_test also runs the spatialrel_scene tool on bad input.
 if(TARGET spatialrel_scene)
   add_dependencies(io_test spatialrel_scene)
