@@ -26,6 +26,7 @@
 
 #include "spatialrel/error.hpp"
 #include "spatialrel/scene.hpp"
+#include "support/run_tool.hpp"
 
 namespace spatialrel {
 namespace {
@@ -1001,16 +1002,29 @@ TEST(LoadObject, BundledExampleObjectsAreClosedKitchenSizedMeshes) {
 #ifdef SPATIALREL_SCENE_APP
 class SceneToolTest : public IoTest {
  protected:
-  // Runs the tool; returns its exit status, stderr in `err`.
+  // Runs the tool (arguments split at spaces, single quotes group words);
+  // returns its exit status, stderr in `err`.
   int run(const std::string& args, std::string* err = nullptr) {
-    const std::string err_file = path("stderr.txt");
-    const std::string cmd = std::string("'") + SPATIALREL_SCENE_APP + "' " + args + " > '" +
-                            path("stdout.txt") + "' 2> '" + err_file + "'";
-    const int status = std::system(cmd.c_str());
-    if (err) *err = read_all(err_file);
-    fs::remove(err_file);
-    fs::remove(path("stdout.txt"));
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::vector<std::string> words;
+    std::string word;
+    bool quoted = false, any = false;
+    for (char c : args) {
+      if (c == '\'') {
+        quoted = !quoted;
+        any = true;
+      } else if (c == ' ' && !quoted) {
+        if (any) words.push_back(word);
+        word.clear();
+        any = false;
+      } else {
+        word += c;
+        any = true;
+      }
+    }
+    if (any) words.push_back(word);
+    const testing::ToolResult r = testing::run_tool(SPATIALREL_SCENE_APP, words, dir_.string());
+    if (err) *err = r.err;
+    return r.exit_code;
   }
 };
 

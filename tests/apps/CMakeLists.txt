@@ -1,0 +1,7 @@
+# Tests that run the built tools as a user would.
+spatialrel_add_test(project_tool_test project_tool_test.cpp)
+add_dependencies(project_tool_test spatialrel_project)
+target_link_libraries(project_tool_test PRIVATE ${OpenCV_LIBS})
+target_include_directories(project_tool_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(project_tool_test PRIVATE
+  SPATIALREL_PROJECT_APP="$<TARGET_FILE:spatialrel_project>")
