@@ -10,3 +10,5 @@ endfunction()
 
 spatialrel_add_app(spatialrel_scene)
 spatialrel_add_app(spatialrel_project)
+spatialrel_add_app(spatialrel_synth)
+spatialrel_add_app(spatialrel_relation)

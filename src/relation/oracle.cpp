@@ -1,0 +1,275 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+
+#include "relation/hull2d.hpp"
+#include "relation/kdtree.hpp"
+#include "spatialrel/error.hpp"
+#include "spatialrel/relation.hpp"
+
+namespace spatialrel {
+namespace {
+
+constexpr const char* kNames[] = {"on_top", "on_top_corner", "inside", "inside_inclined",
+                                  "next_to", "inclined", "touching"};
+
+// Tilt of a cloud w.r.t. gravity from its principal axes. With variances
+// l0 <= l1 <= l2 and axes e0, e1, e2, an upright or lying box, can or bottle
+// has one axis along z. An axis whose variance is within `ratio` of another's
+// is not determined on its own (a can's two cross axes may point anywhere in
+// their plane), so such a pair counts as a plane and its angle to z is the
+// asin of z's component along the remaining axis.
+void principal_tilt(const Eigen::Matrix3Xf& p, double ratio, double* tilt_deg, bool* isotropic) {
+  const Eigen::Vector3d mean = p.cast<double>().rowwise().mean();
+  const Eigen::Matrix3Xd centred = p.cast<double>().colwise() - mean;
+  const Eigen::Matrix3d cov = centred * centred.transpose() / std::max<Eigen::Index>(1, p.cols());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  const Eigen::Vector3d l = es.eigenvalues().cwiseMax(1e-18);
+  const Eigen::Matrix3d e = es.eigenvectors();
+  auto close = [&](int a, int b) { return std::max(l[a], l[b]) / std::min(l[a], l[b]) < ratio; };
+  *isotropic = close(0, 2);
+  double best = 90.0;
+  if (*isotropic) {
+    best = 0.0;
+  } else {
+    for (int k = 0; k < 3; ++k) {
+      const int a = (k + 1) % 3, b = (k + 2) % 3;
+      const bool paired_a = close(k, a), paired_b = close(k, b);
+      if (!paired_a && !paired_b) {
+        best = std::min(best, std::acos(std::min(1.0, std::abs(e(2, k)))) * 180.0 / M_PI);
+      }
+      // The plane of a close pair (k, other) against the third axis.
+      if (paired_a) best = std::min(best, std::asin(std::min(1.0, std::abs(e(2, b)))) * 180.0 / M_PI);
+      if (paired_b) best = std::min(best, std::asin(std::min(1.0, std::abs(e(2, a)))) * 180.0 / M_PI);
+    }
+  }
+  *tilt_deg = best;
+}
+
+std::vector<Eigen::Vector2d> xy_of(const Eigen::Matrix3Xf& p) {
+  std::vector<Eigen::Vector2d> out(p.cols());
+  for (Eigen::Index i = 0; i < p.cols(); ++i) out[i] = p.col(i).head<2>().cast<double>();
+  return out;
+}
+
+void validate_cloud(const Eigen::Matrix3Xf& p, int i) {
+  if (p.cols() == 0) throw DataError("relation oracle: object " + std::to_string(i) + " has no points");
+  if (!p.allFinite()) throw DataError("relation oracle: object " + std::to_string(i) + " has non-finite points");
+}
+
+}  // namespace
+
+const char* relation_name(Relation relation) {
+  const int i = static_cast<int>(relation);
+  return i >= 0 && i < kNumRelations ? kNames[i] : "none";
+}
+
+Relation relation_from_name(const std::string& name) {
+  for (int i = 0; i < kNumRelations; ++i) {
+    if (name == kNames[i]) return static_cast<Relation>(i);
+  }
+  if (name == "none") return Relation::kNone;
+  throw OptionsError("unknown relation '" + name + "'");
+}
+
+bool RelationOptions::IsValid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  auto positive = [](double v) { return v > 0 && std::isfinite(v); };
+  if (!positive(contact_distance)) return fail("contact_distance must be positive");
+  if (!positive(ground_tolerance)) return fail("ground_tolerance must be positive");
+  if (!positive(bottom_band)) return fail("bottom_band must be positive");
+  if (!positive(support_radius)) return fail("support_radius must be positive");
+  if (!(corner_overhang > 0 && corner_overhang < 1)) return fail("corner_overhang must be in (0, 1)");
+  if (!(inside_depth >= 0 && std::isfinite(inside_depth))) return fail("inside_depth must be >= 0");
+  if (!(inside_footprint > 0 && inside_footprint <= 1)) return fail("inside_footprint must be in (0, 1]");
+  if (!(inside_support > 0 && inside_support <= 1)) return fail("inside_support must be in (0, 1]");
+  if (!(tilt_threshold_deg > 0 && tilt_threshold_deg < 45)) return fail("tilt_threshold_deg must be in (0, 45)");
+  if (!(flat_face_spread >= 0 && std::isfinite(flat_face_spread))) return fail("flat_face_spread must be >= 0");
+  if (!(isotropy_ratio >= 1 && std::isfinite(isotropy_ratio))) return fail("isotropy_ratio must be >= 1");
+  if (!(adjacency_distance > contact_distance && std::isfinite(adjacency_distance))) {
+    return fail("adjacency_distance must exceed contact_distance");
+  }
+  return true;
+}
+
+RelationReport judge_relation(const Eigen::Matrix3Xf& cloud0, const Eigen::Matrix3Xf& cloud1,
+                              const RelationOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw OptionsError(why);
+  validate_cloud(cloud0, 0);
+  validate_cloud(cloud1, 1);
+  const Eigen::Matrix3Xf* clouds[2] = {&cloud0, &cloud1};
+  RelationReport r;
+  r.options = options;
+  r.ground_z = std::min(cloud0.row(2).minCoeff(), cloud1.row(2).minCoeff());
+
+  const relation::KdTree trees[2] = {relation::KdTree(cloud0), relation::KdTree(cloud1)};
+  std::vector<Eigen::Vector2d> hulls[2];
+  std::vector<Eigen::Index> bands[2];
+
+  // ---- each object on its own
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix3Xf& p = *clouds[i];
+    ObjectPredicates& o = r.objects[i];
+    o.num_points = p.cols();
+    o.lowest_z = p.row(2).minCoeff();
+    o.highest_z = p.row(2).maxCoeff();
+    o.centroid = p.cast<double>().rowwise().mean();
+    o.on_ground = o.lowest_z - r.ground_z <= options.ground_tolerance;
+    principal_tilt(p, options.isotropy_ratio, &o.tilt_deg, &o.isotropic);
+    // The bottom band and its spread along its narrower horizontal axis:
+    // a face spreads in both directions, an edge or corner does not.
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (Eigen::Index k = 0; k < p.cols(); ++k) {
+      if (p(2, k) <= o.lowest_z + options.bottom_band) {
+        bands[i].push_back(k);
+        mean += p.col(k).head<2>().cast<double>();
+      }
+    }
+    mean /= static_cast<double>(bands[i].size());
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (Eigen::Index k : bands[i]) {
+      const Eigen::Vector2d d = p.col(k).head<2>().cast<double>() - mean;
+      cov += d * d.transpose();
+    }
+    cov /= static_cast<double>(bands[i].size());
+    o.bottom_spread = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()[0]));
+    o.flat_bottom = o.bottom_spread >= options.flat_face_spread;
+    o.tilted = !o.flat_bottom && (o.isotropic || o.tilt_deg >= options.tilt_threshold_deg);
+    hulls[i] = relation::convex_hull(xy_of(p));
+  }
+
+  // ---- closest points: every point of the smaller cloud against the other
+  // cloud's tree, pruned by the best distance so far.
+  {
+    const int small = cloud0.cols() <= cloud1.cols() ? 0 : 1;
+    float best = std::numeric_limits<float>::infinity();
+    for (Eigen::Index k = 0; k < clouds[small]->cols(); ++k) {
+      best = std::min(best, trees[1 - small].nearest_sq(clouds[small]->col(k), best));
+    }
+    r.min_distance = std::sqrt(static_cast<double>(best));
+    r.contact = r.min_distance <= options.contact_distance;
+  }
+
+  // ---- each object with respect to the other
+  for (int i = 0; i < 2; ++i) {
+    const int j = 1 - i;
+    const Eigen::Matrix3Xf& p = *clouds[i];
+    PairPredicates& q = r.pair[i];
+    int supported = 0, in_footprint = 0;
+    for (Eigen::Index k : bands[i]) {
+      const Eigen::Vector3f point = p.col(k);
+      const bool over = relation::signed_distance_to_hull(hulls[j], point.head<2>().cast<double>()) >= 0.0;
+      if (over) ++in_footprint;
+      // Supported: the other object is right there, and the point is over
+      // its footprint (so points just past an edge do not count through the
+      // edge's own points).
+      if (over && trees[j].any_within(point, static_cast<float>(options.support_radius))) ++supported;
+    }
+    const double band = static_cast<double>(bands[i].size());
+    q.supported_share = supported / band;
+    q.footprint_share = in_footprint / band;
+    q.depth_below_top = r.objects[j].highest_z - r.objects[i].lowest_z;
+    q.inside = q.depth_below_top >= options.inside_depth && q.footprint_share >= options.inside_footprint &&
+               q.supported_share >= options.inside_support;
+    q.rests_on = !r.objects[i].on_ground && q.supported_share > 0.0 &&
+                 q.depth_below_top <= options.inside_depth;
+  }
+
+  // ---- the decision
+  std::ostringstream why_s;
+  auto set = [&](Relation rel, int base) {
+    r.relation = rel;
+    r.base = base;
+  };
+  const int inside_i = r.pair[0].inside ? (r.pair[1].inside && r.pair[1].depth_below_top > r.pair[0].depth_below_top ? 1 : 0)
+                                        : (r.pair[1].inside ? 1 : -1);
+  const int rests_i = r.pair[0].rests_on ? 0 : (r.pair[1].rests_on ? 1 : -1);
+  if (inside_i >= 0) {
+    const ObjectPredicates& o = r.objects[inside_i];
+    set(o.tilted ? Relation::kInsideInclined : Relation::kInside, 1 - inside_i);
+    why_s << "object " << inside_i << "'s bottom lies in object " << 1 - inside_i << "'s footprint ("
+          << r.pair[inside_i].footprint_share << "), " << r.pair[inside_i].depth_below_top
+          << " m below its top, supported by it (" << r.pair[inside_i].supported_share << ")"
+          << (o.tilted ? ", and it is tilted" : "");
+  } else if (rests_i >= 0) {
+    const double over = 1.0 - r.pair[rests_i].supported_share;
+    set(over >= options.corner_overhang ? Relation::kOnTopCorner : Relation::kOnTop, 1 - rests_i);
+    why_s << "object " << rests_i << " rests on top of object " << 1 - rests_i << " with overhang " << over
+          << (over >= options.corner_overhang ? " >= " : " < ") << options.corner_overhang;
+  } else if (r.objects[0].on_ground && r.objects[1].on_ground) {
+    if (r.contact) {
+      const bool t0 = r.objects[0].tilted, t1 = r.objects[1].tilted;
+      if (t0 || t1) {
+        // The tilted one leans on the other; if both are, the more tilted.
+        const int leaner = t0 && t1 ? (r.objects[0].tilt_deg >= r.objects[1].tilt_deg ? 0 : 1) : (t0 ? 0 : 1);
+        set(Relation::kInclined, 1 - leaner);
+        why_s << "both on the ground in contact; object " << leaner << " is tilted ("
+              << r.objects[leaner].tilt_deg << " deg, no flat bottom)";
+      } else {
+        set(Relation::kTouching, -1);
+        why_s << "both upright on the ground, in contact (" << r.min_distance << " m)";
+      }
+    } else if (r.min_distance <= options.adjacency_distance) {
+      set(Relation::kNextTo, -1);
+      why_s << "both on the ground, " << r.min_distance << " m apart";
+    } else {
+      set(Relation::kNone, -1);
+      why_s << "both on the ground but " << r.min_distance << " m apart (> " << options.adjacency_distance << ")";
+    }
+  } else {
+    set(Relation::kNone, -1);
+    why_s << "an object is off the ground without resting on or inside the other";
+  }
+  r.reason = why_s.str();
+  return r;
+}
+
+RelationReport judge_relation(const Scene& scene, const RelationOptions& options) {
+  scene.validate();
+  return judge_relation(scene.world_points(0), scene.world_points(1), options);
+}
+
+std::string RelationReport::BriefReport() const {
+  std::ostringstream s;
+  s << relation_name(relation);
+  if (base >= 0) s << " (base: object " << base << ")";
+  s << ": " << reason;
+  return s.str();
+}
+
+std::string RelationReport::FullReport() const {
+  std::ostringstream s;
+  const RelationOptions& o = options;
+  s << "relation: " << relation_name(relation) << "\n";
+  s << "base: " << base << "\n";
+  s << "reason: " << reason << "\n";
+  s << "ground_z: " << ground_z << "\n";
+  s << "min_distance: " << min_distance << " (contact if <= " << o.contact_distance << ")\n";
+  s << "contact: " << (contact ? "yes" : "no") << "\n";
+  for (int i = 0; i < 2; ++i) {
+    const ObjectPredicates& p = objects[i];
+    const PairPredicates& q = pair[i];
+    s << "object " << i << ": points " << p.num_points << ", z " << p.lowest_z << " .. " << p.highest_z
+      << ", on_ground " << (p.on_ground ? "yes" : "no") << " (lowest - ground <= " << o.ground_tolerance << ")\n";
+    s << "  tilt " << p.tilt_deg << " deg" << (p.isotropic ? " (isotropic: undetermined)" : "")
+      << ", bottom_spread " << p.bottom_spread << " (flat if >= " << o.flat_face_spread << "), tilted "
+      << (p.tilted ? "yes" : "no") << " (tilt >= " << o.tilt_threshold_deg << " and not flat)\n";
+    s << "  w.r.t. object " << 1 - i << ": supported_share " << q.supported_share << " (radius "
+      << o.support_radius << "), footprint_share " << q.footprint_share << ", depth_below_top "
+      << q.depth_below_top << ", rests_on " << (q.rests_on ? "yes" : "no") << ", inside "
+      << (q.inside ? "yes" : "no") << " (depth >= " << o.inside_depth << ", footprint >= " << o.inside_footprint
+      << ", support >= " << o.inside_support << ")\n";
+  }
+  s << "thresholds: corner_overhang " << o.corner_overhang << ", adjacency_distance " << o.adjacency_distance
+    << ", bottom_band " << o.bottom_band << ", isotropy_ratio " << o.isotropy_ratio << "\n";
+  return s.str();
+}
+
+}  // namespace spatialrel

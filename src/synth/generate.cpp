@@ -1,0 +1,320 @@
+// generate_dataset: objects -> clouds, scenes per class, splits, files.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "spatialrel/dataset.hpp"
+#include "spatialrel/error.hpp"
+#include "spatialrel/io.hpp"
+#include "spatialrel/relation.hpp"
+#include "spatialrel/synth.hpp"
+#include "synth/catalog.hpp"
+#include "synth/placement.hpp"
+#include "synth/rng.hpp"
+
+namespace fs = std::filesystem;
+
+namespace spatialrel {
+
+bool SynthOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (num_scenes < kNumRelations) {
+    return fail("num_scenes must be at least " + std::to_string(kNumRelations) + " (one per class)");
+  }
+  if (num_scenes > 1'000'000) return fail("num_scenes must be at most 1000000");
+  if (num_splits < 1 || num_splits > 1000) return fail("num_splits must be in [1, 1000]");
+  if (!(test_share > 0.0 && test_share < 1.0)) return fail("test_share must be in (0, 1)");
+  if (!(held_out_object_share > 0.0 && held_out_object_share < 1.0)) {
+    return fail("held_out_object_share must be in (0, 1)");
+  }
+  if (!(point_spacing >= 0.0005 && point_spacing <= 0.05)) {
+    return fail("point_spacing must be in [0.0005, 0.05] m");
+  }
+  if (max_points_per_object < 100) return fail("max_points_per_object must be at least 100");
+  if (max_attempts_per_scene < 1) return fail("max_attempts_per_scene must be at least 1");
+  return true;
+}
+
+std::string SynthSummary::BriefReport() const {
+  std::ostringstream s;
+  s << num_scenes << " scenes of " << label_names.size() << " classes (";
+  for (std::size_t i = 0; i < scenes_per_label.size(); ++i) {
+    s << (i ? ", " : "") << label_names[i] << " " << scenes_per_label[i];
+  }
+  s << "), " << num_objects << " objects, " << total_points << " points (" << min_points_per_object
+    << " to " << max_points_per_object << " per object), " << placement_attempts
+    << " placement attempts, " << seconds << " s";
+  return s.str();
+}
+
+namespace {
+
+using synth::Rng;
+
+std::string format_numbers(const double* v, int n, int decimals) {
+  std::string out;
+  char buf[64];
+  for (int i = 0; i < n; ++i) {
+    // Never print "-0.000000": it would differ from "0.000000" for no reason.
+    const double scale = std::pow(10.0, decimals);
+    double x = std::round(v[i] * scale) / scale;
+    if (x == 0.0) x = 0.0;
+    std::snprintf(buf, sizeof(buf), "%.*f", decimals, x);
+    if (i) out += ',';
+    out += buf;
+  }
+  return out;
+}
+
+Eigen::Vector4d wxyz(const Eigen::Matrix3d& r) {
+  Eigen::Quaterniond q(r);
+  if (q.w() < 0) q.coeffs() *= -1;
+  return {q.w(), q.x(), q.y(), q.z()};
+}
+
+template <typename T>
+void shuffle(std::vector<T>* v, Rng& rng) {
+  // Fisher-Yates with our own index draw (std::shuffle is not portable).
+  for (int i = static_cast<int>(v->size()) - 1; i > 0; --i) std::swap((*v)[i], (*v)[rng.index(i + 1)]);
+}
+
+std::string join_lines(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += l + "\n";
+  return s;
+}
+
+struct GeneratedScene {
+  synth::Placement placement;
+  bool base_is_object1 = true;
+  int label = 0;
+  int attempts = 0;
+  std::string error;
+};
+
+double mesh_area(const TriangleMesh& m) {
+  double a = 0.0;
+  for (Eigen::Index f = 0; f < m.faces.cols(); ++f) {
+    const Eigen::Vector3d p = m.vertices.col(m.faces(0, f));
+    a += 0.5 * (Eigen::Vector3d(m.vertices.col(m.faces(1, f))) - p)
+                   .cross(Eigen::Vector3d(m.vertices.col(m.faces(2, f))) - p)
+                   .norm();
+  }
+  return a;
+}
+
+}  // namespace
+
+SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw OptionsError(why);
+  const auto start = std::chrono::steady_clock::now();
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec || !fs::is_directory(out_dir)) throw IoError(out_dir, "cannot create the output folder");
+
+  const std::vector<synth::ObjectModel> catalog = synth::build_catalog();
+  const synth::PlacementOptions placement_options;
+  const synth::SceneSampler sampler(catalog, placement_options);
+
+  // ---- scenes: class i % 7, each from its own random stream, so the result
+  // does not depend on the number of threads.
+  const int n = options.num_scenes;
+  std::vector<GeneratedScene> scenes(n);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int i = 0; i < n; ++i) {
+    GeneratedScene& g = scenes[i];
+    g.label = i % kNumRelations;
+    Rng rng(synth::mix_seed(options.seed, static_cast<std::uint64_t>(i)));
+    bool ok = false;
+    try {
+      while (!ok && g.attempts < options.max_attempts_per_scene) {
+        ++g.attempts;
+        ok = sampler.try_sample(static_cast<Relation>(g.label), rng, &g.placement);
+      }
+    } catch (const std::exception& e) {
+      g.error = e.what();
+    }
+    if (!ok && g.error.empty()) {
+      g.error = std::string("no plausible '") + relation_name(static_cast<Relation>(g.label)) +
+                "' scene in " + std::to_string(g.attempts) + " attempts";
+    }
+    g.base_is_object1 = rng.chance(0.5);
+  }
+  SynthSummary summary;
+  for (const auto& g : scenes) {
+    if (!g.error.empty()) throw DataError(out_dir, g.error);
+    summary.placement_attempts += g.attempts;
+  }
+
+  // ---- object clouds
+  fs::create_directories(fs::path(out_dir) / "objects", ec);
+  for (const auto& entry : fs::recursive_directory_iterator(fs::path(out_dir) / "objects", ec)) {
+    std::string name;
+    double spacing = 0;
+    // Clouds of an earlier run (perhaps another spacing) would clash.
+    if (entry.is_regular_file() && parse_object_file_name(entry.path().filename().string(), &name, &spacing)) {
+      fs::remove(entry.path(), ec);
+    }
+  }
+  summary.min_points_per_object = -1;
+  std::vector<ObjectCloud> clouds(catalog.size());
+  for (std::size_t k = 0; k < catalog.size(); ++k) {
+    const synth::ObjectModel& m = catalog[k];
+    double area = 0;
+    for (const auto& part : m.parts) area += mesh_area(part);
+    // The finest spacing (in whole millimetres above the requested one) that
+    // keeps the cloud within the point budget.
+    double spacing = options.point_spacing;
+    while (area / (spacing * spacing) > options.max_points_per_object) spacing += 0.001;
+    std::vector<Eigen::Vector3f> kept;
+    for (int p = 0; p < static_cast<int>(m.parts.size()); ++p) {
+      const Eigen::Matrix3Xf pts = sample_surface(
+          m.parts[p], spacing, synth::mix_seed(options.seed, (1ull << 32) + k * 64 + p));
+      for (Eigen::Index i = 0; i < pts.cols(); ++i) {
+        // Drop the points of one part that are buried inside another (a mug
+        // handle's ends inside the wall).
+        bool buried = false;
+        for (int q = 0; q < static_cast<int>(m.parts.size()) && !buried; ++q) {
+          buried = q != p && sampler.object(static_cast<int>(k)).collider.contains_in_part(
+                                 pts.col(i).cast<double>(), q);
+        }
+        if (!buried) kept.push_back(pts.col(i));
+      }
+    }
+    ObjectCloud& cloud = clouds[k];
+    cloud.name = m.name;
+    cloud.points.resize(3, static_cast<Eigen::Index>(kept.size()));
+    for (std::size_t i = 0; i < kept.size(); ++i) cloud.points.col(i) = kept[i];
+    const fs::path dir = fs::path(out_dir) / "objects" / synth::family_name(m.family);
+    fs::create_directories(dir, ec);
+    char file[128];
+    std::snprintf(file, sizeof(file), "%s_uniform_leafzise_%.3f.pcd", m.name.c_str(), spacing);
+    save_object_cloud((dir / file).string(), cloud, PcdEncoding::kAscii);
+    const int count = static_cast<int>(kept.size());
+    summary.total_points += count;
+    summary.max_points_per_object = std::max(summary.max_points_per_object, count);
+    summary.min_points_per_object =
+        summary.min_points_per_object < 0 ? count : std::min(summary.min_points_per_object, count);
+  }
+
+  // ---- labels, scenes, names
+  std::vector<std::string> names(n), label_lines = {"scene\tlabel"},
+                                     scene_lines = {"scene;translation;rotation_object2;rotation_object1"};
+  std::vector<std::array<int, 2>> scene_objects(n);
+  for (int i = 0; i < n; ++i) {
+    const GeneratedScene& g = scenes[i];
+    const auto& p = g.placement;
+    const int o1 = g.base_is_object1 ? p.base : p.other;
+    const int o2 = g.base_is_object1 ? p.other : p.base;
+    const Eigen::Isometry3d& pose1 = g.base_is_object1 ? p.base_pose : p.other_pose;
+    const Eigen::Isometry3d& pose2 = g.base_is_object1 ? p.other_pose : p.base_pose;
+    scene_objects[i] = {o1, o2};
+    names[i] = catalog[o1].name + "_" + catalog[o2].name + "_" + std::to_string(i);
+    label_lines.push_back(names[i] + "\t" + std::to_string(g.label));
+    const Eigen::Vector3d t = pose2.translation() - pose1.translation();
+    const Eigen::Vector4d q2 = wxyz(pose2.linear()), q1 = wxyz(pose1.linear());
+    scene_lines.push_back(names[i] + ";" + format_numbers(t.data(), 3, 6) + ";" +
+                          format_numbers(q2.data(), 4, 7) + ";" + format_numbers(q1.data(), 4, 7));
+  }
+  core::write_file_atomically((fs::path(out_dir) / "labels.tsv").string(), join_lines(label_lines));
+  core::write_file_atomically((fs::path(out_dir) / "scenes.txt").string(), join_lines(scene_lines));
+  std::vector<std::string> label_names;
+  for (int l = 0; l < kNumRelations; ++l) label_names.push_back(relation_name(static_cast<Relation>(l)));
+  core::write_file_atomically((fs::path(out_dir) / "label_names.txt").string(), join_lines(label_names));
+
+  // ---- random splits, stratified by class
+  std::vector<std::vector<int>> by_label(kNumRelations);
+  for (int i = 0; i < n; ++i) by_label[scenes[i].label].push_back(i);
+  auto write_split = [&](SplitKind kind, int k, std::vector<int> train, std::vector<int> test) {
+    std::sort(train.begin(), train.end());
+    std::sort(test.begin(), test.end());
+    const fs::path dir = fs::path(out_dir) / split_folder(kind);
+    fs::create_directories(dir, ec);
+    std::vector<std::string> tr, te;
+    for (int i : train) tr.push_back(names[i]);
+    for (int i : test) te.push_back(names[i]);
+    const std::string base = "split" + std::to_string(k + 1);
+    core::write_file_atomically((dir / (base + "_train.txt")).string(), join_lines(tr));
+    core::write_file_atomically((dir / (base + "_test.txt")).string(), join_lines(te));
+  };
+  for (int k = 0; k < options.num_splits; ++k) {
+    Rng rng(synth::mix_seed(options.seed, (2ull << 32) + k));
+    std::vector<int> train, test;
+    for (auto members : by_label) {
+      shuffle(&members, rng);
+      const int num_test = std::max(1, static_cast<int>(std::lround(options.test_share * members.size())));
+      for (int j = 0; j < static_cast<int>(members.size()); ++j) {
+        (j < num_test ? test : train).push_back(members[j]);
+      }
+    }
+    write_split(SplitKind::kRandom, k, train, test);
+  }
+
+  // ---- object-disjoint splits: hold out part of every family; test scenes
+  // use held-out objects only, training scenes none (mixed scenes are in
+  // neither).
+  std::map<synth::Family, std::vector<int>> families;
+  for (int k = 0; k < static_cast<int>(catalog.size()); ++k) families[catalog[k].family].push_back(k);
+  for (int k = 0; k < options.num_splits; ++k) {
+    Rng rng(synth::mix_seed(options.seed, (3ull << 32) + k));
+    std::vector<int> train, test;
+    for (int round = 0; round < 100 && (train.empty() || test.empty()); ++round) {
+      train.clear();
+      test.clear();
+      std::vector<bool> held_out(catalog.size(), false);
+      for (auto [family, members] : families) {
+        shuffle(&members, rng);
+        const int count = std::max(1, static_cast<int>(std::lround(options.held_out_object_share * members.size())));
+        for (int j = 0; j < count && j < static_cast<int>(members.size()); ++j) held_out[members[j]] = true;
+      }
+      for (int i = 0; i < n; ++i) {
+        const bool h1 = held_out[scene_objects[i][0]], h2 = held_out[scene_objects[i][1]];
+        if (h1 && h2) test.push_back(i);
+        if (!h1 && !h2) train.push_back(i);
+      }
+    }
+    if (train.empty() || test.empty()) {
+      throw DataError(out_dir, "cannot form an object-disjoint split with scenes on both sides; "
+                               "generate more scenes");
+    }
+    write_split(SplitKind::kObjectDisjoint, k, train, test);
+  }
+
+  // ---- one example scene file per class
+  if (options.write_examples) {
+    const fs::path dir = fs::path(out_dir) / "examples";
+    fs::create_directories(dir, ec);
+    for (int l = 0; l < kNumRelations; ++l) {
+      const int i = by_label[l].front();
+      Scene scene;
+      for (int j = 0; j < 2; ++j) {
+        scene.objects[j] = clouds[scene_objects[i][j]];
+        const auto& p = scenes[i].placement;
+        const bool base = (j == 0) == scenes[i].base_is_object1;
+        const Eigen::Isometry3d& pose = base ? p.base_pose : p.other_pose;
+        scene.poses[j].translation = pose.translation();
+        scene.poses[j].rotation = wxyz(pose.linear());
+      }
+      save_scene((dir / (std::string(label_names[l]) + ".pcd")).string(), scene, PcdEncoding::kBinary);
+    }
+  }
+
+  summary.num_objects = static_cast<int>(catalog.size());
+  summary.num_scenes = n;
+  summary.label_names = label_names;
+  summary.scenes_per_label.assign(kNumRelations, 0);
+  for (const auto& g : scenes) ++summary.scenes_per_label[g.label];
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace spatialrel

@@ -1,0 +1,462 @@
+#include "synth/placement.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "relation/hull2d.hpp"
+#include "spatialrel/error.hpp"
+
+namespace spatialrel::synth {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).matrix(); }
+
+// Rotation that tips +z by `angle` towards the horizontal unit vector `towards`.
+Eigen::Matrix3d tilt_towards(const Eigen::Vector3d& towards, double angle) {
+  return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ().cross(towards).normalized()).matrix();
+}
+
+Eigen::Vector3d horizontal(double a) { return {std::cos(a), std::sin(a), 0.0}; }
+
+double world_min_z(const PreparedObject& o, const Eigen::Isometry3d& pose) {
+  return (pose.linear().row(2) * o.vertices).minCoeff() + pose.translation().z();
+}
+double world_max_z(const PreparedObject& o, const Eigen::Isometry3d& pose) {
+  return (pose.linear().row(2) * o.vertices).maxCoeff() + pose.translation().z();
+}
+// Half extents of the object's world bounding box around its origin.
+Eigen::Vector3d world_half_extent(const PreparedObject& o, const Eigen::Matrix3d& r) {
+  return (r * o.vertices).cwiseAbs().rowwise().maxCoeff();
+}
+
+// Distance from `p` (object frame) to the object's bounding box.
+double box_distance(const ObjectModel& m, const Eigen::Vector3d& p) {
+  return (p.cwiseAbs() - m.half_extent).cwiseMax(0.0).norm();
+}
+
+// A stable resting rotation: upright, or (boxes that may lie) on a side face.
+Eigen::Matrix3d resting_rotation(const ObjectModel& m, bool allow_lying, Rng& rng) {
+  if (!allow_lying || !m.can_lie || rng.chance(0.5)) return Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d axis = rng.chance(0.5) ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return Eigen::AngleAxisd(M_PI / 2, axis).matrix();
+}
+
+// Pose with rotation r whose lowest point is at z = ground and whose origin
+// is at xy.
+Eigen::Isometry3d standing_pose(const PreparedObject& o, const Eigen::Matrix3d& r,
+                                const Eigen::Vector2d& xy, double ground) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = r;
+  pose.translation() << xy, ground - (r.row(2) * o.vertices).minCoeff();
+  return pose;
+}
+
+double xy_radius(const PreparedObject& o) { return o.model->half_extent.norm(); }
+
+}  // namespace
+
+PreparedObject::PreparedObject(const ObjectModel& m, double spacing)
+    : model(&m), collider(m.parts) {
+  std::vector<Eigen::Vector3d> points;
+  Eigen::Index num_vertices = 0;
+  for (const auto& part : m.parts) num_vertices += part.vertices.cols();
+  vertices.resize(3, num_vertices);
+  Eigen::Index at = 0;
+  double volume = 0.0;
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  Rng rng(0x5eed);
+  for (int k = 0; k < static_cast<int>(m.parts.size()); ++k) {
+    const TriangleMesh& part = m.parts[k];
+    std::vector<Eigen::Vector3d> candidates;
+    vertices.middleCols(at, part.vertices.cols()) = part.vertices;
+    at += part.vertices.cols();
+    for (Eigen::Index f = 0; f < part.faces.cols(); ++f) {
+      const Eigen::Vector3d a = part.vertices.col(part.faces(0, f));
+      const Eigen::Vector3d b = part.vertices.col(part.faces(1, f));
+      const Eigen::Vector3d c = part.vertices.col(part.faces(2, f));
+      // Centre of mass from signed tetrahedra (origin, a, b, c).
+      const double v = a.dot(b.cross(c)) / 6.0;
+      volume += v;
+      moment += v * (a + b + c) / 4.0;
+      // Check points: the vertices, points along every edge at `spacing`
+      // (each shared edge once: from its lower to its higher index) and
+      // interior points drawn uniformly by area at one per spacing^2, from a
+      // fixed stream so the points are the same every run.
+      const Eigen::Vector3i face = part.faces.col(f);
+      const Eigen::Vector3d corners[3] = {a, b, c};
+      for (int e = 0; e < 3; ++e) {
+        if (face[e] > face[(e + 1) % 3]) continue;
+        const Eigen::Vector3d& p0 = corners[e];
+        const Eigen::Vector3d& p1 = corners[(e + 1) % 3];
+        const int steps = std::max(1, static_cast<int>(std::ceil((p1 - p0).norm() / spacing)));
+        for (int i = 0; i < steps; ++i) candidates.push_back(p0 + (p1 - p0) * (static_cast<double>(i) / steps));
+      }
+      const double area = 0.5 * (b - a).cross(c - a).norm();
+      const double expected = area / (spacing * spacing);
+      int count = static_cast<int>(expected);
+      if (rng.uniform() < expected - count) ++count;
+      for (int i = 0; i < count; ++i) {
+        double u = rng.uniform(), v = rng.uniform();
+        if (u + v > 1) {
+          u = 1 - u;
+          v = 1 - v;
+        }
+        candidates.push_back(a + u * (b - a) + v * (c - a));
+      }
+    }
+    for (Eigen::Index i = 0; i < part.vertices.cols(); ++i) candidates.push_back(part.vertices.col(i));
+    for (const Eigen::Vector3d& p : candidates) {
+      bool buried = false;
+      for (int other = 0; other < static_cast<int>(m.parts.size()) && !buried; ++other) {
+        buried = other != k && collider.contains_in_part(p, other);
+      }
+      if (!buried) points.push_back(p);
+    }
+  }
+  check_points.resize(3, static_cast<Eigen::Index>(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) check_points.col(i) = points[i];
+  SPATIALREL_CHECK(volume > 0, "a catalogue mesh has non-positive volume: " + m.name);
+  centre_of_mass = moment / volume;
+}
+
+SceneSampler::SceneSampler(const std::vector<ObjectModel>& catalog, const PlacementOptions& options)
+    : options_(options) {
+  objects_.reserve(catalog.size());
+  for (int i = 0; i < static_cast<int>(catalog.size()); ++i) {
+    const ObjectModel& m = catalog[i];
+    objects_.emplace_back(m, options.check_spacing);
+    all_.push_back(i);
+    if (m.flat_top) flat_tops_.push_back(i);
+    if (m.container) containers_.push_back(i);
+    if (m.container && 2 * m.half_extent.z() >= 0.045) deep_containers_.push_back(i);
+    if (m.elongated) leaners_.push_back(i);
+    if (2 * m.half_extent.z() >= 0.09) tall_.push_back(i);
+  }
+}
+
+double SceneSampler::travel(const PreparedObject& fixed, const Eigen::Isometry3d& fixed_pose,
+                            const PreparedObject& moving, const Eigen::Isometry3d& moving_pose,
+                            const Eigen::Vector3d& dir) const {
+  // Rays from each object's check points along the motion (relative to the
+  // other) find the first contact; both directions are needed, since a
+  // vertex of either object may touch a face of the other first.
+  double best = kInf;
+  auto cast = [&](const PreparedObject& from, const Eigen::Isometry3d& from_pose,
+                  const PreparedObject& to, const Eigen::Isometry3d& to_pose,
+                  const Eigen::Vector3d& d) {
+    // Cheap rejection: the target's world box projected onto the plane
+    // across the motion and onto the motion axis.
+    const Eigen::Vector3d u = d.unitOrthogonal(), v = d.cross(u);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = -lo;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner(c & 1 ? 1 : -1, c & 2 ? 1 : -1, c & 4 ? 1 : -1);
+      const Eigen::Vector3d w = to_pose * corner.cwiseProduct(to.model->half_extent);
+      const Eigen::Vector3d q(w.dot(u), w.dot(v), w.dot(d));
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+    const Eigen::Isometry3d world_to_target = to_pose.inverse();
+    const Eigen::Vector3d local_dir = to_pose.linear().transpose() * d;
+    const Eigen::Matrix3Xd world = from_pose * from.check_points;
+    for (Eigen::Index i = 0; i < world.cols(); ++i) {
+      const Eigen::Vector3d p = world.col(i);
+      const double pu = p.dot(u), pv = p.dot(v);
+      if (pu < lo.x() || pu > hi.x() || pv < lo.y() || pv > hi.y() || p.dot(d) > hi.z()) continue;
+      best = std::min(best, to.collider.ray_distance(world_to_target * p, local_dir));
+    }
+  };
+  cast(moving, moving_pose, fixed, fixed_pose, dir);
+  cast(fixed, fixed_pose, moving, moving_pose, -dir);
+  return best;
+}
+
+double SceneSampler::overhang(const PreparedObject& lower, const Eigen::Isometry3d& lower_pose,
+                              const PreparedObject& upper, const Eigen::Isometry3d& upper_pose) const {
+  const Eigen::Matrix3Xd world = upper_pose * upper.check_points;
+  const double bottom = world.row(2).minCoeff();
+  const Eigen::Isometry3d to_lower = lower_pose.inverse();
+  int total = 0, unsupported = 0;
+  for (Eigen::Index i = 0; i < world.cols(); ++i) {
+    if (world(2, i) > bottom + 0.001) continue;
+    ++total;
+    const Eigen::Vector3d p = to_lower * Eigen::Vector3d(world.col(i));
+    if (lower.collider.surface_distance(p) > options_.gap + 0.001) ++unsupported;
+  }
+  return total > 0 ? static_cast<double>(unsupported) / total : 1.0;
+}
+
+double SceneSampler::min_gap(const Placement& pl, double limit) const {
+  double best = limit;
+  auto scan = [&](const PreparedObject& from, const Eigen::Isometry3d& from_pose,
+                  const PreparedObject& to, const Eigen::Isometry3d& to_pose) {
+    const Eigen::Matrix3Xd local = (to_pose.inverse() * from_pose) * from.check_points;
+    for (Eigen::Index i = 0; i < local.cols(); ++i) {
+      const Eigen::Vector3d p = local.col(i);
+      if (box_distance(*to.model, p) >= best) continue;
+      best = std::min(best, to.collider.surface_distance(p));
+    }
+  };
+  scan(objects_[pl.other], pl.other_pose, objects_[pl.base], pl.base_pose);
+  scan(objects_[pl.base], pl.base_pose, objects_[pl.other], pl.other_pose);
+  return best;
+}
+
+namespace {
+
+// Support of object `x` (see placement.hpp): contacts with the ground and
+// with the other object `y`.
+bool is_supported(const PreparedObject& x, const Eigen::Isometry3d& x_pose, const PreparedObject& y,
+                  const Eigen::Isometry3d& y_pose, double ground, const PlacementOptions& o) {
+  const double tol = o.contact_tolerance;
+  const Eigen::Matrix3Xd world = x_pose * x.check_points;
+  const Eigen::Isometry3d to_y = y_pose.inverse();
+  const Eigen::Vector3d com = x_pose * x.centre_of_mass;
+  std::vector<Eigen::Vector2d> on_ground, all, below;
+  bool leaning_contact = false;
+  for (Eigen::Index i = 0; i < world.cols(); ++i) {
+    const Eigen::Vector3d p = world.col(i);
+    bool contact = false;
+    if (p.z() <= ground + tol) {
+      on_ground.push_back(p.head<2>());
+      contact = true;
+    } else {
+      const Eigen::Vector3d q = to_y * p;
+      if (box_distance(*y.model, q) <= tol && y.collider.surface_distance(q) <= tol) {
+        contact = true;
+        if (p.z() >= com.z()) leaning_contact = true;
+      }
+    }
+    if (!contact) continue;
+    all.push_back(p.head<2>());
+    if (p.z() < com.z()) below.push_back(p.head<2>());
+  }
+  const Eigen::Vector2d c = com.head<2>();
+  if (relation::signed_distance_to_hull(relation::convex_hull(on_ground), c) >= o.com_margin) return true;
+  if (relation::signed_distance_to_hull(relation::convex_hull(all), c) < o.com_margin) return false;
+  if (relation::signed_distance_to_hull(relation::convex_hull(below), c) >= o.com_margin) return true;
+  return leaning_contact;
+}
+
+}  // namespace
+
+PlausibilityReport SceneSampler::check(const Placement& pl) const {
+  PlausibilityReport r;
+  const PreparedObject& a = objects_[pl.base];
+  const PreparedObject& b = objects_[pl.other];
+  r.ground_z = std::min(world_min_z(a, pl.base_pose), world_min_z(b, pl.other_pose));
+  r.intersects = a.collider.intersects(b.collider, pl.base_pose.inverse() * pl.other_pose);
+  r.min_gap = min_gap(pl, 0.3);
+  r.supported[0] = is_supported(a, pl.base_pose, b, pl.other_pose, r.ground_z, options_);
+  r.supported[1] = is_supported(b, pl.other_pose, a, pl.base_pose, r.ground_z, options_);
+  if (r.intersects) {
+    r.problem = "the meshes intersect";
+  } else if (!r.supported[0]) {
+    r.problem = "object '" + a.model->name + "' is not supported";
+  } else if (!r.supported[1]) {
+    r.problem = "object '" + b.model->name + "' is not supported";
+  }
+  r.plausible = r.problem.empty();
+  return r;
+}
+
+bool SceneSampler::try_sample(Relation relation, Rng& rng, Placement* out, std::string* failure) const {
+  const PlacementOptions& o = options_;
+  auto fail = [&](const std::string& why) {
+    if (failure) *failure = why;
+    return false;
+  };
+  auto pick = [&](const std::vector<int>& from) { return from[rng.index(static_cast<int>(from.size()))]; };
+  Placement pl;
+  const std::vector<int>* bases = &all_;
+  const std::vector<int>* others = &all_;
+  switch (relation) {
+    case Relation::kOnTop:
+    case Relation::kOnTopCorner: bases = &flat_tops_; break;
+    case Relation::kInside: bases = &containers_; break;
+    case Relation::kInsideInclined: bases = &deep_containers_; others = &leaners_; break;
+    case Relation::kInclined: bases = &tall_; others = &leaners_; break;
+    default: break;
+  }
+  pl.base = pick(*bases);
+  pl.other = pick(*others);
+  if (pl.base == pl.other) return fail("same object twice");
+  const PreparedObject& a = objects_[pl.base];
+  const PreparedObject& b = objects_[pl.other];
+  const ObjectModel& am = *a.model;
+  const ObjectModel& bm = *b.model;
+
+  // The base stands on the ground (z = 0) at the origin, upright or - where
+  // it carries or neighbours the other object - possibly lying.
+  const bool base_may_lie = relation == Relation::kOnTop || relation == Relation::kOnTopCorner ||
+                            relation == Relation::kNextTo || relation == Relation::kTouching;
+  const double yaw_a = rng.angle();
+  const Eigen::Matrix3d rest_a = resting_rotation(am, base_may_lie, rng);
+  const Eigen::Matrix3d r_a = rot_z(yaw_a) * rest_a;
+  pl.base_pose = standing_pose(a, r_a, Eigen::Vector2d::Zero(), 0.0);
+  const double a_top = world_max_z(a, pl.base_pose);
+
+  // The other object: resting (upright or lying) with a random yaw, and for
+  // the leaning classes tipped by the tilt angle towards the lean direction.
+  // Next to, touching and inclined start out in `out_dir` and slide in; an
+  // inclined object leans back towards the base.
+  // Inside a rectangular container, half of the objects are turned square
+  // to it (so that boxes fit), with a little play.
+  const bool square = relation == Relation::kInside && !am.round && rng.chance(0.5);
+  const double yaw_b = square ? yaw_a + M_PI / 2 * rng.index(4) + rng.uniform(-0.15, 0.15) : rng.angle();
+  const bool tilted = relation == Relation::kInsideInclined || relation == Relation::kInclined;
+  const Eigen::Matrix3d rest_b = resting_rotation(bm, !tilted, rng);
+  Eigen::Matrix3d r_b = rot_z(yaw_b) * rest_b;
+  const Eigen::Vector3d out_dir = horizontal(rng.angle());
+  const Eigen::Vector3d lean_dir = relation == Relation::kInclined ? Eigen::Vector3d(-out_dir)
+                                                                   : horizontal(rng.angle());
+  if (tilted) {
+    const bool plate = bm.family == Family::kPlate;
+    const double tilt = plate ? rng.uniform(o.plate_tilt_min_deg, o.plate_tilt_max_deg)
+                              : rng.uniform(o.tilt_min_deg, o.tilt_max_deg);
+    r_b = tilt_towards(lean_dir, tilt * kDeg) * r_b;
+  }
+  const Eigen::Vector3d b_half = world_half_extent(b, r_b);
+  // The other object's extent in the base's yaw frame: half sides of its
+  // box around its origin, the centre of that box, and its largest
+  // horizontal distance from its origin.
+  const Eigen::Matrix3Xd in_a = rot_z(-yaw_a) * r_b * b.vertices;
+  const Eigen::Vector2d lo_a = in_a.topRows(2).rowwise().minCoeff(), hi_a = in_a.topRows(2).rowwise().maxCoeff();
+  const Eigen::Vector2d half_a = (hi_a - lo_a) / 2, centre_a = (hi_a + lo_a) / 2;
+  const double radius_b = in_a.topRows(2).colwise().norm().maxCoeff();
+
+  switch (relation) {
+    case Relation::kOnTop:
+    case Relation::kOnTopCorner: {
+      // The base's top face in its yaw frame: the bounding box of its resting
+      // pose (boxes, cans - both have flat tops filling the box).
+      const Eigen::Vector3d top_half = (rest_a * am.half_extent).cwiseAbs();
+      const bool round = am.round;
+      Eigen::Vector2d offset;
+      if (relation == Relation::kOnTop) {
+        // Anywhere the whole footprint stays on the top face.
+        if (round) {
+          const double room = top_half.x() - radius_b;
+          if (room < 0) return fail("too wide for the top");
+          const double r = room * std::sqrt(rng.uniform()), t = rng.angle();
+          offset << r * std::cos(t), r * std::sin(t);
+        } else {
+          const Eigen::Vector2d room = top_half.head<2>() - half_a;
+          if (room.minCoeff() < 0) return fail("too wide for the top");
+          offset << rng.uniform(-1, 1) * room.x(), rng.uniform(-1, 1) * room.y();
+          offset -= centre_a;
+        }
+      } else {
+        // Towards an edge or (half of the time) a corner, then inwards by
+        // part of the other object's half width: part of it overhangs.
+        double psi = rng.angle();
+        if (!round && rng.chance(0.5)) {
+          psi = std::atan2((rng.chance(0.5) ? 1 : -1) * top_half.y(),
+                           (rng.chance(0.5) ? 1 : -1) * top_half.x()) + rng.uniform(-0.15, 0.15);
+        }
+        const double c = std::cos(psi), s = std::sin(psi);
+        const double rho = round ? top_half.x()
+                                 : std::min(top_half.x() / std::max(std::abs(c), 1e-9),
+                                            top_half.y() / std::max(std::abs(s), 1e-9));
+        // Overhang of a footprint of half width w along psi whose centre is
+        // `inward` inside the edge: about (w - inward) / 2w along one axis,
+        // more at a corner; stable while the centre of mass is supported.
+        const double w = (Eigen::RowVector2d(c, s) * in_a.topRows(2)).maxCoeff();
+        const double inward = rng.uniform(0.0, 0.55) * w;
+        offset << (rho - inward) * c, (rho - inward) * s;
+      }
+      const Eigen::Vector2d xy = Eigen::Rotation2Dd(yaw_a) * offset;
+      pl.other_pose = standing_pose(b, r_b, xy, a_top + 0.02);
+      const double drop = travel(a, pl.base_pose, b, pl.other_pose, -Eigen::Vector3d::UnitZ());
+      if (!std::isfinite(drop)) return fail("dropped past the base");
+      pl.other_pose.translation().z() -= drop - o.gap;
+      // It must rest on the top face, not on something lower.
+      if (world_min_z(b, pl.other_pose) > a_top + o.gap + 0.001) return fail("did not land on the top face");
+      const double over = overhang(a, pl.base_pose, b, pl.other_pose);
+      if (relation == Relation::kOnTop && over > 0.0) return fail("overhangs");
+      if (relation == Relation::kOnTopCorner &&
+          (over < o.corner_overhang_min || over > o.corner_overhang_max)) {
+        return fail("overhang out of range");
+      }
+      break;
+    }
+    case Relation::kInside:
+    case Relation::kInsideInclined: {
+      // Drop the object onto the container's floor, somewhere it fits.
+      const double floor = pl.base_pose.translation().z() + am.floor_z;
+      // Upright: the footprint within the flat floor. Tilted: the
+      // footprint within the opening, centred, then slid to the wall.
+      const Eigen::Vector2d bound = tilted ? am.opening_half : am.floor_half;
+      const double play = tilted ? 0.3 : 1.0;
+      Eigen::Vector2d offset;
+      if (am.round) {
+        const double room = bound.x() - (tilted ? half_a.maxCoeff() : radius_b);
+        if (room < 0) return fail("does not fit the container");
+        const double r = play * room * std::sqrt(rng.uniform()), t = rng.angle();
+        offset << r * std::cos(t), r * std::sin(t);
+      } else {
+        const Eigen::Vector2d room = bound - half_a;
+        if (room.minCoeff() < 0) return fail("does not fit the container");
+        offset << play * rng.uniform(-1, 1) * room.x(), play * rng.uniform(-1, 1) * room.y();
+      }
+      offset -= centre_a;
+      const Eigen::Vector2d xy = Eigen::Rotation2Dd(yaw_a) * offset;
+      pl.other_pose = standing_pose(b, r_b, xy, a_top + 0.02);
+      const double drop = travel(a, pl.base_pose, b, pl.other_pose, -Eigen::Vector3d::UnitZ());
+      if (!std::isfinite(drop)) return fail("dropped past the base");
+      pl.other_pose.translation().z() -= drop - o.gap;
+      if (world_min_z(b, pl.other_pose) > floor + o.gap + 0.001) return fail("caught above the floor");
+      if (tilted) {
+        // Slide towards the lean until the top meets the wall.
+        const double slide = travel(a, pl.base_pose, b, pl.other_pose, lean_dir);
+        if (!std::isfinite(slide)) return fail("slid past");
+        pl.other_pose.translation() += (slide - o.gap) * lean_dir;
+      }
+      break;
+    }
+    case Relation::kNextTo:
+    case Relation::kTouching:
+    case Relation::kInclined: {
+      // Start far out on the ground and slide in.
+      const double far = xy_radius(a) + xy_radius(b) + o.next_to_gap_max + 0.05;
+      pl.other_pose = standing_pose(b, r_b, (far * out_dir).head<2>(), 0.0);
+      const double slide = travel(a, pl.base_pose, b, pl.other_pose, -out_dir);
+      if (!std::isfinite(slide)) return fail("slid past");
+      double stop = o.gap;
+      if (relation == Relation::kNextTo) stop = rng.uniform(o.next_to_gap_min, o.next_to_gap_max);
+      if (slide < stop) return fail("too close at the start");
+      pl.other_pose.translation() -= (slide - stop) * out_dir;
+      if (relation == Relation::kNextTo) {
+        const double g = min_gap(pl, o.next_to_gap_max + 0.05);
+        if (g < o.next_to_gap_min) return fail("gap below the minimum");
+      }
+      break;
+    }
+    case Relation::kNone: return fail("no relation");
+  }
+  // The base at the origin and write-precision poses, then the physics.
+  pl.other_pose.translation() -= pl.base_pose.translation();
+  pl.base_pose.translation().setZero();
+  pl.base_pose = quantize_pose(pl.base_pose);
+  pl.other_pose = quantize_pose(pl.other_pose);
+  const PlausibilityReport report = check(pl);
+  if (!report.plausible) return fail(report.problem.c_str());
+  *out = pl;
+  return true;
+}
+
+Eigen::Isometry3d quantize_pose(const Eigen::Isometry3d& pose) {
+  Eigen::Quaterniond q(pose.linear());
+  if (q.w() < 0) q.coeffs() *= -1;
+  Eigen::Vector4d wxyz(q.w(), q.x(), q.y(), q.z());
+  wxyz = (wxyz * 1e7).array().round() / 1e7;
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]).normalized().toRotationMatrix();
+  out.translation() = (pose.translation() * 1e6).array().round() / 1e6;
+  return out;
+}
+
+}  // namespace spatialrel::synth
