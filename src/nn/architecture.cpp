@@ -94,7 +94,7 @@ bool compile_plan(const NetworkArchitecture& a, Plan* plan, std::string* why) {
   if (a.view_layers.empty() || a.view_layers.front().type != LayerSpec::Type::kConv)
     return fail(why, "view_layers must start with a conv layer");
   int h = a.resolution, w = a.resolution, c = a.channels_per_view;
-  std::ptrdiff_t params = 0, packed = 0, arena = 0, scratch = 0;
+  std::ptrdiff_t params = 0, packed = 0, arena = 0, scratch = 0, dout_t = 0, dwt = 0;
   for (std::size_t i = 0; i < a.view_layers.size(); ++i) {
     const LayerSpec& l = a.view_layers[i];
     if (l.type != LayerSpec::Type::kConv) {
@@ -128,6 +128,9 @@ bool compile_plan(const NetworkArchitecture& a, Plan* plan, std::string* why) {
     s.arena_out = arena;
     arena += s.geo.co * s.geo.positions;
     scratch = std::max({scratch, s.geo.co * s.geo.in_plane, s.geo.ci * s.geo.positions});
+    dout_t = std::max(dout_t, s.geo.positions * co_stride(s.geo.co));
+    s.dwt_offset = dwt;
+    dwt += static_cast<std::ptrdiff_t>(s.geo.ci) * s.geo.k * s.geo.k * co_stride(s.geo.co);
     plan->conv.push_back(s);
     h = s.out_h;
     w = s.out_w;
@@ -172,6 +175,8 @@ bool compile_plan(const NetworkArchitecture& a, Plan* plan, std::string* why) {
   plan->packed_size = packed;
   plan->arena_size = arena;
   plan->scratch_size = scratch;
+  plan->dout_t_size = dout_t;
+  plan->dwt_size = dwt;
   return true;
 }
 

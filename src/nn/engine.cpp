@@ -135,7 +135,9 @@ void Engine<S>::forward_image(const S* raw, S* arena, S* features, bool parallel
 
 template <typename S>
 void Engine<S>::backward_image(const S* arena, const S* dfeatures, S* draw, S* dparams,
-                               S* scratch_a, S* scratch_b, bool parallel) const {
+                               Scratch* scratch, bool parallel) const {
+  S* scratch_a = scratch->a.data();
+  S* scratch_b = scratch->b.data();
   const KernelTable<S>& K = kernels<S>();
   const int L = static_cast<int>(plan_.conv.size());
   const S* dnext = dfeatures;
@@ -168,17 +170,19 @@ void Engine<S>::backward_image(const S* arena, const S* dfeatures, S* draw, S* d
         }
         db[c] += sum;
       }
+      transpose_output_gradient(dpad, ld, g.co, g.H, g.W, g.Wp, g.positions,
+                                scratch->dout_t.data());
       WeightGradArgs<S> w;
       w.in = in;
       w.in_plane = g.in_plane;
       w.ci = g.ci;
       w.kernel = g.k;
       w.row = g.Wp;
-      w.dout = dpad + ld.offset;
-      w.dout_plane = g.in_plane;
+      w.dout_t = scratch->dout_t.data();
       w.co = g.co;
       w.positions = g.positions;
-      w.dw = dparams + s.weight_offset;
+      w.dwt = scratch->dwt.data() + s.dwt_offset;
+      w.parallel = parallel;
       K.weight_grad(w);
     }
     if (l == 0 && draw == nullptr) break;
@@ -315,36 +319,63 @@ void Engine<S>::backward(const Tape& tape, const Eigen::Ref<const Mat>& dembeddi
   const std::ptrdiff_t view_in = static_cast<std::ptrdiff_t>(arch_.channels_per_view) *
                                  arch_.resolution * arch_.resolution;
   if (dinput != nullptr) dinput->resize(arch_.input_size(), N);
-  auto run = [&](std::ptrdiff_t m, S* grad, S* a, S* b, bool parallel) {
+  auto make_scratch = [&] {
+    Scratch sc;
+    sc.a.assign(plan_.scratch_size, S(0));
+    sc.b.assign(plan_.scratch_size, S(0));
+    if (dparams != nullptr) {
+      sc.dout_t.assign(plan_.dout_t_size, S(0));
+      sc.dwt.assign(plan_.dwt_size, S(0));
+    }
+    return sc;
+  };
+  auto run = [&](std::ptrdiff_t m, S* grad, Scratch* sc, bool parallel) {
     const std::ptrdiff_t n = m / V, v = m % V;
     backward_image(tape.arenas.get() + m * plan_.arena_size,
                    dx.col(n).data() + v * plan_.view_features,
-                   dinput != nullptr ? dinput->col(n).data() + v * view_in : nullptr, grad, a, b,
+                   dinput != nullptr ? dinput->col(n).data() + v * view_in : nullptr, grad, sc,
                    parallel);
   };
-  const std::ptrdiff_t scratch = plan_.scratch_size;
+  // Conv weight gradients come back from the transposed layout.
+  auto add_weight_gradients = [&](const Scratch& sc) {
+    for (const ConvStage& st : plan_.conv) {
+      add_transposed_weight_gradient(sc.dwt.data() + st.dwt_offset, st.geo.co,
+                                     st.geo.ci * st.geo.k * st.geo.k,
+                                     dparams->data() + st.weight_offset);
+    }
+  };
   if (images_in_parallel(M)) {
     const int threads = omp_get_max_threads();
-    // Thread-private conv gradients, summed at the end in thread order (the
+    // Thread-private gradients, summed at the end in thread order (the
     // result is deterministic for a given thread count).
     std::vector<Vec> grads(dparams != nullptr ? threads : 0);
+    std::vector<Scratch> scratch(threads);
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
-      std::vector<S> a(scratch), b(scratch);
+      scratch[t] = make_scratch();
       S* g = nullptr;
       if (dparams != nullptr) {
         grads[t] = Vec::Zero(plan_.parameters);
         g = grads[t].data();
       }
-#pragma omp for schedule(dynamic, 1)
-      for (std::ptrdiff_t m = 0; m < M; ++m) run(m, g, a.data(), b.data(), false);
+      // Static: the images of each thread, and so the summation order of the
+      // gradients, depend on the thread count only (training resumes exactly).
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t m = 0; m < M; ++m) run(m, g, &scratch[t], false);
     }
-    for (const Vec& g : grads) *dparams += g;
+    if (dparams != nullptr) {
+      for (int t = 0; t < threads; ++t) {
+        if (grads[t].size() == 0) continue;  // a thread the runtime did not start
+        *dparams += grads[t];
+        add_weight_gradients(scratch[t]);
+      }
+    }
   } else {
-    std::vector<S> a(scratch), b(scratch);
+    Scratch sc = make_scratch();
     for (std::ptrdiff_t m = 0; m < M; ++m)
-      run(m, dparams != nullptr ? dparams->data() : nullptr, a.data(), b.data(), true);
+      run(m, dparams != nullptr ? dparams->data() : nullptr, &sc, true);
+    if (dparams != nullptr) add_weight_gradients(sc);
   }
 }
 

@@ -58,8 +58,14 @@ class Engine {
 
  private:
   void forward_image(const S* raw, S* arena, S* features, bool parallel) const;
-  void backward_image(const S* arena, const S* dfeatures, S* draw, S* dparams, S* scratch_a,
-                      S* scratch_b, bool parallel) const;
+  // Scratch of one thread's backward pass; weight gradients accumulate in
+  // `dparams` (biases) and `dwt` (conv weights, transposed).
+  struct Scratch {
+    std::vector<S> a, b, dout_t;
+    std::vector<S> dwt;
+  };
+  void backward_image(const S* arena, const S* dfeatures, S* draw, S* dparams, Scratch* s,
+                      bool parallel) const;
 
   NetworkArchitecture arch_;
   Plan plan_;

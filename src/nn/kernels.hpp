@@ -20,6 +20,11 @@
 //    vectorises along p for every image width.
 //  * Output planes are `out_plane` values apart, out_plane >= positions,
 //    and `positions` is a multiple of kPositionAlign.
+//  * Weight gradients are accumulated transposed, dwt(tap, co) with tap =
+//    (ci * k + ky) * k + kx and rows co_stride apart, from the output
+//    gradient transposed, dout_t(p, co) (rows co_stride apart, 0 at garbage
+//    columns): a GEMM whose inner loop broadcasts one input value and
+//    multiplies whole vectors of output channels, with no horizontal sums.
 #pragma once
 
 #include <cstddef>
@@ -27,16 +32,20 @@
 namespace spatialrel::nn {
 
 // Output channels computed together by one conv micro-kernel; weights are
-// packed in blocks of this many output channels (zero-padded).
-inline constexpr int kCoBlock = 6;
-// Positions are processed in multiples of this (the largest vector block).
-inline constexpr int kPositionAlign = 64;
+// packed in blocks of this many output channels (zero-padded). Convolutions
+// with at most 2 output channels (the input gradient of the first layer)
+// use blocks of 2 and longer runs of positions instead.
+inline constexpr int conv_co_block(int co) { return co <= 2 ? 2 : 6; }
+// Positions are processed in multiples of this (every vector width divides it).
+inline constexpr int kPositionAlign = 16;
+// Row stride of dout_t / dwt: a multiple of every vector width.
+inline constexpr int co_stride(int co) { return (co + 15) / 16 * 16; }
 
 inline constexpr std::ptrdiff_t round_up(std::ptrdiff_t n, std::ptrdiff_t m) {
   return (n + m - 1) / m * m;
 }
 // Zero values every padded buffer needs after its last plane.
-inline constexpr std::ptrdiff_t plane_tail(int kernel) { return kPositionAlign + kernel + 16; }
+inline constexpr std::ptrdiff_t plane_tail(int kernel) { return 2 * kPositionAlign + kernel; }
 
 template <typename Scalar>
 struct ConvArgs {
@@ -54,9 +63,8 @@ struct ConvArgs {
   bool parallel = false;         // use an OpenMP team inside the call
 };
 
-// dw(co, ci, ky, kx) += sum_p dout(co, p) * in(ci, p + ky * Wp + kx), over
-// p in [0, positions). `dout` planes must be 0 at the garbage columns and
-// readable (0) up to `positions + kPositionAlign`.
+// dwt(tap, co) += sum_p in(ci, p + ky * Wp + kx) * dout_t(p, co) over
+// p in [0, positions), for tap = (ci * k + ky) * k + kx.
 template <typename Scalar>
 struct WeightGradArgs {
   const Scalar* in = nullptr;
@@ -64,11 +72,11 @@ struct WeightGradArgs {
   int ci = 0;
   int kernel = 0;
   int row = 0;
-  const Scalar* dout = nullptr;
-  std::ptrdiff_t dout_plane = 0;
+  const Scalar* dout_t = nullptr;  // positions x co_stride(co)
   int co = 0;
   std::ptrdiff_t positions = 0;
-  Scalar* dw = nullptr;          // co x ci x k x k, accumulated into
+  Scalar* dwt = nullptr;           // ci * k * k x co_stride(co), accumulated into
+  bool parallel = false;
 };
 
 template <typename Scalar>
@@ -93,7 +101,8 @@ template <typename Scalar>
 const KernelTable<Scalar>* kernels_for(Isa isa);
 
 // Packs w (co x ci x k x k, PyTorch OIHW order) for ConvArgs::packed_w:
-// blocks of kCoBlock output channels, inside a block [ci][ky][kx][kCoBlock].
+// blocks of B = conv_co_block(co) output channels, inside a block
+// [ci][ky][kx][B].
 // `packed` must hold packed_conv_size(co, ci, k) values. With flip = true it
 // packs instead the weights of the input-gradient convolution: output
 // channel = ci, input channel = co, kernel rotated by 180 degrees.

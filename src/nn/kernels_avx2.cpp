@@ -5,5 +5,6 @@
 #define SPATIALREL_NN_VEC_BYTES 32
 #define SPATIALREL_NN_CONV_RP 2
 #define SPATIALREL_NN_WG_RC 2
-#define SPATIALREL_NN_WG_RK 4
+#define SPATIALREL_NN_WG_ACC 12
+
 #include "nn/kernels_impl.hpp"

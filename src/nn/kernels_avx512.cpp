@@ -5,5 +5,6 @@
 #define SPATIALREL_NN_VEC_BYTES 64
 #define SPATIALREL_NN_CONV_RP 4
 #define SPATIALREL_NN_WG_RC 4
-#define SPATIALREL_NN_WG_RK 6
+#define SPATIALREL_NN_WG_ACC 24
+
 #include "nn/kernels_impl.hpp"

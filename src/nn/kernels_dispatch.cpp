@@ -83,8 +83,9 @@ const KernelTable<Scalar>* kernels_for(Isa isa) {
 }
 
 std::ptrdiff_t packed_conv_size(int co, int ci, int k) {
-  const std::ptrdiff_t blocks = (co + kCoBlock - 1) / kCoBlock;
-  return blocks * ci * k * k * kCoBlock;
+  const int b = conv_co_block(co);
+  const std::ptrdiff_t blocks = (co + b - 1) / b;
+  return blocks * ci * k * k * b;
 }
 
 template <typename Scalar>
@@ -93,16 +94,17 @@ void pack_conv_weights(const Scalar* w, int co, int ci, int k, bool flip, Scalar
   const int oc = flip ? ci : co;
   const int ic = flip ? co : ci;
   const int kk = k * k;
+  const int B = conv_co_block(oc);
   std::memset(packed, 0, sizeof(Scalar) * packed_conv_size(oc, ic, k));
   for (int o = 0; o < oc; ++o) {
-    Scalar* block = packed + static_cast<std::ptrdiff_t>(o / kCoBlock) * ic * kk * kCoBlock;
+    Scalar* block = packed + static_cast<std::ptrdiff_t>(o / B) * ic * kk * B;
     for (int i = 0; i < ic; ++i) {
       for (int t = 0; t < kk; ++t) {
         // Forward: w(o, i, t). Input gradient: w(i, o, k*k - 1 - t), the
         // kernel rotated by 180 degrees with in/out channels swapped.
         const Scalar v = flip ? w[(static_cast<std::ptrdiff_t>(i) * ci + o) * kk + (kk - 1 - t)]
                               : w[(static_cast<std::ptrdiff_t>(o) * ci + i) * kk + t];
-        block[(static_cast<std::ptrdiff_t>(i) * kk + t) * kCoBlock + o % kCoBlock] = v;
+        block[(static_cast<std::ptrdiff_t>(i) * kk + t) * B + o % B] = v;
       }
     }
   }

@@ -4,8 +4,9 @@
 //   SPATIALREL_NN_ISA_NAME   a string for KernelTable::isa
 //   SPATIALREL_NN_VEC_BYTES  the vector width in bytes (16, 32 or 64)
 //   SPATIALREL_NN_CONV_RP    vectors of positions per conv micro-tile
-//   SPATIALREL_NN_WG_RC, SPATIALREL_NN_WG_RK  output channels x weight taps
-//                            per weight-gradient micro-tile
+//   SPATIALREL_NN_WG_RC      vectors of output channels per weight-gradient
+//                            micro-tile (at most 4)
+//   SPATIALREL_NN_WG_ACC     accumulator registers per weight-gradient tile
 // The same source compiled with different -m flags must not emit any
 // out-of-line inline function or template shared with other translation
 // units (the linker would keep one arbitrary copy, possibly with
@@ -49,21 +50,25 @@ inline __attribute__((always_inline)) void store(S* p, V v) {
 inline int imin(int a, int b) { return a < b ? a : b; }
 
 // ---------------------------------------------------------------- convolution
+// Same rule as conv_co_block() in kernels.hpp (repeated here so this file
+// calls no inline function shared with other translation units).
+inline int co_block_of(int co) { return co <= 2 ? 2 : 6; }
+
 // One micro-tile: RP vectors of consecutive positions starting at p0 times the
-// kCoBlock output channels of one packed weight block. The accumulators
-// (RP * kCoBlock vectors) stay in registers for the whole ci * k * k sweep;
-// each step loads RP input vectors and broadcasts kCoBlock weights.
-template <typename S, int RP>
+// CB output channels of one packed weight block. The accumulators
+// (RP * CB vectors) stay in registers for the whole ci * k * k sweep; each
+// step loads RP input vectors and broadcasts CB weights.
+template <typename S, int RP, int CB>
 inline __attribute__((always_inline)) void conv_tile(const ConvArgs<S>& a, const S* wblock,
                                                      int co0, Index p0) {
   using V = typename Vec<S>::type;
   constexpr int L = lanes<S>();
-  V acc[RP][kCoBlock];
-  const int nco = imin(kCoBlock, a.co - co0);
+  V acc[RP][CB];
+  const int nco = imin(CB, a.co - co0);
 #pragma GCC unroll 16
-  for (int j = 0; j < kCoBlock; ++j) {
+  for (int j = 0; j < CB; ++j) {
     const S b = (a.bias != nullptr && j < nco) ? a.bias[co0 + j] : S(0);
-#pragma GCC unroll 8
+#pragma GCC unroll 16
     for (int r = 0; r < RP; ++r) acc[r][j] = V{} + b;
   }
   const S* w = wblock;
@@ -72,14 +77,14 @@ inline __attribute__((always_inline)) void conv_tile(const ConvArgs<S>& a, const
     const S* plane = a.in + c * a.in_plane + p0;
     for (int ky = 0; ky < k; ++ky) {
       const S* x = plane + ky * a.row;
-      for (int kx = 0; kx < k; ++kx, w += kCoBlock) {
+      for (int kx = 0; kx < k; ++kx, w += CB) {
         V xv[RP];
-#pragma GCC unroll 8
+#pragma GCC unroll 16
         for (int r = 0; r < RP; ++r) xv[r] = load<V>(x + kx + r * L);
 #pragma GCC unroll 16
-        for (int j = 0; j < kCoBlock; ++j) {
+        for (int j = 0; j < CB; ++j) {
           const S wj = w[j];
-#pragma GCC unroll 8
+#pragma GCC unroll 16
           for (int r = 0; r < RP; ++r) acc[r][j] += xv[r] * wj;
         }
       }
@@ -87,89 +92,123 @@ inline __attribute__((always_inline)) void conv_tile(const ConvArgs<S>& a, const
   }
   for (int j = 0; j < nco; ++j) {
     S* o = a.out + (co0 + j) * a.out_plane + p0;
-#pragma GCC unroll 8
+#pragma GCC unroll 16
     for (int r = 0; r < RP; ++r) store(o + r * L, acc[r][j]);
+  }
+}
+
+// Positions [t0 * tile, t1 * tile) with full tiles; `tail` adds the
+// one-vector tiles after the last full one.
+template <typename S, int RP, int CB>
+void conv_run(const ConvArgs<S>& a, const S* wblock, int co0, Index t0, Index t1, bool tail) {
+  constexpr Index tile = RP * lanes<S>();
+  for (Index t = t0; t < t1; ++t) conv_tile<S, RP, CB>(a, wblock, co0, t * tile);
+  if (tail) {
+    for (Index p = t1 * tile; p < a.positions; p += lanes<S>())
+      conv_tile<S, 1, CB>(a, wblock, co0, p);
+  }
+}
+
+template <typename S, int RP, int CB>
+void conv_blocks(const ConvArgs<S>& a) {
+  constexpr Index tile = RP * lanes<S>();
+  const int blocks = (a.co + CB - 1) / CB;
+  const Index tiles = a.positions / tile;
+  const Index block_size = static_cast<Index>(a.ci) * a.kernel * a.kernel * CB;
+  // Work items: (weight block, run of tiles). Consecutive items share the
+  // weight block, which stays in L1/L2 while the positions stream by.
+  Index run = tiles > 0 ? tiles : 1;
+  if (a.parallel) run = tiles / 8 > 0 ? tiles / 8 : 1;
+  const Index runs = tiles > 0 ? (tiles + run - 1) / run : 1;
+  const Index items = blocks * runs;
+#pragma omp parallel for schedule(static) if (a.parallel)
+  for (Index item = 0; item < items; ++item) {
+    const int b = static_cast<int>(item / runs);
+    const Index r = item % runs;
+    const Index t0 = r * run;
+    const Index t1 = t0 + run < tiles ? t0 + run : tiles;
+    conv_run<S, RP, CB>(a, a.packed_w + b * block_size, b * CB, t0, t1, r == runs - 1);
   }
 }
 
 template <typename S>
 void conv(const ConvArgs<S>& a) {
-  constexpr int RP = SPATIALREL_NN_CONV_RP * (sizeof(S) == 4 ? 1 : 1);
-  constexpr Index tile = RP * lanes<S>();
-  const int blocks = (a.co + kCoBlock - 1) / kCoBlock;
-  const Index tiles = a.positions / tile;
-  const Index block_size = static_cast<Index>(a.ci) * a.kernel * a.kernel * kCoBlock;
-  // Work items: (weight block, run of tiles). Consecutive items share the
-  // weight block, which stays in L1/L2 while the positions stream by.
-  Index run = tiles;
-  if (a.parallel) {
-    run = tiles / 8 > 0 ? tiles / 8 : 1;
-  }
-  const Index runs = (tiles + run - 1) / run;
-  const Index items = blocks * runs;
-#pragma omp parallel for schedule(static) if (a.parallel)
-  for (Index item = 0; item < items; ++item) {
-    const int b = static_cast<int>(item / runs);
-    const Index t0 = (item % runs) * run;
-    const Index t1 = t0 + run < tiles ? t0 + run : tiles;
-    const S* wblock = a.packed_w + b * block_size;
-    for (Index t = t0; t < t1; ++t) conv_tile<S, RP>(a, wblock, b * kCoBlock, t * tile);
+  constexpr int RP = SPATIALREL_NN_CONV_RP;
+  if (co_block_of(a.co) == 2) {
+    conv_blocks<S, 2 * RP, 2>(a);
+  } else {
+    conv_blocks<S, RP, 6>(a);
   }
 }
 
 // ------------------------------------------------------------ weight gradient
-// One micro-tile: RC output channels times RK consecutive weight taps, reduced
-// over all positions. Tiles at the edges repeat the last channel / tap (their
-// extra results are dropped) so the inner loop has no remainder case.
-template <typename S>
-void weight_grad(const WeightGradArgs<S>& a) {
+// dwt(taps, co) += Col(taps, P) * dout_t(P, co), Col(tap, p) = in(off(tap) + p):
+// a GEMM with RK taps x RC vectors of output channels held in registers;
+// each step broadcasts RK input values and loads RC vectors of dout_t.
+// Tap blocks at the end repeat the last tap (its extra results are dropped).
+template <typename S, int RC, int RK>
+void weight_grad_block(const WeightGradArgs<S>& a, int taps, int cv0, int t0) {
   using V = typename Vec<S>::type;
   constexpr int L = lanes<S>();
-  constexpr int RC = SPATIALREL_NN_WG_RC;
-  constexpr int RK = SPATIALREL_NN_WG_RK;
+  const int stride = (a.co + 15) / 16 * 16;
   const int kk = a.kernel * a.kernel;
-  const int taps = a.ci * kk;
-  for (int co0 = 0; co0 < a.co; co0 += RC) {
-    const S* d[RC];
-#pragma GCC unroll 8
-    for (int i = 0; i < RC; ++i) d[i] = a.dout + imin(co0 + i, a.co - 1) * a.dout_plane;
-    for (int t0 = 0; t0 < taps; t0 += RK) {
-      const S* x[RK];
-#pragma GCC unroll 8
-      for (int j = 0; j < RK; ++j) {
-        const int t = imin(t0 + j, taps - 1);
-        const int c = t / kk;
-        const int ky = (t % kk) / a.kernel;
-        const int kx = t % a.kernel;
-        x[j] = a.in + c * a.in_plane + ky * a.row + kx;
-      }
-      V acc[RC][RK];
-#pragma GCC unroll 8
-      for (int i = 0; i < RC; ++i)
-#pragma GCC unroll 8
-        for (int j = 0; j < RK; ++j) acc[i][j] = V{};
-      for (Index p = 0; p < a.positions; p += L) {
-        V dv[RC];
-#pragma GCC unroll 8
-        for (int i = 0; i < RC; ++i) dv[i] = load<V>(d[i] + p);
-#pragma GCC unroll 8
-        for (int j = 0; j < RK; ++j) {
-          const V xv = load<V>(x[j] + p);
-#pragma GCC unroll 8
-          for (int i = 0; i < RC; ++i) acc[i][j] += dv[i] * xv;
-        }
-      }
-      const int nc = imin(RC, a.co - co0);
-      const int nt = imin(RK, taps - t0);
-      for (int i = 0; i < nc; ++i) {
-        for (int j = 0; j < nt; ++j) {
-          S sum = 0;
-          for (int l = 0; l < L; ++l) sum += acc[i][j][l];
-          a.dw[(co0 + i) * static_cast<Index>(taps) + t0 + j] += sum;
-        }
-      }
+  const S* x[RK];
+#pragma GCC unroll 16
+  for (int j = 0; j < RK; ++j) {
+    const int t = imin(t0 + j, taps - 1);
+    const int c = t / kk;
+    const int ky = (t % kk) / a.kernel;
+    const int kx = t % a.kernel;
+    x[j] = a.in + c * a.in_plane + ky * a.row + kx;
+  }
+  V acc[RK][RC];
+#pragma GCC unroll 16
+  for (int j = 0; j < RK; ++j)
+#pragma GCC unroll 16
+    for (int i = 0; i < RC; ++i) acc[j][i] = V{};
+  const S* d = a.dout_t + cv0 * L;
+  for (Index p = 0; p < a.positions; ++p, d += stride) {
+    V dv[RC];
+#pragma GCC unroll 16
+    for (int i = 0; i < RC; ++i) dv[i] = load<V>(d + i * L);
+#pragma GCC unroll 16
+    for (int j = 0; j < RK; ++j) {
+      const S xv = x[j][p];
+#pragma GCC unroll 16
+      for (int i = 0; i < RC; ++i) acc[j][i] += dv[i] * xv;
     }
   }
+  const int nt = imin(RK, taps - t0);
+  for (int j = 0; j < nt; ++j) {
+    S* o = a.dwt + static_cast<Index>(t0 + j) * stride + cv0 * L;
+#pragma GCC unroll 16
+    for (int i = 0; i < RC; ++i) store(o + i * L, load<V>(o + i * L) + acc[j][i]);
+  }
+}
+
+template <typename S, int RC, int RK>
+void weight_grad_rc(const WeightGradArgs<S>& a, int cv0) {
+  const int taps = a.ci * a.kernel * a.kernel;
+  const int blocks = (taps + RK - 1) / RK;
+#pragma omp parallel for schedule(static) if (a.parallel)
+  for (int b = 0; b < blocks; ++b) weight_grad_block<S, RC, RK>(a, taps, cv0, b * RK);
+}
+
+template <typename S>
+void weight_grad(const WeightGradArgs<S>& a) {
+  constexpr int L = lanes<S>();
+  constexpr int maxv = SPATIALREL_NN_WG_RC;  // vectors of channels per tile
+  constexpr int acc = SPATIALREL_NN_WG_ACC;  // accumulator registers per tile
+  const int vectors = (a.co + 15) / 16 * 16 / L;
+  int cv = 0;
+  for (; cv + maxv <= vectors; cv += maxv) weight_grad_rc<S, maxv, acc / maxv>(a, cv);
+  switch (vectors - cv) {
+    case 0: break;
+    case 1: weight_grad_rc<S, 1, (acc / 2 < 12 ? acc / 2 : 12)>(a, cv); break;
+    case 2: weight_grad_rc<S, 2, acc / 2>(a, cv); break;
+    default: weight_grad_rc<S, 3, acc / 3>(a, cv); break;
+  }
+  // (maxv <= 4, so at most 3 vectors remain.)
 }
 
 // ------------------------------------------------------------------------ ELU

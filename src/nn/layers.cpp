@@ -82,6 +82,26 @@ void elu_backward_inplace(const S* y, S* g, std::ptrdiff_t n) {
 }
 
 template <typename S>
+void transpose_output_gradient(const S* g, PlaneLayout lg, int C, int H, int W, int Wp,
+                               std::ptrdiff_t positions, S* dout_t) {
+  const int stride = co_stride(C);
+  std::fill_n(dout_t, positions * stride, S(0));
+  for (int c = 0; c < C; ++c)
+    for (int y = 0; y < H; ++y) {
+      const S* r = g + lg.at(c, y, 0);
+      S* o = dout_t + static_cast<std::ptrdiff_t>(y) * Wp * stride + c;
+      for (int x = 0; x < W; ++x) o[x * stride] = r[x];
+    }
+}
+
+template <typename S>
+void add_transposed_weight_gradient(const S* dwt, int co, int taps, S* dw) {
+  const int stride = co_stride(co);
+  for (int o = 0; o < co; ++o)
+    for (int t = 0; t < taps; ++t) dw[static_cast<std::ptrdiff_t>(o) * taps + t] += dwt[t * stride + o];
+}
+
+template <typename S>
 void conv2d_forward(const ConvGeometry& g, const S* in, const S* w, const S* b, S* out,
                     const KernelTable<S>* table) {
   if (table == nullptr) table = &kernels<S>();
@@ -117,18 +137,22 @@ void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* do
       for (std::ptrdiff_t p = 0; p < static_cast<std::ptrdiff_t>(g.H) * g.W; ++p)
         db[o] += dout[o * static_cast<std::ptrdiff_t>(g.H) * g.W + p];
   }
+  const int taps = g.ci * g.k * g.k;
+  std::vector<S> dout_t(g.positions * co_stride(g.co)), dwt(taps * co_stride(g.co), S(0));
+  transpose_output_gradient(dout, dense_layout(g.H, g.W), g.co, g.H, g.W, g.Wp, g.positions,
+                            dout_t.data());
   WeightGradArgs<S> wa;
   wa.in = pad.data();
   wa.in_plane = g.in_plane;
   wa.ci = g.ci;
   wa.kernel = g.k;
   wa.row = g.Wp;
-  wa.dout = dpad.data() + g.dout_layout().offset;
-  wa.dout_plane = g.in_plane;
+  wa.dout_t = dout_t.data();
   wa.co = g.co;
   wa.positions = g.positions;
-  wa.dw = dw;
+  wa.dwt = dwt.data();
   table->weight_grad(wa);
+  add_transposed_weight_gradient(dwt.data(), g.co, taps, dw);
   if (din == nullptr) return;
   std::vector<S> packed(packed_conv_size(g.ci, g.co, g.k)), res(g.ci * g.positions);
   pack_conv_weights(w, g.co, g.ci, g.k, true, packed.data());
@@ -159,6 +183,9 @@ void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* do
   template void elu_backward_inplace<S>(const S*, PlaneLayout, int, int, int, S*,             \
                                         PlaneLayout);                                         \
   template void elu_backward_inplace<S>(const S*, S*, std::ptrdiff_t);                        \
+  template void transpose_output_gradient<S>(const S*, PlaneLayout, int, int, int, int,      \
+                                             std::ptrdiff_t, S*);                            \
+  template void add_transposed_weight_gradient<S>(const S*, int, int, S*);                    \
   template void conv2d_forward<S>(const ConvGeometry&, const S*, const S*, const S*, S*,      \
                                   const KernelTable<S>*);                                     \
   template void conv2d_backward<S>(const ConvGeometry&, const S*, const S*, const S*, S*, S*, \

@@ -55,6 +55,15 @@ void elu_backward_inplace(const S* y, PlaneLayout ly, int C, int H, int W, S* g,
 template <typename S>
 void elu_backward_inplace(const S* y, S* g, std::ptrdiff_t n);
 
+// dout_t(p, c) = g(c, y, x) at p = y * Wp + x for x < W, 0 elsewhere, for
+// p < positions (the weight-gradient input of kernels.hpp).
+template <typename S>
+void transpose_output_gradient(const S* g, PlaneLayout lg, int C, int H, int W, int Wp,
+                               std::ptrdiff_t positions, S* dout_t);
+// dw(o, tap) += dwt(tap, o): back from the transposed weight gradient.
+template <typename S>
+void add_transposed_weight_gradient(const S* dwt, int co, int taps, S* dw);
+
 // Geometry of one stride-1 SAME k x k convolution on H x W images in the
 // flattened padded layout of kernels.hpp.
 struct ConvGeometry {

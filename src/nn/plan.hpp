@@ -20,6 +20,7 @@ struct ConvStage {
   std::ptrdiff_t weight_offset = 0, bias_offset = 0;  // into the parameters
   std::ptrdiff_t packed_offset = 0, packed_flip_offset = 0;  // into packed weights
   std::ptrdiff_t arena_in = 0, arena_out = 0;  // into one image's tape arena
+  std::ptrdiff_t dwt_offset = 0;  // transposed weight gradient, see kernels.hpp
 };
 
 struct DenseStage {
@@ -36,6 +37,8 @@ struct Plan {
   std::ptrdiff_t packed_size = 0;
   std::ptrdiff_t arena_size = 0;      // one view image's activations
   std::ptrdiff_t scratch_size = 0;    // one backward buffer (two are used)
+  std::ptrdiff_t dout_t_size = 0;     // the transposed output gradient buffer
+  std::ptrdiff_t dwt_size = 0;        // all transposed conv weight gradients
   std::ptrdiff_t view_features = 0;   // outputs of one view
   int features = 0;                   // concatenated, the first dense input
 };

@@ -109,7 +109,11 @@ TEST(nn_ConvLayer, GradientsMatchFiniteDifferences) {
     Eigen::VectorXd grad = Eigen::VectorXd::Zero(x.size());
     conv2d_backward<double>(g, x.data(), x.data() + nin, r.data(), grad.data(), grad.data() + nin,
                             grad.data() + nin + nw);
-    const auto report = CheckGradient(loss, x, grad);
+    // L is linear in each coordinate, so a large step is exact and keeps
+    // rounding noise (eps * |L| / h) far below the tolerance.
+    testing_fd o;
+    o.step = 1e-2;
+    const auto report = CheckGradient(loss, x, grad, o);
     EXPECT_TRUE(report.ok) << report.log;
   }
 }

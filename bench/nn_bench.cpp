@@ -1,0 +1,114 @@
+// Speed and memory of the metric network G_W (the paper's network at
+// 100 x 100 unless SPATIALREL_BENCH_RESOLUTION says otherwise), the four
+// figures bench/torch_reference.py measures for PyTorch:
+//   forward/1, forward/64   inference, ms per scene
+//   train_step/32           32 triplets (96 scenes): forward, backward, SGD update
+//   imitation_step          batch 1: forward + gradient w.r.t. the input images
+// Counters: ms_per_scene (or ms_per_step), GFLOP/s of the useful work, and
+// peak_rss_MiB of the process so far (run one benchmark per process, e.g.
+// --benchmark_filter=forward, for per-task peaks).
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <cstdlib>
+#include <random>
+
+#include "spatialrel/network.hpp"
+#include "spatialrel/optimizer.hpp"
+
+namespace {
+
+using spatialrel::ForwardTape;
+using spatialrel::Network;
+using spatialrel::NetworkArchitecture;
+
+NetworkArchitecture bench_architecture() {
+  const char* r = std::getenv("SPATIALREL_BENCH_RESOLUTION");
+  return NetworkArchitecture::Paper(r != nullptr ? std::atoi(r) : 100);
+}
+
+const Network& bench_network() {
+  static const Network net(bench_architecture(), 1);
+  return net;
+}
+
+Eigen::MatrixXf random_scenes(int n) {
+  const NetworkArchitecture a = bench_architecture();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0, 1);
+  Eigen::MatrixXf s(a.input_size(), n);
+  for (Eigen::Index i = 0; i < s.size(); ++i) s.data()[i] = u(rng) < 0.3f ? 100 + 98 * u(rng) : 0;
+  return s;
+}
+
+double peak_rss_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;  // Linux reports KiB
+}
+
+// FLOPs of one conv layer stack over all views, and of the first conv.
+double first_conv_flops() {
+  const NetworkArchitecture a = bench_architecture();
+  NetworkArchitecture first = a;
+  first.view_layers = {a.view_layers.front()};
+  first.fusion_layers = {spatialrel::LayerSpec::Dense(1)};
+  return first.forward_flops() - 2.0 * first.embedding_size();
+}
+
+void set_counters(benchmark::State& state, double scenes_per_iter, double flops_per_iter,
+                  const char* per) {
+  const double iters = static_cast<double>(state.iterations());
+  state.counters[per] = benchmark::Counter(iters * scenes_per_iter * 1e-3,
+                                           benchmark::Counter::kIsRate |
+                                               benchmark::Counter::kInvert);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(iters * flops_per_iter * 1e-9, benchmark::Counter::kIsRate);
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
+  state.SetLabel(Network::kernel_isa());
+}
+
+void forward(benchmark::State& state) {
+  const Network& net = bench_network();
+  const int batch = static_cast<int>(state.range(0));
+  const Eigen::MatrixXf scenes = random_scenes(batch);
+  for (auto _ : state) benchmark::DoNotOptimize(net.embed(scenes));
+  set_counters(state, batch, batch * net.architecture().forward_flops(), "ms_per_scene");
+}
+BENCHMARK(forward)->Arg(1)->Arg(64)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void train_step(benchmark::State& state) {
+  Network net = bench_network();
+  const int triplets = static_cast<int>(state.range(0));
+  const Eigen::MatrixXf scenes = random_scenes(3 * triplets);
+  spatialrel::OptimizerOptions oo;
+  spatialrel::Optimizer opt(oo, net.parameter_count());
+  spatialrel::TrainStepOptions to;
+  std::uint64_t seed = 0;
+  for (auto _ : state) spatialrel::train_step(scenes, to, ++seed, &net, &opt);
+  // forward + weight gradients (as many FLOPs as the forward pass) + input
+  // gradients of every layer but the first.
+  const double fwd = net.architecture().forward_flops();
+  set_counters(state, 3.0 * triplets, 3.0 * triplets * (3 * fwd - first_conv_flops()),
+               "ms_per_scene");
+}
+BENCHMARK(train_step)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
+
+void imitation_step(benchmark::State& state) {
+  const Network& net = bench_network();
+  const Eigen::MatrixXf scene = random_scenes(1);
+  const Eigen::VectorXf reference = Eigen::VectorXf::Random(net.architecture().embedding_size());
+  for (auto _ : state) {
+    ForwardTape tape;
+    const Eigen::MatrixXf e = net.embed(scene, &tape);
+    const Eigen::VectorXf diff = e.col(0) - reference;
+    const Eigen::MatrixXf grad = net.input_gradient(tape, diff / diff.norm());
+    benchmark::DoNotOptimize(grad.data());
+  }
+  set_counters(state, 1, 2 * net.architecture().forward_flops(), "ms_per_step");
+}
+BENCHMARK(imitation_step)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
