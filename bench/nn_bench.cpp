@@ -85,7 +85,8 @@ void train_step(benchmark::State& state) {
   spatialrel::Optimizer opt(oo, net.parameter_count());
   spatialrel::TrainStepOptions to;
   std::uint64_t seed = 0;
-  for (auto _ : state) spatialrel::train_step(scenes, to, ++seed, &net, &opt);
+  ForwardTape workspace;  // a trainer keeps one across steps
+  for (auto _ : state) spatialrel::train_step(scenes, to, ++seed, &net, &opt, &workspace);
   // forward + weight gradients (as many FLOPs as the forward pass) + input
   // gradients of every layer but the first.
   const double fwd = net.architecture().forward_flops();
@@ -98,8 +99,8 @@ void imitation_step(benchmark::State& state) {
   const Network& net = bench_network();
   const Eigen::MatrixXf scene = random_scenes(1);
   const Eigen::VectorXf reference = Eigen::VectorXf::Random(net.architecture().embedding_size());
+  ForwardTape tape;  // the imitator keeps one across its steps
   for (auto _ : state) {
-    ForwardTape tape;
     const Eigen::MatrixXf e = net.embed(scene, &tape);
     const Eigen::VectorXf diff = e.col(0) - reference;
     const Eigen::MatrixXf grad = net.input_gradient(tape, diff / diff.norm());

@@ -157,7 +157,8 @@ class Network {
 
   // Inference: embeddings (embedding_size() x N) of N scenes, dropout off.
   Eigen::MatrixXf embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes) const;
-  // The same, keeping the activations in `tape` for input_gradient().
+  // The same, keeping the activations in `tape` for input_gradient(). A
+  // tape reused over calls (one per thread) keeps its memory.
   Eigen::MatrixXf embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes, ForwardTape* tape) const;
   // dL/d(raw scenes) (input_size() x N) from dL/d(embeddings) of the tape's
   // pass. Computes no weight gradients (the imitator's entry point).
@@ -167,9 +168,12 @@ class Network {
   // Training: forward with dropout (mask drawn from `dropout_seed`), the
   // loss on 3 * T scene columns (anchor, positive, negative, ...) and the
   // gradient of the mean loss with respect to parameters() in `gradient`.
+  // `workspace` (optional) is a tape whose memory is reused from call to
+  // call (about 3 MiB per view image at 100 x 100).
   TripletStats triplet_gradient(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
                                 const LossOptions& loss, std::uint64_t dropout_seed,
-                                Eigen::VectorXf* gradient) const;
+                                Eigen::VectorXf* gradient,
+                                ForwardTape* workspace = nullptr) const;
 
   // The moving mean of training distances (d+ and d- averaged, SPEC
   // section 4); 1 before any update. Imitation divides distances by it.
@@ -183,7 +187,9 @@ class Network {
   double normalized_distance(const Eigen::Ref<const Eigen::VectorXf>& a,
                              const Eigen::Ref<const Eigen::VectorXf>& b) const;
 
-  // Name of the kernel set in use ("avx512", "avx2" or "generic").
+  // Name of the kernel set in use ("avx512", "avx2" or "generic"): the best
+  // the CPU supports, or lower if the environment variable SPATIALREL_ISA
+  // says so (read once).
   static const char* kernel_isa();
 
  private:

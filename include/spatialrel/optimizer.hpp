@@ -76,8 +76,10 @@ struct TrainStepOptions {
 
 // One training step on 3 * T scene columns (anchor, positive, negative, ...):
 // forward with dropout, loss, backward, optimiser update, moving mean.
+// `workspace` (optional): memory reused from step to step.
 TripletStats train_step(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
                         const TrainStepOptions& options, std::uint64_t dropout_seed,
-                        Network* network, Optimizer* optimizer);
+                        Network* network, Optimizer* optimizer,
+                        ForwardTape* workspace = nullptr);
 
 }  // namespace spatialrel

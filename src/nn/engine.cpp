@@ -31,10 +31,13 @@ PlaneLayout shifted(PlaneLayout l, int c0) {
   return l;
 }
 
-// Whole images per thread pay off once there are enough images to share.
-bool images_in_parallel(std::ptrdiff_t images) {
+// How many of `images` go to the threads whole (one image per thread at a
+// time, no synchronisation inside); the rest (fewer than the threads) run
+// one after another with each convolution split over the threads. Batch 1
+// (3 views, 2 threads): two views side by side, then the third split.
+std::ptrdiff_t whole_images(std::ptrdiff_t images) {
   const int threads = omp_get_max_threads();
-  return threads > 1 && images >= 2 * threads;
+  return threads > 1 ? images / threads * threads : 0;
 }
 
 }  // namespace
@@ -154,11 +157,12 @@ void Engine<S>::backward_image(const S* arena, const S* dfeatures, S* draw, S* d
       std::fill_n(dpad + c0 * g.in_plane, (c1 - c0) * g.in_plane, S(0));
       if (s.pool) {
         maxpool_backward(y, shifted(lo, c0), c1 - c0, g.H, g.W, dnext, shifted(ln, c0), dpad,
-                         shifted(ld, c0));
+                         shifted(ld, c0), s.elu);
       } else {
         copy_planes(dnext, shifted(ln, c0), c1 - c0, g.H, g.W, dpad, shifted(ld, c0));
+        if (s.elu)
+          elu_backward_inplace(y, shifted(lo, c0), c1 - c0, g.H, g.W, dpad, shifted(ld, c0));
       }
-      if (s.elu) elu_backward_inplace(y, shifted(lo, c0), c1 - c0, g.H, g.W, dpad, shifted(ld, c0));
     });
     if (dparams != nullptr) {
       S* db = dparams + s.bias_offset;
@@ -215,6 +219,7 @@ void Engine<S>::backward_image(const S* arena, const S* dfeatures, S* draw, S* d
 template <typename S>
 typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, Tape* tape,
                                            const std::uint64_t* dropout_seed) const {
+  if (!scenes.allFinite()) throw DataError("network input contains NaN or infinity");
   if (scenes.rows() != arch_.input_size()) {
     throw DataError("network input has " + std::to_string(scenes.rows()) +
                     " rows, the architecture expects " + std::to_string(arch_.input_size()));
@@ -228,8 +233,15 @@ typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, 
   S* arenas = nullptr;
   if (tape != nullptr) {
     tape->scenes = N;
-    tape->arenas.reset();
-    tape->arenas = std::unique_ptr<S[]>(new S[static_cast<std::size_t>(M * plan_.arena_size)]);
+    // Reuse the tape's memory when it is large enough: a fresh allocation of
+    // this size comes from mmap, and faulting its pages in again on every
+    // training step costs several percent of the step.
+    const std::ptrdiff_t needed = M * plan_.arena_size;
+    if (tape->capacity < needed || tape->arenas == nullptr) {
+      tape->arenas.reset();
+      tape->arenas = std::unique_ptr<S[]>(new S[static_cast<std::size_t>(needed)]);
+      tape->capacity = needed;
+    }
     arenas = tape->arenas.get();
   }
   auto run = [&](std::ptrdiff_t m, S* local, bool parallel) {
@@ -239,16 +251,18 @@ typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, 
                   features.col(n).data() + v * plan_.view_features, parallel);
   };
   const std::ptrdiff_t local_size = arenas != nullptr ? 0 : plan_.arena_size;
-  if (images_in_parallel(M)) {
+  const std::ptrdiff_t whole = whole_images(M);
+  if (whole > 0) {
 #pragma omp parallel
     {
       std::vector<S> local(local_size);
-#pragma omp for schedule(dynamic, 1)
-      for (std::ptrdiff_t m = 0; m < M; ++m) run(m, local.data(), false);
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t m = 0; m < whole; ++m) run(m, local.data(), false);
     }
-  } else {
+  }
+  if (whole < M) {
     std::vector<S> local(local_size);
-    for (std::ptrdiff_t m = 0; m < M; ++m) run(m, local.data(), true);
+    for (std::ptrdiff_t m = whole; m < M; ++m) run(m, local.data(), true);
   }
   if (tape != nullptr) {
     tape->features = features;
@@ -344,12 +358,13 @@ void Engine<S>::backward(const Tape& tape, const Eigen::Ref<const Mat>& dembeddi
                                      dparams->data() + st.weight_offset);
     }
   };
-  if (images_in_parallel(M)) {
-    const int threads = omp_get_max_threads();
-    // Thread-private gradients, summed at the end in thread order (the
-    // result is deterministic for a given thread count).
-    std::vector<Vec> grads(dparams != nullptr ? threads : 0);
-    std::vector<Scratch> scratch(threads);
+  const std::ptrdiff_t whole = whole_images(M);
+  const int threads = whole > 0 ? omp_get_max_threads() : 1;
+  // Thread-private gradients, summed at the end in thread order: the result
+  // depends on the thread count only (training resumes exactly).
+  std::vector<Vec> grads(dparams != nullptr ? threads : 0);
+  std::vector<Scratch> scratch(threads);
+  if (whole > 0) {
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
@@ -359,23 +374,22 @@ void Engine<S>::backward(const Tape& tape, const Eigen::Ref<const Mat>& dembeddi
         grads[t] = Vec::Zero(plan_.parameters);
         g = grads[t].data();
       }
-      // Static: the images of each thread, and so the summation order of the
-      // gradients, depend on the thread count only (training resumes exactly).
 #pragma omp for schedule(static)
-      for (std::ptrdiff_t m = 0; m < M; ++m) run(m, g, &scratch[t], false);
+      for (std::ptrdiff_t m = 0; m < whole; ++m) run(m, g, &scratch[t], false);
     }
-    if (dparams != nullptr) {
-      for (int t = 0; t < threads; ++t) {
-        if (grads[t].size() == 0) continue;  // a thread the runtime did not start
-        *dparams += grads[t];
-        add_weight_gradients(scratch[t]);
-      }
+  }
+  if (whole < M) {
+    if (scratch[0].a.empty()) scratch[0] = make_scratch();
+    if (dparams != nullptr && grads[0].size() == 0) grads[0] = Vec::Zero(plan_.parameters);
+    for (std::ptrdiff_t m = whole; m < M; ++m)
+      run(m, dparams != nullptr ? grads[0].data() : nullptr, &scratch[0], true);
+  }
+  if (dparams != nullptr) {
+    for (int t = 0; t < threads; ++t) {
+      if (grads[t].size() == 0) continue;  // a thread the runtime did not start
+      *dparams += grads[t];
+      add_weight_gradients(scratch[t]);
     }
-  } else {
-    Scratch sc = make_scratch();
-    for (std::ptrdiff_t m = 0; m < M; ++m)
-      run(m, dparams != nullptr ? dparams->data() : nullptr, &sc, true);
-    if (dparams != nullptr) add_weight_gradients(sc);
   }
 }
 

@@ -29,6 +29,7 @@ class Engine {
   struct Tape {
     int scenes = 0;
     std::unique_ptr<S[]> arenas;  // images x plan.arena_size
+    std::ptrdiff_t capacity = 0;  // values allocated in arenas (reused by later passes)
     Mat features;                 // plan.features x scenes
     std::vector<Mat> dense_out;   // per dense stage, after ELU, before dropout
     std::vector<Mat> masks;       // per dense stage: dropout scale (empty: none)

@@ -33,7 +33,7 @@ void maxpool_forward(const S* x, PlaneLayout lx, int C, int H, int W, S* y, Plan
 
 template <typename S>
 void maxpool_backward(const S* x, PlaneLayout lx, int C, int H, int W, const S* dy,
-                      PlaneLayout ldy, S* dx, PlaneLayout ldx) {
+                      PlaneLayout ldy, S* dx, PlaneLayout ldx, bool elu) {
   const int Ho = pooled_size(H), Wo = pooled_size(W);
   for (int c = 0; c < C; ++c) {
     for (int i = 0; i < Ho; ++i) {
@@ -48,7 +48,8 @@ void maxpool_backward(const S* x, PlaneLayout lx, int C, int H, int W, const S* 
             if (v > best) best = v, by = yy, bx = xx;
           }
         }
-        dx[ldx.at(c, by, bx)] += dy[ldy.at(c, i, j)];
+        const S factor = !elu || best > S(0) ? S(1) : best + S(1);
+        dx[ldx.at(c, by, bx)] += dy[ldy.at(c, i, j)] * factor;
       }
     }
   }
@@ -177,7 +178,7 @@ void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* do
 #define SPATIALREL_NN_INSTANTIATE(S)                                                           \
   template void maxpool_forward<S>(const S*, PlaneLayout, int, int, int, S*, PlaneLayout);    \
   template void maxpool_backward<S>(const S*, PlaneLayout, int, int, int, const S*,           \
-                                    PlaneLayout, S*, PlaneLayout);                            \
+                                    PlaneLayout, S*, PlaneLayout, bool);                      \
   template void copy_planes<S>(const S*, PlaneLayout, int, int, int, S*, PlaneLayout);        \
   template void elu_forward<S>(S*, std::ptrdiff_t);                                           \
   template void elu_backward_inplace<S>(const S*, PlaneLayout, int, int, int, S*,             \

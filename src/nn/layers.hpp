@@ -37,9 +37,12 @@ template <typename S>
 void maxpool_forward(const S* x, PlaneLayout lx, int C, int H, int W, S* y, PlaneLayout ly);
 // dx at each window's argmax (the first maximum in row-major window order,
 // the element forward returned) += dy. Other elements get nothing.
+// With elu = true, x is the output of an ELU and dx gets dL/d(ELU input)
+// instead: dy * ELU'(x_max) (the fused conv -> ELU -> pool backward; the
+// other elements of a window have zero gradient through both).
 template <typename S>
 void maxpool_backward(const S* x, PlaneLayout lx, int C, int H, int W, const S* dy,
-                      PlaneLayout ldy, S* dx, PlaneLayout ldx);
+                      PlaneLayout ldy, S* dx, PlaneLayout ldx, bool elu = false);
 
 // Copies C planes between layouts (y = x).
 template <typename S>

@@ -78,8 +78,11 @@ Eigen::MatrixXf Network::input_gradient(const ForwardTape& tape,
 
 TripletStats Network::triplet_gradient(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
                                        const LossOptions& loss, std::uint64_t dropout_seed,
-                                       Eigen::VectorXf* gradient) const {
-  nn::Engine<float>::Tape tape;
+                                       Eigen::VectorXf* gradient,
+                                       ForwardTape* workspace) const {
+  nn::Engine<float>::Tape local;
+  nn::Engine<float>::Tape& tape = workspace != nullptr ? workspace->impl_->tape : local;
+  if (workspace != nullptr) workspace->impl_->network = impl_.get();
   const Eigen::MatrixXf e = impl_->engine.forward(triplets, &tape, &dropout_seed);
   Eigen::MatrixXf de;
   const TripletStats stats = triplet_loss(loss, e, gradient != nullptr ? &de : nullptr);

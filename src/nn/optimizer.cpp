@@ -104,12 +104,12 @@ bool TrainStepOptions::IsValid(std::string* why) const {
 
 TripletStats train_step(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
                         const TrainStepOptions& options, std::uint64_t dropout_seed,
-                        Network* network, Optimizer* optimizer) {
+                        Network* network, Optimizer* optimizer, ForwardTape* workspace) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError("train step: " + why);
   Eigen::VectorXf gradient;
   const TripletStats stats =
-      network->triplet_gradient(triplets, options.loss, dropout_seed, &gradient);
+      network->triplet_gradient(triplets, options.loss, dropout_seed, &gradient, workspace);
   Eigen::VectorXf w = network->parameters();
   optimizer->step(&w, gradient);
   network->set_parameters(w);

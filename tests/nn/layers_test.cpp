@@ -154,6 +154,21 @@ TEST(nn_MaxPool, GradientsMatchFiniteDifferences) {
   }
 }
 
+TEST(nn_MaxPool, FusedEluBackwardEqualsTheTwoLayers) {
+  std::mt19937 rng(6);
+  const int C = 2, H = 5, W = 6, Ho = 3, Wo = 3;
+  std::vector<double> y(C * H * W);
+  for (std::size_t i = 0; i < y.size(); ++i) y[i] = std::expm1(std::uniform_real_distribution<double>(-2, 2)(rng));
+  const auto dy = random_vector<double>(C * Ho * Wo, rng);
+  std::vector<double> fused(y.size(), 0.0), split(y.size(), 0.0);
+  maxpool_backward(y.data(), dense_layout(H, W), C, H, W, dy.data(), dense_layout(Ho, Wo),
+                   fused.data(), dense_layout(H, W), true);
+  maxpool_backward(y.data(), dense_layout(H, W), C, H, W, dy.data(), dense_layout(Ho, Wo),
+                   split.data(), dense_layout(H, W));
+  elu_backward_inplace(y.data(), split.data(), static_cast<std::ptrdiff_t>(y.size()));
+  for (std::size_t i = 0; i < y.size(); ++i) EXPECT_DOUBLE_EQ(fused[i], split[i]) << i;
+}
+
 TEST(nn_Elu, ForwardMatchesDefinitionOnEveryIsa) {
   std::vector<float> x;
   for (int i = -2000; i <= 2000; ++i) x.push_back(i * 0.01f);

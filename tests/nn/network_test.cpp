@@ -3,6 +3,7 @@
 // double, the inference-only input gradient, initialisation, threads.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 #include <thread>
 
@@ -216,9 +217,28 @@ TEST(nn_Network, ConstModelEmbedsFromSeveralThreadsAtOnce) {
   }
 }
 
+TEST(nn_Network, ReusedWorkspaceGivesTheSameGradients) {
+  const Network net(small_architecture(), 5);
+  const Eigen::MatrixXf big = random_scenes<Eigen::MatrixXf>(net.architecture(), 12, 1);
+  const Eigen::MatrixXf small = random_scenes<Eigen::MatrixXf>(net.architecture(), 6, 2);
+  ForwardTape workspace;
+  LossOptions loss;
+  Eigen::VectorXf g1, g2, g3, g4;
+  const TripletStats s1 = net.triplet_gradient(big, loss, 3, &g1, &workspace);
+  net.triplet_gradient(small, loss, 4, &g2, &workspace);  // reuses the larger buffer
+  const TripletStats s3 = net.triplet_gradient(big, loss, 3, &g3);
+  net.triplet_gradient(small, loss, 4, &g4);
+  EXPECT_EQ(g1, g3);
+  EXPECT_EQ(g2, g4);
+  EXPECT_EQ(s1.loss, s3.loss);
+}
+
 TEST(nn_Network, RejectsInputOfTheWrongSizeAndForeignTapes) {
   const Network net(small_architecture(), 5), other(small_architecture(), 6);
   EXPECT_THROW(net.embed(Eigen::MatrixXf::Zero(10, 1)), DataError);
+  Eigen::MatrixXf nan = random_scenes<Eigen::MatrixXf>(net.architecture(), 1, 1);
+  nan(5, 0) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(net.embed(nan), DataError);
   ForwardTape tape;
   other.embed(random_scenes<Eigen::MatrixXf>(other.architecture(), 1, 1), &tape);
   EXPECT_THROW(net.input_gradient(tape, Eigen::MatrixXf::Zero(4, 1)), DataError);
