@@ -1,6 +1,11 @@
 #include "cli.hpp"
 
+#include <chrono>
+#include <cmath>
 #include <cstdlib>
+#include <iomanip>
+
+#include <unistd.h>
 #include <iostream>
 #include <sstream>
 
@@ -107,6 +112,57 @@ std::vector<std::string> Args::positionals(std::size_t min, std::size_t max) {
                                       std::to_string(max) + " file arguments");
   }
   return args_;
+}
+
+namespace {
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  std::ostringstream out;
+  if (s >= 3600) {
+    out << s / 3600 << "h" << std::setw(2) << std::setfill('0') << (s % 3600) / 60 << "m";
+  } else if (s >= 60) {
+    out << s / 60 << "m" << std::setw(2) << std::setfill('0') << s % 60 << "s";
+  } else {
+    out << s << "s";
+  }
+  return out.str();
+}
+
+ProgressBar::ProgressBar(std::string label, long total, double log_seconds)
+    : label_(std::move(label)),
+      total_(std::max(1L, total)),
+      log_seconds_(log_seconds),
+      tty_(::isatty(STDERR_FILENO) == 1),
+      start_(now_seconds()) {}
+
+void ProgressBar::update(long done, const std::string& status) {
+  const double t = now_seconds();
+  if (!tty_ && t - last_print_ < log_seconds_ && done < total_) return;
+  if (tty_ && t - last_print_ < 0.1 && done < total_) return;
+  last_print_ = t;
+  constexpr int kWidth = 28;
+  const double frac = std::min(1.0, static_cast<double>(done) / static_cast<double>(total_));
+  const int filled = static_cast<int>(frac * kWidth);
+  std::ostringstream line;
+  line << label_ << " [" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] "
+       << done << "/" << total_ << " " << status;
+  if (tty_) {
+    std::cerr << "\r" << line.str() << "\x1b[K" << std::flush;
+  } else {
+    std::cerr << line.str() << "\n" << std::flush;
+  }
+}
+
+void ProgressBar::finish(const std::string& status) {
+  std::cerr << (tty_ ? "\r\x1b[K" : "") << label_ << " done in " << format_duration(now_seconds() - start_)
+            << (status.empty() ? "" : ": " + status) << "\n"
+            << std::flush;
 }
 
 int run(int argc, char** argv, const std::string& usage, const std::function<int(Args&)>& body) {

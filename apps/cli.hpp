@@ -44,6 +44,28 @@ class Args {
   bool help_ = false;
 };
 
+// A progress bar on stderr for long work: redrawn in place on a terminal,
+// one line every `log_seconds` otherwise (logs, CI).
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, long total, double log_seconds = 30.0);
+  // Shows `done` of total with a free-form status after the bar.
+  void update(long done, const std::string& status);
+  // Ends the line.
+  void finish(const std::string& status);
+
+ private:
+  std::string label_;
+  long total_;
+  double log_seconds_;
+  bool tty_;
+  double last_print_ = -1e30;
+  double start_;
+};
+
+// "1h02m", "3m05s", "12s".
+std::string format_duration(double seconds);
+
 // Runs `body` with parsed arguments; prints `usage` for --help / -h and on
 // usage errors. Returns the process exit code.
 int run(int argc, char** argv, const std::string& usage, const std::function<int(Args&)>& body);

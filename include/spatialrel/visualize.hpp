@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "spatialrel/projection.hpp"
 
 namespace spatialrel {
@@ -45,5 +47,12 @@ void write_figure_png(const std::string& path, int resolution, const std::vector
 // The common case: one scene's projection.
 void write_projection_png(const std::string& path, const Projection& projection,
                           const FigureOptions& options = FigureOptions());
+
+// A scatter plot of embeddings (one column per scene) on their first two
+// principal components, coloured by label, with a legend.
+void write_embedding_plot_png(const std::string& path, const Eigen::MatrixXf& embeddings,
+                              const std::vector<int>& labels,
+                              const std::vector<std::string>& label_names,
+                              const std::string& title = std::string());
 
 }  // namespace spatialrel

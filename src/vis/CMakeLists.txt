@@ -1,1 +1,1 @@
-target_sources(spatialrel PRIVATE figure.cpp)
+target_sources(spatialrel PRIVATE figure.cpp embedding_plot.cpp)

@@ -1,0 +1,152 @@
+// spatialrel_eval: nearest-neighbour retrieval accuracy of a learned metric
+// (paper Table I, SPEC §6) per cross-validation split, with a hand-made
+// geometric baseline measured on the same scenes.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "spatialrel/dataset.hpp"
+#include "spatialrel/evaluation.hpp"
+#include "spatialrel/model_file.hpp"
+#include "spatialrel/visualize.hpp"
+
+namespace {
+
+const char* const kUsage = R"(usage: spatialrel_eval --dataset DIR --model MODEL.srm [options]
+
+For every test scene of a split, takes its 5 nearest test scenes under the
+learned metric and counts how many share its label: "3-out-of-5" is the
+share of test scenes with at least 3, "5-out-of-5" with all 5 (Table I of
+the paper). A baseline metric on hand-made features (centroid offsets in
+units of object size, gaps and bounding-box overlaps, tilt angles) is
+evaluated on the same scenes.
+
+A model must not have seen the test scenes: train one model per split and
+name them with {split}, e.g. --model models/split{split}.srm. A model
+without {split} is evaluated on every split given (only meaningful when it
+was trained on none of them).
+
+  --dataset DIR           dataset root
+  --model FILE            model file, may contain {split}
+  --splits LIST           e.g. 1,2,3 or 1-15 (default: 1)
+  --kind random|object    random splits or object-disjoint splits (default random)
+  --plot FILE.png         2-D embedding plot of the first split's test scenes
+  -h, --help              this text
+)";
+
+std::vector<int> parse_splits(const std::string& text) {
+  std::vector<int> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto dash = item.find('-');
+    try {
+      if (dash == std::string::npos) {
+        out.push_back(std::stoi(item));
+      } else {
+        const int a = std::stoi(item.substr(0, dash)), b = std::stoi(item.substr(dash + 1));
+        for (int k = a; k <= b; ++k) out.push_back(k);
+      }
+    } catch (const std::exception&) {
+      throw spatialrel::cli::UsageError("--splits: '" + item + "' is not a split number or range");
+    }
+  }
+  for (int k : out) {
+    if (k < 1) throw spatialrel::cli::UsageError("--splits: splits are numbered from 1");
+  }
+  if (out.empty()) throw spatialrel::cli::UsageError("--splits is empty");
+  return out;
+}
+
+std::string model_for(const std::string& pattern, int split) {
+  const std::string key = "{split}";
+  std::string s = pattern;
+  for (auto p = s.find(key); p != std::string::npos; p = s.find(key)) s.replace(p, key.size(), std::to_string(split));
+  return s;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / static_cast<double>(v.size());
+}
+double stddev(const std::vector<double>& v) {
+  const double m = mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return v.size() < 2 ? 0 : std::sqrt(s / static_cast<double>(v.size()));
+}
+
+int run(spatialrel::cli::Args& args) {
+  using namespace spatialrel;
+  const std::string dataset_dir = args.value_or("dataset", "");
+  const std::string model_pattern = args.value_or("model", "");
+  const std::vector<int> splits = parse_splits(args.value_or("splits", "1"));
+  const std::string kind = args.value_or("kind", "random");
+  const std::string plot = args.value_or("plot", "");
+  args.positionals(0, 0);
+  if (dataset_dir.empty()) throw cli::UsageError("--dataset DIR is required");
+  if (model_pattern.empty()) throw cli::UsageError("--model FILE is required");
+  if (kind != "random" && kind != "object") throw cli::UsageError("--kind is random or object");
+
+  DatasetLoadOptions lo;
+  lo.splits = kind == "object" ? SplitKind::kObjectDisjoint : SplitKind::kRandom;
+  lo.num_splits = *std::max_element(splits.begin(), splits.end());
+  const Dataset dataset = load_dataset(dataset_dir, lo);
+
+  std::vector<double> l3, l5, b3, b5;
+  const int L = dataset.num_labels();
+  std::vector<std::vector<int>> confusion(static_cast<std::size_t>(L), std::vector<int>(L, 0));
+  std::cout << std::fixed << std::setprecision(1);
+  std::cout << "split  scenes  learned 3/5  5/5   baseline 3/5  5/5   d_similar d_dissimilar\n";
+  cli::ProgressBar bar("eval", static_cast<long>(splits.size()), 30.0);
+  for (std::size_t s = 0; s < splits.size(); ++s) {
+    const int k = splits[s];
+    const ModelFile model = load_model(model_for(model_pattern, k));
+    ProjectionOptions po;
+    po.resolution = model.network.architecture().resolution;
+    const Projector projector(po);
+    const SplitEvaluation e =
+        evaluate_scenes(dataset, dataset.splits[static_cast<std::size_t>(k - 1)].test, model.network, projector);
+    l3.push_back(100 * e.learned.three_of_five);
+    l5.push_back(100 * e.learned.five_of_five);
+    b3.push_back(100 * e.baseline.three_of_five);
+    b5.push_back(100 * e.baseline.five_of_five);
+    for (int i = 0; i < L; ++i)
+      for (int j = 0; j < L; ++j) confusion[i][j] += e.learned.confusion[i][j];
+    std::cout << std::setw(5) << k << std::setw(8) << e.learned.scenes << std::setw(13) << l3.back()
+              << std::setw(6) << l5.back() << std::setw(15) << b3.back() << std::setw(6) << b5.back()
+              << std::setprecision(3) << std::setw(12) << e.mean_similar << std::setw(13)
+              << e.mean_dissimilar << std::setprecision(1) << "\n";
+    if (s == 0 && !plot.empty()) {
+      write_embedding_plot_png(plot, e.embeddings, e.labels, dataset.label_names,
+                               "split " + std::to_string(k) + " test scenes, first two principal components");
+    }
+    bar.update(static_cast<long>(s + 1), "split " + std::to_string(k));
+  }
+  bar.finish("");
+  std::cout << "mean   learned 3-out-of-5 " << mean(l3) << " % +- " << stddev(l3) << ", 5-out-of-5 "
+            << mean(l5) << " % +- " << stddev(l5) << "\n"
+            << "       baseline 3-out-of-5 " << mean(b3) << " % +- " << stddev(b3) << ", 5-out-of-5 "
+            << mean(b5) << " % +- " << stddev(b5) << "\n";
+  std::cout << "\nconfusion of the learned metric (rows: true label, columns: majority of the 5 "
+               "nearest), summed over the splits\n";
+  std::cout << std::setw(18) << "";
+  for (int j = 0; j < L; ++j) std::cout << std::setw(6) << j;
+  std::cout << "\n";
+  for (int i = 0; i < L; ++i) {
+    std::string name = std::to_string(i) + " " + dataset.label_names[static_cast<std::size_t>(i)];
+    if (name.size() > 17) name.resize(17);
+    std::cout << std::left << std::setw(18) << name << std::right;
+    for (int j = 0; j < L; ++j) std::cout << std::setw(6) << confusion[i][j];
+    std::cout << "\n";
+  }
+  if (!plot.empty()) std::cout << "wrote " << plot << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return spatialrel::cli::run(argc, argv, kUsage, run); }

@@ -1,0 +1,58 @@
+// Evaluating a metric the way Table I of the paper does (SPEC §6): for each
+// test scene its k nearest test scenes in the metric; "x-out-of-k" is the
+// share of test scenes with at least x neighbours of their own label. A
+// hand-made geometric baseline is measured on the same scenes.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "spatialrel/dataset.hpp"
+#include "spatialrel/network.hpp"
+#include "spatialrel/projection.hpp"
+
+namespace spatialrel {
+
+struct NeighbourStats {
+  int scenes = 0;
+  double three_of_five = 0;  // share with >= 3 same-label among the 5 nearest
+  double five_of_five = 0;   // all 5
+  // confusion[true][predicted], predicted = majority label of the 5 nearest
+  // (ties: the label of the nearer neighbour).
+  std::vector<std::vector<int>> confusion;
+};
+
+// kNN statistics of points (one column per scene) with `labels` (0..L-1),
+// Euclidean distance, k = 5 (fewer when there are not enough scenes).
+NeighbourStats neighbour_stats(const Eigen::MatrixXd& points, const std::vector<int>& labels,
+                               int num_labels);
+
+// Hand-made features of a scene's relation, invariant to the object order
+// and to rotations about z (up to the axis-aligned box overlaps):
+// horizontal and vertical centroid offset in units of the objects' size,
+// the gaps between the objects' vertical extents, the overlaps of their
+// bounding boxes per axis, and the tilt of each object's principal axes.
+Eigen::VectorXd baseline_features(const Scene& scene);
+// Names of the entries of baseline_features, in order.
+std::vector<std::string> baseline_feature_names();
+
+struct SplitEvaluation {
+  int split = 0;
+  NeighbourStats learned;
+  NeighbourStats baseline;
+  // Mean embedding distance between test scenes of the same label and of
+  // different labels, divided by the network's moving mean.
+  double mean_similar = 0;
+  double mean_dissimilar = 0;
+  Eigen::MatrixXf embeddings;  // of the test scenes, in `test` order
+  std::vector<int> labels;
+};
+
+// Embeds the scenes `test` of `dataset` (no augmentation) and evaluates the
+// learned metric and the baseline on them.
+SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& test,
+                                const Network& network, const Projector& projector);
+
+}  // namespace spatialrel

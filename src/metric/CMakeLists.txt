@@ -1,0 +1,1 @@
+target_sources(spatialrel PRIVATE trainer.cpp evaluation.cpp)

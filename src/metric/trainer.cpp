@@ -1,0 +1,291 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "nn/random.hpp"
+#include "spatialrel/error.hpp"
+#include "spatialrel/training.hpp"
+
+namespace spatialrel {
+namespace {
+
+using Random = nn::Random;
+
+// A generator for one purpose of one step: every random choice of step k is
+// a function of (seed, k, purpose), which is what makes resuming exact.
+Random stream(std::uint64_t seed, std::uint64_t iteration, std::uint64_t purpose) {
+  Random mix(seed ^ 0x5851F42D4C957F2DULL);
+  const std::uint64_t a = mix.next();
+  Random mix2(a ^ (iteration * 0x9E3779B97F4A7C15ULL) ^ (purpose << 56));
+  return Random(mix2.next());
+}
+
+int uniform_index(Random& rng, std::size_t n) {
+  return static_cast<int>(std::min<std::uint64_t>(
+      static_cast<std::uint64_t>(rng.uniform() * static_cast<double>(n)), n - 1));
+}
+
+// Hamilton product a ⊗ b of (w, x, y, z) quaternions: rotate by b, then a.
+Eigen::Vector4d compose(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
+  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
+}
+
+Eigen::Vector4d small_rotation(Random& rng, double sigma_rad) {
+  Eigen::Vector3d axis(rng.gaussian(), rng.gaussian(), rng.gaussian());
+  if (axis.norm() < 1e-12) axis = Eigen::Vector3d::UnitZ();
+  return Pose::FromAxisAngle(axis, sigma_rad * rng.gaussian()).rotation;
+}
+
+double scene_span(const Scene& s) {
+  Eigen::Array3f lo = Eigen::Array3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix3Xf w = s.world_points(i);
+    lo = lo.min(w.rowwise().minCoeff().array());
+    hi = hi.max(w.rowwise().maxCoeff().array());
+  }
+  return static_cast<double>((hi - lo).maxCoeff());
+}
+
+void augment(Scene* s, const AugmentationOptions& o, bool negative, Random& rng) {
+  if (negative && rng.uniform() < o.random_negative_probability) {
+    const double span = scene_span(*s);
+    for (Pose& p : s->poses) {
+      for (int a = 0; a < 3; ++a) p.translation[a] += span * o.random_negative_span * (2 * rng.uniform() - 1);
+      for (int a = 0; a < 4; ++a) p.rotation[a] += rng.uniform();
+    }
+  }
+  for (Pose& p : s->poses) {
+    for (int a = 0; a < 3; ++a) p.translation[a] += o.translation_noise * rng.gaussian();
+    if (o.rotation_noise_deg > 0) {
+      p.rotation = compose(small_rotation(rng, o.rotation_noise_deg * M_PI / 180.0), p.rotation);
+    }
+  }
+  if (o.rotate_about_z) {
+    const Pose z = Pose::FromAxisAngle(Eigen::Vector3d::UnitZ(), 2 * M_PI * rng.uniform());
+    const Eigen::Matrix3d r = z.rotation_matrix();
+    for (Pose& p : s->poses) {
+      p.translation = r * p.translation;
+      p.rotation = compose(z.rotation, p.rotation);
+    }
+  }
+  if (rng.uniform() < o.swap_probability) {
+    std::swap(s->objects[0], s->objects[1]);
+    std::swap(s->poses[0], s->poses[1]);
+  }
+}
+
+struct LabelIndex {
+  std::map<int, std::vector<int>> by_label;
+  std::vector<int> anchor_labels;  // labels with at least two scenes
+  std::vector<int> all_labels;
+};
+
+LabelIndex index_labels(const Dataset& dataset, const std::vector<int>& scenes) {
+  LabelIndex idx;
+  for (int i : scenes) {
+    if (i < 0 || static_cast<std::size_t>(i) >= dataset.scenes.size()) {
+      throw DataError(dataset.root, "training scene index " + std::to_string(i) + " out of range");
+    }
+    idx.by_label[dataset.scenes[static_cast<std::size_t>(i)].label].push_back(i);
+  }
+  for (const auto& [label, members] : idx.by_label) {
+    idx.all_labels.push_back(label);
+    if (members.size() >= 2) idx.anchor_labels.push_back(label);
+  }
+  if (idx.all_labels.size() < 2 || idx.anchor_labels.empty()) {
+    throw DataError(dataset.root,
+                    "the training scenes cannot form triplets: they need two labels and a label "
+                    "with two scenes");
+  }
+  return idx;
+}
+
+TripletStats mean_of(const std::vector<TripletStats>& v, std::size_t begin, std::size_t end) {
+  TripletStats m;
+  const double n = static_cast<double>(end - begin);
+  for (std::size_t k = begin; k < end; ++k) {
+    m.triplets += v[k].triplets;
+    m.loss += v[k].loss / n;
+    m.mean_positive_distance += v[k].mean_positive_distance / n;
+    m.mean_negative_distance += v[k].mean_negative_distance / n;
+    m.accuracy += v[k].accuracy / n;
+  }
+  return m;
+}
+
+}  // namespace
+
+bool AugmentationOptions::IsValid(std::string* why) const {
+  auto fail = [why](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(translation_noise >= 0) || !(rotation_noise_deg >= 0)) return fail("noise must be >= 0");
+  for (double p : {swap_probability, random_negative_probability}) {
+    if (!(p >= 0 && p <= 1)) return fail("probabilities must be in [0, 1]");
+  }
+  if (!(random_negative_span >= 0)) return fail("random_negative_span must be >= 0");
+  return true;
+}
+
+bool TrainingOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (batch_triplets < 1 || batch_triplets > 4096) return fail("batch_triplets must be in [1, 4096]");
+  std::string sub;
+  if (!projection.IsValid(&sub)) return fail("projection: " + sub);
+  if (!optimizer.IsValid(&sub)) return fail("optimizer: " + sub);
+  if (!step.IsValid(&sub)) return fail("step: " + sub);
+  if (!augmentation.IsValid(&sub)) return fail("augmentation: " + sub);
+  return true;
+}
+
+std::string TrainingSummary::BriefReport() const {
+  std::ostringstream s;
+  s << "steps " << first_iteration << " -> " << iterations << (stopped ? " (stopped)" : "")
+    << " in " << seconds << " s; loss " << first.loss << " -> " << last.loss << ", d+ "
+    << first.mean_positive_distance << " -> " << last.mean_positive_distance << ", d- "
+    << first.mean_negative_distance << " -> " << last.mean_negative_distance;
+  return s.str();
+}
+
+std::vector<int> training_scenes(const Dataset& dataset, int split) {
+  if (split == 0) {
+    std::vector<int> all(dataset.scenes.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    return all;
+  }
+  if (split < 1 || static_cast<std::size_t>(split) > dataset.splits.size()) {
+    throw OptionsError("split " + std::to_string(split) + " does not exist (the dataset has " +
+                       std::to_string(dataset.splits.size()) + ")");
+  }
+  return dataset.splits[static_cast<std::size_t>(split - 1)].train;
+}
+
+ModelFile make_training_model(const TrainingOptions& options,
+                              const NetworkArchitecture& architecture) {
+  std::string why;
+  if (!options.IsValid(&why)) throw OptionsError("training options: " + why);
+  if (architecture.resolution != options.projection.resolution) {
+    throw OptionsError("the network's resolution (" + std::to_string(architecture.resolution) +
+                       ") differs from the projection's (" +
+                       std::to_string(options.projection.resolution) + ")");
+  }
+  ModelFile model{Network(architecture, options.seed), {}, {}, std::nullopt};
+  model.optimizer.emplace(options.optimizer, model.network.parameter_count());
+  model.training.seed = options.seed;
+  const ProjectionOptions& p = options.projection;
+  model.settings["projection.resolution"] = std::to_string(p.resolution);
+  model.settings["projection.depth_bias"] = std::to_string(p.depth_bias);
+  model.settings["projection.extent_quantum"] = std::to_string(p.extent_quantum);
+  return model;
+}
+
+std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int>& scenes,
+                                   const TrainingOptions& options, std::uint64_t iteration,
+                                   std::vector<int>* labels) {
+  const LabelIndex idx = index_labels(dataset, scenes);
+  Random rng = stream(options.seed, iteration, 1);
+  std::vector<Scene> out;
+  out.reserve(3 * static_cast<std::size_t>(options.batch_triplets));
+  if (labels) labels->clear();
+  for (int t = 0; t < options.batch_triplets; ++t) {
+    // Anchor labels uniform over the classes (SPEC §5): a label with two
+    // scenes for (s, s+), any other label for s-.
+    const int la = idx.anchor_labels[static_cast<std::size_t>(uniform_index(rng, idx.anchor_labels.size()))];
+    int lb = la;
+    while (lb == la) lb = idx.all_labels[static_cast<std::size_t>(uniform_index(rng, idx.all_labels.size()))];
+    const std::vector<int>& same = idx.by_label.at(la);
+    const std::vector<int>& other = idx.by_label.at(lb);
+    const int a = uniform_index(rng, same.size());
+    int p = uniform_index(rng, same.size() - 1);
+    if (p >= a) ++p;
+    const int n = uniform_index(rng, other.size());
+    const int chosen[3] = {same[static_cast<std::size_t>(a)], same[static_cast<std::size_t>(p)],
+                           other[static_cast<std::size_t>(n)]};
+    for (int k = 0; k < 3; ++k) {
+      Scene s = dataset.make_scene(static_cast<std::size_t>(chosen[k]));
+      augment(&s, options.augmentation, k == 2, rng);
+      out.push_back(std::move(s));
+      if (labels) labels->push_back(k == 2 ? lb : la);
+    }
+  }
+  return out;
+}
+
+TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
+                      const TrainingOptions& options, ModelFile* model,
+                      const TrainingCallbacks& callbacks) {
+  std::string why;
+  if (!options.IsValid(&why)) throw OptionsError("training options: " + why);
+  SPATIALREL_CHECK(model != nullptr, "train() needs a model");
+  if (model->network.architecture().resolution != options.projection.resolution) {
+    throw OptionsError("the model takes " + std::to_string(model->network.architecture().resolution) +
+                       " px views but the projection makes " +
+                       std::to_string(options.projection.resolution));
+  }
+  index_labels(dataset, scenes);  // fails early when no triplet can be formed
+  if (!model->optimizer) model->optimizer.emplace(options.optimizer, model->network.parameter_count());
+  const Projector projector(options.projection);
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+
+  TrainingSummary summary;
+  summary.first_iteration = model->training.iterations;
+  std::vector<TripletStats> history;
+  Eigen::MatrixXf batch(model->network.architecture().input_size(), 3 * options.batch_triplets);
+  auto checkpoint = [&] {
+    if (options.checkpoint_path.empty()) return;
+    save_model(options.checkpoint_path, *model);
+    summary.checkpoints.push_back(options.checkpoint_path);
+  };
+  while (model->training.iterations < options.iterations) {
+    if (callbacks.should_stop && callbacks.should_stop()) {
+      summary.stopped = true;
+      break;
+    }
+    const std::uint64_t k = model->training.iterations;
+    const std::vector<Scene> triplets = sample_triplets(dataset, scenes, options, k);
+    projector.project_batch(triplets, batch.data());
+    const std::uint64_t dropout_seed = stream(options.seed, k, 2).next();
+    const TripletStats stats = train_step(batch, options.step, dropout_seed, &model->network,
+                                          &*model->optimizer);
+    history.push_back(stats);
+    model->training.iterations = k + 1;
+    if (callbacks.on_progress) {
+      TrainingProgress p;
+      p.iteration = k + 1;
+      p.total = options.iterations;
+      p.stats = stats;
+      p.learning_rate = Optimizer::LearningRate(model->optimizer->options(), k);
+      p.seconds = elapsed();
+      const double per_step = p.seconds / static_cast<double>(history.size());
+      p.seconds_left = per_step * static_cast<double>(options.iterations - (k + 1));
+      callbacks.on_progress(p);
+    }
+    if (options.checkpoint_every > 0 && (k + 1) % options.checkpoint_every == 0 &&
+        model->training.iterations < options.iterations) {
+      checkpoint();
+    }
+  }
+  checkpoint();
+  summary.iterations = model->training.iterations;
+  summary.seconds = elapsed();
+  if (!history.empty()) {
+    const std::size_t tenth = std::max<std::size_t>(1, history.size() / 10);
+    summary.first = mean_of(history, 0, tenth);
+    summary.last = mean_of(history, history.size() - tenth, history.size());
+  }
+  return summary;
+}
+
+}  // namespace spatialrel

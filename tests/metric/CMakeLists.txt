@@ -1,0 +1,1 @@
+spatialrel_add_test(training_test training_test.cpp)
