@@ -43,8 +43,19 @@ Collider::Collider(std::vector<TriangleMesh> parts) : parts_(std::move(parts)), 
       v.push_back(mesh->add_vertex(to_point(part.vertices.col(i))));
     }
     for (Eigen::Index f = 0; f < part.faces.cols(); ++f) {
-      const auto face = mesh->add_face(v[part.faces(0, f)], v[part.faces(1, f)], v[part.faces(2, f)]);
-      SPATIALREL_CHECK(face != Mesh::null_face(), "a generator mesh is not a manifold");
+      const int i0 = part.faces(0, f), i1 = part.faces(1, f), i2 = part.faces(2, f);
+      SPATIALREL_CHECK(i0 >= 0 && i1 >= 0 && i2 >= 0 && i0 < part.vertices.cols() &&
+                           i1 < part.vertices.cols() && i2 < part.vertices.cols(),
+                       "mesh face index out of range");
+      if (i0 == i1 || i1 == i2 || i0 == i2) continue;  // degenerate
+      if (mesh->add_face(v[i0], v[i1], v[i2]) == Mesh::null_face()) {
+        // Not manifold here (meshes from files often are not): keep the
+        // triangle on its own vertices. Rays and distances still work;
+        // containment needs the generator's closed meshes.
+        mesh->add_face(mesh->add_vertex(to_point(part.vertices.col(i0))),
+                       mesh->add_vertex(to_point(part.vertices.col(i1))),
+                       mesh->add_vertex(to_point(part.vertices.col(i2))));
+      }
     }
     auto tree = std::make_unique<Tree>(faces(*mesh).first, faces(*mesh).second, *mesh);
     tree->build();
@@ -68,13 +79,11 @@ double Collider::ray_distance(const Eigen::Vector3d& origin, const Eigen::Vector
   for (const auto& tree : impl_->trees) {
     const auto hit = tree->first_intersection(ray);
     if (!hit) continue;
-    // The intersection is a point, or a segment when the ray runs within a
-    // face; either way its nearest point to the origin is what counts.
+    // A point, or a segment when the ray runs within a face. A ray in a
+    // face's plane only grazes it and its computed end points are
+    // ill-conditioned; the edges around the face give the contact instead.
     if (const Point* p = boost::get<Point>(&hit->first)) {
       best = std::min(best, std::sqrt(CGAL::to_double(CGAL::squared_distance(o, *p))));
-    } else if (const Kernel::Segment_3* s = boost::get<Kernel::Segment_3>(&hit->first)) {
-      best = std::min(best, std::sqrt(std::min(CGAL::to_double(CGAL::squared_distance(o, s->source())),
-                                               CGAL::to_double(CGAL::squared_distance(o, s->target())))));
     }
   }
   return best;

@@ -422,8 +422,11 @@ bool SceneSampler::try_sample(Relation relation, Rng& rng, Placement* out, std::
     case Relation::kInclined: {
       // Start far out on the ground and slide in.
       const double far = xy_radius(a) + xy_radius(b) + o.next_to_gap_max + 0.05;
-      pl.other_pose = standing_pose(b, r_b, (far * out_dir).head<2>(), 0.0);
+      // Slide 0.1 mm above the ground: rays along the ground plane would
+      // graze both bottom faces, where intersection points are ill-conditioned.
+      pl.other_pose = standing_pose(b, r_b, (far * out_dir).head<2>(), 1e-4);
       const double slide = travel(a, pl.base_pose, b, pl.other_pose, -out_dir);
+      pl.other_pose.translation().z() -= 1e-4;
       if (!std::isfinite(slide)) return fail("slid past");
       double stop = o.gap;
       if (relation == Relation::kNextTo) stop = rng.uniform(o.next_to_gap_min, o.next_to_gap_max);

@@ -1,0 +1,1 @@
+spatialrel_add_test(dataset_test dataset_test.cpp)

@@ -1,0 +1,204 @@
+// The dataset reader on tiny fake datasets in the Freiburg layout.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "spatialrel/dataset.hpp"
+#include "spatialrel/error.hpp"
+#include "synth/test_util.hpp"
+
+namespace spatialrel {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::TempDir;
+using testing::write_text;
+
+std::string pcd(const std::vector<Eigen::Vector3f>& points) {
+  std::string s = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
+                  "TYPE F F F\nCOUNT 1 1 1\nWIDTH " + std::to_string(points.size()) +
+                  "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(points.size()) +
+                  "\nDATA ascii\n";
+  for (const auto& p : points) {
+    s += std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + "\n";
+  }
+  return s;
+}
+
+// A valid two-object, three-scene dataset with `splits` splits.
+void write_dataset(const TempDir& d, int splits = 15) {
+  write_text(d / "objects/boxes/box_uniform_leafzise_0.001.pcd",
+             pcd({{0, 0, 0}, {0.1f, 0, 0}, {0, 0.1f, 0}, {0, 0, 0.1f}}));
+  write_text(d / "objects/cans/deep/can_uniform_leafzise_0.003.pcd", pcd({{0, 0, 0}, {0.02f, 0, 0.05f}}));
+  write_text(d / "labels.tsv", "scene\tlabel\nbox_can_1\t0\nbox_can_2\t3\r\ncan_box_3\t1\n");
+  write_text(d / "scenes.txt",
+             "scene;t;q2;q1\n"
+             "box_can_1;0,0,0.1;1,0,0,0;\n"
+             "box_can_2;0.2,0,0;0.7071068,0,0,0.7071068;1,0,0,0\n"
+             "can_box_3;0,0.3,0;1,0,0,0\n");
+  for (int k = 1; k <= splits; ++k) {
+    write_text(d / ("cross_validation_splits/split" + std::to_string(k) + "_train.txt"), "box_can_1\nbox_can_2\n");
+    write_text(d / ("cross_validation_splits/split" + std::to_string(k) + "_test.txt"), "can_box_3\n");
+  }
+}
+
+template <typename E>
+std::string error_of(const std::string& root, const DatasetLoadOptions& o = {}) {
+  try {
+    load_dataset(root, o);
+  } catch (const E& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("wrong exception type: ") + e.what();
+  }
+  return "no exception";
+}
+
+TEST(Dataset, ReadsTheFreiburgLayout) {
+  const TempDir d("ds_ok");
+  write_dataset(d);
+  const Dataset ds = load_dataset(d.path());
+  ASSERT_EQ(ds.objects.size(), 2u);
+  EXPECT_EQ(ds.objects[0].name, "box");  // sorted by name
+  EXPECT_EQ(ds.objects[0].size(), 4);
+  EXPECT_DOUBLE_EQ(ds.object_spacings[1], 0.003);
+  ASSERT_EQ(ds.scenes.size(), 3u);
+  const DatasetScene& s = ds.scenes[1];
+  EXPECT_EQ(s.name, "box_can_2");
+  EXPECT_EQ(s.object_names[0], "box");
+  EXPECT_EQ(s.object_ids[1], ds.object_index("can"));
+  EXPECT_EQ(s.label, 3);
+  EXPECT_EQ(s.poses[0].translation, Eigen::Vector3d::Zero());
+  EXPECT_TRUE(s.poses[1].translation.isApprox(Eigen::Vector3d(0.2, 0, 0)));
+  EXPECT_NEAR(s.poses[1].rotation[3], 0.7071068, 1e-12);
+  // q1 empty or absent: identity.
+  EXPECT_EQ(ds.scenes[0].poses[0].rotation, Eigen::Vector4d(1, 0, 0, 0));
+  EXPECT_EQ(ds.scenes[2].poses[0].rotation, Eigen::Vector4d(1, 0, 0, 0));
+  EXPECT_EQ(ds.num_labels(), 4);
+  EXPECT_EQ(ds.label_names[3], "label 3");
+  ASSERT_EQ(ds.splits.size(), 15u);
+  EXPECT_EQ(ds.splits[14].train, (std::vector<int>{0, 1}));
+  EXPECT_EQ(ds.splits[14].test, (std::vector<int>{2}));
+  // The scene: object 2 rotated 90 degrees about z, then moved by t.
+  const Scene scene = ds.make_scene(1);
+  const Eigen::Matrix3Xf w = scene.world_points(1);
+  EXPECT_TRUE(w.col(1).isApprox(Eigen::Vector3f(0.2f, 0.02f, 0.05f), 1e-5f)) << w.col(1).transpose();
+}
+
+TEST(Dataset, LabelNamesFileNamesTheLabels) {
+  const TempDir d("ds_names");
+  write_dataset(d);
+  write_text(d / "label_names.txt", "on_top\non_top_corner\ninside\ninside_inclined\n");
+  EXPECT_EQ(load_dataset(d.path()).label_names[2], "inside");
+  write_text(d / "label_names.txt", "on_top\n");
+  EXPECT_THAT(error_of<FormatError>(d.path()), HasSubstr("label_names.txt"));
+}
+
+TEST(Dataset, MissingFilesAreIoErrors) {
+  for (const std::string& gone : {"labels.tsv", "scenes.txt", "cross_validation_splits/split7_test.txt", "objects"}) {
+    const TempDir d("ds_missing");
+    write_dataset(d);
+    std::filesystem::remove_all(d / gone);
+    EXPECT_THAT(error_of<IoError>(d.path()), HasSubstr(gone)) << gone;
+  }
+  EXPECT_THAT(error_of<IoError>("/nonexistent/dataset/root"), HasSubstr("not a folder"));
+}
+
+TEST(Dataset, UnknownObjectIsADataErrorWithTheLine) {
+  const TempDir d("ds_unknown");
+  write_dataset(d);
+  write_text(d / "scenes.txt", "h\nbox_can_1;0,0,0;1,0,0,0;\nbox_mug_2;0,0,0;1,0,0,0;\ncan_box_3;0,0,0;1,0,0,0\n");
+  const std::string e = error_of<DataError>(d.path());
+  EXPECT_THAT(e, HasSubstr("scenes.txt:3"));
+  EXPECT_THAT(e, HasSubstr("'mug'"));
+}
+
+TEST(Dataset, MalformedLinesAreFormatErrorsWithTheLine) {
+  const struct {
+    std::string file, text, expect;
+  } cases[] = {
+      {"scenes.txt", "h\nbox_can_1;0,0;1,0,0,0;\n", "scenes.txt:2"},             // two numbers
+      {"scenes.txt", "h\nbox_can_1;0,0,0;1,0,zero,0;\n", "bad number 'zero'"},   // not a number
+      {"scenes.txt", "h\nbox_can_1;0,0,0;1,0,0,0;\nbox_can_2;0,0,nan;1,0,0,0\n", "scenes.txt:3"},
+      {"scenes.txt", "h\nbox_can_1;0,0,0\n", "scenes.txt:2"},                    // missing q2
+      {"scenes.txt", "h\nboxcan;0,0,0;1,0,0,0;\n", "not OBJ1_OBJ2_ID"},
+      {"labels.tsv", "h\nbox_can_1\tzero\n", "labels.tsv:2"},
+      {"labels.tsv", "h\nbox_can_1\t0\nbox_can_2 3\n", "labels.tsv:3"},
+  };
+  for (const auto& c : cases) {
+    const TempDir d("ds_malformed");
+    write_dataset(d);
+    write_text(d / c.file, c.text);
+    EXPECT_THAT(error_of<FormatError>(d.path()), HasSubstr(c.expect)) << c.text;
+  }
+}
+
+TEST(Dataset, SceneWithoutLabelIsADataError) {
+  const TempDir d("ds_nolabel");
+  write_dataset(d);
+  write_text(d / "labels.tsv", "scene\tlabel\nbox_can_1\t0\ncan_box_3\t1\n");
+  EXPECT_THAT(error_of<DataError>(d.path()), HasSubstr("no label for scene 'box_can_2'"));
+  // A label for a scene that does not exist is only a warning.
+  write_text(d / "labels.tsv", "scene\tlabel\nbox_can_1\t0\nbox_can_2\t0\ncan_box_3\t1\nbox_box_9\t2\n");
+  EXPECT_EQ(load_dataset(d.path()).warnings.size(), 1u);
+}
+
+TEST(Dataset, EmptyOrBrokenSplitsAreDataErrors) {
+  const TempDir d("ds_split");
+  write_dataset(d);
+  write_text(d / "cross_validation_splits/split4_test.txt", "\n\n");
+  EXPECT_THAT(error_of<DataError>(d.path()), HasSubstr("split4_test.txt: empty split"));
+  write_text(d / "cross_validation_splits/split4_test.txt", "can_box_3\nbox_can_7\n");
+  EXPECT_THAT(error_of<DataError>(d.path()), HasSubstr("split4_test.txt:2: unknown scene 'box_can_7'"));
+}
+
+TEST(Dataset, ObjectDisjointSplitsLoadFromTheirOwnFolder) {
+  const TempDir d("ds_disjoint");
+  write_dataset(d, 2);
+  DatasetLoadOptions o;
+  o.splits = SplitKind::kObjectDisjoint;
+  o.num_splits = 2;
+  EXPECT_THAT(error_of<IoError>(d.path(), o), HasSubstr("cross_validation_splits_object_disjoint"));
+  write_text(d / "cross_validation_splits_object_disjoint/split1_train.txt", "box_can_1\n");
+  write_text(d / "cross_validation_splits_object_disjoint/split1_test.txt", "can_box_3\n");
+  write_text(d / "cross_validation_splits_object_disjoint/split2_train.txt", "box_can_2\n");
+  write_text(d / "cross_validation_splits_object_disjoint/split2_test.txt", "can_box_3\n");
+  const Dataset ds = load_dataset(d.path(), o);
+  ASSERT_EQ(ds.splits.size(), 2u);
+  EXPECT_EQ(ds.splits[1].train, std::vector<int>{1});
+}
+
+TEST(Dataset, NoCloudsOrDuplicateCloudsAreDataErrors) {
+  const TempDir d("ds_clouds");
+  write_dataset(d);
+  write_text(d / "objects/more/box_uniform_leafzise_0.002.pcd", pcd({{0, 0, 0}}));
+  EXPECT_THAT(error_of<DataError>(d.path()), HasSubstr("second cloud for object 'box'"));
+  std::filesystem::remove_all(d / "objects");
+  std::filesystem::create_directories(d / "objects");
+  EXPECT_THAT(error_of<DataError>(d.path()), HasSubstr("no object clouds"));
+}
+
+TEST(Dataset, ObjectFileNames) {
+  std::string name;
+  double spacing = 0;
+  EXPECT_TRUE(parse_object_file_name("cerealbox_uniform_leafzise_0.001.pcd", &name, &spacing));
+  EXPECT_EQ(name, "cerealbox");
+  EXPECT_DOUBLE_EQ(spacing, 0.001);
+  EXPECT_TRUE(parse_object_file_name("a_uniform_leafzise_0.003.pcd", &name, &spacing));
+  EXPECT_DOUBLE_EQ(spacing, 0.003);
+  EXPECT_FALSE(parse_object_file_name("a_uniform_leafzise_.pcd", &name, &spacing));
+  EXPECT_FALSE(parse_object_file_name("a_uniform_leafzise_x.pcd", &name, &spacing));
+  EXPECT_FALSE(parse_object_file_name("a_uniform_leafzise_0.001.ply", &name, &spacing));
+  EXPECT_FALSE(parse_object_file_name("a.pcd", &name, &spacing));
+  EXPECT_FALSE(parse_object_file_name("_uniform_leafzise_0.001.pcd", &name, &spacing));
+}
+
+TEST(Dataset, InvalidOptions) {
+  DatasetLoadOptions o;
+  o.num_splits = -1;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THROW(load_dataset(".", o), OptionsError);
+}
+
+}  // namespace
+}  // namespace spatialrel
