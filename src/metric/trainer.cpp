@@ -257,8 +257,24 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
     const std::vector<Scene> triplets = sample_triplets(dataset, scenes, options, k);
     projector.project_batch(triplets, batch.data());
     const std::uint64_t dropout_seed = stream(options.seed, k, 2).next();
-    const TripletStats stats = train_step(batch, options.step, dropout_seed, &model->network,
-                                          &*model->optimizer);
+    // A step that would make the weights non-finite is refused by the network
+    // and leaves them as they were; report it as divergence with the step.
+    const Eigen::VectorXf before = model->network.parameters();
+    TripletStats stats;
+    try {
+      stats = train_step(batch, options.step, dropout_seed, &model->network, &*model->optimizer);
+    } catch (const Error& e) {
+      throw DataError(dataset.root, "training diverged at step " + std::to_string(k + 1) + " (" +
+                                        e.problem() +
+                                        "); the last checkpoint is intact - lower the learning "
+                                        "rate or use Adam");
+    }
+    if (!std::isfinite(stats.loss)) {
+      model->network.set_parameters(before);
+      throw DataError(dataset.root, "training diverged at step " + std::to_string(k + 1) +
+                                        " (non-finite loss); the last checkpoint is intact - "
+                                        "lower the learning rate or use Adam");
+    }
     history.push_back(stats);
     model->training.iterations = k + 1;
     if (callbacks.on_progress) {
