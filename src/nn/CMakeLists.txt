@@ -21,6 +21,6 @@ target_sources(spatialrel PRIVATE
 set_source_files_properties(kernels_generic.cpp TARGET_DIRECTORY spatialrel PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=fast")
 set_source_files_properties(kernels_avx2.cpp TARGET_DIRECTORY spatialrel PROPERTIES
-  COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=fast")
+  COMPILE_OPTIONS "-mavx2;-mfma;-mtune=haswell;-ffp-contract=fast")
 set_source_files_properties(kernels_avx512.cpp TARGET_DIRECTORY spatialrel PROPERTIES
-  COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-ffp-contract=fast")
+  COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mtune=icelake-server;-ffp-contract=fast")
