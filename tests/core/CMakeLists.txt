@@ -1,0 +1,1 @@
+spatialrel_add_test(core_test core_test.cpp)
