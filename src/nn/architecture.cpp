@@ -128,7 +128,7 @@ bool compile_plan(const NetworkArchitecture& a, Plan* plan, std::string* why) {
     s.arena_out = arena;
     arena += s.geo.co * s.geo.positions;
     scratch = std::max({scratch, s.geo.co * s.geo.in_plane, s.geo.ci * s.geo.positions});
-    dout_t = std::max(dout_t, s.geo.positions * co_stride(s.geo.co));
+    dout_t = std::max(dout_t, s.geo.dout_t_size());
     s.dwt_offset = dwt;
     dwt += static_cast<std::ptrdiff_t>(s.geo.ci) * s.geo.k * s.geo.k * co_stride(s.geo.co);
     plan->conv.push_back(s);

@@ -150,41 +150,48 @@ void Engine<S>::backward_image(const S* arena, const S* dfeatures, S* draw, S* d
     const ConvGeometry& g = s.geo;
     const S* y = arena + s.arena_out;
     const S* in = arena + s.arena_in;
-    // dL/d(conv output) in the mirrored padding (layers.hpp, dout_layout).
+    const bool need_din = l > 0 || draw != nullptr;
+    S* dout_t = dparams != nullptr ? scratch->dout_t.data() : nullptr;
+    const int stride = co_stride(g.co);
+    // dL/d(conv output) in the mirrored padding (layers.hpp, dout_layout),
+    // the input of the input-gradient convolution.
     S* dpad = scratch_a;
     const PlaneLayout ld = g.dout_layout(), lo = g.output_layout();
-    for_channels(parallel, g.co, [&](int c0, int c1) {
-      std::fill_n(dpad + c0 * g.in_plane, (c1 - c0) * g.in_plane, S(0));
-      if (s.pool) {
-        maxpool_backward(y, shifted(lo, c0), c1 - c0, g.H, g.W, dnext, shifted(ln, c0), dpad,
-                         shifted(ld, c0), s.elu);
-      } else {
-        copy_planes(dnext, shifted(ln, c0), c1 - c0, g.H, g.W, dpad, shifted(ld, c0));
-        if (s.elu)
-          elu_backward_inplace(y, shifted(lo, c0), c1 - c0, g.H, g.W, dpad, shifted(ld, c0));
-      }
-    });
-    if (dparams != nullptr) {
-      S* db = dparams + s.bias_offset;
-      for (int c = 0; c < g.co; ++c) {
-        S sum = 0;
-        for (int yy = 0; yy < g.H; ++yy) {
-          const S* r = dpad + ld.at(c, yy, 0);
-          for (int x = 0; x < g.W; ++x) sum += r[x];
+    if (need_din || !s.pool) {
+      for_channels(parallel, g.co, [&](int c0, int c1) {
+        std::fill_n(dpad + c0 * g.in_plane, (c1 - c0) * g.in_plane, S(0));
+        if (s.pool) {
+          maxpool_backward(y, shifted(lo, c0), c1 - c0, g.H, g.W, dnext, shifted(ln, c0), dpad,
+                           shifted(ld, c0), s.elu);
+        } else {
+          copy_planes(dnext, shifted(ln, c0), c1 - c0, g.H, g.W, dpad, shifted(ld, c0));
+          if (s.elu)
+            elu_backward_inplace(y, shifted(lo, c0), c1 - c0, g.H, g.W, dpad, shifted(ld, c0));
         }
-        db[c] += sum;
-      }
-      transpose_output_gradient(dpad, ld, g.co, g.H, g.W, g.Wp, g.positions,
-                                scratch->dout_t.data());
+      });
+      if (dout_t != nullptr) transpose_output_gradient(dpad, ld, g.co, g.H, g.W, dout_t);
+    } else if (dout_t != nullptr) {
+      // Weight gradients only (the first layer in training): pool straight
+      // into the transposed layout, no padded plane and no transposition.
+      std::fill_n(dout_t, g.dout_t_size(), S(0));
+      const PlaneLayout lt{0, static_cast<std::ptrdiff_t>(g.W) * stride, 1, stride};
+      maxpool_backward(y, lo, g.co, g.H, g.W, dnext, ln, dout_t, lt, s.elu);
+    }
+    if (dout_t != nullptr) {
+      S* db = dparams + s.bias_offset;
+      const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(g.H) * g.W;
+      for (std::ptrdiff_t p = 0; p < n; ++p)
+        for (int c = 0; c < g.co; ++c) db[c] += dout_t[p * stride + c];
       WeightGradArgs<S> w;
       w.in = in;
       w.in_plane = g.in_plane;
       w.ci = g.ci;
       w.kernel = g.k;
       w.row = g.Wp;
-      w.dout_t = scratch->dout_t.data();
+      w.dout_t = dout_t;
       w.co = g.co;
-      w.positions = g.positions;
+      w.height = g.H;
+      w.width = g.W;
       w.dwt = scratch->dwt.data() + s.dwt_offset;
       w.parallel = parallel;
       K.weight_grad(w);

@@ -22,9 +22,10 @@
 //    and `positions` is a multiple of kPositionAlign.
 //  * Weight gradients are accumulated transposed, dwt(tap, co) with tap =
 //    (ci * k + ky) * k + kx and rows co_stride apart, from the output
-//    gradient transposed, dout_t(p, co) (rows co_stride apart, 0 at garbage
-//    columns): a GEMM whose inner loop broadcasts one input value and
-//    multiplies whole vectors of output channels, with no horizontal sums.
+//    gradient transposed and compacted to the valid outputs, dout_t(y * W +
+//    x, co) (rows co_stride apart, 0 in the padding channels): a GEMM whose
+//    inner loop broadcasts one input value and multiplies whole vectors of
+//    output channels, with no horizontal sums and no garbage columns.
 #pragma once
 
 #include <cstddef>
@@ -63,18 +64,18 @@ struct ConvArgs {
   bool parallel = false;         // use an OpenMP team inside the call
 };
 
-// dwt(tap, co) += sum_p in(ci, p + ky * Wp + kx) * dout_t(p, co) over
-// p in [0, positions), for tap = (ci * k + ky) * k + kx.
+// dwt(tap, co) += sum_{y < H, x < W} in(ci, y * Wp + x + ky * Wp + kx) *
+// dout_t(y * W + x, co), for tap = (ci * k + ky) * k + kx.
 template <typename Scalar>
 struct WeightGradArgs {
   const Scalar* in = nullptr;
   std::ptrdiff_t in_plane = 0;
   int ci = 0;
   int kernel = 0;
-  int row = 0;
-  const Scalar* dout_t = nullptr;  // positions x co_stride(co)
+  int row = 0;                     // Wp
+  const Scalar* dout_t = nullptr;  // H * W x co_stride(co)
   int co = 0;
-  std::ptrdiff_t positions = 0;
+  int height = 0, width = 0;       // H, W
   Scalar* dwt = nullptr;           // ci * k * k x co_stride(co), accumulated into
   bool parallel = false;
 };

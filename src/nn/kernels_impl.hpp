@@ -142,7 +142,8 @@ void conv(const ConvArgs<S>& a) {
 }
 
 // ------------------------------------------------------------ weight gradient
-// dwt(taps, co) += Col(taps, P) * dout_t(P, co), Col(tap, p) = in(off(tap) + p):
+// dwt(taps, co) += Col(taps, P) * dout_t(P, co), Col(tap, p) = in(off(tap) + p)
+// over the valid positions p = y * Wp + x:
 // a GEMM with RK taps x RC vectors of output channels held in registers;
 // each step broadcasts RK input values and loads RC vectors of dout_t.
 // Tap blocks at the end repeat the last tap (its extra results are dropped).
@@ -167,15 +168,18 @@ void weight_grad_block(const WeightGradArgs<S>& a, int taps, int cv0, int t0) {
 #pragma GCC unroll 16
     for (int i = 0; i < RC; ++i) acc[j][i] = V{};
   const S* d = a.dout_t + cv0 * L;
-  for (Index p = 0; p < a.positions; ++p, d += stride) {
-    V dv[RC];
+  for (int y = 0; y < a.height; ++y) {
+    const Index r = static_cast<Index>(y) * a.row;
+    for (int px = 0; px < a.width; ++px, d += stride) {
+      V dv[RC];
 #pragma GCC unroll 16
-    for (int i = 0; i < RC; ++i) dv[i] = load<V>(d + i * L);
+      for (int i = 0; i < RC; ++i) dv[i] = load<V>(d + i * L);
 #pragma GCC unroll 16
-    for (int j = 0; j < RK; ++j) {
-      const S xv = x[j][p];
+      for (int j = 0; j < RK; ++j) {
+        const S xv = x[j][r + px];
 #pragma GCC unroll 16
-      for (int i = 0; i < RC; ++i) acc[j][i] += dv[i] * xv;
+        for (int i = 0; i < RC; ++i) acc[j][i] += dv[i] * xv;
+      }
     }
   }
   const int nt = imin(RK, taps - t0);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "spatialrel/error.hpp"
+
 namespace spatialrel::nn {
 
 ConvGeometry::ConvGeometry(int ci_, int co_, int k_, int H_, int W_)
@@ -57,6 +59,7 @@ void maxpool_backward(const S* x, PlaneLayout lx, int C, int H, int W, const S* 
 
 template <typename S>
 void copy_planes(const S* x, PlaneLayout lx, int C, int H, int W, S* y, PlaneLayout ly) {
+  SPATIALREL_CHECK(lx.col == 1 && ly.col == 1, "copy_planes needs contiguous rows");
   for (int c = 0; c < C; ++c)
     for (int i = 0; i < H; ++i) std::copy_n(x + lx.at(c, i, 0), W, y + ly.at(c, i, 0));
 }
@@ -83,16 +86,19 @@ void elu_backward_inplace(const S* y, S* g, std::ptrdiff_t n) {
 }
 
 template <typename S>
-void transpose_output_gradient(const S* g, PlaneLayout lg, int C, int H, int W, int Wp,
-                               std::ptrdiff_t positions, S* dout_t) {
+void transpose_output_gradient(const S* g, PlaneLayout lg, int C, int H, int W, S* dout_t) {
   const int stride = co_stride(C);
-  std::fill_n(dout_t, positions * stride, S(0));
-  for (int c = 0; c < C; ++c)
-    for (int y = 0; y < H; ++y) {
+  // Blocks of rows keep the written lines in cache while every channel
+  // fills its column.
+  for (int y = 0; y < H; ++y) {
+    S* o = dout_t + static_cast<std::ptrdiff_t>(y) * W * stride;
+    for (int c = 0; c < C; ++c) {
       const S* r = g + lg.at(c, y, 0);
-      S* o = dout_t + static_cast<std::ptrdiff_t>(y) * Wp * stride + c;
-      for (int x = 0; x < W; ++x) o[x * stride] = r[x];
+      for (int x = 0; x < W; ++x) o[x * stride + c] = r[x];
     }
+    if (stride > C)
+      for (int x = 0; x < W; ++x) std::fill_n(o + x * stride + C, stride - C, S(0));
+  }
 }
 
 template <typename S>
@@ -139,9 +145,8 @@ void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* do
         db[o] += dout[o * static_cast<std::ptrdiff_t>(g.H) * g.W + p];
   }
   const int taps = g.ci * g.k * g.k;
-  std::vector<S> dout_t(g.positions * co_stride(g.co)), dwt(taps * co_stride(g.co), S(0));
-  transpose_output_gradient(dout, dense_layout(g.H, g.W), g.co, g.H, g.W, g.Wp, g.positions,
-                            dout_t.data());
+  std::vector<S> dout_t(g.dout_t_size()), dwt(taps * co_stride(g.co), S(0));
+  transpose_output_gradient(dout, dense_layout(g.H, g.W), g.co, g.H, g.W, dout_t.data());
   WeightGradArgs<S> wa;
   wa.in = pad.data();
   wa.in_plane = g.in_plane;
@@ -150,7 +155,8 @@ void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* do
   wa.row = g.Wp;
   wa.dout_t = dout_t.data();
   wa.co = g.co;
-  wa.positions = g.positions;
+  wa.height = g.H;
+  wa.width = g.W;
   wa.dwt = dwt.data();
   table->weight_grad(wa);
   add_transposed_weight_gradient(dwt.data(), g.co, taps, dw);
@@ -184,8 +190,7 @@ void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* do
   template void elu_backward_inplace<S>(const S*, PlaneLayout, int, int, int, S*,             \
                                         PlaneLayout);                                         \
   template void elu_backward_inplace<S>(const S*, S*, std::ptrdiff_t);                        \
-  template void transpose_output_gradient<S>(const S*, PlaneLayout, int, int, int, int,      \
-                                             std::ptrdiff_t, S*);                            \
+  template void transpose_output_gradient<S>(const S*, PlaneLayout, int, int, int, S*);      \
   template void add_transposed_weight_gradient<S>(const S*, int, int, S*);                    \
   template void conv2d_forward<S>(const ConvGeometry&, const S*, const S*, const S*, S*,      \
                                   const KernelTable<S>*);                                     \

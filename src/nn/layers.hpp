@@ -7,7 +7,7 @@
 // several images or views accumulate without extra copies.
 //
 // A tensor of C planes of H x W is addressed through a PlaneLayout:
-// element (c, y, x) lives at offset + c * plane + y * row + x. The network
+// element (c, y, x) lives at offset + c * plane + y * row + x * col. The network
 // keeps its activations in the padded layouts of kernels.hpp and passes the
 // matching layouts; tests use the dense layout {0, W, H * W}.
 #pragma once
@@ -22,7 +22,8 @@ struct PlaneLayout {
   std::ptrdiff_t offset = 0;
   std::ptrdiff_t row = 0;
   std::ptrdiff_t plane = 0;
-  std::ptrdiff_t at(int c, int y, int x) const { return offset + c * plane + y * row + x; }
+  std::ptrdiff_t col = 1;  // only max-pooling accepts col != 1
+  std::ptrdiff_t at(int c, int y, int x) const { return offset + c * plane + y * row + x * col; }
 };
 inline PlaneLayout dense_layout(int H, int W) {
   return {0, W, static_cast<std::ptrdiff_t>(H) * W};
@@ -58,11 +59,10 @@ void elu_backward_inplace(const S* y, PlaneLayout ly, int C, int H, int W, S* g,
 template <typename S>
 void elu_backward_inplace(const S* y, S* g, std::ptrdiff_t n);
 
-// dout_t(p, c) = g(c, y, x) at p = y * Wp + x for x < W, 0 elsewhere, for
-// p < positions (the weight-gradient input of kernels.hpp).
+// dout_t(y * W + x, c) = g(c, y, x), and 0 for the padding channels
+// c in [C, co_stride(C)) (the weight-gradient input of kernels.hpp).
 template <typename S>
-void transpose_output_gradient(const S* g, PlaneLayout lg, int C, int H, int W, int Wp,
-                               std::ptrdiff_t positions, S* dout_t);
+void transpose_output_gradient(const S* g, PlaneLayout lg, int C, int H, int W, S* dout_t);
 // dw(o, tap) += dwt(tap, o): back from the transposed weight gradient.
 template <typename S>
 void add_transposed_weight_gradient(const S* dwt, int co, int taps, S* dw);
@@ -85,6 +85,9 @@ struct ConvGeometry {
   // The input of the input-gradient convolution: dL/dout at (pad_after,
   // pad_after), the padding mirrored.
   PlaneLayout dout_layout() const { return {pad_after * (Wp + 1), Wp, in_plane}; }
+  std::ptrdiff_t dout_t_size() const {
+    return static_cast<std::ptrdiff_t>(H) * W * co_stride(co);
+  }
   std::ptrdiff_t flops() const { return 2LL * ci * co * k * k * H * W; }
 };
 

@@ -122,7 +122,7 @@ TEST(nn_Network, GradientsMatchFiniteDifferencesInDouble) {
   EXPECT_TRUE(ri.ok) << "inputs: " << ri.log;
 }
 
-TEST(nn_Network, InputGradientOnlyMatchesTheFullBackwardPass) {
+TEST(nn_Network, PartialBackwardPassesMatchTheFullOne) {
   const NetworkArchitecture a = small_architecture();
   nn::Engine<double> engine(a);
   engine.initialize(3);
@@ -136,6 +136,11 @@ TEST(nn_Network, InputGradientOnlyMatchesTheFullBackwardPass) {
   engine.backward(tape, r, &full, &dparams);
   EXPECT_LT((only - full).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_GT(dparams.norm(), 0);
+  // Without input gradients the first layer takes a shortcut (pooling
+  // straight into the transposed weight-gradient layout); same result.
+  Eigen::VectorXd weights_only = Eigen::VectorXd::Zero(dparams.size());
+  engine.backward(tape, r, nullptr, &weights_only);
+  EXPECT_LT((weights_only - dparams).cwiseAbs().maxCoeff(), 1e-12 * (1 + dparams.cwiseAbs().maxCoeff()));
 }
 
 TEST(nn_Network, FloatMatchesDoubleOnThePaperNetwork) {
