@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
+#include <thread>
 
 #include "nn/random.hpp"
 #include "spatialrel/error.hpp"
@@ -31,16 +33,41 @@ PlaneLayout shifted(PlaneLayout l, int c0) {
   return l;
 }
 
+// True when the other processes leave the cores to us: the 1-minute load
+// average (which counts our own busy threads too) is below the core count
+// plus a half. Read per call, no cached state.
+bool machine_is_quiet() {
+  double load[1];
+  if (getloadavg(load, 1) != 1) return true;
+  const unsigned cores = std::thread::hardware_concurrency();
+  return load[0] < (cores > 0 ? cores : 1) + 0.5;
+}
+
+}  // namespace
+
 // How many of `images` go to the threads whole (one image per thread at a
 // time, no synchronisation inside); the rest (fewer than the threads) run
 // one after another with each convolution split over the threads. Batch 1
 // (3 views, 2 threads): two views side by side, then the third split.
-std::ptrdiff_t whole_images(std::ptrdiff_t images) {
+//
+// Splitting costs two barriers per layer. On a quiet machine that is cheap
+// and batch 1 gains ~20 %; when other processes compete for the cores, a
+// preempted thread stalls every barrier for a scheduler time slice and the
+// split pass becomes several times slower than giving the last image to
+// one thread. kAuto therefore splits only on a quiet machine, and only for
+// passes without weight gradients (so training's summation order, and with
+// it exact resumption, never depends on the load).
+template <typename S>
+std::ptrdiff_t Engine<S>::whole_images(std::ptrdiff_t images, bool weight_gradients) const {
   const int threads = omp_get_max_threads();
-  return threads > 1 ? images / threads * threads : 0;
+  if (threads <= 1) return 0;
+  const std::ptrdiff_t even = images / threads * threads;
+  if (even == images) return images;
+  bool split = true;
+  if (split_ == SplitPolicy::kNever) split = false;
+  if (split_ == SplitPolicy::kAuto && !weight_gradients) split = machine_is_quiet();
+  return split ? even : images;
 }
-
-}  // namespace
 
 template <typename S>
 Engine<S>::Engine(const NetworkArchitecture& arch) : arch_(arch) {
@@ -258,7 +285,7 @@ typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, 
                   features.col(n).data() + v * plan_.view_features, parallel);
   };
   const std::ptrdiff_t local_size = arenas != nullptr ? 0 : plan_.arena_size;
-  const std::ptrdiff_t whole = whole_images(M);
+  const std::ptrdiff_t whole = whole_images(M, false);
   if (whole > 0) {
 #pragma omp parallel
     {
@@ -365,7 +392,7 @@ void Engine<S>::backward(const Tape& tape, const Eigen::Ref<const Mat>& dembeddi
                                      dparams->data() + st.weight_offset);
     }
   };
-  const std::ptrdiff_t whole = whole_images(M);
+  const std::ptrdiff_t whole = whole_images(M, dparams != nullptr);
   const int threads = whole > 0 ? omp_get_max_threads() : 1;
   // Thread-private gradients, summed at the end in thread order: the result
   // depends on the thread count only (training resumes exactly).

@@ -38,6 +38,12 @@ class Engine {
   // Throws OptionsError for an invalid architecture. Parameters are zero.
   explicit Engine(const NetworkArchitecture& arch);
 
+  // Whether a remainder of fewer images than threads is split over the
+  // threads (see whole_images() in engine.cpp). The results are the same
+  // either way; kAlways / kNever exist for tests and measurements.
+  enum class SplitPolicy { kAuto, kAlways, kNever };
+  void set_split_policy(SplitPolicy p) { split_ = p; }
+
   const NetworkArchitecture& architecture() const { return arch_; }
   const Plan& plan() const { return plan_; }
   const Vec& parameters() const { return params_; }
@@ -58,6 +64,7 @@ class Engine {
                 Vec* dparams) const;
 
  private:
+  std::ptrdiff_t whole_images(std::ptrdiff_t images, bool weight_gradients) const;
   void forward_image(const S* raw, S* arena, S* features, bool parallel) const;
   // Scratch of one thread's backward pass; weight gradients accumulate in
   // `dparams` (biases) and `dwt` (conv weights, transposed).
@@ -72,6 +79,7 @@ class Engine {
   Plan plan_;
   Vec params_;
   std::vector<S> packed_;  // forward and flipped conv weights, see plan
+  SplitPolicy split_ = SplitPolicy::kAuto;
 };
 
 }  // namespace spatialrel::nn

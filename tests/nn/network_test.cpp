@@ -190,6 +190,31 @@ TEST(nn_Network, BatchSizeDoesNotChangeEmbeddings) {
   }
 }
 
+TEST(nn_Network, SplittingTheLastImagesOverThreadsChangesNothing) {
+  // Batch 1 has 3 view images: with 2 threads either two go to the threads
+  // whole and the third is split, or all three go whole.
+  using Engine = nn::Engine<double>;
+  const NetworkArchitecture a = small_architecture();
+  Engine split(a), whole(a);
+  split.initialize(2);
+  whole.set_parameters(split.parameters());
+  split.set_split_policy(Engine::SplitPolicy::kAlways);
+  whole.set_split_policy(Engine::SplitPolicy::kNever);
+  for (int n : {1, 3}) {
+    const Eigen::MatrixXd scenes = random_scenes<Eigen::MatrixXd>(a, n, 20 + n);
+    const Eigen::MatrixXd r = Eigen::MatrixXd::Random(a.embedding_size(), n);
+    Engine::Tape ts, tw;
+    EXPECT_EQ(split.forward(scenes, &ts, nullptr), whole.forward(scenes, &tw, nullptr));
+    Eigen::MatrixXd gs, gw;
+    Eigen::VectorXd ps = Eigen::VectorXd::Zero(split.parameters().size());
+    Eigen::VectorXd pw = ps;
+    split.backward(ts, r, &gs, &ps);
+    whole.backward(tw, r, &gw, &pw);
+    EXPECT_EQ(gs, gw);
+    EXPECT_LT((ps - pw).cwiseAbs().maxCoeff(), 1e-12 * (1 + ps.cwiseAbs().maxCoeff()));
+  }
+}
+
 TEST(nn_Network, ConstModelEmbedsFromSeveralThreadsAtOnce) {
   const Network net(small_architecture(), 5);
   const int kThreads = 4, kScenes = 6;
