@@ -5,3 +5,10 @@ target_link_libraries(project_tool_test PRIVATE ${OpenCV_LIBS})
 target_include_directories(project_tool_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(project_tool_test PRIVATE
   SPATIALREL_PROJECT_APP="$<TARGET_FILE:spatialrel_project>")
+
+spatialrel_add_test(train_tool_test train_tool_test.cpp)
+add_dependencies(train_tool_test spatialrel_train spatialrel_eval spatialrel_synth)
+target_compile_definitions(train_tool_test PRIVATE
+  SPATIALREL_TRAIN_APP="$<TARGET_FILE:spatialrel_train>"
+  SPATIALREL_EVAL_APP="$<TARGET_FILE:spatialrel_eval>"
+  SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>")

@@ -20,7 +20,8 @@ using ::testing::HasSubstr;
 class ProjectTool : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "project_tool";
+    dir_ = fs::path(::testing::TempDir()) /
+           (std::string("project_tool_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     // A 20 cm box with a 6 cm box on top and the same box moved aside.
