@@ -37,21 +37,38 @@ template <typename S>
 void maxpool_backward(const S* x, PlaneLayout lx, int C, int H, int W, const S* dy,
                       PlaneLayout ldy, S* dx, PlaneLayout ldx, bool elu) {
   const int Ho = pooled_size(H), Wo = pooled_size(W);
-  for (int c = 0; c < C; ++c) {
-    for (int i = 0; i < Ho; ++i) {
-      const int y_end = std::min(2 * i + 2, H);
+  const std::ptrdiff_t col = ldx.col;
+  // Window rows outermost: with the transposed target (col = channels) one
+  // pair of rows of all channels stays in L1 while every channel writes it.
+  for (int i = 0; i < Ho; ++i) {
+    for (int c = 0; c < C; ++c) {
+      // A clipped window repeats its last row/column; with the strict '>'
+      // below a repeated element never wins, so the argmax is the first
+      // maximum in row-major order, as in forward.
+      const int y0 = 2 * i, y1 = std::min(2 * i + 1, H - 1);
+      const S* r0 = x + lx.at(c, y0, 0);
+      const S* r1 = x + lx.at(c, y1, 0);
+      S* d0 = dx + ldx.at(c, y0, 0);
+      S* d1 = dx + ldx.at(c, y1, 0);
+      const S* g = dy + ldy.at(c, i, 0);
       for (int j = 0; j < Wo; ++j) {
-        const int x_end = std::min(2 * j + 2, W);
-        int by = 2 * i, bx = 2 * j;
-        S best = x[lx.at(c, by, bx)];
-        for (int yy = 2 * i; yy < y_end; ++yy) {
-          for (int xx = 2 * j; xx < x_end; ++xx) {
-            const S v = x[lx.at(c, yy, xx)];
-            if (v > best) best = v, by = yy, bx = xx;
-          }
-        }
+        const int x0 = 2 * j, x1 = std::min(2 * j + 1, W - 1);
+        // Selects rather than branches: which element wins is data-dependent
+        // and would defeat the branch predictor.
+        S best = r0[x0];
+        S* target = d0 + x0 * col;
+        const S b = r0[x1], e = r1[x0], f = r1[x1];
+        const bool wb = b > best;
+        best = wb ? b : best;
+        target = wb ? d0 + x1 * col : target;
+        const bool we = e > best;
+        best = we ? e : best;
+        target = we ? d1 + x0 * col : target;
+        const bool wf = f > best;
+        best = wf ? f : best;
+        target = wf ? d1 + x1 * col : target;
         const S factor = !elu || best > S(0) ? S(1) : best + S(1);
-        dx[ldx.at(c, by, bx)] += dy[ldy.at(c, i, j)] * factor;
+        *target += g[j] * factor;
       }
     }
   }
