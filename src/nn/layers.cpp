@@ -53,20 +53,16 @@ void maxpool_backward(const S* x, PlaneLayout lx, int C, int H, int W, const S* 
       const S* g = dy + ldy.at(c, i, 0);
       for (int j = 0; j < Wo; ++j) {
         const int x0 = 2 * j, x1 = std::min(2 * j + 1, W - 1);
-        // Selects rather than branches: which element wins is data-dependent
-        // and would defeat the branch predictor.
-        S best = r0[x0];
-        S* target = d0 + x0 * col;
-        const S b = r0[x1], e = r1[x0], f = r1[x1];
-        const bool wb = b > best;
-        best = wb ? b : best;
-        target = wb ? d0 + x1 * col : target;
-        const bool we = e > best;
-        best = we ? e : best;
-        target = we ? d1 + x0 * col : target;
-        const bool wf = f > best;
-        best = wf ? f : best;
-        target = wf ? d1 + x1 * col : target;
+        // Branch-free: which element wins is data-dependent and would defeat
+        // the branch predictor. k = 0..3 numbers the window in row-major order.
+        const S a = r0[x0], b = r0[x1], e = r1[x0], f = r1[x1];
+        int k = static_cast<int>(b > a);
+        S best = std::max(a, b);
+        k += static_cast<int>(e > best) * (2 - k);
+        best = std::max(best, e);
+        k += static_cast<int>(f > best) * (3 - k);
+        best = std::max(best, f);
+        S* target = d0 + x0 * col + (k & 1) * (x1 - x0) * col + (k >> 1) * (d1 - d0);
         const S factor = !elu || best > S(0) ? S(1) : best + S(1);
         *target += g[j] * factor;
       }
