@@ -82,6 +82,13 @@ bool fail(std::string* why, const std::string& m) {
 }
 }  // namespace
 
+bool prefer_channel_vector(const ConvGeometry& geo, int outputs) {
+  const int block = conv_co_block(outputs);
+  const double direct = static_cast<double>(geo.positions) * ((outputs + block - 1) / block * block);
+  const double cv = static_cast<double>(geo.H) * geo.W * co_stride(outputs);
+  return cv < 0.98 * direct;
+}
+
 bool compile_plan(const NetworkArchitecture& a, Plan* plan, std::string* why) {
   *plan = Plan();
   // Limits keep every size comfortably inside int and guard model files.
@@ -119,10 +126,14 @@ bool compile_plan(const NetworkArchitecture& a, Plan* plan, std::string* why) {
     params += static_cast<std::ptrdiff_t>(s.geo.co) * s.geo.ci * s.geo.k * s.geo.k;
     s.bias_offset = params;
     params += s.geo.co;
+    s.cv_forward = prefer_channel_vector(s.geo, s.geo.co);
+    s.cv_backward = prefer_channel_vector(s.geo, s.geo.ci);
     s.packed_offset = packed;
-    packed += packed_conv_size(s.geo.co, s.geo.ci, s.geo.k);
+    packed += s.cv_forward ? packed_transposed_size(s.geo.co, s.geo.ci, s.geo.k)
+                           : packed_conv_size(s.geo.co, s.geo.ci, s.geo.k);
     s.packed_flip_offset = packed;
-    packed += packed_conv_size(s.geo.ci, s.geo.co, s.geo.k);
+    packed += s.cv_backward ? packed_transposed_size(s.geo.ci, s.geo.co, s.geo.k)
+                            : packed_conv_size(s.geo.ci, s.geo.co, s.geo.k);
     s.arena_in = arena;
     arena += s.geo.ci * s.geo.in_plane;
     s.arena_out = arena;

@@ -83,10 +83,17 @@ void Engine<S>::set_parameters(const Vec& p) {
   params_ = p;
   for (const ConvStage& s : plan_.conv) {
     const ConvGeometry& g = s.geo;
-    pack_conv_weights(params_.data() + s.weight_offset, g.co, g.ci, g.k, false,
-                      packed_.data() + s.packed_offset);
-    pack_conv_weights(params_.data() + s.weight_offset, g.co, g.ci, g.k, true,
-                      packed_.data() + s.packed_flip_offset);
+    const S* w = params_.data() + s.weight_offset;
+    if (s.cv_forward) {
+      pack_conv_weights_transposed(w, g.co, g.ci, g.k, false, packed_.data() + s.packed_offset);
+    } else {
+      pack_conv_weights(w, g.co, g.ci, g.k, false, packed_.data() + s.packed_offset);
+    }
+    if (s.cv_backward) {
+      pack_conv_weights_transposed(w, g.co, g.ci, g.k, true, packed_.data() + s.packed_flip_offset);
+    } else {
+      pack_conv_weights(w, g.co, g.ci, g.k, true, packed_.data() + s.packed_flip_offset);
+    }
   }
 }
 
@@ -139,7 +146,9 @@ void Engine<S>::forward_image(const S* raw, S* arena, S* features, bool parallel
     a.out_plane = g.positions;
     a.positions = g.positions;
     a.parallel = parallel;
-    K.conv(a);
+    a.height = g.H;
+    a.width = g.W;
+    (s.cv_forward ? K.conv_cv : K.conv)(a);
     S* dest;
     PlaneLayout ld;
     if (l + 1 < L) {
@@ -237,7 +246,9 @@ void Engine<S>::backward_image(const S* arena, const S* dfeatures, S* draw, S* d
     a.out_plane = g.positions;
     a.positions = g.positions;
     a.parallel = parallel;
-    K.conv(a);
+    a.height = g.H;
+    a.width = g.W;
+    (s.cv_backward ? K.conv_cv : K.conv)(a);
     dnext = scratch_b;
     ln = lo;
   }

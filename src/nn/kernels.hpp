@@ -62,6 +62,7 @@ struct ConvArgs {
   std::ptrdiff_t out_plane = 0;
   std::ptrdiff_t positions = 0;  // multiple of kPositionAlign
   bool parallel = false;         // use an OpenMP team inside the call
+  int height = 0, width = 0;     // H, W: read by conv_cv only
 };
 
 // dwt(tap, co) += sum_{y < H, x < W} in(ci, y * Wp + x + ky * Wp + kx) *
@@ -85,6 +86,13 @@ struct KernelTable {
   const char* isa = "";
   void (*conv)(const ConvArgs<Scalar>&) = nullptr;
   void (*weight_grad)(const WeightGradArgs<Scalar>&) = nullptr;
+  // The channel-vector convolution, for images of few positions where the
+  // garbage columns and the rounding of `positions` would waste most of
+  // conv: the same outputs, computed for the valid positions only and
+  // vectorised over output channels (out_t = Col * wt, like weight_grad),
+  // with packed_w from pack_conv_weights_transposed(). Reads height/width;
+  // writes 0 at the garbage columns and the tail of `out`.
+  void (*conv_cv)(const ConvArgs<Scalar>&) = nullptr;
   // x <- elu(x) = x > 0 ? x : exp(x) - 1, in place.
   void (*elu)(Scalar* x, std::ptrdiff_t n) = nullptr;
 };
@@ -110,5 +118,13 @@ const KernelTable<Scalar>* kernels_for(Isa isa);
 template <typename Scalar>
 void pack_conv_weights(const Scalar* w, int co, int ci, int k, bool flip, Scalar* packed);
 std::ptrdiff_t packed_conv_size(int co, int ci, int k);
+
+// Packs w for KernelTable::conv_cv: wt(tap, o), rows co_stride(o-count)
+// apart, zero in the padding columns; flip as in pack_conv_weights.
+template <typename Scalar>
+void pack_conv_weights_transposed(const Scalar* w, int co, int ci, int k, bool flip,
+                                  Scalar* packed);
+// Values of that packing for a convolution with `co` outputs, `ci` inputs.
+std::ptrdiff_t packed_transposed_size(int co, int ci, int k);
 
 }  // namespace spatialrel::nn

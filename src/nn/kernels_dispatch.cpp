@@ -110,11 +110,34 @@ void pack_conv_weights(const Scalar* w, int co, int ci, int k, bool flip, Scalar
   }
 }
 
+std::ptrdiff_t packed_transposed_size(int co, int ci, int k) {
+  return static_cast<std::ptrdiff_t>(ci) * k * k * co_stride(co);
+}
+
+template <typename Scalar>
+void pack_conv_weights_transposed(const Scalar* w, int co, int ci, int k, bool flip,
+                                  Scalar* packed) {
+  const int oc = flip ? ci : co;
+  const int ic = flip ? co : ci;
+  const int kk = k * k;
+  const int stride = co_stride(oc);
+  std::memset(packed, 0, sizeof(Scalar) * packed_transposed_size(oc, ic, k));
+  for (int o = 0; o < oc; ++o)
+    for (int i = 0; i < ic; ++i)
+      for (int t = 0; t < kk; ++t) {
+        const Scalar v = flip ? w[(static_cast<std::ptrdiff_t>(i) * ci + o) * kk + (kk - 1 - t)]
+                              : w[(static_cast<std::ptrdiff_t>(o) * ci + i) * kk + t];
+        packed[(static_cast<std::ptrdiff_t>(i) * kk + t) * stride + o] = v;
+      }
+}
+
 template const KernelTable<float>& kernels<float>();
 template const KernelTable<double>& kernels<double>();
 template const KernelTable<float>* kernels_for<float>(Isa);
 template const KernelTable<double>* kernels_for<double>(Isa);
 template void pack_conv_weights<float>(const float*, int, int, int, bool, float*);
 template void pack_conv_weights<double>(const double*, int, int, int, bool, double*);
+template void pack_conv_weights_transposed<float>(const float*, int, int, int, bool, float*);
+template void pack_conv_weights_transposed<double>(const double*, int, int, int, bool, double*);
 
 }  // namespace spatialrel::nn

@@ -215,6 +215,91 @@ void weight_grad(const WeightGradArgs<S>& a) {
   // (maxv <= 4, so at most 3 vectors remain.)
 }
 
+// ------------------------------------------------- channel-vector convolution
+// out_t(p, co) = sum_tap Col(p, tap) wt(tap, co) over the valid positions
+// q = y * W + x (p = y * Wp + x): RK positions x RC vectors of channels in
+// registers; each tap loads RC weight vectors and broadcasts RK inputs.
+template <typename S, int RC, int RK>
+void conv_cv_block(const ConvArgs<S>& a, int cv0, int q0) {
+  using V = typename Vec<S>::type;
+  constexpr int L = lanes<S>();
+  const int stride = (a.co + 15) / 16 * 16;
+  const int count = a.height * a.width;
+  Index pos[RK];
+#pragma GCC unroll 16
+  for (int j = 0; j < RK; ++j) {
+    const int q = imin(q0 + j, count - 1);
+    pos[j] = static_cast<Index>(q / a.width) * a.row + q % a.width;
+  }
+  V acc[RK][RC];
+#pragma GCC unroll 16
+  for (int j = 0; j < RK; ++j)
+#pragma GCC unroll 16
+    for (int i = 0; i < RC; ++i) acc[j][i] = V{};
+  const S* w = a.packed_w + cv0 * L;
+  const int k = a.kernel;
+  for (int c = 0; c < a.ci; ++c) {
+    for (int ky = 0; ky < k; ++ky) {
+      const S* x = a.in + c * a.in_plane + ky * a.row;
+      for (int kx = 0; kx < k; ++kx, w += stride) {
+        V wv[RC];
+#pragma GCC unroll 16
+        for (int i = 0; i < RC; ++i) wv[i] = load<V>(w + i * L);
+#pragma GCC unroll 16
+        for (int j = 0; j < RK; ++j) {
+          const S xv = x[kx + pos[j]];
+#pragma GCC unroll 16
+          for (int i = 0; i < RC; ++i) acc[j][i] += wv[i] * xv;
+        }
+      }
+    }
+  }
+  const int nq = imin(RK, count - q0);
+  for (int i = 0; i < RC; ++i) {
+    for (int l = 0; l < L; ++l) {
+      const int ch = (cv0 + i) * L + l;
+      if (ch >= a.co) break;
+      const S b = a.bias != nullptr ? a.bias[ch] : S(0);
+      S* o = a.out + ch * a.out_plane;
+      for (int j = 0; j < nq; ++j) o[pos[j]] = acc[j][i][l] + b;
+      if (q0 == 0) {
+        // The first block of positions also zeroes the channel's garbage
+        // columns and tail, so the plane holds no indeterminate values.
+        for (int y = 0; y < a.height; ++y)
+          for (int x = a.width; x < a.row; ++x) o[static_cast<Index>(y) * a.row + x] = S(0);
+        for (Index p = static_cast<Index>(a.height) * a.row; p < a.positions; ++p) o[p] = S(0);
+      }
+    }
+  }
+}
+
+template <typename S, int RC, int RK>
+void conv_cv_rc(const ConvArgs<S>& a, int cv0, int vectors) {
+  const int count = a.height * a.width;
+  const int qblocks = (count + RK - 1) / RK;
+  const int cblocks = (vectors - cv0) / RC;
+  const int items = qblocks * cblocks;
+#pragma omp parallel for schedule(static) if (a.parallel)
+  for (int item = 0; item < items; ++item)
+    conv_cv_block<S, RC, RK>(a, cv0 + (item / qblocks) * RC, (item % qblocks) * RK);
+}
+
+template <typename S>
+void conv_cv(const ConvArgs<S>& a) {
+  constexpr int L = lanes<S>();
+  constexpr int maxv = SPATIALREL_NN_WG_RC;
+  constexpr int acc = SPATIALREL_NN_WG_ACC;
+  const int vectors = (a.co + 15) / 16 * 16 / L;
+  const int full = vectors / maxv * maxv;
+  if (full > 0) conv_cv_rc<S, maxv, acc / maxv>(a, 0, full);
+  switch (vectors - full) {
+    case 0: break;
+    case 1: conv_cv_rc<S, 1, (acc / 2 < 12 ? acc / 2 : 12)>(a, full, vectors); break;
+    case 2: conv_cv_rc<S, 2, acc / 2>(a, full, vectors); break;
+    default: conv_cv_rc<S, 3, acc / 3>(a, full, vectors); break;
+  }
+}
+
 // ------------------------------------------------------------------------ ELU
 // float: exp by Cody-Waite range reduction x = n ln2 + r and the Cephes
 // degree-6 polynomial for exp(r) on |r| <= ln2 / 2 (relative error ~1e-7),
@@ -255,12 +340,12 @@ void elu_double(double* x, Index n) {
 
 const KernelTable<float>& table_float() {
   static const KernelTable<float> t{SPATIALREL_NN_ISA_NAME, &conv<float>, &weight_grad<float>,
-                                    &elu_float};
+                                    &conv_cv<float>, &elu_float};
   return t;
 }
 const KernelTable<double>& table_double() {
   static const KernelTable<double> t{SPATIALREL_NN_ISA_NAME, &conv<double>, &weight_grad<double>,
-                                     &elu_double};
+                                     &conv_cv<double>, &elu_double};
   return t;
 }
 

@@ -123,11 +123,16 @@ void add_transposed_weight_gradient(const S* dwt, int co, int taps, S* dw) {
 
 template <typename S>
 void conv2d_forward(const ConvGeometry& g, const S* in, const S* w, const S* b, S* out,
-                    const KernelTable<S>* table) {
+                    const KernelTable<S>* table, bool channel_vector) {
   if (table == nullptr) table = &kernels<S>();
   std::vector<S> pad(g.ci * g.in_plane, S(0)), res(g.co * g.positions);
-  std::vector<S> packed(packed_conv_size(g.co, g.ci, g.k));
-  pack_conv_weights(w, g.co, g.ci, g.k, false, packed.data());
+  std::vector<S> packed(channel_vector ? packed_transposed_size(g.co, g.ci, g.k)
+                                       : packed_conv_size(g.co, g.ci, g.k));
+  if (channel_vector) {
+    pack_conv_weights_transposed(w, g.co, g.ci, g.k, false, packed.data());
+  } else {
+    pack_conv_weights(w, g.co, g.ci, g.k, false, packed.data());
+  }
   copy_planes(in, dense_layout(g.H, g.W), g.ci, g.H, g.W, pad.data(), g.input_layout());
   ConvArgs<S> a;
   a.in = pad.data();
@@ -141,13 +146,15 @@ void conv2d_forward(const ConvGeometry& g, const S* in, const S* w, const S* b, 
   a.out = res.data();
   a.out_plane = g.positions;
   a.positions = g.positions;
-  table->conv(a);
+  a.height = g.H;
+  a.width = g.W;
+  (channel_vector ? table->conv_cv : table->conv)(a);
   copy_planes(res.data(), g.output_layout(), g.co, g.H, g.W, out, dense_layout(g.H, g.W));
 }
 
 template <typename S>
 void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* dout, S* din, S* dw,
-                     S* db, const KernelTable<S>* table) {
+                     S* db, const KernelTable<S>* table, bool channel_vector) {
   if (table == nullptr) table = &kernels<S>();
   std::vector<S> pad(g.ci * g.in_plane, S(0)), dpad(g.co * g.in_plane, S(0));
   copy_planes(in, dense_layout(g.H, g.W), g.ci, g.H, g.W, pad.data(), g.input_layout());
@@ -174,8 +181,14 @@ void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* do
   table->weight_grad(wa);
   add_transposed_weight_gradient(dwt.data(), g.co, taps, dw);
   if (din == nullptr) return;
-  std::vector<S> packed(packed_conv_size(g.ci, g.co, g.k)), res(g.ci * g.positions);
-  pack_conv_weights(w, g.co, g.ci, g.k, true, packed.data());
+  std::vector<S> packed(channel_vector ? packed_transposed_size(g.ci, g.co, g.k)
+                                       : packed_conv_size(g.ci, g.co, g.k));
+  std::vector<S> res(g.ci * g.positions);
+  if (channel_vector) {
+    pack_conv_weights_transposed(w, g.co, g.ci, g.k, true, packed.data());
+  } else {
+    pack_conv_weights(w, g.co, g.ci, g.k, true, packed.data());
+  }
   ConvArgs<S> a;
   a.in = dpad.data();
   a.in_plane = g.in_plane;
@@ -187,7 +200,9 @@ void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* do
   a.out = res.data();
   a.out_plane = g.positions;
   a.positions = g.positions;
-  table->conv(a);
+  a.height = g.H;
+  a.width = g.W;
+  (channel_vector ? table->conv_cv : table->conv)(a);
   const PlaneLayout lo = g.output_layout();
   for (int c = 0; c < g.ci; ++c)
     for (int y = 0; y < g.H; ++y)
@@ -206,9 +221,9 @@ void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* do
   template void transpose_output_gradient<S>(const S*, PlaneLayout, int, int, int, S*);      \
   template void add_transposed_weight_gradient<S>(const S*, int, int, S*);                    \
   template void conv2d_forward<S>(const ConvGeometry&, const S*, const S*, const S*, S*,      \
-                                  const KernelTable<S>*);                                     \
+                                  const KernelTable<S>*, bool);                               \
   template void conv2d_backward<S>(const ConvGeometry&, const S*, const S*, const S*, S*, S*, \
-                                   S*, const KernelTable<S>*);
+                                   S*, const KernelTable<S>*, bool);
 SPATIALREL_NN_INSTANTIATE(float)
 SPATIALREL_NN_INSTANTIATE(double)
 #undef SPATIALREL_NN_INSTANTIATE

@@ -95,12 +95,13 @@ struct ConvGeometry {
 // kernels, used by tests and as the documented meaning of the kernels:
 //   out(o, y, x) = b(o) + sum_{i, u, v} w(o, i, u, v) in(i, y + u - pb, x + v - pb)
 // with zeros outside the image. `table` null means kernels<S>().
+// `channel_vector` selects KernelTable::conv_cv instead of conv.
 template <typename S>
 void conv2d_forward(const ConvGeometry& g, const S* in, const S* w, const S* b, S* out,
-                    const KernelTable<S>* table = nullptr);
+                    const KernelTable<S>* table = nullptr, bool channel_vector = false);
 // din += dL/din (null to skip), dw += dL/dw, db += dL/db (null to skip).
 template <typename S>
 void conv2d_backward(const ConvGeometry& g, const S* in, const S* w, const S* dout, S* din, S* dw,
-                     S* db, const KernelTable<S>* table = nullptr);
+                     S* db, const KernelTable<S>* table = nullptr, bool channel_vector = false);
 
 }  // namespace spatialrel::nn

@@ -19,6 +19,9 @@ struct ConvStage {
   int out_h = 0, out_w = 0;  // after the optional pooling
   std::ptrdiff_t weight_offset = 0, bias_offset = 0;  // into the parameters
   std::ptrdiff_t packed_offset = 0, packed_flip_offset = 0;  // into packed weights
+  // Which kernel computes the forward / input-gradient convolution: the
+  // channel-vector one (conv_cv, transposed packing) or the direct one.
+  bool cv_forward = false, cv_backward = false;
   std::ptrdiff_t arena_in = 0, arena_out = 0;  // into one image's tape arena
   std::ptrdiff_t dwt_offset = 0;  // transposed weight gradient, see kernels.hpp
 };
@@ -42,6 +45,13 @@ struct Plan {
   std::ptrdiff_t view_features = 0;   // outputs of one view
   int features = 0;                   // concatenated, the first dense input
 };
+
+// Whether conv_cv beats conv for a convolution with `outputs` channels on
+// this geometry: conv computes geo.positions positions (garbage columns
+// included) for outputs rounded up to its channel block, conv_cv the valid
+// H * W positions for outputs rounded up to 16. Both run near the same
+// FLOP rate (measured), so the smaller count wins; ties go to conv.
+bool prefer_channel_vector(const ConvGeometry& geo, int outputs);
 
 // Builds the plan; returns false with the reason in *why for an unusable
 // architecture.

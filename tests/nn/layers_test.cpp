@@ -43,27 +43,30 @@ const ConvCase kConvCases[] = {
 TEST(nn_ConvKernel, ForwardMatchesReferenceOnEveryIsa) {
   std::mt19937 rng(1);
   for (const auto* table : float_tables()) {
+   for (bool cv : {false, true}) {
     for (const ConvCase& c : kConvCases) {
       const ConvGeometry g(c.ci, c.co, c.k, c.H, c.W);
       const auto in = random_vector<float>(c.ci * c.H * c.W, rng);
       const auto w = random_vector<float>(c.co * c.ci * c.k * c.k, rng);
       const auto b = random_vector<float>(c.co, rng);
       std::vector<float> fast(c.co * c.H * c.W), ref(fast.size());
-      conv2d_forward(g, in.data(), w.data(), b.data(), fast.data(), table);
+      conv2d_forward(g, in.data(), w.data(), b.data(), fast.data(), table, cv);
       reference::conv2d_forward(c.ci, c.co, c.k, c.H, c.W, in.data(), w.data(), b.data(),
                                 ref.data());
       for (std::size_t i = 0; i < ref.size(); ++i) {
         ASSERT_NEAR(fast[i], ref[i], 1e-4f * (1 + std::abs(ref[i])))
-            << table->isa << " ci " << c.ci << " co " << c.co << " k " << c.k << " " << c.H << "x"
-            << c.W << " at " << i;
+            << table->isa << (cv ? " conv_cv" : " conv") << " ci " << c.ci << " co " << c.co
+            << " k " << c.k << " " << c.H << "x" << c.W << " at " << i;
       }
     }
+   }
   }
 }
 
 TEST(nn_ConvKernel, BackwardMatchesReferenceOnEveryIsa) {
   std::mt19937 rng(2);
   for (const auto* table : float_tables()) {
+   for (bool cv : {false, true}) {
     for (const ConvCase& c : kConvCases) {
       const ConvGeometry g(c.ci, c.co, c.k, c.H, c.W);
       const auto in = random_vector<float>(c.ci * c.H * c.W, rng);
@@ -71,7 +74,8 @@ TEST(nn_ConvKernel, BackwardMatchesReferenceOnEveryIsa) {
       const auto dout = random_vector<float>(c.co * c.H * c.W, rng);
       std::vector<float> din(in.size(), 0.f), dw(w.size(), 0.f), db(c.co, 0.f);
       std::vector<float> rin(in.size()), rw(w.size()), rb(c.co);
-      conv2d_backward(g, in.data(), w.data(), dout.data(), din.data(), dw.data(), db.data(), table);
+      conv2d_backward(g, in.data(), w.data(), dout.data(), din.data(), dw.data(), db.data(), table,
+                      cv);
       reference::conv2d_backward(c.ci, c.co, c.k, c.H, c.W, in.data(), w.data(), dout.data(),
                                  rin.data(), rw.data(), rb.data());
       const auto near = [&](const std::vector<float>& a, const std::vector<float>& r,
@@ -82,10 +86,11 @@ TEST(nn_ConvKernel, BackwardMatchesReferenceOnEveryIsa) {
               << " " << c.H << "x" << c.W << " at " << i;
         }
       };
-      near(din, rin, "din");
+      near(din, rin, cv ? "din (conv_cv)" : "din");
       near(dw, rw, "dw");
       near(db, rb, "db");
     }
+   }
   }
 }
 
@@ -109,6 +114,10 @@ TEST(nn_ConvLayer, GradientsMatchFiniteDifferences) {
     Eigen::VectorXd grad = Eigen::VectorXd::Zero(x.size());
     conv2d_backward<double>(g, x.data(), x.data() + nin, r.data(), grad.data(), grad.data() + nin,
                             grad.data() + nin + nw);
+    Eigen::VectorXd grad_cv = Eigen::VectorXd::Zero(x.size());
+    conv2d_backward<double>(g, x.data(), x.data() + nin, r.data(), grad_cv.data(),
+                            grad_cv.data() + nin, grad_cv.data() + nin + nw, nullptr, true);
+    EXPECT_LT((grad_cv - grad).cwiseAbs().maxCoeff(), 1e-12 * (1 + grad.cwiseAbs().maxCoeff()));
     // L is linear in each coordinate, so a large step is exact and keeps
     // rounding noise (eps * |L| / h) far below the tolerance.
     testing_fd o;

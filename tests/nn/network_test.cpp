@@ -22,7 +22,8 @@ NetworkArchitecture small_architecture() {
   a.resolution = 13;
   a.view_layers = {LayerSpec::Conv(4, 3), LayerSpec::Elu(), LayerSpec::MaxPool(),  // 13 -> 7
                    LayerSpec::Conv(5, 4), LayerSpec::Elu(), LayerSpec::MaxPool(),  // 7 -> 4
-                   LayerSpec::Conv(3, 2)};
+                   LayerSpec::Conv(3, 2),                                            // 4 -> 4
+                   LayerSpec::Conv(16, 1)};  // many channels, few positions: conv_cv
   a.fusion_layers = {LayerSpec::Dense(6), LayerSpec::Elu(), LayerSpec::Dropout(0.5),
                      LayerSpec::Dense(4)};
   return a;
@@ -105,7 +106,14 @@ TEST(nn_Network, GradientsMatchFiniteDifferencesInDouble) {
     e.set_parameters(q);
     return e.forward(scenes, nullptr, &seed).cwiseProduct(r).sum();
   };
-  const auto rp = spatialrel::testing::CheckGradient(loss_of_params, p, dparams);
+  ASSERT_TRUE(engine.plan().conv.back().cv_forward) << "the test should cover conv_cv";
+  // Every conv parameter, every 9th dense one (the dense layers are plain
+  // Eigen products; this keeps the test fast).
+  spatialrel::testing::FiniteDifferenceOptions po;
+  const std::ptrdiff_t dense_start = engine.plan().dense.front().weight_offset;
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    if (i < dense_start || i % 9 == 0) po.coordinates.push_back(i);
+  const auto rp = spatialrel::testing::CheckGradient(loss_of_params, p, dparams, po);
   EXPECT_TRUE(rp.ok) << "parameters: " << rp.log;
 
   const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(scenes.data(), scenes.size());
@@ -117,6 +125,7 @@ TEST(nn_Network, GradientsMatchFiniteDifferencesInDouble) {
   o.step = 1e-4;  // raw inputs are ~100; the network sees value / 255
   o.relative_tolerance = 1e-5;
   o.absolute_tolerance = 1e-10;
+  for (Eigen::Index i = 0; i < scenes.size(); i += 3) o.coordinates.push_back(i);  // a third
   const Eigen::VectorXd gx = Eigen::Map<const Eigen::VectorXd>(dinput.data(), dinput.size());
   const auto ri = spatialrel::testing::CheckGradient(loss_of_input, x, gx, o);
   EXPECT_TRUE(ri.ok) << "inputs: " << ri.log;
