@@ -19,6 +19,7 @@
 #include <assimp/scene.h>
 
 #include "core/atomic_file.hpp"
+#include "core/random.hpp"
 #include "geometry/cloud_io.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/io.hpp"
@@ -34,25 +35,6 @@ std::string lower_extension(const std::string& path) {
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
-
-// SplitMix64 (Steele, Lea, Flood 2014): a tiny generator whose output is fixed
-// by its definition, unlike std:: distributions, so a seed gives the same cloud
-// with every standard library.
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [0, 1) from the top 53 bits.
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-
- private:
-  std::uint64_t state_;
-};
 
 double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   return 0.5 * (b - a).cross(c - a).norm();
@@ -228,7 +210,7 @@ Eigen::Matrix3Xf sample_surface(const TriangleMesh& mesh, double spacing, std::u
                        "; choose a larger spacing");
   }
   const std::size_t n = expected_samples(total, spacing);
-  SplitMix64 rng(seed);
+  core::Random rng(seed);
   const double u0 = rng.uniform();
   Eigen::Matrix3Xf points(3, static_cast<Eigen::Index>(n));
   std::size_t f = 0;

@@ -4,28 +4,22 @@
 #include <map>
 #include <sstream>
 
-#include "nn/random.hpp"
+#include "core/random.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/training.hpp"
 
 namespace spatialrel {
 namespace {
 
-using Random = nn::Random;
+using core::Random;
 
 // A generator for one purpose of one step: every random choice of step k is
 // a function of (seed, k, purpose), which is what makes resuming exact.
 Random stream(std::uint64_t seed, std::uint64_t iteration, std::uint64_t purpose) {
-  Random mix(seed ^ 0x5851F42D4C957F2DULL);
-  const std::uint64_t a = mix.next();
-  Random mix2(a ^ (iteration * 0x9E3779B97F4A7C15ULL) ^ (purpose << 56));
-  return Random(mix2.next());
+  return Random(core::mix_seed(core::mix_seed(seed, iteration), purpose));
 }
 
-int uniform_index(Random& rng, std::size_t n) {
-  return static_cast<int>(std::min<std::uint64_t>(
-      static_cast<std::uint64_t>(rng.uniform() * static_cast<double>(n)), n - 1));
-}
+int pick(Random& rng, std::size_t n) { return static_cast<int>(rng.index(n)); }
 
 // Hamilton product a ⊗ b of (w, x, y, z) quaternions: rotate by b, then a.
 Eigen::Vector4d compose(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
@@ -199,15 +193,15 @@ std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int
   for (int t = 0; t < options.batch_triplets; ++t) {
     // Anchor labels uniform over the classes (SPEC §5): a label with two
     // scenes for (s, s+), any other label for s-.
-    const int la = idx.anchor_labels[static_cast<std::size_t>(uniform_index(rng, idx.anchor_labels.size()))];
+    const int la = idx.anchor_labels[static_cast<std::size_t>(pick(rng, idx.anchor_labels.size()))];
     int lb = la;
-    while (lb == la) lb = idx.all_labels[static_cast<std::size_t>(uniform_index(rng, idx.all_labels.size()))];
+    while (lb == la) lb = idx.all_labels[static_cast<std::size_t>(pick(rng, idx.all_labels.size()))];
     const std::vector<int>& same = idx.by_label.at(la);
     const std::vector<int>& other = idx.by_label.at(lb);
-    const int a = uniform_index(rng, same.size());
-    int p = uniform_index(rng, same.size() - 1);
+    const int a = pick(rng, same.size());
+    int p = pick(rng, same.size() - 1);
     if (p >= a) ++p;
-    const int n = uniform_index(rng, other.size());
+    const int n = pick(rng, other.size());
     const int chosen[3] = {same[static_cast<std::size_t>(a)], same[static_cast<std::size_t>(p)],
                            other[static_cast<std::size_t>(n)]};
     for (int k = 0; k < 3; ++k) {
