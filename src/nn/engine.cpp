@@ -120,6 +120,8 @@ void Engine<S>::forward_image(const S* raw, S* arena, S* features, bool parallel
   const int R = arch_.resolution;
   const std::size_t L = plan_.conv.size();
   {
+    // Normalise (SPEC section 2). The SAME border is 0 in the normalised
+    // image, as when TensorFlow/PyTorch pad the network's input tensor.
     const ConvGeometry& g = plan_.conv[0].geo;
     S* in = arena + plan_.conv[0].arena_in;
     std::fill_n(in, g.ci * g.in_plane, S(0));

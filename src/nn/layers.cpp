@@ -101,8 +101,8 @@ void elu_backward_inplace(const S* y, S* g, std::ptrdiff_t n) {
 template <typename S>
 void transpose_output_gradient(const S* g, PlaneLayout lg, int C, int H, int W, S* dout_t) {
   const int stride = co_stride(C);
-  // Blocks of rows keep the written lines in cache while every channel
-  // fills its column.
+  // Row by row: the rows of dout_t being written stay in cache while every
+  // channel fills its column.
   for (int y = 0; y < H; ++y) {
     S* o = dout_t + static_cast<std::ptrdiff_t>(y) * W * stride;
     for (int c = 0; c < C; ++c) {
