@@ -5,8 +5,6 @@ target_sources(spatialrel PRIVATE
   engine.cpp
   kernels_dispatch.cpp
   kernels_generic.cpp
-  kernels_avx2.cpp
-  kernels_avx512.cpp
   layers.cpp
   loss.cpp
   model_file.cpp
@@ -20,7 +18,14 @@ target_sources(spatialrel PRIVATE
 # hence TARGET_DIRECTORY (the library is defined in src/).
 set_source_files_properties(kernels_generic.cpp TARGET_DIRECTORY spatialrel PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=fast")
-set_source_files_properties(kernels_avx2.cpp TARGET_DIRECTORY spatialrel PROPERTIES
-  COMPILE_OPTIONS "-mavx2;-mfma;-mtune=haswell;-ffp-contract=fast")
-set_source_files_properties(kernels_avx512.cpp TARGET_DIRECTORY spatialrel PROPERTIES
-  COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mtune=icelake-server;-ffp-contract=fast")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(spatialrel PRIVATE kernels_avx2.cpp kernels_avx512.cpp)
+  # -mtune only changes instruction scheduling (1.5x on the first layer's
+  # input gradient with AVX-512); each unit runs only where its ISA exists.
+  set_source_files_properties(kernels_avx2.cpp TARGET_DIRECTORY spatialrel PROPERTIES
+    COMPILE_OPTIONS "-mavx2;-mfma;-mtune=haswell;-ffp-contract=fast")
+  set_source_files_properties(kernels_avx512.cpp TARGET_DIRECTORY spatialrel PROPERTIES
+    COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mtune=icelake-server;-ffp-contract=fast")
+  set_source_files_properties(kernels_dispatch.cpp TARGET_DIRECTORY spatialrel PROPERTIES
+    COMPILE_DEFINITIONS "SPATIALREL_NN_X86_KERNELS")
+endif()

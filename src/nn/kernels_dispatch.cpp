@@ -14,14 +14,16 @@ namespace spatialrel::nn {
   const KernelTable<double>& table_double();    \
   }
 SPATIALREL_NN_DECLARE_ISA(isa_generic)
+#ifdef SPATIALREL_NN_X86_KERNELS  // set by src/nn/CMakeLists.txt on x86-64
 SPATIALREL_NN_DECLARE_ISA(isa_avx2)
 SPATIALREL_NN_DECLARE_ISA(isa_avx512)
+#endif
 #undef SPATIALREL_NN_DECLARE_ISA
 
 namespace {
 
 bool cpu_has(Isa isa) {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if defined(SPATIALREL_NN_X86_KERNELS) && (defined(__GNUC__) || defined(__clang__))
   __builtin_cpu_init();
   switch (isa) {
     case Isa::kGeneric: return true;
@@ -55,16 +57,20 @@ const KernelTable<Scalar>& table(Isa isa);
 template <>
 const KernelTable<float>& table<float>(Isa isa) {
   switch (isa) {
+#ifdef SPATIALREL_NN_X86_KERNELS
     case Isa::kAvx512: return isa_avx512::table_float();
     case Isa::kAvx2: return isa_avx2::table_float();
+#endif
     default: return isa_generic::table_float();
   }
 }
 template <>
 const KernelTable<double>& table<double>(Isa isa) {
   switch (isa) {
+#ifdef SPATIALREL_NN_X86_KERNELS
     case Isa::kAvx512: return isa_avx512::table_double();
     case Isa::kAvx2: return isa_avx2::table_double();
+#endif
     default: return isa_generic::table_double();
   }
 }
