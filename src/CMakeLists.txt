@@ -13,7 +13,7 @@ target_compile_definitions(spatialrel PRIVATE SPATIALREL_BUILDING_LIBRARY)
 target_link_libraries(spatialrel
   PUBLIC Eigen3::Eigen
   PRIVATE $<BUILD_INTERFACE:spatialrel_build_flags> OpenMP::OpenMP_CXX
-          ${PCL_LIBRARIES} ${OpenCV_LIBS} assimp::assimp Ceres::ceres CGAL::CGAL)
+          ${PCL_LIBRARIES} ${OpenCV_LIBS} assimp::assimp Ceres::ceres)
 target_include_directories(spatialrel SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 
 add_subdirectory(core)
