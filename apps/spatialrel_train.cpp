@@ -32,8 +32,9 @@ gives the same weights as an uninterrupted run (same seed and --threads).
   --iterations N           steps in total (default 14000)
   --batch T                triplets per step (default 100)
   --resolution H           projection and network input size (default 100)
-  --loss paper|softmax     eq. (4) of the paper or the reference code's
-                           softmax-ratio loss (default paper)
+  --loss softmax|paper     the reference code's softmax-ratio loss or eq. (4)
+                           of the paper (default softmax: with eq. (4) the
+                           pilot runs collapsed or diverged, see README)
   --optimizer sgd|adam     SGD with momentum and warm restarts, or Adam
                            (default sgd)
   --lr X                   initial learning rate (default 0.001)
@@ -60,7 +61,7 @@ int run(spatialrel::cli::Args& args) {
   o.iterations = static_cast<std::uint64_t>(args.integer_or("iterations", 14000));
   o.batch_triplets = static_cast<int>(args.integer_or("batch", 100));
   o.projection.resolution = static_cast<int>(args.integer_or("resolution", 100));
-  const std::string loss = args.value_or("loss", "paper");
+  const std::string loss = args.value_or("loss", "softmax");
   const std::string optimizer = args.value_or("optimizer", "sgd");
   o.optimizer.learning_rate = args.number_or("lr", o.optimizer.learning_rate);
   o.optimizer.sgdr_period = static_cast<int>(args.integer_or("sgdr-period", o.optimizer.sgdr_period));

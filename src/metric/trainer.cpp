@@ -237,6 +237,7 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
   summary.first_iteration = model->training.iterations;
   std::vector<TripletStats> history;
   Eigen::MatrixXf batch(model->network.architecture().input_size(), 3 * options.batch_triplets);
+  ForwardTape workspace;  // the activations' memory, reused from step to step
   auto checkpoint = [&] {
     if (options.checkpoint_path.empty()) return;
     save_model(options.checkpoint_path, *model);
@@ -256,7 +257,8 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
     const Eigen::VectorXf before = model->network.parameters();
     TripletStats stats;
     try {
-      stats = train_step(batch, options.step, dropout_seed, &model->network, &*model->optimizer);
+      stats = train_step(batch, options.step, dropout_seed, &model->network, &*model->optimizer,
+                         &workspace);
     } catch (const Error& e) {
       throw DataError(dataset.root, "training diverged at step " + std::to_string(k + 1) + " (" +
                                         e.problem() +
