@@ -8,7 +8,7 @@
 #include <memory>
 #include <thread>
 
-#include "nn/random.hpp"
+#include "core/random.hpp"
 #include "spatialrel/error.hpp"
 
 namespace spatialrel::nn {
@@ -99,7 +99,7 @@ void Engine<S>::set_parameters(const Vec& p) {
 
 template <typename S>
 void Engine<S>::initialize(std::uint64_t seed) {
-  Random rng(seed);
+  core::Random rng(seed);
   Vec p = Vec::Zero(plan_.parameters);
   // He-style initialisation with the reference code's factor: N(0, 2.1 / fan_in).
   auto fill = [&](std::ptrdiff_t offset, std::ptrdiff_t count, double fan_in) {
@@ -329,7 +329,7 @@ typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, 
     if (dropout_seed != nullptr && d.dropout > 0) {
       // Inverted dropout: kept units are scaled by 1 / (1 - rate) so that
       // inference needs no rescaling.
-      Random rng(*dropout_seed * 0x9E3779B97F4A7C15ULL + i);
+      core::Random rng(*dropout_seed * 0x9E3779B97F4A7C15ULL + i);
       const double keep = 1.0 - d.dropout;
       Mat mask(d.out, N);
       for (std::ptrdiff_t j = 0; j < mask.size(); ++j)

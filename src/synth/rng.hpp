@@ -8,17 +8,13 @@
 #include <cstdint>
 #include <random>
 
+#include "core/random.hpp"
+
 namespace spatialrel::synth {
 
-// SplitMix64 (Steele et al. 2014): mixes a seed and a stream index into an
-// independent seed, so each scene draws from its own stream and the result
-// does not depend on the order (or thread) in which scenes are made.
-inline std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+// Each scene draws from its own stream (core::mix_seed), so the result does
+// not depend on the order (or thread) in which scenes are made.
+using core::mix_seed;
 
 class Rng {
  public:
