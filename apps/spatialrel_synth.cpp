@@ -15,7 +15,7 @@ Spatial Relations dataset (objects/, labels.tsv, scenes.txt,
 cross_validation_splits/), plus cross_validation_splits_object_disjoint/
 (test scenes use only objects never seen in training), label_names.txt and
 examples/<class>.pcd (one scene file per class). The same options always
-give byte-identical files. See docs/dataset.md.
+give byte-identical files from the same build. See docs/dataset.md.
 
   --out DIR           output folder (created if missing; required)
   --seed S            random seed (default 1)

@@ -10,7 +10,9 @@
 //
 // The output has the Freiburg layout of dataset.hpp, plus
 // cross_validation_splits_object_disjoint/ and label_names.txt. The same
-// options give byte-identical files.
+// options give byte-identical files from the same build (the placement is
+// floating-point arithmetic; other compilers or flags may change the last
+// digits).
 #pragma once
 
 #include <cstdint>
