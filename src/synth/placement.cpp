@@ -319,7 +319,6 @@ bool SceneSampler::try_sample(Relation relation, Rng& rng, Placement* out, std::
                               : rng.uniform(o.tilt_min_deg, o.tilt_max_deg);
     r_b = tilt_towards(lean_dir, tilt * kDeg) * r_b;
   }
-  const Eigen::Vector3d b_half = world_half_extent(b, r_b);
   // The other object's extent in the base's yaw frame: half sides of its
   // box around its origin, the centre of that box, and its largest
   // horizontal distance from its origin.

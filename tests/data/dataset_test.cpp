@@ -94,7 +94,7 @@ TEST(Dataset, LabelNamesFileNamesTheLabels) {
 }
 
 TEST(Dataset, MissingFilesAreIoErrors) {
-  for (const std::string& gone : {"labels.tsv", "scenes.txt", "cross_validation_splits/split7_test.txt", "objects"}) {
+  for (const char* gone : {"labels.tsv", "scenes.txt", "cross_validation_splits/split7_test.txt", "objects"}) {
     const TempDir d("ds_missing");
     write_dataset(d);
     std::filesystem::remove_all(d / gone);

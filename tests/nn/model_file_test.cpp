@@ -63,7 +63,7 @@ class nn_ModelFile : public ::testing::Test {
   }
 
   ModelFile sample() const {
-    ModelFile m{Network(tiny(), 3)};
+    ModelFile m{Network(tiny(), 3), {}, {}, std::nullopt};
     m.settings["projection.resolution"] = "8";
     m.settings["projection.sobel_kernel"] = "5";
     m.training = {"toy", 17, 99};
@@ -129,7 +129,7 @@ TEST_F(nn_ModelFile, TrainingResumesExactly) {
   Optimizer so(oo, straight.parameter_count());
   run(&straight, &so, 0, 6);
 
-  ModelFile m{Network(tiny(), 4)};
+  ModelFile m{Network(tiny(), 4), {}, {}, std::nullopt};
   m.optimizer.emplace(oo, straight.parameter_count());
   run(&m.network, &*m.optimizer, 0, 3);
   save_model(path("half.srnet"), m);
