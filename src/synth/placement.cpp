@@ -28,10 +28,6 @@ double world_min_z(const PreparedObject& o, const Eigen::Isometry3d& pose) {
 double world_max_z(const PreparedObject& o, const Eigen::Isometry3d& pose) {
   return (pose.linear().row(2) * o.vertices).maxCoeff() + pose.translation().z();
 }
-// Half extents of the object's world bounding box around its origin.
-Eigen::Vector3d world_half_extent(const PreparedObject& o, const Eigen::Matrix3d& r) {
-  return (r * o.vertices).cwiseAbs().rowwise().maxCoeff();
-}
 
 // Distance from `p` (object frame) to the object's bounding box.
 double box_distance(const ObjectModel& m, const Eigen::Vector3d& p) {
