@@ -32,6 +32,9 @@ was trained on none of them).
   --model FILE            model file, may contain {split}
   --splits LIST           e.g. 1,2,3 or 1-15 (default: 1)
   --kind random|object    random splits or object-disjoint splits (default random)
+  --all-scenes            evaluate every scene of the dataset as one test set
+                          (for a model trained on another dataset, e.g. one
+                          generated with another seed)
   --plot FILE.png         2-D embedding plot of the first split's test scenes
   -h, --help              this text
 )";
@@ -83,7 +86,10 @@ int run(spatialrel::cli::Args& args) {
   using namespace spatialrel;
   const std::string dataset_dir = args.value_or("dataset", "");
   const std::string model_pattern = args.value_or("model", "");
-  const std::vector<int> splits = parse_splits(args.value_or("splits", "1"));
+  const bool all_scenes = args.flag("all-scenes");
+  const auto splits_text = args.value("splits");
+  if (all_scenes && splits_text) throw cli::UsageError("give either --splits or --all-scenes");
+  const std::vector<int> splits = all_scenes ? std::vector<int>{0} : parse_splits(splits_text.value_or("1"));
   const std::string kind = args.value_or("kind", "random");
   const std::string plot = args.value_or("plot", "");
   args.positionals(0, 0);
@@ -93,7 +99,7 @@ int run(spatialrel::cli::Args& args) {
 
   DatasetLoadOptions lo;
   lo.splits = kind == "object" ? SplitKind::kObjectDisjoint : SplitKind::kRandom;
-  lo.num_splits = *std::max_element(splits.begin(), splits.end());
+  lo.num_splits = *std::max_element(splits.begin(), splits.end());  // 0 for --all-scenes
   const Dataset dataset = load_dataset(dataset_dir, lo);
 
   std::vector<double> l3, l5, b3, b5;
@@ -108,21 +114,27 @@ int run(spatialrel::cli::Args& args) {
     ProjectionOptions po;
     po.resolution = model.network.architecture().resolution;
     const Projector projector(po);
-    const SplitEvaluation e =
-        evaluate_scenes(dataset, dataset.splits[static_cast<std::size_t>(k - 1)].test, model.network, projector);
+    std::vector<int> test;
+    if (all_scenes) {
+      for (std::size_t i = 0; i < dataset.scenes.size(); ++i) test.push_back(static_cast<int>(i));
+    } else {
+      test = dataset.splits[static_cast<std::size_t>(k - 1)].test;
+    }
+    const SplitEvaluation e = evaluate_scenes(dataset, test, model.network, projector);
     l3.push_back(100 * e.learned.three_of_five);
     l5.push_back(100 * e.learned.five_of_five);
     b3.push_back(100 * e.baseline.three_of_five);
     b5.push_back(100 * e.baseline.five_of_five);
     for (int i = 0; i < L; ++i)
       for (int j = 0; j < L; ++j) confusion[i][j] += e.learned.confusion[i][j];
-    std::cout << std::setw(5) << k << std::setw(8) << e.learned.scenes << std::setw(13) << l3.back()
+    std::cout << std::setw(5) << (all_scenes ? std::string("all") : std::to_string(k)) << std::setw(8) << e.learned.scenes << std::setw(13) << l3.back()
               << std::setw(6) << l5.back() << std::setw(15) << b3.back() << std::setw(6) << b5.back()
               << std::setprecision(3) << std::setw(12) << e.mean_similar << std::setw(13)
               << e.mean_dissimilar << std::setprecision(1) << "\n";
     if (s == 0 && !plot.empty()) {
       write_embedding_plot_png(plot, e.embeddings, e.labels, dataset.label_names,
-                               "split " + std::to_string(k) + " test scenes, first two principal components");
+                               (all_scenes ? std::string("all scenes") : "split " + std::to_string(k) + " test scenes") +
+                                   ", first two principal components");
     }
     bar.update(static_cast<long>(s + 1), "split " + std::to_string(k));
   }

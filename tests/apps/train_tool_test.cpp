@@ -103,6 +103,13 @@ TEST_F(TrainTool, CtrlCSavesACheckpointAndResumeFinishes) {
   EXPECT_EQ(e.exit_code, 0) << e.err;
   EXPECT_THAT(e.out, HasSubstr("learned 3-out-of-5"));
   EXPECT_TRUE(fs::exists(dir_ / "plot.png"));
+  // Every scene as one test set (a model trained elsewhere).
+  const auto all = testing::run_tool(SPATIALREL_EVAL_APP,
+                                     {"--dataset", (dir_ / "ds").string(), "--model", model,
+                                      "--all-scenes"},
+                                     dir_.string());
+  EXPECT_EQ(all.exit_code, 0) << all.err;
+  EXPECT_THAT(all.out, HasSubstr("  all      28"));
 }
 
 TEST_F(TrainTool, BadInputFailsWithOneLine) {
