@@ -4,6 +4,7 @@
 #include <limits>
 #include <string>
 
+#include "geometry/scene_checks.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/transform.hpp"
 
@@ -35,20 +36,35 @@ Eigen::Matrix3Xf Scene::world_points(int i) const {
   return (r * objects[i].points).colwise() + t;
 }
 
-void Scene::validate(const std::string& origin) const {
+namespace geometry {
+
+std::string describe_object(const Scene& scene, int i) {
+  const std::string& name = scene.objects[i].name;
+  return "object " + std::to_string(i) + (name.empty() ? "" : " ('" + name + "')");
+}
+
+void check_objects_and_poses(const Scene& scene, const std::string& origin) {
   for (int i = 0; i < 2; ++i) {
-    const std::string who = "object " + std::to_string(i) +
-                            (objects[i].name.empty() ? "" : " ('" + objects[i].name + "')");
-    if (objects[i].points.cols() == 0) throw DataError(origin, who + " has no points");
-    if (!objects[i].points.allFinite()) {
-      throw DataError(origin, who + " has NaN or infinite coordinates");
+    if (scene.objects[i].points.cols() == 0) {
+      throw DataError(origin, describe_object(scene, i) + " has no points");
     }
-    const Pose& p = poses[i];
+    const Pose& p = scene.poses[i];
     if (!p.translation.allFinite() || !p.rotation.allFinite()) {
-      throw DataError(origin, who + " has a non-finite pose");
+      throw DataError(origin, describe_object(scene, i) + " has a non-finite pose");
     }
     if (p.rotation.squaredNorm() < 1e-24) {
-      throw DataError(origin, who + " has a zero rotation quaternion");
+      throw DataError(origin, describe_object(scene, i) + " has a zero rotation quaternion");
+    }
+  }
+}
+
+}  // namespace geometry
+
+void Scene::validate(const std::string& origin) const {
+  geometry::check_objects_and_poses(*this, origin);
+  for (int i = 0; i < 2; ++i) {
+    if (!objects[i].points.allFinite()) {
+      throw DataError(origin, geometry::describe_object(*this, i) + " has NaN or infinite coordinates");
     }
   }
   Eigen::Array3f lo = Eigen::Array3f::Constant(std::numeric_limits<float>::max());

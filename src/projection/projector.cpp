@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "geometry/scene_checks.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/transform.hpp"
 
@@ -101,17 +102,7 @@ Normalization normalize(const Eigen::Matrix3Xf& pts, const ProjectionOptions& o)
 }
 
 Eigen::Matrix3Xf gather_world_points(const Scene& scene, std::array<Eigen::Index, 2>* sizes) {
-  for (int i = 0; i < 2; ++i) {
-    const auto& obj = scene.objects[i];
-    const std::string who = "object " + std::to_string(i) +
-                            (obj.name.empty() ? std::string() : " ('" + obj.name + "')");
-    if (obj.points.cols() == 0) throw DataError(who + " has no points");
-    const Pose& p = scene.poses[i];
-    if (!p.translation.allFinite() || !p.rotation.allFinite() ||
-        p.rotation.squaredNorm() < 1e-24) {
-      throw DataError(who + " has an invalid pose (non-finite or zero quaternion)");
-    }
-  }
+  geometry::check_objects_and_poses(scene, std::string());
   const Eigen::Index n0 = scene.objects[0].points.cols(), n1 = scene.objects[1].points.cols();
   Eigen::Matrix3Xf pts(3, n0 + n1);
   for (int i = 0; i < 2; ++i) {
