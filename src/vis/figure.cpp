@@ -119,9 +119,7 @@ void write_projection_png(const std::string& path, const Projection& projection,
   FigureRow row;
   row.kind = FigureRow::Kind::kProjection;
   row.values = projection.images();
-  FigureOptions o = options;
-  o.captions = options.captions;
-  write_figure_png(path, projection.resolution(), {row}, o);
+  write_figure_png(path, projection.resolution(), {row}, options);
 }
 
 }  // namespace spatialrel
