@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "cli.hpp"
@@ -35,6 +36,10 @@ gives the same weights as an uninterrupted run (same seed and --threads).
   --loss softmax|paper     the reference code's softmax-ratio loss or eq. (4)
                            of the paper (default softmax: with eq. (4) the
                            pilot runs collapsed or diverged, see README)
+  --triplets sampled|batch-all
+                           the loss on the sampled triplets (SPEC section 5),
+                           or on every valid triplet among the batch's
+                           3 x T scenes (default sampled)
   --optimizer sgd|adam     SGD with momentum and warm restarts, or Adam
                            (default sgd)
   --lr X                   initial learning rate (default 0.001)
@@ -43,7 +48,8 @@ gives the same weights as an uninterrupted run (same seed and --threads).
                            (default 1)
   --threads N              OpenMP threads (default: all cores)
   --checkpoint-every N     steps between checkpoints (default 500)
-  --resume                 continue the model in --out
+  --resume                 continue the model in --out (the options that
+                           shape training must be the ones it was started with)
   -h, --help               this text
 )";
 
@@ -63,6 +69,7 @@ int run(spatialrel::cli::Args& args) {
   o.projection.resolution = static_cast<int>(args.integer_or("resolution", 100));
   const std::string loss = args.value_or("loss", "softmax");
   const std::string optimizer = args.value_or("optimizer", "sgd");
+  const std::string triplets = args.value_or("triplets", "sampled");
   o.optimizer.learning_rate = args.number_or("lr", o.optimizer.learning_rate);
   o.optimizer.sgdr_period = static_cast<int>(args.integer_or("sgdr-period", o.optimizer.sgdr_period));
   o.seed = static_cast<std::uint64_t>(args.integer_or("seed", 1));
@@ -83,6 +90,11 @@ int run(spatialrel::cli::Args& args) {
   } else {
     throw cli::UsageError("--loss is paper or softmax");
   }
+  if (triplets == "batch-all") {
+    o.step.loss.triplets = LossOptions::Triplets::kAllInBatch;
+  } else if (triplets != "sampled") {
+    throw cli::UsageError("--triplets is sampled or batch-all");
+  }
   if (optimizer == "adam") {
     o.optimizer.type = OptimizerOptions::Type::kAdam;
   } else if (optimizer != "sgd") {
@@ -102,6 +114,15 @@ int run(spatialrel::cli::Args& args) {
   for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << "\n";
   const std::vector<int> scenes = training_scenes(dataset, static_cast<int>(split));
 
+  // The options that shape the weights, kept in the model so that --resume
+  // can refuse a command that would not continue the same run.
+  std::ostringstream lr;
+  lr << std::setprecision(17) << o.optimizer.learning_rate;
+  const std::map<std::string, std::string> shaping = {
+      {"training.loss", loss},           {"training.triplets", triplets},
+      {"training.optimizer", optimizer}, {"training.lr", lr.str()},
+      {"training.batch", std::to_string(o.batch_triplets)},
+      {"training.sgdr_period", std::to_string(o.optimizer.sgdr_period)}};
   ModelFile model = [&] {
     if (!resume) return make_training_model(o, NetworkArchitecture::Paper(o.projection.resolution));
     ModelFile m = load_model(out, NetworkArchitecture::Paper(o.projection.resolution));
@@ -109,8 +130,17 @@ int run(spatialrel::cli::Args& args) {
       throw cli::UsageError("--resume: " + out + " was trained with --seed " +
                             std::to_string(m.training.seed) + ", not " + std::to_string(o.seed));
     }
+    for (const auto& [key, value] : shaping) {
+      const auto it = m.settings.find(key);
+      // Models from before these keys were recorded resume on trust.
+      if (it != m.settings.end() && it->second != value) {
+        throw cli::UsageError("--resume: " + out + " was trained with " + key + " = " +
+                              it->second + ", not " + value);
+      }
+    }
     return m;
   }();
+  for (const auto& [key, value] : shaping) model.settings[key] = value;
   model.training.dataset = std::filesystem::path(dataset_dir).filename().string() +
                            (split ? " split " + std::to_string(split) + " (" + kind + ")" : " all");
   model.settings["training.threads"] = std::to_string(omp_get_max_threads());

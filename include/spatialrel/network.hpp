@@ -95,6 +95,16 @@ struct LossOptions {
   };
   Type type = Type::kPaperHinge;
   double margin = 1.0;
+  // Which triplets of a batch of 3 * T columns the loss averages over:
+  //  kGiven: the T triplets (anchor, positive, negative) as laid out (SPEC
+  //    section 5);
+  //  kAllInBatch: every (a, p, n) of columns with label[a] == label[p],
+  //    a != p, label[n] != label[a] ("batch all", Hermans et al. 2017). With
+  //    N = 3T columns of L balanced labels the same N forward and backward
+  //    passes carry about N^3 / L triplets instead of T, which is what makes
+  //    training on two cores affordable. Needs the columns' labels.
+  enum class Triplets { kGiven, kAllInBatch };
+  Triplets triplets = Triplets::kGiven;
   bool IsValid(std::string* why) const;
 };
 
@@ -114,6 +124,15 @@ TripletStats triplet_loss(const LossOptions& options, const Eigen::MatrixXf& emb
                           Eigen::MatrixXf* gradient);
 TripletStats triplet_loss(const LossOptions& options, const Eigen::MatrixXd& embeddings,
                           Eigen::MatrixXd* gradient);
+// The same for options.triplets == kAllInBatch (or kGiven, which ignores
+// `labels`): `labels` has one entry per column. A column whose label no
+// other column shares is only ever a negative (the trainer gives randomly
+// transformed negatives such labels). Throws DataError when the batch holds
+// no triplet.
+TripletStats triplet_loss(const LossOptions& options, const Eigen::MatrixXf& embeddings,
+                          const std::vector<int>& labels, Eigen::MatrixXf* gradient);
+TripletStats triplet_loss(const LossOptions& options, const Eigen::MatrixXd& embeddings,
+                          const std::vector<int>& labels, Eigen::MatrixXd* gradient);
 
 // Activations of one forward pass, kept for an input gradient. Opaque;
 // filled by Network::embed(scenes, &tape).
@@ -170,10 +189,11 @@ class Network {
   // gradient of the mean loss with respect to parameters() in `gradient`.
   // `workspace` (optional) is a tape whose memory is reused from call to
   // call (about 3 MiB per view image at 100 x 100).
+  // `labels` (one per column) is needed for loss.triplets == kAllInBatch.
   TripletStats triplet_gradient(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
                                 const LossOptions& loss, std::uint64_t dropout_seed,
-                                Eigen::VectorXf* gradient,
-                                ForwardTape* workspace = nullptr) const;
+                                Eigen::VectorXf* gradient, ForwardTape* workspace = nullptr,
+                                const std::vector<int>* labels = nullptr) const;
 
   // The moving mean of training distances (d+ and d- averaged, SPEC
   // section 4); 1 before any update. Imitation divides distances by it.

@@ -76,10 +76,12 @@ struct TrainStepOptions {
 
 // One training step on 3 * T scene columns (anchor, positive, negative, ...):
 // forward with dropout, loss, backward, optimiser update, moving mean.
-// `workspace` (optional): memory reused from step to step.
+// `workspace` (optional): memory reused from step to step. `labels` (one
+// per column) is needed for the batch-all loss.
 TripletStats train_step(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
                         const TrainStepOptions& options, std::uint64_t dropout_seed,
                         Network* network, Optimizer* optimizer,
-                        ForwardTape* workspace = nullptr);
+                        ForwardTape* workspace = nullptr,
+                        const std::vector<int>* labels = nullptr);
 
 }  // namespace spatialrel

@@ -106,7 +106,8 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
                       const TrainingCallbacks& callbacks = {});
 
 // The scenes of one training step, exposed for tests and tools: 3 * T scenes
-// (anchor, positive, negative, ...) for step `iteration`, with their labels.
+// (anchor, positive, negative, ...) for step `iteration`, with their labels;
+// a negative replaced by a random transform gets the label -1 - its column.
 std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int>& scenes,
                                    const TrainingOptions& options, std::uint64_t iteration,
                                    std::vector<int>* labels = nullptr);

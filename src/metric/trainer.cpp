@@ -45,8 +45,10 @@ double scene_span(const Scene& s) {
   return static_cast<double>((hi - lo).maxCoeff());
 }
 
-void augment(Scene* s, const AugmentationOptions& o, bool negative, Random& rng) {
-  if (negative && rng.uniform() < o.random_negative_probability) {
+// Returns whether the scene was replaced by a random transform of itself.
+bool augment(Scene* s, const AugmentationOptions& o, bool negative, Random& rng) {
+  const bool randomised = negative && rng.uniform() < o.random_negative_probability;
+  if (randomised) {
     const double span = scene_span(*s);
     for (Pose& p : s->poses) {
       for (int a = 0; a < 3; ++a) p.translation[a] += span * o.random_negative_span * (2 * rng.uniform() - 1);
@@ -71,6 +73,7 @@ void augment(Scene* s, const AugmentationOptions& o, bool negative, Random& rng)
     std::swap(s->objects[0], s->objects[1]);
     std::swap(s->poses[0], s->poses[1]);
   }
+  return randomised;
 }
 
 struct LabelIndex {
@@ -206,9 +209,12 @@ std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int
                            other[static_cast<std::size_t>(n)]};
     for (int k = 0; k < 3; ++k) {
       Scene s = dataset.make_scene(static_cast<std::size_t>(chosen[k]));
-      augment(&s, options.augmentation, k == 2, rng);
+      const bool randomised = augment(&s, options.augmentation, k == 2, rng);
+      // A randomised negative shows no class of the dataset: a label of its
+      // own makes it a negative for every anchor and a positive for none.
+      const int column = static_cast<int>(out.size());
+      if (labels) labels->push_back(k < 2 ? la : randomised ? -1 - column : lb);
       out.push_back(std::move(s));
-      if (labels) labels->push_back(k == 2 ? lb : la);
     }
   }
   return out;
@@ -249,7 +255,8 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
       break;
     }
     const std::uint64_t k = model->training.iterations;
-    const std::vector<Scene> triplets = sample_triplets(dataset, scenes, options, k);
+    std::vector<int> labels;
+    const std::vector<Scene> triplets = sample_triplets(dataset, scenes, options, k, &labels);
     projector.project_batch(triplets, batch.data());
     const std::uint64_t dropout_seed = stream(options.seed, k, 2).next();
     // A step that would make the weights non-finite is refused by the network
@@ -258,7 +265,7 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
     TripletStats stats;
     try {
       stats = train_step(batch, options.step, dropout_seed, &model->network, &*model->optimizer,
-                         &workspace);
+                         &workspace, &labels);
     } catch (const Error& e) {
       throw DataError(dataset.root, "training diverged at step " + std::to_string(k + 1) + " (" +
                                         e.problem() +

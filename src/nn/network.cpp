@@ -78,14 +78,16 @@ Eigen::MatrixXf Network::input_gradient(const ForwardTape& tape,
 
 TripletStats Network::triplet_gradient(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
                                        const LossOptions& loss, std::uint64_t dropout_seed,
-                                       Eigen::VectorXf* gradient,
-                                       ForwardTape* workspace) const {
+                                       Eigen::VectorXf* gradient, ForwardTape* workspace,
+                                       const std::vector<int>* labels) const {
   nn::Engine<float>::Tape local;
   nn::Engine<float>::Tape& tape = workspace != nullptr ? workspace->impl_->tape : local;
   if (workspace != nullptr) workspace->impl_->network = impl_.get();
   const Eigen::MatrixXf e = impl_->engine.forward(triplets, &tape, &dropout_seed);
   Eigen::MatrixXf de;
-  const TripletStats stats = triplet_loss(loss, e, gradient != nullptr ? &de : nullptr);
+  const TripletStats stats =
+      labels != nullptr ? triplet_loss(loss, e, *labels, gradient != nullptr ? &de : nullptr)
+                        : triplet_loss(loss, e, gradient != nullptr ? &de : nullptr);
   if (gradient != nullptr) {
     gradient->setZero(parameter_count());
     impl_->engine.backward(tape, de, nullptr, gradient);

@@ -104,12 +104,13 @@ bool TrainStepOptions::IsValid(std::string* why) const {
 
 TripletStats train_step(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
                         const TrainStepOptions& options, std::uint64_t dropout_seed,
-                        Network* network, Optimizer* optimizer, ForwardTape* workspace) {
+                        Network* network, Optimizer* optimizer, ForwardTape* workspace,
+                        const std::vector<int>* labels) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError("train step: " + why);
   Eigen::VectorXf gradient;
   const TripletStats stats =
-      network->triplet_gradient(triplets, options.loss, dropout_seed, &gradient, workspace);
+      network->triplet_gradient(triplets, options.loss, dropout_seed, &gradient, workspace, labels);
   Eigen::VectorXf w = network->parameters();
   optimizer->step(&w, gradient);
   network->set_parameters(w);

@@ -95,6 +95,13 @@ TEST_F(TrainTool, CtrlCSavesACheckpointAndResumeFinishes) {
   const auto r = testing::run_tool(SPATIALREL_TRAIN_APP, more, dir_.string());
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(load_model(model).training.iterations, saved.training.iterations + 3);
+  // Resuming with an option that shapes the weights changed is refused.
+  std::vector<std::string> other = train_args(model, static_cast<int>(saved.training.iterations) + 6);
+  other.insert(other.end(), {"--resume", "--triplets", "batch-all"});
+  const auto refused = testing::run_tool(SPATIALREL_TRAIN_APP, other, dir_.string());
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_THAT(refused.err, HasSubstr("training.triplets = sampled, not batch-all"));
+  EXPECT_EQ(load_model(model).training.iterations, saved.training.iterations + 3);
   // The model evaluates.
   const auto e = testing::run_tool(SPATIALREL_EVAL_APP,
                                    {"--dataset", (dir_ / "ds").string(), "--model", model,

@@ -125,7 +125,10 @@ TEST(Training, TripletsHaveTheRightLabelsAndAreReproducible) {
   }
   for (int t = 0; t < o.batch_triplets; ++t) {
     EXPECT_EQ(labels[3 * t], labels[3 * t + 1]);
+    EXPECT_GE(labels[3 * t], 0);
     EXPECT_NE(labels[3 * t], labels[3 * t + 2]);
+    // A randomised negative has a label of its own, -1 - its column.
+    EXPECT_TRUE(labels[3 * t + 2] >= 0 || labels[3 * t + 2] == -1 - (3 * t + 2));
   }
   // Another step draws other scenes.
   const std::vector<Scene> c = sample_triplets(d, d.splits[0].train, o, 8);
@@ -139,20 +142,36 @@ TEST(Training, RejectsScenesThatCannotFormTriplets) {
   EXPECT_THROW(train(d, {0, 1, 2}, o, &m), DataError);  // one label only
 }
 
-TEST(Training, ShortRunLowersTheLossAndSeparatesTwoClasses) {
+class ShortRun : public ::testing::TestWithParam<LossOptions::Triplets> {};
+
+TEST_P(ShortRun, LowersTheLossAndSeparatesTwoClasses) {
   const Dataset d = tiny_dataset();
-  const TrainingOptions o = small_options(150);
+  TrainingOptions o = small_options(150);
+  o.step.loss.triplets = GetParam();
   ModelFile m = make_training_model(o, small_architecture());
   const Projector projector(o.projection);
   const SplitEvaluation before = evaluate_scenes(d, d.splits[0].test, m.network, projector);
   const TrainingSummary s = train(d, d.splits[0].train, o, &m);
   EXPECT_EQ(s.iterations, 150u);
   EXPECT_LT(s.last.loss, 0.5 * s.first.loss) << s.BriefReport();
+  if (GetParam() == LossOptions::Triplets::kAllInBatch) {
+    // 24 columns of two labels carry far more triplets than the 8 sampled
+    // ones: more than ten times as many in each of the last 15 steps.
+    EXPECT_GT(s.last.triplets, 15 * 8 * 10) << s.BriefReport();
+  }
   const SplitEvaluation after = evaluate_scenes(d, d.splits[0].test, m.network, projector);
   // Held-out scenes: different labels end up farther apart than equal ones.
   EXPECT_GT(after.mean_dissimilar, 2.0 * after.mean_similar)
       << "before " << before.mean_similar << " / " << before.mean_dissimilar;
 }
+
+INSTANTIATE_TEST_SUITE_P(Triplets, ShortRun,
+                         ::testing::Values(LossOptions::Triplets::kGiven,
+                                           LossOptions::Triplets::kAllInBatch),
+                         [](const auto& info) {
+                           return info.param == LossOptions::Triplets::kGiven ? "Sampled"
+                                                                              : "BatchAll";
+                         });
 
 TEST(Training, ResumeIsBitExact) {
   const Dataset d = tiny_dataset();

@@ -73,6 +73,70 @@ TEST(nn_Loss, RejectsBadInput) {
   EXPECT_THROW(triplet_loss(o, triplet(1, 1), nullptr), OptionsError);
 }
 
+TEST(nn_Loss, BatchAllCountsEveryValidTriplet) {
+  LossOptions o;
+  o.triplets = LossOptions::Triplets::kAllInBatch;
+  // Columns 0, 1 of label 0, columns 2, 3 of label 1, column 4 of a label of
+  // its own: each of the four anchors has one positive and three negatives.
+  Eigen::MatrixXd e(2, 5);
+  e << 0, 1, 0, 0, 5,  //
+      0, 0, 2, 3, 5;
+  const std::vector<int> labels = {0, 0, 1, 1, -7};
+  const TripletStats s = triplet_loss(o, e, labels, nullptr);
+  EXPECT_EQ(s.triplets, 12);
+  // d+: 1 (anchors 0, 1) and 1 (anchors 2, 3); the negatives' mean by hand.
+  EXPECT_NEAR(s.mean_positive_distance, 1.0, 1e-12);
+  const double d04 = std::sqrt(50.0), d14 = std::sqrt(41.0), d24 = std::sqrt(34.0), d34 = std::sqrt(29.0);
+  const double negatives = (2 + 3 + d04) + (std::sqrt(5.0) + std::sqrt(10.0) + d14) +
+                           (2 + std::sqrt(5.0) + d24) + (3 + std::sqrt(10.0) + d34);
+  EXPECT_NEAR(s.mean_negative_distance, negatives / 12, 1e-12);
+  // With only the given layout (a, p, n) = (0, 1, 2) the loss is the one
+  // triplet's; batch all over the same three columns also counts (1, 0, 2).
+  LossOptions given;
+  const Eigen::MatrixXd three = e.leftCols(3);
+  const double c012 = triplet_loss(given, three, nullptr).loss;
+  const double c102 = triplet_loss(given, Eigen::MatrixXd(three(Eigen::all, {1, 0, 2})), nullptr).loss;
+  EXPECT_NEAR(triplet_loss(o, three, {0, 0, 1}, nullptr).loss, 0.5 * (c012 + c102), 1e-12);
+  // kGiven ignores the labels.
+  EXPECT_EQ(triplet_loss(given, three, {5, 6, 7}, nullptr).loss, c012);
+}
+
+TEST(nn_Loss, BatchAllGradientsMatchFiniteDifferences) {
+  std::mt19937 rng(2);
+  const std::vector<int> labels = {0, 0, 1, 2, 1, 0, -1, 2, 1};
+  for (auto type : {LossOptions::Type::kPaperHinge, LossOptions::Type::kSoftmaxRatio}) {
+    LossOptions o;
+    o.type = type;
+    o.triplets = LossOptions::Triplets::kAllInBatch;
+    const int dim = 4, n = static_cast<int>(labels.size());
+    Eigen::MatrixXd e(dim, n);
+    for (Eigen::Index i = 0; i < e.size(); ++i)
+      e.data()[i] = std::normal_distribution<double>(0, 0.4)(rng);
+    Eigen::MatrixXd g;
+    triplet_loss(o, e, labels, &g);
+    ASSERT_EQ(g.cols(), n);
+    const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(e.data(), e.size());
+    const spatialrel::testing::ScalarFunction f = [&](const Eigen::VectorXd& v) {
+      return triplet_loss(o, Eigen::MatrixXd(Eigen::Map<const Eigen::MatrixXd>(v.data(), dim, n)),
+                          labels, nullptr)
+          .loss;
+    };
+    const auto r = spatialrel::testing::CheckGradient(
+        f, x, Eigen::Map<const Eigen::VectorXd>(g.data(), g.size()));
+    EXPECT_TRUE(r.ok) << static_cast<int>(type) << ": " << r.log;
+  }
+}
+
+TEST(nn_Loss, BatchAllRejectsBadInput) {
+  LossOptions o;
+  o.triplets = LossOptions::Triplets::kAllInBatch;
+  const Eigen::MatrixXd e = triplet(1, 2);
+  EXPECT_THROW(triplet_loss(o, e, nullptr), OptionsError);            // no labels
+  EXPECT_THROW(triplet_loss(o, e, {0, 0}, nullptr), DataError);       // one label short
+  EXPECT_THROW(triplet_loss(o, e, {0, 1, 2}, nullptr), DataError);    // no positive pair
+  EXPECT_THROW(triplet_loss(o, e, {3, 3, 3}, nullptr), DataError);    // no negative
+}
+
 TEST(nn_Optimizer, SgdrScheduleRestartsWithDoublingPeriods) {
   OptimizerOptions o;  // lr 1e-3, period 1500, x2
   EXPECT_DOUBLE_EQ(Optimizer::LearningRate(o, 0), 1e-3);
