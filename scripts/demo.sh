@@ -20,4 +20,12 @@ objects="$root/data/objects"
     --spacing 0.001 --pose1 0.14,0.02,0
 "$bin/spatialrel_project" "$out/can_next_to_bowl.pcd" --gradient "$out/can_in_bowl.pcd" \
     -o "$out/can_next_to_bowl_gradient.png"
+
+# The bundled metric (data/models/default.srm) on scenes it never saw: a
+# dataset generated with another seed than its training data. Prints the
+# kNN accuracies of Table I beside the hand-made baseline and draws the
+# embedding.
+"$bin/spatialrel_synth" --out "$out/scenes-seed2" --seed 2 --no-examples > /dev/null
+"$bin/spatialrel_eval" --dataset "$out/scenes-seed2" --model "$root/data/models/default.srm" \
+    --all-scenes --plot "$out/embedding_seed2.png" | tee "$out/evaluation_seed2.txt"
 echo "results in $out"

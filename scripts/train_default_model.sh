@@ -6,33 +6,36 @@
 #
 #   scripts/train_default_model.sh [WORK_DIR]   (default: build/default-model)
 #
-# Environment: ITERATIONS (default 14000), SPLIT (default 1; 0 = all scenes),
-# THREADS (default: all cores).
+# Environment: ITERATIONS (default 4500), SPLIT (default 1; 0 = all scenes),
+# SPLITS (random or object, default random), THREADS (default 2: the thread
+# count is part of what makes a resumed run bit-exact).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SPATIALREL_BUILD_DIR:-$root/build}"
 work="${1:-$build/default-model}"
-iterations="${ITERATIONS:-14000}"
+iterations="${ITERATIONS:-4500}"
 split="${SPLIT:-1}"
-threads="${THREADS:-$(nproc)}"
+kind="${SPLITS:-random}"
+threads="${THREADS:-2}"
 bin="$build/apps"
 bash "$root/scripts/build.sh"
 mkdir -p "$work"
 
 [ -f "$work/synth-seed1/labels.tsv" ] || "$bin/spatialrel_synth" --out "$work/synth-seed1" --seed 1
-model="$work/model.srm"
+model="$work/model-$kind.srm"
 if [ "$split" = 0 ]; then which=(--all); else which=(--split "$split"); fi
 resume=()
 [ -f "$model" ] && resume=(--resume)
-"$bin/spatialrel_train" --dataset "$work/synth-seed1" "${which[@]}" --out "$model" \
-    --iterations "$iterations" --batch 32 --loss softmax --optimizer sgd --lr 0.001 \
-    --sgdr-period 1500 --seed 1 --threads "$threads" --checkpoint-every 100 "${resume[@]}"
+"$bin/spatialrel_train" --dataset "$work/synth-seed1" "${which[@]}" --splits "$kind" \
+    --out "$model" --iterations "$iterations" --batch 32 --resolution 64 --loss softmax \
+    --triplets batch-all --optimizer sgd --lr 0.003 --sgdr-period 1500 --seed 1 \
+    --threads "$threads" --checkpoint-every 100 "${resume[@]}"
 
 if [ "$split" != 0 ]; then
   "$bin/spatialrel_eval" --dataset "$work/synth-seed1" --model "$model" --splits "$split" \
-      --plot "$work/embedding_split$split.png"
+      --kind "$kind" --plot "$work/embedding_${kind}_split$split.png"
 fi
 # Another seed: scenes and object samples the model has never seen.
 [ -f "$work/synth-seed2/labels.tsv" ] || "$bin/spatialrel_synth" --out "$work/synth-seed2" --seed 2
 "$bin/spatialrel_eval" --dataset "$work/synth-seed2" --model "$model" --all-scenes \
-    --plot "$work/embedding_seed2.png"
+    --plot "$work/embedding_${kind}_seed2.png"

@@ -1,1 +1,2 @@
 spatialrel_add_test(training_test training_test.cpp)
+spatialrel_add_test(default_model_test default_model_test.cpp)

@@ -1,0 +1,58 @@
+// The bundled default model (data/models/default.srm, README): it loads with
+// the projection it was trained for, and on scenes it never saw - a small
+// dataset generated with another seed than its training data - its metric
+// finds neighbours of the same relation far more often than an untrained
+// network of the same architecture does.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "spatialrel/dataset.hpp"
+#include "spatialrel/evaluation.hpp"
+#include "spatialrel/model_file.hpp"
+#include "spatialrel/synth.hpp"
+
+namespace spatialrel {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(DefaultModel, RetrievesRelationsOnScenesItNeverSaw) {
+  const ModelFile model = load_model(SPATIALREL_SOURCE_DIR "/data/models/default.srm");
+  const int resolution = model.network.architecture().resolution;
+  ASSERT_EQ(model.settings.at("projection.resolution"), std::to_string(resolution));
+  EXPECT_GT(model.training.iterations, 0u);
+
+  const fs::path dir = fs::path(::testing::TempDir()) / ("default_model_" + std::to_string(::getpid()));
+  SynthOptions so;
+  so.seed = 3;  // trained on seed 1
+  so.num_scenes = 140;
+  so.num_splits = 1;
+  so.write_examples = false;
+  generate_dataset(dir.string(), so);
+  DatasetLoadOptions lo;
+  lo.num_splits = 0;
+  const Dataset dataset = load_dataset(dir.string(), lo);
+  std::vector<int> all(dataset.scenes.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+
+  ProjectionOptions po;
+  po.resolution = resolution;
+  const Projector projector(po);
+  const SplitEvaluation learned = evaluate_scenes(dataset, all, model.network, projector);
+  const Network untrained(model.network.architecture(), 1);
+  const SplitEvaluation chance = evaluate_scenes(dataset, all, untrained, projector);
+  ASSERT_EQ(learned.learned.scenes, 140);
+  EXPECT_GT(learned.learned.three_of_five, 0.75)
+      << "untrained " << chance.learned.three_of_five << ", distances similar "
+      << learned.mean_similar << " / dissimilar " << learned.mean_dissimilar;
+  EXPECT_GT(learned.learned.three_of_five, chance.learned.three_of_five + 0.3)
+      << "untrained " << chance.learned.three_of_five;
+  EXPECT_GT(learned.mean_dissimilar, 2 * learned.mean_similar);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace spatialrel
