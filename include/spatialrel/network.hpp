@@ -101,8 +101,9 @@ struct LossOptions {
   //  kAllInBatch: every (a, p, n) of columns with label[a] == label[p],
   //    a != p, label[n] != label[a] ("batch all", Hermans et al. 2017). With
   //    N = 3T columns of L balanced labels the same N forward and backward
-  //    passes carry about N^3 / L triplets instead of T, which is what makes
-  //    training on two cores affordable. Needs the columns' labels.
+  //    passes carry about N^3 / L triplets instead of T (at T = 32 and seven
+  //    classes about 95,000 instead of 32), which is what makes training on
+  //    two cores affordable. Needs the columns' labels.
   enum class Triplets { kGiven, kAllInBatch };
   Triplets triplets = Triplets::kGiven;
   bool IsValid(std::string* why) const;
