@@ -35,7 +35,8 @@ gives the same weights as an uninterrupted run (same seed and --threads).
   --resolution H           projection and network input size (default 100)
   --loss softmax|paper     the reference code's softmax-ratio loss or eq. (4)
                            of the paper (default softmax: with eq. (4) the
-                           pilot runs collapsed or diverged, see README)
+                           pilot runs collapsed or diverged, see
+                           data/models/README.md)
   --triplets sampled|batch-all
                            the loss on the sampled triplets (SPEC section 5),
                            or on every valid triplet among the batch's

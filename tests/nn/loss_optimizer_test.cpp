@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "spatialrel/error.hpp"
 #include "spatialrel/network.hpp"
@@ -41,27 +42,36 @@ TEST(nn_Loss, SoftmaxRatioValues) {
   EXPECT_NEAR(triplet_loss(o, triplet(1e-300, 2.0), nullptr).loss, std::pow(2 * pp, 2), 1e-9);
 }
 
-TEST(nn_Loss, GradientsMatchFiniteDifferences) {
-  std::mt19937 rng(1);
+// dC/de against central differences at random embeddings (dim x
+// labels.size(), entries N(0, sigma)), for both losses. With
+// Triplets::kGiven the labels only set the column count.
+void expect_gradients_match(LossOptions o, int dim, const std::vector<int>& labels, double sigma,
+                            unsigned seed) {
+  std::mt19937 rng(seed);
+  const int n = static_cast<int>(labels.size());
   for (auto type : {LossOptions::Type::kPaperHinge, LossOptions::Type::kSoftmaxRatio}) {
-    LossOptions o;
     o.type = type;
-    const int dim = 5, T = 4;
-    Eigen::MatrixXd e(dim, 3 * T);
+    Eigen::MatrixXd e(dim, n);
     for (Eigen::Index i = 0; i < e.size(); ++i)
-      e.data()[i] = std::normal_distribution<double>(0, 0.3)(rng);
+      e.data()[i] = std::normal_distribution<double>(0, sigma)(rng);
     Eigen::MatrixXd g;
-    triplet_loss(o, e, &g);
+    triplet_loss(o, e, labels, &g);
+    ASSERT_EQ(g.cols(), n);
     const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(e.data(), e.size());
     const spatialrel::testing::ScalarFunction f = [&](const Eigen::VectorXd& v) {
-      return triplet_loss(o, Eigen::MatrixXd(Eigen::Map<const Eigen::MatrixXd>(v.data(), dim, 3 * T)),
-                          nullptr)
+      return triplet_loss(o, Eigen::MatrixXd(Eigen::Map<const Eigen::MatrixXd>(v.data(), dim, n)),
+                          labels, nullptr)
           .loss;
     };
     const auto r = spatialrel::testing::CheckGradient(
         f, x, Eigen::Map<const Eigen::VectorXd>(g.data(), g.size()));
     EXPECT_TRUE(r.ok) << static_cast<int>(type) << ": " << r.log;
   }
+}
+
+TEST(nn_Loss, GradientsMatchFiniteDifferences) {
+  // Four triplets (anchor, positive, negative) in 5-d.
+  expect_gradients_match(LossOptions{}, 5, std::vector<int>(12, 0), 0.3, 1);
 }
 
 TEST(nn_Loss, RejectsBadInput) {
@@ -102,29 +112,9 @@ TEST(nn_Loss, BatchAllCountsEveryValidTriplet) {
 }
 
 TEST(nn_Loss, BatchAllGradientsMatchFiniteDifferences) {
-  std::mt19937 rng(2);
-  const std::vector<int> labels = {0, 0, 1, 2, 1, 0, -1, 2, 1};
-  for (auto type : {LossOptions::Type::kPaperHinge, LossOptions::Type::kSoftmaxRatio}) {
-    LossOptions o;
-    o.type = type;
-    o.triplets = LossOptions::Triplets::kAllInBatch;
-    const int dim = 4, n = static_cast<int>(labels.size());
-    Eigen::MatrixXd e(dim, n);
-    for (Eigen::Index i = 0; i < e.size(); ++i)
-      e.data()[i] = std::normal_distribution<double>(0, 0.4)(rng);
-    Eigen::MatrixXd g;
-    triplet_loss(o, e, labels, &g);
-    ASSERT_EQ(g.cols(), n);
-    const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(e.data(), e.size());
-    const spatialrel::testing::ScalarFunction f = [&](const Eigen::VectorXd& v) {
-      return triplet_loss(o, Eigen::MatrixXd(Eigen::Map<const Eigen::MatrixXd>(v.data(), dim, n)),
-                          labels, nullptr)
-          .loss;
-    };
-    const auto r = spatialrel::testing::CheckGradient(
-        f, x, Eigen::Map<const Eigen::VectorXd>(g.data(), g.size()));
-    EXPECT_TRUE(r.ok) << static_cast<int>(type) << ": " << r.log;
-  }
+  LossOptions o;
+  o.triplets = LossOptions::Triplets::kAllInBatch;
+  expect_gradients_match(o, 4, {0, 0, 1, 2, 1, 0, -1, 2, 1}, 0.4, 2);
 }
 
 TEST(nn_Loss, BatchAllRejectsBadInput) {
