@@ -54,6 +54,9 @@ TripletStats triplet_loss_impl(const LossOptions& o, const Eigen::Matrix<S, -1, 
                                Eigen::Matrix<S, -1, -1>* grad) {
   std::string why;
   if (!o.IsValid(&why)) throw OptionsError(why);
+  if (o.triplets != LossOptions::Triplets::kGiven) {
+    throw OptionsError("the batch-all triplet loss needs the columns' labels");
+  }
   if (e.cols() == 0 || e.cols() % 3 != 0) {
     throw DataError("triplet loss needs 3 * T embedding columns, got " + std::to_string(e.cols()));
   }
@@ -172,16 +175,10 @@ TripletStats triplet_loss(const LossOptions& options, const Eigen::MatrixXd& emb
 
 TripletStats triplet_loss(const LossOptions& options, const Eigen::MatrixXf& embeddings,
                           Eigen::MatrixXf* gradient) {
-  if (options.triplets != LossOptions::Triplets::kGiven) {
-    throw OptionsError("the batch-all triplet loss needs the columns' labels");
-  }
   return triplet_loss_impl<float>(options, embeddings, gradient);
 }
 TripletStats triplet_loss(const LossOptions& options, const Eigen::MatrixXd& embeddings,
                           Eigen::MatrixXd* gradient) {
-  if (options.triplets != LossOptions::Triplets::kGiven) {
-    throw OptionsError("the batch-all triplet loss needs the columns' labels");
-  }
   return triplet_loss_impl<double>(options, embeddings, gradient);
 }
 
