@@ -7,8 +7,6 @@ option(SPATIALREL_BUILD_APPS "Build the command-line tools" ON)
 option(SPATIALREL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPATIALREL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SPATIALREL_NATIVE "Compile with -march=native (local builds; not portable)" OFF)
-set(SPATIALREL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
-    "Folder with the shared test fixtures (golden projections, real objects)")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

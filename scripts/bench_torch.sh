@@ -8,14 +8,14 @@
 # Environment:
 #   THREADS      threads for both sides (default 2)
 #   TORCH_VENV   where the venv lives (default ${TMPDIR:-/tmp}/spatialrel-torch-venv)
-#   TORCH_SCRIPT the reference script (default <repo>/../shared/bench/torch_reference.py)
+#   TORCH_SCRIPT the reference script (default <repo>/bench/torch_reference.py)
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$repo/build}"
 threads="${THREADS:-2}"
 venv="${TORCH_VENV:-${TMPDIR:-/tmp}/spatialrel-torch-venv}"
-script="${TORCH_SCRIPT:-$repo/../shared/bench/torch_reference.py}"
+script="${TORCH_SCRIPT:-$repo/bench/torch_reference.py}"
 bench="$build/bench/nn_bench"
 
 case "$venv" in

@@ -11,11 +11,20 @@ function(spatialrel_add_test name)
                         GTest::gtest GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
-    SPATIALREL_SHARED_DIR="${SPATIALREL_SHARED_DIR}"
     SPATIALREL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SPATIALREL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  # Binaries that read files from the source tree (through
+  # support/fixtures.hpp) carry the label "fixtures": scripts/test.sh reruns
+  # them against a fresh clone outside this folder tree.
+  set(labels unit)
+  foreach(source ${ARGN})
+    file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${source} text)
+    if(text MATCHES "support/fixtures\\.hpp")
+      set(labels fixtures)
+    endif()
+  endforeach()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
-                       PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+                       PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" LABELS ${labels})
 endfunction()
 
 add_subdirectory(core)

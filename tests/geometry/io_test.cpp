@@ -26,6 +26,7 @@
 
 #include "spatialrel/error.hpp"
 #include "spatialrel/scene.hpp"
+#include "support/fixtures.hpp"
 #include "support/run_tool.hpp"
 
 namespace spatialrel {
@@ -34,11 +35,9 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-const std::string kShared = SPATIALREL_SHARED_DIR;
-const std::string kSource = SPATIALREL_SOURCE_DIR;
-
-std::string shared_mesh(const std::string& name) { return kShared + "/data/objects/mesh/" + name; }
-std::string shared_pcd(const std::string& name) { return kShared + "/data/objects/pcd/" + name; }
+using testing::real_cloud;
+using testing::real_mesh;
+using testing::source_path;
 
 // A fresh folder per test, removed afterwards.
 class IoTest : public ::testing::Test {
@@ -396,7 +395,8 @@ TEST_F(IoTest, UnreadableFileIsAnIoError) {
   int status = 0;
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   ASSERT_TRUE(WIFEXITED(status));
-  if (WEXITSTATUS(status) == 3) GTEST_SKIP() << "cannot test permissions as an unprivileged user here";
+  ASSERT_NE(WEXITSTATUS(status), 3) << "the unprivileged child cannot reach " << dir_
+                                    << " (a temporary folder closed to other users?)";
   EXPECT_EQ(WEXITSTATUS(status), 0) << "0 = IoError naming the permission problem";
 }
 
@@ -522,7 +522,7 @@ double signed_volume(const TriangleMesh& m) {
 
 TEST(LoadObject, StlMeshSampledAtAreaOverSpacingSquared) {
   ObjectLoadSummary mesh_info;
-  const TriangleMesh mesh = load_mesh(shared_mesh("can.stl"), &mesh_info);
+  const TriangleMesh mesh = load_mesh(real_mesh("can.stl"), &mesh_info);
   EXPECT_EQ(mesh_info.format, "mesh:stl");
   EXPECT_GT(mesh_info.source_faces, 100u);
   // JoinIdenticalVertices shares the corners of the STL's triangle soup.
@@ -533,7 +533,7 @@ TEST(LoadObject, StlMeshSampledAtAreaOverSpacingSquared) {
     ObjectLoadOptions o;
     o.point_spacing = spacing;
     ObjectLoadSummary s;
-    const ObjectCloud can = load_object(shared_mesh("can.stl"), o, &s);
+    const ObjectCloud can = load_object(real_mesh("can.stl"), o, &s);
     EXPECT_EQ(can.name, "can");
     EXPECT_NEAR(s.surface_area, mesh.surface_area(), 1e-9);
     EXPECT_EQ(can.size(), static_cast<Eigen::Index>(std::round(s.surface_area / (spacing * spacing))));
@@ -545,8 +545,8 @@ TEST(LoadObject, ObjAndStlOfTheSameObjectAgree) {
   for (const char* name : {"bottle", "can", "cereal", "milk"}) {
     SCOPED_TRACE(name);
     ObjectLoadSummary obj, stl;
-    const ObjectCloud a = load_object(shared_mesh(std::string(name) + ".obj"), {}, &obj);
-    const ObjectCloud b = load_object(shared_mesh(std::string(name) + ".stl"), {}, &stl);
+    const ObjectCloud a = load_object(real_mesh(std::string(name) + ".obj"), {}, &obj);
+    const ObjectCloud b = load_object(real_mesh(std::string(name) + ".stl"), {}, &stl);
     EXPECT_NEAR(obj.surface_area, stl.surface_area, 0.02 * stl.surface_area);
     EXPECT_TRUE(extent(a.points).isApprox(extent(b.points), 0.05f));
     // Kitchen objects in metres.
@@ -557,7 +557,7 @@ TEST(LoadObject, ObjAndStlOfTheSameObjectAgree) {
 
 TEST(LoadObject, MissingMtlGivesOneWarning) {
   ObjectLoadSummary s;
-  const ObjectCloud jenga = load_object(shared_mesh("jenga.obj"), {}, &s);
+  const ObjectCloud jenga = load_object(real_mesh("jenga.obj"), {}, &s);
   EXPECT_GT(jenga.size(), 0);
   EXPECT_EQ(s.format, "mesh:obj");
   ASSERT_EQ(s.warnings.size(), 1u);
@@ -565,7 +565,7 @@ TEST(LoadObject, MissingMtlGivesOneWarning) {
   EXPECT_THAT(s.warnings[0], HasSubstr("not found"));
 
   ObjectLoadSummary mug;
-  load_object(shared_mesh("mug.obj"), {}, &mug);  // names no material file
+  load_object(real_mesh("mug.obj"), {}, &mug);  // names no material file
   EXPECT_TRUE(mug.warnings.empty());
 }
 
@@ -581,8 +581,8 @@ TEST(LoadObject, FitToSizeBridgesOrdersOfMagnitude) {
     o.fit_to_size = c.size;
     o.point_spacing = 0.004;
     ObjectLoadSummary s;
-    const ObjectCloud obj = load_object(shared_mesh(c.file), o, &s);
-    const TriangleMesh raw = load_mesh(shared_mesh(c.file));
+    const ObjectCloud obj = load_object(real_mesh(c.file), o, &s);
+    const TriangleMesh raw = load_mesh(real_mesh(c.file));
     const Eigen::Vector3d raw_extent =
         raw.vertices.rowwise().maxCoeff() - raw.vertices.rowwise().minCoeff();
     EXPECT_NEAR(s.applied_scale, c.size / raw_extent.maxCoeff(), 1e-6 * s.applied_scale);
@@ -591,7 +591,7 @@ TEST(LoadObject, FitToSizeBridgesOrdersOfMagnitude) {
     EXPECT_GE(side, c.size * 0.97);
   }
   // The tray is 1.18 m wide as stored, jenga one unit.
-  const TriangleMesh tray = load_mesh(shared_mesh("tray.obj"));
+  const TriangleMesh tray = load_mesh(real_mesh("tray.obj"));
   EXPECT_NEAR((tray.vertices.rowwise().maxCoeff() - tray.vertices.rowwise().minCoeff()).maxCoeff(),
               1.18, 0.02);
 }
@@ -600,10 +600,10 @@ TEST(LoadObject, ScaleMultipliesCoordinatesAndArea) {
   ObjectLoadOptions o;
   o.point_spacing = 0.004;
   ObjectLoadSummary one, two;
-  const ObjectCloud a = load_object(shared_mesh("milk.stl"), o, &one);
+  const ObjectCloud a = load_object(real_mesh("milk.stl"), o, &one);
   o.scale = 2.0;
   o.point_spacing = 0.008;  // same number of points
-  const ObjectCloud b = load_object(shared_mesh("milk.stl"), o, &two);
+  const ObjectCloud b = load_object(real_mesh("milk.stl"), o, &two);
   EXPECT_NEAR(two.surface_area, 4.0 * one.surface_area, 1e-9);
   EXPECT_EQ(a.size(), b.size());
   EXPECT_TRUE(extent(b.points).isApprox(2.0f * extent(a.points), 0.02f));
@@ -613,14 +613,14 @@ TEST(LoadObject, ScaleMultipliesCoordinatesAndArea) {
 TEST(LoadObject, UpAxisTurnsTheNamedAxisToPlusZ) {
   ObjectLoadOptions o;
   o.point_spacing = 0.004;
-  const ObjectCloud z_up = load_object(shared_mesh("bottle.stl"), o);
+  const ObjectCloud z_up = load_object(real_mesh("bottle.stl"), o);
   const Eigen::Vector3f e = extent(z_up.points);
   const Eigen::Vector3f lo = z_up.points.rowwise().minCoeff();
   const Eigen::Vector3f hi = z_up.points.rowwise().maxCoeff();
   auto load = [&](UpAxis up) {
     ObjectLoadOptions u = o;
     u.up_axis = up;
-    return load_object(shared_mesh("bottle.stl"), u).points;
+    return load_object(real_mesh("bottle.stl"), u).points;
   };
   // The same seed samples the same surface points, so the clouds are exact
   // rotations of each other: check the map of every axis.
@@ -643,10 +643,10 @@ TEST(LoadObject, OriginBottomAndCenter) {
   ObjectLoadOptions o;
   o.point_spacing = 0.003;
   o.origin = ObjectOrigin::kBoundingBoxBottom;
-  const TriangleMesh raw = load_mesh(shared_mesh("cereal.stl"));
+  const TriangleMesh raw = load_mesh(real_mesh("cereal.stl"));
   const Eigen::Vector3d rlo = raw.vertices.rowwise().minCoeff();
   const Eigen::Vector3d rhi = raw.vertices.rowwise().maxCoeff();
-  const ObjectCloud bottom = load_object(shared_mesh("cereal.stl"), o);
+  const ObjectCloud bottom = load_object(real_mesh("cereal.stl"), o);
   const Eigen::Vector3f lo = bottom.points.rowwise().minCoeff();
   const Eigen::Vector3f hi = bottom.points.rowwise().maxCoeff();
   EXPECT_NEAR(lo.z(), 0.0, 1e-5);  // the box's bottom face is sampled
@@ -654,17 +654,17 @@ TEST(LoadObject, OriginBottomAndCenter) {
   EXPECT_NEAR(lo.x() + hi.x(), 0.0, 1e-3);
   EXPECT_NEAR(lo.y() + hi.y(), 0.0, 1e-3);
   o.origin = ObjectOrigin::kBoundingBoxCenter;
-  const ObjectCloud center = load_object(shared_mesh("cereal.stl"), o);
+  const ObjectCloud center = load_object(real_mesh("cereal.stl"), o);
   EXPECT_LT((center.points.rowwise().maxCoeff() + center.points.rowwise().minCoeff()).norm(), 2e-3);
   // As-is keeps the file's coordinates.
   o.origin = ObjectOrigin::kAsIs;
-  const ObjectCloud asis = load_object(shared_mesh("cereal.stl"), o);
+  const ObjectCloud asis = load_object(real_mesh("cereal.stl"), o);
   EXPECT_NEAR(asis.points.row(2).minCoeff(), rlo.z(), 1e-5);
 }
 
 TEST(LoadObject, PcdCloudIsUsedAsIs) {
   ObjectLoadSummary s;
-  const ObjectCloud teapot = load_object(shared_pcd("teapot.pcd"), {}, &s);
+  const ObjectCloud teapot = load_object(real_cloud("teapot.pcd"), {}, &s);
   EXPECT_EQ(s.format, "pcd");
   EXPECT_EQ(teapot.size(), 67026);
   EXPECT_EQ(s.source_vertices, 67026u);
@@ -675,13 +675,13 @@ TEST(LoadObject, PcdCloudIsUsedAsIs) {
   ObjectLoadOptions o;
   o.fit_to_size = 0.2;
   o.origin = ObjectOrigin::kBoundingBoxBottom;
-  const ObjectCloud fitted = load_object(shared_pcd("teapot.pcd"), o, &s);
+  const ObjectCloud fitted = load_object(real_cloud("teapot.pcd"), o, &s);
   EXPECT_NEAR(extent(fitted.points).maxCoeff(), 0.2, 1e-6);
   EXPECT_NEAR(fitted.points.row(2).minCoeff(), 0.0, 1e-6);
 }
 
 TEST_F(IoTest, SavedObjectCloudLoadsBack) {
-  const ObjectCloud can = load_object(shared_mesh("can.stl"));
+  const ObjectCloud can = load_object(real_mesh("can.stl"));
   for (auto enc : {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
     save_object_cloud(path("can.pcd"), can, enc);
     const ObjectCloud back = load_object(path("can.pcd"));
@@ -925,7 +925,7 @@ TEST_F(IoTest, BadMeshFiles) {
   const std::string unsupported = write("thing.xyzw", "1 2 3\n");
   EXPECT_THAT(expect_error<FormatError>([&] { load_object(unsupported); }, unsupported),
               HasSubstr("unsupported"));
-  const std::string cloud_as_mesh = shared_pcd("teapot.pcd");
+  const std::string cloud_as_mesh = real_cloud("teapot.pcd");
   expect_error<FormatError>([&] { load_mesh(cloud_as_mesh); }, cloud_as_mesh);
 
   fs::create_directory(path("dir.obj"));
@@ -954,7 +954,7 @@ TEST(LoadObject, InvalidOptionsAreOptionsErrors) {
     std::string why;
     EXPECT_FALSE(o.IsValid(&why));
     EXPECT_FALSE(why.empty());
-    EXPECT_THROW(load_object(shared_mesh("jenga.obj"), o), OptionsError);
+    EXPECT_THROW(load_object(real_mesh("jenga.obj"), o), OptionsError);
   };
   bad([](ObjectLoadOptions& o) { o.point_spacing = 0; });
   bad([](ObjectLoadOptions& o) { o.point_spacing = -0.1; });
@@ -968,7 +968,7 @@ TEST(LoadObject, InvalidOptionsAreOptionsErrors) {
   ObjectLoadOptions fine;
   fine.point_spacing = 1e-5;
   try {
-    load_object(shared_mesh("tray.obj"), fine);
+    load_object(real_mesh("tray.obj"), fine);
     ADD_FAILURE() << "no error";
   } catch (const OptionsError& e) {
     EXPECT_THAT(e.what(), HasSubstr("tray.obj"));
@@ -979,7 +979,7 @@ TEST(LoadObject, InvalidOptionsAreOptionsErrors) {
 TEST(LoadObject, BundledExampleObjectsAreClosedKitchenSizedMeshes) {
   for (const char* name : {"box", "can", "bowl"}) {
     SCOPED_TRACE(name);
-    const std::string p = kSource + "/data/objects/" + name + ".obj";
+    const std::string p = source_path(std::string("data/objects/") + name + ".obj");
     ObjectLoadSummary s;
     const ObjectCloud obj = load_object(p, {}, &s);
     EXPECT_TRUE(s.warnings.empty());
@@ -991,9 +991,9 @@ TEST(LoadObject, BundledExampleObjectsAreClosedKitchenSizedMeshes) {
     // Outward-facing triangles enclose a positive volume.
     EXPECT_GT(signed_volume(load_mesh(p)), 0.0);
   }
-  const double can_volume = signed_volume(load_mesh(kSource + "/data/objects/can.obj"));
+  const double can_volume = signed_volume(load_mesh(source_path("data/objects/can.obj")));
   EXPECT_NEAR(can_volume, M_PI * 0.033 * 0.033 * 0.122, 0.01 * can_volume);
-  const double box_volume = signed_volume(load_mesh(kSource + "/data/objects/box.obj"));
+  const double box_volume = signed_volume(load_mesh(source_path("data/objects/box.obj")));
   EXPECT_NEAR(box_volume, 0.16 * 0.10 * 0.06, 1e-9);
 }
 
@@ -1031,7 +1031,7 @@ class SceneToolTest : public IoTest {
 TEST_F(SceneToolTest, ComposesASceneFromTwoObjects) {
   const std::string out = path("scene.pcd");
   std::string err;
-  ASSERT_EQ(run("'" + shared_mesh("jenga.obj") + "' '" + shared_mesh("can.stl") + "' -o '" + out +
+  ASSERT_EQ(run("'" + real_mesh("jenga.obj") + "' '" + real_mesh("can.stl") + "' -o '" + out +
                     "' --fit0 0.1 --pose1 0.2,0,0,0.7071068,0,0,0.7071068 --spacing 0.004",
                 &err),
             0)
@@ -1052,7 +1052,7 @@ TEST_F(SceneToolTest, ComposesASceneFromTwoObjects) {
 
 TEST_F(SceneToolTest, BadInputExitsWithOneAndWritesNothing) {
   const std::string out = path("scene.pcd");
-  const std::string good = "'" + shared_mesh("can.stl") + "'";
+  const std::string good = "'" + real_mesh("can.stl") + "'";
   std::string err;
   // A missing object file.
   EXPECT_EQ(run(good + " '" + path("missing.obj") + "' -o '" + out + "'", &err), 1);
@@ -1069,7 +1069,7 @@ TEST_F(SceneToolTest, BadInputExitsWithOneAndWritesNothing) {
 }
 
 TEST_F(SceneToolTest, UsageErrorsExitWithTwo) {
-  const std::string good = "'" + shared_mesh("can.stl") + "'";
+  const std::string good = "'" + real_mesh("can.stl") + "'";
   const std::string out = path("scene.pcd");
   EXPECT_EQ(run(good + " -o '" + out + "'"), 2);                          // one object
   EXPECT_EQ(run(good + " " + good), 2);                                   // no output
@@ -1081,8 +1081,6 @@ TEST_F(SceneToolTest, UsageErrorsExitWithTwo) {
   std::string err;
   EXPECT_EQ(run("--help", &err), 0);
 }
-#else
-TEST(SceneTool, NotBuilt) { GTEST_SKIP() << "spatialrel_scene is not built (SPATIALREL_BUILD_APPS=OFF)"; }
 #endif
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "spatialrel/evaluation.hpp"
 #include "spatialrel/model_file.hpp"
 #include "spatialrel/synth.hpp"
+#include "support/fixtures.hpp"
 
 namespace spatialrel {
 namespace {
@@ -20,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(DefaultModel, RetrievesRelationsOnScenesItNeverSaw) {
-  const ModelFile model = load_model(SPATIALREL_SOURCE_DIR "/data/models/default.srm");
+  const ModelFile model = load_model(testing::source_path("data/models/default.srm"));
   const int resolution = model.network.architecture().resolution;
   ASSERT_EQ(model.settings.at("projection.resolution"), std::to_string(resolution));
   EXPECT_GT(model.training.iterations, 0u);

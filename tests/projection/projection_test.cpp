@@ -13,6 +13,7 @@
 #include "projection/projection_test_util.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/projection.hpp"
+#include "support/fixtures.hpp"
 
 namespace spatialrel {
 namespace {
@@ -30,7 +31,7 @@ struct GoldenCase {
 };
 
 GoldenCase load_golden(const std::string& name) {
-  const std::string dir = std::string(SPATIALREL_SHARED_DIR) + "/golden/projection/" + name;
+  const std::string dir = spatialrel::testing::source_path("tests/fixtures/golden/projection/" + name);
   std::ifstream pts(dir + "/points.txt");
   if (!pts) throw std::runtime_error("missing golden fixture " + dir + "/points.txt");
   std::vector<Eigen::Vector3f> objects[2];

@@ -7,17 +7,17 @@
 
 #include "spatialrel/io.hpp"
 #include "spatialrel/relation.hpp"
+#include "support/fixtures.hpp"
 #include "synth/placement.hpp"
 
 namespace spatialrel::synth {
 namespace {
 
-const std::string kMeshes = std::string(SPATIALREL_SHARED_DIR) + "/data/objects/mesh/";
 
 // A mesh file as an object: scaled so that its largest side is `fit` (0: as
 // is, metres), origin at its bounding-box centre.
 ObjectModel real_object(const std::string& name, const std::string& file, double fit = 0.0) {
-  TriangleMesh mesh = load_mesh(kMeshes + file);
+  TriangleMesh mesh = load_mesh(spatialrel::testing::real_mesh(file));
   const Eigen::Vector3d lo = mesh.vertices.rowwise().minCoeff(), hi = mesh.vertices.rowwise().maxCoeff();
   const double scale = fit > 0 ? fit / (hi - lo).maxCoeff() : 1.0;
   mesh.vertices = (mesh.vertices.colwise() - (lo + hi) / 2) * scale;
