@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libpcl-dev libopencv-dev libassimp-dev libcgal-dev
   libceres-dev libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev libcli11-dev
 )
 
 missing=()
