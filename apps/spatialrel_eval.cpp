@@ -111,16 +111,13 @@ int run(spatialrel::cli::Args& args) {
   for (std::size_t s = 0; s < splits.size(); ++s) {
     const int k = splits[s];
     const ModelFile model = load_model(model_for(model_pattern, k));
-    ProjectionOptions po;
-    po.resolution = model.network.architecture().resolution;
-    const Projector projector(po);
     std::vector<int> test;
     if (all_scenes) {
       for (std::size_t i = 0; i < dataset.scenes.size(); ++i) test.push_back(static_cast<int>(i));
     } else {
       test = dataset.splits[static_cast<std::size_t>(k - 1)].test;
     }
-    const SplitEvaluation e = evaluate_scenes(dataset, test, model.network, projector);
+    const SplitEvaluation e = evaluate_scenes(dataset, test, model);  // its own projection
     l3.push_back(100 * e.learned.three_of_five);
     l5.push_back(100 * e.learned.five_of_five);
     b3.push_back(100 * e.baseline.three_of_five);

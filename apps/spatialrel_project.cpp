@@ -72,14 +72,14 @@ int run(spatialrel::cli::Args& args) {
 
   const Scene target = load_scene(*target_path);
   const Projection goal = projector.project(target);
-  std::vector<float> dL_dU(projector.image_size());
+  Eigen::VectorXf dL_dU(static_cast<Eigen::Index>(projector.image_size()));
   double loss = 0;
-  for (std::size_t k = 0; k < dL_dU.size(); ++k) {
+  for (Eigen::Index k = 0; k < dL_dU.size(); ++k) {
     dL_dU[k] = projection.images()[k] - goal.images()[k];
     loss += 0.5 * double(dL_dU[k]) * dL_dU[k];
   }
-  const ImageAxisGradients g = projector.image_axis_gradients(projection, dL_dU.data());
-  const ProjectionGradient pose = projector.backward(scene, projection, dL_dU.data());
+  const ImageAxisGradients g = projector.image_axis_gradients(projection, dL_dU);
+  const ProjectionGradient pose = projector.backward(scene, projection, dL_dU);
   using Kind = FigureRow::Kind;
   const std::vector<FigureRow> rows = {
       {Kind::kProjection, "scene", projection.images(), 0},

@@ -67,12 +67,12 @@ void BM_ProjectBackward(benchmark::State& state) {
   o.differentiate_normalization = state.range(1) != 0;
   const Projector projector(o);
   const Projection p = projector.project(scene);
-  std::vector<float> grad(projector.image_size());
+  Eigen::VectorXf grad(static_cast<Eigen::Index>(projector.image_size()));
   std::mt19937 rng(3);
   std::normal_distribution<float> n(0.0f, 1.0f);
   for (float& g : grad) g = n(rng);
   for (auto _ : state) {
-    auto g = projector.backward(scene, p, grad.data());
+    auto g = projector.backward(scene, p, grad);
     benchmark::DoNotOptimize(g.translation[0].data());
   }
   state.counters["points"] = 2.0 * state.range(0);

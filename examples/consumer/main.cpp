@@ -27,9 +27,9 @@ int main() {
   int occupied = 0;
   for (float v : projection.images()) occupied += v > 0;
   // dL/dU = 1 on every pixel of the top view of object 1.
-  std::vector<float> grad(projector.image_size(), 0.0f);
+  Eigen::VectorXf grad = Eigen::VectorXf::Zero(static_cast<Eigen::Index>(projector.image_size()));
   for (int k = 0; k < 100 * 100; ++k) grad[100 * 100 + k] = 1.0f;
-  const spatialrel::ProjectionGradient g = projector.backward(scene, projection, grad.data());
+  const spatialrel::ProjectionGradient g = projector.backward(scene, projection, grad);
   std::cout << "occupied pixels " << occupied << ", dL/dt1 = " << g.translation[1].transpose()
             << "\n";
   // Raising the box makes it nearer in the top view (smaller value): dL/dz < 0.

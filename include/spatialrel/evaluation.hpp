@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "spatialrel/dataset.hpp"
+#include "spatialrel/model_file.hpp"
 #include "spatialrel/network.hpp"
 #include "spatialrel/projection.hpp"
 
@@ -54,5 +55,9 @@ struct SplitEvaluation {
 // learned metric and the baseline on them.
 SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& test,
                                 const Network& network, const Projector& projector);
+// The same with the model's own projection settings (ModelFile::projection),
+// the way a model is meant to be evaluated.
+SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& test,
+                                const ModelFile& model);
 
 }  // namespace spatialrel

@@ -1,14 +1,19 @@
 // Model files: a trained metric network with everything needed to use it or
 // to resume its training.
 //
-// Format (version 1, all numbers little-endian):
+// Format (version 2, all numbers little-endian):
 //   "SRNETMDL" magic (8 bytes), u32 format version, u32 reserved (0),
 //   u64 payload size, payload, u64 FNV-1a-64 checksum of all bytes before it.
 //   The payload holds, in order: the architecture (resolution, views,
-//   channels, input normalisation, both layer lists), a key/value block of
-//   settings (strings; e.g. the projection options the network was trained
-//   with), the training metadata, the moving distance mean, the weights
-//   (float32) and, optionally, the optimiser's options and state.
+//   channels, input normalisation, both layer lists), the projection options
+//   the network was trained with (typed: depth bias, extent quantum, the
+//   gradient kernel and its settings, empty threshold, image-axis gain,
+//   whether the normalisation is differentiated), a key/value block of
+//   free-form settings (strings), the training metadata, the moving distance
+//   mean, the weights (float32) and, optionally, the optimiser's options and
+//   state. Version 1 files (no typed projection block; the projection's
+//   depth bias and extent quantum as the settings "projection.depth_bias" and
+//   "projection.extent_quantum") are still read.
 // Loading checks the magic, the version, the sizes (before allocating), the
 // checksum, the architecture and that the weights fit it; any failure
 // raises FormatError (IoError for an unreadable file) naming the file.
@@ -21,6 +26,7 @@
 
 #include "spatialrel/network.hpp"
 #include "spatialrel/optimizer.hpp"
+#include "spatialrel/projection.hpp"
 
 namespace spatialrel {
 
@@ -31,18 +37,24 @@ struct TrainingMetadata {
 };
 
 struct ModelFile {
-  static constexpr std::uint32_t kFormatVersion = 1;
+  static constexpr std::uint32_t kFormatVersion = 2;
 
   Network network;
-  // Key/value settings, e.g. "projection.resolution" -> "100". Keys and
+  // Free-form key/value settings, e.g. "training.loss" -> "softmax". Keys and
   // values are arbitrary strings (at most 1 MiB each).
   std::map<std::string, std::string> settings;
   TrainingMetadata training;
   std::optional<Optimizer> optimizer;
+  // The projection the network was trained with. Evaluation and imitation
+  // project with these settings (the imitator may change only the backward
+  // pass's: kernel, image-axis gain, normalisation); its resolution must be
+  // the network's (save_model checks).
+  ProjectionOptions projection;
 };
 
 // Writes through a temporary file renamed over `path` (never a half-written
-// file). Throws IoError.
+// file). Throws IoError, DataError when the projection options are invalid or
+// their resolution differs from the network's.
 void save_model(const std::string& path, const ModelFile& model);
 
 // Throws IoError / FormatError with what() = "path: problem".

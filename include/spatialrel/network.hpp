@@ -20,6 +20,8 @@
 
 #include <Eigen/Core>
 
+#include "spatialrel/projection.hpp"
+
 namespace spatialrel {
 
 // One entry of an architecture's layer list.
@@ -180,6 +182,10 @@ class Network {
   // The same, keeping the activations in `tape` for input_gradient(). A
   // tape reused over calls (one per thread) keeps its memory.
   Eigen::MatrixXf embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes, ForwardTape* tape) const;
+  // The embedding of one projected scene (Projector::project), keeping the
+  // activations in `tape` when it is not null. Throws DataError unless the
+  // projection has the network's resolution and 6 channels (3 views x 2).
+  Eigen::VectorXf embed(const Projection& projection, ForwardTape* tape = nullptr) const;
   // dL/d(raw scenes) (input_size() x N) from dL/d(embeddings) of the tape's
   // pass. Computes no weight gradients (the imitator's entry point).
   Eigen::MatrixXf input_gradient(const ForwardTape& tape,

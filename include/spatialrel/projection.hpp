@@ -125,6 +125,7 @@ class Projection {
   std::array<Eigen::Index, 3> argmax_{};
   Eigen::Matrix3Xf world_points_;
   std::array<Eigen::Index, 2> object_sizes_{};
+  std::array<Pose, 2> poses_;  // of the projected scene, checked by backward()
   // [channel][pixel]: index of the point that won the z-buffer, -1 if empty.
   // The pixel of every point is recomputed in backward(), not stored.
   std::vector<std::int32_t> winner_;
@@ -167,15 +168,21 @@ class Projector {
   // out + k * image_size().
   void project_batch(const std::vector<Scene>& scenes, float* out) const;
 
-  // The image-axis gradients of dL/dU (image_size() floats), masked at the
-  // empty pixels of `projection`.
-  ImageAxisGradients image_axis_gradients(const Projection& projection, const float* dL_dU) const;
+  // The image-axis gradients of dL/dU, masked at the empty pixels of
+  // `projection`. dL_dU has image_size() values in the layout of the images,
+  // e.g. a column of Network::input_gradient. Throws DataError when its size
+  // or the projection's resolution differs from this projector's.
+  ImageAxisGradients image_axis_gradients(const Projection& projection,
+                                          const Eigen::Ref<const Eigen::VectorXf>& dL_dU) const;
   // Full backward pass to the points and the poses of `scene`, which must be
-  // the scene `projection` was made from.
+  // the scene `projection` was made from (same point counts and poses;
+  // DataError otherwise, as for a gradient of the wrong size).
   ProjectionGradient backward(const Scene& scene, const Projection& projection,
-                              const float* dL_dU) const;
+                              const Eigen::Ref<const Eigen::VectorXf>& dL_dU) const;
 
  private:
+  void check_image_gradient(const Projection& projection,
+                            const Eigen::Ref<const Eigen::VectorXf>& dL_dU) const;
   ProjectionOptions options_;
   Eigen::MatrixXf kernel_x_;  // correlation kernel for d/d(image x)
 };

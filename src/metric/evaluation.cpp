@@ -170,4 +170,9 @@ SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& 
   return e;
 }
 
+SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& test,
+                                const ModelFile& model) {
+  return evaluate_scenes(dataset, test, model.network, Projector(model.projection));
+}
+
 }  // namespace spatialrel

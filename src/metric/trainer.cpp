@@ -175,13 +175,9 @@ ModelFile make_training_model(const TrainingOptions& options,
                        ") differs from the projection's (" +
                        std::to_string(options.projection.resolution) + ")");
   }
-  ModelFile model{Network(architecture, options.seed), {}, {}, std::nullopt};
+  ModelFile model{Network(architecture, options.seed), {}, {}, std::nullopt, options.projection};
   model.optimizer.emplace(options.optimizer, model.network.parameter_count());
   model.training.seed = options.seed;
-  const ProjectionOptions& p = options.projection;
-  model.settings["projection.resolution"] = std::to_string(p.resolution);
-  model.settings["projection.depth_bias"] = std::to_string(p.depth_bias);
-  model.settings["projection.extent_quantum"] = std::to_string(p.extent_quantum);
   return model;
 }
 
@@ -230,6 +226,16 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
     throw OptionsError("the model takes " + std::to_string(model->network.architecture().resolution) +
                        " px views but the projection makes " +
                        std::to_string(options.projection.resolution));
+  }
+  // The weights were learnt on the model's projection: continuing with other
+  // forward settings would train a different function.
+  if (model->projection.depth_bias != options.projection.depth_bias ||
+      model->projection.extent_quantum != options.projection.extent_quantum) {
+    throw OptionsError("the model was trained with depth bias " +
+                       std::to_string(model->projection.depth_bias) + " and extent quantum " +
+                       std::to_string(model->projection.extent_quantum) +
+                       ", the options project with " + std::to_string(options.projection.depth_bias) +
+                       " and " + std::to_string(options.projection.extent_quantum));
   }
   index_labels(dataset, scenes);  // fails early when no triplet can be formed
   if (!model->optimizer) model->optimizer.emplace(options.optimizer, model->network.parameter_count());

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
+#include <type_traits>
 
 #include "core/atomic_file.hpp"
 #include "nn/plan.hpp"
@@ -149,11 +151,81 @@ std::vector<LayerSpec> read_layers(Reader& r) {
   return layers;
 }
 
+// The projection block of version 2. The resolution is the architecture's
+// and is not stored twice.
+void write_projection(Writer& w, const ProjectionOptions& p) {
+  w.f64(p.depth_bias);
+  w.f64(p.extent_quantum);
+  w.u32(static_cast<std::uint32_t>(p.gradient_kernel));
+  w.i32(p.gradient_kernel_size);
+  w.f64(p.empty_threshold);
+  w.f64(p.image_axis_gain);
+  w.u8(p.differentiate_normalization ? 1 : 0);
+}
+
+ProjectionOptions read_projection(Reader& r, int resolution) {
+  ProjectionOptions p;
+  p.resolution = resolution;
+  p.depth_bias = static_cast<float>(r.f64("projection depth bias"));
+  p.extent_quantum = r.f64("projection extent quantum");
+  const std::uint32_t kernel = r.u32("projection gradient kernel");
+  if (kernel > static_cast<std::uint32_t>(GradientKernel::kSobel))
+    r.fail("unknown gradient kernel " + std::to_string(kernel));
+  p.gradient_kernel = static_cast<GradientKernel>(kernel);
+  p.gradient_kernel_size = r.i32("projection gradient kernel size");
+  p.empty_threshold = static_cast<float>(r.f64("projection empty threshold"));
+  p.image_axis_gain = static_cast<float>(r.f64("projection image-axis gain"));
+  const std::uint8_t differentiate = r.u8("projection normalisation flag");
+  if (differentiate > 1) r.fail("invalid projection normalisation flag");
+  p.differentiate_normalization = differentiate == 1;
+  std::string why;
+  if (!p.IsValid(&why)) r.fail("invalid projection options: " + why);
+  return p;
+}
+
+// Version 1 kept the projection's forward settings as strings.
+ProjectionOptions projection_from_v1_settings(const Reader& r, int resolution,
+                                              std::map<std::string, std::string>* settings) {
+  ProjectionOptions p;
+  p.resolution = resolution;
+  auto take = [&](const char* key, auto* value) {
+    const auto it = settings->find(key);
+    if (it == settings->end()) return;
+    try {
+      std::size_t used = 0;
+      const double v = std::stod(it->second, &used);
+      if (used != it->second.size()) throw std::invalid_argument(key);
+      *value = static_cast<std::remove_pointer_t<decltype(value)>>(v);
+    } catch (const std::exception&) {
+      r.fail(std::string("setting ") + key + " is not a number: '" + it->second.substr(0, 40) + "'");
+    }
+    settings->erase(it);
+  };
+  take("projection.depth_bias", &p.depth_bias);
+  take("projection.extent_quantum", &p.extent_quantum);
+  const auto res = settings->find("projection.resolution");
+  if (res != settings->end()) {
+    if (res->second != std::to_string(resolution))
+      r.fail("setting projection.resolution = " + res->second.substr(0, 40) +
+             " differs from the network's resolution " + std::to_string(resolution));
+    settings->erase(res);
+  }
+  std::string why;
+  if (!p.IsValid(&why)) r.fail("invalid projection settings: " + why);
+  return p;
+}
+
 }  // namespace
 
 void save_model(const std::string& path, const ModelFile& m) {
   Writer w;
   const NetworkArchitecture& a = m.network.architecture();
+  std::string why;
+  if (!m.projection.IsValid(&why)) throw DataError(path, "projection options: " + why);
+  if (m.projection.resolution != a.resolution) {
+    throw DataError(path, "the projection's resolution (" + std::to_string(m.projection.resolution) +
+                              ") differs from the network's (" + std::to_string(a.resolution) + ")");
+  }
   w.i32(a.resolution);
   w.i32(a.views);
   w.i32(a.channels_per_view);
@@ -161,6 +233,7 @@ void save_model(const std::string& path, const ModelFile& m) {
   w.f64(a.input_offset);
   write_layers(w, a.view_layers);
   write_layers(w, a.fusion_layers);
+  write_projection(w, m.projection);
   w.u32(static_cast<std::uint32_t>(m.settings.size()));
   for (const auto& [k, v] : m.settings) {
     if (k.size() > kMaxString || v.size() > kMaxString)
@@ -209,9 +282,9 @@ ModelFile load_model(const std::string& path) {
     throw FormatError(path, "not a spatialrel model file (bad magic)");
   Reader header(path, bytes.data() + 8, kHeaderBytes - 8);
   const std::uint32_t version = header.u32("version");
-  if (version != ModelFile::kFormatVersion) {
+  if (version < 1 || version > ModelFile::kFormatVersion) {
     throw FormatError(path, "unsupported model format version " + std::to_string(version) +
-                                " (this build reads version " +
+                                " (this build reads versions 1 to " +
                                 std::to_string(ModelFile::kFormatVersion) + ")");
   }
   header.u32("reserved");
@@ -240,6 +313,8 @@ ModelFile load_model(const std::string& path) {
   std::string why;
   nn::Plan plan;
   if (!nn::compile_plan(a, &plan, &why)) r.fail("invalid architecture: " + why);
+  ProjectionOptions projection;
+  if (version >= 2) projection = read_projection(r, a.resolution);
 
   std::map<std::string, std::string> settings;
   const std::uint32_t n_settings = r.u32("settings count");
@@ -248,6 +323,7 @@ ModelFile load_model(const std::string& path) {
     std::string k = r.str("setting key");
     settings[k] = r.str("setting value");
   }
+  if (version == 1) projection = projection_from_v1_settings(r, a.resolution, &settings);
   TrainingMetadata training;
   training.dataset = r.str("dataset name");
   training.iterations = r.u64("iterations");
@@ -261,7 +337,7 @@ ModelFile load_model(const std::string& path) {
            " weights stored, the architecture needs " + std::to_string(plan.parameters));
   }
   if (!params.allFinite()) r.fail("non-finite weight");
-  ModelFile m{Network(a, 0), std::move(settings), std::move(training), std::nullopt};
+  ModelFile m{Network(a, 0), std::move(settings), std::move(training), std::nullopt, projection};
   m.network.set_parameters(params);
   m.network.set_distance_mean(mean, updates);
   const std::uint8_t has_optimizer = r.u8("optimizer flag");

@@ -66,6 +66,17 @@ Eigen::MatrixXf Network::embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes,
   return impl_->engine.forward(scenes, &tape->impl_->tape, nullptr);
 }
 
+Eigen::VectorXf Network::embed(const Projection& projection, ForwardTape* tape) const {
+  const NetworkArchitecture& a = architecture();
+  if (projection.resolution() != a.resolution || a.input_channels() != Projection::kChannels) {
+    throw DataError("the projection is " + std::to_string(projection.resolution()) + " px with " +
+                    std::to_string(Projection::kChannels) + " channels, the network takes " +
+                    std::to_string(a.resolution) + " px with " + std::to_string(a.input_channels()));
+  }
+  const Eigen::Map<const Eigen::VectorXf> images(projection.images().data(), a.input_size());
+  return embed(images, tape).col(0);
+}
+
 Eigen::MatrixXf Network::input_gradient(const ForwardTape& tape,
                                         const Eigen::Ref<const Eigen::MatrixXf>& dembeddings) const {
   if (tape.impl_->network != impl_.get() || tape.impl_->tape.arenas == nullptr) {

@@ -221,6 +221,7 @@ Projection Projector::project(const Scene& scene) const {
   Projection p;
   p.resolution_ = options_.resolution;
   p.world_points_ = gather_world_points(scene, &p.object_sizes_);
+  p.poses_ = scene.poses;
   const Normalization n = normalize(p.world_points_, options_);
   p.scale_ = n.scale;
   p.shift_ = n.shift;
@@ -263,10 +264,22 @@ void Projector::project_batch(const std::vector<Scene>& scenes, float* out) cons
   }
 }
 
+void Projector::check_image_gradient(const Projection& projection,
+                                     const Eigen::Ref<const Eigen::VectorXf>& dL_dU) const {
+  if (projection.resolution() != options_.resolution) {
+    throw DataError("the projection is " + std::to_string(projection.resolution()) + " px, this projector's " +
+                    std::to_string(options_.resolution) + " px");
+  }
+  if (static_cast<std::size_t>(dL_dU.size()) != image_size()) {
+    throw DataError("the image gradient has " + std::to_string(dL_dU.size()) + " values, the projection " +
+                    std::to_string(image_size()) + " (6 x " + std::to_string(options_.resolution) + " x " +
+                    std::to_string(options_.resolution) + ")");
+  }
+}
+
 ImageAxisGradients Projector::image_axis_gradients(const Projection& projection,
-                                                   const float* dL_dU) const {
-  SPATIALREL_CHECK(projection.resolution() == options_.resolution,
-                   "projection was made with another resolution");
+                                                   const Eigen::Ref<const Eigen::VectorXf>& dL_dU) const {
+  check_image_gradient(projection, dL_dU);
   const int H = options_.resolution;
   const std::size_t plane = static_cast<std::size_t>(H) * H;
   ImageAxisGradients g;
@@ -279,7 +292,7 @@ ImageAxisGradients Projector::image_axis_gradients(const Projection& projection,
   for (int ch = 0; ch < 6; ++ch) {
     // filter2D is a correlation with zero padding (SAME), like the
     // reference's depthwise_conv2d.
-    const cv::Mat grad(H, H, CV_32F, const_cast<float*>(dL_dU + ch * plane));
+    const cv::Mat grad(H, H, CV_32F, const_cast<float*>(dL_dU.data() + ch * plane));
     cv::Mat gx(H, H, CV_32F, g.along_x.data() + ch * plane);
     cv::Mat gy(H, H, CV_32F, g.along_y.data() + ch * plane);
     cv::filter2D(grad, gx, CV_32F, kx, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
@@ -300,11 +313,19 @@ ImageAxisGradients Projector::image_axis_gradients(const Projection& projection,
 }
 
 ProjectionGradient Projector::backward(const Scene& scene, const Projection& projection,
-                                       const float* dL_dU) const {
+                                       const Eigen::Ref<const Eigen::VectorXf>& dL_dU) const {
   const Eigen::Index total = projection.world_points_.cols();
-  SPATIALREL_CHECK(scene.objects[0].points.cols() == projection.object_sizes_[0] &&
-                       scene.objects[1].points.cols() == projection.object_sizes_[1],
-                   "backward() needs the scene the projection was made from");
+  check_image_gradient(projection, dL_dU);
+  for (int i = 0; i < 2; ++i) {
+    // The pose Jacobians are taken at scene.poses: they must be the poses the
+    // tape's points were transformed with.
+    if (scene.objects[i].points.cols() != projection.object_sizes_[i] ||
+        scene.poses[i].translation != projection.poses_[i].translation ||
+        scene.poses[i].rotation != projection.poses_[i].rotation) {
+      throw DataError("backward() needs the scene the projection was made from (object " +
+                      std::to_string(i) + " differs)");
+    }
+  }
   const int H = options_.resolution;
   const std::size_t plane = static_cast<std::size_t>(H) * H;
   const ImageAxisGradients axis_grad = image_axis_gradients(projection, dL_dU);
@@ -342,7 +363,7 @@ ProjectionGradient Projector::backward(const Scene& scene, const Projection& pro
     const float sd = axis_sign(va.depth);
     for (std::size_t k = 2 * v * plane; k < 2 * (v + 1) * plane; ++k) {
       const std::int32_t w = projection.winner_[k];
-      if (w >= 0) g_scaled(va.depth.axis, w) += sd * dL_dU[k];
+      if (w >= 0) g_scaled(va.depth.axis, w) += sd * dL_dU[static_cast<Eigen::Index>(k)];
     }
   }
 

@@ -23,7 +23,9 @@ namespace fs = std::filesystem;
 TEST(DefaultModel, RetrievesRelationsOnScenesItNeverSaw) {
   const ModelFile model = load_model(testing::source_path("data/models/default.srm"));
   const int resolution = model.network.architecture().resolution;
-  ASSERT_EQ(model.settings.at("projection.resolution"), std::to_string(resolution));
+  ASSERT_EQ(model.projection.resolution, resolution);
+  EXPECT_EQ(model.projection.depth_bias, 100.0f);
+  EXPECT_EQ(model.settings.count("projection.resolution"), 0u);  // read into the typed field
   EXPECT_GT(model.training.iterations, 0u);
 
   const fs::path dir = fs::path(::testing::TempDir()) / ("default_model_" + std::to_string(::getpid()));

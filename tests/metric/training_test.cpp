@@ -225,6 +225,34 @@ TEST(Evaluation, BaselineSeparatesOnTopFromNextTo) {
   EXPECT_DOUBLE_EQ(again.three_of_five, e.learned.three_of_five);
 }
 
+TEST(Evaluation, AModelIsEvaluatedWithTheProjectionItWasTrainedWith) {
+  const Dataset d = tiny_dataset();
+  TrainingOptions o = small_options(1);
+  o.projection.depth_bias = 40.0f;  // not the default 100
+  o.projection.extent_quantum = 0.0;
+  const fs::path file = fs::path(::testing::TempDir()) / "projection_settings.srm";
+  save_model(file.string(), make_training_model(o, small_architecture()));
+  const ModelFile m = load_model(file.string());
+  fs::remove(file);
+  EXPECT_EQ(m.projection.depth_bias, 40.0f);
+  EXPECT_EQ(m.projection.extent_quantum, 0.0);
+  std::vector<int> all(16);
+  for (int i = 0; i < 16; ++i) all[i] = i;
+  const SplitEvaluation own = evaluate_scenes(d, all, m);
+  const SplitEvaluation trained = evaluate_scenes(d, all, m.network, Projector(o.projection));
+  ProjectionOptions defaults;
+  defaults.resolution = o.projection.resolution;
+  const SplitEvaluation other = evaluate_scenes(d, all, m.network, Projector(defaults));
+  EXPECT_TRUE((own.embeddings.array() == trained.embeddings.array()).all());
+  EXPECT_GT((own.embeddings - other.embeddings).norm(), 1e-3 * own.embeddings.norm());
+  // Resuming with another forward projection would train another function.
+  ModelFile resumed = m;
+  TrainingOptions changed = o;
+  changed.iterations = 2;
+  changed.projection.depth_bias = 100.0f;
+  EXPECT_THROW(train(d, d.splits[0].train, changed, &resumed), OptionsError);
+}
+
 TEST(Evaluation, BaselineFeaturesIgnoreObjectOrder) {
   const Dataset d = tiny_dataset();
   Scene s = d.make_scene(2);

@@ -63,9 +63,19 @@ class nn_ModelFile : public ::testing::Test {
   }
 
   ModelFile sample() const {
-    ModelFile m{Network(tiny(), 3), {}, {}, std::nullopt};
-    m.settings["projection.resolution"] = "8";
-    m.settings["projection.sobel_kernel"] = "5";
+    ModelFile m{Network(tiny(), 3), {}, {}, std::nullopt, {}};
+    m.settings["training.loss"] = "softmax";
+    m.settings["note"] = "free-form";
+    // Every projection field away from its default, so the round trip shows
+    // each one is stored.
+    m.projection.resolution = tiny().resolution;
+    m.projection.depth_bias = 50.0f;
+    m.projection.extent_quantum = 0.0;
+    m.projection.gradient_kernel = GradientKernel::kSobel;
+    m.projection.gradient_kernel_size = 3;
+    m.projection.empty_threshold = 0.25f;
+    m.projection.image_axis_gain = 10.0f;
+    m.projection.differentiate_normalization = true;
     m.training = {"toy", 17, 99};
     m.network.set_distance_mean(0.75, 17);
     OptimizerOptions o;
@@ -101,6 +111,14 @@ TEST_F(nn_ModelFile, RoundTripKeepsEverything) {
   EXPECT_EQ(l.network.architecture(), tiny());
   EXPECT_EQ(l.network.parameters(), m.network.parameters());
   EXPECT_EQ(l.settings, m.settings);
+  EXPECT_EQ(l.projection.resolution, tiny().resolution);
+  EXPECT_EQ(l.projection.depth_bias, 50.0f);
+  EXPECT_EQ(l.projection.extent_quantum, 0.0);
+  EXPECT_EQ(l.projection.gradient_kernel, GradientKernel::kSobel);
+  EXPECT_EQ(l.projection.gradient_kernel_size, 3);
+  EXPECT_EQ(l.projection.empty_threshold, 0.25f);
+  EXPECT_EQ(l.projection.image_axis_gain, 10.0f);
+  EXPECT_TRUE(l.projection.differentiate_normalization);
   EXPECT_EQ(l.training.dataset, "toy");
   EXPECT_EQ(l.training.iterations, 17u);
   EXPECT_EQ(l.training.seed, 99u);
@@ -129,7 +147,8 @@ TEST_F(nn_ModelFile, TrainingResumesExactly) {
   Optimizer so(oo, straight.parameter_count());
   run(&straight, &so, 0, 6);
 
-  ModelFile m{Network(tiny(), 4), {}, {}, std::nullopt};
+  ModelFile m{Network(tiny(), 4), {}, {}, std::nullopt, {}};
+  m.projection.resolution = tiny().resolution;
   m.optimizer.emplace(oo, straight.parameter_count());
   run(&m.network, &*m.optimizer, 0, 3);
   save_model(path("half.srnet"), m);
@@ -211,6 +230,31 @@ TEST_F(nn_ModelFile, HugeCountsAreCaughtBeforeAllocating) {
   reseal(&bytes);
   write(path("h.srnet"), bytes);
   expect_error<FormatError>(path("h.srnet"), "layer count");
+}
+
+TEST_F(nn_ModelFile, ProjectionBlockIsValidated) {
+  ModelFile m = sample();
+  m.projection.resolution = tiny().resolution + 1;
+  try {
+    save_model(path("r.srnet"), m);
+    FAIL() << "a projection of another resolution than the network's was saved";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("resolution"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(path("r.srnet")));
+  // An unknown gradient kernel in the stored block: the u32 after the depth
+  // bias and extent quantum, which follow the two layer lists.
+  save_model(path("m.srnet"), sample());
+  std::string bytes = read(path("m.srnet"));
+  const NetworkArchitecture a = tiny();
+  const std::size_t layers_at = 24 + 3 * 4 + 2 * 8;
+  const std::size_t kernel_at = layers_at + 4 + a.view_layers.size() * 20 + 4 +
+                                a.fusion_layers.size() * 20 + 2 * 8;
+  ASSERT_EQ(bytes[kernel_at], static_cast<char>(GradientKernel::kSobel));
+  bytes[kernel_at] = 9;
+  reseal(&bytes);
+  write(path("k.srnet"), bytes);
+  expect_error<FormatError>(path("k.srnet"), "unknown gradient kernel 9");
 }
 
 TEST_F(nn_ModelFile, SavingIntoAMissingFolderIsAnIoError) {

@@ -18,6 +18,7 @@
 namespace spatialrel {
 namespace {
 
+using testing::as_vector;
 using testing::box_surface;
 using testing::scene_from_world;
 
@@ -42,7 +43,7 @@ Eigen::Vector3d translation_descent(const Projector& projector, const Scene& sce
   const std::vector<float> goal = projector.project(target).images();
   const Projection p = projector.project(scene);
   const std::vector<float> g = ssd_gradient(p, goal);
-  return -projector.backward(scene, p, g.data()).translation[object];
+  return -projector.backward(scene, p, as_vector(g)).translation[object];
 }
 
 // Object `mover` is a 0.3 x 0.2 x 0.15 box inside the hollow frame of a
@@ -164,7 +165,7 @@ Eigen::Vector3d rotation_descent(const Projector& projector, const Scene& scene,
   const std::vector<float> goal = projector.project(target).images();
   const Projection p = projector.project(scene);
   const std::vector<float> g = ssd_gradient(p, goal);
-  const Eigen::Vector4d dq = projector.backward(scene, p, g.data()).rotation[object];
+  const Eigen::Vector4d dq = projector.backward(scene, p, as_vector(g)).rotation[object];
   return -0.5 * dq.tail<3>();
 }
 
@@ -196,7 +197,7 @@ TEST(ProjectionGradient, DepthAxisPathMatchesFiniteDifferences) {
     const std::size_t plane = 100 * 100;
     std::vector<float> g(p.images().size(), 0.0f);
     std::fill(g.begin() + channel * plane, g.begin() + (channel + 1) * plane, 0.5f);
-    const Eigen::Vector3d analytic = projector.backward(scene, p, g.data()).translation[1];
+    const Eigen::Vector3d analytic = projector.backward(scene, p, as_vector(g)).translation[1];
     auto loss = [&](const Scene& s) {
       const Projection q = projector.project(s);
       double sum = 0;
@@ -236,12 +237,12 @@ TEST(ProjectionGradient, ImageAxisKernelSignsAndEmptyPixelMask) {
   std::vector<float> g(p.images().size(), 0.0f);
   const std::size_t plane = 100 * 100;
   g[1 * plane + r * 100 + (c + 1)] = 1.0f;
-  const ImageAxisGradients ig = projector.image_axis_gradients(p, g.data());
+  const ImageAxisGradients ig = projector.image_axis_gradients(p, as_vector(g));
   EXPECT_FLOAT_EQ(ig.along_x[1 * plane + r * 100 + c], 1.0f);   // dx = +1: 1 / 1
   EXPECT_FLOAT_EQ(ig.along_y[1 * plane + r * 100 + c], 0.0f);   // same row
   g.assign(g.size(), 0.0f);
   g[1 * plane + (r + 1) * 100 + c] = 1.0f;
-  const ImageAxisGradients iy = projector.image_axis_gradients(p, g.data());
+  const ImageAxisGradients iy = projector.image_axis_gradients(p, as_vector(g));
   EXPECT_FLOAT_EQ(iy.along_y[1 * plane + r * 100 + c], 1.0f);
   // Empty pixels get nothing, even next to the impulse.
   for (std::size_t k = 0; k < ig.along_x.size(); ++k) {
@@ -262,7 +263,7 @@ TEST(ProjectionGradient, PointGradientsChainToThePose) {
   Scene target = s;
   target.poses[0].translation += Eigen::Vector3d(0.03, -0.02, 0.01);
   const std::vector<float> g = ssd_gradient(p, projector.project(target).images());
-  const ProjectionGradient grad = projector.backward(s, p, g.data());
+  const ProjectionGradient grad = projector.backward(s, p, as_vector(g));
   Eigen::Vector3d dt = Eigen::Vector3d::Zero();
   Eigen::Vector4d dq = Eigen::Vector4d::Zero();
   for (Eigen::Index i = 0; i < s.objects[0].size(); ++i) {

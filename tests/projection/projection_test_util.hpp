@@ -13,6 +13,12 @@
 
 namespace spatialrel::testing {
 
+// A std::vector of image values as the Eigen vector Projector::backward takes.
+inline Eigen::Map<const Eigen::VectorXf> as_vector(const std::vector<float>& v) {
+  return Eigen::Map<const Eigen::VectorXf>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+
 // Points of a solid axis-aligned box on a regular grid of `step`.
 inline Eigen::Matrix3Xf solid_box(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, float step) {
   const Eigen::Array3i n = (((hi - lo) / step).array().round().cast<int>() + 1).max(1);
