@@ -1,0 +1,186 @@
+// Imitation (paper Sec. IV-B, V-B, V-C; SPEC §7): given a reference scene and
+// a test scene of two other objects, find the test scene's poses
+// (t_0, q_0, t_1, q_1) that minimise the learned distance
+//     d(s_ref, s_test) = |Gamma(s_ref) - Gamma(s_test)| / mean        (eq. 1, 2)
+// with Gamma = G_W o rho o psi and `mean` the model's moving mean of training
+// distances (so one step size fits every model).
+//
+// The cost and its gradient (one "evaluation"): the reference embedding is
+// computed once; per evaluation psi -> rho -> G_W forward, then
+// Network::input_gradient -> Projector::backward -> the pose Jacobians of
+// transform.hpp give dd/dt and dd/dq of both objects.
+//
+// The objective is piecewise constant on the pixel grid and its image-axis
+// gradient is an estimate (SPEC §3), so the solver is wrapped in what the
+// measurements favoured (README "Imitation"): several start arrangements,
+// each optimised, the best kept by its distance *after* a contact stage that
+// sets the objects onto what supports them (the metric cannot see a gap of a
+// few millimetres at 64 px, so the result would otherwise hover).
+//
+// Gauge: the projection normalises the scene's position and size, so the
+// metric is blind to a common translation (and scale) of both objects. The
+// result is therefore anchored: its lowest point is put on the test scene's
+// table (the lowest point at the start) and object 0's centroid keeps its
+// horizontal position, so the optimiser's common drift does not reach the
+// robot.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "spatialrel/model_file.hpp"
+#include "spatialrel/projection.hpp"
+#include "spatialrel/scene.hpp"
+
+namespace spatialrel {
+
+// The degrees of freedom of one object.
+struct ObjectFreedom {
+  bool translate = true;
+  enum class Rotation {
+    kFree,     // any rotation (3 degrees of freedom)
+    kYawOnly,  // about the world z axis through the object's origin only
+    kFixed,
+  };
+  Rotation rotation = Rotation::kFree;
+};
+
+// What the per-iteration callback sees.
+struct ImitationIteration {
+  int start = 0;        // index into ImitationSummary::starts
+  int iteration = 0;    // solver iteration within that start (0: the start)
+  double distance = 0;  // normalised metric distance at `poses`
+  double seconds = 0;   // wall time since imitate() began
+  std::array<Pose, 2> poses;
+};
+
+enum class CallbackResult { kContinue, kStop };
+
+struct ImitationOptions {
+  enum class Solver {
+    // ceres::GradientProblemSolver (L-BFGS) on translations in R^3 and
+    // rotations on Ceres' quaternion manifold, with the analytic gradient.
+    kCeres,
+    // The paper's loop (SPEC §7): Adam on (t, q) with the quaternion's w
+    // held fixed, a fixed number of steps; kept for comparison.
+    kAdam,
+  };
+  Solver solver = Solver::kCeres;
+  std::array<ObjectFreedom, 2> objects;
+
+  // Per start: solver iterations (Ceres) or Adam steps.
+  int max_iterations = 40;
+  // Wall-time limit of the whole call, seconds (0: none). When it runs out,
+  // the best result so far is returned.
+  double max_seconds = 0;
+
+  // Ceres: the line search. Armijo needs only costs; Wolfe also gradients at
+  // trial points and its curvature condition rarely holds on a piecewise
+  // constant objective (README "Imitation" has the measurements).
+  enum class LineSearch { kArmijo, kWolfe };
+  LineSearch line_search = LineSearch::kArmijo;
+
+  // Adam step sizes: translation in units of the test scene's pixel size
+  // (its largest span / (H - 2)), rotation in quaternion units.
+  double adam_translation_rate = 0.5;
+  double adam_rotation_rate = 0.02;
+
+  // Start arrangements, in this order, the first `starts` of them: the test
+  // scene as given; object 1 set on top of object 0; object 1 beside object 0
+  // on +x, -x, +y, -y (touching, 1 cm apart); object 1 inside object 0 (its
+  // bottom at object 0's lowest inner point, centred). Each is optimised and
+  // the one with the lowest distance after the contact stage is kept.
+  int starts = 4;
+
+  // The backward pass of the projection (ProjectionOptions): the imitator
+  // projects with the model's own forward settings and these gradient
+  // settings. The defaults reach a mean cosine >= 0.95 between the
+  // translation gradient and a known move (tests/imitation).
+  GradientKernel gradient_kernel = GradientKernel::kInverseDistance;
+  int gradient_kernel_size = 5;
+  float image_axis_gain = 10.0f;
+  bool differentiate_normalization = true;
+
+  // The contact stage after optimisation: each object is lowered straight
+  // down onto the table or onto the other object (whichever it meets
+  // first), the lower object first.
+  bool settle = true;
+
+  // OpenMP threads of the network and the projection (0: the OpenMP default).
+  int threads = 0;
+  std::uint64_t seed = 1;
+
+  // Called after every iteration of every start, from the calling thread;
+  // kStop ends the imitation with the best result so far (robot software
+  // uses it for progress, pictures and early stops).
+  std::function<CallbackResult(const ImitationIteration&)> callback;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct ImitationStartSummary {
+  std::string name;             // "given", "on top", "beside +x", ...
+  double initial_distance = 0;  // at the start arrangement
+  double optimized_distance = 0;
+  double settled_distance = 0;  // after the contact stage (= optimized without it)
+  int iterations = 0;
+};
+
+struct ImitationSummary {
+  enum class Termination {
+    kConverged,      // every start ended by a solver tolerance
+    kMaxIterations,  // some start used all of max_iterations
+    kTimeLimit,      // max_seconds ran out
+    kUserStop,       // the callback returned kStop
+  };
+
+  // The test scene's poses before and after.
+  std::array<Pose, 2> initial_poses;
+  std::array<Pose, 2> final_poses;
+  // The rigid motion a robot executes for each object, in the world frame:
+  // p_final = R(motion.rotation) p_initial + motion.translation for every
+  // point p of object i.
+  std::array<Pose, 2> motions;
+  // The test scene in its final poses.
+  Scene result;
+
+  double initial_distance = 0;  // of the test scene as given
+  double final_distance = 0;    // of `result`
+  // The kept start: its distance and poses per iteration (entry 0 its start
+  // arrangement), then the settled result as the last entry when `settle`.
+  int best_start = 0;
+  std::vector<double> distances;
+  std::vector<std::array<Pose, 2>> trajectory;
+  std::vector<ImitationStartSummary> starts;
+
+  int cost_evaluations = 0;      // forward passes psi -> rho -> G_W
+  int gradient_evaluations = 0;  // of those, with the backward pass
+  double seconds = 0;
+  Termination termination = Termination::kConverged;
+  std::string message;
+
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+// Imitates `reference` with the objects of `test` (object i of the test scene
+// takes the role of object i of the reference). Pure: no printing, no global
+// state; safe to call from several threads at once with the same model.
+// Throws OptionsError for invalid options, DataError when a scene is
+// unusable (Scene::validate) or the model's projection does not fit its
+// network.
+ImitationSummary imitate(const ModelFile& model, const Scene& reference, const Scene& test,
+                         const ImitationOptions& options = {});
+
+// The normalised distance d(reference, scene) under `model` with its own
+// projection (what imitate() minimises).
+double metric_distance(const ModelFile& model, const Scene& reference, const Scene& scene);
+
+// The rigid motion taking an object from pose `from` to pose `to`, in the
+// world frame (see ImitationSummary::motions).
+Pose motion_between(const Pose& from, const Pose& to);
+
+}  // namespace spatialrel

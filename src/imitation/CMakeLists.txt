@@ -1,0 +1,1 @@
+target_sources(spatialrel PRIVATE imitate.cpp metric_cost.cpp arrangement.cpp)

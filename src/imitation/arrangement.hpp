@@ -1,0 +1,48 @@
+// Geometry of the imitator that is not the metric: the contact stage that
+// sets objects onto their support, the gauge that anchors the result on the
+// table, and the start arrangements.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "spatialrel/scene.hpp"
+
+namespace spatialrel::imitation {
+
+// Lowers the objects of `scene` straight down (translations in z only): the
+// object whose lowest point is lower first, onto the table (z = table_z);
+// then the other onto the table or onto the first object, whichever it meets
+// first. The first object is seen as a height field: in each cell of a
+// horizontal grid (side `cell`) the highest of its points, dilated by one
+// cell so that sampling gaps do not let points fall through. Points of the
+// moving object that lie below the height field by more than `tolerance`
+// are beside or under the other object (a side contact, a handle), not over
+// it, and do not rest on it. A moving object that already sinks into the
+// other by less than `tolerance` is lifted onto its surface.
+void settle(Scene* scene, double table_z, double cell, double tolerance);
+
+// The gauge of the result: the metric sees neither a common translation nor
+// a common scale of the scene, so the optimiser's common drift is removed -
+// both objects move so that `anchor_object`'s centroid keeps the horizontal
+// position it has in `initial` and the lowest point lies at `table_z`.
+void anchor(Scene* scene, const Scene& initial, int anchor_object, double table_z);
+
+struct StartArrangement {
+  std::string name;
+  std::array<Pose, 2> poses;
+};
+
+// Candidate starts for `test` (see ImitationOptions::starts): the given
+// arrangement, then object 1 on top of object 0 and the reverse, object 1
+// lowered into object 0 and the reverse, object 1 beside object 0 along
+// +x, -x, +y, -y at `gap`. Every candidate is settled (except "given") and
+// candidates that coincide with an earlier one are dropped.
+std::vector<StartArrangement> start_arrangements(const Scene& test, double table_z, double gap,
+                                                 double cell, double tolerance);
+
+// Lowest z over both objects in their poses.
+double lowest_point(const Scene& scene);
+
+}  // namespace spatialrel::imitation

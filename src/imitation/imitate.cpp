@@ -1,0 +1,566 @@
+#include "spatialrel/imitation.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <sstream>
+
+#include <Eigen/Geometry>
+#include <ceres/ceres.h>
+
+#include "imitation/arrangement.hpp"
+#include "imitation/metric_cost.hpp"
+#include "spatialrel/error.hpp"
+
+namespace spatialrel {
+
+namespace {
+
+using imitation::MetricCost;
+using imitation::PoseGradient;
+using Clock = std::chrono::steady_clock;
+
+// ---------------------------------------------------------------- parameters
+//
+// The solver's ambient vector is [t0 / u, q0, t1 / u, q1] (14 values): the
+// translations in units u of the scene's pixel size at the network's
+// resolution, so that one unit of translation and one unit of the
+// quaternion's tangent (half an angle in radians) move an object's points
+// by comparable numbers of pixels, and the quaternions in Ceres' (w, x, y,
+// z) order.
+constexpr int kAmbient = 14;
+constexpr int kQuaternionAt[2] = {3, 10};
+constexpr int kTranslationAt[2] = {0, 7};
+
+std::array<Pose, 2> poses_from(const double* x, double unit) {
+  std::array<Pose, 2> p;
+  for (int i = 0; i < 2; ++i) {
+    p[i].translation = Eigen::Map<const Eigen::Vector3d>(x + kTranslationAt[i]) * unit;
+    p[i].rotation = Eigen::Map<const Eigen::Vector4d>(x + kQuaternionAt[i]).normalized();
+  }
+  return p;
+}
+
+Eigen::Matrix<double, kAmbient, 1> parameters_from(const std::array<Pose, 2>& poses, double unit) {
+  Eigen::Matrix<double, kAmbient, 1> x;
+  for (int i = 0; i < 2; ++i) {
+    x.segment<3>(kTranslationAt[i]) = poses[i].translation / unit;
+    x.segment<4>(kQuaternionAt[i]) = poses[i].rotation.normalized();
+  }
+  return x;
+}
+
+// The manifold of the free degrees of freedom: per object R^3 (or nothing)
+// for the translation and Ceres' QuaternionManifold (or its yaw direction,
+// or nothing) for the rotation. ceres::ProductManifold fixes its factors at
+// compile time; the freedoms are run-time options, so the product is
+// assembled here, delegating every quaternion operation to Ceres.
+class PoseManifold final : public ceres::Manifold {
+ public:
+  explicit PoseManifold(const std::array<ObjectFreedom, 2>& freedom) : freedom_(freedom) {
+    for (const ObjectFreedom& f : freedom_) tangent_ += (f.translate ? 3 : 0) + rotation_size(f);
+  }
+  int AmbientSize() const override { return kAmbient; }
+  int TangentSize() const override { return tangent_; }
+
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    std::copy(x, x + kAmbient, x_plus_delta);
+    int d = 0;
+    for (int i = 0; i < 2; ++i) {
+      if (freedom_[i].translate) {
+        for (int a = 0; a < 3; ++a) x_plus_delta[kTranslationAt[i] + a] += delta[d + a];
+        d += 3;
+      }
+      const int r = rotation_size(freedom_[i]);
+      if (r > 0) {
+        double full[3] = {0.0, 0.0, 0.0};
+        if (r == 3) std::copy(delta + d, delta + d + 3, full);
+        else full[2] = delta[d];  // about world z: Ceres' Plus is exp(delta) * q
+        quaternion_.Plus(x + kQuaternionAt[i], full, x_plus_delta + kQuaternionAt[i]);
+        d += r;
+      }
+    }
+    return true;
+  }
+
+  // Row-major AmbientSize x TangentSize.
+  bool PlusJacobian(const double* x, double* jacobian) const override {
+    std::fill(jacobian, jacobian + kAmbient * tangent_, 0.0);
+    int d = 0;
+    for (int i = 0; i < 2; ++i) {
+      if (freedom_[i].translate) {
+        for (int a = 0; a < 3; ++a) jacobian[(kTranslationAt[i] + a) * tangent_ + d + a] = 1.0;
+        d += 3;
+      }
+      const int r = rotation_size(freedom_[i]);
+      if (r > 0) {
+        double j[12];  // 4 x 3, row-major
+        quaternion_.PlusJacobian(x + kQuaternionAt[i], j);
+        for (int row = 0; row < 4; ++row)
+          for (int c = 0; c < r; ++c)
+            jacobian[(kQuaternionAt[i] + row) * tangent_ + d + c] = j[row * 3 + (r == 3 ? c : 2)];
+        d += r;
+      }
+    }
+    return true;
+  }
+
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    int d = 0;
+    for (int i = 0; i < 2; ++i) {
+      if (freedom_[i].translate) {
+        for (int a = 0; a < 3; ++a)
+          y_minus_x[d + a] = y[kTranslationAt[i] + a] - x[kTranslationAt[i] + a];
+        d += 3;
+      }
+      const int r = rotation_size(freedom_[i]);
+      if (r > 0) {
+        double full[3];
+        quaternion_.Minus(y + kQuaternionAt[i], x + kQuaternionAt[i], full);
+        if (r == 3) std::copy(full, full + 3, y_minus_x + d);
+        else y_minus_x[d] = full[2];
+        d += r;
+      }
+    }
+    return true;
+  }
+
+  // Row-major TangentSize x AmbientSize.
+  bool MinusJacobian(const double* x, double* jacobian) const override {
+    std::fill(jacobian, jacobian + kAmbient * tangent_, 0.0);
+    int d = 0;
+    for (int i = 0; i < 2; ++i) {
+      if (freedom_[i].translate) {
+        for (int a = 0; a < 3; ++a) jacobian[(d + a) * kAmbient + kTranslationAt[i] + a] = 1.0;
+        d += 3;
+      }
+      const int r = rotation_size(freedom_[i]);
+      if (r > 0) {
+        double j[12];  // 3 x 4, row-major
+        quaternion_.MinusJacobian(x + kQuaternionAt[i], j);
+        for (int c = 0; c < r; ++c)
+          for (int col = 0; col < 4; ++col)
+            jacobian[(d + c) * kAmbient + kQuaternionAt[i] + col] = j[(r == 3 ? c : 2) * 4 + col];
+        d += r;
+      }
+    }
+    return true;
+  }
+
+  static int rotation_size(const ObjectFreedom& f) {
+    switch (f.rotation) {
+      case ObjectFreedom::Rotation::kFree: return 3;
+      case ObjectFreedom::Rotation::kYawOnly: return 1;
+      case ObjectFreedom::Rotation::kFixed: return 0;
+    }
+    return 0;
+  }
+
+ private:
+  std::array<ObjectFreedom, 2> freedom_;
+  int tangent_ = 0;
+  ceres::QuaternionManifold quaternion_;
+};
+
+// d(distance)/d(ambient parameters) for Ceres.
+class MetricFunction final : public ceres::FirstOrderFunction {
+ public:
+  MetricFunction(MetricCost* cost, double unit) : cost_(cost), unit_(unit) {}
+  bool Evaluate(const double* x, double* value, double* gradient) const override {
+    const std::array<Pose, 2> poses = poses_from(x, unit_);
+    PoseGradient g;
+    *value = cost_->evaluate(poses, gradient ? &g : nullptr);
+    if (gradient != nullptr) {
+      for (int i = 0; i < 2; ++i) {
+        Eigen::Map<Eigen::Vector3d>(gradient + kTranslationAt[i]) = g.translation[i] * unit_;
+        Eigen::Map<Eigen::Vector4d>(gradient + kQuaternionAt[i]) = g.rotation[i];
+      }
+    }
+    return std::isfinite(*value);
+  }
+  int NumParameters() const override { return kAmbient; }
+
+ private:
+  MetricCost* cost_;
+  double unit_;
+};
+
+// ------------------------------------------------------------- optimisation
+
+struct RunResult {
+  std::vector<double> distances;
+  std::vector<std::array<Pose, 2>> trajectory;
+  bool hit_iteration_limit = false;
+  bool stopped_by_user = false;
+  bool out_of_time = false;
+};
+
+// Shared by both solvers: records every iteration, calls the user's callback
+// and watches the time limit.
+class Recorder {
+ public:
+  Recorder(const ImitationOptions& options, Clock::time_point start, int start_index)
+      : options_(options), start_(start), index_(start_index) {}
+  // false: stop.
+  bool record(int iteration, double distance, const std::array<Pose, 2>& poses, RunResult* run) {
+    run->distances.push_back(distance);
+    run->trajectory.push_back(poses);
+    if (options_.callback) {
+      ImitationIteration it;
+      it.start = index_;
+      it.iteration = iteration;
+      it.distance = distance;
+      it.seconds = elapsed();
+      it.poses = poses;
+      if (options_.callback(it) == CallbackResult::kStop) {
+        run->stopped_by_user = true;
+        return false;
+      }
+    }
+    if (options_.max_seconds > 0 && elapsed() >= options_.max_seconds) {
+      run->out_of_time = true;
+      return false;
+    }
+    return true;
+  }
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+ private:
+  const ImitationOptions& options_;
+  Clock::time_point start_;
+  int index_;
+};
+
+class CeresRecorder final : public ceres::IterationCallback {
+ public:
+  CeresRecorder(Recorder* recorder, const double* parameters, double unit, RunResult* run)
+      : recorder_(recorder), parameters_(parameters), unit_(unit), run_(run) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    // update_state_every_iteration: `parameters_` holds the current iterate.
+    return recorder_->record(s.iteration, s.cost, poses_from(parameters_, unit_), run_)
+               ? ceres::SOLVER_CONTINUE
+               : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+  }
+
+ private:
+  Recorder* recorder_;
+  const double* parameters_;
+  double unit_;
+  RunResult* run_;
+};
+
+RunResult run_ceres(MetricCost* cost, const std::array<Pose, 2>& start, double unit,
+                    const ImitationOptions& options, Recorder* recorder) {
+  Eigen::Matrix<double, kAmbient, 1> x = parameters_from(start, unit);
+  ceres::GradientProblem problem(new MetricFunction(cost, unit), new PoseManifold(options.objects));
+  ceres::GradientProblemSolver::Options o;
+  o.line_search_direction_type = ceres::LBFGS;
+  o.line_search_type =
+      options.line_search == ImitationOptions::LineSearch::kWolfe ? ceres::WOLFE : ceres::ARMIJO;
+  o.max_num_iterations = options.max_iterations;
+  if (options.max_seconds > 0)
+    o.max_solver_time_in_seconds = std::max(1e-3, options.max_seconds - recorder->elapsed());
+  // The distance changes in steps of whole pixels: relative changes below
+  // 1e-4 are noise, and a gradient that small means no pixel would move.
+  o.function_tolerance = 1e-4;
+  o.gradient_tolerance = 1e-8;
+  o.parameter_tolerance = 1e-6;
+  o.logging_type = ceres::SILENT;
+  o.update_state_every_iteration = true;
+  RunResult run;
+  CeresRecorder callback(recorder, x.data(), unit, &run);
+  o.callbacks.push_back(&callback);
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(o, problem, x.data(), &summary);
+  run.hit_iteration_limit = summary.termination_type == ceres::NO_CONVERGENCE &&
+                            summary.iterations.size() > static_cast<std::size_t>(options.max_iterations);
+  if (run.distances.empty()) run.distances.push_back(summary.final_cost);
+  // The returned iterate is the last accepted one: line searches only accept
+  // decreases, so it is also the best.
+  const std::array<Pose, 2> final_poses = poses_from(x.data(), unit);
+  if (run.trajectory.empty() || (run.trajectory.back()[0].translation != final_poses[0].translation ||
+                                 run.trajectory.back()[1].translation != final_poses[1].translation ||
+                                 run.trajectory.back()[0].rotation != final_poses[0].rotation ||
+                                 run.trajectory.back()[1].rotation != final_poses[1].rotation)) {
+    run.distances.push_back(summary.final_cost);
+    run.trajectory.push_back(final_poses);
+  }
+  return run;
+}
+
+// The paper's loop (SPEC §7): Adam on the raw parameters, the quaternions'
+// w held fixed, translations in pixel units. The best iterate is kept.
+RunResult run_adam(MetricCost* cost, const std::array<Pose, 2>& start, double unit,
+                   const ImitationOptions& options, Recorder* recorder) {
+  Eigen::Matrix<double, kAmbient, 1> x = parameters_from(start, unit);
+  Eigen::Matrix<double, kAmbient, 1> m = Eigen::Matrix<double, kAmbient, 1>::Zero(), v = m, rate;
+  for (int i = 0; i < 2; ++i) {
+    rate.segment<3>(kTranslationAt[i]).setConstant(options.objects[i].translate ? options.adam_translation_rate : 0.0);
+    rate.segment<4>(kQuaternionAt[i]).setConstant(
+        options.objects[i].rotation == ObjectFreedom::Rotation::kFixed ? 0.0 : options.adam_rotation_rate);
+    rate[kQuaternionAt[i]] = 0.0;  // w held fixed, as the reference code did
+  }
+  const double beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
+  RunResult run;
+  Eigen::Matrix<double, kAmbient, 1> best = x;
+  double best_distance = std::numeric_limits<double>::infinity();
+  MetricFunction f(cost, unit);
+  for (int step = 0; step <= options.max_iterations; ++step) {
+    double d = 0;
+    Eigen::Matrix<double, kAmbient, 1> g;
+    f.Evaluate(x.data(), &d, g.data());
+    if (d < best_distance) {
+      best_distance = d;
+      best = x;
+    }
+    if (!recorder->record(step, d, poses_from(x.data(), unit), &run)) break;
+    if (step == options.max_iterations) {
+      run.hit_iteration_limit = true;
+      break;
+    }
+    for (int i = 0; i < 2; ++i) {
+      if (options.objects[i].rotation == ObjectFreedom::Rotation::kYawOnly) {
+        // Keep only the rotation about z: project the quaternion gradient
+        // onto d q / d yaw = (z-axis generator) q / 2.
+        const Eigen::Vector4d q = x.segment<4>(kQuaternionAt[i]);
+        const Eigen::Vector4d dq_dyaw(-q[3], -q[2], q[1], q[0]);
+        const Eigen::Vector4d gq = g.segment<4>(kQuaternionAt[i]);
+        g.segment<4>(kQuaternionAt[i]) = dq_dyaw * (dq_dyaw.dot(gq) / dq_dyaw.squaredNorm());
+      }
+    }
+    m = beta1 * m + (1 - beta1) * g;
+    v = beta2 * v + (1 - beta2) * g.cwiseProduct(g);
+    const double c1 = 1 - std::pow(beta1, step + 1), c2 = 1 - std::pow(beta2, step + 1);
+    x -= (rate.array() * (m.array() / c1) / ((v.array() / c2).sqrt() + epsilon)).matrix();
+  }
+  if (run.trajectory.empty() || best_distance < run.distances.back()) {
+    run.distances.push_back(best_distance);
+    run.trajectory.push_back(poses_from(best.data(), unit));
+  }
+  return run;
+}
+
+// Sets the calling thread's OpenMP team size for the duration of a call
+// (an ICV of the calling thread only, restored on return).
+class ThreadScope {
+ public:
+  explicit ThreadScope(int threads) : previous_(omp_get_max_threads()), active_(threads > 0) {
+    if (active_) omp_set_num_threads(threads);
+  }
+  ~ThreadScope() {
+    if (active_) omp_set_num_threads(previous_);
+  }
+  ThreadScope(const ThreadScope&) = delete;
+  ThreadScope& operator=(const ThreadScope&) = delete;
+
+ private:
+  int previous_;
+  bool active_;
+};
+
+const char* termination_name(ImitationSummary::Termination t) {
+  switch (t) {
+    case ImitationSummary::Termination::kConverged: return "converged";
+    case ImitationSummary::Termination::kMaxIterations: return "iteration limit";
+    case ImitationSummary::Termination::kTimeLimit: return "time limit";
+    case ImitationSummary::Termination::kUserStop: return "stopped by the callback";
+  }
+  return "?";
+}
+
+Projector imitation_projector(const ModelFile& model, const ImitationOptions& options) {
+  ProjectionOptions p = model.projection;
+  if (p.resolution != model.network.architecture().resolution) {
+    throw DataError("the model's projection is " + std::to_string(p.resolution) +
+                    " px but its network takes " +
+                    std::to_string(model.network.architecture().resolution) + " px");
+  }
+  p.gradient_kernel = options.gradient_kernel;
+  p.gradient_kernel_size = options.gradient_kernel_size;
+  p.image_axis_gain = options.image_axis_gain;
+  p.differentiate_normalization = options.differentiate_normalization;
+  return Projector(p);
+}
+
+double largest_span(const Scene& s) {
+  const Eigen::Matrix3Xf a = s.world_points(0), b = s.world_points(1);
+  const Eigen::Vector3f lo = a.rowwise().minCoeff().cwiseMin(b.rowwise().minCoeff());
+  const Eigen::Vector3f hi = a.rowwise().maxCoeff().cwiseMax(b.rowwise().maxCoeff());
+  return static_cast<double>((hi - lo).maxCoeff());
+}
+
+}  // namespace
+
+bool ImitationOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (max_iterations < 0) return fail("max_iterations must be >= 0");
+  if (!(max_seconds >= 0) || !std::isfinite(max_seconds)) return fail("max_seconds must be >= 0");
+  if (starts < 1) return fail("starts must be >= 1");
+  if (!(adam_translation_rate >= 0) || !(adam_rotation_rate >= 0) ||
+      !std::isfinite(adam_translation_rate) || !std::isfinite(adam_rotation_rate))
+    return fail("Adam rates must be finite and >= 0");
+  if (!(image_axis_gain > 0) || !std::isfinite(image_axis_gain))
+    return fail("image_axis_gain must be > 0");
+  if (threads < 0) return fail("threads must be >= 0");
+  bool any = false;
+  for (const ObjectFreedom& f : objects)
+    any = any || f.translate || f.rotation != ObjectFreedom::Rotation::kFixed;
+  if (!any) return fail("no object may move: nothing to optimise");
+  ProjectionOptions p;
+  p.gradient_kernel = gradient_kernel;
+  p.gradient_kernel_size = gradient_kernel_size;
+  std::string inner;
+  if (!p.IsValid(&inner)) return fail(inner);
+  return true;
+}
+
+Pose motion_between(const Pose& from, const Pose& to) {
+  const Eigen::Quaterniond a(from.rotation[0], from.rotation[1], from.rotation[2], from.rotation[3]);
+  const Eigen::Quaterniond b(to.rotation[0], to.rotation[1], to.rotation[2], to.rotation[3]);
+  const Eigen::Quaterniond r = b.normalized() * a.normalized().conjugate();
+  Pose m;
+  m.rotation << r.w(), r.x(), r.y(), r.z();
+  m.translation = to.translation - r.toRotationMatrix() * from.translation;
+  return m;
+}
+
+double metric_distance(const ModelFile& model, const Scene& reference, const Scene& scene) {
+  const Projector projector = imitation_projector(model, ImitationOptions());
+  const Eigen::VectorXf a = model.network.embed(projector.project(reference));
+  const Eigen::VectorXf b = model.network.embed(projector.project(scene));
+  return (a - b).cast<double>().norm() / model.network.distance_mean();
+}
+
+ImitationSummary imitate(const ModelFile& model, const Scene& reference, const Scene& test,
+                         const ImitationOptions& options) {
+  const Clock::time_point began = Clock::now();
+  std::string why;
+  if (!options.IsValid(&why)) throw OptionsError("imitation options: " + why);
+  reference.validate("reference scene");
+  test.validate("test scene");
+  const ThreadScope threads(options.threads);
+  const Projector projector = imitation_projector(model, options);
+
+  MetricCost cost(model.network, projector, model.network.embed(projector.project(reference)), test);
+  const int H = projector.resolution();
+  const double span = largest_span(test);
+  const double unit = span / (H - 2);  // one pixel of the test scene at the start
+  const double table_z = imitation::lowest_point(test);
+  // The contact stage's grid: about a pixel, at most 5 mm so thin walls stay
+  // separate; its tolerance for sinking in: two cells.
+  const double cell = std::min(unit, 0.005 * std::max(1.0, span / 0.3));
+  const double tolerance = 2 * cell;
+
+  ImitationSummary summary;
+  summary.initial_poses = test.poses;
+
+  // Candidate starts, ranked by their distance in one batched pass; the
+  // given arrangement is always among the optimised ones.
+  std::vector<imitation::StartArrangement> candidates =
+      imitation::start_arrangements(test, table_z, 0.01 * span / 0.3, cell, tolerance);
+  std::vector<std::array<Pose, 2>> candidate_poses;
+  for (const auto& c : candidates) candidate_poses.push_back(c.poses);
+  const std::vector<double> candidate_distance = cost.evaluate_batch(candidate_poses);
+  summary.initial_distance = candidate_distance[0];
+  std::vector<std::size_t> order(candidates.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin() + 1, order.end(), [&](std::size_t a, std::size_t b) {
+    return candidate_distance[a] < candidate_distance[b];
+  });
+  order.resize(std::min<std::size_t>(order.size(), static_cast<std::size_t>(options.starts)));
+
+  double best = std::numeric_limits<double>::infinity();
+  Scene result = test;
+  bool any_limit = false, user_stop = false, out_of_time = false;
+  for (std::size_t k = 0; k < order.size() && !user_stop && !out_of_time; ++k) {
+    const imitation::StartArrangement& start = candidates[order[k]];
+    Recorder recorder(options, began, static_cast<int>(k));
+    RunResult run = options.solver == ImitationOptions::Solver::kCeres
+                        ? run_ceres(&cost, start.poses, unit, options, &recorder)
+                        : run_adam(&cost, start.poses, unit, options, &recorder);
+    any_limit = any_limit || run.hit_iteration_limit;
+    user_stop = run.stopped_by_user;
+    out_of_time = run.out_of_time;
+
+    ImitationStartSummary s;
+    s.name = start.name;
+    s.initial_distance = candidate_distance[order[k]];
+    s.iterations = static_cast<int>(run.distances.size()) - 1;
+    s.optimized_distance = run.distances.back();
+    Scene candidate = test;
+    candidate.poses = run.trajectory.back();
+    // Remove the common drift the metric cannot see, then set the objects
+    // onto their support: the distance that ranks the starts is that of the
+    // scene the robot would build.
+    imitation::anchor(&candidate, test, 0, table_z);
+    if (options.settle) imitation::settle(&candidate, table_z, cell, tolerance);
+    s.settled_distance = cost.evaluate(candidate.poses, nullptr);
+    summary.starts.push_back(s);
+    if (s.settled_distance < best) {
+      best = s.settled_distance;
+      result = candidate;
+      summary.best_start = static_cast<int>(k);
+      summary.distances = run.distances;
+      summary.trajectory = run.trajectory;
+      summary.distances.push_back(s.settled_distance);
+      summary.trajectory.push_back(candidate.poses);
+    }
+  }
+
+  summary.final_poses = result.poses;
+  for (int i = 0; i < 2; ++i) summary.motions[i] = motion_between(test.poses[i], result.poses[i]);
+  summary.result = result;
+  summary.final_distance = best;
+  summary.cost_evaluations = cost.cost_evaluations();
+  summary.gradient_evaluations = cost.gradient_evaluations();
+  summary.termination = user_stop     ? ImitationSummary::Termination::kUserStop
+                        : out_of_time ? ImitationSummary::Termination::kTimeLimit
+                        : any_limit   ? ImitationSummary::Termination::kMaxIterations
+                                      : ImitationSummary::Termination::kConverged;
+  std::ostringstream msg;
+  msg << termination_name(summary.termination) << "; kept start '"
+      << summary.starts[static_cast<std::size_t>(summary.best_start)].name << "' of "
+      << summary.starts.size();
+  summary.message = msg.str();
+  summary.seconds = std::chrono::duration<double>(Clock::now() - began).count();
+  return summary;
+}
+
+std::string ImitationSummary::BriefReport() const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(3);
+  s << "distance " << initial_distance << " -> " << final_distance << " in " << seconds << " s, "
+    << cost_evaluations << " evaluations (" << gradient_evaluations << " with gradient), "
+    << message;
+  return s.str();
+}
+
+std::string ImitationSummary::FullReport() const {
+  std::ostringstream s;
+  s << BriefReport() << "\n";
+  s.setf(std::ios::fixed);
+  s.precision(4);
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const ImitationStartSummary& st = starts[k];
+    s << (static_cast<int>(k) == best_start ? "* " : "  ") << "start " << k << " '" << st.name
+      << "': " << st.initial_distance << " -> " << st.optimized_distance << " (settled "
+      << st.settled_distance << ") in " << st.iterations << " iterations\n";
+  }
+  for (int i = 0; i < 2; ++i) {
+    const Pose& m = motions[i];
+    s << "object " << i << " motion: translate " << m.translation.transpose() << ", rotate (w x y z) "
+      << m.rotation.transpose() << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace spatialrel
