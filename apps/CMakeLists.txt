@@ -15,3 +15,9 @@ spatialrel_add_app(spatialrel_relation)
 spatialrel_add_app(spatialrel_train)
 target_link_libraries(spatialrel_train PRIVATE OpenMP::OpenMP_CXX)
 spatialrel_add_app(spatialrel_eval)
+
+# The imitation benchmark (a separate command, not a test). It defaults to
+# the bundled model of this source tree.
+spatialrel_add_app(spatialrel_bench_imitation)
+target_compile_definitions(spatialrel_bench_imitation PRIVATE
+  SPATIALREL_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/data/models/default.srm")

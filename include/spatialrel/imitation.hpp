@@ -72,16 +72,18 @@ struct ImitationOptions {
   std::array<ObjectFreedom, 2> objects;
 
   // Per start: solver iterations (Ceres) or Adam steps.
-  int max_iterations = 40;
+  int max_iterations = 10;
   // Wall-time limit of the whole call, seconds (0: none). When it runs out,
   // the best result so far is returned.
   double max_seconds = 0;
 
-  // Ceres: the line search. Armijo needs only costs; Wolfe also gradients at
-  // trial points and its curvature condition rarely holds on a piecewise
-  // constant objective (README "Imitation" has the measurements).
-  enum class LineSearch { kArmijo, kWolfe };
-  LineSearch line_search = LineSearch::kArmijo;
+  // Ceres: the search direction and line search. L-BFGS needs Wolfe line
+  // searches (a Ceres rule), whose curvature condition rarely holds on a
+  // piecewise constant objective; steepest descent and nonlinear conjugate
+  // gradients work with Armijo, which needs costs only (README "Imitation"
+  // has the measurements).
+  enum class CeresMethod { kLbfgsWolfe, kSteepestDescentArmijo, kConjugateGradientArmijo };
+  CeresMethod ceres_method = CeresMethod::kLbfgsWolfe;
 
   // Adam step sizes: translation in units of the test scene's pixel size
   // (its largest span / (H - 2)), rotation in quaternion units.
@@ -93,7 +95,10 @@ struct ImitationOptions {
   // on +x, -x, +y, -y (touching, 1 cm apart); object 1 inside object 0 (its
   // bottom at object 0's lowest inner point, centred). Each is optimised and
   // the one with the lowest distance after the contact stage is kept.
-  int starts = 4;
+  int starts = 1;
+  // Rank the start arrangements and consider each (settled) as a result too;
+  // false uses the test scene as given as the only start, as the paper did.
+  bool search_arrangements = true;
 
   // The backward pass of the projection (ProjectionOptions): the imitator
   // projects with the model's own forward settings and these gradient
@@ -149,8 +154,9 @@ struct ImitationSummary {
 
   double initial_distance = 0;  // of the test scene as given
   double final_distance = 0;    // of `result`
-  // The kept start: its distance and poses per iteration (entry 0 its start
-  // arrangement), then the settled result as the last entry when `settle`.
+  // The kept start (an index into `starts`, or -1 when a start arrangement
+  // that was not optimised won): its distance and poses per iteration (entry
+  // 0 its start arrangement), then the settled result as the last entry.
   int best_start = 0;
   std::vector<double> distances;
   std::vector<std::array<Pose, 2>> trajectory;

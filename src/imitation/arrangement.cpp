@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <unordered_map>
+
+#include <Eigen/Geometry>
 
 namespace spatialrel::imitation {
 
@@ -67,10 +70,10 @@ Eigen::Vector3d centroid(const Scene& scene, int i) {
 
 double lowest_point(const Scene& scene) { return std::min(lowest_z(scene, 0), lowest_z(scene, 1)); }
 
-void settle(Scene* scene, double table_z, double cell, double tolerance) {
-  const int first = lowest_z(*scene, 0) <= lowest_z(*scene, 1) ? 0 : 1;
+void settle(Scene* scene, double table_z, double cell, double tolerance, int fixed_object) {
+  const int first = fixed_object >= 0 ? fixed_object : lowest_z(*scene, 0) <= lowest_z(*scene, 1) ? 0 : 1;
   const int second = 1 - first;
-  scene->poses[first].translation.z() -= lowest_z(*scene, first) - table_z;
+  if (first != fixed_object) scene->poses[first].translation.z() -= lowest_z(*scene, first) - table_z;
   const HeightField support(scene->world_points(first), cell);
   const double fall = fall_distance(scene->world_points(second), support, table_z, tolerance);
   if (std::isfinite(fall)) scene->poses[second].translation.z() -= fall;
@@ -82,12 +85,25 @@ void anchor(Scene* scene, const Scene& initial, int anchor_object, double table_
   for (Pose& p : scene->poses) p.translation += shift;
 }
 
+namespace {
+
+// Rotates object i about a horizontal world axis through its origin.
+void tilt(Scene* s, int i, const Eigen::Vector3d& axis, double angle) {
+  const Pose r = Pose::FromAxisAngle(axis, angle);
+  const Eigen::Quaterniond a(r.rotation[0], r.rotation[1], r.rotation[2], r.rotation[3]);
+  const Eigen::Vector4d& q0 = s->poses[i].rotation;
+  const Eigen::Quaterniond b = a * Eigen::Quaterniond(q0[0], q0[1], q0[2], q0[3]).normalized();
+  s->poses[i].rotation << b.w(), b.x(), b.y(), b.z();
+}
+
+}  // namespace
+
 std::vector<StartArrangement> start_arrangements(const Scene& test, double table_z, double gap,
                                                  double cell, double tolerance) {
   std::vector<StartArrangement> out;
   out.push_back({"given", test.poses});
-  auto add = [&](const std::string& name, Scene s, bool settle_it) {
-    if (settle_it) settle(&s, table_z, cell, tolerance);
+  auto add = [&](const std::string& name, Scene s) {
+    settle(&s, table_z, cell, tolerance);
     for (const StartArrangement& o : out) {
       bool same = true;
       for (int i = 0; i < 2; ++i)
@@ -97,36 +113,61 @@ std::vector<StartArrangement> start_arrangements(const Scene& test, double table
     }
     out.push_back({name, s.poses});
   };
-  // Object `upper` centred over object `base`, its lowest point at `z`.
-  auto centred = [&](int upper, int base, bool on_top) {
+  const double tilt_angle = 20.0 * M_PI / 180.0;
+  // Object `upper` over object `base` (offset by `corner` of the base's half
+  // extents towards +x +y), above its highest point, optionally tilted; the
+  // contact stage lowers it onto the base's top or into its cavity.
+  auto over = [&](int upper, int base, double corner, bool tilted) {
     Scene s = test;
+    if (tilted) tilt(&s, upper, Eigen::Vector3d::UnitX(), tilt_angle);
     s.poses[base].translation.z() -= lowest_z(s, base) - table_z;
-    const Eigen::Vector3d over = centroid(s, base) - centroid(s, upper);
-    s.poses[upper].translation.x() += over.x();
-    s.poses[upper].translation.y() += over.y();
-    const double top = s.world_points(base).row(2).maxCoeff();
-    // On top: resting on the base's highest point. Inside: lowered from
-    // above, so it ends on the base's floor when it fits its opening.
-    s.poses[upper].translation.z() += top + (on_top ? 0.0 : gap) - lowest_z(s, upper);
+    const Eigen::Matrix3Xf pb = s.world_points(base);
+    const Eigen::Vector3d half =
+        ((pb.rowwise().maxCoeff() - pb.rowwise().minCoeff()) / 2).cast<double>();
+    const Eigen::Vector3d target = centroid(s, base) + corner * Eigen::Vector3d(half.x(), half.y(), 0);
+    const Eigen::Vector3d shift = target - centroid(s, upper);
+    s.poses[upper].translation.x() += shift.x();
+    s.poses[upper].translation.y() += shift.y();
+    s.poses[upper].translation.z() += pb.row(2).maxCoeff() + gap - lowest_z(s, upper);
     return s;
   };
-  add("1 on top of 0", centred(1, 0, true), false);
-  add("0 on top of 1", centred(0, 1, true), false);
-  add("1 lowered into 0", centred(1, 0, false), true);
-  add("0 lowered into 1", centred(0, 1, false), true);
-  // Beside: bounding boxes `gap` apart along the axis, both on the table.
-  for (const auto& [name, axis, sign] :
-       {std::tuple{"1 beside 0 (+x)", 0, 1.0}, std::tuple{"1 beside 0 (-x)", 0, -1.0},
-        std::tuple{"1 beside 0 (+y)", 1, 1.0}, std::tuple{"1 beside 0 (-y)", 1, -1.0}}) {
-    Scene s = test;
-    const Eigen::Matrix3Xf p0 = s.world_points(0), p1 = s.world_points(1);
-    const Eigen::Vector3d over = centroid(s, 0) - centroid(s, 1);
-    s.poses[1].translation += Eigen::Vector3d(over.x(), over.y(), 0.0);
-    const double edge0 = sign > 0 ? p0.row(axis).maxCoeff() : p0.row(axis).minCoeff();
-    const Eigen::Matrix3Xf moved = s.world_points(1);
-    const double edge1 = sign > 0 ? moved.row(axis).minCoeff() : moved.row(axis).maxCoeff();
-    s.poses[1].translation[axis] += edge0 - edge1 + sign * gap;
-    add(name, s, true);
+  for (const auto& [upper, base] : {std::pair{1, 0}, std::pair{0, 1}}) {
+    const std::string u = std::to_string(upper), b = std::to_string(base);
+    add(u + " on top of " + b, over(upper, base, 0.0, false));
+    add(u + " on the corner of " + b, over(upper, base, 0.6, false));
+    add(u + " tilted over " + b, over(upper, base, 0.0, true));
+  }
+  // Beside: bounding boxes `distance` apart along the axis, both on the
+  // table; leaning: the side object tilted towards the other first, so its
+  // top reaches over to it.
+  const std::array<std::tuple<const char*, int, double>, 4> sides = {
+      std::tuple{"+x", 0, 1.0}, std::tuple{"-x", 0, -1.0}, std::tuple{"+y", 1, 1.0},
+      std::tuple{"-y", 1, -1.0}};
+  for (const auto& [mover, still] : {std::pair{1, 0}, std::pair{0, 1}}) {
+    for (const auto& [side, axis, sign] : sides) {
+      for (int kind = 0; kind < 3; ++kind) {  // touching, 4 gaps apart, leaning
+        if (mover == 0 && kind != 2) continue;  // beside is symmetric
+        Scene s = test;
+        if (kind == 2) {
+          // Tilt about the horizontal axis normal to the side direction so
+          // the top moves towards the still object.
+          const Eigen::Vector3d toward = sign * Eigen::Vector3d::Unit(axis) * (mover == 1 ? -1.0 : 1.0);
+          tilt(&s, mover, Eigen::Vector3d::UnitZ().cross(toward), tilt_angle);
+        }
+        const Eigen::Matrix3Xf p = s.world_points(still);
+        const Eigen::Vector3d c = centroid(s, still) - centroid(s, mover);
+        s.poses[mover].translation += Eigen::Vector3d(c.x(), c.y(), 0.0);
+        const double dir = mover == 1 ? sign : -sign;
+        const double edge_still = dir > 0 ? p.row(axis).maxCoeff() : p.row(axis).minCoeff();
+        const Eigen::Matrix3Xf m = s.world_points(mover);
+        const double edge_mover = dir > 0 ? m.row(axis).minCoeff() : m.row(axis).maxCoeff();
+        const double distance = kind == 1 ? 4 * gap : 0.0;
+        s.poses[mover].translation[axis] += edge_still - edge_mover + dir * distance;
+        s.poses[mover].translation.z() -= lowest_z(s, mover) - table_z;
+        const char* what = kind == 0 ? " touching " : kind == 1 ? " beside " : " leaning on ";
+        add(std::to_string(mover) + what + std::to_string(still) + " (" + side + ")", s);
+      }
+    }
   }
   return out;
 }

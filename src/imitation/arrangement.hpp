@@ -21,7 +21,8 @@ namespace spatialrel::imitation {
 // are beside or under the other object (a side contact, a handle), not over
 // it, and do not rest on it. A moving object that already sinks into the
 // other by less than `tolerance` is lifted onto its surface.
-void settle(Scene* scene, double table_z, double cell, double tolerance);
+// `fixed_object` (0, 1 or -1 for none) does not move; it is the first.
+void settle(Scene* scene, double table_z, double cell, double tolerance, int fixed_object = -1);
 
 // The gauge of the result: the metric sees neither a common translation nor
 // a common scale of the scene, so the optimiser's common drift is removed -

@@ -259,9 +259,20 @@ RunResult run_ceres(MetricCost* cost, const std::array<Pose, 2>& start, double u
   Eigen::Matrix<double, kAmbient, 1> x = parameters_from(start, unit);
   ceres::GradientProblem problem(new MetricFunction(cost, unit), new PoseManifold(options.objects));
   ceres::GradientProblemSolver::Options o;
-  o.line_search_direction_type = ceres::LBFGS;
-  o.line_search_type =
-      options.line_search == ImitationOptions::LineSearch::kWolfe ? ceres::WOLFE : ceres::ARMIJO;
+  switch (options.ceres_method) {
+    case ImitationOptions::CeresMethod::kLbfgsWolfe:
+      o.line_search_direction_type = ceres::LBFGS;
+      o.line_search_type = ceres::WOLFE;
+      break;
+    case ImitationOptions::CeresMethod::kSteepestDescentArmijo:
+      o.line_search_direction_type = ceres::STEEPEST_DESCENT;
+      o.line_search_type = ceres::ARMIJO;
+      break;
+    case ImitationOptions::CeresMethod::kConjugateGradientArmijo:
+      o.line_search_direction_type = ceres::NONLINEAR_CONJUGATE_GRADIENT;
+      o.line_search_type = ceres::ARMIJO;
+      break;
+  }
   o.max_num_iterations = options.max_iterations;
   if (options.max_seconds > 0)
     o.max_solver_time_in_seconds = std::max(1e-3, options.max_seconds - recorder->elapsed());
@@ -275,6 +286,8 @@ RunResult run_ceres(MetricCost* cost, const std::array<Pose, 2>& start, double u
   RunResult run;
   CeresRecorder callback(recorder, x.data(), unit, &run);
   o.callbacks.push_back(&callback);
+  std::string invalid;
+  SPATIALREL_CHECK(o.IsValid(&invalid), "Ceres options: " + invalid);
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(o, problem, x.data(), &summary);
   run.hit_iteration_limit = summary.termination_type == ceres::NO_CONVERGENCE &&
@@ -465,7 +478,24 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   // Candidate starts, ranked by their distance in one batched pass; the
   // given arrangement is always among the optimised ones.
   std::vector<imitation::StartArrangement> candidates =
-      imitation::start_arrangements(test, table_z, 0.01 * span / 0.3, cell, tolerance);
+      options.search_arrangements
+          ? imitation::start_arrangements(test, table_z, 0.01 * span / 0.3, cell, tolerance)
+          : std::vector<imitation::StartArrangement>{{"given", test.poses}};
+  // Only arrangements the freedoms allow: a pinned object keeps its pose,
+  // an object that may not turn freely is not tilted.
+  auto allowed = [&](const imitation::StartArrangement& c) {
+    for (int i = 0; i < 2; ++i) {
+      const ObjectFreedom& f = options.objects[i];
+      if (!f.translate && (c.poses[i].translation - test.poses[i].translation).norm() > 1e-9) return false;
+      if (f.rotation != ObjectFreedom::Rotation::kFree &&
+          (c.poses[i].rotation - test.poses[i].rotation).norm() > 1e-12)
+        return false;
+    }
+    return true;
+  };
+  candidates.erase(std::remove_if(candidates.begin() + 1, candidates.end(),
+                                  [&](const auto& c) { return !allowed(c); }),
+                   candidates.end());
   std::vector<std::array<Pose, 2>> candidate_poses;
   for (const auto& c : candidates) candidate_poses.push_back(c.poses);
   const std::vector<double> candidate_distance = cost.evaluate_batch(candidate_poses);
@@ -477,8 +507,25 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   });
   order.resize(std::min<std::size_t>(order.size(), static_cast<std::size_t>(options.starts)));
 
+  // Every settled candidate is itself a possible result: the metric ranks
+  // arrangements well even where its gradient leads nowhere (README).
   double best = std::numeric_limits<double>::infinity();
   Scene result = test;
+  for (std::size_t c = 1; c < candidates.size(); ++c) {
+    if (candidate_distance[c] < best) {
+      best = candidate_distance[c];
+      result.poses = candidates[c].poses;
+      summary.best_start = -1;
+      summary.distances = {best};
+      summary.trajectory = {result.poses};
+    }
+  }
+  std::string best_name = best < std::numeric_limits<double>::infinity()
+                              ? candidates[order.size() > 1 ? order[1] : 0].name
+                              : std::string("given");
+  for (std::size_t c = 1; c < candidates.size(); ++c)
+    if (candidate_distance[c] == best) best_name = candidates[c].name;
+
   bool any_limit = false, user_stop = false, out_of_time = false;
   for (std::size_t k = 0; k < order.size() && !user_stop && !out_of_time; ++k) {
     const imitation::StartArrangement& start = candidates[order[k]];
@@ -498,14 +545,16 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     Scene candidate = test;
     candidate.poses = run.trajectory.back();
     // Remove the common drift the metric cannot see, then set the objects
-    // onto their support: the distance that ranks the starts is that of the
-    // scene the robot would build.
-    imitation::anchor(&candidate, test, 0, table_z);
-    if (options.settle) imitation::settle(&candidate, table_z, cell, tolerance);
+    // onto their support: the distance that ranks the results is that of
+    // the scene the robot would build.
+    const bool pinned = !options.objects[0].translate;
+    if (!pinned) imitation::anchor(&candidate, test, 0, table_z);
+    if (options.settle) imitation::settle(&candidate, table_z, cell, tolerance, pinned ? 0 : -1);
     s.settled_distance = cost.evaluate(candidate.poses, nullptr);
     summary.starts.push_back(s);
     if (s.settled_distance < best) {
       best = s.settled_distance;
+      best_name = s.name + " (optimised)";
       result = candidate;
       summary.best_start = static_cast<int>(k);
       summary.distances = run.distances;
@@ -514,7 +563,6 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
       summary.trajectory.push_back(candidate.poses);
     }
   }
-
   summary.final_poses = result.poses;
   for (int i = 0; i < 2; ++i) summary.motions[i] = motion_between(test.poses[i], result.poses[i]);
   summary.result = result;
@@ -526,9 +574,8 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
                         : any_limit   ? ImitationSummary::Termination::kMaxIterations
                                       : ImitationSummary::Termination::kConverged;
   std::ostringstream msg;
-  msg << termination_name(summary.termination) << "; kept start '"
-      << summary.starts[static_cast<std::size_t>(summary.best_start)].name << "' of "
-      << summary.starts.size();
+  msg << termination_name(summary.termination) << "; kept '" << best_name << "' (" << candidates.size()
+      << " start arrangements ranked, " << summary.starts.size() << " optimised)";
   summary.message = msg.str();
   summary.seconds = std::chrono::duration<double>(Clock::now() - began).count();
   return summary;

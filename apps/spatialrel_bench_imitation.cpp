@@ -1,0 +1,425 @@
+// spatialrel_bench_imitation: the imitation benchmark (paper Sec. V-B, V-C),
+// judged by the relation oracle instead of by eye.
+//
+// Known objects: reference scenes from the test set of one split of a
+// generated dataset (the bundled model never trained on them), every class,
+// each imitated with pairs of other objects of the dataset placed side by
+// side. Never-seen objects: the reference scenes of one scene per class,
+// imitated with ordered pairs of the objects in --objects folders (side by
+// side, as the paper placed its five models). Success: the oracle names the
+// result's relation as the reference's label. The Ceres default and the
+// paper's Adam loop run on the same combinations in the same run.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <random>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <unistd.h>
+
+#include "cli.hpp"
+#include "spatialrel/dataset.hpp"
+#include "spatialrel/error.hpp"
+#include "spatialrel/imitation.hpp"
+#include "spatialrel/io.hpp"
+#include "spatialrel/model_file.hpp"
+#include "spatialrel/relation.hpp"
+#include "spatialrel/synth.hpp"
+
+namespace fs = std::filesystem;
+using namespace spatialrel;
+
+namespace {
+
+struct Combination {
+  std::string set;        // "known" or "never-seen"
+  std::string reference;  // scene name
+  int label = -1;
+  Scene reference_scene;
+  Scene test_scene;
+  std::string test_name;
+};
+
+struct Outcome {
+  std::string solver;
+  Relation relation = Relation::kNone;
+  bool success = false;
+  double seconds = 0;
+  double initial_distance = 0, final_distance = 0;
+  int evaluations = 0;
+};
+
+// ------------------------------------------------------------ test objects
+
+// An object's shape as the benchmark's rules see it: upright as loaded, in
+// its own frame with the bounding-box bottom centre at the origin.
+struct TestObject {
+  std::string name;
+  ObjectCloud cloud;
+  Eigen::Vector3f extent;
+  double cavity_depth = 0;    // how far the top's central region lies below the rim
+  double cavity_opening = 0;  // narrower horizontal extent of that region
+};
+
+// The cavity rule: a height field of the object's top (highest point per
+// 4 mm cell); the cavity is the set of cells at least 1 cm below the
+// object's highest point; its depth is the rim height minus the lowest
+// such cell; its opening the narrower side of the cells' bounding box.
+void measure_cavity(TestObject* o) {
+  const double cell = 0.004;
+  std::map<std::pair<int, int>, float> top;
+  const Eigen::Matrix3Xf& p = o->cloud.points;
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    const auto k = std::make_pair(static_cast<int>(std::floor(p(0, i) / cell)),
+                                  static_cast<int>(std::floor(p(1, i) / cell)));
+    auto [it, fresh] = top.emplace(k, p(2, i));
+    if (!fresh) it->second = std::max(it->second, p(2, i));
+  }
+  const float rim = p.row(2).maxCoeff();
+  int x0 = 1 << 30, x1 = -(1 << 30), y0 = x0, y1 = x1;
+  float floor_z = rim;
+  // Only cells whose 4-neighbours are all present count (inside the
+  // footprint, not its ragged border).
+  for (const auto& [k, z] : top) {
+    if (z > rim - 0.01f) continue;
+    bool interior = true;
+    for (const auto& d : {std::make_pair(1, 0), std::make_pair(-1, 0), std::make_pair(0, 1), std::make_pair(0, -1)})
+      interior = interior && top.count({k.first + d.first, k.second + d.second}) > 0;
+    if (!interior) continue;
+    x0 = std::min(x0, k.first), x1 = std::max(x1, k.first);
+    y0 = std::min(y0, k.second), y1 = std::max(y1, k.second);
+    floor_z = std::min(floor_z, z);
+  }
+  if (x1 < x0) return;
+  o->cavity_depth = rim - floor_z;
+  o->cavity_opening = cell * (std::min(x1 - x0, y1 - y0) + 1);
+}
+
+TestObject make_test_object(const std::string& name, Eigen::Matrix3Xf points) {
+  TestObject o;
+  o.name = name;
+  const Eigen::Vector3f lo = points.rowwise().minCoeff(), hi = points.rowwise().maxCoeff();
+  const Eigen::Vector3f bottom_centre((lo.x() + hi.x()) / 2, (lo.y() + hi.y()) / 2, lo.z());
+  o.cloud.name = name;
+  o.cloud.points = points.colwise() - bottom_centre;
+  o.extent = hi - lo;
+  measure_cavity(&o);
+  return o;
+}
+
+// Whether test objects (a, b) in the roles of the reference's (0, 1) can form
+// `label` with base `base` (judged on the reference). Only "inside" relations
+// exclude pairs: the base needs a cavity at least 1 cm deep whose opening is
+// wider than the inner object's narrowest side.
+bool can_form(Relation label, int base, const TestObject& a, const TestObject& b) {
+  if (label != Relation::kInside && label != Relation::kInsideInclined) return true;
+  const TestObject& container = base == 1 ? b : a;
+  const TestObject& inner = base == 1 ? a : b;
+  return container.cavity_depth >= 0.01 && container.cavity_opening > inner.extent.minCoeff() + 0.002;
+}
+
+// The paper's test arrangement: side by side along x, just touching
+// (object 1 shifted by object 0's max x plus object 1's |min x|), both on the
+// table; each object's frame at its cloud's centroid so it turns about it.
+Scene side_by_side(const TestObject& a, const TestObject& b) {
+  Scene s;
+  s.objects = {a.cloud, b.cloud};
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Vector3f c = s.objects[i].points.rowwise().mean();
+    s.objects[i].points.colwise() -= c;
+    s.poses[i].translation = c.cast<double>();
+  }
+  s.poses[1].translation.x() += a.cloud.points.row(0).maxCoeff() - b.cloud.points.row(0).minCoeff();
+  return s;
+}
+
+std::vector<TestObject> objects_of_dataset(const Dataset& d) {
+  std::vector<TestObject> out;
+  for (const ObjectCloud& o : d.objects) out.push_back(make_test_object(o.name, o.points));
+  return out;
+}
+
+std::vector<TestObject> objects_of_folders(const std::vector<std::string>& dirs, double fit) {
+  std::map<std::string, fs::path> by_stem;  // can.obj and can.stl are one object
+  const std::set<std::string> known = {".obj", ".stl", ".ply", ".pcd", ".dae", ".gltf", ".glb", ".off"};
+  for (const std::string& dir : dirs) {
+    if (!fs::is_directory(dir)) throw IoError(dir, "not a folder");
+    for (const auto& e : fs::recursive_directory_iterator(dir)) {
+      std::string ext = e.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+      if (!e.is_regular_file() || known.count(ext) == 0) continue;
+      const std::string stem = e.path().stem().string();
+      if (by_stem.count(stem) == 0 || ext == ".obj") by_stem[stem] = e.path();
+    }
+  }
+  std::vector<TestObject> out;
+  for (const auto& [stem, path] : by_stem) {
+    ObjectLoadOptions lo;
+    lo.fit_to_size = fit;
+    lo.point_spacing = 0.002;
+    ObjectCloud c = load_object(path.string(), lo);
+    // Clouds are used as they are: thin them to about the meshes' density.
+    if (c.points.cols() > 40000) {
+      const Eigen::Index step = c.points.cols() / 20000;
+      Eigen::Matrix3Xf thin(3, c.points.cols() / step);
+      for (Eigen::Index i = 0; i < thin.cols(); ++i) thin.col(i) = c.points.col(i * step);
+      c.points = thin;
+    }
+    out.push_back(make_test_object(stem, c.points));
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- statistics
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"The imitation benchmark: imitate reference scenes with known and never-seen objects, "
+               "judged by the relation oracle; the Ceres default and the paper's Adam loop side by side."};
+  std::string model_path, dataset_dir, out_csv;
+  std::vector<std::string> object_dirs;
+  int split = 1, per_class = 3, known_tests = 7, unseen_per_reference = 24, jobs = 2, limit = 0;
+  int iterations = -1, starts = -1;
+  double fit = 0.12;
+  std::uint64_t seed = 1;
+  std::string solvers = "ceres,adam";
+  std::string method = "lbfgs";
+  app.add_option("--model", model_path, "model file (default: the bundled model)");
+  app.add_option("--dataset", dataset_dir,
+                 "generated dataset for the known objects (default: generated with seed 1 into a "
+                 "temporary folder; the bundled model was trained on split 1 of it)");
+  app.add_option("--split", split, "the split whose test scenes are the references")->check(CLI::Range(1, 15));
+  app.add_option("--per-class", per_class, "reference scenes per class (known objects)")->check(CLI::PositiveNumber);
+  app.add_option("--known-tests", known_tests, "test pairs per reference (known objects)")->check(CLI::PositiveNumber);
+  app.add_option("--objects", object_dirs, "folders of never-seen objects (meshes, clouds); repeatable");
+  app.add_option("--fit", fit, "never-seen objects are scaled so their largest side is this (m)")->check(CLI::PositiveNumber);
+  app.add_option("--unseen-tests", unseen_per_reference, "test pairs per reference (never-seen objects)")->check(CLI::PositiveNumber);
+  app.add_option("--solvers", solvers, "comma-separated: ceres, adam");
+  app.add_option("--ceres-method", method, "lbfgs (Wolfe), steepest or ncg (Armijo)");
+  app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
+  app.add_option("--starts", starts, "start arrangements (default: the library's)");
+  app.add_option("--jobs", jobs, "imitations in parallel (each single-threaded)")->check(CLI::PositiveNumber);
+  app.add_option("--limit", limit, "at most this many combinations per object set (0: all)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", seed, "seed of the pair sampling");
+  app.add_option("--csv", out_csv, "write every imitation's outcome to this CSV file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  try {
+    // -------------------------------------------------------------- inputs
+    if (model_path.empty()) model_path = SPATIALREL_DEFAULT_MODEL;
+    const ModelFile model = load_model(model_path);
+    fs::path temp;
+    if (dataset_dir.empty()) {
+      temp = fs::temp_directory_path() / ("spatialrel-bench-" + std::to_string(::getpid()));
+      SynthOptions so;
+      so.seed = 1;
+      so.write_examples = false;
+      std::cerr << "generating the seed-1 dataset into " << temp << " ...\n";
+      generate_dataset(temp.string(), so);
+      dataset_dir = temp.string();
+    }
+    DatasetLoadOptions lo;
+    lo.num_splits = split;
+    const Dataset dataset = load_dataset(dataset_dir, lo);
+    std::vector<std::string> solver_names;
+    {
+      std::stringstream ss(solvers);
+      std::string s;
+      while (std::getline(ss, s, ','))
+        if (s == "ceres" || s == "adam") solver_names.push_back(s);
+        else throw cli::UsageError("--solvers takes ceres and/or adam, not '" + s + "'");
+    }
+
+    std::mt19937_64 rng(seed);
+    std::vector<Combination> combos;
+    const std::vector<TestObject> known = objects_of_dataset(dataset);
+    // References: per class the first `per_class` test scenes of the split.
+    std::map<int, std::vector<int>> refs_by_label;
+    for (int i : dataset.splits[static_cast<std::size_t>(split - 1)].test) {
+      auto& v = refs_by_label[dataset.scenes[static_cast<std::size_t>(i)].label];
+      if (static_cast<int>(v.size()) < per_class) v.push_back(i);
+    }
+    int excluded_known = 0, excluded_unseen = 0;
+    auto add_set = [&](const std::string& set, const std::vector<TestObject>& objects,
+                       const std::vector<int>& references, int tests_per_reference, int* excluded) {
+      int added = 0;
+      for (int r : references) {
+        const DatasetScene& ds = dataset.scenes[static_cast<std::size_t>(r)];
+        const Scene ref = dataset.make_scene(static_cast<std::size_t>(r));
+        const RelationReport rr = judge_relation(ref);
+        std::vector<std::pair<int, int>> pairs;
+        for (int a = 0; a < static_cast<int>(objects.size()); ++a)
+          for (int b = 0; b < static_cast<int>(objects.size()); ++b) {
+            if (a == b) continue;
+            // Known objects: other objects than the reference's.
+            if (set == "known" && (objects[a].name == ds.object_names[0] || objects[a].name == ds.object_names[1] ||
+                                   objects[b].name == ds.object_names[0] || objects[b].name == ds.object_names[1]))
+              continue;
+            pairs.emplace_back(a, b);
+          }
+        std::shuffle(pairs.begin(), pairs.end(), rng);
+        int taken = 0;
+        for (const auto& [a, b] : pairs) {
+          if (taken == tests_per_reference) break;
+          if (!can_form(static_cast<Relation>(ds.label), rr.base, objects[a], objects[b])) {
+            ++*excluded;
+            continue;
+          }
+          if (limit > 0 && added >= limit) return;
+          Combination c;
+          c.set = set;
+          c.reference = ds.name;
+          c.label = ds.label;
+          c.reference_scene = ref;
+          c.test_scene = side_by_side(objects[a], objects[b]);
+          c.test_name = objects[a].name + "+" + objects[b].name;
+          combos.push_back(std::move(c));
+          ++taken;
+          ++added;
+        }
+      }
+    };
+    std::vector<int> known_refs, unseen_refs;
+    for (const auto& [label, v] : refs_by_label) {
+      known_refs.insert(known_refs.end(), v.begin(), v.end());
+      unseen_refs.push_back(v.front());
+    }
+    add_set("known", known, known_refs, known_tests, &excluded_known);
+    if (!object_dirs.empty()) {
+      add_set("never-seen", objects_of_folders(object_dirs, fit), unseen_refs, unseen_per_reference,
+              &excluded_unseen);
+    }
+    std::cerr << combos.size() << " combinations (" << excluded_known << " known and " << excluded_unseen
+              << " never-seen pairs excluded by the cavity rule), " << solver_names.size() << " solvers, "
+              << jobs << " jobs\n";
+
+    // --------------------------------------------------------------- runs
+    std::vector<std::vector<Outcome>> outcomes(combos.size(), std::vector<Outcome>(solver_names.size()));
+    const std::size_t total = combos.size() * solver_names.size();
+    std::atomic<std::size_t> next{0}, done{0};
+    std::mutex print;
+    cli::ProgressBar bar("imitate", static_cast<long>(total), 30.0);
+    std::atomic<int> successes{0};
+    std::exception_ptr failure;
+    auto worker = [&] {
+      for (std::size_t job; (job = next++) < total;) {
+        const std::size_t c = job / solver_names.size(), s = job % solver_names.size();
+        try {
+          ImitationOptions o;
+          o.threads = 1;
+          o.solver = solver_names[s] == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
+          if (o.solver == ImitationOptions::Solver::kAdam) {
+            // The paper's loop: the test scene as given, 300 Adam steps.
+            o.max_iterations = 300;
+            o.search_arrangements = false;
+          }
+          if (iterations >= 0) o.max_iterations = iterations;
+          if (method == "steepest") o.ceres_method = ImitationOptions::CeresMethod::kSteepestDescentArmijo;
+          if (method == "ncg") o.ceres_method = ImitationOptions::CeresMethod::kConjugateGradientArmijo;
+          if (starts > 0) o.starts = starts;
+          const ImitationSummary r = imitate(model, combos[c].reference_scene, combos[c].test_scene, o);
+          Outcome& out = outcomes[c][s];
+          out.solver = solver_names[s];
+          out.relation = judge_relation(r.result).relation;
+          out.success = static_cast<int>(out.relation) == combos[c].label;
+          out.seconds = r.seconds;
+          out.initial_distance = r.initial_distance;
+          out.final_distance = r.final_distance;
+          out.evaluations = r.cost_evaluations;
+          successes += out.success;
+        } catch (...) {
+          std::lock_guard<std::mutex> l(print);
+          if (!failure) failure = std::current_exception();
+          next = total;
+        }
+        const std::size_t n = ++done;
+        std::lock_guard<std::mutex> l(print);
+        bar.update(static_cast<long>(n), std::to_string(successes.load()) + " successes");
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+    bar.finish("");
+    if (failure) std::rethrow_exception(failure);
+    if (!temp.empty()) fs::remove_all(temp);
+
+    // ------------------------------------------------------------- report
+    std::cout << std::fixed << std::setprecision(1);
+    for (const std::string set : {"known", "never-seen"}) {
+      bool any = false;
+      for (const auto& c : combos) any = any || c.set == set;
+      if (!any) continue;
+      std::cout << "\n" << set << " objects\n";
+      std::cout << std::left << std::setw(18) << "class" << std::right << std::setw(6) << "n";
+      for (const auto& s : solver_names) std::cout << std::setw(12) << (s + " ok") << std::setw(9) << "med s" << std::setw(9) << "p90 s";
+      std::cout << "\n";
+      for (int label = -1; label < dataset.num_labels(); ++label) {
+        int n = 0;
+        std::vector<int> ok(solver_names.size(), 0);
+        std::vector<std::vector<double>> times(solver_names.size());
+        for (std::size_t c = 0; c < combos.size(); ++c) {
+          if (combos[c].set != set || (label >= 0 && combos[c].label != label)) continue;
+          ++n;
+          for (std::size_t s = 0; s < solver_names.size(); ++s) {
+            ok[s] += outcomes[c][s].success;
+            times[s].push_back(outcomes[c][s].seconds);
+          }
+        }
+        if (n == 0) continue;
+        const std::string name = label < 0 ? "all" : dataset.label_names[static_cast<std::size_t>(label)];
+        std::cout << std::left << std::setw(18) << name << std::right << std::setw(6) << n;
+        for (std::size_t s = 0; s < solver_names.size(); ++s) {
+          std::ostringstream cell;
+          cell << ok[s] << " (" << std::fixed << std::setprecision(0) << 100.0 * ok[s] / n << "%)";
+          std::cout << std::setw(12) << cell.str() << std::setw(9) << std::setprecision(2)
+                    << percentile(times[s], 0.5) << std::setw(9) << percentile(times[s], 0.9)
+                    << std::setprecision(1);
+        }
+        std::cout << "\n";
+      }
+    }
+    if (!out_csv.empty()) {
+      std::ofstream f(out_csv);
+      f << "set,reference,label,test,solver,relation,success,seconds,initial_distance,final_distance,evaluations\n";
+      for (std::size_t c = 0; c < combos.size(); ++c)
+        for (const Outcome& o : outcomes[c])
+          f << combos[c].set << "," << combos[c].reference << "," << combos[c].label << "," << combos[c].test_name
+            << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << "," << o.seconds << ","
+            << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "\n";
+      if (!f) throw IoError(out_csv, "cannot write");
+    }
+    return 0;
+  } catch (const cli::UsageError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,1 @@
+spatialrel_add_test(imitation_test imitation_test.cpp)

@@ -1,0 +1,255 @@
+// The imitator (include/spatialrel/imitation.hpp): the quality of the
+// gradient it follows, the cost's gradient against finite differences of the
+// distance, a short imitation with the bundled model, its options and
+// freedoms.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "imitation/metric_cost.hpp"
+#include "projection/projection_test_util.hpp"
+#include "spatialrel/error.hpp"
+#include "spatialrel/imitation.hpp"
+#include "spatialrel/io.hpp"
+#include "spatialrel/relation.hpp"
+#include "support/fixtures.hpp"
+
+namespace spatialrel {
+namespace {
+
+using testing::box_surface;
+using testing::scene_from_world;
+
+const ModelFile& bundled_model() {
+  static const ModelFile model = load_model(testing::source_path("data/models/default.srm"));
+  return model;
+}
+
+// A box's surface without its top face: an open container.
+Eigen::Matrix3Xf open_box(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, float step) {
+  const Eigen::Matrix3Xf all = box_surface(lo, hi, step);
+  Eigen::Matrix3Xf out(3, all.cols());
+  Eigen::Index n = 0;
+  for (Eigen::Index i = 0; i < all.cols(); ++i)
+    if (all(2, i) < hi.z() - 1e-6f) out.col(n++) = all.col(i);
+  return out.leftCols(n);
+}
+
+const Eigen::Vector3f kBaseLo(0, 0, 0), kBaseHi(0.2f, 0.2f, 0.1f);
+
+Scene side_by_side() {
+  return scene_from_world(box_surface(kBaseLo, kBaseHi, 0.005f),
+                          box_surface({0.25f, 0.06f, 0}, {0.33f, 0.14f, 0.08f}, 0.005f));
+}
+Scene stacked() {
+  return scene_from_world(box_surface(kBaseLo, kBaseHi, 0.005f),
+                          box_surface({0.06f, 0.06f, 0.1f}, {0.14f, 0.14f, 0.18f}, 0.005f));
+}
+Scene inside() {
+  return scene_from_world(open_box(kBaseLo, kBaseHi, 0.005f),
+                          box_surface({0.06f, 0.06f, 0.0f}, {0.14f, 0.14f, 0.08f}, 0.005f));
+}
+
+double cosine(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  const double n = a.norm() * b.norm();
+  return n > 0 ? a.dot(b) / n : 0.0;
+}
+
+// The projector the imitator builds: the model's forward settings with the
+// imitator's default gradient settings.
+Projector imitation_projector() {
+  const ImitationOptions o;
+  ProjectionOptions p = bundled_model().projection;
+  p.gradient_kernel = o.gradient_kernel;
+  p.gradient_kernel_size = o.gradient_kernel_size;
+  p.image_axis_gain = o.image_axis_gain;
+  p.differentiate_normalization = o.differentiate_normalization;
+  return Projector(p);
+}
+
+// With L = |P(s) - P(s with object 1 moved by 3 px)|^2, the descent direction
+// of object 1's translation must point along the move: mean cosine over the
+// three axes and both signs >= 0.95 for every kind of scene, none below 0.6.
+TEST(ImitationGradient, DefaultSettingsPointAlongAKnownMove) {
+  const Projector projector = imitation_projector();
+  double sum = 0, worst = 1;
+  int n = 0;
+  for (const auto& [name, scene] :
+       {std::pair{"side by side", side_by_side()}, std::pair{"stacked", stacked()},
+        std::pair{"inside", inside()}}) {
+    const Projection p = projector.project(scene);
+    const double pixel = 1.0 / p.scale();
+    for (int axis = 0; axis < 3; ++axis) {
+      for (double sign : {1.0, -1.0}) {
+        Scene target = scene;
+        const Eigen::Vector3d move = sign * 3 * pixel * Eigen::Vector3d::Unit(axis);
+        target.poses[1].translation += move;
+        const Projection goal = projector.project(target);
+        Eigen::VectorXf g(static_cast<Eigen::Index>(projector.image_size()));
+        for (Eigen::Index k = 0; k < g.size(); ++k)
+          g[k] = 2.0f * (p.images()[static_cast<std::size_t>(k)] - goal.images()[static_cast<std::size_t>(k)]);
+        const Eigen::Vector3d descent = -projector.backward(scene, p, g).translation[1];
+        const double c = cosine(descent, move);
+        EXPECT_GT(c, 0.6) << name << " axis " << axis << " sign " << sign;
+        sum += c;
+        worst = std::min(worst, c);
+        ++n;
+      }
+    }
+  }
+  EXPECT_GE(sum / n, 0.95) << "worst " << worst;
+}
+
+// The analytic gradient of the imitation cost against central differences
+// of the distance itself, at a step of a few pixels (the distance is
+// piecewise constant below a pixel).
+TEST(ImitationGradient, CostGradientAgreesWithCentralDifferences) {
+  const ModelFile& model = bundled_model();
+  const Projector projector = imitation_projector();
+  const Scene reference = stacked();
+  const Scene test = side_by_side();
+  imitation::MetricCost cost(model.network, projector,
+                             model.network.embed(projector.project(reference)), test);
+  imitation::PoseGradient g;
+  const double d0 = cost.evaluate(test.poses, &g);
+  EXPECT_GT(d0, 0.0);
+  const double step = 3.0 / projector.project(test).scale();
+  Eigen::Vector3d numeric;
+  for (int a = 0; a < 3; ++a) {
+    std::array<Pose, 2> plus = test.poses, minus = test.poses;
+    plus[1].translation[a] += step;
+    minus[1].translation[a] -= step;
+    numeric[a] = (cost.evaluate(plus, nullptr) - cost.evaluate(minus, nullptr)) / (2 * step);
+  }
+  EXPECT_GT(cosine(g.translation[1], numeric), 0.7)
+      << "analytic " << g.translation[1].transpose() << " numeric " << numeric.transpose();
+  EXPECT_EQ(cost.cost_evaluations(), 7);
+  EXPECT_EQ(cost.gradient_evaluations(), 1);
+}
+
+// The bundled objects (data/objects), each frame at its cloud's centroid.
+Scene bundled_pair(const std::string& a, const std::string& b, const Eigen::Vector3d& offset) {
+  ObjectLoadOptions lo;
+  lo.point_spacing = 0.003;
+  lo.origin = ObjectOrigin::kBoundingBoxBottom;
+  const Eigen::Matrix3Xf pa = load_object(testing::source_path("data/objects/" + a + ".obj"), lo).points;
+  const Eigen::Matrix3Xf pb = load_object(testing::source_path("data/objects/" + b + ".obj"), lo).points;
+  return scene_from_world(pa, pb.colwise() + offset.cast<float>());
+}
+
+TEST(Imitation, PutsTheCanIntoTheBowlLikeTheReference) {
+  const ModelFile& model = bundled_model();
+  // The README's demo scene: a can standing in a bowl.
+  const Scene reference = bundled_pair("bowl", "can", {0.01, 0, 0.006});
+  ASSERT_EQ(judge_relation(reference).relation, Relation::kInside);
+  // The same objects, side by side.
+  const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
+  ASSERT_EQ(judge_relation(test).relation, Relation::kNextTo);
+  int calls = 0;
+  ImitationOptions o;
+  o.callback = [&](const ImitationIteration& it) {
+    EXPECT_TRUE(std::isfinite(it.distance));
+    ++calls;
+    return CallbackResult::kContinue;
+  };
+  const ImitationSummary s = imitate(model, reference, test, o);
+  EXPECT_LT(s.final_distance, 0.5 * s.initial_distance) << s.FullReport();
+  const RelationReport r = judge_relation(s.result);
+  EXPECT_EQ(r.relation, Relation::kInside) << s.FullReport() << r.FullReport();
+  EXPECT_EQ(s.starts.size(), 1u);
+  EXPECT_GT(calls, 0);
+  EXPECT_GT(s.cost_evaluations, s.gradient_evaluations);
+  EXPECT_EQ(s.distances.size(), s.trajectory.size());
+  EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result), 1e-6);
+  // The motions take every initial pose to its final pose.
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix3Xf before = test.world_points(i);
+    const Eigen::Matrix3Xf after = s.result.world_points(i);
+    const Eigen::Matrix3f R = s.motions[i].rotation_matrix().cast<float>();
+    const Eigen::Vector3f t = s.motions[i].translation.cast<float>();
+    EXPECT_LT((((R * before).colwise() + t) - after).cwiseAbs().maxCoeff(), 1e-4f);
+  }
+}
+
+TEST(Imitation, RespectsTheFreedoms) {
+  const ModelFile& model = bundled_model();
+  ImitationOptions o;
+  o.max_iterations = 4;
+  o.objects[0].translate = false;
+  o.objects[0].rotation = ObjectFreedom::Rotation::kFixed;
+  o.objects[1].rotation = ObjectFreedom::Rotation::kYawOnly;
+  const Scene test = side_by_side();
+  const ImitationSummary s = imitate(model, stacked(), test, o);
+  // Object 0 pinned: not moved at all; object 1 turned about z only.
+  EXPECT_EQ(s.final_poses[0].translation, test.poses[0].translation);
+  EXPECT_EQ(s.final_poses[0].rotation, test.poses[0].rotation);
+  const Eigen::Matrix3d R = s.motions[1].rotation_matrix();
+  EXPECT_NEAR(R(2, 2), 1.0, 1e-9);
+  EXPECT_NEAR(R(0, 2), 0.0, 1e-9);
+  EXPECT_NEAR(R(1, 2), 0.0, 1e-9);
+}
+
+TEST(Imitation, CallbackStopsEarly) {
+  ImitationOptions o;
+  o.callback = [](const ImitationIteration&) { return CallbackResult::kStop; };
+  const ImitationSummary s = imitate(bundled_model(), stacked(), side_by_side(), o);
+  EXPECT_EQ(s.termination, ImitationSummary::Termination::kUserStop);
+  EXPECT_EQ(s.starts.size(), 1u);
+  EXPECT_EQ(s.starts[0].iterations, 0);
+}
+
+TEST(Imitation, AdamModeLowersTheDistanceFromTheGivenArrangement) {
+  ImitationOptions o;
+  o.solver = ImitationOptions::Solver::kAdam;
+  o.search_arrangements = false;
+  o.max_iterations = 30;
+  const ImitationSummary s = imitate(bundled_model(), stacked(), side_by_side(), o);
+  EXPECT_EQ(s.starts.size(), 1u);
+  EXPECT_EQ(s.starts[0].name, "given");
+  EXPECT_LT(s.starts[0].optimized_distance, s.starts[0].initial_distance);
+}
+
+TEST(Imitation, ConcurrentCallsAgreeWithASequentialOne) {
+  ImitationOptions o;
+  o.threads = 1;
+  o.max_iterations = 3;
+  const ImitationSummary alone = imitate(bundled_model(), stacked(), side_by_side(), o);
+  ImitationSummary a, b;
+  std::thread t1([&] { a = imitate(bundled_model(), stacked(), side_by_side(), o); });
+  std::thread t2([&] { b = imitate(bundled_model(), inside(), side_by_side(), o); });
+  t1.join();
+  t2.join();
+  EXPECT_EQ(a.final_distance, alone.final_distance);
+  EXPECT_EQ(a.final_poses[1].translation, alone.final_poses[1].translation);
+  EXPECT_TRUE(std::isfinite(b.final_distance));
+}
+
+TEST(Imitation, BadInputIsRefused) {
+  ImitationOptions o;
+  o.objects[0] = {false, ObjectFreedom::Rotation::kFixed};
+  o.objects[1] = {false, ObjectFreedom::Rotation::kFixed};
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("nothing to optimise"), std::string::npos);
+  EXPECT_THROW(imitate(bundled_model(), stacked(), side_by_side(), o), OptionsError);
+  Scene empty = side_by_side();
+  empty.objects[1].points.resize(3, 0);
+  EXPECT_THROW(imitate(bundled_model(), stacked(), empty, ImitationOptions()), DataError);
+  ModelFile other = bundled_model();
+  other.projection.resolution = 100;  // the network takes 64 px
+  EXPECT_THROW(imitate(other, stacked(), side_by_side(), ImitationOptions()), DataError);
+}
+
+TEST(Imitation, MotionBetweenPoses) {
+  const Pose from = Pose::FromAxisAngle({0, 0, 1}, 0.3, {0.1, 0.2, 0.0});
+  const Pose to = Pose::FromAxisAngle({1, 0, 0}, 0.5, {-0.2, 0.1, 0.3});
+  const Pose m = motion_between(from, to);
+  const Eigen::Vector3d x(0.05, -0.02, 0.07);
+  const Eigen::Vector3d p_from = from.rotation_matrix() * x + from.translation;
+  const Eigen::Vector3d p_to = to.rotation_matrix() * x + to.translation;
+  EXPECT_LT((m.rotation_matrix() * p_from + m.translation - p_to).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace spatialrel
