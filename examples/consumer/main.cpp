@@ -1,7 +1,10 @@
 // Projects a two-box scene and pulls a loss gradient back to the poses,
 // using only the installed headers and library.
+#include <cmath>
 #include <iostream>
 
+#include <spatialrel/imitation.hpp>
+#include <spatialrel/model_file.hpp>
 #include <spatialrel/projection.hpp>
 #include <spatialrel/scene.hpp>
 
@@ -35,6 +38,22 @@ int main() {
   // Raising the box makes it nearer in the top view (smaller value): dL/dz < 0.
   if (occupied == 0 || !(g.translation[1].z() < 0)) {
     std::cerr << "unexpected result\n";
+    return 1;
+  }
+  // The imitator through the installed package: an untrained 32 px network
+  // stands in for a trained model; a few iterations from the given scene.
+  spatialrel::ModelFile model{spatialrel::Network(spatialrel::NetworkArchitecture::Paper(32)), {}, {},
+                              std::nullopt, {}};
+  model.projection.resolution = 32;
+  spatialrel::Scene test = scene;
+  test.poses[1].translation = Eigen::Vector3d(0.4, 0.1, 0.0);
+  spatialrel::ImitationOptions options;
+  options.max_iterations = 2;
+  options.search_arrangements = false;
+  const spatialrel::ImitationSummary imitation = spatialrel::imitate(model, scene, test, options);
+  std::cout << "imitation: " << imitation.BriefReport() << "\n";
+  if (!std::isfinite(imitation.final_distance) || imitation.cost_evaluations < 2) {
+    std::cerr << "unexpected imitation result\n";
     return 1;
   }
   std::cout << "consumer ok\n";
