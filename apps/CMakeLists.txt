@@ -1,6 +1,8 @@
 # Command-line tools: thin main()s over the library (parse flags, call, print, exit).
+# Flags are parsed with CLI11 (header-only); cli.hpp holds the conventions.
+find_package(CLI11 2.1 CONFIG REQUIRED)
 add_library(spatialrel_cli STATIC cli.cpp)
-target_link_libraries(spatialrel_cli PUBLIC spatialrel PRIVATE spatialrel_build_flags)
+target_link_libraries(spatialrel_cli PUBLIC spatialrel CLI11::CLI11 PRIVATE spatialrel_build_flags)
 
 function(spatialrel_add_app name)
   add_executable(${name} ${name}.cpp)

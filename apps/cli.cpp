@@ -13,105 +13,53 @@
 
 namespace spatialrel::cli {
 
-Args::Args(int argc, char** argv) : program_(argc > 0 ? argv[0] : "spatialrel") {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      help_ = true;
-    } else if (a == "-o") {
-      args_.push_back("--output");  // the customary short form
-    } else {
-      args_.push_back(a);
-    }
+namespace {
+
+// The help of a tool: its synopsis first, as the old hand-written usage texts
+// had it, then CLI11's lists of arguments and flags.
+class HelpFormatter : public CLI::Formatter {
+ public:
+  explicit HelpFormatter(std::string synopsis) : synopsis_(std::move(synopsis)) {
+    column_width(34);
+    label("Positionals", "Arguments");
+    label("REQUIRED", "(required)");
   }
+  std::string make_help(const CLI::App* app, std::string name, CLI::AppFormatMode mode) const override {
+    std::ostringstream out;
+    out << "usage: " << name << " " << synopsis_ << "\n\n";
+    if (!app->get_description().empty()) out << app->get_description() << "\n";
+    out << make_positionals(app) << make_groups(app, mode);
+    if (!app->get_footer().empty()) out << "\n" << app->get_footer() << "\n";
+    return out.str();
+  }
+
+ private:
+  std::string synopsis_;
+};
+
+bool starts_negative(const std::string& s) {
+  const auto i = s.find_first_not_of(" \t");
+  return i != std::string::npos && s[i] == '-';
 }
 
-std::optional<std::string> Args::value(const std::string& name) {
-  const std::string dashed = "--" + name;
-  std::optional<std::string> result;
-  for (std::size_t i = 0; i < args_.size();) {
-    if (args_[i] == dashed) {
-      if (i + 1 >= args_.size()) throw UsageError(dashed + " needs a value");
-      result = args_[i + 1];
-      args_.erase(args_.begin() + static_cast<long>(i), args_.begin() + static_cast<long>(i) + 2);
-    } else if (args_[i].rfind(dashed + "=", 0) == 0) {
-      result = args_[i].substr(dashed.size() + 1);
-      args_.erase(args_.begin() + static_cast<long>(i));
-    } else {
-      ++i;
-    }
-  }
-  return result;
-}
+}  // namespace
 
-std::string Args::value_or(const std::string& name, const std::string& fallback) {
-  auto v = value(name);
-  return v ? *v : fallback;
-}
+const CLI::Validator kNonNegative(
+    [](std::string& s) { return starts_negative(s) ? "must not be negative" : std::string(); }, "",
+    "non-negative");
 
-double Args::number_or(const std::string& name, double fallback) {
-  auto v = value(name);
-  if (!v) return fallback;
-  char* end = nullptr;
-  const double d = std::strtod(v->c_str(), &end);
-  if (v->empty() || *end != '\0') throw UsageError("--" + name + ": '" + *v + "' is not a number");
-  return d;
-}
+const CLI::Validator kPositive(
+    [](std::string& s) {
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      return starts_negative(s) || (end != s.c_str() && !(v > 0)) ? "must be positive" : std::string();
+    },
+    "", "positive");
 
-long Args::integer_or(const std::string& name, long fallback) {
-  auto v = value(name);
-  if (!v) return fallback;
-  char* end = nullptr;
-  const long n = std::strtol(v->c_str(), &end, 10);
-  if (v->empty() || *end != '\0') throw UsageError("--" + name + ": '" + *v + "' is not an integer");
-  return n;
-}
-
-std::optional<std::vector<double>> Args::numbers(const std::string& name, std::size_t count) {
-  auto v = value(name);
-  if (!v) return std::nullopt;
-  std::vector<double> out;
-  std::stringstream ss(*v);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double d = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0') {
-      throw UsageError("--" + name + ": '" + item + "' is not a number");
-    }
-    out.push_back(d);
-  }
-  if (out.size() != count) {
-    throw UsageError("--" + name + " takes " + std::to_string(count) +
-                     " comma-separated numbers, got '" + *v + "'");
-  }
-  return out;
-}
-
-bool Args::flag(const std::string& name) {
-  const std::string dashed = "--" + name;
-  bool found = false;
-  for (std::size_t i = 0; i < args_.size();) {
-    if (args_[i] == dashed) {
-      found = true;
-      args_.erase(args_.begin() + static_cast<long>(i));
-    } else {
-      ++i;
-    }
-  }
-  return found;
-}
-
-std::vector<std::string> Args::positionals(std::size_t min, std::size_t max) {
-  for (const auto& a : args_) {
-    if (a.size() > 1 && a[0] == '-' && a != "-") throw UsageError("unknown option " + a);
-  }
-  if (args_.size() < min || args_.size() > max) {
-    throw UsageError(min == max ? "expected " + std::to_string(min) + " file argument(s)"
-                                : "expected " + std::to_string(min) + " to " +
-                                      std::to_string(max) + " file arguments");
-  }
-  return args_;
+App::App(const std::string& name, const std::string& synopsis, const std::string& description)
+    : CLI::App(description, name) {
+  formatter(std::make_shared<HelpFormatter>(synopsis));
+  option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast)->always_capture_default();
 }
 
 namespace {
@@ -165,16 +113,20 @@ void ProgressBar::finish(const std::string& status) {
             << std::flush;
 }
 
-int run(int argc, char** argv, const std::string& usage, const std::function<int(Args&)>& body) {
+int run(App& app, int argc, char** argv, const std::function<int()>& body) {
   try {
-    Args args(argc, argv);
-    if (args.wants_help()) {
-      std::cout << usage;
-      return 0;
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      if (e.get_exit_code() == 0) {  // --help
+        std::cout << app.help();
+        return 0;
+      }
+      throw UsageError(e.what());
     }
-    return body(args);
+    return body();
   } catch (const UsageError& e) {
-    std::cerr << "error: " << e.what() << "\n\n" << usage;
+    std::cerr << "error: " << e.what() << "\n(" << app.get_name() << " --help lists the flags)\n";
     return 2;
   } catch (const spatialrel::Error& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -1,48 +1,53 @@
-// A small flag parser shared by the command-line tools, and the one place that
-// turns exceptions into exit codes: 0 success, 1 error (spatialrel::Error or
-// any other exception, printed on one line), 2 usage error.
+// What the command-line tools share: CLI11 set up with the conventions of
+// every spatialrel tool, the one place that turns exceptions into exit codes
+// (0 success, 1 error, 2 usage error), a progress bar and a duration format.
+//
+// A tool declares its flags on a cli::App and hands the work to cli::run:
+//
+//   cli::App app("spatialrel_relation", "SCENE.pcd [options]", kDescription);
+//   std::string scene;
+//   app.add_option("SCENE.pcd", scene, "scene file")->required();
+//   return cli::run(app, argc, argv, [&] { ...; return 0; });
 #pragma once
 
 #include <functional>
-#include <optional>
 #include <stdexcept>
 #include <string>
-#include <vector>
+
+#include <CLI/CLI.hpp>
 
 namespace spatialrel::cli {
 
+// A usage problem found after parsing, which CLI11 cannot see (flags that
+// exclude each other, an Options::IsValid refusal): exit status 2.
 class UsageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
-class Args {
+// CLI11's App with the tools' conventions:
+//  * --help / -h prints "usage: NAME SYNOPSIS", the description, the
+//    arguments and every flag with its default, and the footer (examples);
+//  * a flag given twice keeps its last value, as the hand-written parser
+//    before CLI11 did (scripts append overrides to a base command);
+//  * an unknown flag or a surplus argument is a usage error.
+class App : public CLI::App {
  public:
-  Args(int argc, char** argv);
-
-  const std::string& program() const { return program_; }
-  bool wants_help() const { return help_; }
-
-  // --name VALUE or --name=VALUE; removes it from the list. "-o" is read as
-  // "--output" everywhere. Repeated flags:
-  // the last wins.
-  std::optional<std::string> value(const std::string& name);
-  std::string value_or(const std::string& name, const std::string& fallback);
-  double number_or(const std::string& name, double fallback);
-  long integer_or(const std::string& name, long fallback);
-  // Parses "a,b,c" into numbers; throws UsageError on a wrong count.
-  std::optional<std::vector<double>> numbers(const std::string& name, std::size_t count);
-  // A switch without value (--name); removes it.
-  bool flag(const std::string& name);
-  // What is left after all flags were taken; throws UsageError on any
-  // remaining --flag and unless min <= count <= max.
-  std::vector<std::string> positionals(std::size_t min, std::size_t max);
-
- private:
-  std::string program_;
-  std::vector<std::string> args_;
-  bool help_ = false;
+  App(const std::string& name, const std::string& synopsis, const std::string& description);
 };
+
+// Rejects a negative number (the string is checked before conversion, so an
+// unsigned option does not wrap -1 around to 2^64 - 1).
+extern const CLI::Validator kNonNegative;
+// Rejects zero and negative numbers.
+extern const CLI::Validator kPositive;
+
+// Parses argv into `app`'s options, then runs `body` and returns its status.
+// --help prints the help on stdout (0). A CLI11 parse error or a UsageError
+// prints "error: ..." and a pointer to --help on stderr (2). A
+// spatialrel::Error or any other exception prints "error: " and what() on one
+// line on stderr (1); for a spatialrel::Error what() is "file: problem".
+int run(App& app, int argc, char** argv, const std::function<int()>& body);
 
 // A progress bar on stderr for long work: redrawn in place on a terminal,
 // one line every `log_seconds` otherwise (logs, CI).
@@ -65,9 +70,5 @@ class ProgressBar {
 
 // "1h02m", "3m05s", "12s".
 std::string format_duration(double seconds);
-
-// Runs `body` with parsed arguments; prints `usage` for --help / -h and on
-// usage errors. Returns the process exit code.
-int run(int argc, char** argv, const std::string& usage, const std::function<int(Args&)>& body);
 
 }  // namespace spatialrel::cli

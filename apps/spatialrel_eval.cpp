@@ -14,9 +14,7 @@
 
 namespace {
 
-const char* const kUsage = R"(usage: spatialrel_eval --dataset DIR --model MODEL.srm [options]
-
-For every test scene of a split, takes its 5 nearest test scenes under the
+const char* const kDescription = R"(For every test scene of a split, takes its 5 nearest test scenes under the
 learned metric and counts how many share its label: "3-out-of-5" is the
 share of test scenes with at least 3, "5-out-of-5" with all 5 (Table I of
 the paper). A baseline metric on hand-made features (centroid offsets in
@@ -26,18 +24,7 @@ evaluated on the same scenes.
 A model must not have seen the test scenes: train one model per split and
 name them with {split}, e.g. --model models/split{split}.srm. A model
 without {split} is evaluated on every split given (only meaningful when it
-was trained on none of them).
-
-  --dataset DIR           dataset root
-  --model FILE            model file, may contain {split}
-  --splits LIST           e.g. 1,2,3 or 1-15 (default: 1)
-  --kind random|object    random splits or object-disjoint splits (default random)
-  --all-scenes            evaluate every scene of the dataset as one test set
-                          (for a model trained on another dataset, e.g. one
-                          generated with another seed)
-  --plot FILE.png         2-D embedding plot of the first split's test scenes
-  -h, --help              this text
-)";
+was trained on none of them).)";
 
 std::vector<int> parse_splits(const std::string& text) {
   std::vector<int> out;
@@ -82,20 +69,24 @@ double stddev(const std::vector<double>& v) {
   return v.size() < 2 ? 0 : std::sqrt(s / static_cast<double>(v.size()));
 }
 
-int run(spatialrel::cli::Args& args) {
+struct Flags {
+  std::string dataset_dir;
+  std::string model_pattern;
+  std::string splits;  // empty: not given
+  std::string kind = "random";
+  bool all_scenes = false;
+  std::string plot;
+};
+
+int run(const Flags& flags) {
   using namespace spatialrel;
-  const std::string dataset_dir = args.value_or("dataset", "");
-  const std::string model_pattern = args.value_or("model", "");
-  const bool all_scenes = args.flag("all-scenes");
-  const auto splits_text = args.value("splits");
-  if (all_scenes && splits_text) throw cli::UsageError("give either --splits or --all-scenes");
-  const std::vector<int> splits = all_scenes ? std::vector<int>{0} : parse_splits(splits_text.value_or("1"));
-  const std::string kind = args.value_or("kind", "random");
-  const std::string plot = args.value_or("plot", "");
-  args.positionals(0, 0);
-  if (dataset_dir.empty()) throw cli::UsageError("--dataset DIR is required");
-  if (model_pattern.empty()) throw cli::UsageError("--model FILE is required");
-  if (kind != "random" && kind != "object") throw cli::UsageError("--kind is random or object");
+  const bool all_scenes = flags.all_scenes;
+  const std::string& dataset_dir = flags.dataset_dir;
+  const std::string& model_pattern = flags.model_pattern;
+  const std::string& kind = flags.kind;
+  const std::string& plot = flags.plot;
+  const std::vector<int> splits =
+      all_scenes ? std::vector<int>{0} : parse_splits(flags.splits.empty() ? "1" : flags.splits);
 
   DatasetLoadOptions lo;
   lo.splits = kind == "object" ? SplitKind::kObjectDisjoint : SplitKind::kRandom;
@@ -158,4 +149,24 @@ int run(spatialrel::cli::Args& args) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return spatialrel::cli::run(argc, argv, kUsage, run); }
+int main(int argc, char** argv) {
+  namespace cli = spatialrel::cli;
+  cli::App app("spatialrel_eval", "--dataset DIR --model MODEL.srm [options]", kDescription);
+  Flags f;
+  app.add_option("--dataset", f.dataset_dir, "dataset root")->required()->type_name("DIR");
+  app.add_option("--model", f.model_pattern, "model file, may contain {split}")
+      ->required()
+      ->type_name("FILE");
+  auto* splits = app.add_option("--splits", f.splits, "e.g. 1,2,3 or 1-15 (default: 1)")
+                     ->type_name("LIST");
+  app.add_option("--kind", f.kind, "random splits or object-disjoint splits")
+      ->check(CLI::IsMember({"random", "object"}).description(""))
+      ->type_name("random|object");
+  app.add_flag("--all-scenes", f.all_scenes,
+               "evaluate every scene of the dataset as one test set (for a model trained on "
+               "another dataset, e.g. one generated with another seed)")
+      ->excludes(splits);
+  app.add_option("--plot", f.plot, "2-D embedding plot of the first split's test scenes")
+      ->type_name("FILE.png");
+  return cli::run(app, argc, argv, [&] { return run(f); });
+}

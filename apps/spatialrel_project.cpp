@@ -11,66 +11,52 @@
 
 namespace {
 
-const char* const kUsage = R"(usage: spatialrel_project SCENE.pcd -o OUT.png [options]
-
-Projects a scene file (PCD with x y z label) to the three orthogonal depth
+const char* const kDescription = R"(Projects a scene file (PCD with x y z label) to the three orthogonal depth
 images the network sees and writes them side by side: object 0 in red,
 object 1 in green, blue empty, brighter = nearer the viewer's far side
-(value = depth in pixels + 100).
+(value = depth in pixels + 100).)";
 
-  -o, --output FILE        PNG to write (required)
-  --resolution H           image size (default 100)
-  --pixel-scale K          screen pixels per projection pixel (default 3)
-  --gradient TARGET.pcd    also show the backward pass for the loss
-                           L = 1/2 sum (U - U_target)^2: rows for the target's
-                           projection and the image-axis gradient maps along
-                           image x and y of each object (red > 0, blue < 0),
-                           and print dL/d(pose) of both objects
-  --kernel K               image-axis kernel: 3, 5, 7, ... (inverse distance)
-                           or sobel (default 5)
-  --differentiate-normalization
-                           include the scene scale and centring in the
-                           gradient (default: constants, as the reference)
-  -h, --help               this text
-)";
+struct Flags {
+  std::string scene;
+  std::string output;
+  std::string target;  // --gradient
+  std::string kernel = "5";
+  spatialrel::ProjectionOptions po;
+  spatialrel::FigureOptions fo;
+};
 
-int run(spatialrel::cli::Args& args) {
+int project(Flags& flags) {
   using namespace spatialrel;
-  const std::string output = args.value_or("output", "");
-  ProjectionOptions po;
-  po.resolution = static_cast<int>(args.integer_or("resolution", po.resolution));
-  const std::string kernel = args.value_or("kernel", "5");
-  if (kernel == "sobel") {
+  ProjectionOptions& po = flags.po;
+  const FigureOptions& fo = flags.fo;
+  const std::string& output = flags.output;
+  if (flags.kernel == "sobel") {
     po.gradient_kernel = GradientKernel::kSobel;
     po.gradient_kernel_size = 3;
   } else {
     try {
-      po.gradient_kernel_size = std::stoi(kernel);
+      std::size_t used = 0;
+      po.gradient_kernel_size = std::stoi(flags.kernel, &used);
+      if (used != flags.kernel.size()) throw std::invalid_argument(flags.kernel);
     } catch (const std::exception&) {
-      throw cli::UsageError("--kernel: '" + kernel + "' is neither an odd size nor 'sobel'");
+      throw cli::UsageError("--kernel: '" + flags.kernel + "' is neither an odd size nor 'sobel'");
     }
   }
-  po.differentiate_normalization = args.flag("differentiate-normalization");
-  FigureOptions fo;
-  fo.pixel_scale = static_cast<int>(args.integer_or("pixel-scale", fo.pixel_scale));
-  const auto target_path = args.value("gradient");
-  const auto files = args.positionals(1, 1);
-  if (output.empty()) throw cli::UsageError("-o OUT.png is required");
   std::string why;
   if (!po.IsValid(&why)) throw cli::UsageError(why);
   if (!fo.IsValid(&why)) throw cli::UsageError(why);
 
   const Projector projector(po);
-  const Scene scene = load_scene(files[0]);
+  const Scene scene = load_scene(flags.scene);
   const Projection projection = projector.project(scene);
-  if (!target_path) {
+  if (flags.target.empty()) {
     write_projection_png(output, projection, fo);
     std::cout << "wrote " << output << " (" << scene.objects[0].size() << " + "
               << scene.objects[1].size() << " points, scale " << projection.scale() << " px/unit)\n";
     return 0;
   }
 
-  const Scene target = load_scene(*target_path);
+  const Scene target = load_scene(flags.target);
   const Projection goal = projector.project(target);
   Eigen::VectorXf dL_dU(static_cast<Eigen::Index>(projector.image_size()));
   double loss = 0;
@@ -100,4 +86,24 @@ int run(spatialrel::cli::Args& args) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return spatialrel::cli::run(argc, argv, kUsage, run); }
+int main(int argc, char** argv) {
+  namespace cli = spatialrel::cli;
+  cli::App app("spatialrel_project", "SCENE.pcd -o OUT.png [options]", kDescription);
+  Flags f;
+  app.add_option("SCENE.pcd", f.scene, "scene file")->required();
+  app.add_option("-o,--output", f.output, "PNG to write")->required()->type_name("FILE");
+  app.add_option("--resolution", f.po.resolution, "image size")->type_name("H");
+  app.add_option("--pixel-scale", f.fo.pixel_scale, "screen pixels per projection pixel")
+      ->type_name("K");
+  app.add_option("--gradient", f.target,
+                 "also show the backward pass for the loss L = 1/2 sum (U - U_target)^2: rows "
+                 "for the target's projection and the image-axis gradient maps along image x "
+                 "and y of each object (red > 0, blue < 0), and print dL/d(pose) of both objects")
+      ->type_name("TARGET.pcd");
+  app.add_option("--kernel", f.kernel, "image-axis kernel: 3, 5, 7, ... (inverse distance) or sobel")
+      ->type_name("K");
+  app.add_flag("--differentiate-normalization", f.po.differentiate_normalization,
+               "include the scene scale and centring in the gradient (default: constants, as "
+               "the reference)");
+  return cli::run(app, argc, argv, [&] { return project(f); });
+}

@@ -13,12 +13,9 @@
 
 namespace {
 
-using spatialrel::cli::Args;
 using spatialrel::cli::UsageError;
 
-const char* const kUsage = R"(usage: spatialrel_scene OBJECT0 OBJECT1 -o SCENE.pcd [options]
-
-Composes a scene file - one PCD with fields x y z label, label 0 for OBJECT0
+const char* const kDescription = R"(Composes a scene file - one PCD with fields x y z label, label 0 for OBJECT0
 and 1 for OBJECT1, points in the world frame (z up) - from two object files.
 Objects are point clouds (.pcd, .ply without faces), used as they are, or
 meshes (.obj .stl .ply .dae .gltf .glb and whatever else assimp reads),
@@ -26,30 +23,12 @@ sampled uniformly over their surface.
 
 Each object is first brought into its own frame: its up axis is turned to +z,
 it is scaled, and its origin is put at --origin; then it is placed in the
-world at its pose.
+world at its pose.)";
 
-  -o, --output FILE              scene file to write (required)
-  --pose0 x,y,z[,qw,qx,qy,qz]    pose of OBJECT0 (default 0,0,0 and no rotation)
-  --pose1 x,y,z[,qw,qx,qy,qz]    pose of OBJECT1; the quaternion need not be unit
-  --spacing S                    mesh sampling distance, in scaled units (default 0.002)
-  --seed N                       sampling seed (default 1)
-  --scale0 K, --scale1 K         multiply the object's coordinates by K (default 1)
-  --fit0 S, --fit1 S             scale the object so that its largest bounding-box
-                                 side is S (replaces --scale)
-  --up0 A, --up1 A               the file's up axis: z y x -z -y -x (default z)
-  --origin O                     object origin for both: bottom (centre of the
-                                 bounding box's bottom face; default), center, asis
-  --origin0 O, --origin1 O       the same for one object
-  --max-points N                 refuse a mesh that would give more points
-                                 (default 2000000)
-  --ascii | --compressed         PCD encoding (default binary)
-  -h, --help                     this text
-
-Example:
+const char* const kExample = R"(Example:
   # a small can standing inside the bowl (whose inner bottom is at 4 mm)
   spatialrel_scene data/objects/bowl.obj data/objects/can.obj -o scene.pcd \
-      --fit1 0.06 --pose1 0,0,0.004
-)";
+      --fit1 0.06 --pose1 0,0,0.004)";
 
 spatialrel::UpAxis parse_up(const std::string& flag, const std::string& v) {
   using spatialrel::UpAxis;
@@ -97,53 +76,52 @@ spatialrel::Pose parse_pose(const std::string& flag, const std::string& v) {
   return pose;
 }
 
-int compose(Args& args) {
-  const auto output = args.value("output");
+struct Flags {
+  std::string inputs[2];
+  std::string output;
   spatialrel::ObjectLoadOptions common;
-  common.point_spacing = args.number_or("spacing", common.point_spacing);
-  const long seed = args.integer_or("seed", 1);
-  if (seed < 0) throw UsageError("--seed must be non-negative");
-  common.seed = static_cast<std::uint64_t>(seed);
-  const long max_points = args.integer_or("max-points", static_cast<long>(common.max_points));
-  if (max_points <= 0) throw UsageError("--max-points must be positive");
-  common.max_points = static_cast<std::size_t>(max_points);
-  common.origin = parse_origin("origin", args.value_or("origin", "bottom"));
+  std::string origin = "bottom";
+  // Per object; empty: not given.
+  std::string up[2], origin_of[2], pose[2];
+  double scale[2] = {1.0, 1.0};
+  double fit[2] = {0.0, 0.0};
+  bool ascii = false, compressed = false;
+};
 
+int compose(const Flags& flags) {
+  spatialrel::ObjectLoadOptions common = flags.common;
+  common.origin = parse_origin("origin", flags.origin);
   spatialrel::ObjectLoadOptions options[2] = {common, common};
   spatialrel::Pose poses[2];
   for (int i = 0; i < 2; ++i) {
     const std::string k = std::to_string(i);
-    options[i].scale = args.number_or("scale" + k, 1.0);
-    options[i].fit_to_size = args.number_or("fit" + k, 0.0);
-    if (auto up = args.value("up" + k)) options[i].up_axis = parse_up("up" + k, *up);
-    if (auto o = args.value("origin" + k)) options[i].origin = parse_origin("origin" + k, *o);
-    if (auto p = args.value("pose" + k)) poses[i] = parse_pose("pose" + k, *p);
+    options[i].scale = flags.scale[i];
+    options[i].fit_to_size = flags.fit[i];
+    if (!flags.up[i].empty()) options[i].up_axis = parse_up("up" + k, flags.up[i]);
+    if (!flags.origin_of[i].empty()) options[i].origin = parse_origin("origin" + k, flags.origin_of[i]);
+    if (!flags.pose[i].empty()) poses[i] = parse_pose("pose" + k, flags.pose[i]);
     std::string why;
     if (!options[i].IsValid(&why)) throw UsageError("object " + k + ": " + why);
   }
-  const bool ascii = args.flag("ascii");
-  const bool compressed = args.flag("compressed");
-  if (ascii && compressed) throw UsageError("--ascii and --compressed exclude each other");
-  const std::vector<std::string> inputs = args.positionals(2, 2);
-  if (!output) throw UsageError("no output file; give -o SCENE.pcd");
+  const bool ascii = flags.ascii, compressed = flags.compressed;
 
   spatialrel::Scene scene;
   std::set<std::string> warned;
   for (int i = 0; i < 2; ++i) {
     spatialrel::ObjectLoadSummary summary;
-    scene.objects[i] = spatialrel::load_object(inputs[i], options[i], &summary);
+    scene.objects[i] = spatialrel::load_object(flags.inputs[i], options[i], &summary);
     scene.poses[i] = poses[i];
     for (const auto& w : summary.warnings) {
       if (warned.insert(w).second) std::cerr << "warning: " << w << "\n";
     }
-    std::cout << "object " << i << ": " << inputs[i] << " (" << summary.format << ", "
+    std::cout << "object " << i << ": " << flags.inputs[i] << " (" << summary.format << ", "
               << scene.objects[i].size() << " points, scale " << summary.applied_scale << ")\n";
   }
   const auto encoding = ascii        ? spatialrel::PcdEncoding::kAscii
                         : compressed ? spatialrel::PcdEncoding::kBinaryCompressed
                                      : spatialrel::PcdEncoding::kBinary;
-  spatialrel::save_scene(*output, scene, encoding);
-  std::cout << "wrote " << *output << " (" << scene.objects[0].size() + scene.objects[1].size()
+  spatialrel::save_scene(flags.output, scene, encoding);
+  std::cout << "wrote " << flags.output << " (" << scene.objects[0].size() + scene.objects[1].size()
             << " points)\n";
   return 0;
 }
@@ -151,12 +129,46 @@ int compose(Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // cli::Args knows only --long flags; accept the customary -o too.
-  std::vector<std::string> words(argv, argv + argc);
-  for (auto& w : words) {
-    if (w == "-o") w = "--output";
+  spatialrel::cli::App app("spatialrel_scene", "OBJECT0 OBJECT1 -o SCENE.pcd [options]", kDescription);
+  app.footer(kExample);
+  Flags f;
+  app.add_option("OBJECT0", f.inputs[0], "object file of label 0")->required();
+  app.add_option("OBJECT1", f.inputs[1], "object file of label 1")->required();
+  app.add_option("-o,--output", f.output, "scene file to write")->required()->type_name("FILE");
+  const char* const pose_help[2] = {"pose of OBJECT0 (default: at the origin, not rotated)",
+                                    "pose of OBJECT1; the quaternion need not be unit"};
+  for (int i = 0; i < 2; ++i) {
+    app.add_option("--pose" + std::to_string(i), f.pose[i], pose_help[i])
+        ->type_name("x,y,z[,qw,qx,qy,qz]");
   }
-  std::vector<char*> pointers;
-  for (auto& w : words) pointers.push_back(w.data());
-  return spatialrel::cli::run(argc, pointers.data(), kUsage, compose);
+  app.add_option("--spacing", f.common.point_spacing, "mesh sampling distance, in scaled units")
+      ->check(spatialrel::cli::kPositive)
+      ->type_name("S");
+  app.add_option("--seed", f.common.seed, "sampling seed")->check(spatialrel::cli::kNonNegative)->type_name("N");
+  for (int i = 0; i < 2; ++i) {
+    const std::string k = std::to_string(i);
+    app.add_option("--scale" + k, f.scale[i], "multiply object " + k + "'s coordinates by K")->type_name("K");
+  }
+  for (int i = 0; i < 2; ++i) {
+    const std::string k = std::to_string(i);
+    app.add_option("--fit" + k, f.fit[i],
+                   "scale object " + k + " so that its largest bounding-box side is S (replaces --scale" + k + ")")
+        ->type_name("S");
+  }
+  for (int i = 0; i < 2; ++i) {
+    app.add_option("--up" + std::to_string(i), f.up[i], "the file's up axis: z y x -z -y -x (default z)")
+        ->type_name("A");
+  }
+  app.add_option("--origin", f.origin,
+                 "object origin for both: bottom (centre of the bounding box's bottom face), center, asis")
+      ->type_name("O");
+  for (int i = 0; i < 2; ++i) {
+    app.add_option("--origin" + std::to_string(i), f.origin_of[i], "the same for one object")->type_name("O");
+  }
+  app.add_option("--max-points", f.common.max_points, "refuse a mesh that would give more points")
+      ->check(spatialrel::cli::kPositive)
+      ->type_name("N");
+  auto* ascii = app.add_flag("--ascii", f.ascii, "write ASCII PCD (default binary)");
+  app.add_flag("--compressed", f.compressed, "write binary_compressed PCD")->excludes(ascii);
+  return spatialrel::cli::run(app, argc, argv, [&] { return compose(f); });
 }

@@ -8,49 +8,43 @@
 
 namespace {
 
-const char* const kUsage = R"(usage: spatialrel_synth --out DIR [options]
-
-Writes a dataset of two-object household scenes in the layout of the Freiburg
+const char* const kDescription = R"(Writes a dataset of two-object household scenes in the layout of the Freiburg
 Spatial Relations dataset (objects/, labels.tsv, scenes.txt,
 cross_validation_splits/), plus cross_validation_splits_object_disjoint/
 (test scenes use only objects never seen in training), label_names.txt and
 examples/<class>.pcd (one scene file per class). The same options always
-give byte-identical files from the same build. See docs/dataset.md.
-
-  --out DIR           output folder (created if missing; required)
-  --seed S            random seed (default 1)
-  --scenes N          number of scenes, balanced over the 7 classes (default 546)
-  --splits K          cross-validation splits of each kind (default 15)
-  --test-share F      share of each class in a random split's test set (default 0.2)
-  --held-out F        share of each object family held out in an
-                      object-disjoint split (default 0.3)
-  --spacing S         finest point spacing of the object clouds, m (default
-                      0.002; coarser where an object would exceed --max-points)
-  --max-points N      point budget per object (default 40000)
-  --no-examples       do not write examples/
-  -h, --help          this text
-)";
-
-int generate(spatialrel::cli::Args& args) {
-  spatialrel::SynthOptions o;
-  const auto out = args.value("out");
-  o.seed = static_cast<std::uint64_t>(args.integer_or("seed", 1));
-  o.num_scenes = static_cast<int>(args.integer_or("scenes", o.num_scenes));
-  o.num_splits = static_cast<int>(args.integer_or("splits", o.num_splits));
-  o.test_share = args.number_or("test-share", o.test_share);
-  o.held_out_object_share = args.number_or("held-out", o.held_out_object_share);
-  o.point_spacing = args.number_or("spacing", o.point_spacing);
-  o.max_points_per_object = static_cast<int>(args.integer_or("max-points", o.max_points_per_object));
-  o.write_examples = !args.flag("no-examples");
-  args.positionals(0, 0);
-  if (!out) throw spatialrel::cli::UsageError("--out DIR is required");
-  std::string why;
-  if (!o.IsValid(&why)) throw spatialrel::cli::UsageError(why);
-  const spatialrel::SynthSummary summary = spatialrel::generate_dataset(*out, o);
-  std::cout << "wrote " << *out << ": " << summary.BriefReport() << "\n";
-  return 0;
-}
+give byte-identical files from the same build. See docs/dataset.md.)";
 
 }  // namespace
 
-int main(int argc, char** argv) { return spatialrel::cli::run(argc, argv, kUsage, generate); }
+int main(int argc, char** argv) {
+  namespace cli = spatialrel::cli;
+  cli::App app("spatialrel_synth", "--out DIR [options]", kDescription);
+  std::string out;
+  bool no_examples = false;
+  spatialrel::SynthOptions o;
+  app.add_option("--out", out, "output folder (created if missing)")->required()->type_name("DIR");
+  app.add_option("--seed", o.seed, "random seed")->check(cli::kNonNegative)->type_name("S");
+  app.add_option("--scenes", o.num_scenes, "number of scenes, balanced over the 7 classes")
+      ->type_name("N");
+  app.add_option("--splits", o.num_splits, "cross-validation splits of each kind")->type_name("K");
+  app.add_option("--test-share", o.test_share, "share of each class in a random split's test set")
+      ->type_name("F");
+  app.add_option("--held-out", o.held_out_object_share,
+                 "share of each object family held out in an object-disjoint split")
+      ->type_name("F");
+  app.add_option("--spacing", o.point_spacing,
+                 "finest point spacing of the object clouds, m (coarser where an object would "
+                 "exceed --max-points)")
+      ->type_name("S");
+  app.add_option("--max-points", o.max_points_per_object, "point budget per object")->type_name("N");
+  app.add_flag("--no-examples", no_examples, "do not write examples/");
+  return cli::run(app, argc, argv, [&] {
+    o.write_examples = !no_examples;
+    std::string why;
+    if (!o.IsValid(&why)) throw cli::UsageError(why);
+    const spatialrel::SynthSummary summary = spatialrel::generate_dataset(out, o);
+    std::cout << "wrote " << out << ": " << summary.BriefReport() << "\n";
+    return 0;
+  });
+}

@@ -17,91 +17,45 @@
 
 namespace {
 
-const char* const kUsage = R"(usage: spatialrel_train --dataset DIR --out MODEL.srm [options]
-
-Trains the metric network on the scenes of a dataset (Freiburg layout) as a
+const char* const kDescription = R"(Trains the metric network on the scenes of a dataset (Freiburg layout) as a
 triplet network (paper Sec. IV-A, V-A). The model file is written every
 --checkpoint-every steps and at the end, always through a temporary file.
 Ctrl-C saves a checkpoint and exits (status 130); --resume continues it and
-gives the same weights as an uninterrupted run (same seed and --threads).
-
-  --dataset DIR            dataset root (objects/, labels.tsv, scenes.txt, ...)
-  --out FILE               model file to write (required)
-  --split K | --all        train on split K's training scenes (1-based) or on
-                           every scene (default --all)
-  --splits random|object   which split files --split refers to (default random)
-  --iterations N           steps in total (default 14000)
-  --batch T                triplets per step (default 100)
-  --resolution H           projection and network input size (default 100)
-  --loss softmax|paper     the reference code's softmax-ratio loss or eq. (4)
-                           of the paper (default softmax: with eq. (4) the
-                           pilot runs collapsed or diverged, see
-                           data/models/README.md)
-  --triplets sampled|batch-all
-                           the loss on the sampled triplets (SPEC section 5),
-                           or on every valid triplet among the batch's
-                           3 x T scenes (default sampled)
-  --optimizer sgd|adam     SGD with momentum and warm restarts, or Adam
-                           (default sgd)
-  --lr X                   initial learning rate (default 0.001)
-  --sgdr-period N          steps of the first cosine period (default 1500)
-  --seed S                 seed of initialisation, sampling and augmentation
-                           (default 1)
-  --threads N              OpenMP threads (default: all cores)
-  --checkpoint-every N     steps between checkpoints (default 500)
-  --resume                 continue the model in --out (the options that
-                           shape training must be the ones it was started with)
-  -h, --help               this text
-)";
+gives the same weights as an uninterrupted run (same seed and --threads).)";
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted.store(true); }
 
-int run(spatialrel::cli::Args& args) {
-  using namespace spatialrel;
-  const std::string dataset_dir = args.value_or("dataset", "");
-  const std::string out = args.value_or("output", args.value_or("out", ""));
-  const bool all = args.flag("all");
-  const long split = args.integer_or("split", 0);
-  const std::string kind = args.value_or("splits", "random");
-  TrainingOptions o;
-  o.iterations = static_cast<std::uint64_t>(args.integer_or("iterations", 14000));
-  o.batch_triplets = static_cast<int>(args.integer_or("batch", 100));
-  o.projection.resolution = static_cast<int>(args.integer_or("resolution", 100));
-  const std::string loss = args.value_or("loss", "softmax");
-  const std::string optimizer = args.value_or("optimizer", "sgd");
-  const std::string triplets = args.value_or("triplets", "sampled");
-  o.optimizer.learning_rate = args.number_or("lr", o.optimizer.learning_rate);
-  o.optimizer.sgdr_period = static_cast<int>(args.integer_or("sgdr-period", o.optimizer.sgdr_period));
-  o.seed = static_cast<std::uint64_t>(args.integer_or("seed", 1));
-  const long threads = args.integer_or("threads", 0);
-  o.checkpoint_every = static_cast<std::uint64_t>(args.integer_or("checkpoint-every", 500));
-  const bool resume = args.flag("resume");
-  args.positionals(0, 0);
+struct Flags {
+  std::string dataset_dir;
+  std::string out;
+  bool all = false;
+  long split = 0;
+  std::string kind = "random";
+  std::string loss = "softmax";
+  std::string optimizer = "sgd";
+  std::string triplets = "sampled";
+  long threads = 0;
+  bool resume = false;
+  double log_seconds = 30.0;
+  spatialrel::TrainingOptions o;
+};
 
-  if (dataset_dir.empty()) throw cli::UsageError("--dataset DIR is required");
-  if (out.empty()) throw cli::UsageError("--out MODEL.srm is required");
+int run(Flags& flags) {
+  using namespace spatialrel;
+  TrainingOptions& o = flags.o;
+  const std::string& dataset_dir = flags.dataset_dir;
+  const std::string& out = flags.out;
+  const bool all = flags.all, resume = flags.resume;
+  const long split = flags.split, threads = flags.threads;
+  const std::string &kind = flags.kind, &loss = flags.loss, &optimizer = flags.optimizer,
+                    &triplets = flags.triplets;
   if (all && split != 0) throw cli::UsageError("give either --split K or --all");
-  if (split < 0) throw cli::UsageError("--split must be >= 1");
-  if (kind != "random" && kind != "object") throw cli::UsageError("--splits is random or object");
-  if (loss == "paper") {
-    o.step.loss.type = LossOptions::Type::kPaperHinge;
-  } else if (loss == "softmax") {
-    o.step.loss.type = LossOptions::Type::kSoftmaxRatio;
-  } else {
-    throw cli::UsageError("--loss is paper or softmax");
-  }
-  if (triplets == "batch-all") {
-    o.step.loss.triplets = LossOptions::Triplets::kAllInBatch;
-  } else if (triplets != "sampled") {
-    throw cli::UsageError("--triplets is sampled or batch-all");
-  }
-  if (optimizer == "adam") {
-    o.optimizer.type = OptimizerOptions::Type::kAdam;
-  } else if (optimizer != "sgd") {
-    throw cli::UsageError("--optimizer is sgd or adam");
-  }
-  if (threads < 0) throw cli::UsageError("--threads must be >= 1");
+  // The choices were checked by the parser (CLI::IsMember).
+  o.step.loss.type =
+      loss == "paper" ? LossOptions::Type::kPaperHinge : LossOptions::Type::kSoftmaxRatio;
+  if (triplets == "batch-all") o.step.loss.triplets = LossOptions::Triplets::kAllInBatch;
+  if (optimizer == "adam") o.optimizer.type = OptimizerOptions::Type::kAdam;
   if (threads > 0) omp_set_num_threads(static_cast<int>(threads));
   o.checkpoint_path = out;
   std::string why;
@@ -151,7 +105,7 @@ int run(spatialrel::cli::Args& args) {
             << " threads, kernels " << Network::kernel_isa() << "\n";
 
   std::signal(SIGINT, on_sigint);
-  cli::ProgressBar bar("train", static_cast<long>(o.iterations), 30.0);
+  cli::ProgressBar bar("train", static_cast<long>(o.iterations), flags.log_seconds);
   TrainingCallbacks callbacks;
   callbacks.should_stop = [] { return g_interrupted.load(); };
   callbacks.on_progress = [&](const TrainingProgress& p) {
@@ -174,4 +128,61 @@ int run(spatialrel::cli::Args& args) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return spatialrel::cli::run(argc, argv, kUsage, run); }
+int main(int argc, char** argv) {
+  namespace cli = spatialrel::cli;
+  cli::App app("spatialrel_train", "--dataset DIR --out MODEL.srm [options]", kDescription);
+  Flags f;
+  f.o.iterations = 14000;
+  f.o.batch_triplets = 100;
+  f.o.projection.resolution = 100;
+  f.o.seed = 1;
+  f.o.checkpoint_every = 500;
+  app.add_option("--dataset", f.dataset_dir, "dataset root (objects/, labels.tsv, scenes.txt, ...)")
+      ->required()
+      ->type_name("DIR");
+  app.add_option("-o,--out,--output", f.out, "model file to write")->required()->type_name("FILE");
+  app.add_flag("--all", f.all, "train on every scene (the default without --split)");
+  app.add_option("--split", f.split, "train on split K's training scenes (1-based; 0: every scene)")
+      ->check(cli::kNonNegative)
+      ->type_name("K");
+  app.add_option("--splits", f.kind, "which split files --split refers to")
+      ->check(CLI::IsMember({"random", "object"}).description(""))
+      ->type_name("random|object");
+  app.add_option("--iterations", f.o.iterations, "steps in total")->check(cli::kNonNegative)->type_name("N");
+  app.add_option("--batch", f.o.batch_triplets, "triplets per step")->type_name("T");
+  app.add_option("--resolution", f.o.projection.resolution, "projection and network input size")
+      ->type_name("H");
+  app.add_option("--loss", f.loss,
+                 "the reference code's softmax-ratio loss or eq. (4) of the paper (softmax: with "
+                 "eq. (4) the pilot runs collapsed or diverged, see data/models/README.md)")
+      ->check(CLI::IsMember({"softmax", "paper"}).description(""))
+      ->type_name("softmax|paper");
+  app.add_option("--triplets", f.triplets,
+                 "the loss on the sampled triplets (SPEC section 5), or on every valid triplet "
+                 "among the batch's 3 x T scenes")
+      ->check(CLI::IsMember({"sampled", "batch-all"}).description(""))
+      ->type_name("sampled|batch-all");
+  app.add_option("--optimizer", f.optimizer, "SGD with momentum and warm restarts, or Adam")
+      ->check(CLI::IsMember({"sgd", "adam"}).description(""))
+      ->type_name("sgd|adam");
+  app.add_option("--lr", f.o.optimizer.learning_rate, "initial learning rate")->type_name("X");
+  app.add_option("--sgdr-period", f.o.optimizer.sgdr_period, "steps of the first cosine period")
+      ->type_name("N");
+  app.add_option("--seed", f.o.seed, "seed of initialisation, sampling and augmentation")
+      ->check(cli::kNonNegative)
+      ->type_name("S");
+  app.add_option("--threads", f.threads, "OpenMP threads (0: all cores)")
+      ->check(cli::kNonNegative)
+      ->type_name("N");
+  app.add_option("--checkpoint-every", f.o.checkpoint_every, "steps between checkpoints")
+      ->check(cli::kNonNegative)
+      ->type_name("N");
+  app.add_option("--log-seconds", f.log_seconds,
+                 "seconds between progress lines when stderr is not a terminal (0: every step)")
+      ->check(cli::kNonNegative)
+      ->type_name("S");
+  app.add_flag("--resume", f.resume,
+               "continue the model in --out (the options that shape training must be the ones "
+               "it was started with)");
+  return cli::run(app, argc, argv, [&] { return run(f); });
+}

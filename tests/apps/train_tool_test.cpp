@@ -1,6 +1,8 @@
 // spatialrel_train and spatialrel_eval as a user runs them: Ctrl-C saves a
-// checkpoint and exits with 130, --resume finishes the run, eval reads the
-// model, and bad input fails with one line.
+// checkpoint and exits with 130, --resume finishes the run, kill -9 at any
+// moment loses at most one checkpoint interval and --resume still ends in
+// the uninterrupted run's model, eval reads the model, and bad input fails
+// with one line.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -10,12 +12,15 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <random>
 #include <sstream>
 #include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "spatialrel/error.hpp"
 #include "spatialrel/model_file.hpp"
 #include "support/run_tool.hpp"
 
@@ -28,10 +33,38 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
+  std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// Starts `args` (args[0] the program) in the background with stdout to
+// /dev/null and stderr to `err_file`; returns its pid (0 if it could not start).
+pid_t spawn(std::vector<std::string> args, const std::string& err_file) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0].c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : 0;
+}
+
+// The last step a progress line of spatialrel_train reported ("train [...] K/N"), 0 if none.
+std::uint64_t last_reported_step(const std::string& log) {
+  std::uint64_t step = 0;
+  for (std::size_t at = log.find("] "); at != std::string::npos; at = log.find("] ", at + 2)) {
+    std::istringstream s(log.substr(at + 2, 24));
+    std::uint64_t k = 0;
+    char slash = 0;
+    if (s >> k >> slash && slash == '/') step = k;
+  }
+  return step;
 }
 
 class TrainTool : public ::testing::Test {
@@ -60,17 +93,9 @@ TEST_F(TrainTool, CtrlCSavesACheckpointAndResumeFinishes) {
   const std::string model = (dir_ / "m.srm").string();
   std::vector<std::string> args = train_args(model, 100000);
   args.insert(args.begin(), SPATIALREL_TRAIN_APP);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
   const std::string err_file = (dir_ / "train_err.txt").string();
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, args[0].c_str(), &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
+  const pid_t pid = spawn(args, err_file);
+  ASSERT_NE(pid, 0);
   // Wait until training runs (the first progress line), then press Ctrl-C.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (slurp(err_file).find("train [") == std::string::npos &&
@@ -117,6 +142,84 @@ TEST_F(TrainTool, CtrlCSavesACheckpointAndResumeFinishes) {
                                      dir_.string());
   EXPECT_EQ(all.exit_code, 0) << all.err;
   EXPECT_THAT(all.out, HasSubstr("  all      28"));
+}
+
+// kill -9 gives the trainer no chance to save anything: what is on disk at
+// that moment is all there is. At moments drawn at random over a whole run,
+// the model file must be absent (killed before the first checkpoint) or a
+// complete, loadable checkpoint no more than one interval behind the last
+// step the run reported; --resume from it must end in the very bytes of an
+// uninterrupted run.
+TEST_F(TrainTool, KillNineAtRandomMomentsLosesAtMostOneIntervalAndResumesBitIdentically) {
+  constexpr int kIterations = 40;
+  constexpr std::uint64_t kEvery = 6;
+  const auto args_for = [](const std::string& model) {
+    std::vector<std::string> args = train_args(model, kIterations);
+    for (std::size_t i = 0; i + 1 < args.size(); ++i) {
+      if (args[i] == "--checkpoint-every") args[i + 1] = std::to_string(kEvery);
+    }
+    // A progress line per step, so that the log says which step was done.
+    args.insert(args.end(), {"--log-seconds", "0"});
+    return args;
+  };
+  const std::string reference_path = (dir_ / "uninterrupted.srm").string();
+  const auto start = std::chrono::steady_clock::now();
+  const auto ref = testing::run_tool(SPATIALREL_TRAIN_APP, args_for(reference_path), dir_.string());
+  const double run_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(ref.exit_code, 0) << ref.err;
+  const std::string reference = slurp(reference_path);
+  ASSERT_FALSE(reference.empty());
+
+  std::mt19937 rng(9);  // fixed: a failure can be rerun with the same moments
+  std::uniform_real_distribution<double> moment(0.0, run_seconds);
+  int killed_with_checkpoint = 0;
+  for (int round = 0; round < 5; ++round) {
+    const std::string model = (dir_ / ("killed" + std::to_string(round) + ".srm")).string();
+    const std::string err_file = (dir_ / ("killed" + std::to_string(round) + "_err.txt")).string();
+    std::vector<std::string> args = args_for(model);
+    args.insert(args.begin(), SPATIALREL_TRAIN_APP);
+    const double delay = moment(rng);
+    const pid_t pid = spawn(args, err_file);
+    ASSERT_NE(pid, 0);
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    ASSERT_EQ(kill(pid, SIGKILL), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    const std::string log = slurp(err_file);
+    SCOPED_TRACE("round " + std::to_string(round) + ", killed after " + std::to_string(delay) +
+                 " s of a " + std::to_string(run_seconds) + " s run");
+    // A run that ended before the signal came is no kill; it must be the reference.
+    if (WIFEXITED(status)) {
+      EXPECT_EQ(WEXITSTATUS(status), 0) << log;
+      EXPECT_EQ(slurp(model), reference);
+      continue;
+    }
+    ASSERT_TRUE(WIFSIGNALED(status));
+    const std::uint64_t reported = last_reported_step(log);
+    std::uint64_t saved = 0;
+    if (fs::exists(model)) {
+      std::optional<ModelFile> checkpoint;
+      try {
+        checkpoint = load_model(model);
+      } catch (const Error& e) {
+        FAIL() << "the checkpoint on disk is not a complete model: " << e.what();
+      }
+      saved = checkpoint->training.iterations;
+      EXPECT_EQ(saved % kEvery, 0u) << saved;
+      EXPECT_LE(saved, reported);
+      ++killed_with_checkpoint;
+    }
+    EXPECT_LE(reported - saved, kEvery) << "reported step " << reported << ", checkpoint " << saved;
+
+    std::vector<std::string> resume = args_for(model);
+    if (fs::exists(model)) resume.push_back("--resume");
+    const auto r = testing::run_tool(SPATIALREL_TRAIN_APP, resume, dir_.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(slurp(model), reference) << "the resumed model differs from the uninterrupted one";
+  }
+  // The draws above are fixed; this guards against a change of timing that
+  // would leave no kill between checkpoints to test.
+  EXPECT_GE(killed_with_checkpoint, 2);
 }
 
 TEST_F(TrainTool, BadInputFailsWithOneLine) {
