@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/atomic_file.hpp"
+#include "data/dataset_files.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/io.hpp"
 
@@ -20,20 +21,8 @@ namespace {
 // Text files of a dataset are small; anything beyond this is not one.
 constexpr std::size_t kMaxTextBytes = 256u << 20;
 
-// Lines of a text file without their end-of-line characters (LF or CRLF).
 std::vector<std::string> read_lines(const std::string& path) {
-  const std::string text = core::read_file(path, kMaxTextBytes);
-  std::vector<std::string> lines;
-  std::size_t at = 0;
-  while (at < text.size()) {
-    std::size_t end = text.find('\n', at);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(at, end - at);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back(std::move(line));
-    at = end + 1;
-  }
-  return lines;
+  return data::split_lines(core::read_file(path, kMaxTextBytes));
 }
 
 std::string trim(const std::string& s) {
@@ -155,6 +144,116 @@ Scene Dataset::make_scene(std::size_t i) const {
   return scene;
 }
 
+namespace data {
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    std::size_t end = text.find('\n', at);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(at, end - at);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(std::move(line));
+    at = end + 1;
+  }
+  return lines;
+}
+
+std::vector<DatasetScene> parse_scenes(const std::string& sp, const std::string& text,
+                                       const NameIndex& object_index) {
+  const std::vector<std::string> scene_lines = split_lines(text);
+  if (scene_lines.empty()) throw FormatError(sp, "empty file (a header line is expected)");
+  std::vector<DatasetScene> scenes;
+  std::set<std::string> names;
+  for (std::size_t li = 1; li < scene_lines.size(); ++li) {
+    const std::string line = trim(scene_lines[li]);
+    if (line.empty()) continue;
+    const std::vector<std::string> f = split(line, ';');
+    if (f.size() < 3 || f.size() > 4) {
+      throw FormatError(where(sp, li), "expected NAME;t;q2;q1 (q1 may be empty), got " +
+                                           std::to_string(f.size()) + " fields");
+    }
+    DatasetScene s;
+    s.name = trim(f[0]);
+    const std::vector<std::string> parts = split(s.name, '_');
+    if (parts.size() < 3 || parts[0].empty() || parts[1].empty()) {
+      throw FormatError(where(sp, li), "scene name '" + s.name + "' is not OBJ1_OBJ2_ID");
+    }
+    if (!names.insert(s.name).second) throw DataError(where(sp, li), "scene '" + s.name + "' appears twice");
+    s.object_names = {parts[0], parts[1]};
+    for (int j = 0; j < 2; ++j) {
+      s.object_ids[j] = object_index(s.object_names[j]);
+      if (s.object_ids[j] < 0) {
+        throw DataError(where(sp, li), "scene '" + s.name + "' names unknown object '" + s.object_names[j] + "'");
+      }
+    }
+    const auto t = parse_numbers(f[1], 3, sp, li, "translation");
+    const auto q2 = parse_numbers(f[2], 4, sp, li, "rotation of object 2");
+    s.poses[1].translation = Eigen::Vector3d(t[0], t[1], t[2]);
+    s.poses[1].rotation = Eigen::Vector4d(q2[0], q2[1], q2[2], q2[3]);
+    if (f.size() == 4 && !trim(f[3]).empty()) {
+      const auto q1 = parse_numbers(f[3], 4, sp, li, "rotation of object 1");
+      s.poses[0].rotation = Eigen::Vector4d(q1[0], q1[1], q1[2], q1[3]);
+    }
+    for (int j = 0; j < 2; ++j) {
+      if (s.poses[j].rotation.norm() < 1e-9) throw DataError(where(sp, li), "zero rotation quaternion");
+    }
+    scenes.push_back(std::move(s));
+  }
+  if (scenes.empty()) throw DataError(sp, "no scenes");
+  return scenes;
+}
+
+int parse_labels(const std::string& lp, const std::string& text, const NameIndex& scene_index,
+                 std::vector<DatasetScene>* scenes, std::vector<std::string>* warnings) {
+  const std::vector<std::string> label_lines = split_lines(text);
+  if (label_lines.empty()) throw FormatError(lp, "empty file (a header line is expected)");
+  int max_label = -1;
+  for (std::size_t li = 1; li < label_lines.size(); ++li) {
+    const std::string line = trim(label_lines[li]);
+    if (line.empty()) continue;
+    const std::vector<std::string> f = split(line, '\t');
+    if (f.size() != 2) throw FormatError(where(lp, li), "expected SCENE<TAB>LABEL");
+    const std::string name = trim(f[0]), value = trim(f[1]);
+    char* end = nullptr;
+    errno = 0;
+    const long label = std::strtol(value.c_str(), &end, 10);
+    if (value.empty() || end != value.c_str() + value.size() || errno == ERANGE || label < 0 || label > 10000) {
+      throw FormatError(where(lp, li), "label '" + value + "' is not an integer in [0, 10000]");
+    }
+    const int idx = scene_index(name);
+    if (idx < 0) {
+      warnings->push_back(where(lp, li) + ": label for scene '" + name + "' that scenes.txt does not list");
+      continue;
+    }
+    DatasetScene& scene = scenes->at(static_cast<std::size_t>(idx));
+    if (scene.label >= 0) throw DataError(where(lp, li), "second label for scene '" + name + "'");
+    scene.label = static_cast<int>(label);
+    max_label = std::max(max_label, static_cast<int>(label));
+  }
+  return max_label;
+}
+
+std::vector<int> parse_split_list(const std::string& path, const std::string& text,
+                                  const NameIndex& scene_index) {
+  const std::vector<std::string> lines = split_lines(text);
+  std::vector<int> into;
+  std::set<int> seen;
+  for (std::size_t li = 0; li < lines.size(); ++li) {
+    const std::string name = trim(lines[li]);
+    if (name.empty()) continue;
+    const int idx = scene_index(name);
+    if (idx < 0) throw DataError(where(path, li), "unknown scene '" + name + "'");
+    if (!seen.insert(idx).second) throw DataError(where(path, li), "scene '" + name + "' listed twice");
+    into.push_back(idx);
+  }
+  if (into.empty()) throw DataError(path, "empty split (no scene names)");
+  return into;
+}
+
+}  // namespace data
+
 Dataset load_dataset(const std::string& root, const DatasetLoadOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError(why);
@@ -208,75 +307,17 @@ Dataset load_dataset(const std::string& root, const DatasetLoadOptions& options)
   // ---- scenes.txt: header, then NAME;t;q2;q1
   const fs::path scenes_path = base / "scenes.txt";
   require_file(scenes_path);
-  const std::vector<std::string> scene_lines = read_lines(scenes_path.string());
-  if (scene_lines.empty()) throw FormatError(scenes_path.string(), "empty file (a header line is expected)");
-  const std::string sp = scenes_path.string();
-  for (std::size_t li = 1; li < scene_lines.size(); ++li) {
-    const std::string line = trim(scene_lines[li]);
-    if (line.empty()) continue;
-    const std::vector<std::string> f = split(line, ';');
-    if (f.size() < 3 || f.size() > 4) {
-      throw FormatError(where(sp, li), "expected NAME;t;q2;q1 (q1 may be empty), got " +
-                                           std::to_string(f.size()) + " fields");
-    }
-    DatasetScene s;
-    s.name = trim(f[0]);
-    const std::vector<std::string> parts = split(s.name, '_');
-    if (parts.size() < 3 || parts[0].empty() || parts[1].empty()) {
-      throw FormatError(where(sp, li), "scene name '" + s.name + "' is not OBJ1_OBJ2_ID");
-    }
-    if (d.scene_by_name_.count(s.name)) throw DataError(where(sp, li), "scene '" + s.name + "' appears twice");
-    s.object_names = {parts[0], parts[1]};
-    for (int j = 0; j < 2; ++j) {
-      s.object_ids[j] = d.object_index(s.object_names[j]);
-      if (s.object_ids[j] < 0) {
-        throw DataError(where(sp, li), "scene '" + s.name + "' names unknown object '" + s.object_names[j] + "'");
-      }
-    }
-    const auto t = parse_numbers(f[1], 3, sp, li, "translation");
-    const auto q2 = parse_numbers(f[2], 4, sp, li, "rotation of object 2");
-    s.poses[1].translation = Eigen::Vector3d(t[0], t[1], t[2]);
-    s.poses[1].rotation = Eigen::Vector4d(q2[0], q2[1], q2[2], q2[3]);
-    if (f.size() == 4 && !trim(f[3]).empty()) {
-      const auto q1 = parse_numbers(f[3], 4, sp, li, "rotation of object 1");
-      s.poses[0].rotation = Eigen::Vector4d(q1[0], q1[1], q1[2], q1[3]);
-    }
-    for (int j = 0; j < 2; ++j) {
-      if (s.poses[j].rotation.norm() < 1e-9) throw DataError(where(sp, li), "zero rotation quaternion");
-    }
-    d.scene_by_name_[s.name] = static_cast<int>(d.scenes.size());
-    d.scenes.push_back(std::move(s));
-  }
-  if (d.scenes.empty()) throw DataError(sp, "no scenes");
+  d.scenes = data::parse_scenes(scenes_path.string(), core::read_file(scenes_path.string(), kMaxTextBytes),
+                                [&d](const std::string& name) { return d.object_index(name); });
+  for (std::size_t i = 0; i < d.scenes.size(); ++i) d.scene_by_name_[d.scenes[i].name] = static_cast<int>(i);
+  const auto scene_index = [&d](const std::string& name) { return d.scene_index(name); };
 
   // ---- labels.tsv: header, then NAME<TAB>LABEL
   const fs::path labels_path = base / "labels.tsv";
   require_file(labels_path);
   const std::string lp = labels_path.string();
-  const std::vector<std::string> label_lines = read_lines(lp);
-  if (label_lines.empty()) throw FormatError(lp, "empty file (a header line is expected)");
-  int max_label = -1;
-  for (std::size_t li = 1; li < label_lines.size(); ++li) {
-    const std::string line = trim(label_lines[li]);
-    if (line.empty()) continue;
-    const std::vector<std::string> f = split(line, '\t');
-    if (f.size() != 2) throw FormatError(where(lp, li), "expected SCENE<TAB>LABEL");
-    const std::string name = trim(f[0]), value = trim(f[1]);
-    char* end = nullptr;
-    errno = 0;
-    const long label = std::strtol(value.c_str(), &end, 10);
-    if (value.empty() || end != value.c_str() + value.size() || errno == ERANGE || label < 0 || label > 10000) {
-      throw FormatError(where(lp, li), "label '" + value + "' is not an integer in [0, 10000]");
-    }
-    const int idx = d.scene_index(name);
-    if (idx < 0) {
-      d.warnings.push_back(where(lp, li) + ": label for scene '" + name + "' that scenes.txt does not list");
-      continue;
-    }
-    if (d.scenes[idx].label >= 0) throw DataError(where(lp, li), "second label for scene '" + name + "'");
-    d.scenes[idx].label = static_cast<int>(label);
-    max_label = std::max(max_label, static_cast<int>(label));
-  }
+  const int max_label = data::parse_labels(lp, core::read_file(lp, kMaxTextBytes), scene_index,
+                                           &d.scenes, &d.warnings);
   for (const auto& s : d.scenes) {
     if (s.label < 0) throw DataError(lp, "no label for scene '" + s.name + "'");
   }
@@ -305,18 +346,8 @@ Dataset load_dataset(const std::string& root, const DatasetLoadOptions& options)
     for (const char* part : {"train", "test"}) {
       const fs::path path = split_dir / ("split" + std::to_string(k) + "_" + part + ".txt");
       require_file(path);
-      std::vector<int>& into = std::string(part) == "train" ? split.train : split.test;
-      const std::vector<std::string> lines = read_lines(path.string());
-      std::set<int> seen;
-      for (std::size_t li = 0; li < lines.size(); ++li) {
-        const std::string name = trim(lines[li]);
-        if (name.empty()) continue;
-        const int idx = d.scene_index(name);
-        if (idx < 0) throw DataError(where(path.string(), li), "unknown scene '" + name + "'");
-        if (!seen.insert(idx).second) throw DataError(where(path.string(), li), "scene '" + name + "' listed twice");
-        into.push_back(idx);
-      }
-      if (into.empty()) throw DataError(path.string(), "empty split (no scene names)");
+      (std::string(part) == "train" ? split.train : split.test) = data::parse_split_list(
+          path.string(), core::read_file(path.string(), kMaxTextBytes), scene_index);
     }
     d.splits.push_back(std::move(split));
   }
