@@ -7,6 +7,8 @@ option(SPATIALREL_BUILD_APPS "Build the command-line tools" ON)
 option(SPATIALREL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SPATIALREL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SPATIALREL_NATIVE "Compile with -march=native (local builds; not portable)" OFF)
+option(SPATIALREL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (any UB fails)" OFF)
+option(SPATIALREL_FUZZ "Build only the libFuzzer targets of fuzz/ (needs Clang; scripts/fuzz.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -32,6 +34,22 @@ target_compile_options(spatialrel_build_flags INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
 if(SPATIALREL_NATIVE)
   target_compile_options(spatialrel_build_flags INTERFACE -march=native)
+endif()
+
+if(SPATIALREL_SANITIZE)
+  # -fno-sanitize-recover: undefined behaviour aborts the test instead of
+  # printing a line that a passing test would hide. Every target of the
+  # project links the shared flags (the library privately, at build time).
+  set(_spatialrel_sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer)
+  # -g1: line tables only, enough for the reports' stack traces.
+  target_compile_options(spatialrel_build_flags INTERFACE ${_spatialrel_sanitize} -g1)
+  target_link_options(spatialrel_build_flags INTERFACE ${_spatialrel_sanitize})
+endif()
+
+if(SPATIALREL_FUZZ)
+  add_subdirectory(fuzz)
+  return()
 endif()
 
 add_subdirectory(src)

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages spatialrel builds against (Debian 12 "bookworm").
 # Idempotent: a machine that already has them only pays for `dpkg -s`.
+#   --fuzz   also Clang 14 with libFuzzer and its OpenMP runtime, for
+#            scripts/fuzz.sh (the library itself builds with GCC)
 set -euo pipefail
 
 packages=(
@@ -9,6 +11,9 @@ packages=(
   libceres-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev
 )
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -762,6 +762,20 @@ TEST_F(IoTest, BadPlyFiles) {
   EXPECT_THAT(expect_error<FormatError>([&] { load_object(no_z); }, no_z), HasSubstr("'z'"));
 }
 
+// Found by fuzz/fuzz_load_object_ply.cpp: a PLY mesh whose header is sound but
+// whose vertex list holds a malformed number makes assimp's PLY reader give
+// up mid-file (and, in assimp 5.2.5, leak the mesh it was building; see
+// scripts/lsan.supp). spatialrel must still report it as a FormatError
+// naming the file, not crash or return a partial mesh.
+TEST_F(IoTest, MalformedPlyMeshBodyIsAFormatError) {
+  const std::string p = write("bad_vertex.ply",
+                              "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                              "property float y\nproperty float z\nelement face 4\n"
+                              "property list uchar int vertex_indices\nend_header\n0 0 0\n"
+                              "0.1f\xff\xff\xff\xff 0 0\n0 0.1 ply\n0\n");
+  expect_error<FormatError>([&] { load_object(p); }, p);
+}
+
 std::string base64(const void* data, std::size_t n) {
   static const char* kDigits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   const auto* b = static_cast<const unsigned char*>(data);
