@@ -43,11 +43,13 @@ std::uint64_t file_size_of(const std::string& path) {
   return size;
 }
 
-// The first bytes of a file (at most kMaxHeaderBytes).
-std::string read_prefix(const std::string& path) {
+// The first bytes of a file of `size` bytes (at most kMaxHeaderBytes). The
+// buffer is sized to the file: zero-filling a whole megabyte for every small
+// file was most of the time of reading one (measured while fuzzing).
+std::string read_prefix(const std::string& path, std::uint64_t size) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, std::string("cannot open: ") + std::strerror(errno));
-  std::string bytes(kMaxHeaderBytes, '\0');
+  std::string bytes(static_cast<std::size_t>(std::min<std::uint64_t>(size, kMaxHeaderBytes)), '\0');
   in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (in.bad()) throw IoError(path, "read failed");
   bytes.resize(static_cast<std::size_t>(in.gcount()));
@@ -192,7 +194,7 @@ void check_ascii_body(const std::string& path, std::size_t data_offset, std::uin
 PcdHeader check_pcd_header(const std::string& path) {
   const std::uint64_t size = file_size_of(path);
   if (size == 0) throw FormatError(path, "file is empty, not a PCD file");
-  const std::string prefix = read_prefix(path);
+  const std::string prefix = read_prefix(path, size);
   std::vector<std::string> lines;
   const std::size_t data_offset = header_lines(prefix, "DATA", &lines);
 
@@ -508,7 +510,7 @@ CloudData read_pcd_cloud(const std::string& path, bool with_label) {
 PlyInfo inspect_ply(const std::string& path) {
   core::require_regular_file(path);
   const std::uint64_t size = file_size_of(path);
-  const std::string prefix = read_prefix(path);
+  const std::string prefix = read_prefix(path, size);
   std::vector<std::string> lines;
   const std::size_t body_offset = header_lines(prefix, "end_header", &lines);
   if (lines.empty() || lines[0] != "ply") throw FormatError(path, "not a PLY file (no 'ply' magic)");

@@ -12,3 +12,8 @@ target_compile_definitions(train_tool_test PRIVATE
   SPATIALREL_TRAIN_APP="$<TARGET_FILE:spatialrel_train>"
   SPATIALREL_EVAL_APP="$<TARGET_FILE:spatialrel_eval>"
   SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>")
+
+# cli.hpp in-process: flag conventions and exit codes.
+spatialrel_add_test(cli_test cli_test.cpp)
+target_link_libraries(cli_test PRIVATE spatialrel_cli)
+target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
