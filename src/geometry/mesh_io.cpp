@@ -244,21 +244,41 @@ TriangleMesh load_mesh(const std::string& path, ObjectLoadSummary* summary) {
   // Keep the file's own axes for COLLADA, as for every other format; the
   // caller picks the up axis. (assimp would otherwise turn Z_UP files to y-up.)
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                         aiProcess_SortByPType | aiProcess_ValidateDataStructure;
+  // Imported in two steps, the same steps as one ReadFile with all flags: a
+  // face without vertices passes assimp's validation (which checks faces
+  // only once primitive types are known) and then trips an assertion in
+  // its triangulation, which Debian's assimp 5.2.5 compiles in and which
+  // aborts the process (found by fuzz/fuzz_load_object_ply.cpp). So such a
+  // face is refused between reading and post-processing.
   const aiScene* scene = nullptr;
+  const auto fail_if_null = [&] {
+    if (scene != nullptr) return;
+    std::string why = importer.GetErrorString();
+    if (why.empty()) why = "unknown error";
+    throw FormatError(path, "cannot import the mesh: " + why);
+  };
   try {
-    scene = importer.ReadFile(path, flags);
+    scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+    fail_if_null();
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+      const aiMesh* mesh = scene->mMeshes[m];
+      for (unsigned f = 0; mesh != nullptr && f < mesh->mNumFaces; ++f) {
+        if (mesh->mFaces[f].mNumIndices == 0) {
+          throw FormatError(path, "face " + std::to_string(f) + " of mesh " + std::to_string(m) +
+                                      " has no vertices");
+        }
+      }
+    }
+    scene = importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                         aiProcess_SortByPType);
+  } catch (const Error&) {
+    throw;
   } catch (const std::bad_alloc&) {
     throw FormatError(path, "out of memory while importing the mesh (corrupt file?)");
   } catch (const std::exception& e) {
     throw FormatError(path, std::string("cannot import the mesh: ") + e.what());
   }
-  if (scene == nullptr) {
-    std::string why = importer.GetErrorString();
-    if (why.empty()) why = "unknown error";
-    throw FormatError(path, "cannot import the mesh: " + why);
-  }
+  fail_if_null();
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> faces;
   std::size_t skipped = 0;

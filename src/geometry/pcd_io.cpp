@@ -190,6 +190,47 @@ void check_ascii_body(const std::string& path, std::size_t data_offset, std::uin
   }
 }
 
+// Where PCL's own header reader would take the body to start, so that the
+// header checked here is the header PCL reads. PCL's reader (pcl 1.13,
+// PCDReader::readHeader) takes a line by the prefix of its first word, skips
+// empty lines and comments, stops at the first line it does not recognise -
+// a line of blanks included - and does not stop at DATA: body bytes after it
+// that happen to start with a keyword ("COLUMNS", "SIZE", "POINTS", ...)
+// redefine the cloud. The fuzz targets found both ways to make PCL read a
+// layout other than the one checked here, and PCL then read past its buffer.
+// Returns the body offset PCL would use, or npos when PCL's header would
+// differ from the one ending at `data_offset`.
+std::size_t pcl_body_offset(const std::string& prefix, std::uint64_t file_size,
+                            std::size_t data_offset) {
+  const auto starts = [](const std::string& word, const char* keyword) {
+    return word.compare(0, std::strlen(keyword), keyword) == 0;
+  };
+  std::size_t pos = 0, body = std::string::npos;
+  while (pos < prefix.size()) {
+    const std::size_t end = prefix.find('\n', pos);
+    const std::size_t next = end == std::string::npos ? prefix.size() : end + 1;
+    if (end == std::string::npos && prefix.size() < file_size) return std::string::npos;  // beyond what was read
+    const std::string line = prefix.substr(pos, next - pos - (end == std::string::npos ? 0 : 1));
+    pos = next;
+    if (line.empty()) continue;
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (starts(word, "#") || starts(word, "VERSION") || starts(word, "VIEWPOINT")) continue;
+    const bool layout = starts(word, "FIELDS") || starts(word, "COLUMNS") || starts(word, "SIZE") ||
+                        starts(word, "TYPE") || starts(word, "COUNT") || starts(word, "WIDTH") ||
+                        starts(word, "HEIGHT") || starts(word, "POINTS");
+    if (layout || starts(word, "DATA")) {
+      // A line that changes the layout, or a second DATA, after the DATA line.
+      if (body != std::string::npos) return std::string::npos;
+      if (starts(word, "DATA")) body = pos;
+      continue;
+    }
+    break;
+  }
+  return body == data_offset ? body : std::string::npos;
+}
+
 // Parses and checks a PCD header (v0.5 to v0.7) against the size of the file.
 PcdHeader check_pcd_header(const std::string& path) {
   const std::uint64_t size = file_size_of(path);
@@ -246,6 +287,11 @@ PcdHeader check_pcd_header(const std::string& path) {
   }
   if (!has_data || data_offset == std::string::npos) {
     throw FormatError(path, "not a PCD file: no DATA line in the header");
+  }
+  if (pcl_body_offset(prefix, size, data_offset) != data_offset) {
+    throw FormatError(path, "PCD header: a blank line within the header, or body bytes after the "
+                            "DATA line that read as another header line (PCL would read the file "
+                            "differently)");
   }
   if (h.fields.empty()) throw FormatError(path, "PCD header has no FIELDS line");
   const std::size_t nf = h.fields.size();

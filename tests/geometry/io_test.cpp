@@ -277,6 +277,65 @@ TEST_F(IoTest, CorruptCompressedBodyIsAFormatError) {
   expect_error<FormatError>([&] { load_scene(p); }, p);
 }
 
+// PCL's header reader does not stop at DATA: body bytes that read as a
+// header line redefine the cloud PCL reads, so it is no longer the one
+// checked against the file size, and PCL read past its buffer (found by
+// fuzz/fuzz_load_scene.cpp). Such files are refused before PCL sees them.
+TEST_F(IoTest, BodyBytesThatReadAsHeaderLinesAreFormatErrors) {
+  for (auto enc : {PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    for (const std::string line : {"COLUMNS x\n", "SIZE 4 4 4 4\n", "POINTS 99999999\n",
+                                   "DATA ascii\n", "# a comment, then\nWIDTH 2\n"}) {
+      const std::string p = path("scene.pcd");
+      save_scene(p, two_cubes(), enc);
+      std::string bytes = read_all(p);
+      const std::size_t body = bytes.find('\n', bytes.find("\nDATA ") + 1) + 1;
+      bytes.replace(body, line.size(), line);
+      write("scene.pcd", bytes);
+      SCOPED_TRACE(line);
+      expect_error<FormatError>([&] { load_scene(p); }, p);
+    }
+  }
+  // A comment-like first body byte alone changes nothing PCL reads: the file loads.
+  const std::string p = path("hash.pcd");
+  Scene s = two_cubes();
+  float x = 0;
+  const unsigned char hash_low_byte[4] = {'#', 0, 0, 0x3f};  // 0.5 + a little, starts with '#'
+  std::memcpy(&x, hash_low_byte, 4);
+  s.objects[0].points(0, 0) = x - static_cast<float>(s.poses[0].translation.x());
+  save_scene(p, s, PcdEncoding::kBinary);
+  const std::string bytes = read_all(p);
+  ASSERT_EQ(bytes[bytes.find('\n', bytes.find("\nDATA ") + 1) + 1], '#');
+  EXPECT_EQ(load_scene(p).objects[0].size(), s.objects[0].size());
+}
+
+// PCL stops reading a header at a line of blanks; a header with one is refused
+// (found by fuzz/fuzz_load_scene.cpp: PCL then read the cloud as empty and
+// crashed on a null buffer).
+TEST_F(IoTest, BlankLineInAHeaderIsAFormatError) {
+  for (auto enc : {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    for (const std::string blank : {" \n", "\t\n", "\r\n"}) {
+      const std::string p = path("scene.pcd");
+      save_scene(p, two_cubes(), enc);
+      std::string bytes = read_all(p);
+      bytes.insert(bytes.find("WIDTH"), blank);
+      write("scene.pcd", bytes);
+      expect_error<FormatError>([&] { load_scene(p); }, p);
+    }
+  }
+}
+
+// The inputs the fuzz targets crashed on, as they were found.
+TEST(FuzzFindings, CrashingInputsAreFormatErrors) {
+  for (const char* name : {"scene_binary_body_redefines_fields.pcd", "scene_compressed_blank_first_line.pcd"}) {
+    const std::string p = source_path(std::string("tests/fixtures/fuzz/") + name);
+    ASSERT_TRUE(fs::is_regular_file(p)) << p;
+    expect_error<FormatError>([&] { load_scene(p); }, p);
+  }
+  const std::string ply = source_path("tests/fixtures/fuzz/object_face_without_vertices.ply");
+  ASSERT_TRUE(fs::is_regular_file(ply)) << ply;
+  expect_error<FormatError>([&] { load_object(ply); }, ply);
+}
+
 TEST_F(IoTest, GarbageAndNonPcdFilesAreFormatErrors) {
   std::string garbage;
   for (int i = 0; i < 5000; ++i) garbage.push_back(static_cast<char>((i * 7919 + 13) % 256));
@@ -774,6 +833,17 @@ TEST_F(IoTest, MalformedPlyMeshBodyIsAFormatError) {
                               "property list uchar int vertex_indices\nend_header\n0 0 0\n"
                               "0.1f\xff\xff\xff\xff 0 0\n0 0.1 ply\n0\n");
   expect_error<FormatError>([&] { load_object(p); }, p);
+}
+
+// Found by fuzz/fuzz_load_object_ply.cpp: a face without vertices passed
+// assimp's validation and made its triangulation abort the process (an
+// assertion compiled into Debian's assimp). It is a FormatError.
+TEST_F(IoTest, PlyFaceWithoutVerticesIsAFormatError) {
+  const std::string p = write("empty_face.ply", std::string(kTetraPlyHeader) +
+                                                    "element face 4\nproperty list uchar int vertex_indices\n"
+                                                    "end_header\n" + kTetraVertices +
+                                                    "0\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  EXPECT_THAT(expect_error<FormatError>([&] { load_object(p); }, p), HasSubstr("no vertices"));
 }
 
 std::string base64(const void* data, std::size_t n) {
