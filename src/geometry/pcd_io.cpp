@@ -43,11 +43,13 @@ std::uint64_t file_size_of(const std::string& path) {
   return size;
 }
 
-// The first bytes of a file (at most kMaxHeaderBytes).
-std::string read_prefix(const std::string& path) {
+// The first bytes of a file of `size` bytes (at most kMaxHeaderBytes). The
+// buffer is sized to the file: zero-filling a whole megabyte for every small
+// file was most of the time of reading one (measured while fuzzing).
+std::string read_prefix(const std::string& path, std::uint64_t size) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, std::string("cannot open: ") + std::strerror(errno));
-  std::string bytes(kMaxHeaderBytes, '\0');
+  std::string bytes(static_cast<std::size_t>(std::min<std::uint64_t>(size, kMaxHeaderBytes)), '\0');
   in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (in.bad()) throw IoError(path, "read failed");
   bytes.resize(static_cast<std::size_t>(in.gcount()));
@@ -188,11 +190,52 @@ void check_ascii_body(const std::string& path, std::size_t data_offset, std::uin
   }
 }
 
+// Where PCL's own header reader would take the body to start, so that the
+// header checked here is the header PCL reads. PCL's reader (pcl 1.13,
+// PCDReader::readHeader) takes a line by the prefix of its first word, skips
+// empty lines and comments, stops at the first line it does not recognise -
+// a line of blanks included - and does not stop at DATA: body bytes after it
+// that happen to start with a keyword ("COLUMNS", "SIZE", "POINTS", ...)
+// redefine the cloud. The fuzz targets found both ways to make PCL read a
+// layout other than the one checked here, and PCL then read past its buffer.
+// Returns the body offset PCL would use, or npos when PCL's header would
+// differ from the one ending at `data_offset`.
+std::size_t pcl_body_offset(const std::string& prefix, std::uint64_t file_size,
+                            std::size_t data_offset) {
+  const auto starts = [](const std::string& word, const char* keyword) {
+    return word.compare(0, std::strlen(keyword), keyword) == 0;
+  };
+  std::size_t pos = 0, body = std::string::npos;
+  while (pos < prefix.size()) {
+    const std::size_t end = prefix.find('\n', pos);
+    const std::size_t next = end == std::string::npos ? prefix.size() : end + 1;
+    if (end == std::string::npos && prefix.size() < file_size) return std::string::npos;  // beyond what was read
+    const std::string line = prefix.substr(pos, next - pos - (end == std::string::npos ? 0 : 1));
+    pos = next;
+    if (line.empty()) continue;
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (starts(word, "#") || starts(word, "VERSION") || starts(word, "VIEWPOINT")) continue;
+    const bool layout = starts(word, "FIELDS") || starts(word, "COLUMNS") || starts(word, "SIZE") ||
+                        starts(word, "TYPE") || starts(word, "COUNT") || starts(word, "WIDTH") ||
+                        starts(word, "HEIGHT") || starts(word, "POINTS");
+    if (layout || starts(word, "DATA")) {
+      // A line that changes the layout, or a second DATA, after the DATA line.
+      if (body != std::string::npos) return std::string::npos;
+      if (starts(word, "DATA")) body = pos;
+      continue;
+    }
+    break;
+  }
+  return body == data_offset ? body : std::string::npos;
+}
+
 // Parses and checks a PCD header (v0.5 to v0.7) against the size of the file.
 PcdHeader check_pcd_header(const std::string& path) {
   const std::uint64_t size = file_size_of(path);
   if (size == 0) throw FormatError(path, "file is empty, not a PCD file");
-  const std::string prefix = read_prefix(path);
+  const std::string prefix = read_prefix(path, size);
   std::vector<std::string> lines;
   const std::size_t data_offset = header_lines(prefix, "DATA", &lines);
 
@@ -244,6 +287,11 @@ PcdHeader check_pcd_header(const std::string& path) {
   }
   if (!has_data || data_offset == std::string::npos) {
     throw FormatError(path, "not a PCD file: no DATA line in the header");
+  }
+  if (pcl_body_offset(prefix, size, data_offset) != data_offset) {
+    throw FormatError(path, "PCD header: a blank line within the header, or body bytes after the "
+                            "DATA line that read as another header line (PCL would read the file "
+                            "differently)");
   }
   if (h.fields.empty()) throw FormatError(path, "PCD header has no FIELDS line");
   const std::size_t nf = h.fields.size();
@@ -508,7 +556,7 @@ CloudData read_pcd_cloud(const std::string& path, bool with_label) {
 PlyInfo inspect_ply(const std::string& path) {
   core::require_regular_file(path);
   const std::uint64_t size = file_size_of(path);
-  const std::string prefix = read_prefix(path);
+  const std::string prefix = read_prefix(path, size);
   std::vector<std::string> lines;
   const std::size_t body_offset = header_lines(prefix, "end_header", &lines);
   if (lines.empty() || lines[0] != "ply") throw FormatError(path, "not a PLY file (no 'ply' magic)");
