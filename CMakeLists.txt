@@ -56,6 +56,8 @@ install(TARGETS spatialrel EXPORT spatialrelTargets
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/spatialrel DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.hpp")
+# The bundled metric, where spatialrel_imitate looks for it by default.
+install(FILES data/models/default.srm DESTINATION ${CMAKE_INSTALL_DATADIR}/spatialrel/models)
 install(EXPORT spatialrelTargets NAMESPACE spatialrel::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/spatialrel)
 configure_package_config_file(cmake/spatialrelConfig.cmake.in

@@ -1,5 +1,6 @@
 // Pictures of what the pipeline sees: projections as the paper's Fig. 3
-// shows them and the image-axis gradient maps of the backward pass.
+// shows them, the image-axis gradient maps of the backward pass and the
+// timeline of an imitation (Fig. 7).
 // All writers produce PNG through a temporary file and a rename.
 #pragma once
 
@@ -47,6 +48,24 @@ void write_figure_png(const std::string& path, int resolution, const std::vector
 // The common case: one scene's projection.
 void write_projection_png(const std::string& path, const Projection& projection,
                           const FigureOptions& options = FigureOptions());
+
+// One panel of a timeline: the three views of one scene, stacked top to
+// bottom (U0, U1, U2), a title above them and a caption below.
+struct TimelinePanel {
+  std::string title;    // e.g. "reference", "iteration 12", "result"
+  std::string caption;  // e.g. "d = 0.412"
+  std::vector<float> values;  // 6 x H x H raw projection values (projection.hpp)
+};
+
+// An optimisation run as the paper's Fig. 7 shows it: the panels left to
+// right, object 0 in red, object 1 in green, blue empty (as FigureRow's
+// kProjection), the view names on the left when options.captions. Titles
+// and captions that are too wide for a panel are drawn smaller. Throws
+// OptionsError for no panels or a panel of the wrong size, IoError when the
+// file cannot be written.
+void write_timeline_png(const std::string& path, int resolution,
+                        const std::vector<TimelinePanel>& panels,
+                        const FigureOptions& options = FigureOptions());
 
 // A scatter plot of embeddings (one column per scene) on their first two
 // principal components, coloured by label, with a legend.

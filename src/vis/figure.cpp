@@ -14,7 +14,8 @@ namespace {
 
 constexpr const char* kViewNames[3] = {"U0 top", "U1 side", "U2 side"};
 
-cv::Mat render_view(const FigureRow& row, int resolution, int view, float row_max) {
+cv::Mat render_view(FigureRow::Kind kind, const std::vector<float>& values, int object,
+                    int resolution, int view, float row_max) {
   const int H = resolution;
   const std::size_t plane = static_cast<std::size_t>(H) * H;
   cv::Mat img(H, H, CV_8UC3, cv::Scalar(0, 0, 0));  // BGR
@@ -22,13 +23,13 @@ cv::Mat render_view(const FigureRow& row, int resolution, int view, float row_ma
     for (int c = 0; c < H; ++c) {
       const std::size_t k = static_cast<std::size_t>(r) * H + c;
       cv::Vec3b& px = img.at<cv::Vec3b>(r, c);
-      if (row.kind == FigureRow::Kind::kProjection) {
-        const float o0 = row.values[(2 * view) * plane + k];
-        const float o1 = row.values[(2 * view + 1) * plane + k];
+      if (kind == FigureRow::Kind::kProjection) {
+        const float o0 = values[(2 * view) * plane + k];
+        const float o1 = values[(2 * view + 1) * plane + k];
         px[2] = static_cast<unsigned char>(std::clamp(o0, 0.0f, 255.0f));  // red
         px[1] = static_cast<unsigned char>(std::clamp(o1, 0.0f, 255.0f));  // green
       } else {
-        const float v = row.values[(2 * view + row.object) * plane + k];
+        const float v = values[(2 * view + object) * plane + k];
         const float t = row_max > 0 ? std::min(1.0f, std::abs(v) / row_max) : 0.0f;
         // sqrt keeps small but non-zero gradients visible.
         const auto level = static_cast<unsigned char>(std::lround(255.0f * std::sqrt(t)));
@@ -38,6 +39,37 @@ cv::Mat render_view(const FigureRow& row, int resolution, int view, float row_ma
     }
   }
   return img;
+}
+
+// One view scaled up to a tile, nearest neighbour so pixels stay visible.
+void draw_tile(cv::Mat& canvas, const cv::Mat& view, int x, int y, int tile) {
+  cv::Mat big;
+  cv::resize(view, big, {tile, tile}, 0, 0, cv::INTER_NEAREST);
+  big.copyTo(canvas(cv::Rect(x, y, tile, tile)));
+}
+
+// Draws `text` with its left end at x and baseline at y, shrunk until it
+// fits in `width` pixels (panel titles must not run into the next panel).
+void put_fitted_text(cv::Mat& canvas, const std::string& text, int x, int y, int width) {
+  constexpr auto kFont = cv::FONT_HERSHEY_SIMPLEX;
+  double size = 0.45;
+  int baseline = 0;
+  while (size > 0.25 && cv::getTextSize(text, kFont, size, 1, &baseline).width > width) size -= 0.05;
+  cv::putText(canvas, text, {x, y}, kFont, size, cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
+}
+
+void write_png(const std::string& path, const cv::Mat& canvas) {
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", canvas, png)) throw IoError(path, "PNG encoding failed");
+  core::write_file_atomically(path, std::string(png.begin(), png.end()));
+}
+
+void check_values(const std::string& what, const std::vector<float>& values, int resolution) {
+  const std::size_t expected = 6 * static_cast<std::size_t>(resolution) * resolution;
+  if (values.size() != expected) {
+    throw OptionsError(what + " has " + std::to_string(values.size()) + " values, expected 6 x " +
+                       std::to_string(resolution) + "^2");
+  }
 }
 
 }  // namespace
@@ -55,12 +87,10 @@ void write_figure_png(const std::string& path, int resolution, const std::vector
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError("figure options: " + why);
   if (rows.empty()) throw OptionsError("a figure needs at least one row");
+  if (resolution < 1) throw OptionsError("figure resolution must be >= 1");
   const std::size_t expected = 6 * static_cast<std::size_t>(resolution) * resolution;
   for (const FigureRow& row : rows) {
-    if (row.values.size() != expected) {
-      throw OptionsError("figure row '" + row.title + "' has " + std::to_string(row.values.size()) +
-                         " values, expected 6 x " + std::to_string(resolution) + "^2");
-    }
+    check_values("figure row '" + row.title + "'", row.values, resolution);
     if (row.object != 0 && row.object != 1) throw OptionsError("figure row object must be 0 or 1");
   }
   const int tile = resolution * options.pixel_scale;
@@ -88,10 +118,8 @@ void write_figure_png(const std::string& path, int resolution, const std::vector
     }
     const int y0 = header + static_cast<int>(r) * (tile + gap);
     for (int v = 0; v < 3; ++v) {
-      cv::Mat view = render_view(row, resolution, v, row_max);
-      cv::Mat big;
-      cv::resize(view, big, {tile, tile}, 0, 0, cv::INTER_NEAREST);
-      big.copyTo(canvas(cv::Rect(left + v * (tile + gap), y0, tile, tile)));
+      draw_tile(canvas, render_view(row.kind, row.values, row.object, resolution, v, row_max),
+                left + v * (tile + gap), y0, tile);
     }
     if (options.captions && !row.title.empty()) {
       // Titles may be long: break them at spaces to fit the left margin.
@@ -109,9 +137,7 @@ void write_figure_png(const std::string& path, int resolution, const std::vector
       }
     }
   }
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", canvas, png)) throw IoError(path, "PNG encoding failed");
-  core::write_file_atomically(path, std::string(png.begin(), png.end()));
+  write_png(path, canvas);
 }
 
 void write_projection_png(const std::string& path, const Projection& projection,
@@ -120,6 +146,47 @@ void write_projection_png(const std::string& path, const Projection& projection,
   row.kind = FigureRow::Kind::kProjection;
   row.values = projection.images();
   write_figure_png(path, projection.resolution(), {row}, options);
+}
+
+void write_timeline_png(const std::string& path, int resolution,
+                        const std::vector<TimelinePanel>& panels, const FigureOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw OptionsError("figure options: " + why);
+  if (resolution < 1) throw OptionsError("timeline resolution must be >= 1");
+  if (panels.empty()) throw OptionsError("a timeline needs at least one panel");
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    check_values("timeline panel " + std::to_string(p) + " ('" + panels[p].title + "')",
+                 panels[p].values, resolution);
+  }
+  // Panels are columns (time runs left to right as in Fig. 7), the three
+  // views rows, so the eye compares one view across the run.
+  const int tile = resolution * options.pixel_scale;
+  const int gap = 4, panel_gap = 10;
+  const int header = options.captions ? 24 : 0;
+  const int footer = options.captions ? 24 : 0;
+  const int left = options.captions ? 70 : 0;
+  const int n = static_cast<int>(panels.size());
+  const int width = left + n * tile + (n - 1) * panel_gap;
+  const int height = header + 3 * tile + 2 * gap + footer;
+  cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(40, 40, 40));
+  if (options.captions) {
+    for (int v = 0; v < 3; ++v) {
+      put_fitted_text(canvas, kViewNames[v], 6, header + v * (tile + gap) + 18, left - 8);
+    }
+  }
+  for (int p = 0; p < n; ++p) {
+    const TimelinePanel& panel = panels[static_cast<std::size_t>(p)];
+    const int x0 = left + p * (tile + panel_gap);
+    for (int v = 0; v < 3; ++v) {
+      draw_tile(canvas, render_view(FigureRow::Kind::kProjection, panel.values, 0, resolution, v, 0),
+                x0, header + v * (tile + gap), tile);
+    }
+    if (options.captions) {
+      put_fitted_text(canvas, panel.title, x0 + 2, 17, tile - 4);
+      put_fitted_text(canvas, panel.caption, x0 + 2, height - 7, tile - 4);
+    }
+  }
+  write_png(path, canvas);
 }
 
 }  // namespace spatialrel

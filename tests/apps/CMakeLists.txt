@@ -12,3 +12,11 @@ target_compile_definitions(train_tool_test PRIVATE
   SPATIALREL_TRAIN_APP="$<TARGET_FILE:spatialrel_train>"
   SPATIALREL_EVAL_APP="$<TARGET_FILE:spatialrel_eval>"
   SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>")
+
+find_package(nlohmann_json 3.2 CONFIG REQUIRED)
+spatialrel_add_test(imitate_tool_test imitate_tool_test.cpp)
+add_dependencies(imitate_tool_test spatialrel_imitate)
+target_link_libraries(imitate_tool_test PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_include_directories(imitate_tool_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(imitate_tool_test PRIVATE
+  SPATIALREL_IMITATE_APP="$<TARGET_FILE:spatialrel_imitate>")

@@ -1,0 +1,555 @@
+// spatialrel_imitate: imitates the spatial relation of a reference scene with
+// the two objects of a test scene by optimising their poses through the
+// learned metric (paper Sec. IV-B, V-B, Fig. 7; SPEC §7), and writes what a
+// robot or a person needs to act on it and to judge it.
+//
+// Everything is computed before the first output file is written, and the
+// files are written under temporary names and renamed together at the end,
+// so a failed run leaves no output folder and no half-written file.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "spatialrel/error.hpp"
+#include "spatialrel/imitation.hpp"
+#include "spatialrel/io.hpp"
+#include "spatialrel/model_file.hpp"
+#include "spatialrel/projection.hpp"
+#include "spatialrel/relation.hpp"
+#include "spatialrel/visualize.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;  // keys in the order written: easier to read
+
+const char* const kSynopsis = "REF.pcd TEST.pcd [--model FILE] [-o OUTDIR] [options]";
+
+const char* const kDescription = R"(Imitates the spatial relation of the reference scene REF.pcd with the two
+objects of the test scene TEST.pcd: their poses are optimised so that the
+learned metric finds the test scene as close as possible to the reference
+(object i of the test scene takes the role of object i of the reference).
+Scene files are PCDs with fields x y z label (labels 0 and 1). The metric is
+the bundled model ()" SPATIALREL_BUNDLED_MODEL R"( from this
+program's folder) unless --model names another.
+
+Writes to OUTDIR (created only when the imitation succeeded):
+  result.pcd      the test scene in its optimised poses
+  poses.json      initial and final pose of each object (translation, and
+                  quaternion in (w, x, y, z) order), the rigid motion from one
+                  to the other (p_final = R p_initial + t), the distances, the
+                  relations the oracle sees, the starts and the options
+  distances.csv   iteration,distance of the kept start; the last row is the
+                  result after the contact stage
+  timeline.png    the reference | steps of the kept start | the result, three
+                  views each, object 0 red, object 1 green, with distances
+and prints the relation the oracle sees in the reference, in the test scene
+and in the result. A progress line goes to stderr.
+)";
+
+const char* const kFooter = R"(--json prints, instead of the text summary, one JSON object on stdout: the
+content of poses.json ("reference", "test", "model", "relations" {"reference",
+"before", "after" each {"relation", "base"}, "match"}, "initial_distance",
+"final_distance", "termination", "message", "seconds", "cost_evaluations",
+"gradient_evaluations", "objects" [{"name", "initial", "final", "motion"}],
+"best_start", "starts", "distances", "options") and "files" (the paths
+written).
+
+Exit status: 0 success, 1 error (one line on stderr naming the file and the
+problem), 2 usage error.
+
+Example:
+  spatialrel_imitate can_in_bowl.pcd tray_and_box.pcd -o imitation --starts 2
+)";
+
+// How many steps of the kept start's trajectory the timeline shows between
+// the reference and the result (evenly spaced, the start included).
+constexpr int kTimelineSteps = 4;
+
+struct Flags {
+  std::string reference;
+  std::string test;
+  std::string model;  // empty: the bundled model
+  std::string output = "imitation-output";
+  std::string solver = "ceres";
+  std::string kernel = "5";
+  bool pin_object0 = false;
+  bool yaw_only = false;
+  bool no_settle = false;
+  bool constant_normalization = false;
+  bool json = false;
+  spatialrel::ImitationOptions options;  // the numeric flags bind to it directly
+};
+
+// CLI11's help with the synopsis first, the layout of the other tools' help.
+class HelpFormatter : public CLI::Formatter {
+ public:
+  HelpFormatter() {
+    column_width(36);
+    label("Positionals", "Arguments");
+    label("REQUIRED", "(required)");
+  }
+  std::string make_help(const CLI::App* app, std::string name, CLI::AppFormatMode mode) const override {
+    std::ostringstream out;
+    out << "usage: " << name << " " << kSynopsis << "\n\n"
+        << app->get_description() << make_positionals(app) << make_groups(app, mode) << "\n"
+        << app->get_footer();
+    return out.str();
+  }
+};
+
+// CLI11's own range checks print the whole range of a double; these say
+// plainly what is wrong. They look at the text, so "-1" is refused before an
+// unsigned option could wrap it around to 2^64 - 1.
+CLI::Validator number_check(bool zero_allowed) {
+  return CLI::Validator(
+      [zero_allowed](std::string& text) -> std::string {
+        const char* begin = text.c_str();
+        char* end = nullptr;
+        const double v = std::strtod(begin, &end);
+        if (end == begin || *end != '\0') return "'" + text + "' is not a number";
+        if (!std::isfinite(v)) return "must be a finite number";
+        const bool negative = text.at(text.find_first_not_of(" \t")) == '-';
+        if (negative || !(zero_allowed ? v >= 0 : v > 0))
+          return zero_allowed ? "must not be negative" : "must be positive";
+        return std::string();
+      },
+      zero_allowed ? "NONNEGATIVE" : "POSITIVE");
+}
+
+void declare(CLI::App& app, Flags& f) {
+  const CLI::Validator non_negative = number_check(true), positive = number_check(false);
+  app.formatter(std::make_shared<HelpFormatter>());
+  app.footer(kFooter);
+  // Scripts append overrides to a base command: the last value wins.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast)->always_capture_default();
+  // Files are not checked here: a missing or bad file is an error of the
+  // input (exit 1, reported by the library with the file), not of usage.
+  app.add_option("REF.pcd", f.reference, "reference scene")->required();
+  app.add_option("TEST.pcd", f.test, "test scene, whose objects move")->required();
+  app.add_option("--model", f.model, "model file (default: the bundled one)")->type_name("FILE");
+  app.add_option("-o,--output", f.output, "output folder")->type_name("OUTDIR");
+  app.add_option("--solver", f.solver, "ceres (L-BFGS) or adam (the paper's)")
+      ->type_name("NAME")
+      ->check(CLI::IsMember({"ceres", "adam"}));
+  app.add_option("--iterations", f.options.max_iterations, "solver iterations per start")
+      ->type_name("N")
+      ->check(non_negative);
+  app.add_option("--starts", f.options.starts, "start arrangements to optimise")
+      ->type_name("N")
+      ->check(positive);
+  app.add_option("--time-limit", f.options.max_seconds, "wall-time limit, 0: none")
+      ->type_name("S")
+      ->check(non_negative);
+  app.add_flag("--pin-object0", f.pin_object0, "object 0 neither translates nor rotates");
+  app.add_flag("--yaw-only", f.yaw_only, "rotations about the vertical only");
+  app.add_flag("--no-settle", f.no_settle, "skip the contact stage");
+  app.add_option("--gain", f.options.image_axis_gain, "image-axis gain of the backward pass")
+      ->type_name("G")
+      ->check(positive);
+  app.add_option("--kernel", f.kernel, "image-axis kernel: 3, 5, 7, ... or sobel")->type_name("K");
+  app.add_flag("--constant-normalization", f.constant_normalization,
+               "scene scale and centre constant in the gradient");
+  app.add_option("--threads", f.options.threads, "threads, 0: the OpenMP default")
+      ->type_name("N")
+      ->check(non_negative);
+  app.add_option("--seed", f.options.seed, "random seed")->type_name("S")->check(non_negative);
+  app.add_flag("--json", f.json, "the summary as JSON on stdout, nothing else");
+}
+
+// Turns the flags that do not map one to one into ImitationOptions.
+spatialrel::ImitationOptions imitation_options(const Flags& f) {
+  using spatialrel::GradientKernel;
+  using spatialrel::ImitationOptions;
+  using spatialrel::ObjectFreedom;
+  ImitationOptions o = f.options;
+  o.solver = f.solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
+  if (f.kernel == "sobel") {
+    o.gradient_kernel = GradientKernel::kSobel;
+    o.gradient_kernel_size = 3;
+  } else {
+    o.gradient_kernel = GradientKernel::kInverseDistance;
+    std::size_t used = 0;
+    try {
+      o.gradient_kernel_size = std::stoi(f.kernel, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != f.kernel.size()) {
+      throw spatialrel::cli::UsageError("--kernel: '" + f.kernel +
+                                        "' is neither an odd size nor 'sobel'");
+    }
+  }
+  for (ObjectFreedom& freedom : o.objects) {
+    if (f.yaw_only) freedom.rotation = ObjectFreedom::Rotation::kYawOnly;
+  }
+  if (f.pin_object0) o.objects[0] = {false, ObjectFreedom::Rotation::kFixed};
+  o.settle = !f.no_settle;
+  o.differentiate_normalization = !f.constant_normalization;
+  std::string why;
+  if (!o.IsValid(&why)) throw spatialrel::cli::UsageError(why);
+  return o;
+}
+
+// --------------------------------------------------------------- the model
+
+// The bundled model lies at SPATIALREL_BUNDLED_MODEL relative to this
+// program's folder: <prefix>/share/spatialrel/models/default.srm beside
+// <prefix>/bin after installation, and the build copies it to the same place
+// relative to the build's tools (apps/CMakeLists.txt), so no path of the
+// machine that built the tool is compiled into it.
+std::string bundled_model_path() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) {
+    throw spatialrel::IoError("/proc/self/exe", "cannot locate this program to find the bundled "
+                                                "model (" + ec.message() + "); pass --model FILE");
+  }
+  const fs::path model = (self.parent_path() / SPATIALREL_BUNDLED_MODEL).lexically_normal();
+  if (!fs::exists(model, ec)) {
+    throw spatialrel::IoError(model.string(), "the bundled model is not installed beside this "
+                                              "program; pass --model FILE");
+  }
+  return model.string();
+}
+
+// What imitate() needs of a model beyond a valid file, checked here so that
+// the message names the file.
+void check_model_fits(const std::string& path, const spatialrel::ModelFile& model) {
+  const spatialrel::NetworkArchitecture& a = model.network.architecture();
+  if (a.views != spatialrel::Projection::kViews || a.channels_per_view != 2) {
+    throw spatialrel::DataError(
+        path, "the model's network takes " + std::to_string(a.views) + " views of " +
+                  std::to_string(a.channels_per_view) +
+                  " channels; a scene projects to 3 views of 2 channels (one per object)");
+  }
+  if (model.projection.resolution != a.resolution) {
+    throw spatialrel::DataError(path, "the model's projection is " +
+                                          std::to_string(model.projection.resolution) +
+                                          " px but its network takes " +
+                                          std::to_string(a.resolution) + " px");
+  }
+  // Imitation divides distances by the moving mean of training distances;
+  // a model that never saw a training step has none, and its distances say
+  // nothing about relations.
+  if (model.network.distance_mean_updates() == 0) {
+    throw spatialrel::DataError(path, "the model was never trained (it has no moving mean of "
+                                      "training distances); imitation needs a trained metric");
+  }
+}
+
+// ----------------------------------------------------------------- outputs
+
+// The output files of one run. Each is first written under a temporary name
+// in the output folder; commit() renames them all, so a failure while
+// writing (disk full, ...) leaves the folder as it was, and a folder this
+// run created is removed again.
+class OutputSet {
+ public:
+  explicit OutputSet(fs::path dir) : dir_(std::move(dir)) {
+    std::error_code ec;
+    if (!fs::exists(dir_, ec)) {
+      fs::create_directories(dir_, ec);
+      if (ec) throw spatialrel::IoError(dir_.string(), "cannot create the output folder: " + ec.message());
+      created_ = true;
+    }
+  }
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+  ~OutputSet() {
+    if (committed_) return;
+    std::error_code ec;
+    for (const auto& f : files_) fs::remove(f.second, ec);
+    if (created_) fs::remove(dir_, ec);  // only if empty: never anything else
+  }
+
+  // The final path of `name` and the temporary path to write it to; the
+  // temporary name keeps the extension for writers that look at it.
+  std::string stage(const std::string& name) {
+    const fs::path final_path = dir_ / name;
+    fs::path temp = dir_ / ("." + fs::path(name).stem().string() + ".tmp-" +
+                            std::to_string(::getpid()) + fs::path(name).extension().string());
+    files_.emplace_back(final_path, temp);
+    return temp.string();
+  }
+  void commit() {
+    for (const auto& f : files_) {
+      std::error_code ec;
+      fs::rename(f.second, f.first, ec);
+      if (ec) throw spatialrel::IoError(f.first.string(), "cannot rename the finished file into place: " + ec.message());
+    }
+    committed_ = true;
+  }
+  std::vector<std::string> final_paths() const {
+    std::vector<std::string> out;
+    for (const auto& f : files_) out.push_back(f.first.string());
+    return out;
+  }
+
+ private:
+  fs::path dir_;
+  bool created_ = false;
+  bool committed_ = false;
+  std::vector<std::pair<fs::path, fs::path>> files_;  // final, temporary
+};
+
+// Fails early - before minutes of optimisation - when the output folder can
+// never be made: a file in its place or an unwritable parent.
+void check_output_folder(const std::string& dir) {
+  std::error_code ec;
+  fs::path p = fs::absolute(dir, ec);
+  if (fs::exists(p, ec)) {
+    if (!fs::is_directory(p, ec)) throw spatialrel::IoError(dir, "exists and is not a folder");
+    if (::access(p.c_str(), W_OK) != 0) throw spatialrel::IoError(dir, "the output folder is not writable");
+    return;
+  }
+  while (!p.empty() && !fs::exists(p, ec) && p != p.root_path()) p = p.parent_path();
+  if (!fs::is_directory(p, ec) || ::access(p.c_str(), W_OK) != 0) {
+    throw spatialrel::IoError(dir, "cannot create the output folder (" + p.string() +
+                                       " is not a writable folder)");
+  }
+}
+
+void write_text(const std::string& path, const std::string& text, const std::string& shown_as) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.flush();
+  if (!out) throw spatialrel::IoError(shown_as, "cannot write the file (disk full or no permission?)");
+}
+
+Json pose_json(const spatialrel::Pose& p) {
+  return Json{{"translation", {p.translation.x(), p.translation.y(), p.translation.z()}},
+              {"quaternion_wxyz", {p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]}}};
+}
+
+Json relation_json(const spatialrel::RelationReport& r) {
+  Json j{{"relation", spatialrel::relation_name(r.relation)}};
+  j["base"] = r.base >= 0 ? Json(r.base) : Json(nullptr);
+  return j;
+}
+
+const char* termination_key(spatialrel::ImitationSummary::Termination t) {
+  using T = spatialrel::ImitationSummary::Termination;
+  switch (t) {
+    case T::kConverged: return "converged";
+    case T::kMaxIterations: return "max_iterations";
+    case T::kTimeLimit: return "time_limit";
+    case T::kUserStop: return "user_stop";
+  }
+  return "unknown";
+}
+
+struct Relations {
+  spatialrel::RelationReport reference, before, after;
+  bool match() const { return after.relation == reference.relation && after.base == reference.base; }
+};
+
+Json summary_json(const Flags& f, const std::string& model_path,
+                  const spatialrel::ImitationOptions& o, const spatialrel::ImitationSummary& s,
+                  const Relations& rel) {
+  Json j;
+  j["reference"] = f.reference;
+  j["test"] = f.test;
+  j["model"] = model_path;
+  j["relations"] = {{"reference", relation_json(rel.reference)},
+                    {"before", relation_json(rel.before)},
+                    {"after", relation_json(rel.after)},
+                    {"match", rel.match()}};
+  j["initial_distance"] = s.initial_distance;
+  j["final_distance"] = s.final_distance;
+  j["termination"] = termination_key(s.termination);
+  j["message"] = s.message;
+  j["seconds"] = s.seconds;
+  j["cost_evaluations"] = s.cost_evaluations;
+  j["gradient_evaluations"] = s.gradient_evaluations;
+  Json objects = Json::array();
+  for (int i = 0; i < 2; ++i) {
+    objects.push_back({{"name", s.result.objects[static_cast<std::size_t>(i)].name},
+                       {"initial", pose_json(s.initial_poses[static_cast<std::size_t>(i)])},
+                       {"final", pose_json(s.final_poses[static_cast<std::size_t>(i)])},
+                       {"motion", pose_json(s.motions[static_cast<std::size_t>(i)])}});
+  }
+  j["objects"] = objects;
+  j["best_start"] = s.best_start;
+  Json starts = Json::array();
+  for (const spatialrel::ImitationStartSummary& st : s.starts) {
+    starts.push_back({{"name", st.name},
+                      {"initial_distance", st.initial_distance},
+                      {"optimized_distance", st.optimized_distance},
+                      {"settled_distance", st.settled_distance},
+                      {"iterations", st.iterations}});
+  }
+  j["starts"] = starts;
+  j["distances"] = s.distances;
+  j["options"] = {{"solver", f.solver},
+                  {"iterations", o.max_iterations},
+                  {"starts", o.starts},
+                  {"time_limit", o.max_seconds},
+                  {"pin_object0", f.pin_object0},
+                  {"yaw_only", f.yaw_only},
+                  {"settle", o.settle},
+                  {"gain", o.image_axis_gain},
+                  {"kernel", f.kernel},
+                  {"differentiate_normalization", o.differentiate_normalization},
+                  {"threads", o.threads},
+                  {"seed", o.seed}};
+  return j;
+}
+
+std::string distances_csv(const spatialrel::ImitationSummary& s) {
+  std::ostringstream csv;
+  // Every digit, so that a script reads back exactly the distances reported.
+  csv << std::setprecision(17) << "iteration,distance\n";
+  for (std::size_t k = 0; k < s.distances.size(); ++k) csv << k << "," << s.distances[k] << "\n";
+  return csv.str();
+}
+
+std::string distance_caption(double d) {
+  std::ostringstream c;
+  c << "d = " << std::fixed << std::setprecision(3) << d;
+  return c.str();
+}
+
+// The reference | up to kTimelineSteps entries of the kept start's
+// trajectory, evenly spaced from its start | the result. The trajectory's
+// last entry is the result itself, so the steps come from the others.
+std::vector<spatialrel::TimelinePanel> timeline_panels(const spatialrel::ModelFile& model,
+                                                       const spatialrel::Scene& reference,
+                                                       const spatialrel::Scene& test,
+                                                       const spatialrel::ImitationSummary& s) {
+  const spatialrel::Projector projector(model.projection);  // what the network saw
+  auto project = [&](const spatialrel::Scene& scene) {
+    std::vector<float> v(projector.image_size());
+    projector.project_images(scene, v.data());
+    return v;
+  };
+  std::vector<spatialrel::TimelinePanel> panels;
+  panels.push_back({"reference", distance_caption(0.0), project(reference)});
+  const int steps = static_cast<int>(s.trajectory.size()) - 1;
+  std::vector<int> picked;
+  for (int k = 0; k < kTimelineSteps && steps > 0; ++k) {
+    const int index = steps <= kTimelineSteps
+                          ? k
+                          : static_cast<int>(std::lround(double(k) * (steps - 1) / (kTimelineSteps - 1)));
+    if (index >= steps) break;
+    if (picked.empty() || picked.back() != index) picked.push_back(index);
+  }
+  const std::string start_name =
+      s.starts.empty() ? std::string() : s.starts[static_cast<std::size_t>(s.best_start)].name;
+  for (int index : picked) {
+    spatialrel::Scene scene = test;
+    scene.poses = s.trajectory[static_cast<std::size_t>(index)];
+    panels.push_back({index == 0 ? "start: " + start_name : "step " + std::to_string(index),
+                      distance_caption(s.distances[static_cast<std::size_t>(index)]),
+                      project(scene)});
+  }
+  panels.push_back({"result", distance_caption(s.final_distance), project(s.result)});
+  return panels;
+}
+
+std::string relation_line(const std::string& what, const std::string& file,
+                          const spatialrel::RelationReport& r) {
+  return what + file + ": " + r.BriefReport() + "\n";
+}
+
+// ------------------------------------------------------------------- main
+
+int imitate_tool(const Flags& f) {
+  using namespace spatialrel;
+  ImitationOptions options = imitation_options(f);
+  check_output_folder(f.output);
+
+  const std::string model_path = f.model.empty() ? bundled_model_path() : f.model;
+  const ModelFile model = load_model(model_path);
+  check_model_fits(model_path, model);
+  const Scene reference = load_scene(f.reference);
+  const Scene test = load_scene(f.test);
+
+  Relations relations;
+  relations.reference = judge_relation(reference);
+  relations.before = judge_relation(test);
+
+  // One progress line: start, iteration, the current and the best distance.
+  const long per_start = static_cast<long>(options.max_iterations) + 1;
+  cli::ProgressBar progress("imitate", per_start * options.starts);
+  double best = std::numeric_limits<double>::infinity();
+  options.callback = [&](const ImitationIteration& it) {
+    best = std::min(best, it.distance);
+    std::ostringstream status;
+    status << "start " << it.start + 1 << "/" << options.starts << ", iteration " << it.iteration
+           << ", d " << std::fixed << std::setprecision(3) << it.distance << " (best " << best << ")";
+    progress.update(std::min(per_start * options.starts,
+                             it.start * per_start + std::min<long>(it.iteration, per_start - 1) + 1),
+                    status.str());
+    return CallbackResult::kContinue;
+  };
+  const ImitationSummary summary = imitate(model, reference, test, options);
+  progress.finish(distance_caption(summary.final_distance));
+  relations.after = judge_relation(summary.result);
+
+  // Everything that can fail without touching the disk comes first.
+  const std::vector<TimelinePanel> panels = timeline_panels(model, reference, test, summary);
+  Json document = summary_json(f, model_path, options, summary, relations);
+  const std::string csv = distances_csv(summary);
+  FigureOptions figure;
+  figure.pixel_scale = std::clamp(static_cast<int>(std::lround(192.0 / model.projection.resolution)), 1, 16);
+
+  OutputSet outputs(f.output);
+  save_scene(outputs.stage("result.pcd"), summary.result);
+  const std::string poses_tmp = outputs.stage("poses.json");
+  const std::string csv_tmp = outputs.stage("distances.csv");
+  const std::string timeline_tmp = outputs.stage("timeline.png");
+  const std::vector<std::string> files = outputs.final_paths();
+  write_text(poses_tmp, document.dump(2) + "\n", files[1]);
+  write_text(csv_tmp, csv, files[2]);
+  write_timeline_png(timeline_tmp, model.projection.resolution, panels, figure);
+  outputs.commit();
+
+  if (f.json) {
+    document["files"] = {{"result", files[0]}, {"poses", files[1]}, {"distances", files[2]}, {"timeline", files[3]}};
+    std::cout << document.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << relation_line("reference  ", f.reference, relations.reference)
+            << relation_line("before     ", f.test, relations.before)
+            << relation_line("after      ", files[0], relations.after)
+            << (relations.match() ? "the result shows the reference's relation\n"
+                                  : "the result does not show the reference's relation\n")
+            << summary.FullReport() << "wrote";
+  for (const std::string& file : files) std::cout << " " << file;
+  std::cout << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app(kDescription, "spatialrel_imitate");
+  Flags flags;
+  declare(app, flags);
+  // cli::run owns the exit codes (and --help); CLI11 parses inside it so its
+  // parse errors become usage errors (exit 2).
+  return spatialrel::cli::run(argc, argv, app.help(), [&](spatialrel::cli::Args&) {
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      throw spatialrel::cli::UsageError(e.what());
+    }
+    return imitate_tool(flags);
+  });
+}
