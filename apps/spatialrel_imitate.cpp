@@ -257,16 +257,20 @@ void check_model_fits(const std::string& path, const spatialrel::ModelFile& mode
 
 // The output files of one run. Each is first written under a temporary name
 // in the output folder; commit() renames them all, so a failure while
-// writing (disk full, ...) leaves the folder as it was, and a folder this
-// run created is removed again.
+// writing (disk full, ...) leaves the folder as it was, and the folders this
+// run created are removed again.
 class OutputSet {
  public:
   explicit OutputSet(fs::path dir) : dir_(std::move(dir)) {
     std::error_code ec;
-    if (!fs::exists(dir_, ec)) {
+    // The folders this run creates, innermost first, to remove on failure.
+    for (fs::path p = fs::absolute(dir_, ec); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+      created_.push_back(p);
+      if (p == p.root_path()) break;
+    }
+    if (!created_.empty()) {
       fs::create_directories(dir_, ec);
       if (ec) throw spatialrel::IoError(dir_.string(), "cannot create the output folder: " + ec.message());
-      created_ = true;
     }
   }
   OutputSet(const OutputSet&) = delete;
@@ -275,7 +279,8 @@ class OutputSet {
     if (committed_) return;
     std::error_code ec;
     for (const auto& f : files_) fs::remove(f.second, ec);
-    if (created_) fs::remove(dir_, ec);  // only if empty: never anything else
+    // fs::remove takes a folder only when it is empty: never anything else.
+    for (const fs::path& p : created_) fs::remove(p, ec);
   }
 
   // The final path of `name` and the temporary path to write it to; the
@@ -303,7 +308,7 @@ class OutputSet {
 
  private:
   fs::path dir_;
-  bool created_ = false;
+  std::vector<fs::path> created_;
   bool committed_ = false;
   std::vector<std::pair<fs::path, fs::path>> files_;  // final, temporary
 };

@@ -28,4 +28,12 @@ objects="$root/data/objects"
 "$bin/spatialrel_synth" --out "$out/scenes-seed2" --seed 2 --no-examples > /dev/null
 "$bin/spatialrel_eval" --dataset "$out/scenes-seed2" --model "$root/data/models/default.srm" \
     --all-scenes --plot "$out/embedding_seed2.png" | tee "$out/evaluation_seed2.txt"
+# Imitation (paper Fig. 7): the can-in-bowl relation shown with two other
+# objects, a tray from the real objects and the bundled box side by side; the
+# bundled metric moves them. Writes $out/imitation/ (result.pcd, poses.json,
+# distances.csv, timeline.png) and prints the relations before and after.
+"$bin/spatialrel_scene" "$objects/real/mesh/tray.obj" "$objects/box.obj" \
+    -o "$out/tray_and_box.pcd" --fit0 0.3 --spacing 0.002 --pose1 0.25,0,0
+"$bin/spatialrel_imitate" "$out/can_in_bowl.pcd" "$out/tray_and_box.pcd" -o "$out/imitation" \
+    | tee "$out/imitation.txt"
 echo "results in $out"

@@ -180,7 +180,9 @@ TEST_F(ImitateTool, ShortRunWritesConsistentOutputs) {
 TEST_F(ImitateTool, JsonOnStdoutWithTheBundledModel) {
   const std::string out = path("json-out");
   std::vector<std::string> args = short_run(out);
-  args.push_back("--json");  // and no --model: the copy beside the build's tool
+  // No --model: the copy beside the build's tool. The paper's solver, so
+  // that both solvers run through the tool.
+  args.insert(args.end(), {"--json", "--solver", "adam"});
   const auto r = run(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   Json j;
@@ -195,11 +197,14 @@ TEST_F(ImitateTool, JsonOnStdoutWithTheBundledModel) {
     const std::string name = j.at("relations").at(key).at("relation").get<std::string>();
     EXPECT_NO_THROW(relation_from_name(name)) << name;
   }
-  EXPECT_TRUE(j.at("relations").at("match").is_boolean());
+  const Json& relations = j.at("relations");
+  EXPECT_EQ(relations.at("match").get<bool>(),
+            relations.at("after") == relations.at("reference"));  // relation and base
   EXPECT_THAT(j.at("termination").get<std::string>(),
               ::testing::AnyOf("converged", "max_iterations", "time_limit", "user_stop"));
   EXPECT_TRUE(std::isfinite(j.at("final_distance").get<double>()));
   EXPECT_EQ(j.at("options").at("iterations").get<int>(), 5);
+  EXPECT_EQ(j.at("options").at("solver").get<std::string>(), "adam");
   // The bundled model it used is the repository's.
   EXPECT_EQ(slurp(j.at("model").get<std::string>()), slurp(model()));
   // poses.json holds the same document, without the list of files.
