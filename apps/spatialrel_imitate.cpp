@@ -195,8 +195,8 @@ spatialrel::ImitationOptions imitation_options(const Flags& f) {
                                         "' is neither an odd size nor 'sobel'");
     }
   }
-  for (ObjectFreedom& freedom : o.objects) {
-    if (f.yaw_only) freedom.rotation = ObjectFreedom::Rotation::kYawOnly;
+  if (f.yaw_only) {
+    for (ObjectFreedom& freedom : o.objects) freedom.rotation = ObjectFreedom::Rotation::kYawOnly;
   }
   if (f.pin_object0) o.objects[0] = {false, ObjectFreedom::Rotation::kFixed};
   o.settle = !f.no_settle;
