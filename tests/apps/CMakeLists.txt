@@ -17,3 +17,11 @@ target_compile_definitions(train_tool_test PRIVATE
 spatialrel_add_test(cli_test cli_test.cpp)
 target_link_libraries(cli_test PRIVATE spatialrel_cli)
 target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+
+find_package(nlohmann_json 3.2 CONFIG REQUIRED)
+spatialrel_add_test(imitate_tool_test imitate_tool_test.cpp)
+add_dependencies(imitate_tool_test spatialrel_imitate)
+target_link_libraries(imitate_tool_test PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_include_directories(imitate_tool_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(imitate_tool_test PRIVATE
+  SPATIALREL_IMITATE_APP="$<TARGET_FILE:spatialrel_imitate>")
