@@ -56,8 +56,9 @@ Writes to OUTDIR (created only when the imitation succeeded):
                   relations the oracle sees, the starts and the options
   distances.csv   iteration,distance of the kept start; the last row is the
                   result after the contact stage
-  timeline.png    the reference | steps of the kept start | the result, three
-                  views each, object 0 red, object 1 green, with distances
+  timeline.png    the reference | the test scene | steps of the kept start |
+                  the result, three views each, object 0 red, object 1
+                  green, with their distances
 and prints the relation the oracle sees in the reference, in the test scene
 and in the result. A progress line goes to stderr.
 )";
@@ -67,8 +68,9 @@ content of poses.json ("reference", "test", "model", "relations" {"reference",
 "before", "after" each {"relation", "base"}, "match"}, "initial_distance",
 "final_distance", "termination", "message", "seconds", "cost_evaluations",
 "gradient_evaluations", "objects" [{"name", "initial", "final", "motion"}],
-"best_start", "starts", "distances", "options") and "files" (the paths
-written).
+"best_start" (an index into "starts"; -1 when a start arrangement won
+without optimisation), "starts", "distances", "options") and "files" (the
+paths written).
 
 Exit status: 0 success, 1 error (one line on stderr naming the file and the
 problem), 2 usage error.
@@ -87,10 +89,12 @@ struct Flags {
   std::string model;  // empty: the bundled model
   std::string output = "imitation-output";
   std::string solver = "ceres";
+  std::string ceres_method = "lbfgs";
   std::string kernel = "5";
   bool pin_object0 = false;
   bool yaw_only = false;
   bool no_settle = false;
+  bool no_arrangements = false;
   bool constant_normalization = false;
   bool json = false;
   spatialrel::ImitationOptions options;  // the numeric flags bind to it directly
@@ -147,6 +151,9 @@ void declare(CLI::App& app, Flags& f) {
   app.add_option("--solver", f.solver, "ceres (L-BFGS) or adam (the paper's)")
       ->type_name("NAME")
       ->check(CLI::IsMember({"ceres", "adam"}));
+  app.add_option("--ceres-method", f.ceres_method, "lbfgs (Wolfe), steepest or ncg (Armijo)")
+      ->type_name("NAME")
+      ->check(CLI::IsMember({"lbfgs", "steepest", "ncg"}));
   app.add_option("--iterations", f.options.max_iterations, "solver iterations per start")
       ->type_name("N")
       ->check(non_negative);
@@ -156,6 +163,8 @@ void declare(CLI::App& app, Flags& f) {
   app.add_option("--time-limit", f.options.max_seconds, "wall-time limit, 0: none")
       ->type_name("S")
       ->check(non_negative);
+  app.add_flag("--no-arrangements", f.no_arrangements,
+               "only the test scene as given (as the paper)");
   app.add_flag("--pin-object0", f.pin_object0, "object 0 neither translates nor rotates");
   app.add_flag("--yaw-only", f.yaw_only, "rotations about the vertical only");
   app.add_flag("--no-settle", f.no_settle, "skip the contact stage");
@@ -179,6 +188,10 @@ spatialrel::ImitationOptions imitation_options(const Flags& f) {
   using spatialrel::ObjectFreedom;
   ImitationOptions o = f.options;
   o.solver = f.solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
+  o.ceres_method = f.ceres_method == "steepest" ? ImitationOptions::CeresMethod::kSteepestDescentArmijo
+                   : f.ceres_method == "ncg"    ? ImitationOptions::CeresMethod::kConjugateGradientArmijo
+                                                : ImitationOptions::CeresMethod::kLbfgsWolfe;
+  o.search_arrangements = !f.no_arrangements;
   if (f.kernel == "sobel") {
     o.gradient_kernel = GradientKernel::kSobel;
     o.gradient_kernel_size = 3;
@@ -402,8 +415,10 @@ Json summary_json(const Flags& f, const std::string& model_path,
   j["starts"] = starts;
   j["distances"] = s.distances;
   j["options"] = {{"solver", f.solver},
+                  {"ceres_method", f.ceres_method},
                   {"iterations", o.max_iterations},
                   {"starts", o.starts},
+                  {"arrangements", o.search_arrangements},
                   {"time_limit", o.max_seconds},
                   {"pin_object0", f.pin_object0},
                   {"yaw_only", f.yaw_only},
@@ -430,22 +445,42 @@ std::string distance_caption(double d) {
   return c.str();
 }
 
-// The reference | up to kTimelineSteps entries of the kept start's
-// trajectory, evenly spaced from its start | the result. The trajectory's
-// last entry is the result itself, so the steps come from the others.
+bool same_poses(const std::array<spatialrel::Pose, 2>& a, const std::array<spatialrel::Pose, 2>& b) {
+  for (std::size_t i = 0; i < 2; ++i) {
+    if ((a[i].translation - b[i].translation).norm() > 1e-9 ||
+        (a[i].rotation.normalized() - b[i].rotation.normalized()).norm() > 1e-9)
+      return false;
+  }
+  return true;
+}
+
+// The reference | the test scene as given, unless the kept start begins
+// there | up to kTimelineSteps entries of the kept start's trajectory,
+// evenly spaced from its start | the result. The trajectory's last entry is
+// the result itself, so the steps come from the others (none when a start
+// arrangement won without optimisation: its trajectory is the result alone).
 std::vector<spatialrel::TimelinePanel> timeline_panels(const spatialrel::ModelFile& model,
                                                        const spatialrel::Scene& reference,
                                                        const spatialrel::Scene& test,
                                                        const spatialrel::ImitationSummary& s) {
   const spatialrel::Projector projector(model.projection);  // what the network saw
-  auto project = [&](const spatialrel::Scene& scene) {
+  auto project = [&](const std::array<spatialrel::Pose, 2>& poses) {
+    spatialrel::Scene scene = test;
+    scene.poses = poses;
     std::vector<float> v(projector.image_size());
     projector.project_images(scene, v.data());
     return v;
   };
   std::vector<spatialrel::TimelinePanel> panels;
-  panels.push_back({"reference", distance_caption(0.0), project(reference)});
+  {
+    std::vector<float> v(projector.image_size());
+    projector.project_images(reference, v.data());
+    panels.push_back({"reference", distance_caption(0.0), std::move(v)});
+  }
   const int steps = static_cast<int>(s.trajectory.size()) - 1;
+  if (steps <= 0 || !same_poses(s.trajectory.front(), s.initial_poses)) {
+    panels.push_back({"test as given", distance_caption(s.initial_distance), project(s.initial_poses)});
+  }
   std::vector<int> picked;
   for (int k = 0; k < kTimelineSteps && steps > 0; ++k) {
     const int index = steps <= kTimelineSteps
@@ -454,16 +489,14 @@ std::vector<spatialrel::TimelinePanel> timeline_panels(const spatialrel::ModelFi
     if (index >= steps) break;
     if (picked.empty() || picked.back() != index) picked.push_back(index);
   }
-  const std::string start_name =
-      s.starts.empty() ? std::string() : s.starts[static_cast<std::size_t>(s.best_start)].name;
+  const bool optimised = s.best_start >= 0 && s.best_start < static_cast<int>(s.starts.size());
+  const std::string start_name = optimised ? s.starts[static_cast<std::size_t>(s.best_start)].name : "";
   for (int index : picked) {
-    spatialrel::Scene scene = test;
-    scene.poses = s.trajectory[static_cast<std::size_t>(index)];
     panels.push_back({index == 0 ? "start: " + start_name : "step " + std::to_string(index),
                       distance_caption(s.distances[static_cast<std::size_t>(index)]),
-                      project(scene)});
+                      project(s.trajectory[static_cast<std::size_t>(index)])});
   }
-  panels.push_back({"result", distance_caption(s.final_distance), project(s.result)});
+  panels.push_back({"result", distance_caption(s.final_distance), project(s.result.poses)});
   return panels;
 }
 

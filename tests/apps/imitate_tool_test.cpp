@@ -141,7 +141,7 @@ TEST_F(ImitateTool, ShortRunWritesConsistentOutputs) {
   ASSERT_TRUE(std::getline(csv, line));
   EXPECT_EQ(line, "iteration,distance");
   const Json& distances = poses.at("distances");
-  ASSERT_GE(distances.size(), 2u);  // at least the start and the result
+  ASSERT_GE(distances.size(), 1u);
   std::size_t rows = 0;
   for (; std::getline(csv, line); ++rows) {
     const auto comma = line.find(',');
@@ -153,11 +153,18 @@ TEST_F(ImitateTool, ShortRunWritesConsistentOutputs) {
     EXPECT_DOUBLE_EQ(d, distances.at(rows).get<double>());
   }
   EXPECT_EQ(rows, distances.size());
-  // The last entry is the result, the first the kept start's arrangement.
+  // The last entry is the result; the first is the kept start's
+  // arrangement, or the result itself when an arrangement won unoptimised.
   EXPECT_DOUBLE_EQ(distances.back().get<double>(), poses.at("final_distance").get<double>());
-  const Json& kept = poses.at("starts").at(poses.at("best_start").get<std::size_t>());
-  EXPECT_NEAR(distances.front().get<double>(), kept.at("initial_distance").get<double>(),
-              1e-3 * (1 + kept.at("initial_distance").get<double>()));
+  const int best_start = poses.at("best_start").get<int>();
+  if (best_start >= 0) {
+    const Json& kept = poses.at("starts").at(static_cast<std::size_t>(best_start));
+    EXPECT_NEAR(distances.front().get<double>(), kept.at("initial_distance").get<double>(),
+                1e-3 * (1 + kept.at("initial_distance").get<double>()));
+  } else {
+    EXPECT_EQ(best_start, -1);
+    EXPECT_EQ(distances.size(), 1u);
+  }
 
   // timeline.png is a PNG showing both objects (red and green pixels).
   const std::string png = slurp(fs::path(out) / "timeline.png");
@@ -181,8 +188,8 @@ TEST_F(ImitateTool, JsonOnStdoutWithTheBundledModel) {
   const std::string out = path("json-out");
   std::vector<std::string> args = short_run(out);
   // No --model: the copy beside the build's tool. The paper's solver, so
-  // that both solvers run through the tool.
-  args.insert(args.end(), {"--json", "--solver", "adam"});
+  // that both solvers run through the tool, and object 0 pinned.
+  args.insert(args.end(), {"--json", "--solver", "adam", "--pin-object0"});
   const auto r = run(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   Json j;
@@ -205,6 +212,10 @@ TEST_F(ImitateTool, JsonOnStdoutWithTheBundledModel) {
   EXPECT_TRUE(std::isfinite(j.at("final_distance").get<double>()));
   EXPECT_EQ(j.at("options").at("iterations").get<int>(), 5);
   EXPECT_EQ(j.at("options").at("solver").get<std::string>(), "adam");
+  // The pinned object does not move.
+  const Pose motion0 = pose_from(j.at("objects").at(0).at("motion"));
+  EXPECT_LT(motion0.translation.norm(), 1e-9);
+  EXPECT_NEAR(std::abs(quaternion(motion0).w()), 1.0, 1e-9);
   // The bundled model it used is the repository's.
   EXPECT_EQ(slurp(j.at("model").get<std::string>()), slurp(model()));
   // poses.json holds the same document, without the list of files.
@@ -290,6 +301,7 @@ TEST_F(ImitateTool, UsageErrorsExitWithTwoAndHelpWithZero) {
       {ref, test, "--iterations", "x"},
       {ref, test, "--starts", "0"},
       {ref, test, "--solver", "newton"},
+      {ref, test, "--ceres-method", "bfgs"},
       {ref, test, "--kernel", "4"},
       {ref, test, "--kernel", "five"},
       {ref, test, "--gain", "0"},
@@ -310,9 +322,10 @@ TEST_F(ImitateTool, UsageErrorsExitWithTwoAndHelpWithZero) {
   const auto help = run({"--help"});
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_THAT(help.out, HasSubstr("usage: spatialrel_imitate REF.pcd TEST.pcd"));
-  for (const char* flag : {"--model", "--output", "--solver", "--iterations", "--starts",
-                           "--time-limit", "--pin-object0", "--yaw-only", "--no-settle", "--gain",
-                           "--kernel", "--constant-normalization", "--threads", "--seed", "--json"}) {
+  for (const char* flag :
+       {"--model", "--output", "--solver", "--ceres-method", "--iterations", "--starts",
+        "--no-arrangements", "--time-limit", "--pin-object0", "--yaw-only", "--no-settle", "--gain",
+        "--kernel", "--constant-normalization", "--threads", "--seed", "--json"}) {
     EXPECT_THAT(help.out, HasSubstr(flag));
   }
 }
