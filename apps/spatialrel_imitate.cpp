@@ -60,8 +60,7 @@ Writes to OUTDIR (created only when the imitation succeeded):
                   the result, three views each, object 0 red, object 1
                   green, with their distances
 and prints the relation the oracle sees in the reference, in the test scene
-and in the result. A progress line goes to stderr.
-)";
+and in the result. A progress line goes to stderr.)";
 
 const char* const kFooter = R"(--json prints, instead of the text summary, one JSON object on stdout: the
 content of poses.json ("reference", "test", "model", "relations" {"reference",
@@ -100,48 +99,10 @@ struct Flags {
   spatialrel::ImitationOptions options;  // the numeric flags bind to it directly
 };
 
-// CLI11's help with the synopsis first, the layout of the other tools' help.
-class HelpFormatter : public CLI::Formatter {
- public:
-  HelpFormatter() {
-    column_width(36);
-    label("Positionals", "Arguments");
-    label("REQUIRED", "(required)");
-  }
-  std::string make_help(const CLI::App* app, std::string name, CLI::AppFormatMode mode) const override {
-    std::ostringstream out;
-    out << "usage: " << name << " " << kSynopsis << "\n\n"
-        << app->get_description() << make_positionals(app) << make_groups(app, mode) << "\n"
-        << app->get_footer();
-    return out.str();
-  }
-};
-
-// CLI11's own range checks print the whole range of a double; these say
-// plainly what is wrong. They look at the text, so "-1" is refused before an
-// unsigned option could wrap it around to 2^64 - 1.
-CLI::Validator number_check(bool zero_allowed) {
-  return CLI::Validator(
-      [zero_allowed](std::string& text) -> std::string {
-        const char* begin = text.c_str();
-        char* end = nullptr;
-        const double v = std::strtod(begin, &end);
-        if (end == begin || *end != '\0') return "'" + text + "' is not a number";
-        if (!std::isfinite(v)) return "must be a finite number";
-        const bool negative = text.at(text.find_first_not_of(" \t")) == '-';
-        if (negative || !(zero_allowed ? v >= 0 : v > 0))
-          return zero_allowed ? "must not be negative" : "must be positive";
-        return std::string();
-      },
-      zero_allowed ? "NONNEGATIVE" : "POSITIVE");
-}
-
-void declare(CLI::App& app, Flags& f) {
-  const CLI::Validator non_negative = number_check(true), positive = number_check(false);
-  app.formatter(std::make_shared<HelpFormatter>());
+void declare(spatialrel::cli::App& app, Flags& f) {
+  using spatialrel::cli::kNonNegative;
+  using spatialrel::cli::kPositive;
   app.footer(kFooter);
-  // Scripts append overrides to a base command: the last value wins.
-  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast)->always_capture_default();
   // Files are not checked here: a missing or bad file is an error of the
   // input (exit 1, reported by the library with the file), not of usage.
   app.add_option("REF.pcd", f.reference, "reference scene")->required();
@@ -156,13 +117,13 @@ void declare(CLI::App& app, Flags& f) {
       ->check(CLI::IsMember({"lbfgs", "steepest", "ncg"}));
   app.add_option("--iterations", f.options.max_iterations, "solver iterations per start")
       ->type_name("N")
-      ->check(non_negative);
+      ->check(kNonNegative);
   app.add_option("--starts", f.options.starts, "start arrangements to optimise")
       ->type_name("N")
-      ->check(positive);
+      ->check(kPositive);
   app.add_option("--time-limit", f.options.max_seconds, "wall-time limit, 0: none")
       ->type_name("S")
-      ->check(non_negative);
+      ->check(kNonNegative);
   app.add_flag("--no-arrangements", f.no_arrangements,
                "only the test scene as given (as the paper)");
   app.add_flag("--pin-object0", f.pin_object0, "object 0 neither translates nor rotates");
@@ -170,14 +131,14 @@ void declare(CLI::App& app, Flags& f) {
   app.add_flag("--no-settle", f.no_settle, "skip the contact stage");
   app.add_option("--gain", f.options.image_axis_gain, "image-axis gain of the backward pass")
       ->type_name("G")
-      ->check(positive);
+      ->check(kPositive);
   app.add_option("--kernel", f.kernel, "image-axis kernel: 3, 5, 7, ... or sobel")->type_name("K");
   app.add_flag("--constant-normalization", f.constant_normalization,
                "scene scale and centre constant in the gradient");
   app.add_option("--threads", f.options.threads, "threads, 0: the OpenMP default")
       ->type_name("N")
-      ->check(non_negative);
-  app.add_option("--seed", f.options.seed, "random seed")->type_name("S")->check(non_negative);
+      ->check(kNonNegative);
+  app.add_option("--seed", f.options.seed, "random seed")->type_name("S")->check(kNonNegative);
   app.add_flag("--json", f.json, "the summary as JSON on stdout, nothing else");
 }
 
@@ -577,17 +538,8 @@ int imitate_tool(const Flags& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app(kDescription, "spatialrel_imitate");
+  spatialrel::cli::App app("spatialrel_imitate", kSynopsis, kDescription);
   Flags flags;
   declare(app, flags);
-  // cli::run owns the exit codes (and --help); CLI11 parses inside it so its
-  // parse errors become usage errors (exit 2).
-  return spatialrel::cli::run(argc, argv, app.help(), [&](spatialrel::cli::Args&) {
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      throw spatialrel::cli::UsageError(e.what());
-    }
-    return imitate_tool(flags);
-  });
+  return spatialrel::cli::run(app, argc, argv, [&] { return imitate_tool(flags); });
 }

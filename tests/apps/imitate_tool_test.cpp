@@ -316,7 +316,8 @@ TEST_F(ImitateTool, UsageErrorsExitWithTwoAndHelpWithZero) {
     std::string shown;
     for (const auto& a : args) shown += a + " ";
     EXPECT_EQ(r.exit_code, 2) << shown << "\n" << r.err;
-    EXPECT_THAT(r.err, HasSubstr("usage: spatialrel_imitate")) << shown;
+    EXPECT_THAT(r.err, HasSubstr("error: ")) << shown;
+    EXPECT_THAT(r.err, HasSubstr("spatialrel_imitate --help")) << shown;
     EXPECT_FALSE(fs::exists(out)) << shown;
   }
   const auto help = run({"--help"});
