@@ -3,26 +3,40 @@
 // (z up, gravity along -z; SPEC §1). It labels the procedural dataset's scenes
 // independently of how they were made, and it judges imitation results, so it
 // must work on any two shapes - boxes, bottles, a teapot - not only on the
-// objects the generator builds. docs/oracle.md explains every threshold and
-// where the oracle is unsure.
+// objects the generator builds, and at any reasonable sampling density.
+// docs/oracle.md explains every threshold and where the oracle is unsure.
+//
+// Sampling. Each cloud's spacing is measured (median nearest-neighbour
+// distance); thresholds about sampling follow it, thresholds about geometry
+// stay in metres. Distances to a cloud's surface are estimated from local
+// plane fits, not from the nearest sample alone, so they do not grow when a
+// cloud gets sparser. Each cloud also gets a solid model (a voxel grid whose
+// exterior is flood-filled from outside) that tells a closed object's
+// material from a container's cavity.
 //
 // The predicates, all computed from the two clouds alone:
 //   * ground: the lowest point of the scene; an object stands on the ground
-//     when its own lowest point is within `ground_tolerance` of it.
-//   * contact: the closest pair of points of the two clouds is nearer than
+//     when its own lowest point is within `ground_tolerance` (plus its
+//     spacing) of it.
+//   * contact: the estimated gap between the two surfaces is at most
 //     `contact_distance`.
 //   * support from below: the "bottom band" of an object (its points within
-//     `bottom_band` of its lowest point) and the share of that band that has
-//     a point of the other object within `support_radius` (the rest is the
-//     overhang).
+//     `bottom_band` of its lowest point) and the share of that band that lies
+//     over the other's footprint within `support_radius` of its surface (the
+//     rest is the overhang).
 //   * containment: an object's bottom band lies inside the other's convex
-//     footprint (xy), below the other's top by at least `inside_depth`, and
-//     rests on the other (the container's floor).
+//     footprint (xy), below the other's top by at least `inside_depth`, rests
+//     on the other (the container's floor), and neither object reaches into
+//     the other's material (a can sunk into a closed box is not inside it).
 //   * tilt w.r.t. gravity: the smallest angle between z and the object's
 //     principal axes (PCA of its points; symmetric axis pairs count as a
 //     plane), and whether the object rests on a flat horizontal face.
 //   * horizontal adjacency: both objects on the ground, not in contact, and
 //     their closest points at most `adjacency_distance` apart.
+//
+// assess_plausibility() reports what makes a scene physically implausible:
+// interpenetration, a floating object, an object balanced on an edge or a
+// corner. judge_relation() includes the same report.
 //
 // Relations are symmetric in the object order (training swaps the order at
 // random, SPEC §5); the report names which object is the base.
@@ -58,20 +72,111 @@ const char* relation_name(Relation relation);
 // Inverse of relation_name; throws OptionsError for an unknown name.
 Relation relation_from_name(const std::string& name);
 
+// How a cloud's sampling and solid are modelled (docs/oracle.md, "Sampling
+// density" and "Solid models"). A cloud's spacing is the median distance
+// from a point to its nearest other point.
+struct SamplingOptions {
+  // The sampling gap of a cloud: h = gap_factor x spacing, the distance
+  // within which every point of the sampled surface is expected to have a
+  // sample. For uniform random sampling at N points per area A the spacing
+  // is about 0.47 sqrt(A / N), and about 1 % of the surface lies farther than
+  // 2.5 spacings from the nearest sample; for grid-like sampling (a voxel
+  // filter) the farthest is about 0.7 spacings. Distances estimated from the
+  // nearest sample are uncertain by up to h.
+  double gap_factor = 2.5;
+  // Local plane fits use this many nearest points.
+  int plane_neighbours = 10;
+  // Solid model: voxel side = voxel_factor x spacing, but at least the
+  // cloud's largest side / max_voxels_per_axis (bounds time and memory).
+  // Three spacings put about two points of a flat surface into each voxel it
+  // crosses; one voxel of dilation closes the remaining holes.
+  double voxel_factor = 3.0;
+  int max_voxels_per_axis = 128;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct PlausibilityOptions {
+  // Interpenetration: one object reaches deeper than this into the other's
+  // material (m).
+  double max_penetration = 0.005;
+  // A point touches the ground when it lies within contact_tolerance plus
+  // the spacing of its cloud (or of the cloud that sets the ground, whichever
+  // is larger) above the scene's lowest point: the lowest sample of an edge
+  // or corner lies up to about one spacing above the true contact. It
+  // touches the other object when its estimated distance to the other's
+  // surface is within contact_tolerance (m).
+  double contact_tolerance = 0.002;
+  // An object rests on a face, not on an edge or a corner, when the standard
+  // deviation of its support contacts (xy) along their narrower direction is
+  // at least max(min_support_spread, support_spread_factor x t), t its ground
+  // contact tolerance: a knife edge between two 45-degree faces gives a
+  // contact strip of width 2 t, i.e. a deviation of 0.58 t.
+  double min_support_spread = 0.003;
+  double support_spread_factor = 0.8;
+  // The centroid (xy) must lie at least this far inside the convex hull of
+  // the support contacts (m); negative values allow an overhang.
+  double com_margin = 0.0;
+
+  bool IsValid(std::string* why) const;
+};
+
+// How one object is held, for assess_plausibility.
+struct SupportPredicates {
+  bool on_ground = false;   // lowest point within the ground contact tolerance
+  double ground_tolerance = 0.0;  // that tolerance for this object (m)
+  int ground_contacts = 0;  // points touching the ground
+  int object_contacts = 0;  // points touching the other object
+  // Contacts that carry weight: on the ground, or on the other object below
+  // this object's centroid. Their spread (standard deviation along the
+  // narrower xy direction, m) and the signed distance of the centroid (xy)
+  // to their convex hull (positive inside, m).
+  int carrying_contacts = 0;
+  double support_spread = 0.0;
+  double spread_threshold = 0.0;
+  double com_margin = 0.0;
+  // Held by the ground and by the other object with the centroid between
+  // them (a bottle leaning on a box).
+  bool leaning = false;
+  bool stable = false;  // carrying contacts spread out, centroid over them
+};
+
+struct PlausibilityReport {
+  // penetration_depth[i]: how deep object i reaches into object 1 - i's
+  // material (m): the largest estimated distance to 1 - i's surface of a
+  // point of i inside 1 - i's solid model; 0 when none is inside.
+  std::array<double, 2> penetration_depth{{0.0, 0.0}};
+  bool interpenetrating = false;  // either depth > max_penetration
+  // Neither on the ground nor touching the other object.
+  std::array<bool, 2> floating{{false, false}};
+  // Held, but neither stable on its contacts nor leaning: resting on an edge
+  // or a corner, or with its centroid outside the support.
+  std::array<bool, 2> on_edge_or_corner{{false, false}};
+  std::array<SupportPredicates, 2> support;
+  // None of interpenetrating, floating, on_edge_or_corner.
+  bool plausible = false;
+  PlausibilityOptions options;
+
+  // One line: plausible or the problems found.
+  std::string BriefReport() const;
+  // Every value and threshold, one per line.
+  std::string FullReport() const;
+};
+
 struct RelationOptions {
-  // Two clouds touch when their closest points are nearer than this (m).
-  // Must exceed the sampling gaps of touching surfaces (about the point
-  // spacing) and stay below the smallest gap meant as "apart" (2.5 cm in the
-  // generated data).
-  double contact_distance = 0.008;
-  // An object stands on the ground when its lowest point is within this of
-  // the scene's lowest point (m).
-  double ground_tolerance = 0.006;
+  // Two objects touch when the estimated gap between their surfaces is at
+  // most this (m). Gaps are estimated from local plane fits, so this is a
+  // geometric tolerance, not a sampling allowance; it stays below the
+  // smallest gap meant as "apart" (2.5 cm in the generated data).
+  double contact_distance = 0.005;
+  // An object stands on the ground when its lowest point is within this plus
+  // its spacing of the scene's lowest point (m).
+  double ground_tolerance = 0.004;
   // Thickness of the bottom band: the points within this of an object's
   // lowest point form its resting face (m).
   double bottom_band = 0.004;
-  // A bottom-band point is supported when the other object has a point
-  // within this radius (m).
+  // A bottom-band point is supported when its estimated distance to the
+  // other object's surface is at most this (m).
   double support_radius = 0.006;
   // On top with an overhang share (unsupported part of the bottom band) at
   // or above this is "on top at the corner".
@@ -96,6 +201,10 @@ struct RelationOptions {
   double isotropy_ratio = 1.15;
   // Next to: closest points at most this far apart (m).
   double adjacency_distance = 0.30;
+  // The cloud models, and the plausibility report judge_relation includes
+  // (its max_penetration also rules out "inside").
+  SamplingOptions sampling;
+  PlausibilityOptions plausibility;
 
   bool IsValid(std::string* why) const;
 };
@@ -103,6 +212,9 @@ struct RelationOptions {
 // Predicates of one object on its own.
 struct ObjectPredicates {
   Eigen::Index num_points = 0;
+  // Median nearest-neighbour distance and the sampling gap h (m).
+  double spacing = 0.0;
+  double sampling_gap = 0.0;
   double lowest_z = 0.0;
   double highest_z = 0.0;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -119,8 +231,8 @@ struct ObjectPredicates {
 
 // Predicates of object `upper` with respect to the other object.
 struct PairPredicates {
-  // Share of the bottom band with a point of the other object within
-  // support_radius.
+  // Share of the bottom band over the other's footprint and within
+  // support_radius of its surface.
   double supported_share = 0.0;
   // Share of the bottom band inside the other's convex xy footprint.
   double footprint_share = 0.0;
@@ -137,10 +249,14 @@ struct RelationReport {
   int base = -1;
   double ground_z = 0.0;
   double min_distance = 0.0;  // closest pair of points of the two clouds
-  bool contact = false;
+  // Estimated gap between the two surfaces (plane fits; <= min_distance).
+  double surface_gap = 0.0;
+  bool contact = false;       // surface_gap <= contact_distance
   std::array<ObjectPredicates, 2> objects;
   // pair[i]: object i with respect to object 1 - i.
   std::array<PairPredicates, 2> pair;
+  // Interpenetration, floating objects, objects on an edge or a corner.
+  PlausibilityReport plausibility;
   std::string reason;  // which rule decided, in words
   RelationOptions options;
 
@@ -156,5 +272,15 @@ RelationReport judge_relation(const Eigen::Matrix3Xf& object0, const Eigen::Matr
                               const RelationOptions& options = {});
 // Same for a scene's two objects in their poses.
 RelationReport judge_relation(const Scene& scene, const RelationOptions& options = {});
+
+// Physical plausibility of two world-frame clouds (see PlausibilityReport).
+// Throws DataError for an empty cloud or non-finite coordinates,
+// OptionsError for invalid options.
+PlausibilityReport assess_plausibility(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,
+                                       const PlausibilityOptions& options = {},
+                                       const SamplingOptions& sampling = {});
+// Same for a scene's two objects in their poses.
+PlausibilityReport assess_plausibility(const Scene& scene, const PlausibilityOptions& options = {},
+                                       const SamplingOptions& sampling = {});
 
 }  // namespace spatialrel

@@ -1,61 +1,56 @@
+// CGAL's planar hull and distances behind hull2d.hpp. This is the oracle's
+// only CGAL translation unit: it is compiled apart with CGAL's
+// -frounding-math (src/relation/CMakeLists.txt), which must not reach the
+// rest of the library.
 #include "relation/hull2d.hpp"
 
-#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_2.h>
+#include <CGAL/convex_hull_2.h>
+#include <CGAL/squared_distance_2.h>
 
 namespace spatialrel::relation {
 namespace {
 
-double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_2;
+using Segment = Kernel::Segment_2;
 
-double distance_to_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                           const Eigen::Vector2d& p) {
-  const Eigen::Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
+Point to_cgal(const Eigen::Vector2d& p) { return Point(p.x(), p.y()); }
 
 }  // namespace
 
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points) {
-  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  points.erase(std::unique(points.begin(), points.end()), points.end());
-  if (points.size() < 3) return points;
-  std::vector<Eigen::Vector2d> hull(2 * points.size());
-  std::size_t k = 0;
-  for (const auto& p : points) {  // lower hull
-    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p) <= 0) --k;
-    hull[k++] = p;
-  }
-  for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {  // upper hull
-    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
-    hull[k++] = points[i];
-  }
-  hull.resize(k - 1);
+  std::vector<Point> in;
+  in.reserve(points.size());
+  for (const Eigen::Vector2d& p : points) in.push_back(to_cgal(p));
+  std::vector<Point> out;
+  // Exact orientation predicates: collinear and duplicate points are
+  // dropped, the extreme points come out counter-clockwise.
+  CGAL::convex_hull_2(in.begin(), in.end(), std::back_inserter(out));
+  std::vector<Eigen::Vector2d> hull;
+  hull.reserve(out.size());
+  for (const Point& p : out) hull.emplace_back(p.x(), p.y());
   return hull;
 }
 
 double signed_distance_to_hull(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p) {
   if (hull.empty()) return -std::numeric_limits<double>::infinity();
-  if (hull.size() == 1) return -(hull[0] - p).norm();
-  if (hull.size() == 2) return -distance_to_segment(hull[0], hull[1], p);
-  // Inside a convex CCW polygon: left of every edge; the signed distance is
-  // the smallest edge distance inside and minus the boundary distance outside.
-  bool inside = true;
-  double boundary = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d& a = hull[i];
-    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
-    if (cross(a, b, p) < 0) inside = false;
-    boundary = std::min(boundary, distance_to_segment(a, b, p));
+  const Point q = to_cgal(p);
+  if (hull.size() == 1) return -std::sqrt(CGAL::squared_distance(q, to_cgal(hull[0])));
+  if (hull.size() == 2) return -std::sqrt(CGAL::squared_distance(q, Segment(to_cgal(hull[0]), to_cgal(hull[1]))));
+  CGAL::Polygon_2<Kernel> polygon;
+  for (const Eigen::Vector2d& v : hull) polygon.push_back(to_cgal(v));
+  double boundary_sq = std::numeric_limits<double>::infinity();
+  for (auto e = polygon.edges_begin(); e != polygon.edges_end(); ++e) {
+    boundary_sq = std::min(boundary_sq, CGAL::to_double(CGAL::squared_distance(q, *e)));
   }
-  return inside ? boundary : -boundary;
+  const double boundary = std::sqrt(boundary_sq);
+  return polygon.bounded_side(q) == CGAL::ON_UNBOUNDED_SIDE ? -boundary : boundary;
 }
 
 }  // namespace spatialrel::relation

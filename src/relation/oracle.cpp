@@ -5,8 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "relation/hull2d.hpp"
-#include "relation/kdtree.hpp"
+#include "relation/analysis.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/relation.hpp"
 
@@ -55,11 +54,6 @@ std::vector<Eigen::Vector2d> xy_of(const Eigen::Matrix3Xf& p) {
   return out;
 }
 
-void validate_cloud(const Eigen::Matrix3Xf& p, int i) {
-  if (p.cols() == 0) throw DataError("relation oracle: object " + std::to_string(i) + " has no points");
-  if (!p.allFinite()) throw DataError("relation oracle: object " + std::to_string(i) + " has non-finite points");
-}
-
 }  // namespace
 
 const char* relation_name(Relation relation) {
@@ -95,21 +89,21 @@ bool RelationOptions::IsValid(std::string* why) const {
   if (!(adjacency_distance > contact_distance && std::isfinite(adjacency_distance))) {
     return fail("adjacency_distance must exceed contact_distance");
   }
-  return true;
+  return sampling.IsValid(why) && plausibility.IsValid(why);
 }
 
-RelationReport judge_relation(const Eigen::Matrix3Xf& cloud0, const Eigen::Matrix3Xf& cloud1,
-                              const RelationOptions& options) {
+namespace relation {
+
+RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
+                              const Eigen::Matrix3Xf& cloud1, const RelationOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError(why);
-  validate_cloud(cloud0, 0);
-  validate_cloud(cloud1, 1);
+  const SceneModels m(cloud0, cloud1, backend, options.sampling);
   const Eigen::Matrix3Xf* clouds[2] = {&cloud0, &cloud1};
   RelationReport r;
   r.options = options;
-  r.ground_z = std::min(cloud0.row(2).minCoeff(), cloud1.row(2).minCoeff());
+  r.ground_z = m.ground_z;
 
-  const relation::KdTree trees[2] = {relation::KdTree(cloud0), relation::KdTree(cloud1)};
   std::vector<Eigen::Vector2d> hulls[2];
   std::vector<Eigen::Index> bands[2];
 
@@ -118,10 +112,15 @@ RelationReport judge_relation(const Eigen::Matrix3Xf& cloud0, const Eigen::Matri
     const Eigen::Matrix3Xf& p = *clouds[i];
     ObjectPredicates& o = r.objects[i];
     o.num_points = p.cols();
+    o.spacing = m[i].spacing();
+    o.sampling_gap = m[i].sampling_gap();
     o.lowest_z = p.row(2).minCoeff();
     o.highest_z = p.row(2).maxCoeff();
     o.centroid = p.cast<double>().rowwise().mean();
-    o.on_ground = o.lowest_z - r.ground_z <= options.ground_tolerance;
+    // The lowest sample of an edge or a corner lies up to about a spacing
+    // above the true lowest point, in this cloud or in the one that sets the
+    // ground.
+    o.on_ground = o.lowest_z - r.ground_z <= options.ground_tolerance + std::max(o.spacing, m[m.ground_object].spacing());
     principal_tilt(p, options.isotropy_ratio, &o.tilt_deg, &o.isotropic);
     // The bottom band and its spread along its narrower horizontal axis:
     // a face spreads in both directions, an edge or corner does not.
@@ -142,42 +141,63 @@ RelationReport judge_relation(const Eigen::Matrix3Xf& cloud0, const Eigen::Matri
     o.bottom_spread = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()[0]));
     o.flat_bottom = o.bottom_spread >= options.flat_face_spread;
     o.tilted = !o.flat_bottom && (o.isotropic || o.tilt_deg >= options.tilt_threshold_deg);
-    hulls[i] = relation::convex_hull(xy_of(p));
+    hulls[i] = backend.convex_hull(xy_of(p));
   }
 
   // ---- closest points: every point of the smaller cloud against the other
   // cloud's tree, pruned by the best distance so far.
+  QueryScratch scratch;
   {
     const int small = cloud0.cols() <= cloud1.cols() ? 0 : 1;
     float best = std::numeric_limits<float>::infinity();
     for (Eigen::Index k = 0; k < clouds[small]->cols(); ++k) {
-      best = std::min(best, trees[1 - small].nearest_sq(clouds[small]->col(k), best));
+      best = std::min(best, m[1 - small].nearest_sq(clouds[small]->col(k), best));
     }
     r.min_distance = std::sqrt(static_cast<double>(best));
-    r.contact = r.min_distance <= options.contact_distance;
+    // The gap between the surfaces: near contact, the plane-fit distance of
+    // each point to the other's surface (which is at least nearest - h, so
+    // only points within contact_distance + h of the other can matter).
+    r.surface_gap = r.min_distance;
+    for (int i = 0; i < 2; ++i) {
+      const CloudModel& other = m[1 - i];
+      for (Eigen::Index k = 0; k < clouds[i]->cols(); ++k) {
+        const float reach = static_cast<float>(std::min(r.surface_gap, options.contact_distance) + other.sampling_gap());
+        if (other.nearest_sq(clouds[i]->col(k), reach * reach) >= reach * reach) continue;
+        r.surface_gap = std::min(r.surface_gap, other.surface(clouds[i]->col(k), &scratch).distance);
+      }
+    }
+    r.contact = r.surface_gap <= options.contact_distance;
   }
+
+  // ---- physical plausibility; its interpenetration rules out "inside"
+  r.plausibility = assess_plausibility(m, backend, options.plausibility);
 
   // ---- each object with respect to the other
   for (int i = 0; i < 2; ++i) {
     const int j = 1 - i;
     const Eigen::Matrix3Xf& p = *clouds[i];
+    const CloudModel& other = m[j];
     PairPredicates& q = r.pair[i];
+    const float reach = static_cast<float>(options.support_radius + other.sampling_gap());
     int supported = 0, in_footprint = 0;
     for (Eigen::Index k : bands[i]) {
       const Eigen::Vector3f point = p.col(k);
-      const bool over = relation::signed_distance_to_hull(hulls[j], point.head<2>().cast<double>()) >= 0.0;
-      if (over) ++in_footprint;
-      // Supported: the other object is right there, and the point is over
-      // its footprint (so points just past an edge do not count through the
-      // edge's own points).
-      if (over && trees[j].any_within(point, static_cast<float>(options.support_radius))) ++supported;
+      const bool over = backend.signed_distance_to_hull(hulls[j], point.head<2>().cast<double>()) >= 0.0;
+      if (!over) continue;
+      ++in_footprint;
+      // Supported: over the other's footprint (so points just past an edge
+      // do not count through the edge's own points) and near its surface.
+      if (other.nearest_sq(point, reach * reach) < reach * reach &&
+          other.surface(point, &scratch).distance <= options.support_radius) {
+        ++supported;
+      }
     }
     const double band = static_cast<double>(bands[i].size());
     q.supported_share = supported / band;
     q.footprint_share = in_footprint / band;
     q.depth_below_top = r.objects[j].highest_z - r.objects[i].lowest_z;
     q.inside = q.depth_below_top >= options.inside_depth && q.footprint_share >= options.inside_footprint &&
-               q.supported_share >= options.inside_support;
+               q.supported_share >= options.inside_support && !r.plausibility.interpenetrating;
     q.rests_on = !r.objects[i].on_ground && q.supported_share > 0.0 &&
                  q.depth_below_top <= options.inside_depth;
   }
@@ -214,7 +234,7 @@ RelationReport judge_relation(const Eigen::Matrix3Xf& cloud0, const Eigen::Matri
               << r.objects[leaner].tilt_deg << " deg, no flat bottom)";
       } else {
         set(Relation::kTouching, -1);
-        why_s << "both upright on the ground, in contact (" << r.min_distance << " m)";
+        why_s << "both upright on the ground, in contact (gap " << r.surface_gap << " m)";
       }
     } else if (r.min_distance <= options.adjacency_distance) {
       set(Relation::kNextTo, -1);
@@ -227,8 +247,20 @@ RelationReport judge_relation(const Eigen::Matrix3Xf& cloud0, const Eigen::Matri
     set(Relation::kNone, -1);
     why_s << "an object is off the ground without resting on or inside the other";
   }
+  if (r.plausibility.interpenetrating && r.relation == Relation::kNone) {
+    const int deeper = r.plausibility.penetration_depth[0] >= r.plausibility.penetration_depth[1] ? 0 : 1;
+    why_s << " (object " << deeper << " reaches " << r.plausibility.penetration_depth[deeper] << " m into object "
+          << 1 - deeper << "'s material)";
+  }
   r.reason = why_s.str();
   return r;
+}
+
+}  // namespace relation
+
+RelationReport judge_relation(const Eigen::Matrix3Xf& cloud0, const Eigen::Matrix3Xf& cloud1,
+                              const RelationOptions& options) {
+  return relation::judge_relation(relation::library_backend(), cloud0, cloud1, options);
 }
 
 RelationReport judge_relation(const Scene& scene, const RelationOptions& options) {
@@ -251,13 +283,15 @@ std::string RelationReport::FullReport() const {
   s << "base: " << base << "\n";
   s << "reason: " << reason << "\n";
   s << "ground_z: " << ground_z << "\n";
-  s << "min_distance: " << min_distance << " (contact if <= " << o.contact_distance << ")\n";
+  s << "min_distance: " << min_distance << ", surface_gap: " << surface_gap << " (contact if <= "
+    << o.contact_distance << ")\n";
   s << "contact: " << (contact ? "yes" : "no") << "\n";
   for (int i = 0; i < 2; ++i) {
     const ObjectPredicates& p = objects[i];
     const PairPredicates& q = pair[i];
-    s << "object " << i << ": points " << p.num_points << ", z " << p.lowest_z << " .. " << p.highest_z
-      << ", on_ground " << (p.on_ground ? "yes" : "no") << " (lowest - ground <= " << o.ground_tolerance << ")\n";
+    s << "object " << i << ": points " << p.num_points << ", spacing " << p.spacing << " (sampling gap "
+      << p.sampling_gap << "), z " << p.lowest_z << " .. " << p.highest_z << ", on_ground "
+      << (p.on_ground ? "yes" : "no") << " (lowest - ground <= " << o.ground_tolerance << " + spacing)\n";
     s << "  tilt " << p.tilt_deg << " deg" << (p.isotropic ? " (isotropic: undetermined)" : "")
       << ", bottom_spread " << p.bottom_spread << " (flat if >= " << o.flat_face_spread << "), tilted "
       << (p.tilted ? "yes" : "no") << " (tilt >= " << o.tilt_threshold_deg << " and not flat)\n";
@@ -269,6 +303,10 @@ std::string RelationReport::FullReport() const {
   }
   s << "thresholds: corner_overhang " << o.corner_overhang << ", adjacency_distance " << o.adjacency_distance
     << ", bottom_band " << o.bottom_band << ", isotropy_ratio " << o.isotropy_ratio << "\n";
+  s << "sampling: gap_factor " << o.sampling.gap_factor << ", plane_neighbours " << o.sampling.plane_neighbours
+    << ", voxel_factor " << o.sampling.voxel_factor << ", max_voxels_per_axis " << o.sampling.max_voxels_per_axis
+    << "\n";
+  s << "plausibility:\n" << plausibility.FullReport();
   return s.str();
 }
 

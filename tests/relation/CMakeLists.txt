@@ -1,0 +1,1 @@
+spatialrel_add_test(oracle_test density_test.cpp)
