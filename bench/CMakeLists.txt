@@ -8,3 +8,8 @@ function(spatialrel_add_benchmark name)
 endfunction()
 spatialrel_add_benchmark(projection_bench projection_bench.cpp)
 spatialrel_add_benchmark(nn_bench nn_bench.cpp)
+# The oracle with the library's kd-tree and hull against the hand-written
+# ones they replaced (kept in baseline/ for this comparison only).
+spatialrel_add_benchmark(oracle_bench oracle_bench.cpp baseline/handwritten.cpp)
+target_include_directories(oracle_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(oracle_bench PRIVATE SPATIALREL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -126,7 +126,7 @@ struct SupportPredicates {
   bool on_ground = false;   // lowest point within the ground contact tolerance
   double ground_tolerance = 0.0;  // that tolerance for this object (m)
   int ground_contacts = 0;  // points touching the ground
-  int object_contacts = 0;  // points touching the other object
+  int object_contacts = 0;  // points of either object where the two touch
   // Contacts that carry weight: on the ground, or on the other object below
   // this object's centroid. Their spread (standard deviation along the
   // narrower xy direction, m) and the signed distance of the centroid (xy)
@@ -135,8 +135,14 @@ struct SupportPredicates {
   double support_spread = 0.0;
   double spread_threshold = 0.0;
   double com_margin = 0.0;
-  // Held by the ground and by the other object with the centroid between
-  // them (a bottle leaning on a box).
+  // All contacts (carrying or not): the height between the lowest and the
+  // highest (m), and the signed distance of the centroid (xy) to their convex
+  // hull (m).
+  double contact_height = 0.0;
+  double lean_margin = 0.0;
+  // Held from below and from the side, at different heights, with the
+  // centroid over the hull of all contacts within the ground tolerance (a
+  // bottle leaning on a box, a carton leaning in a tray).
   bool leaning = false;
   bool stable = false;  // carrying contacts spread out, centroid over them
 };

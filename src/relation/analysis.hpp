@@ -12,18 +12,34 @@
 
 namespace spatialrel::relation {
 
-struct SceneModels {
-  // Validates the clouds (DataError) and builds both models.
+// Both cloud models of a judgement, the ground, and the surface estimates of
+// each cloud's points against the other cloud, computed on first use (the
+// relation predicates and the plausibility report ask for the same points).
+// One judgement is one thread's: the memo is not synchronised.
+class SceneModels {
+ public:
+  // Validates the clouds (DataError) and builds both models; `reach` as for
+  // CloudModel.
   SceneModels(const Eigen::Matrix3Xf& cloud0, const Eigen::Matrix3Xf& cloud1, const Backend& backend,
-              const SamplingOptions& sampling);
-  const CloudModel& operator[](int i) const { return *models[i]; }
+              const SamplingOptions& sampling, double reach);
+  const CloudModel& operator[](int i) const { return *models_[i]; }
+  double ground_z() const { return ground_z_; }
+  int ground_object() const { return ground_object_; }  // the object with the scene's lowest point
 
-  std::array<std::unique_ptr<CloudModel>, 2> models;
-  double ground_z = 0.0;  // the scene's lowest point
-  int ground_object = 0;  // the object that has it
+  // CloudModel::surface of point k of cloud i against cloud 1 - i.
+  const SurfaceEstimate& surface_of(int i, Eigen::Index k);
+  QueryScratch& scratch() { return scratch_; }
+
+ private:
+  std::array<std::unique_ptr<CloudModel>, 2> models_;
+  double ground_z_ = 0.0;
+  int ground_object_ = 0;
+  std::array<std::vector<int>, 2> slot_;  // index into estimates_[i], -1 before the first use
+  std::array<std::vector<SurfaceEstimate>, 2> estimates_;
+  QueryScratch scratch_;
 };
 
-PlausibilityReport assess_plausibility(const SceneModels& models, const Backend& backend,
+PlausibilityReport assess_plausibility(SceneModels& models, const Backend& backend,
                                        const PlausibilityOptions& options);
 
 RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cloud0,

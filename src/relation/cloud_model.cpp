@@ -12,15 +12,15 @@ namespace {
 
 // The spacing is a median, so a few thousand points pin it down; larger
 // clouds are subsampled with a fixed stride (deterministic).
-constexpr Eigen::Index kSpacingSamples = 2048;
+constexpr Eigen::Index kSpacingSamples = 1024;
 // A neighbourhood is flat when its smallest principal variance is below
 // this share of the middle one (standard deviations 1 : 4.5). A box edge
 // seen by ten neighbours gives about 0.2-0.5, a can's side at 6 mm spacing
 // about 0.01, both faces of a 4 mm wall at 6 mm spacing about 0.3.
 constexpr double kFlatness = 0.05;
-// Empty voxels around the occupied ones: one for the dilation, one so that
-// the grid's border is exterior everywhere.
-constexpr int kPad = 2;
+// Empty voxels around the occupied ones: one for the dilation, two so that
+// the grid's two outer layers are exterior everywhere.
+constexpr int kPad = 3;
 // The walk along a tangent plane's normal that decides which side is
 // outside: half-voxel steps, far enough to leave the dilated surface (at
 // most two voxels thick on each side of the samples).
@@ -28,7 +28,8 @@ constexpr int kWalkSteps = 8;
 
 }  // namespace
 
-CloudModel::CloudModel(const Eigen::Matrix3Xf& points, const Backend& backend, const SamplingOptions& options)
+CloudModel::CloudModel(const Eigen::Matrix3Xf& points, const Backend& backend, const SamplingOptions& options,
+                       double reach)
     : points_(&points), search_(backend.make_search(points)), options_(options) {
   SPATIALREL_CHECK(points.cols() > 0, "cloud model of an empty cloud");
   lo_ = points.rowwise().minCoeff();
@@ -55,6 +56,37 @@ CloudModel::CloudModel(const Eigen::Matrix3Xf& points, const Backend& backend, c
   }
   gap_ = options.gap_factor * spacing_;
   build_solid();
+  build_coarse(reach + gap_);
+}
+
+void CloudModel::build_coarse(double cell) {
+  // At most 64 cells a side: a coarser grid only prunes less.
+  const double extent = static_cast<double>((hi_ - lo_).maxCoeff());
+  coarse_ = std::max({cell, extent / 64.0, 1e-6});
+  coarse_origin_ = lo_.cast<double>() - Eigen::Vector3d::Constant(coarse_);
+  coarse_dims_ = (((hi_ - lo_).cast<double>() / coarse_).array().floor().cast<int>() + 3);
+  const std::int64_t nx = coarse_dims_.x(), ny = coarse_dims_.y(), nz = coarse_dims_.z();
+  std::vector<std::uint8_t> occupied(static_cast<std::size_t>(nx * ny * nz), 0);
+  for (Eigen::Index i = 0; i < points_->cols(); ++i) {
+    const Eigen::Array3i c =
+        ((points_->col(i).cast<double>() - coarse_origin_) / coarse_).array().floor().cast<int>();
+    occupied[static_cast<std::size_t>(c.x() + nx * (c.y() + ny * static_cast<std::int64_t>(c.z())))] = 1;
+  }
+  near_.assign(occupied.size(), 0);
+  for (std::int64_t z = 1; z + 1 < nz; ++z) {
+    for (std::int64_t y = 1; y + 1 < ny; ++y) {
+      for (std::int64_t x = 1; x + 1 < nx; ++x) {
+        if (!occupied[static_cast<std::size_t>(x + nx * (y + ny * z))]) continue;
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          for (std::int64_t dy = -1; dy <= 1; ++dy) {
+            for (std::int64_t dx = -1; dx <= 1; ++dx) {
+              near_[static_cast<std::size_t>((x + dx) + nx * ((y + dy) + ny * (z + dz)))] = 1;
+            }
+          }
+        }
+      }
+    }
+  }
 }
 
 float CloudModel::nearest_sq(const Eigen::Vector3f& q, float bound_sq) const {
@@ -64,6 +96,15 @@ float CloudModel::nearest_sq(const Eigen::Vector3f& q, float bound_sq) const {
   // dilated surface (its indices differ from the sample's by at most one),
   // so outside the surface voxels the nearest sample is at least a voxel away.
   if (bound_sq <= voxel_ * voxel_ && region(q) != Region::kSurface) return bound_sq;
+  // The same argument on the coarse grid (the bounding-box test above keeps
+  // q within one cell of the grid).
+  if (bound_sq <= coarse_ * coarse_) {
+    const Eigen::Array3i c = ((q.cast<double>() - coarse_origin_) / coarse_).array().floor().cast<int>();
+    if ((c >= 0).all() && (c < coarse_dims_).all() &&
+        !near_[static_cast<std::size_t>(c.x() + coarse_dims_.x() * (c.y() + coarse_dims_.y() * static_cast<std::int64_t>(c.z())))]) {
+      return bound_sq;
+    }
+  }
   return search_->nearest_sq(q, bound_sq);
 }
 
@@ -97,6 +138,7 @@ SurfaceEstimate CloudModel::surface(const Eigen::Vector3f& q, QueryScratch* scra
   if (lateral > std::max(gap_, 1e-9)) return e;
   const double plane = std::abs(e.normal.dot(q.cast<double>() - mean));
   e.distance = std::clamp(plane, std::max(0.0, e.nearest - gap_), e.nearest);
+  e.from_plane = true;
   return e;
 }
 
@@ -122,57 +164,62 @@ void CloudModel::build_solid() {
   origin_ = lo_.cast<double>() - Eigen::Vector3d::Constant(kPad * voxel_);
   dims_ = (((hi_ - lo_).cast<double>() / voxel_).array().floor().cast<int>() + 1 + 2 * kPad);
   const std::int64_t nx = dims_.x(), ny = dims_.y(), nz = dims_.z();
-  const std::int64_t n = nx * ny * nz;
-  std::vector<std::uint8_t> occupied(static_cast<std::size_t>(n), 0);
+  const std::size_t n = static_cast<std::size_t>(nx * ny * nz);
+  std::vector<std::uint8_t> occupied(n, 0);
   for (Eigen::Index i = 0; i < points_->cols(); ++i) {
     const std::int64_t v = voxel_index(points_->col(i));
     if (v >= 0) occupied[static_cast<std::size_t>(v)] = 1;
   }
   // Dilation by the 3 x 3 x 3 block, one axis at a time (the block is the
-  // product of three 3-voxel segments). The padding keeps it inside the grid.
-  std::vector<std::uint8_t> tmp(occupied.size());
-  const std::int64_t strides[3] = {1, nx, nx * ny};
+  // product of three 3-voxel segments). Samples lie at least kPad voxels
+  // from the border, so the first and last voxel of every line stay empty
+  // and need no neighbours.
+  std::vector<std::uint8_t> tmp(n, 0);
+  const std::size_t strides[3] = {1, static_cast<std::size_t>(nx), static_cast<std::size_t>(nx * ny)};
   for (int axis = 0; axis < 3; ++axis) {
-    const std::int64_t st = strides[axis];
-    const std::int64_t len = dims_[axis];
-    for (std::int64_t i = 0; i < n; ++i) {
-      const std::int64_t c = (i / st) % len;
-      std::uint8_t v = occupied[static_cast<std::size_t>(i)];
-      if (c > 0) v |= occupied[static_cast<std::size_t>(i - st)];
-      if (c + 1 < len) v |= occupied[static_cast<std::size_t>(i + st)];
-      tmp[static_cast<std::size_t>(i)] = v;
-    }
+    const std::size_t st = strides[axis];
+    for (std::size_t i = st; i + st < n; ++i) tmp[i] = occupied[i] | occupied[i - st] | occupied[i + st];
     occupied.swap(tmp);
   }
-  // Exterior: 6-connected flood fill from a corner of the padding, which is
-  // connected to the whole border.
-  regions_.assign(static_cast<std::size_t>(n), Region::kInterior);
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (occupied[static_cast<std::size_t>(i)]) regions_[static_cast<std::size_t>(i)] = Region::kSurface;
+  // Exterior: 6-connected flood fill from the border layer of the grid. The
+  // layer inside it is empty too (kPad >= 2), so the fill starts there and
+  // never needs to step off the grid: the border itself is marked exterior
+  // up front and never expanded.
+  regions_.assign(n, Region::kInterior);
+  std::vector<std::size_t> queue;
+  queue.reserve(n / 4);
+  for (std::int64_t z = 0; z < nz; ++z) {
+    for (std::int64_t y = 0; y < ny; ++y) {
+      for (std::int64_t x = 0; x < nx; ++x) {
+        const std::size_t i = static_cast<std::size_t>(x + nx * (y + ny * z));
+        if (occupied[i]) {
+          regions_[i] = Region::kSurface;
+        } else if (x == 0 || y == 0 || z == 0 || x == nx - 1 || y == ny - 1 || z == nz - 1) {
+          regions_[i] = Region::kExterior;
+        } else if (x == 1 || y == 1 || z == 1 || x == nx - 2 || y == ny - 2 || z == nz - 2) {
+          regions_[i] = Region::kExterior;
+          queue.push_back(i);
+        }
+      }
+    }
   }
-  std::vector<std::int64_t> queue;
-  queue.reserve(static_cast<std::size_t>(n / 4));
-  regions_[0] = Region::kExterior;
-  queue.push_back(0);
+  const std::size_t next[6] = {strides[0], strides[1], strides[2]};
   for (std::size_t head = 0; head < queue.size(); ++head) {
-    const std::int64_t i = queue[head];
-    const std::int64_t x = i % nx, y = (i / nx) % ny, z = i / (nx * ny);
-    const std::int64_t next[6] = {x > 0 ? i - 1 : -1,           x + 1 < nx ? i + 1 : -1,
-                                  y > 0 ? i - nx : -1,          y + 1 < ny ? i + nx : -1,
-                                  z > 0 ? i - nx * ny : -1,     z + 1 < nz ? i + nx * ny : -1};
-    for (std::int64_t j : next) {
-      if (j >= 0 && regions_[static_cast<std::size_t>(j)] == Region::kInterior) {
-        regions_[static_cast<std::size_t>(j)] = Region::kExterior;
-        queue.push_back(j);
+    const std::size_t i = queue[head];
+    for (int a = 0; a < 3; ++a) {
+      for (const std::size_t j : {i - next[a], i + next[a]}) {
+        if (regions_[j] == Region::kInterior) {
+          regions_[j] = Region::kExterior;
+          queue.push_back(j);
+        }
       }
     }
   }
 }
 
-double CloudModel::depth_inside(const Eigen::Vector3f& q, QueryScratch* scratch) const {
+double CloudModel::depth_inside(const Eigen::Vector3f& q, const SurfaceEstimate& e) const {
   const Region r = region(q);
   if (r == Region::kExterior) return 0.0;
-  const SurfaceEstimate e = surface(q, scratch);
   if (r == Region::kInterior) return e.distance;
   if (!e.planar) return 0.0;
   // In the surface band: which side of the tangent plane is material? Walk

@@ -31,6 +31,9 @@ struct SurfaceEstimate {
   // The neighbourhood is flat: `normal` (unit, either sign) and `centroid`
   // describe the local tangent plane.
   bool planar = false;
+  // `distance` comes from the tangent plane (planar, and q lies over the
+  // fitted patch); otherwise it is `nearest`.
+  bool from_plane = false;
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
 };
@@ -45,7 +48,11 @@ class CloudModel {
  public:
   // `points` must be non-empty and finite (the caller validates them); the
   // model keeps a reference, so they must outlive it.
-  CloudModel(const Eigen::Matrix3Xf& points, const Backend& backend, const SamplingOptions& options);
+  // `reach`: the largest bound, beyond the sampling gap, that callers will
+  // pass to nearest_sq for points near the cloud; a coarse occupancy grid of
+  // that cell size answers "nothing that near" without a search.
+  CloudModel(const Eigen::Matrix3Xf& points, const Backend& backend, const SamplingOptions& options,
+             double reach);
 
   const Eigen::Matrix3Xf& points() const { return *points_; }
   const PointSearch& search() const { return *search_; }
@@ -58,8 +65,9 @@ class CloudModel {
   double voxel_size() const { return voxel_; }
 
   // Squared distance from q to the nearest sample if below bound_sq (see
-  // PointSearch::nearest_sq), skipping the search when q lies farther than
-  // that from the cloud's bounding box.
+  // PointSearch::nearest_sq), skipping the search when the bounding box, the
+  // solid model's surface voxels or the coarse occupancy grid show that no
+  // sample is that near.
   float nearest_sq(const Eigen::Vector3f& q, float bound_sq) const;
 
   // Distance from q to the sampled surface. Near a flat or gently curved
@@ -76,11 +84,14 @@ class CloudModel {
   // of the local tangent plane, told apart by walking along its normal to
   // the first exterior and interior voxels; 0 where that is undecided (an
   // edge, a sheet thinner than the voxels).
-  double depth_inside(const Eigen::Vector3f& q, QueryScratch* scratch) const;
+  // `e` is surface(q); it is not needed (nor computed by callers) where
+  // region(q) is exterior.
+  double depth_inside(const Eigen::Vector3f& q, const SurfaceEstimate& e) const;
 
  private:
   std::int64_t voxel_index(const Eigen::Vector3f& q) const;  // -1 outside the grid
   void build_solid();
+  void build_coarse(double cell);
 
   const Eigen::Matrix3Xf* points_;
   std::unique_ptr<PointSearch> search_;
@@ -93,6 +104,13 @@ class CloudModel {
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   Eigen::Array3i dims_ = Eigen::Array3i::Zero();
   std::vector<Region> regions_;
+  // Coarse cells of side `coarse_` from `coarse_origin_`: 1 where a sample
+  // lies in the cell or one of its 26 neighbours, so a point in a 0 cell is
+  // at least one cell away from every sample.
+  double coarse_ = 0.0;
+  Eigen::Vector3d coarse_origin_ = Eigen::Vector3d::Zero();
+  Eigen::Array3i coarse_dims_ = Eigen::Array3i::Zero();
+  std::vector<std::uint8_t> near_;
 };
 
 }  // namespace spatialrel::relation

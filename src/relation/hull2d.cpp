@@ -9,7 +9,6 @@
 #include <limits>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Polygon_2.h>
 #include <CGAL/convex_hull_2.h>
 #include <CGAL/squared_distance_2.h>
 
@@ -43,14 +42,18 @@ double signed_distance_to_hull(const std::vector<Eigen::Vector2d>& hull, const E
   const Point q = to_cgal(p);
   if (hull.size() == 1) return -std::sqrt(CGAL::squared_distance(q, to_cgal(hull[0])));
   if (hull.size() == 2) return -std::sqrt(CGAL::squared_distance(q, Segment(to_cgal(hull[0]), to_cgal(hull[1]))));
-  CGAL::Polygon_2<Kernel> polygon;
-  for (const Eigen::Vector2d& v : hull) polygon.push_back(to_cgal(v));
+  // Inside a counter-clockwise convex polygon: never to the right of an
+  // edge (exact orientation predicate). The edges are taken straight from
+  // the vertices: no polygon is built per query.
+  bool inside = true;
   double boundary_sq = std::numeric_limits<double>::infinity();
-  for (auto e = polygon.edges_begin(); e != polygon.edges_end(); ++e) {
-    boundary_sq = std::min(boundary_sq, CGAL::to_double(CGAL::squared_distance(q, *e)));
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Point a = to_cgal(hull[i]), b = to_cgal(hull[(i + 1) % hull.size()]);
+    if (CGAL::orientation(a, b, q) == CGAL::RIGHT_TURN) inside = false;
+    boundary_sq = std::min(boundary_sq, CGAL::squared_distance(q, Segment(a, b)));
   }
   const double boundary = std::sqrt(boundary_sq);
-  return polygon.bounded_side(q) == CGAL::ON_UNBOUNDED_SIDE ? -boundary : boundary;
+  return inside ? boundary : -boundary;
 }
 
 }  // namespace spatialrel::relation

@@ -98,11 +98,14 @@ RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cl
                               const Eigen::Matrix3Xf& cloud1, const RelationOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError(why);
-  const SceneModels m(cloud0, cloud1, backend, options.sampling);
+  // The bounded searches reach at most this far beyond the sampling gap.
+  const double reach = std::max({options.contact_distance, options.support_radius,
+                                 options.plausibility.contact_tolerance});
+  SceneModels m(cloud0, cloud1, backend, options.sampling, reach);
   const Eigen::Matrix3Xf* clouds[2] = {&cloud0, &cloud1};
   RelationReport r;
   r.options = options;
-  r.ground_z = m.ground_z;
+  r.ground_z = m.ground_z();
 
   std::vector<Eigen::Vector2d> hulls[2];
   std::vector<Eigen::Index> bands[2];
@@ -120,7 +123,7 @@ RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cl
     // The lowest sample of an edge or a corner lies up to about a spacing
     // above the true lowest point, in this cloud or in the one that sets the
     // ground.
-    o.on_ground = o.lowest_z - r.ground_z <= options.ground_tolerance + std::max(o.spacing, m[m.ground_object].spacing());
+    o.on_ground = o.lowest_z - r.ground_z <= options.ground_tolerance + std::max(o.spacing, m[m.ground_object()].spacing());
     principal_tilt(p, options.isotropy_ratio, &o.tilt_deg, &o.isotropic);
     // The bottom band and its spread along its narrower horizontal axis:
     // a face spreads in both directions, an edge or corner does not.
@@ -145,13 +148,18 @@ RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cl
   }
 
   // ---- closest points: every point of the smaller cloud against the other
-  // cloud's tree, pruned by the best distance so far.
-  QueryScratch scratch;
+  // cloud's tree, pruned by the best distance so far. The first pass is
+  // bounded by `reach`, which the models answer mostly without searching;
+  // only clouds farther apart than that need the unbounded pass.
   {
     const int small = cloud0.cols() <= cloud1.cols() ? 0 : 1;
-    float best = std::numeric_limits<float>::infinity();
-    for (Eigen::Index k = 0; k < clouds[small]->cols(); ++k) {
-      best = std::min(best, m[1 - small].nearest_sq(clouds[small]->col(k), best));
+    const float first_bound = static_cast<float>(reach * reach);
+    float best = first_bound;
+    for (int pass = 0; pass < 2 && best >= first_bound; ++pass) {
+      if (pass == 1) best = std::numeric_limits<float>::infinity();
+      for (Eigen::Index k = 0; k < clouds[small]->cols(); ++k) {
+        best = std::min(best, m[1 - small].nearest_sq(clouds[small]->col(k), best));
+      }
     }
     r.min_distance = std::sqrt(static_cast<double>(best));
     // The gap between the surfaces: near contact, the plane-fit distance of
@@ -163,7 +171,7 @@ RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cl
       for (Eigen::Index k = 0; k < clouds[i]->cols(); ++k) {
         const float reach = static_cast<float>(std::min(r.surface_gap, options.contact_distance) + other.sampling_gap());
         if (other.nearest_sq(clouds[i]->col(k), reach * reach) >= reach * reach) continue;
-        r.surface_gap = std::min(r.surface_gap, other.surface(clouds[i]->col(k), &scratch).distance);
+        r.surface_gap = std::min(r.surface_gap, m.surface_of(i, k).distance);
       }
     }
     r.contact = r.surface_gap <= options.contact_distance;
@@ -182,13 +190,15 @@ RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cl
     int supported = 0, in_footprint = 0;
     for (Eigen::Index k : bands[i]) {
       const Eigen::Vector3f point = p.col(k);
-      const bool over = backend.signed_distance_to_hull(hulls[j], point.head<2>().cast<double>()) >= 0.0;
+      const bool over = (point.head<2>().array() >= other.lo().head<2>().array()).all() &&
+                        (point.head<2>().array() <= other.hi().head<2>().array()).all() &&
+                        backend.signed_distance_to_hull(hulls[j], point.head<2>().cast<double>()) >= 0.0;
       if (!over) continue;
       ++in_footprint;
       // Supported: over the other's footprint (so points just past an edge
       // do not count through the edge's own points) and near its surface.
       if (other.nearest_sq(point, reach * reach) < reach * reach &&
-          other.surface(point, &scratch).distance <= options.support_radius) {
+          m.surface_of(i, k).distance <= options.support_radius) {
         ++supported;
       }
     }

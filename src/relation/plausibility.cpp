@@ -32,46 +32,70 @@ double narrow_spread(const std::vector<Eigen::Vector2d>& xy) {
   return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()[0]));
 }
 
-// How deep object `i` reaches into the other's material.
-double penetration_depth(const SceneModels& m, int i) {
+// How deep object `i` reaches into the other's material: the largest
+// depth_inside of its points. A point's depth is at most its distance to the
+// nearest sample of the other, so points nearer than the deepest so far are
+// skipped with one bounded query.
+double penetration_depth(SceneModels& m, int i) {
   const CloudModel& other = m[1 - i];
   const Eigen::Matrix3Xf& p = m[i].points();
-  QueryScratch scratch;
   double depth = 0.0;
-  for (Eigen::Index k = 0; k < p.cols(); ++k) depth = std::max(depth, other.depth_inside(p.col(k), &scratch));
+  for (Eigen::Index k = 0; k < p.cols(); ++k) {
+    const Eigen::Vector3f q = p.col(k);
+    if (other.region(q) == Region::kExterior) continue;
+    const float bound = static_cast<float>(depth * depth);
+    if (depth > 0.0 && other.nearest_sq(q, bound) < bound) continue;
+    depth = std::max(depth, other.depth_inside(q, m.surface_of(i, k)));
+  }
   return depth;
 }
 
-SupportPredicates support_of(const SceneModels& m, int i, const Backend& backend, const PlausibilityOptions& o) {
+SupportPredicates support_of(SceneModels& m, int i, const Backend& backend, const PlausibilityOptions& o) {
   SupportPredicates s;
   const CloudModel& self = m[i];
-  const CloudModel& other = m[1 - i];
   const Eigen::Matrix3Xf& p = self.points();
   const double lowest = p.row(2).minCoeff();
   const Eigen::Vector3d centroid = p.cast<double>().rowwise().mean();
   // The scene's lowest sample may itself sit up to a spacing above the true
   // ground contact (an edge or corner of either object).
-  s.ground_tolerance = o.contact_tolerance + std::max(self.spacing(), m[m.ground_object].spacing());
-  s.on_ground = lowest - m.ground_z <= s.ground_tolerance;
+  s.ground_tolerance = o.contact_tolerance + std::max(self.spacing(), m[m.ground_object()].spacing());
+  s.on_ground = lowest - m.ground_z() <= s.ground_tolerance;
   std::vector<Eigen::Vector2d> carrying, all;
-  const float bound = static_cast<float>(o.contact_tolerance + other.sampling_gap());
-  QueryScratch scratch;
+  double contact_low = std::numeric_limits<double>::infinity(), contact_high = -contact_low;
+  auto add = [&](const Eigen::Vector3f& q, bool carries) {
+    all.push_back(q.head<2>().cast<double>());
+    if (carries) carrying.push_back(all.back());
+    contact_low = std::min(contact_low, static_cast<double>(q.z()));
+    contact_high = std::max(contact_high, static_cast<double>(q.z()));
+  };
   for (Eigen::Index k = 0; k < p.cols(); ++k) {
-    const Eigen::Vector3f q = p.col(k);
-    const Eigen::Vector2d xy = q.head<2>().cast<double>();
-    if (q.z() - m.ground_z <= s.ground_tolerance) {
+    if (p(2, k) - m.ground_z() <= s.ground_tolerance) {
       ++s.ground_contacts;
-      carrying.push_back(xy);
-      all.push_back(xy);
-      continue;
+      add(p.col(k), true);
     }
-    if (other.nearest_sq(q, bound * bound) >= bound * bound) continue;
-    if (other.surface(q, &scratch).distance > o.contact_tolerance) continue;
-    ++s.object_contacts;
-    all.push_back(xy);
-    // A contact below the centroid can carry weight (the other object is
-    // under it); one above it can only hold the object from the side.
-    if (q.z() < centroid.z()) carrying.push_back(xy);
+  }
+  // Contacts with the other object, found from both sides: the points of
+  // either cloud within contact_tolerance of the other's surface. Seen from
+  // one side a contact may lie at an edge or a corner, where no tangent
+  // plane fits; from the other side it usually lies on a face. A contact below the centroid can carry weight
+  // (the other object is under it); one above it can only hold the object
+  // from the side.
+  for (int side = 0; side < 2; ++side) {
+    const int from = side == 0 ? i : 1 - i;
+    const CloudModel& target = m[1 - from];
+    const Eigen::Matrix3Xf& q = m[from].points();
+    const float bound = static_cast<float>(o.contact_tolerance + target.sampling_gap());
+    for (Eigen::Index k = 0; k < q.cols(); ++k) {
+      if (from == i && q(2, k) - m.ground_z() <= s.ground_tolerance) continue;  // counted on the ground
+      if (target.nearest_sq(q.col(k), bound * bound) >= bound * bound) continue;
+      // Where no tangent plane fits (an edge, a rim), the nearest sample is
+      // typically about one spacing farther than the surface itself.
+      const SurfaceEstimate& e = m.surface_of(from, k);
+      const double d = e.from_plane ? e.distance : std::max(0.0, e.nearest - target.spacing());
+      if (d > o.contact_tolerance) continue;
+      ++s.object_contacts;
+      add(q.col(k), q(2, k) < centroid.z());
+    }
   }
   s.carrying_contacts = static_cast<int>(carrying.size());
   s.support_spread = narrow_spread(carrying);
@@ -80,28 +104,41 @@ SupportPredicates support_of(const SceneModels& m, int i, const Backend& backend
   s.com_margin = carrying.empty() ? -std::numeric_limits<double>::infinity()
                                   : backend.signed_distance_to_hull(backend.convex_hull(carrying), c);
   s.stable = !carrying.empty() && s.support_spread >= s.spread_threshold && s.com_margin >= o.com_margin;
-  // Leaning: held by the ground and by the other object, with the centroid
-  // between the two (the hull of a lean's contacts is thin, hence the
-  // tolerance instead of a margin).
-  s.leaning = !s.stable && s.ground_contacts > 0 && s.object_contacts > 0 &&
-              backend.signed_distance_to_hull(backend.convex_hull(all), c) >= -s.ground_tolerance;
+  s.contact_height = all.empty() ? 0.0 : contact_high - contact_low;
+  s.lean_margin = all.empty() ? -std::numeric_limits<double>::infinity()
+                              : backend.signed_distance_to_hull(backend.convex_hull(all), c);
+  // Leaning: held low and high, with the centroid between the contacts (the
+  // hull of a lean's contacts is thin, hence the tolerance instead of a
+  // margin).
+  s.leaning = !s.stable && s.object_contacts > 0 && s.carrying_contacts > 0 &&
+              s.lean_margin >= -s.ground_tolerance;
   return s;
 }
 
 }  // namespace
 
 SceneModels::SceneModels(const Eigen::Matrix3Xf& cloud0, const Eigen::Matrix3Xf& cloud1, const Backend& backend,
-                         const SamplingOptions& sampling) {
+                         const SamplingOptions& sampling, double reach) {
   validate_cloud(cloud0, 0);
   validate_cloud(cloud1, 1);
-  models[0] = std::make_unique<CloudModel>(cloud0, backend, sampling);
-  models[1] = std::make_unique<CloudModel>(cloud1, backend, sampling);
+  models_[0] = std::make_unique<CloudModel>(cloud0, backend, sampling, reach);
+  models_[1] = std::make_unique<CloudModel>(cloud1, backend, sampling, reach);
   const double z0 = cloud0.row(2).minCoeff(), z1 = cloud1.row(2).minCoeff();
-  ground_object = z0 <= z1 ? 0 : 1;
-  ground_z = std::min(z0, z1);
+  ground_object_ = z0 <= z1 ? 0 : 1;
+  ground_z_ = std::min(z0, z1);
+  for (int i = 0; i < 2; ++i) slot_[i].assign(static_cast<std::size_t>(models_[i]->points().cols()), -1);
 }
 
-PlausibilityReport assess_plausibility(const SceneModels& m, const Backend& backend,
+const SurfaceEstimate& SceneModels::surface_of(int i, Eigen::Index k) {
+  int& slot = slot_[i][static_cast<std::size_t>(k)];
+  if (slot < 0) {
+    slot = static_cast<int>(estimates_[i].size());
+    estimates_[i].push_back(models_[1 - i]->surface(models_[i]->points().col(k), &scratch_));
+  }
+  return estimates_[i][static_cast<std::size_t>(slot)];
+}
+
+PlausibilityReport assess_plausibility(SceneModels& m, const Backend& backend,
                                        const PlausibilityOptions& options) {
   PlausibilityReport r;
   r.options = options;
@@ -124,7 +161,7 @@ PlausibilityReport assess_plausibility(const Backend& backend, const Eigen::Matr
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError(why);
   if (!sampling.IsValid(&why)) throw OptionsError(why);
-  const SceneModels m(cloud0, cloud1, backend, sampling);
+  SceneModels m(cloud0, cloud1, backend, sampling, options.contact_tolerance);
   return assess_plausibility(m, backend, options);
 }
 
@@ -211,6 +248,7 @@ std::string PlausibilityReport::FullReport() const {
       << p.com_margin << " (>= " << o.com_margin << "), stable " << (p.stable ? "yes" : "no") << ", leaning "
       << (p.leaning ? "yes" : "no") << ", floating " << (floating[i] ? "yes" : "no") << ", on_edge_or_corner "
       << (on_edge_or_corner[i] ? "yes" : "no") << "\n";
+    s << "  contact_height " << p.contact_height << ", lean_margin " << p.lean_margin << "\n";
   }
   return s.str();
 }
