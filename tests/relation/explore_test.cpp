@@ -1,3 +1,4 @@
+#include <chrono>
 #include <iostream>
 #include <gtest/gtest.h>
 #include "relation/scenes.hpp"
@@ -12,6 +13,19 @@ void show(const char* what, const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b
   std::cout << what << " [" << a.cols() << "," << b.cols() << "]: " << r.BriefReport() << " | gap " << r.surface_gap
             << " min " << r.min_distance << " | " << r.plausibility.BriefReport() << "\n";
   if (full) std::cout << r.FullReport();
+}
+
+TEST(Explore, Timing) {
+  const TriangleMesh can = bundled("can.obj");
+  const TriangleMesh block = synth::make_box({0.2, 0.2, 0.1});
+  for (double s : {0.001, 0.003, 0.006}) {
+    auto t0 = std::chrono::steady_clock::now();
+    auto a = place(block, s, {0, 0}, 0); auto b = place(can, s, {0, 0}, 0.1005, Eigen::Matrix3d::Identity(), 2);
+    auto t1 = std::chrono::steady_clock::now();
+    const RelationReport r = judge_relation(a, b);
+    auto t2 = std::chrono::steady_clock::now();
+    std::cout << s << " sample " << std::chrono::duration<double>(t1 - t0).count() << " judge " << std::chrono::duration<double>(t2 - t1).count() << " spacing " << r.objects[0].spacing << " " << r.objects[1].spacing << " voxel? " << "\n";
+  }
 }
 
 TEST(Explore, Scenes) {

@@ -1,0 +1,112 @@
+// Solid models: a closed object's material is not a container's cavity, and
+// penetration depths are measured in metres whatever the spacing
+// (docs/oracle.md, "Solid models").
+#include <gtest/gtest.h>
+
+#include "relation/analysis.hpp"
+#include "relation/scenes.hpp"
+#include "spatialrel/relation.hpp"
+
+namespace spatialrel {
+namespace {
+
+using testing::bundled;
+using testing::place;
+
+const Eigen::Matrix3d kI = Eigen::Matrix3d::Identity();
+
+relation::CloudModel model(const Eigen::Matrix3Xf& p) {
+  return relation::CloudModel(p, relation::library_backend(), SamplingOptions{}, 0.006);
+}
+
+// The flood fill from outside reaches a bowl's cavity but not a closed
+// box's inside, at any spacing.
+TEST(SolidModel, BowlCavityIsExteriorBoxInsideIsMaterial) {
+  for (double s : {0.002, 0.006}) {
+    const Eigen::Matrix3Xf bowl = place(bundled("bowl.obj"), s, {0, 0}, 0);  // 15 cm wide, 6 cm deep
+    const Eigen::Matrix3Xf box = place(bundled("box.obj"), s, {0, 0}, 0);    // 16 x 10 x 6 cm
+    const relation::CloudModel b = model(bowl), x = model(box);
+    EXPECT_EQ(b.region({0, 0, 0.03f}), relation::Region::kExterior) << s;
+    EXPECT_EQ(b.region({0, 0, 0.08f}), relation::Region::kExterior) << s;
+    EXPECT_EQ(x.region({0, 0, 0.03f}), relation::Region::kInterior) << s;
+    EXPECT_EQ(x.region({0.05f, 0.02f, 0.02f}), relation::Region::kInterior) << s;
+    EXPECT_EQ(x.region({0, 0, 0.08f}), relation::Region::kExterior) << s;
+    EXPECT_EQ(x.region({0.1f, 0, 0.03f}), relation::Region::kExterior) << s;
+    // Depth inside: 3 cm below the top and above the bottom, 5 cm from the
+    // long sides.
+    relation::QueryScratch scratch;
+    const Eigen::Vector3f centre(0, 0, 0.03f);
+    EXPECT_NEAR(x.depth_inside(centre, x.surface(centre, &scratch)), 0.03, 0.002) << s;
+    EXPECT_NEAR(b.spacing(), 0.47 * s, 0.15 * s);
+  }
+}
+
+// The reported case: a can sunk halfway (6 cm) into a closed 20 x 20 x 10 cm
+// block, and 3 cm into the 6 cm bundled box. Its bottom lies within the
+// block's footprint, deep below its top and on "material" - everything the
+// old containment rule asked - but in the block's material, not in a cavity.
+TEST(Interpenetration, CanSunkIntoClosedBoxIsNotInside) {
+  const TriangleMesh can = bundled("can.obj");
+  struct Case {
+    TriangleMesh base;
+    double can_bottom;  // m
+    double depth;       // largest distance of a can point inside the base to the base's surface
+  };
+  const Case cases[] = {{synth::make_box({0.2, 0.2, 0.1}), 0.04, 0.05}, {bundled("box.obj"), 0.03, 0.03}};
+  for (const Case& c : cases) {
+    for (double s : {0.003, 0.006}) {
+      const Eigen::Matrix3Xf base = place(c.base, s, {0, 0}, 0);
+      const Eigen::Matrix3Xf sunk = place(can, s, {0, 0}, c.can_bottom, kI, 2);
+      const RelationReport r = judge_relation(base, sunk);
+      EXPECT_NE(r.relation, Relation::kInside) << r.FullReport();
+      EXPECT_NE(r.relation, Relation::kInsideInclined);
+      // What the footprint-and-depth rule alone would have accepted.
+      EXPECT_GE(r.pair[1].footprint_share, r.options.inside_footprint);
+      EXPECT_GE(r.pair[1].depth_below_top, r.options.inside_depth);
+      EXPECT_TRUE(r.plausibility.interpenetrating);
+      EXPECT_NEAR(r.plausibility.penetration_depth[1], c.depth, 0.004) << s << "\n" << r.FullReport();
+      EXPECT_NE(r.reason.find("material"), std::string::npos) << r.reason;
+      EXPECT_EQ(judge_relation(sunk, base).relation, r.relation);
+    }
+  }
+}
+
+// The same can standing in the bowl is inside: the bowl's cavity is
+// exterior, and neither object reaches into the other's material.
+TEST(Interpenetration, CanInBowlIsInside) {
+  for (double s : {0.003, 0.006}) {
+    const RelationReport r =
+        judge_relation(place(bundled("bowl.obj"), s, {0, 0}, 0), place(bundled("can.obj"), s, {0, 0}, 0.0045));
+    EXPECT_EQ(r.relation, Relation::kInside) << r.FullReport();
+    EXPECT_EQ(r.base, 0);
+    EXPECT_FALSE(r.plausibility.interpenetrating);
+    EXPECT_LT(std::max(r.plausibility.penetration_depth[0], r.plausibility.penetration_depth[1]), 0.002);
+  }
+}
+
+// Depths near the surface come from the tangent planes, so they do not
+// depend on the voxel size: a post sunk 3 mm into the block is below the
+// 5 mm threshold, one sunk 9 mm above it, and two blocks overlapping by 2 cm
+// measure 2 cm, at 2 and 6 mm spacing.
+TEST(Interpenetration, DepthIsMeasuredInMetres) {
+  const TriangleMesh block = synth::make_box({0.2, 0.2, 0.1});
+  const TriangleMesh post = synth::make_box({0.06, 0.06, 0.12});
+  for (double s : {0.002, 0.006}) {
+    const Eigen::Matrix3Xf base = place(block, s, {0, 0}, 0);
+    for (double sink : {0.003, 0.009}) {
+      const PlausibilityReport p = assess_plausibility(base, place(post, s, {0, 0}, 0.1 - sink));
+      EXPECT_NEAR(p.penetration_depth[1], sink, 0.0015) << s << " " << sink << "\n" << p.FullReport();
+      EXPECT_EQ(p.interpenetrating, sink > 0.005) << s << " " << sink;
+    }
+    const PlausibilityReport side = assess_plausibility(base, place(post, s, {0.1 - 0.02 + 0.03, 0}, 0));
+    EXPECT_NEAR(side.penetration_depth[0], 0.02, 0.002) << s << "\n" << side.FullReport();
+    EXPECT_NEAR(side.penetration_depth[1], 0.02, 0.002) << s;
+    EXPECT_TRUE(side.interpenetrating);
+    // Resting on top (0.5 mm above) is no penetration.
+    const PlausibilityReport resting = assess_plausibility(base, place(post, s, {0, 0}, 0.1005));
+    EXPECT_LT(std::max(resting.penetration_depth[0], resting.penetration_depth[1]), 0.001) << s;
+  }
+}
+
+}  // namespace
+}  // namespace spatialrel
