@@ -24,6 +24,24 @@
 
 namespace spatialrel {
 
+// The arithmetic of the network's convolutions and dense layers.
+//  kFp32: fp32 throughout (the FMA kernels for generic x86-64, AVX2 or
+//    AVX-512).
+//  kBf16: the convolutions (forward, input and weight gradients) and the
+//    dense layers multiply bf16 operands (8-bit significand, relative
+//    rounding error up to 2^-8 per operand) with fp32 accumulation on the
+//    CPU's AMX tiles; biases, max-pooling, ELU, dropout, the loss, the
+//    gradients' sums and the weights themselves stay fp32. Where the CPU or
+//    the operating system lacks AMX, or SPATIALREL_ISA is below "amx", it
+//    runs as kFp32 (Network::effective_precision says which).
+enum class Precision { kFp32, kBf16 };
+// The library's default: see README, "The network G_W".
+inline constexpr Precision kDefaultPrecision = Precision::kFp32;
+// "fp32" / "bf16".
+const char* to_string(Precision precision);
+// Parses "fp32" or "bf16"; false (and *precision unchanged) otherwise.
+bool parse_precision(const std::string& text, Precision* precision);
+
 // One entry of an architecture's layer list.
 struct LayerSpec {
   enum class Type {
@@ -178,16 +196,20 @@ class Network {
   void set_parameters(const Eigen::VectorXf& parameters);
 
   // Inference: embeddings (embedding_size() x N) of N scenes, dropout off.
-  Eigen::MatrixXf embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes) const;
+  Eigen::MatrixXf embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes,
+                        Precision precision = kDefaultPrecision) const;
   // The same, keeping the activations in `tape` for input_gradient(). A
   // tape reused over calls (one per thread) keeps its memory.
-  Eigen::MatrixXf embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes, ForwardTape* tape) const;
+  Eigen::MatrixXf embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes, ForwardTape* tape,
+                        Precision precision = kDefaultPrecision) const;
   // The embedding of one projected scene (Projector::project), keeping the
   // activations in `tape` when it is not null. Throws DataError unless the
   // projection has the network's resolution and 6 channels (3 views x 2).
-  Eigen::VectorXf embed(const Projection& projection, ForwardTape* tape = nullptr) const;
+  Eigen::VectorXf embed(const Projection& projection, ForwardTape* tape = nullptr,
+                        Precision precision = kDefaultPrecision) const;
   // dL/d(raw scenes) (input_size() x N) from dL/d(embeddings) of the tape's
-  // pass. Computes no weight gradients (the imitator's entry point).
+  // pass, in the precision of that pass. Computes no weight gradients (the
+  // imitator's entry point).
   Eigen::MatrixXf input_gradient(const ForwardTape& tape,
                                  const Eigen::Ref<const Eigen::MatrixXf>& dembeddings) const;
 
@@ -195,12 +217,13 @@ class Network {
   // loss on 3 * T scene columns (anchor, positive, negative, ...) and the
   // gradient of the mean loss with respect to parameters() in `gradient`.
   // `workspace` (optional) is a tape whose memory is reused from call to
-  // call (about 3 MiB per view image at 100 x 100).
+  // call (about 3 MiB per view image at 100 x 100 in fp32, 0.5 MiB in bf16).
   // `labels` (one per column) is needed for loss.triplets == kAllInBatch.
   TripletStats triplet_gradient(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
                                 const LossOptions& loss, std::uint64_t dropout_seed,
                                 Eigen::VectorXf* gradient, ForwardTape* workspace = nullptr,
-                                const std::vector<int>* labels = nullptr) const;
+                                const std::vector<int>* labels = nullptr,
+                                Precision precision = kDefaultPrecision) const;
 
   // The moving mean of training distances (d+ and d- averaged, SPEC
   // section 4); 1 before any update. Imitation divides distances by it.
@@ -214,10 +237,14 @@ class Network {
   double normalized_distance(const Eigen::Ref<const Eigen::VectorXf>& a,
                              const Eigen::Ref<const Eigen::VectorXf>& b) const;
 
-  // Name of the kernel set in use ("avx512", "avx2" or "generic"): the best
-  // the CPU supports, or lower if the environment variable SPATIALREL_ISA
-  // says so (read once).
-  static const char* kernel_isa();
+  // Name of the kernel set a precision runs on: for kFp32 "avx512", "avx2"
+  // or "generic", the best the CPU supports, or lower if the environment
+  // variable SPATIALREL_ISA (generic|avx2|avx512|amx) says so (read once);
+  // for kBf16 "amx-bf16", or the fp32 set where bf16 falls back.
+  static const char* kernel_isa(Precision precision = Precision::kFp32);
+  // What a requested precision runs as on this machine: kBf16 only where
+  // the AMX kernels are available.
+  static Precision effective_precision(Precision requested);
 
  private:
   struct Impl;

@@ -71,6 +71,9 @@ struct TrainStepOptions {
   LossOptions loss;
   // Momentum of the moving mean of training distances kept in the network.
   double distance_mean_momentum = 0.99;
+  // Of the forward and backward passes (the weights, their update and the
+  // optimiser's state are fp32 either way).
+  Precision precision = kDefaultPrecision;
   bool IsValid(std::string* why) const;
 };
 

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <memory>
 #include <thread>
+#include <type_traits>
 
 #include "core/random.hpp"
 #include "spatialrel/error.hpp"
@@ -75,6 +76,25 @@ Engine<S>::Engine(const NetworkArchitecture& arch) : arch_(arch) {
   if (!compile_plan(arch_, &plan_, &why)) throw OptionsError("network architecture: " + why);
   params_ = Vec::Zero(plan_.parameters);
   packed_.assign(plan_.packed_size, S(0));
+  if constexpr (std::is_same_v<S, float>) set_amx_kernels(amx_kernels());
+}
+
+template <typename S>
+Precision Engine<S>::effective(Precision requested) const {
+  return requested == Precision::kBf16 && amx_ != nullptr ? Precision::kBf16 : Precision::kFp32;
+}
+
+template <typename S>
+void Engine<S>::set_amx_kernels(const AmxKernels* kernels) {
+  if constexpr (std::is_same_v<S, float>) {
+    amx_ = kernels;
+    if (amx_ != nullptr && bf16_.empty()) {
+      bf16_ = Bf16Path(arch_, plan_);
+      bf16_.set_parameters(params_.data());
+    }
+  } else {
+    (void)kernels;  // bf16 is a float-engine path
+  }
 }
 
 template <typename S>
@@ -94,6 +114,9 @@ void Engine<S>::set_parameters(const Vec& p) {
     } else {
       pack_conv_weights(w, g.co, g.ci, g.k, true, packed_.data() + s.packed_flip_offset);
     }
+  }
+  if constexpr (std::is_same_v<S, float>) {
+    if (amx_ != nullptr) bf16_.set_parameters(params_.data());
   }
 }
 
@@ -265,12 +288,14 @@ void Engine<S>::backward_image(const S* arena, const S* dfeatures, S* draw, S* d
 
 template <typename S>
 typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, Tape* tape,
-                                           const std::uint64_t* dropout_seed) const {
+                                           const std::uint64_t* dropout_seed,
+                                           Precision precision) const {
   if (!scenes.allFinite()) throw DataError("network input contains NaN or infinity");
   if (scenes.rows() != arch_.input_size()) {
     throw DataError("network input has " + std::to_string(scenes.rows()) +
                     " rows, the architecture expects " + std::to_string(arch_.input_size()));
   }
+  const bool bf16 = effective(precision) == Precision::kBf16;
   const int N = static_cast<int>(scenes.cols());
   const int V = arch_.views;
   const std::ptrdiff_t M = static_cast<std::ptrdiff_t>(N) * V;
@@ -278,38 +303,62 @@ typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, 
                                  arch_.resolution * arch_.resolution;
   Mat features(plan_.features, N);
   S* arenas = nullptr;
+  std::uint8_t* images = nullptr;
   if (tape != nullptr) {
     tape->scenes = N;
-    // Reuse the tape's memory when it is large enough: a fresh allocation of
-    // this size comes from mmap, and faulting its pages in again on every
-    // training step costs several percent of the step.
-    const std::ptrdiff_t needed = M * plan_.arena_size;
-    if (tape->capacity < needed || tape->arenas == nullptr) {
-      tape->arenas.reset();
-      tape->arenas = std::unique_ptr<S[]>(new S[static_cast<std::size_t>(needed)]);
-      tape->capacity = needed;
+    tape->precision = bf16 ? Precision::kBf16 : Precision::kFp32;
+    if (bf16) {
+      tape->images.resize(static_cast<std::size_t>(M * bf16_.tape_bytes()));
+      images = tape->images.data();
+    } else {
+      // Reuse the tape's memory when it is large enough: a fresh allocation
+      // of this size comes from mmap, and faulting its pages in again on
+      // every training step costs several percent of the step.
+      const std::ptrdiff_t needed = M * plan_.arena_size;
+      if (tape->capacity < needed || tape->arenas == nullptr) {
+        tape->arenas.reset();
+        tape->arenas = std::unique_ptr<S[]>(new S[static_cast<std::size_t>(needed)]);
+        tape->capacity = needed;
+      }
+      arenas = tape->arenas.get();
     }
-    arenas = tape->arenas.get();
   }
-  auto run = [&](std::ptrdiff_t m, S* local, bool parallel) {
+  auto run = [&](std::ptrdiff_t m, S* local, Bf16Path::Scratch* bs, bool parallel) {
     const std::ptrdiff_t n = m / V, v = m % V;
+    if constexpr (std::is_same_v<S, float>) {
+      if (bf16) {
+        std::uint8_t* image = images;
+        if (image != nullptr) {
+          image += m * bf16_.tape_bytes();
+        } else {
+          bs->image.resize(static_cast<std::size_t>(bf16_.tape_bytes()));
+          image = bs->image.data();
+        }
+        bf16_.forward_image(*amx_, params_.data(), scenes.col(n).data() + v * view_in, image,
+                            features.col(n).data() + v * plan_.view_features, bs, parallel);
+        return;
+      }
+    }
+    (void)bs;
     S* arena = arenas != nullptr ? arenas + m * plan_.arena_size : local;
     forward_image(scenes.col(n).data() + v * view_in, arena,
                   features.col(n).data() + v * plan_.view_features, parallel);
   };
-  const std::ptrdiff_t local_size = arenas != nullptr ? 0 : plan_.arena_size;
+  const std::ptrdiff_t local_size = arenas != nullptr || bf16 ? 0 : plan_.arena_size;
   const std::ptrdiff_t whole = whole_images(M, false);
   if (whole > 0) {
 #pragma omp parallel
     {
       std::vector<S> local(local_size);
+      Bf16Path::Scratch bs;
 #pragma omp for schedule(static)
-      for (std::ptrdiff_t m = 0; m < whole; ++m) run(m, local.data(), false);
+      for (std::ptrdiff_t m = 0; m < whole; ++m) run(m, local.data(), &bs, false);
     }
   }
   if (whole < M) {
     std::vector<S> local(local_size);
-    for (std::ptrdiff_t m = whole; m < M; ++m) run(m, local.data(), true);
+    Bf16Path::Scratch bs;
+    for (std::ptrdiff_t m = whole; m < M; ++m) run(m, local.data(), &bs, true);
   }
   if (tape != nullptr) {
     tape->features = features;
@@ -322,7 +371,16 @@ typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, 
     using RowMat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     Eigen::Map<const RowMat> W(params_.data() + d.weight_offset, d.out, d.in);
     Eigen::Map<const Vec> b(params_.data() + d.bias_offset, d.out);
-    Mat z = W * x;
+    Mat z;
+    if constexpr (std::is_same_v<S, float>) {
+      if (bf16) {
+        bf16_.dense_forward(*amx_, static_cast<int>(i), x, &z);
+      } else {
+        z = W * x;
+      }
+    } else {
+      z = W * x;
+    }
     z.colwise() += b;
     if (d.elu) elu_forward(z.data(), z.size());
     if (tape != nullptr) tape->dense_out[i] = z;
@@ -346,8 +404,11 @@ template <typename S>
 void Engine<S>::backward(const Tape& tape, const Eigen::Ref<const Mat>& dembedding, Mat* dinput,
                          Vec* dparams) const {
   const int N = tape.scenes;
-  SPATIALREL_CHECK(tape.arenas != nullptr && tape.dense_out.size() == plan_.dense.size(),
+  const bool bf16 = tape.precision == Precision::kBf16;
+  SPATIALREL_CHECK(tape.dense_out.size() == plan_.dense.size() &&
+                       (bf16 ? tape.images.data() != nullptr : tape.arenas != nullptr),
                    "backward() needs the tape of a forward pass of this network");
+  SPATIALREL_CHECK(!bf16 || amx_ != nullptr, "a bf16 tape needs the AMX kernels");
   if (dembedding.rows() != plan_.dense.back().out || dembedding.cols() != N) {
     throw DataError("embedding gradient has the wrong shape");
   }
@@ -359,8 +420,8 @@ void Engine<S>::backward(const Tape& tape, const Eigen::Ref<const Mat>& dembeddi
     if (tape.masks[i].size() > 0) dx = dx.cwiseProduct(tape.masks[i]);
     if (d.elu) elu_backward_inplace(tape.dense_out[i].data(), dx.data(), dx.size());
     Eigen::Map<const RowMat> W(params_.data() + d.weight_offset, d.out, d.in);
+    Mat input;
     if (dparams != nullptr) {
-      Mat input;
       if (i == 0) {
         input = tape.features;
       } else if (tape.masks[i - 1].size() > 0) {
@@ -368,11 +429,22 @@ void Engine<S>::backward(const Tape& tape, const Eigen::Ref<const Mat>& dembeddi
       } else {
         input = tape.dense_out[i - 1];
       }
-      Eigen::Map<RowMat> dW(dparams->data() + d.weight_offset, d.out, d.in);
-      dW.noalias() += dx * input.transpose();
       Eigen::Map<Vec>(dparams->data() + d.bias_offset, d.out) += dx.rowwise().sum();
     }
-    Mat prev = W.transpose() * dx;
+    Mat prev;
+    if constexpr (std::is_same_v<S, float>) {
+      if (bf16) {
+        bf16_.dense_backward(*amx_, i, dx, input, &prev,
+                             dparams != nullptr ? dparams->data() : nullptr);
+        dx = std::move(prev);
+        continue;
+      }
+    }
+    if (dparams != nullptr) {
+      Eigen::Map<RowMat> dW(dparams->data() + d.weight_offset, d.out, d.in);
+      dW.noalias() += dx * input.transpose();
+    }
+    prev = W.transpose() * dx;
     dx = std::move(prev);
   }
   const int V = arch_.views;
@@ -380,62 +452,86 @@ void Engine<S>::backward(const Tape& tape, const Eigen::Ref<const Mat>& dembeddi
   const std::ptrdiff_t view_in = static_cast<std::ptrdiff_t>(arch_.channels_per_view) *
                                  arch_.resolution * arch_.resolution;
   if (dinput != nullptr) dinput->resize(arch_.input_size(), N);
-  auto make_scratch = [&] {
-    Scratch sc;
-    sc.a.assign(plan_.scratch_size, S(0));
-    sc.b.assign(plan_.scratch_size, S(0));
+  // One thread's scratch: the fp32 engine's buffers, or the bf16 path's with
+  // its weight-gradient accumulators.
+  struct ThreadState {
+    Scratch fp32;
+    Bf16Path::Scratch bf16;
+    AlignedBuffer<float> acc;
+    Vec grad;
+    bool started = false;
+  };
+  auto start = [&](ThreadState* t) {
+    if (t->started) return;
+    t->started = true;
+    if (dparams != nullptr) t->grad = Vec::Zero(plan_.parameters);
+    if (bf16) {
+      if constexpr (std::is_same_v<S, float>) {
+        if (dparams != nullptr) {
+          t->acc.resize(static_cast<std::size_t>(bf16_.accumulator_size()));
+          std::fill_n(t->acc.data(), t->acc.size(), 0.f);
+        }
+      }
+      return;
+    }
+    t->fp32.a.assign(plan_.scratch_size, S(0));
+    t->fp32.b.assign(plan_.scratch_size, S(0));
     if (dparams != nullptr) {
-      sc.dout_t.assign(plan_.dout_t_size, S(0));
-      sc.dwt.assign(plan_.dwt_size, S(0));
+      t->fp32.dout_t.assign(plan_.dout_t_size, S(0));
+      t->fp32.dwt.assign(plan_.dwt_size, S(0));
     }
-    return sc;
   };
-  auto run = [&](std::ptrdiff_t m, S* grad, Scratch* sc, bool parallel) {
+  auto run = [&](std::ptrdiff_t m, ThreadState* t, bool parallel) {
     const std::ptrdiff_t n = m / V, v = m % V;
-    backward_image(tape.arenas.get() + m * plan_.arena_size,
-                   dx.col(n).data() + v * plan_.view_features,
-                   dinput != nullptr ? dinput->col(n).data() + v * view_in : nullptr, grad, sc,
-                   parallel);
-  };
-  // Conv weight gradients come back from the transposed layout.
-  auto add_weight_gradients = [&](const Scratch& sc) {
-    for (const ConvStage& st : plan_.conv) {
-      add_transposed_weight_gradient(sc.dwt.data() + st.dwt_offset, st.geo.co,
-                                     st.geo.ci * st.geo.k * st.geo.k,
-                                     dparams->data() + st.weight_offset);
+    S* draw = dinput != nullptr ? dinput->col(n).data() + v * view_in : nullptr;
+    S* grad = dparams != nullptr ? t->grad.data() : nullptr;
+    const S* dfeatures = dx.col(n).data() + v * plan_.view_features;
+    if constexpr (std::is_same_v<S, float>) {
+      if (bf16) {
+        bf16_.backward_image(*amx_, tape.images.data() + m * bf16_.tape_bytes(),
+                             tape.features.col(n).data() + v * plan_.view_features, dfeatures,
+                             draw, grad, dparams != nullptr ? t->acc.data() : nullptr, &t->bf16,
+                             parallel);
+        return;
+      }
     }
+    backward_image(tape.arenas.get() + m * plan_.arena_size, dfeatures, draw, grad, &t->fp32,
+                   parallel);
   };
   const std::ptrdiff_t whole = whole_images(M, dparams != nullptr);
   const int threads = whole > 0 ? omp_get_max_threads() : 1;
   // Thread-private gradients, summed at the end in thread order: the result
   // depends on the thread count only (training resumes exactly).
-  std::vector<Vec> grads(dparams != nullptr ? threads : 0);
-  std::vector<Scratch> scratch(threads);
+  std::vector<ThreadState> state(threads);
   if (whole > 0) {
 #pragma omp parallel num_threads(threads)
     {
-      const int t = omp_get_thread_num();
-      scratch[t] = make_scratch();
-      S* g = nullptr;
-      if (dparams != nullptr) {
-        grads[t] = Vec::Zero(plan_.parameters);
-        g = grads[t].data();
-      }
+      ThreadState* t = &state[omp_get_thread_num()];
+      start(t);
 #pragma omp for schedule(static)
-      for (std::ptrdiff_t m = 0; m < whole; ++m) run(m, g, &scratch[t], false);
+      for (std::ptrdiff_t m = 0; m < whole; ++m) run(m, t, false);
     }
   }
   if (whole < M) {
-    if (scratch[0].a.empty()) scratch[0] = make_scratch();
-    if (dparams != nullptr && grads[0].size() == 0) grads[0] = Vec::Zero(plan_.parameters);
-    for (std::ptrdiff_t m = whole; m < M; ++m)
-      run(m, dparams != nullptr ? grads[0].data() : nullptr, &scratch[0], true);
+    start(&state[0]);
+    for (std::ptrdiff_t m = whole; m < M; ++m) run(m, &state[0], true);
   }
   if (dparams != nullptr) {
-    for (int t = 0; t < threads; ++t) {
-      if (grads[t].size() == 0) continue;  // a thread the runtime did not start
-      *dparams += grads[t];
-      add_weight_gradients(scratch[t]);
+    for (ThreadState& t : state) {
+      if (!t.started) continue;  // a thread the runtime did not start
+      *dparams += t.grad;
+      if constexpr (std::is_same_v<S, float>) {
+        if (bf16) {
+          bf16_.add_weight_gradients(t.acc.data(), dparams->data());
+          continue;
+        }
+      }
+      // Conv weight gradients come back from the transposed layout.
+      for (const ConvStage& st : plan_.conv) {
+        add_transposed_weight_gradient(t.fp32.dwt.data() + st.dwt_offset, st.geo.co,
+                                       st.geo.ci * st.geo.k * st.geo.k,
+                                       dparams->data() + st.weight_offset);
+      }
     }
   }
 }

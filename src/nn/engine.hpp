@@ -7,6 +7,10 @@
 // OpenMP thread takes whole images (no synchronisation inside a pass);
 // with few (imitation, batch 1) the images run one after another and every
 // convolution is split over the threads instead.
+//
+// Precision::kBf16 runs the same passes through engine_bf16.hpp (float
+// engines only, where amx_kernels() offers the tiles); everything else
+// falls back to the fp32 kernels.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +19,8 @@
 
 #include <Eigen/Core>
 
+#include "nn/amx.hpp"
+#include "nn/engine_bf16.hpp"
 #include "nn/plan.hpp"
 
 namespace spatialrel::nn {
@@ -33,6 +39,8 @@ class Engine {
     Mat features;                 // plan.features x scenes
     std::vector<Mat> dense_out;   // per dense stage, after ELU, before dropout
     std::vector<Mat> masks;       // per dense stage: dropout scale (empty: none)
+    Precision precision = Precision::kFp32;  // of the pass that filled it
+    AlignedBuffer<std::uint8_t> images;       // bf16 passes: images x tape_bytes()
   };
 
   // Throws OptionsError for an invalid architecture. Parameters are zero.
@@ -46,6 +54,7 @@ class Engine {
 
   const NetworkArchitecture& architecture() const { return arch_; }
   const Plan& plan() const { return plan_; }
+  const Bf16Path& bf16_path() const { return bf16_; }
   const Vec& parameters() const { return params_; }
   // Replaces the parameters and repacks the conv weights.
   void set_parameters(const Vec& p);
@@ -55,8 +64,15 @@ class Engine {
   // Embeddings (embedding x N) of N scene columns. With a tape the
   // activations are kept for backward(); `dropout_seed` non-null turns the
   // dropout layers on (training).
-  Mat forward(const Eigen::Ref<const Mat>& scenes, Tape* tape,
-              const std::uint64_t* dropout_seed) const;
+  Mat forward(const Eigen::Ref<const Mat>& scenes, Tape* tape, const std::uint64_t* dropout_seed,
+              Precision precision = Precision::kFp32) const;
+
+  // The precision a request runs as: kBf16 for float engines with AMX
+  // kernels, kFp32 otherwise.
+  Precision effective(Precision requested) const;
+  // Replaces the AMX kernels (null: none, bf16 falls back to fp32), for the
+  // tests of the fallback. Not thread-safe (like set_parameters).
+  void set_amx_kernels(const AmxKernels* kernels);
   // From dL/d(embeddings) of the tape's pass: dL/d(raw scenes) into *dinput
   // (resized; null to skip) and dL/dparameters ADDED to *dparams (null to
   // skip, which also skips every weight-gradient computation).
@@ -80,6 +96,8 @@ class Engine {
   Vec params_;
   std::vector<S> packed_;  // forward and flipped conv weights, see plan
   SplitPolicy split_ = SplitPolicy::kAuto;
+  const AmxKernels* amx_ = nullptr;  // float engines: amx_kernels()
+  Bf16Path bf16_;                    // built and packed while amx_ is set
 };
 
 }  // namespace spatialrel::nn

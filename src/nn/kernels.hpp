@@ -100,17 +100,29 @@ struct KernelTable {
   void (*elu)(Scalar* x, std::ptrdiff_t n) = nullptr;
 };
 
-enum class Isa { kGeneric, kAvx2, kAvx512 };
+// Kernel sets in increasing order. kAmx has no fp32 table: it is the bf16
+// path of amx.hpp, which needs AVX-512 besides the tiles.
+enum class Isa { kGeneric, kAvx2, kAvx512, kAmx };
 
-// The table for the best ISA this CPU supports. The environment variable
-// SPATIALREL_ISA=generic|avx2|avx512 lowers the choice (for measurements);
-// it is read once.
+// The table for the best fp32 ISA this CPU supports. The environment
+// variable SPATIALREL_ISA=generic|avx2|avx512|amx lowers the choice (for
+// measurements and to switch the bf16 path off); it is read once.
 template <typename Scalar>
 const KernelTable<Scalar>& kernels();
 
-// A specific table; null when the CPU lacks the instructions.
+// A specific fp32 table; null when the CPU lacks the instructions (and for
+// kAmx).
 template <typename Scalar>
 const KernelTable<Scalar>* kernels_for(Isa isa);
+
+// The highest kernel set a value of SPATIALREL_ISA allows: "generic",
+// "avx2", "avx512", "amx"; null or anything else allows every set.
+Isa isa_limit(const char* value);
+// Whether this CPU and operating system can run a kernel set. For kAmx:
+// AMX-TILE, AMX-BF16, AVX512-BF16 and the AVX-512 set of kAvx512, the tile
+// state enabled in XCR0 and granted to this process by the kernel
+// (arch_prctl(ARCH_REQ_XCOMP_PERM), asked for once).
+bool cpu_supports(Isa isa);
 
 // Packs w (co x ci x k x k, PyTorch OIHW order) for ConvArgs::packed_w:
 // blocks of B = conv_co_block(co) output channels, inside a block

@@ -1,8 +1,16 @@
-// Run-time choice of the kernel table (see kernels.hpp) and weight packing.
+// Run-time choice of the kernel tables (see kernels.hpp, amx.hpp) and weight
+// packing.
 #include <cstdlib>
 #include <cstring>
 #include <string>
 
+#if defined(SPATIALREL_NN_X86_KERNELS)
+#include <cpuid.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
+#include "nn/amx.hpp"
 #include "nn/kernels.hpp"
 
 namespace spatialrel::nn {
@@ -17,37 +25,48 @@ SPATIALREL_NN_DECLARE_ISA(isa_generic)
 #ifdef SPATIALREL_NN_X86_KERNELS  // set by src/nn/CMakeLists.txt on x86-64
 SPATIALREL_NN_DECLARE_ISA(isa_avx2)
 SPATIALREL_NN_DECLARE_ISA(isa_avx512)
+namespace isa_amx {
+const AmxKernels& table();
+}
 #endif
 #undef SPATIALREL_NN_DECLARE_ISA
 
 namespace {
 
-bool cpu_has(Isa isa) {
 #if defined(SPATIALREL_NN_X86_KERNELS) && (defined(__GNUC__) || defined(__clang__))
-  __builtin_cpu_init();
-  switch (isa) {
-    case Isa::kGeneric: return true;
-    case Isa::kAvx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-    case Isa::kAvx512:
-      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-             __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
-             __builtin_cpu_supports("fma");
-  }
-  return false;
-#else
-  return isa == Isa::kGeneric;
-#endif
+// AMX needs more than the CPUID bits: the operating system must enable the
+// tile state in XCR0 (bits 17 XTILECFG and 18 XTILEDATA), and Linux hands
+// the 8 KiB of tile data only to processes that ask for it
+// (Documentation/arch/x86/xstate.rst). Without the permission the first
+// tile instruction kills the process with SIGILL.
+bool amx_usable() {
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  if (__get_cpuid_count(7, 0, &eax, &ebx, &ecx, &edx) == 0) return false;
+  const bool amx_bf16 = (edx >> 22) & 1u, amx_tile = (edx >> 24) & 1u;
+  if (!amx_bf16 || !amx_tile || eax < 1) return false;
+  unsigned eax1 = 0, ebx1 = 0, ecx1 = 0, edx1 = 0;
+  __get_cpuid_count(7, 1, &eax1, &ebx1, &ecx1, &edx1);
+  const bool avx512_bf16 = (eax1 >> 5) & 1u;
+  if (!avx512_bf16) return false;
+  unsigned leaf1[4] = {0, 0, 0, 0};
+  __get_cpuid(1, &leaf1[0], &leaf1[1], &leaf1[2], &leaf1[3]);
+  if (((leaf1[2] >> 27) & 1u) == 0) return false;  // no OSXSAVE: XCR0 unreadable
+  unsigned xcr0_lo = 0, xcr0_hi = 0;
+  __asm__ volatile("xgetbv" : "=a"(xcr0_lo), "=d"(xcr0_hi) : "c"(0));
+  const unsigned tile_state = (1u << 17) | (1u << 18);
+  if ((xcr0_lo & tile_state) != tile_state) return false;
+  // ARCH_REQ_XCOMP_PERM = 0x1023, XFEATURE_XTILEDATA = 18. The permission
+  // is the process's (all its threads); asked for once (a function-local
+  // static is initialised thread-safely).
+  static const bool granted = syscall(SYS_arch_prctl, 0x1023, 18) == 0;
+  return granted;
 }
+#endif
 
 Isa best_isa() {
-  Isa limit = Isa::kAvx512;
-  if (const char* env = std::getenv("SPATIALREL_ISA")) {
-    const std::string s(env);
-    if (s == "generic") limit = Isa::kGeneric;
-    if (s == "avx2") limit = Isa::kAvx2;
-  }
+  const Isa limit = isa_limit(std::getenv("SPATIALREL_ISA"));
   for (Isa isa : {Isa::kAvx512, Isa::kAvx2}) {
-    if (static_cast<int>(isa) <= static_cast<int>(limit) && cpu_has(isa)) return isa;
+    if (static_cast<int>(isa) <= static_cast<int>(limit) && cpu_supports(isa)) return isa;
   }
   return Isa::kGeneric;
 }
@@ -85,7 +104,46 @@ const KernelTable<Scalar>& kernels() {
 
 template <typename Scalar>
 const KernelTable<Scalar>* kernels_for(Isa isa) {
-  return cpu_has(isa) ? &table<Scalar>(isa) : nullptr;
+  return isa != Isa::kAmx && cpu_supports(isa) ? &table<Scalar>(isa) : nullptr;
+}
+
+Isa isa_limit(const char* value) {
+  if (value == nullptr) return Isa::kAmx;
+  const std::string s(value);
+  if (s == "generic") return Isa::kGeneric;
+  if (s == "avx2") return Isa::kAvx2;
+  if (s == "avx512") return Isa::kAvx512;
+  return Isa::kAmx;
+}
+
+bool cpu_supports(Isa isa) {
+#if defined(SPATIALREL_NN_X86_KERNELS) && (defined(__GNUC__) || defined(__clang__))
+  __builtin_cpu_init();
+  const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl") &&
+                      __builtin_cpu_supports("fma");
+  switch (isa) {
+    case Isa::kGeneric: return true;
+    case Isa::kAvx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case Isa::kAvx512: return avx512;
+    case Isa::kAmx: return avx512 && amx_usable();
+  }
+  return false;
+#else
+  return isa == Isa::kGeneric;
+#endif
+}
+
+const AmxKernels* amx_kernels() {
+  static const AmxKernels* chosen = [] {
+    const AmxKernels* t = nullptr;
+#ifdef SPATIALREL_NN_X86_KERNELS
+    if (isa_limit(std::getenv("SPATIALREL_ISA")) == Isa::kAmx && cpu_supports(Isa::kAmx))
+      t = &isa_amx::table();
+#endif
+    return t;
+  }();
+  return chosen;
 }
 
 std::ptrdiff_t packed_conv_size(int co, int ci, int k) {

@@ -4,10 +4,26 @@
 #include <cmath>
 
 #include "nn/engine.hpp"
+#include "nn/amx.hpp"
 #include "nn/kernels.hpp"
 #include "spatialrel/error.hpp"
 
 namespace spatialrel {
+
+const char* to_string(Precision precision) {
+  return precision == Precision::kBf16 ? "bf16" : "fp32";
+}
+
+bool parse_precision(const std::string& text, Precision* precision) {
+  if (text == "fp32") {
+    *precision = Precision::kFp32;
+  } else if (text == "bf16") {
+    *precision = Precision::kBf16;
+  } else {
+    return false;
+  }
+  return true;
+}
 
 struct ForwardTape::Impl {
   const void* network = nullptr;  // the Network::Impl that filled it
@@ -55,18 +71,20 @@ void Network::set_parameters(const Eigen::VectorXf& p) {
   impl_->engine.set_parameters(p);
 }
 
-Eigen::MatrixXf Network::embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes) const {
-  return impl_->engine.forward(scenes, nullptr, nullptr);
+Eigen::MatrixXf Network::embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes,
+                               Precision precision) const {
+  return impl_->engine.forward(scenes, nullptr, nullptr, precision);
 }
 
 Eigen::MatrixXf Network::embed(const Eigen::Ref<const Eigen::MatrixXf>& scenes,
-                               ForwardTape* tape) const {
-  if (tape == nullptr) return embed(scenes);
+                               ForwardTape* tape, Precision precision) const {
+  if (tape == nullptr) return embed(scenes, precision);
   tape->impl_->network = impl_.get();
-  return impl_->engine.forward(scenes, &tape->impl_->tape, nullptr);
+  return impl_->engine.forward(scenes, &tape->impl_->tape, nullptr, precision);
 }
 
-Eigen::VectorXf Network::embed(const Projection& projection, ForwardTape* tape) const {
+Eigen::VectorXf Network::embed(const Projection& projection, ForwardTape* tape,
+                               Precision precision) const {
   const NetworkArchitecture& a = architecture();
   if (projection.resolution() != a.resolution || a.input_channels() != Projection::kChannels) {
     throw DataError("the projection is " + std::to_string(projection.resolution()) + " px with " +
@@ -74,12 +92,15 @@ Eigen::VectorXf Network::embed(const Projection& projection, ForwardTape* tape) 
                     std::to_string(a.resolution) + " px with " + std::to_string(a.input_channels()));
   }
   const Eigen::Map<const Eigen::VectorXf> images(projection.images().data(), a.input_size());
-  return embed(images, tape).col(0);
+  return embed(images, tape, precision).col(0);
 }
 
 Eigen::MatrixXf Network::input_gradient(const ForwardTape& tape,
                                         const Eigen::Ref<const Eigen::MatrixXf>& dembeddings) const {
-  if (tape.impl_->network != impl_.get() || tape.impl_->tape.arenas == nullptr) {
+  const nn::Engine<float>::Tape& t = tape.impl_->tape;
+  const bool filled = t.precision == Precision::kBf16 ? t.images.data() != nullptr
+                                                       : t.arenas != nullptr;
+  if (tape.impl_->network != impl_.get() || !filled) {
     throw DataError("input_gradient: the tape was not filled by embed() of this network");
   }
   Eigen::MatrixXf dinput;
@@ -90,11 +111,12 @@ Eigen::MatrixXf Network::input_gradient(const ForwardTape& tape,
 TripletStats Network::triplet_gradient(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
                                        const LossOptions& loss, std::uint64_t dropout_seed,
                                        Eigen::VectorXf* gradient, ForwardTape* workspace,
-                                       const std::vector<int>* labels) const {
+                                       const std::vector<int>* labels,
+                                       Precision precision) const {
   nn::Engine<float>::Tape local;
   nn::Engine<float>::Tape& tape = workspace != nullptr ? workspace->impl_->tape : local;
   if (workspace != nullptr) workspace->impl_->network = impl_.get();
-  const Eigen::MatrixXf e = impl_->engine.forward(triplets, &tape, &dropout_seed);
+  const Eigen::MatrixXf e = impl_->engine.forward(triplets, &tape, &dropout_seed, precision);
   Eigen::MatrixXf de;
   const TripletStats stats =
       labels != nullptr ? triplet_loss(loss, e, *labels, gradient != nullptr ? &de : nullptr)
@@ -132,6 +154,14 @@ double Network::normalized_distance(const Eigen::Ref<const Eigen::VectorXf>& a,
   return static_cast<double>((a - b).norm()) / impl_->distance_mean;
 }
 
-const char* Network::kernel_isa() { return nn::kernels<float>().isa; }
+const char* Network::kernel_isa(Precision precision) {
+  if (precision == Precision::kBf16 && nn::amx_kernels() != nullptr) return nn::amx_kernels()->isa;
+  return nn::kernels<float>().isa;
+}
+
+Precision Network::effective_precision(Precision requested) {
+  return requested == Precision::kBf16 && nn::amx_kernels() != nullptr ? Precision::kBf16
+                                                                        : Precision::kFp32;
+}
 
 }  // namespace spatialrel

@@ -110,7 +110,8 @@ TripletStats train_step(const Eigen::Ref<const Eigen::MatrixXf>& triplets,
   if (!options.IsValid(&why)) throw OptionsError("train step: " + why);
   Eigen::VectorXf gradient;
   const TripletStats stats =
-      network->triplet_gradient(triplets, options.loss, dropout_seed, &gradient, workspace, labels);
+      network->triplet_gradient(triplets, options.loss, dropout_seed, &gradient, workspace, labels,
+                                options.precision);
   Eigen::VectorXf w = network->parameters();
   optimizer->step(&w, gradient);
   network->set_parameters(w);
