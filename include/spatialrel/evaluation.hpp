@@ -51,13 +51,14 @@ struct SplitEvaluation {
   std::vector<int> labels;
 };
 
-// Embeds the scenes `test` of `dataset` (no augmentation) and evaluates the
-// learned metric and the baseline on them.
+// Embeds the scenes `test` of `dataset` (no augmentation) in `precision`
+// and evaluates the learned metric and the baseline on them.
 SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& test,
-                                const Network& network, const Projector& projector);
+                                const Network& network, const Projector& projector,
+                                Precision precision = kDefaultPrecision);
 // The same with the model's own projection settings (ModelFile::projection),
 // the way a model is meant to be evaluated.
 SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& test,
-                                const ModelFile& model);
+                                const ModelFile& model, Precision precision = kDefaultPrecision);
 
 }  // namespace spatialrel

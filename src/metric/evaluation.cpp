@@ -114,7 +114,8 @@ Eigen::VectorXd baseline_features(const Scene& scene) {
 }
 
 SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& test,
-                                const Network& network, const Projector& projector) {
+                                const Network& network, const Projector& projector,
+                                Precision precision) {
   if (network.architecture().resolution != projector.resolution()) {
     throw OptionsError("the network takes " + std::to_string(network.architecture().resolution) +
                        " px views but the projection makes " +
@@ -140,7 +141,7 @@ SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& 
     const Eigen::Index m = std::min(chunk, n - b);
     const std::vector<Scene> part(scenes.begin() + b, scenes.begin() + b + m);
     projector.project_batch(part, images.data());
-    e.embeddings.middleCols(b, m) = network.embed(images.leftCols(m));
+    e.embeddings.middleCols(b, m) = network.embed(images.leftCols(m), precision);
   }
   const int labels = std::max(dataset.num_labels(),
                               *std::max_element(e.labels.begin(), e.labels.end()) + 1);
@@ -171,8 +172,8 @@ SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& 
 }
 
 SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& test,
-                                const ModelFile& model) {
-  return evaluate_scenes(dataset, test, model.network, Projector(model.projection));
+                                const ModelFile& model, Precision precision) {
+  return evaluate_scenes(dataset, test, model.network, Projector(model.projection), precision);
 }
 
 }  // namespace spatialrel
