@@ -8,6 +8,12 @@ function(spatialrel_add_benchmark name)
 endfunction()
 spatialrel_add_benchmark(projection_bench projection_bench.cpp)
 spatialrel_add_benchmark(nn_bench nn_bench.cpp)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  # The AMX ceiling, measured beside the network (run only where AMX is).
+  target_sources(nn_bench PRIVATE amx_peak.cpp)
+  set_source_files_properties(amx_peak.cpp PROPERTIES COMPILE_OPTIONS "-mamx-tile;-mamx-bf16")
+  target_compile_definitions(nn_bench PRIVATE SPATIALREL_BENCH_AMX_PEAK)
+endif()
 # The oracle with the library's kd-tree and hull against the hand-written
 # ones they replaced (kept in baseline/ for this comparison only).
 spatialrel_add_benchmark(oracle_bench oracle_bench.cpp baseline/handwritten.cpp)
