@@ -110,7 +110,7 @@ TEST(Bf16Parity, BundledModelKeepsItsNeighboursOnAnotherSeed) {
       const Eigen::VectorXf er = model.network.embed(ir, precision).col(0);
       const Eigen::VectorXf diff = es - er;
       dinput[q] = model.network.input_gradient(tape, diff / diff.norm());
-      const ProjectionGradient pg = projector.backward(s, ps, dinput[q].data());
+      const ProjectionGradient pg = projector.backward(s, ps, dinput[q].col(0));
       g[q].resize(14);
       for (int o = 0; o < 2; ++o) {
         g[q].segment<3>(7 * o) = pg.translation[o];
