@@ -55,6 +55,7 @@ struct Outcome {
   std::string solver;
   Relation relation = Relation::kNone;
   bool success = false;
+  bool plausible = false;  // the oracle's plausibility report on the result
   double seconds = 0;
   double initial_distance = 0, final_distance = 0;
   int evaluations = 0;
@@ -345,7 +346,9 @@ int main(int argc, char** argv) {
           const ImitationSummary r = imitate(model, combos[c].reference_scene, combos[c].test_scene, o);
           Outcome& out = outcomes[c][s];
           out.solver = solver_names[s];
-          out.relation = judge_relation(r.result).relation;
+          const RelationReport judged = judge_relation(r.result);
+          out.relation = judged.relation;
+          out.plausible = judged.plausibility.plausible;
           out.success = static_cast<int>(out.relation) == combos[c].label;
           out.seconds = r.seconds;
           out.initial_distance = r.initial_distance;
@@ -377,17 +380,20 @@ int main(int argc, char** argv) {
       if (!any) continue;
       std::cout << "\n" << set << " objects\n";
       std::cout << std::left << std::setw(18) << "class" << std::right << std::setw(6) << "n";
-      for (const auto& s : solver_names) std::cout << std::setw(12) << (s + " ok") << std::setw(9) << "med s" << std::setw(9) << "p90 s";
+      for (const auto& s : solver_names)
+        std::cout << std::setw(12) << (s + " ok") << std::setw(12) << "implausible" << std::setw(9) << "med s"
+                  << std::setw(9) << "p90 s";
       std::cout << "\n";
       for (int label = -1; label < dataset.num_labels(); ++label) {
         int n = 0;
-        std::vector<int> ok(solver_names.size(), 0);
+        std::vector<int> ok(solver_names.size(), 0), implausible(solver_names.size(), 0);
         std::vector<std::vector<double>> times(solver_names.size());
         for (std::size_t c = 0; c < combos.size(); ++c) {
           if (combos[c].set != set || (label >= 0 && combos[c].label != label)) continue;
           ++n;
           for (std::size_t s = 0; s < solver_names.size(); ++s) {
             ok[s] += outcomes[c][s].success;
+            implausible[s] += outcomes[c][s].success && !outcomes[c][s].plausible;
             times[s].push_back(outcomes[c][s].seconds);
           }
         }
@@ -397,7 +403,9 @@ int main(int argc, char** argv) {
         for (std::size_t s = 0; s < solver_names.size(); ++s) {
           std::ostringstream cell;
           cell << ok[s] << " (" << std::fixed << std::setprecision(0) << 100.0 * ok[s] / n << "%)";
-          std::cout << std::setw(12) << cell.str() << std::setw(9) << std::setprecision(2)
+          std::ostringstream bad;
+          bad << implausible[s] << " of " << ok[s];
+          std::cout << std::setw(12) << cell.str() << std::setw(12) << bad.str() << std::setw(9) << std::setprecision(2)
                     << percentile(times[s], 0.5) << std::setw(9) << percentile(times[s], 0.9)
                     << std::setprecision(1);
         }
@@ -406,11 +414,12 @@ int main(int argc, char** argv) {
     }
     if (!out_csv.empty()) {
       std::ofstream f(out_csv);
-      f << "set,reference,label,test,solver,relation,success,seconds,initial_distance,final_distance,evaluations\n";
+      f << "set,reference,label,test,solver,relation,success,plausible,seconds,initial_distance,final_distance,evaluations\n";
       for (std::size_t c = 0; c < combos.size(); ++c)
         for (const Outcome& o : outcomes[c])
           f << combos[c].set << "," << combos[c].reference << "," << combos[c].label << "," << combos[c].test_name
-            << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << "," << o.seconds << ","
+            << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << "," << o.plausible << ","
+            << o.seconds << ","
             << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "\n";
       if (!f) throw IoError(out_csv, "cannot write");
     }

@@ -22,11 +22,17 @@ class HeightField {
       auto [it, fresh] = raw.emplace(k, points(2, i));
       if (!fresh) it->second = std::max(it->second, points(2, i));
     }
+    // Empty cells next to occupied ones take their neighbours' highest
+    // point (sampling gaps); occupied cells keep their own, so a sloping
+    // wall is not raised by its neighbour's height.
+    top_ = raw;
     for (const auto& [k, z] : raw) {
       const long long cx = k >> 32, cy = static_cast<int>(k & 0xffffffff);
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy) {
-          auto [it, fresh] = top_.emplace(key(cx + dx, cy + dy), z);
+          const long long n = key(cx + dx, cy + dy);
+          if (raw.count(n) != 0) continue;
+          auto [it, fresh] = top_.emplace(n, z);
           if (!fresh) it->second = std::max(it->second, z);
         }
     }
@@ -49,14 +55,16 @@ class HeightField {
 double lowest_z(const Scene& scene, int i) { return scene.world_points(i).row(2).minCoeff(); }
 
 // How far object `moving` can fall onto the table or onto `support`.
-double fall_distance(const Eigen::Matrix3Xf& moving, const HeightField& support, double table_z,
-                     double tolerance) {
+double fall_distance(const Eigen::Matrix3Xf& moving, const HeightField& support, double table_z) {
   double fall = std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < moving.cols(); ++i) {
     const double z = moving(2, i);
     double below = table_z;
+    // Only what is below the point supports it: a higher point of the
+    // support in the same column is beside it (a side contact, a wall
+    // the height field's dilation reached) or above it (an overhang).
     const double h = support.at(moving(0, i), moving(1, i));
-    if (h <= z + tolerance) below = std::max(below, h);
+    if (h <= z) below = std::max(below, h);
     fall = std::min(fall, z - below);
   }
   return fall;
@@ -70,12 +78,12 @@ Eigen::Vector3d centroid(const Scene& scene, int i) {
 
 double lowest_point(const Scene& scene) { return std::min(lowest_z(scene, 0), lowest_z(scene, 1)); }
 
-void settle(Scene* scene, double table_z, double cell, double tolerance, int fixed_object) {
+void settle(Scene* scene, double table_z, double cell, int fixed_object) {
   const int first = fixed_object >= 0 ? fixed_object : lowest_z(*scene, 0) <= lowest_z(*scene, 1) ? 0 : 1;
   const int second = 1 - first;
   if (first != fixed_object) scene->poses[first].translation.z() -= lowest_z(*scene, first) - table_z;
   const HeightField support(scene->world_points(first), cell);
-  const double fall = fall_distance(scene->world_points(second), support, table_z, tolerance);
+  const double fall = fall_distance(scene->world_points(second), support, table_z);
   if (std::isfinite(fall)) scene->poses[second].translation.z() -= fall;
 }
 
@@ -96,14 +104,40 @@ void tilt(Scene* s, int i, const Eigen::Vector3d& axis, double angle) {
   s->poses[i].rotation << b.w(), b.x(), b.y(), b.z();
 }
 
+// How far `mover` can slide along `sign` * axis `axis` towards `still`
+// before it touches it: per column of a grid (side `cell`) in the plane
+// normal to the axis, the gap between the mover's nearest and the still
+// object's farthest point; infinite when no column holds both.
+double gap_along(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, int axis,
+                 double sign, double cell) {
+  const int b = (axis + 1) % 3, c = (axis + 2) % 3;
+  auto key = [&](const Eigen::Matrix3Xf& p, Eigen::Index i) {
+    return (static_cast<long long>(std::floor(p(b, i) / cell)) << 32) ^
+           static_cast<long long>(static_cast<std::uint32_t>(static_cast<int>(std::floor(p(c, i) / cell))));
+  };
+  // Along -sign the mover approaches: the still object's extreme towards it.
+  std::unordered_map<long long, float> front;
+  for (Eigen::Index i = 0; i < still.cols(); ++i) {
+    const float v = static_cast<float>(sign) * still(axis, i);
+    auto [it, fresh] = front.emplace(key(still, i), v);
+    if (!fresh) it->second = std::max(it->second, v);
+  }
+  double gap = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < mover.cols(); ++i) {
+    const auto it = front.find(key(mover, i));
+    if (it != front.end()) gap = std::min(gap, static_cast<double>(sign * mover(axis, i) - it->second));
+  }
+  return gap;
+}
+
 }  // namespace
 
 std::vector<StartArrangement> start_arrangements(const Scene& test, double table_z, double gap,
-                                                 double cell, double tolerance) {
+                                                 double cell) {
   std::vector<StartArrangement> out;
   out.push_back({"given", test.poses});
   auto add = [&](const std::string& name, Scene s) {
-    settle(&s, table_z, cell, tolerance);
+    settle(&s, table_z, cell);
     for (const StartArrangement& o : out) {
       bool same = true;
       for (int i = 0; i < 2; ++i)
@@ -164,6 +198,13 @@ std::vector<StartArrangement> start_arrangements(const Scene& test, double table
         const double distance = kind == 1 ? 4 * gap : 0.0;
         s.poses[mover].translation[axis] += edge_still - edge_mover + dir * distance;
         s.poses[mover].translation.z() -= lowest_z(s, mover) - table_z;
+        if (kind != 1) {
+          // Bounding boxes that touch leave curved or tilted shapes apart:
+          // slide the mover on until its points meet the other's.
+          settle(&s, table_z, cell);
+          const double g = gap_along(s.world_points(still), s.world_points(mover), axis, dir, cell);
+          if (std::isfinite(g)) s.poses[mover].translation[axis] -= dir * g;
+        }
         const char* what = kind == 0 ? " touching " : kind == 1 ? " beside " : " leaning on ";
         add(std::to_string(mover) + what + std::to_string(still) + " (" + side + ")", s);
       }

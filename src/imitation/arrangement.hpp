@@ -15,14 +15,14 @@ namespace spatialrel::imitation {
 // object whose lowest point is lower first, onto the table (z = table_z);
 // then the other onto the table or onto the first object, whichever it meets
 // first. The first object is seen as a height field: in each cell of a
-// horizontal grid (side `cell`) the highest of its points, dilated by one
-// cell so that sampling gaps do not let points fall through. Points of the
-// moving object that lie below the height field by more than `tolerance`
+// horizontal grid (side `cell`) the highest of its points; an empty cell next
+// to occupied ones takes their highest, so that sampling gaps do not let
+// points fall through. Points of the
+// moving object that lie below the height field
 // are beside or under the other object (a side contact, a handle), not over
-// it, and do not rest on it. A moving object that already sinks into the
-// other by less than `tolerance` is lifted onto its surface.
-// `fixed_object` (0, 1 or -1 for none) does not move; it is the first.
-void settle(Scene* scene, double table_z, double cell, double tolerance, int fixed_object = -1);
+// it, and do not rest on it. `fixed_object` (0, 1 or -1 for none) does not
+// move; it is the first.
+void settle(Scene* scene, double table_z, double cell, int fixed_object = -1);
 
 // The gauge of the result: the metric sees neither a common translation nor
 // a common scale of the scene, so the optimiser's common drift is removed -
@@ -41,7 +41,7 @@ struct StartArrangement {
 // +x, -x, +y, -y at `gap`. Every candidate is settled (except "given") and
 // candidates that coincide with an earlier one are dropped.
 std::vector<StartArrangement> start_arrangements(const Scene& test, double table_z, double gap,
-                                                 double cell, double tolerance);
+                                                 double cell);
 
 // Lowest z over both objects in their poses.
 double lowest_point(const Scene& scene);

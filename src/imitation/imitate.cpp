@@ -467,10 +467,10 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   const double span = largest_span(test);
   const double unit = span / (H - 2);  // one pixel of the test scene at the start
   const double table_z = imitation::lowest_point(test);
-  // The contact stage's grid: about a pixel, at most 5 mm so thin walls stay
-  // separate; its tolerance for sinking in: two cells.
-  const double cell = std::min(unit, 0.005 * std::max(1.0, span / 0.3));
-  const double tolerance = 2 * cell;
+  // The contact stage's grid: 2.5 mm in a 30 cm scene (finer than a pixel:
+  // on a sloping wall an object rests up to a cell's rise too high), scaled
+  // with the scene.
+  const double cell = 0.0025 * span / 0.3;
 
   ImitationSummary summary;
   summary.initial_poses = test.poses;
@@ -479,7 +479,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   // given arrangement is always among the optimised ones.
   std::vector<imitation::StartArrangement> candidates =
       options.search_arrangements
-          ? imitation::start_arrangements(test, table_z, 0.01 * span / 0.3, cell, tolerance)
+          ? imitation::start_arrangements(test, table_z, 0.01 * span / 0.3, cell)
           : std::vector<imitation::StartArrangement>{{"given", test.poses}};
   // Only arrangements the freedoms allow: a pinned object keeps its pose,
   // an object that may not turn freely is not tilted.
@@ -549,7 +549,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     // the scene the robot would build.
     const bool pinned = !options.objects[0].translate;
     if (!pinned) imitation::anchor(&candidate, test, 0, table_z);
-    if (options.settle) imitation::settle(&candidate, table_z, cell, tolerance, pinned ? 0 : -1);
+    if (options.settle) imitation::settle(&candidate, table_z, cell, pinned ? 0 : -1);
     s.settled_distance = cost.evaluate(candidate.poses, nullptr);
     summary.starts.push_back(s);
     if (s.settled_distance < best) {

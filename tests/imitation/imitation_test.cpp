@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 #include <thread>
 
+#include "imitation/arrangement.hpp"
 #include "imitation/metric_cost.hpp"
 #include "projection/projection_test_util.hpp"
 #include "spatialrel/error.hpp"
@@ -239,6 +241,60 @@ TEST(Imitation, BadInputIsRefused) {
   ModelFile other = bundled_model();
   other.projection.resolution = 100;  // the network takes 64 px
   EXPECT_THROW(imitate(other, stacked(), side_by_side(), ImitationOptions()), DataError);
+}
+
+// ------------------------------------------------------------ contact stage
+
+float lowest(const Scene& s, int i) { return s.world_points(i).row(2).minCoeff(); }
+
+TEST(ContactStage, LowersABoxOntoAnotherAndIntoAContainer) {
+  const float cell = 0.0025f;
+  Scene hover = scene_from_world(box_surface(kBaseLo, kBaseHi, 0.005f),
+                                 box_surface({0.06f, 0.06f, 0.15f}, {0.14f, 0.14f, 0.23f}, 0.005f));
+  imitation::settle(&hover, 0.0, cell);
+  EXPECT_NEAR(lowest(hover, 1), kBaseHi.z(), 1e-6);
+  EXPECT_NEAR(lowest(hover, 0), 0.0, 1e-6);
+  EXPECT_EQ(judge_relation(hover).relation, Relation::kOnTop);
+  // Over an open box it falls to the floor.
+  Scene over_container = scene_from_world(open_box(kBaseLo, kBaseHi, 0.005f),
+                                          box_surface({0.06f, 0.06f, 0.15f}, {0.14f, 0.14f, 0.23f}, 0.005f));
+  imitation::settle(&over_container, 0.0, cell);
+  EXPECT_NEAR(lowest(over_container, 1), 0.0, 1e-6);
+  EXPECT_EQ(judge_relation(over_container).relation, Relation::kInside);
+  // Both objects raised: the lower one goes to the table first.
+  Scene raised = stacked();
+  for (Pose& p : raised.poses) p.translation.z() += 0.05;
+  imitation::settle(&raised, 0.0, cell);
+  EXPECT_NEAR(lowest(raised, 0), 0.0, 1e-6);
+  EXPECT_NEAR(lowest(raised, 1), kBaseHi.z(), 1e-6);
+}
+
+TEST(ContactStage, ASideContactDoesNotLiftAnObject) {
+  // A small box pressed against the base's side, on the table: the base's
+  // height field reaches one cell into its footprint, but what is above its
+  // bottom there is a wall beside it, not a support.
+  Scene s = scene_from_world(box_surface(kBaseLo, kBaseHi, 0.005f),
+                             box_surface({0.2005f, 0.06f, 0}, {0.28f, 0.14f, 0.08f}, 0.005f));
+  imitation::settle(&s, 0.0, 0.0025);
+  EXPECT_NEAR(lowest(s, 1), 0.0, 1e-6);
+  EXPECT_EQ(judge_relation(s).relation, Relation::kTouching);
+}
+
+TEST(ContactStage, StartArrangementsCoverTheRelations) {
+  // The bundled bowl and can side by side: the starts include arrangements
+  // the oracle reads as inside, on top (at the corner), touching, next to
+  // and leaning - the metric only has to rank them.
+  const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
+  const auto starts = imitation::start_arrangements(test, 0.0, 0.01, 0.0025);
+  std::set<Relation> seen;
+  for (const auto& a : starts) {
+    Scene s = test;
+    s.poses = a.poses;
+    seen.insert(judge_relation(s).relation);
+  }
+  for (Relation r : {Relation::kInside, Relation::kOnTopCorner, Relation::kTouching, Relation::kNextTo,
+                     Relation::kInclined, Relation::kInsideInclined})
+    EXPECT_EQ(seen.count(r), 1u) << relation_name(r);
 }
 
 TEST(Imitation, MotionBetweenPoses) {
