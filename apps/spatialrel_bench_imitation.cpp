@@ -204,7 +204,10 @@ int main(int argc, char** argv) {
   int iterations = -1, starts = -1;
   double fit = 0.12;
   std::uint64_t seed = 1;
-  std::string solvers = "ceres,adam";
+  // default: the library's defaults (ranked start arrangements and the
+  // contact stage); ceres: the same with 10 L-BFGS iterations refining the
+  // best start; adam: the paper's loop from the test scene as given.
+  std::string solvers = "default,ceres,adam";
   std::string method = "lbfgs";
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
@@ -216,7 +219,9 @@ int main(int argc, char** argv) {
   app.add_option("--objects", object_dirs, "folders of never-seen objects (meshes, clouds); repeatable");
   app.add_option("--fit", fit, "never-seen objects are scaled so their largest side is this (m)")->check(CLI::PositiveNumber);
   app.add_option("--unseen-tests", unseen_per_reference, "test pairs per reference (never-seen objects)")->check(CLI::PositiveNumber);
-  app.add_option("--solvers", solvers, "comma-separated: ceres, adam");
+  app.add_option("--solvers", solvers,
+                 "comma-separated: default (ranked arrangements, no refinement), ceres (10 L-BFGS "
+                 "iterations on the best start), adam (the paper's loop)");
   app.add_option("--ceres-method", method, "lbfgs (Wolfe), steepest or ncg (Armijo)");
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
   app.add_option("--starts", starts, "start arrangements (default: the library's)");
@@ -252,8 +257,8 @@ int main(int argc, char** argv) {
       std::stringstream ss(solvers);
       std::string s;
       while (std::getline(ss, s, ','))
-        if (s == "ceres" || s == "adam") solver_names.push_back(s);
-        else throw cli::UsageError("--solvers takes ceres and/or adam, not '" + s + "'");
+        if (s == "default" || s == "ceres" || s == "adam") solver_names.push_back(s);
+        else throw cli::UsageError("--solvers takes default, ceres and adam, not '" + s + "'");
     }
 
     std::mt19937_64 rng(seed);
@@ -334,6 +339,7 @@ int main(int argc, char** argv) {
           ImitationOptions o;
           o.threads = 1;
           o.solver = solver_names[s] == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
+          if (solver_names[s] == "ceres") o.max_iterations = 10;
           if (o.solver == ImitationOptions::Solver::kAdam) {
             // The paper's loop: the test scene as given, 300 Adam steps.
             o.max_iterations = 300;

@@ -71,8 +71,13 @@ struct ImitationOptions {
   Solver solver = Solver::kCeres;
   std::array<ObjectFreedom, 2> objects;
 
-  // Per start: solver iterations (Ceres) or Adam steps.
-  int max_iterations = 10;
+  // Per start: solver iterations (Ceres) or Adam steps. The default 0 only
+  // ranks the start arrangements and settles them: on the benchmark (README
+  // "Imitation") refining the best one with 3 or 10 L-BFGS iterations lowered
+  // the success rate (50 % vs 60 % of 42 known-object imitations) at twice
+  // the time - at 64 px the gradient leads to lower distances in
+  // arrangements of other relations. Set it > 0 to refine.
+  int max_iterations = 0;
   // Wall-time limit of the whole call, seconds (0: none). When it runs out,
   // the best result so far is returned.
   double max_seconds = 0;
