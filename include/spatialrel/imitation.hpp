@@ -95,14 +95,19 @@ struct ImitationOptions {
   double adam_translation_rate = 0.5;
   double adam_rotation_rate = 0.02;
 
-  // Start arrangements, in this order, the first `starts` of them: the test
-  // scene as given; object 1 set on top of object 0; object 1 beside object 0
-  // on +x, -x, +y, -y (touching, 1 cm apart); object 1 inside object 0 (its
-  // bottom at object 0's lowest inner point, centred). Each is optimised and
-  // the one with the lowest distance after the contact stage is kept.
+  // Start arrangements: the test scene as given, and with
+  // `search_arrangements` 22 more - each object lowered onto the other
+  // (centred, over its corner, tilted; over a container it lands inside),
+  // object 1 touching, 4 cm beside and leaning on object 0 and object 0
+  // leaning on object 1 along +x, -x, +y, -y - each set onto its support
+  // (contact stage) and ranked by distance in one batched pass. Every ranked
+  // arrangement is a candidate result; the best `starts` of them (the given
+  // one always first) are refined when max_iterations > 0, and the lowest
+  // distance after the contact stage wins. Arrangements the freedoms forbid
+  // (a pinned object moved, a tilt where rotation is not free) are left out.
   int starts = 1;
-  // Rank the start arrangements and consider each (settled) as a result too;
-  // false uses the test scene as given as the only start, as the paper did.
+  // false: the test scene as given is the only start and candidate, as in
+  // the paper.
   bool search_arrangements = true;
 
   // The backward pass of the projection (ProjectionOptions): the imitator
@@ -114,9 +119,9 @@ struct ImitationOptions {
   float image_axis_gain = 10.0f;
   bool differentiate_normalization = true;
 
-  // The contact stage after optimisation: each object is lowered straight
-  // down onto the table or onto the other object (whichever it meets
-  // first), the lower object first.
+  // The contact stage on refined results (the ranked arrangements are always
+  // settled): the lower object is set on the table, the other lowered
+  // straight down onto the table or onto it, whichever it meets first.
   bool settle = true;
 
   // OpenMP threads of the network and the projection (0: the OpenMP default).

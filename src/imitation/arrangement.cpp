@@ -167,9 +167,10 @@ std::vector<StartArrangement> start_arrangements(const Scene& test, double table
   };
   for (const auto& [upper, base] : {std::pair{1, 0}, std::pair{0, 1}}) {
     const std::string u = std::to_string(upper), b = std::to_string(base);
-    add(u + " on top of " + b, over(upper, base, 0.0, false));
-    add(u + " on the corner of " + b, over(upper, base, 0.6, false));
-    add(u + " tilted over " + b, over(upper, base, 0.0, true));
+    // "Lowered onto" ends on the base's top or in its cavity.
+    add(u + " lowered onto " + b, over(upper, base, 0.0, false));
+    add(u + " lowered onto the corner of " + b, over(upper, base, 0.6, false));
+    add(u + " tilted, lowered onto " + b, over(upper, base, 0.0, true));
   }
   // Beside: bounding boxes `distance` apart along the axis, both on the
   // table; leaning: the side object tilted towards the other first, so its

@@ -36,10 +36,11 @@ struct StartArrangement {
 };
 
 // Candidate starts for `test` (see ImitationOptions::starts): the given
-// arrangement, then object 1 on top of object 0 and the reverse, object 1
-// lowered into object 0 and the reverse, object 1 beside object 0 along
-// +x, -x, +y, -y at `gap`. Every candidate is settled (except "given") and
-// candidates that coincide with an earlier one are dropped.
+// arrangement, then each object lowered onto the other (centred, over its
+// corner, tilted by 20 degrees), object 1 touching, 4 `gap`s beside and
+// leaning on object 0, and object 0 leaning on object 1, along +x, -x, +y,
+// -y. Every candidate but "given" is settled (touching and leaning ones slid
+// into contact); candidates that coincide with an earlier one are dropped.
 std::vector<StartArrangement> start_arrangements(const Scene& test, double table_z, double gap,
                                                  double cell);
 

@@ -530,9 +530,15 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   for (std::size_t k = 0; k < order.size() && !user_stop && !out_of_time; ++k) {
     const imitation::StartArrangement& start = candidates[order[k]];
     Recorder recorder(options, began, static_cast<int>(k));
-    RunResult run = options.solver == ImitationOptions::Solver::kCeres
-                        ? run_ceres(&cost, start.poses, unit, options, &recorder)
-                        : run_adam(&cost, start.poses, unit, options, &recorder);
+    RunResult run;
+    if (options.max_iterations == 0) {
+      // No refinement: the start itself, recorded once.
+      recorder.record(0, candidate_distance[order[k]], start.poses, &run);
+    } else if (options.solver == ImitationOptions::Solver::kCeres) {
+      run = run_ceres(&cost, start.poses, unit, options, &recorder);
+    } else {
+      run = run_adam(&cost, start.poses, unit, options, &recorder);
+    }
     any_limit = any_limit || run.hit_iteration_limit;
     user_stop = run.stopped_by_user;
     out_of_time = run.out_of_time;
@@ -574,7 +580,8 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
                         : any_limit   ? ImitationSummary::Termination::kMaxIterations
                                       : ImitationSummary::Termination::kConverged;
   std::ostringstream msg;
-  msg << termination_name(summary.termination) << "; kept '" << best_name << "' (" << candidates.size()
+  msg << termination_name(summary.termination) << (options.max_iterations == 0 ? " (no refinement)" : "")
+      << "; kept '" << best_name << "' (" << candidates.size()
       << " start arrangements ranked, " << summary.starts.size() << " optimised)";
   summary.message = msg.str();
   summary.seconds = std::chrono::duration<double>(Clock::now() - began).count();
