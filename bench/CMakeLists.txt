@@ -14,8 +14,11 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set_source_files_properties(amx_peak.cpp PROPERTIES COMPILE_OPTIONS "-mamx-tile;-mamx-bf16")
   target_compile_definitions(nn_bench PRIVATE SPATIALREL_BENCH_AMX_PEAK)
 endif()
-# The oracle with the library's kd-tree and hull against the hand-written
-# ones they replaced (kept in baseline/ for this comparison only).
-spatialrel_add_benchmark(oracle_bench oracle_bench.cpp baseline/handwritten.cpp)
+# The oracle with the library's kd-tree and CGAL hull against PCL's kd-tree
+# and the former hand-written hull (kept in baseline/ for this comparison).
+find_package(PCL 1.13 REQUIRED COMPONENTS kdtree)
+spatialrel_add_benchmark(oracle_bench oracle_bench.cpp baseline/alternatives.cpp)
 target_include_directories(oracle_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(oracle_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(oracle_bench PRIVATE ${PCL_KDTREE_LIBRARIES})
 target_compile_definitions(oracle_bench PRIVATE SPATIALREL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,7 +1,9 @@
 // The relation oracle on realistic scenes (two objects of 4,000 to 40,000
-// points), each timed with the library's structures (PCL's kd-tree, CGAL's
-// hull) and with the hand-written ones they replaced (bench/baseline/), in
-// the same run. The parts that differ are timed on their own too.
+// points), each timed with the hand-written kd-tree and hull, with PCL's
+// kd-tree, CGAL's hull, and both, in the same run (PCL's search and the
+// hand-written hull live in bench/baseline/). The parts that differ are
+// timed on their own too. The figures and the decision are at the top of
+// src/relation/kdtree.cpp and in docs/oracle.md.
 // Run:
 //   build/bench/oracle_bench --benchmark_enable_random_interleaving=true
 //       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -13,7 +15,7 @@
 #include <benchmark/benchmark.h>
 #include <Eigen/Geometry>
 
-#include "baseline/handwritten.hpp"
+#include "baseline/alternatives.hpp"
 #include "relation/analysis.hpp"
 #include "spatialrel/io.hpp"
 #include "synth/catalog.hpp"
@@ -76,10 +78,20 @@ const std::vector<BenchScene>& scenes() {
   return s;
 }
 
+// 0: the hand-written kd-tree and hull, 1: PCL's kd-tree with the
+// hand-written hull, 2: the hand-written kd-tree with CGAL's hull (the
+// library's choice), 3: PCL and CGAL. 1 and 2 isolate each replacement.
+constexpr int kBackends = 4;
 relation::Backend backend(int which) {
-  return which == 0 ? spatialrel::bench::handwritten_backend() : relation::library_backend();
+  const relation::Backend lib = relation::library_backend();
+  return relation::Backend{(which & 1) ? &spatialrel::bench::make_pcl_search : lib.make_search,
+                           (which & 2) ? lib.convex_hull : &spatialrel::bench::monotone_chain_hull,
+                           (which & 2) ? lib.signed_distance_to_hull : &spatialrel::bench::monotone_chain_signed_distance};
 }
-const char* backend_name(int which) { return which == 0 ? "handwritten" : "pcl_cgal"; }
+const char* backend_name(int which) {
+  static const char* const names[kBackends] = {"handwritten", "pcl_kdtree", "cgal_hull", "pcl_cgal"};
+  return names[which];
+}
 
 void BM_Judge(benchmark::State& state, int scene, int which) {
   const BenchScene& s = scenes()[static_cast<std::size_t>(scene)];
@@ -159,25 +171,27 @@ void BM_Hull(benchmark::State& state, int which) {
   }
 }
 
+void add(const std::string& name, void (*fn)(benchmark::State&, int), int which) {
+  benchmark::RegisterBenchmark((name + "/" + backend_name(which)).c_str(), fn, which)->Unit(benchmark::kMillisecond);
+}
+
 const int kRegistered = [] {
-  for (int which = 0; which < 2; ++which) {
-    const std::string suffix = std::string("/") + backend_name(which);
+  for (int which = 0; which < kBackends; ++which) {
     for (int s = 0; s < static_cast<int>(scenes().size()); ++s) {
-      benchmark::RegisterBenchmark(("judge_relation/" + scenes()[static_cast<std::size_t>(s)].name + suffix).c_str(),
-                                   BM_Judge, s, which)
+      benchmark::RegisterBenchmark(
+          ("judge_relation/" + scenes()[static_cast<std::size_t>(s)].name + "/" + backend_name(which)).c_str(),
+          BM_Judge, s, which)
           ->Unit(benchmark::kMillisecond);
     }
-    benchmark::RegisterBenchmark(("build_search/40000pts" + suffix).c_str(), BM_BuildSearch, which)
-        ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("nearest_10/7900_queries" + suffix).c_str(), BM_NearestTen, which)
-        ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("nearest_bounded/7900_queries" + suffix).c_str(), BM_NearestBounded, which)
-        ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("nearest_deep/7900_queries" + suffix).c_str(), BM_NearestDeep, which)
-        ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("hull_and_distances/40000pts" + suffix).c_str(), BM_Hull, which)
-        ->Unit(benchmark::kMillisecond);
   }
+  // The parts: the search structures (backends 0 and 1), the hulls (0 and 2).
+  for (int which : {0, 1}) {
+    add("build_search/40000pts", BM_BuildSearch, which);
+    add("nearest_10/7900_queries", BM_NearestTen, which);
+    add("nearest_bounded/7900_queries", BM_NearestBounded, which);
+    add("nearest_deep/7900_queries", BM_NearestDeep, which);
+  }
+  for (int which : {0, 2}) add("hull_and_distances/40000pts", BM_Hull, which);
   return 0;
 }();
 

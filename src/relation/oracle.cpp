@@ -6,6 +6,8 @@
 #include <Eigen/Eigenvalues>
 
 #include "relation/analysis.hpp"
+#include "relation/hull2d.hpp"
+#include "relation/kdtree.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/relation.hpp"
 
@@ -93,6 +95,8 @@ bool RelationOptions::IsValid(std::string* why) const {
 }
 
 namespace relation {
+
+Backend library_backend() { return Backend{&make_kdtree_search, &convex_hull, &signed_distance_to_hull}; }
 
 RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
                               const Eigen::Matrix3Xf& cloud1, const RelationOptions& options) {

@@ -1,10 +1,11 @@
 // Nearest-neighbour queries over one cloud, and the seam through which the
 // oracle gets its spatial search and planar hulls.
 //
-// The library's implementations are PCL's kd-tree (search.cpp) and CGAL's
-// planar hull (hull2d.cpp). The oracle reaches them only through `Backend`,
-// so bench/oracle_bench.cpp can time the same judge_relation with the
-// hand-written structures they replaced (bench/baseline/) in one run.
+// The library's implementations are its own kd-tree (kdtree.cpp, which
+// says why it is not PCL's) and CGAL's planar hull (hull2d.cpp). The oracle
+// reaches them only through `Backend`, so bench/oracle_bench.cpp can time
+// the same judge_relation with PCL's kd-tree and the former hand-written
+// hull (bench/baseline/) in one run.
 #pragma once
 
 #include <memory>
@@ -22,14 +23,11 @@ class PointSearch {
   // bound_sq; otherwise some value >= bound_sq (pass the best distance so far
   // to prune, +infinity for none). +infinity for an empty cloud.
   virtual float nearest_sq(const Eigen::Vector3f& q, float bound_sq) const = 0;
-  // The min(k, N) nearest points of q, nearest first: their column indices
+  // The min(k, N) nearest points of q (k <= 128), nearest first: their column indices
   // and squared distances (the vectors are resized; reuse them across calls).
   virtual void nearest_k(const Eigen::Vector3f& q, int k, std::vector<int>* indices,
                          std::vector<float>* sq_distances) const = 0;
 };
-
-// PCL's kd-tree (pcl::KdTreeFLANN) over a copy of the points.
-std::unique_ptr<PointSearch> make_pcl_search(const Eigen::Matrix3Xf& points);
 
 // The structures the oracle is built on. Each member is a plain function so
 // the backend is a value without state.
@@ -41,7 +39,7 @@ struct Backend {
   double (*signed_distance_to_hull)(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p);
 };
 
-// PCL's kd-tree and CGAL's hull: what judge_relation uses.
+// The kd-tree of kdtree.cpp and CGAL's hull: what judge_relation uses.
 Backend library_backend();
 
 }  // namespace spatialrel::relation

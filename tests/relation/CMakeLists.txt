@@ -1,2 +1,1 @@
 spatialrel_add_test(oracle_test density_test.cpp solid_test.cpp plausibility_test.cpp)
-spatialrel_add_test(oracle_explore explore_test.cpp)

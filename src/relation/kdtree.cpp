@@ -1,24 +1,48 @@
-// The oracle's former hand-written search and hull (src/relation/kdtree.cpp
-// and hull2d.cpp until PCL's kd-tree and CGAL's hull replaced them), kept
-// here only so that bench/oracle_bench.cpp can time judge_relation with both
-// in one run. The k-nearest query was added for the comparison: the oracle's
-// plane fits need it.
-#include "baseline/handwritten.hpp"
+// The oracle's nearest-neighbour search: a kd-tree written for it.
+//
+// It was to be replaced by PCL's pcl::KdTreeFLANN (issue: use the linked
+// libraries), and is kept because the measurement showed PCL's slower by
+// more than 20 % for the oracle's use. bench/oracle_bench (PCL's search in
+// bench/baseline/, the same judge_relation otherwise), run as
+//   oracle_bench --benchmark_enable_random_interleaving=true
+//                --benchmark_repetitions=5 --benchmark_min_time=0.3
+// on this project's 2-core machine, median CPU time per judge_relation:
+//
+//   scene (points)                      this tree   PCL kd-tree
+//   can on block, 4,000 + 4,000           5.70 ms     8.72 ms  (+53 %)
+//   can on block, 40,000 + 7,900 at 2 mm 28.3 ms     33.7 ms   (+19 %)
+//   can in bowl, 16,900 + 31,700         50.4 ms     75.1 ms   (+49 %)
+//   post leaning on box, 36,000 + 5,400  17.8 ms     18.5 ms   (+4 %)
+//   box next to block, 40,000 + 6,300    23.2 ms     23.9 ms   (+3 %)
+//   can sunk into block, 40,000 + 7,900  29.5 ms     77.2 ms   (+162 %)
+//   all six                               155 ms      237 ms    (+53 %)
+//
+// Per query (7,900 queries into the 40,000-point block): ten nearest 0.62
+// vs 0.90 us, nearest within 1 cm 0.05 vs 0.56 us (FLANN enters an OpenMP
+// region and allocates per query), nearest from inside the block 0.27 vs
+// 5.5 us (FLANN prunes by split-plane cells, which are empty and large
+// inside a hollow shell). Building the tree: 6.5 vs 5.9 ms.
+#include "relation/kdtree.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 #include <numeric>
 
-namespace spatialrel::bench {
+#include "spatialrel/error.hpp"
+
+namespace spatialrel::relation {
 namespace {
 
 constexpr int kLeafSize = 16;
+// nearest_k's limit; the oracle asks for SamplingOptions::plane_neighbours
+// (at most 100) or 4.
 constexpr int kMaxK = 128;
 
 // A static kd-tree: median splits along the widest axis, leaves of up to 16
-// points, a bounding box per node for pruning.
-class KdTree final : public relation::PointSearch {
+// points, and the bounding box of each node's points for pruning (tighter
+// than the cells the split planes bound, which matters for queries from
+// inside a hollow shell: the whole interior is one empty cell).
+class KdTree final : public PointSearch {
  public:
   explicit KdTree(const Eigen::Matrix3Xf& points) : points_(points), order_(points.cols()) {
     std::iota(order_.begin(), order_.end(), 0);
@@ -54,9 +78,8 @@ class KdTree final : public relation::PointSearch {
     sq_distances->clear();
     k = std::min<int>(k, static_cast<int>(points_.cols()));
     if (k <= 0) return;
-    // The k best so far, kept sorted by distance (k <= 100: the oracle asks
-    // for SamplingOptions::plane_neighbours or 4).
-    k = std::min(k, kMaxK);
+    // The k best so far, kept sorted by distance (insertion: k is small).
+    SPATIALREL_CHECK(k <= kMaxK, "nearest_k asks for more than 128 neighbours");
     std::pair<float, int> best[kMaxK];
     int count = 0;
     auto worst = [&] { return count < k ? std::numeric_limits<float>::infinity() : best[k - 1].first; };
@@ -133,59 +156,10 @@ class KdTree final : public relation::PointSearch {
   std::vector<Node> nodes_;
 };
 
-double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
+}  // namespace
 
-double distance_to_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
-  const Eigen::Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
-
-std::unique_ptr<relation::PointSearch> make_kdtree(const Eigen::Matrix3Xf& points) {
+std::unique_ptr<PointSearch> make_kdtree_search(const Eigen::Matrix3Xf& points) {
   return std::make_unique<KdTree>(points);
 }
 
-// Andrew's monotone chain.
-std::vector<Eigen::Vector2d> monotone_chain(std::vector<Eigen::Vector2d> points) {
-  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  points.erase(std::unique(points.begin(), points.end()), points.end());
-  if (points.size() < 3) return points;
-  std::vector<Eigen::Vector2d> hull(2 * points.size());
-  std::size_t k = 0;
-  for (const auto& p : points) {  // lower hull
-    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p) <= 0) --k;
-    hull[k++] = p;
-  }
-  for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {  // upper hull
-    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
-    hull[k++] = points[i];
-  }
-  hull.resize(k - 1);
-  return hull;
-}
-
-double signed_distance(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p) {
-  if (hull.empty()) return -std::numeric_limits<double>::infinity();
-  if (hull.size() == 1) return -(hull[0] - p).norm();
-  if (hull.size() == 2) return -distance_to_segment(hull[0], hull[1], p);
-  bool inside = true;
-  double boundary = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d& a = hull[i];
-    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
-    if (cross(a, b, p) < 0) inside = false;
-    boundary = std::min(boundary, distance_to_segment(a, b, p));
-  }
-  return inside ? boundary : -boundary;
-}
-
-}  // namespace
-
-relation::Backend handwritten_backend() { return relation::Backend{&make_kdtree, &monotone_chain, &signed_distance}; }
-
-}  // namespace spatialrel::bench
+}  // namespace spatialrel::relation
