@@ -11,9 +11,12 @@ namespace {
 
 const char* const kDescription = R"(Reads a scene file (PCD with fields x y z label; world frame, z up) and prints
 the relation between its two objects as the geometric oracle judges it, with
-every predicate value and threshold behind the decision (docs/oracle.md).
-The first line is "relation: NAME", NAME one of on_top, on_top_corner,
-inside, inside_inclined, next_to, inclined, touching, none.)";
+every predicate value and threshold behind the decision, then the physical
+plausibility report (interpenetration, floating, resting on an edge or a
+corner; docs/oracle.md). The first line is "relation: NAME", NAME one of
+on_top, on_top_corner, inside, inside_inclined, next_to, inclined, touching,
+none. Sampling allowances follow each cloud's measured spacing; the
+distances of the options are geometric.)";
 
 }  // namespace
 
@@ -24,21 +27,25 @@ int main(int argc, char** argv) {
   bool brief = false;
   spatialrel::RelationOptions o;
   app.add_option("SCENE.pcd", scene_path, "scene file")->required();
-  app.add_flag("--brief", brief, "print one line only");
-  app.add_option("--contact", o.contact_distance, "contact distance, m")->type_name("D");
-  app.add_option("--ground-tolerance", o.ground_tolerance, "on-the-ground tolerance, m")->type_name("D");
-  app.add_option("--support-radius", o.support_radius, "support radius, m")->type_name("D");
+  app.add_flag("--brief", brief, "print two lines only: the relation and the plausibility");
+  app.add_option("--contact", o.contact_distance, "largest gap between touching surfaces, m")->type_name("D");
+  app.add_option("--ground-tolerance", o.ground_tolerance, "on-the-ground tolerance beyond the spacing, m")
+      ->type_name("D");
+  app.add_option("--support-radius", o.support_radius, "largest distance of a supported point, m")
+      ->type_name("D");
   app.add_option("--corner-overhang", o.corner_overhang,
                  "overhang share for \"on top at the corner\"")->type_name("F");
   app.add_option("--tilt", o.tilt_threshold_deg, "tilt threshold, degrees")->type_name("DEG");
   app.add_option("--adjacency", o.adjacency_distance, "largest gap of \"next to\", m")->type_name("D");
+  app.add_option("--max-penetration", o.plausibility.max_penetration,
+                 "deeper is interpenetration (and never \"inside\"), m")->type_name("D");
   return cli::run(app, argc, argv, [&] {
     std::string why;
     if (!o.IsValid(&why)) throw cli::UsageError(why);
     const spatialrel::Scene scene = spatialrel::load_scene(scene_path);
     const spatialrel::RelationReport report = spatialrel::judge_relation(scene, o);
     if (brief) {
-      std::cout << report.BriefReport() << "\n";
+      std::cout << report.BriefReport() << "\n" << report.plausibility.BriefReport() << "\n";
     } else {
       std::cout << report.FullReport();
     }

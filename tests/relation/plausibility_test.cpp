@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include "relation/scenes.hpp"
+#include "spatialrel/dataset.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/relation.hpp"
+#include "spatialrel/synth.hpp"
+#include "synth/test_util.hpp"
 
 namespace spatialrel {
 namespace {
@@ -127,6 +130,31 @@ TEST(Plausibility, BottleLeaningOnBox) {
     // Without the box it would stand on its rim: on an edge.
     const PlausibilityReport alone = assess(place(bottle, s, {0, 0}, 0, tilt), place(kCube, s, {0.4, 0}, 0));
     EXPECT_TRUE(alone.on_edge_or_corner[0]) << s << "\n" << alone.FullReport();
+  }
+}
+
+// The generator builds only plausible scenes (mesh intersection tests and
+// support by centre of mass, src/synth/placement.cpp); the report, which
+// sees only the sampled clouds, must agree on all of them - two per class,
+// including the inclined ones that lean on an edge.
+TEST(Plausibility, GeneratedScenesArePlausible) {
+  SynthOptions o;
+  o.seed = 21;
+  o.num_scenes = 2 * kNumRelations;
+  o.num_splits = 1;
+  o.write_examples = false;
+  // Sparser clouds than the default 2 mm: faster, and harder for the report
+  // (the placement checks the meshes, not the clouds).
+  o.point_spacing = 0.004;
+  const testing::TempDir dir("plausibility");
+  generate_dataset(dir.path(), o);
+  DatasetLoadOptions lo;
+  lo.num_splits = 1;
+  const Dataset d = load_dataset(dir.path(), lo);
+  ASSERT_EQ(d.scenes.size(), static_cast<std::size_t>(o.num_scenes));
+  for (std::size_t i = 0; i < d.scenes.size(); ++i) {
+    const PlausibilityReport r = assess_plausibility(d.make_scene(i));
+    EXPECT_TRUE(r.plausible) << d.scenes[i].name << "\n" << r.FullReport();
   }
 }
 
