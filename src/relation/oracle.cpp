@@ -261,7 +261,7 @@ RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cl
     set(Relation::kNone, -1);
     why_s << "an object is off the ground without resting on or inside the other";
   }
-  if (r.plausibility.interpenetrating && r.relation == Relation::kNone) {
+  if (r.plausibility.interpenetrating) {
     const int deeper = r.plausibility.penetration_depth[0] >= r.plausibility.penetration_depth[1] ? 0 : 1;
     why_s << " (object " << deeper << " reaches " << r.plausibility.penetration_depth[deeper] << " m into object "
           << 1 - deeper << "'s material)";

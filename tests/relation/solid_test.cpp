@@ -41,34 +41,45 @@ TEST(SolidModel, BowlCavityIsExteriorBoxInsideIsMaterial) {
   }
 }
 
-// The reported case: a can sunk halfway (6 cm) into a closed 20 x 20 x 10 cm
-// block, and 3 cm into the 6 cm bundled box. Its bottom lies within the
-// block's footprint, deep below its top and on "material" - everything the
-// old containment rule asked - but in the block's material, not in a cavity.
+// The reported case: the can standing in the middle of a closed box, sunk
+// halfway - both on the ground, as spatialrel_scene composes box.obj and
+// can.obj with default poses - and the same in the 10 cm block. The can's
+// bottom lies in the box's footprint, deep below its top and on the box's
+// bottom face: everything the footprint-and-depth rule asked, so it was
+// "inside". It is in the box's material, not in a cavity.
 TEST(Interpenetration, CanSunkIntoClosedBoxIsNotInside) {
   const TriangleMesh can = bundled("can.obj");
   struct Case {
     TriangleMesh base;
-    double can_bottom;  // m
-    double depth;       // largest distance of a can point inside the base to the base's surface
+    double depth;  // the largest distance of a can point inside the base to the base's surface
   };
-  const Case cases[] = {{synth::make_box({0.2, 0.2, 0.1}), 0.04, 0.05}, {bundled("box.obj"), 0.03, 0.03}};
+  // box.obj is 6 cm tall: can points at mid-height are 3 cm from its top and
+  // bottom; the block is 10 cm tall.
+  const Case cases[] = {{bundled("box.obj"), 0.03}, {synth::make_box({0.2, 0.2, 0.1}), 0.05}};
   for (const Case& c : cases) {
     for (double s : {0.003, 0.006}) {
       const Eigen::Matrix3Xf base = place(c.base, s, {0, 0}, 0);
-      const Eigen::Matrix3Xf sunk = place(can, s, {0, 0}, c.can_bottom, kI, 2);
+      const Eigen::Matrix3Xf sunk = place(can, s, {0, 0}, 0, kI, 2);
       const RelationReport r = judge_relation(base, sunk);
       EXPECT_NE(r.relation, Relation::kInside) << r.FullReport();
       EXPECT_NE(r.relation, Relation::kInsideInclined);
-      // What the footprint-and-depth rule alone would have accepted.
       EXPECT_GE(r.pair[1].footprint_share, r.options.inside_footprint);
       EXPECT_GE(r.pair[1].depth_below_top, r.options.inside_depth);
+      EXPECT_GE(r.pair[1].supported_share, r.options.inside_support);
+      EXPECT_FALSE(r.pair[1].inside);
       EXPECT_TRUE(r.plausibility.interpenetrating);
       EXPECT_NEAR(r.plausibility.penetration_depth[1], c.depth, 0.004) << s << "\n" << r.FullReport();
       EXPECT_NE(r.reason.find("material"), std::string::npos) << r.reason;
       EXPECT_EQ(judge_relation(sunk, base).relation, r.relation);
     }
   }
+  // Sunk 6 cm from above (its bottom 4 cm above the ground), it was none
+  // before and is none now, with the penetration in the reason.
+  const RelationReport deep =
+      judge_relation(place(synth::make_box({0.2, 0.2, 0.1}), 0.004, {0, 0}, 0), place(can, 0.004, {0, 0}, 0.04));
+  EXPECT_EQ(deep.relation, Relation::kNone);
+  EXPECT_NEAR(deep.plausibility.penetration_depth[1], 0.05, 0.004);
+  EXPECT_NE(deep.reason.find("material"), std::string::npos) << deep.reason;
 }
 
 // The same can standing in the bowl is inside: the bowl's cavity is
