@@ -22,7 +22,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
-find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(assimp 5.2 REQUIRED)
 find_package(CGAL 5.5 REQUIRED)

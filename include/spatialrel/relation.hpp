@@ -172,12 +172,15 @@ struct PlausibilityReport {
 struct RelationOptions {
   // Two objects touch when the estimated gap between their surfaces is at
   // most this (m). Gaps are estimated from local plane fits, so this is a
-  // geometric tolerance, not a sampling allowance; it stays below the
-  // smallest gap meant as "apart" (2.5 cm in the generated data).
-  double contact_distance = 0.005;
-  // An object stands on the ground when its lowest point is within this plus
-  // its spacing of the scene's lowest point (m).
-  double ground_tolerance = 0.004;
+  // geometric tolerance, not a sampling allowance (the value is the one the
+  // oracle had when it also had to cover the gaps between samples, so dense
+  // clouds keep their verdicts); it stays below the smallest gap meant as
+  // "apart" (2.5 cm in the generated data).
+  double contact_distance = 0.008;
+  // An object stands on the ground when its lowest point is within this of
+  // the scene's lowest point, plus the larger spacing of its own cloud and
+  // of the cloud that has that point (m).
+  double ground_tolerance = 0.005;
   // Thickness of the bottom band: the points within this of an object's
   // lowest point form its resting face (m).
   double bottom_band = 0.004;

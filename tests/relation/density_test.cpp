@@ -70,13 +70,15 @@ TEST_P(DensityOthers, PostAtTheCornerIsOnTopCorner) {
   EXPECT_NEAR(1.0 - r.pair[1].supported_share, 0.58, 0.07) << r.FullReport();
 }
 
-// Touching at 0.5 mm stays touching and a gap of 8 mm (beyond the 5 mm
+// Touching at 0.5 mm stays touching and a gap of 12 mm (4 mm beyond the
 // contact distance) stays next_to, for a face contact (post) and a line
 // contact (can): the gap is measured to the local tangent planes, not to the
-// nearest samples that sparse clouds push apart.
+// nearest samples that sparse clouds push apart, and no allowance for the
+// sampling is added to the contact distance (at 6 mm spacing one of 2.5
+// spacings would make 12 mm touch).
 TEST_P(DensityOthers, TouchingAndNextToDoNotDependOnSpacing) {
   const Eigen::Matrix3Xf block = place(block_, spacing(), {0, 0}, 0);
-  for (double gap : {0.0005, 0.008}) {
+  for (double gap : {0.0005, 0.012}) {
     const Relation expected = gap < 0.001 ? Relation::kTouching : Relation::kNextTo;
     const RelationReport post = judge(block, place(post_, spacing(), {0.1 + gap + 0.03, 0.02}, 0));
     EXPECT_EQ(post.relation, expected) << gap << "\n" << post.FullReport();

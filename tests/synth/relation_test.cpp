@@ -100,7 +100,7 @@ TEST(RelationOracle, ReportsPredicatesAndThresholds) {
   EXPECT_FALSE(r.objects[1].tilted);
   EXPECT_TRUE(r.pair[1].rests_on);
   EXPECT_GT(r.pair[1].supported_share, 0.95);
-  EXPECT_NE(r.FullReport().find("contact if <= 0.005"), std::string::npos);
+  EXPECT_NE(r.FullReport().find("contact if <= 0.008"), std::string::npos);
   EXPECT_NE(r.BriefReport().find("on_top"), std::string::npos);
 }
 
