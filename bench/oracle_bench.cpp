@@ -54,11 +54,11 @@ std::vector<BenchScene> make_scenes() {
   // The reported case: 4,000 points each.
   s.push_back({"can_on_block_4000pts", place(block, std::sqrt(block.surface_area() / 4000), {0, 0}, 0),
                place(can, std::sqrt(can.surface_area() / 4000), {0, 0}, 0.1005)});
-  // 40,000 + 7,900 points at 2 mm.
+  // 40,000 + 8,000 points at 2 mm.
   s.push_back({"can_on_block_2mm", place(block, 0.002, {0, 0}, 0), place(can, 0.002, {0.01, 0}, 0.1005)});
-  // 16,900 + 31,700 points at 1.5 / 1 mm.
+  // 30,100 + 32,100 points at 1.5 / 1 mm.
   s.push_back({"can_in_bowl", place(bowl, 0.0015, {0, 0}, 0), place(can, 0.001, {0, 0}, 0.0045)});
-  // 36,000 + 5,400 points at 2.5 mm: a 20 cm post leaning 25 degrees on a box.
+  // 36,200 + 5,600 points at 2.5 mm: a 20 cm post leaning 25 degrees on a box.
   {
     const double t = 25 * M_PI / 180;
     const double half = 0.5 * (0.04 * std::cos(t) + 0.2 * std::sin(t));
@@ -66,9 +66,9 @@ std::vector<BenchScene> make_scenes() {
                  place(post, 0.0025, {0.1 + 0.0005 + half, 0}, 0,
                        Eigen::AngleAxisd(-t, Eigen::Vector3d::UnitY()).matrix())});
   }
-  // 40,000 + 6,300 points at 2 mm, 3 cm apart.
+  // 40,000 + 15,800 points at 2 mm, 3 cm apart.
   s.push_back({"box_next_to_block", place(block, 0.002, {0, 0}, 0), place(box, 0.002, {0.1 + 0.03 + 0.08, 0}, 0)});
-  // 40,000 + 7,900 points: the can sunk 6 cm into the block.
+  // 40,000 + 8,000 points: the can sunk 6 cm into the block.
   s.push_back({"can_sunk_into_block", place(block, 0.002, {0, 0}, 0), place(can, 0.002, {0, 0}, 0.04)});
   return s;
 }
@@ -187,9 +187,9 @@ const int kRegistered = [] {
   // The parts: the search structures (backends 0 and 1), the hulls (0 and 2).
   for (int which : {0, 1}) {
     add("build_search/40000pts", BM_BuildSearch, which);
-    add("nearest_10/7900_queries", BM_NearestTen, which);
-    add("nearest_bounded/7900_queries", BM_NearestBounded, which);
-    add("nearest_deep/7900_queries", BM_NearestDeep, which);
+    add("nearest_10/8000_queries", BM_NearestTen, which);
+    add("nearest_bounded/8000_queries", BM_NearestBounded, which);
+    add("nearest_deep/8000_queries", BM_NearestDeep, which);
   }
   for (int which : {0, 2}) add("hull_and_distances/40000pts", BM_Hull, which);
   return 0;
