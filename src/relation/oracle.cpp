@@ -6,6 +6,8 @@
 #include <Eigen/Eigenvalues>
 
 #include "relation/analysis.hpp"
+#include "relation/hull2d.hpp"
+#include "relation/kdtree.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/relation.hpp"
 
@@ -93,6 +95,8 @@ bool RelationOptions::IsValid(std::string* why) const {
 }
 
 namespace relation {
+
+Backend library_backend() { return Backend{&make_kdtree_search, &convex_hull, &signed_distance_to_hull}; }
 
 RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
                               const Eigen::Matrix3Xf& cloud1, const RelationOptions& options) {
@@ -257,7 +261,7 @@ RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cl
     set(Relation::kNone, -1);
     why_s << "an object is off the ground without resting on or inside the other";
   }
-  if (r.plausibility.interpenetrating && r.relation == Relation::kNone) {
+  if (r.plausibility.interpenetrating) {
     const int deeper = r.plausibility.penetration_depth[0] >= r.plausibility.penetration_depth[1] ? 0 : 1;
     why_s << " (object " << deeper << " reaches " << r.plausibility.penetration_depth[deeper] << " m into object "
           << 1 - deeper << "'s material)";
