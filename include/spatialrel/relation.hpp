@@ -140,9 +140,9 @@ struct SupportPredicates {
   // hull (m).
   double contact_height = 0.0;
   double lean_margin = 0.0;
-  // Held from below and from the side, at different heights, with the
-  // centroid over the hull of all contacts within the ground tolerance (a
-  // bottle leaning on a box, a carton leaning in a tray).
+  // Not stable, but held by carrying contacts and by the other object, with
+  // the centroid (xy) within the ground tolerance of the hull of all
+  // contacts: a bottle leaning on a box, a carton leaning in a tray.
   bool leaning = false;
   bool stable = false;  // carrying contacts spread out, centroid over them
 };

@@ -15,11 +15,6 @@ namespace spatialrel {
 namespace relation {
 namespace {
 
-void validate_cloud(const Eigen::Matrix3Xf& p, int i) {
-  if (p.cols() == 0) throw DataError("relation oracle: object " + std::to_string(i) + " has no points");
-  if (!p.allFinite()) throw DataError("relation oracle: object " + std::to_string(i) + " has non-finite points");
-}
-
 // Standard deviation of 2-D points along their narrower principal direction.
 double narrow_spread(const std::vector<Eigen::Vector2d>& xy) {
   if (xy.size() < 2) return 0.0;
@@ -77,9 +72,9 @@ SupportPredicates support_of(SceneModels& m, int i, const Backend& backend, cons
   // Contacts with the other object, found from both sides: the points of
   // either cloud within contact_tolerance of the other's surface. Seen from
   // one side a contact may lie at an edge or a corner, where no tangent
-  // plane fits; from the other side it usually lies on a face. A contact below the centroid can carry weight
-  // (the other object is under it); one above it can only hold the object
-  // from the side.
+  // plane fits; from the other side it usually lies on a face. A contact
+  // below the centroid can carry weight (the other object is under it); one
+  // above it can only hold the object from the side.
   for (int side = 0; side < 2; ++side) {
     const int from = side == 0 ? i : 1 - i;
     const CloudModel& target = m[1 - from];
@@ -116,27 +111,6 @@ SupportPredicates support_of(SceneModels& m, int i, const Backend& backend, cons
 }
 
 }  // namespace
-
-SceneModels::SceneModels(const Eigen::Matrix3Xf& cloud0, const Eigen::Matrix3Xf& cloud1, const Backend& backend,
-                         const SamplingOptions& sampling, double reach) {
-  validate_cloud(cloud0, 0);
-  validate_cloud(cloud1, 1);
-  models_[0] = std::make_unique<CloudModel>(cloud0, backend, sampling, reach);
-  models_[1] = std::make_unique<CloudModel>(cloud1, backend, sampling, reach);
-  const double z0 = cloud0.row(2).minCoeff(), z1 = cloud1.row(2).minCoeff();
-  ground_object_ = z0 <= z1 ? 0 : 1;
-  ground_z_ = std::min(z0, z1);
-  for (int i = 0; i < 2; ++i) slot_[i].assign(static_cast<std::size_t>(models_[i]->points().cols()), -1);
-}
-
-const SurfaceEstimate& SceneModels::surface_of(int i, Eigen::Index k) {
-  int& slot = slot_[i][static_cast<std::size_t>(k)];
-  if (slot < 0) {
-    slot = static_cast<int>(estimates_[i].size());
-    estimates_[i].push_back(models_[1 - i]->surface(models_[i]->points().col(k), &scratch_));
-  }
-  return estimates_[i][static_cast<std::size_t>(slot)];
-}
 
 PlausibilityReport assess_plausibility(SceneModels& m, const Backend& backend,
                                        const PlausibilityOptions& options) {
