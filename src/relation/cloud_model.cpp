@@ -10,7 +10,7 @@
 namespace spatialrel::relation {
 namespace {
 
-// The spacing is a median, so a few thousand points pin it down; larger
+// The spacing is a median, so about a thousand points pin it down; larger
 // clouds are subsampled with a fixed stride (deterministic).
 constexpr Eigen::Index kSpacingSamples = 1024;
 // A neighbourhood is flat when its smallest principal variance is below

@@ -20,7 +20,7 @@ namespace spatialrel::relation {
 // The solid model's voxel classes.
 enum class Region : std::uint8_t {
   kExterior,  // reachable from outside without crossing the surface (a cavity open to the outside too)
-  kSurface,   // within about one voxel of a sample
+  kSurface,   // a voxel with a sample or next to one (26-neighbourhood)
   kInterior,  // enclosed by the surface: a closed object's material
 };
 
