@@ -9,8 +9,6 @@
 // side, as the paper placed its five models). Success: the oracle names the
 // result's relation as the reference's label. The Ceres default and the
 // paper's Adam loop run on the same combinations in the same run.
-#include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -195,8 +193,9 @@ double percentile(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"The imitation benchmark: imitate reference scenes with known and never-seen objects, "
-               "judged by the relation oracle; the Ceres default and the paper's Adam loop side by side."};
+  cli::App app("spatialrel_bench_imitation", "[options]",
+               "The imitation benchmark: imitate reference scenes with known and never-seen objects,\n"
+               "judged by the relation oracle; the Ceres default and the paper's Adam loop side by side.");
   std::string model_path, dataset_dir, out_csv;
   std::vector<std::string> object_dirs;
   int split = 1, per_class = 3, known_tests = 7, unseen_per_reference = 24, jobs = 2, limit = 0;
@@ -209,27 +208,21 @@ int main(int argc, char** argv) {
   app.add_option("--dataset", dataset_dir,
                  "generated dataset for the known objects (default: generated with seed 1 into a "
                  "temporary folder; the bundled model was trained on split 1 of it)");
-  app.add_option("--split", split, "the split whose test scenes are the references")->check(CLI::Range(1, 15));
-  app.add_option("--per-class", per_class, "reference scenes per class (known objects)")->check(CLI::PositiveNumber);
-  app.add_option("--known-tests", known_tests, "test pairs per reference (known objects)")->check(CLI::PositiveNumber);
+  app.add_option("--split", split, "the split whose test scenes are the references")->check(CLI::Range(1, 15).description(""));
+  app.add_option("--per-class", per_class, "reference scenes per class (known objects)")->check(cli::kPositive);
+  app.add_option("--known-tests", known_tests, "test pairs per reference (known objects)")->check(cli::kPositive);
   app.add_option("--objects", object_dirs, "folders of never-seen objects (meshes, clouds); repeatable");
-  app.add_option("--fit", fit, "never-seen objects are scaled so their largest side is this (m)")->check(CLI::PositiveNumber);
-  app.add_option("--unseen-tests", unseen_per_reference, "test pairs per reference (never-seen objects)")->check(CLI::PositiveNumber);
+  app.add_option("--fit", fit, "never-seen objects are scaled so their largest side is this (m)")->check(cli::kPositive);
+  app.add_option("--unseen-tests", unseen_per_reference, "test pairs per reference (never-seen objects)")->check(cli::kPositive);
   app.add_option("--solvers", solvers, "comma-separated: ceres, adam");
   app.add_option("--ceres-method", method, "lbfgs (Wolfe), steepest or ncg (Armijo)");
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
   app.add_option("--starts", starts, "start arrangements (default: the library's)");
-  app.add_option("--jobs", jobs, "imitations in parallel (each single-threaded)")->check(CLI::PositiveNumber);
-  app.add_option("--limit", limit, "at most this many combinations per object set (0: all)")->check(CLI::NonNegativeNumber);
-  app.add_option("--seed", seed, "seed of the pair sampling");
+  app.add_option("--jobs", jobs, "imitations in parallel (each single-threaded)")->check(cli::kPositive);
+  app.add_option("--limit", limit, "at most this many combinations per object set (0: all)")->check(cli::kNonNegative);
+  app.add_option("--seed", seed, "seed of the pair sampling")->check(cli::kNonNegative);
   app.add_option("--csv", out_csv, "write every imitation's outcome to this CSV file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-
-  try {
+  return cli::run(app, argc, argv, [&] {
     // -------------------------------------------------------------- inputs
     if (model_path.empty()) model_path = SPATIALREL_DEFAULT_MODEL;
     const ModelFile model = load_model(model_path);
@@ -415,11 +408,5 @@ int main(int argc, char** argv) {
       if (!f) throw IoError(out_csv, "cannot write");
     }
     return 0;
-  } catch (const cli::UsageError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }
