@@ -32,14 +32,17 @@ add_library(spatialrel_readers STATIC
   ${PROJECT_SOURCE_DIR}/src/nn/loss.cpp
   ${PROJECT_SOURCE_DIR}/src/nn/model_file.cpp
   ${PROJECT_SOURCE_DIR}/src/nn/network.cpp
-  ${PROJECT_SOURCE_DIR}/src/nn/optimizer.cpp)
+  ${PROJECT_SOURCE_DIR}/src/nn/optimizer.cpp
+  # Model files keep the projection options they were trained with, checked
+  # by ProjectionOptions::IsValid.
+  ${PROJECT_SOURCE_DIR}/src/projection/projector.cpp)
 target_compile_features(spatialrel_readers PUBLIC cxx_std_17)
 target_include_directories(spatialrel_readers PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
-target_include_directories(spatialrel_readers SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_include_directories(spatialrel_readers SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_options(spatialrel_readers PRIVATE -fsanitize=fuzzer-no-link ${_sanitize})
 target_link_libraries(spatialrel_readers
   PUBLIC Eigen3::Eigen ${_sanitize}
-  PRIVATE spatialrel_build_flags OpenMP::OpenMP_CXX ${PCL_LIBRARIES} assimp::assimp)
+  PRIVATE spatialrel_build_flags OpenMP::OpenMP_CXX ${PCL_LIBRARIES} ${OpenCV_LIBS} assimp::assimp)
 
 # spatialrel_fuzz_target(NAME SOURCE [DEFINITIONS...])
 function(spatialrel_fuzz_target name source)

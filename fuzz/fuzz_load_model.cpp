@@ -1,9 +1,11 @@
 // load_model on arbitrary bytes. A model file ends in a checksum of all
 // bytes before it, so nearly every mutation of a whole file stops at the
-// checksum test. Inputs are therefore read two ways, chosen by the first
-// byte: as the whole file (the framing: magic, version, sizes, checksum), or
-// as a payload that the target frames with a valid header and checksum
-// (model_file.hpp), so that the mutations reach the payload's parser.
+// checksum test. Inputs are therefore read two ways, chosen by bit 0 of the
+// first byte: as the whole file (the framing: magic, version, sizes,
+// checksum), or as a payload that the target frames with a valid header and
+// checksum (model_file.hpp), so that the mutations reach the payload's
+// parser; bit 1 picks the version the frame announces (1 or the current),
+// since both payload layouts are read.
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -41,7 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     file = rest;
   } else {
     file = "SRNETMDL";
-    put_u32(&file, spatialrel::ModelFile::kFormatVersion);
+    put_u32(&file, (data[0] & 2) ? 1u : spatialrel::ModelFile::kFormatVersion);
     put_u32(&file, 0);
     put_u64(&file, rest.size());
     file += rest;

@@ -98,7 +98,8 @@ void ply_seeds(const fs::path& dir) {
 }
 
 // The model target reads byte 0 as a switch (fuzz_load_model.cpp): odd, the
-// rest is a whole file; even, the rest is a payload it frames itself.
+// rest is a whole file; even, the rest is a payload it frames itself (as the
+// current version; 2 in the byte would announce version 1).
 void model_seeds(const fs::path& dir) {
   NetworkArchitecture a;
   a.resolution = 4;
@@ -106,7 +107,8 @@ void model_seeds(const fs::path& dir) {
   a.channels_per_view = 2;
   a.view_layers = {LayerSpec::Conv(2, 2), LayerSpec::Elu(), LayerSpec::MaxPool()};
   a.fusion_layers = {LayerSpec::Dense(3), LayerSpec::Elu(), LayerSpec::Dropout(0.5)};
-  ModelFile m{Network(a, 7), {{"projection.resolution", "4"}}, {"seed corpus", 12, 7}, std::nullopt};
+  ModelFile m{Network(a, 7), {{"training.loss", "softmax"}}, {"seed corpus", 12, 7}, std::nullopt, {}};
+  m.projection.resolution = a.resolution;
   const fs::path d = dir / "model";
   fs::create_directories(d);
   const fs::path tmp = d / "tmp.srm";

@@ -563,6 +563,21 @@ PlyInfo inspect_ply(const std::string& path) {
   if (body_offset == std::string::npos) {
     throw FormatError(path, "PLY header has no end_header line");
   }
+  // The header is text. Control characters in it are refused, and the last
+  // line must be "end_header" alone: assimp's PLY reader (5.2.5) never
+  // returns from a file whose "end_header" is followed by a vertical tab
+  // (found by fuzz/fuzz_load_object_ply.cpp).
+  if (lines.back() != "end_header") {
+    throw FormatError(path, "PLY header: the last line is " + quote(lines.back()) +
+                                ", not 'end_header'");
+  }
+  for (const std::string& line : lines) {
+    for (char c : line) {
+      if (static_cast<unsigned char>(c) < 32 && c != '\t') {
+        throw FormatError(path, "PLY header: control character in " + quote(line));
+      }
+    }
+  }
   struct Element {
     std::string name;
     std::uint64_t count = 0;

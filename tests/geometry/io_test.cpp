@@ -331,10 +331,15 @@ TEST(FuzzFindings, CrashingInputsAreFormatErrors) {
     ASSERT_TRUE(fs::is_regular_file(p)) << p;
     expect_error<FormatError>([&] { load_scene(p); }, p);
   }
-  const std::string ply = source_path("tests/fixtures/fuzz/object_face_without_vertices.ply");
-  ASSERT_TRUE(fs::is_regular_file(ply)) << ply;
-  expect_error<FormatError>([&] { load_object(ply); }, ply);
+  for (const char* name : {"object_face_without_vertices.ply", "object_end_header_vertical_tab.ply"}) {
+    const std::string p = source_path(std::string("tests/fixtures/fuzz/") + name);
+    ASSERT_TRUE(fs::is_regular_file(p)) << p;
+    const auto t0 = std::chrono::steady_clock::now();
+    expect_error<FormatError>([&] { load_object(p); }, p);
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  }
 }
+
 
 TEST_F(IoTest, GarbageAndNonPcdFilesAreFormatErrors) {
   std::string garbage;
@@ -844,6 +849,27 @@ TEST_F(IoTest, PlyFaceWithoutVerticesIsAFormatError) {
                                                     "end_header\n" + kTetraVertices +
                                                     "0\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   EXPECT_THAT(expect_error<FormatError>([&] { load_object(p); }, p), HasSubstr("no vertices"));
+}
+
+// Found by fuzz/fuzz_load_object_ply.cpp: assimp's PLY reader never returned
+// from a file whose end_header line went on with a vertical tab. The header
+// must be plain text ending in "end_header" alone.
+TEST_F(IoTest, PlyHeaderWithControlCharactersIsAFormatError) {
+  const std::string body = std::string(kTetraVertices) + "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const std::string faces = "element face 4\nproperty list uchar int vertex_indices\n";
+  for (const std::string& end : {"end_header\x0b\n", "end_header x\n"}) {
+    const std::string p = write("bad_end.ply", std::string(kTetraPlyHeader) + faces + end + body);
+    expect_error<FormatError>([&] { load_object(p); }, p);
+  }
+  const std::string p = write("vt.ply", std::string(kTetraPlyHeader) + "comment a\x0btab\n" + faces +
+                                            "end_header\n" + body);
+  EXPECT_THAT(expect_error<FormatError>([&] { load_object(p); }, p), HasSubstr("control character"));
+  // CRLF line ends are fine.
+  std::string crlf = std::string(kTetraPlyHeader) + faces + "end_header\n";
+  std::string with_cr;
+  for (char c : crlf) with_cr += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  const std::string ok = write("crlf.ply", with_cr + body);
+  EXPECT_EQ(load_object(ok).size() > 0, true);
 }
 
 std::string base64(const void* data, std::size_t n) {
