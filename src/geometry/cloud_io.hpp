@@ -31,6 +31,7 @@ CloudData read_pcd_cloud(const std::string& path, bool with_label);
 struct PlyInfo {
   std::uint64_t vertices = 0;
   std::uint64_t faces = 0;
+  bool vertex_lists = false;  // the vertex element has a list property
 };
 // Parses and checks a PLY header. Throws IoError / FormatError.
 PlyInfo inspect_ply(const std::string& path);

@@ -583,6 +583,7 @@ PlyInfo inspect_ply(const std::string& path) {
     std::uint64_t count = 0;
     std::uint64_t fixed_bytes = 0;  // scalar properties, plus the count of each list
     std::uint64_t values = 0;       // minimum number of ASCII values per element
+    bool lists = false;
   };
   std::vector<Element> elements;
   std::string format;
@@ -609,6 +610,7 @@ PlyInfo inspect_ply(const std::string& path) {
         }
         e.fixed_bytes += cs;
         e.values += 1;
+        e.lists = true;
       } else if (w.size() == 3 && ply_type_size(w[1]) != 0) {
         e.fixed_bytes += ply_type_size(w[1]);
         e.values += 1;
@@ -639,7 +641,10 @@ PlyInfo inspect_ply(const std::string& path) {
       throw FormatError(path, "truncated PLY: the body (" + std::to_string(body) +
                                   " bytes) cannot hold the elements the header promises");
     }
-    if (e.name == "vertex") info.vertices = e.count;
+    if (e.name == "vertex") {
+      info.vertices = e.count;
+      info.vertex_lists = e.lists;
+    }
     if (e.name == "face") info.faces = e.count;
   }
   return info;
@@ -647,6 +652,13 @@ PlyInfo inspect_ply(const std::string& path) {
 
 CloudData read_ply_cloud(const std::string& path) {
   const PlyInfo info = inspect_ply(path);
+  // PCL's reader stores list properties of vertices in its own way and, in
+  // Debian's build, aborts on an assertion when such a list does not fit
+  // (found by fuzz/fuzz_load_object_ply.cpp); a point cloud has no use for
+  // them.
+  if (info.vertex_lists) {
+    throw FormatError(path, "PLY cloud: list properties in the vertex element are not supported");
+  }
   if (info.vertices == 0) return CloudData{};
   pcl::PCLPointCloud2 cloud;
   int rc = -1;

@@ -331,7 +331,8 @@ TEST(FuzzFindings, CrashingInputsAreFormatErrors) {
     ASSERT_TRUE(fs::is_regular_file(p)) << p;
     expect_error<FormatError>([&] { load_scene(p); }, p);
   }
-  for (const char* name : {"object_face_without_vertices.ply", "object_end_header_vertical_tab.ply"}) {
+  for (const char* name : {"object_face_without_vertices.ply", "object_end_header_vertical_tab.ply",
+                           "object_cloud_vertex_list.ply"}) {
     const std::string p = source_path(std::string("tests/fixtures/fuzz/") + name);
     ASSERT_TRUE(fs::is_regular_file(p)) << p;
     const auto t0 = std::chrono::steady_clock::now();
@@ -870,6 +871,17 @@ TEST_F(IoTest, PlyHeaderWithControlCharactersIsAFormatError) {
   for (char c : crlf) with_cr += c == '\n' ? std::string("\r\n") : std::string(1, c);
   const std::string ok = write("crlf.ply", with_cr + body);
   EXPECT_EQ(load_object(ok).size() > 0, true);
+}
+
+// Found by fuzz/fuzz_load_object_ply.cpp: a list property in the vertex
+// element of a PLY cloud made PCL's reader abort on an assertion.
+TEST_F(IoTest, PlyCloudWithAVertexListIsAFormatError) {
+  const std::string p = write("vertex_list.ply",
+                              "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
+                              "property float y\nproperty float z\n"
+                              "property list uchar int neighbours\nend_header\n"
+                              "0 0 0 1 1\n1 1 1 1 0\n");
+  EXPECT_THAT(expect_error<FormatError>([&] { load_object(p); }, p), HasSubstr("list"));
 }
 
 std::string base64(const void* data, std::size_t n) {
