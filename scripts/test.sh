@@ -62,7 +62,7 @@ SPATIALREL_TEST_SOURCE_DIR="$clone_parent/spatialrel" \
 fast_sanitized=(core_test cli_test dataset_test io_test transform_test projection_test
                 nn_layers_test)
 echo "sanitizers: ${fast_sanitized[*]} under ASan + UBSan (scripts/test.sh --sanitize runs them all)"
-configure_asan -DSPATIALREL_BUILD_APPS=ON
+configure_asan
 cmake --build "$asan_build" -j "$(nproc)" --target "${fast_sanitized[@]}"
 pattern="^($(IFS='|'; echo "${fast_sanitized[*]}"))\\."
 ctest --test-dir "$asan_build" --output-on-failure -j "$(nproc)" --timeout 600 -R "$pattern"
