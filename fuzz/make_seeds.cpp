@@ -102,7 +102,7 @@ void ply_seeds(const fs::path& dir) {
 // current version; 2 in the byte would announce version 1).
 void model_seeds(const fs::path& dir) {
   NetworkArchitecture a;
-  a.resolution = 4;
+  a.resolution = 8;  // the smallest a projection allows
   a.views = 3;
   a.channels_per_view = 2;
   a.view_layers = {LayerSpec::Conv(2, 2), LayerSpec::Elu(), LayerSpec::MaxPool()};
