@@ -584,6 +584,7 @@ PlyInfo inspect_ply(const std::string& path) {
     std::uint64_t fixed_bytes = 0;  // scalar properties, plus the count of each list
     std::uint64_t values = 0;       // minimum number of ASCII values per element
     bool lists = false;
+    std::vector<std::uint64_t> list_count_sizes;  // per property: 0 scalar, else the count's bytes
   };
   std::vector<Element> elements;
   std::string format;
@@ -611,9 +612,11 @@ PlyInfo inspect_ply(const std::string& path) {
         e.fixed_bytes += cs;
         e.values += 1;
         e.lists = true;
+        e.list_count_sizes.push_back(cs);
       } else if (w.size() == 3 && ply_type_size(w[1]) != 0) {
         e.fixed_bytes += ply_type_size(w[1]);
         e.values += 1;
+        e.list_count_sizes.push_back(0);
       } else {
         throw FormatError(path, "PLY header: cannot parse " + quote(lines[i]));
       }
@@ -646,6 +649,48 @@ PlyInfo inspect_ply(const std::string& path) {
       info.vertex_lists = e.lists;
     }
     if (e.name == "face") info.faces = e.count;
+  }
+  // An ASCII list whose count is a huge number made assimp's reader try to
+  // allocate gigabytes for a 300-byte file (found by
+  // fuzz/fuzz_load_object_ply.cpp). assimp reads one element per line, so
+  // the body is checked the same way: each line holds exactly the numbers
+  // its element announces, and every list count fits its type.
+  if (ascii) {
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(body_offset));
+    std::string line, word;
+    const auto is_number = [](const std::string& w) {
+      char* end = nullptr;
+      std::strtod(w.c_str(), &end);
+      return !w.empty() && *end == '\0';
+    };
+    for (const Element& e : elements) {
+      for (std::uint64_t k = 0; k < e.count; ++k) {
+        const std::string where = e.name + " element " + std::to_string(k);
+        if (!std::getline(in, line)) throw FormatError(path, "truncated PLY: the body ends before " + where);
+        std::istringstream words(line);
+        for (const std::uint64_t count_size : e.list_count_sizes) {
+          if (!(words >> word) || !is_number(word)) {
+            throw FormatError(path, "PLY: " + where + " has too few values or " + quote(word) +
+                                        " is not a number");
+          }
+          if (count_size == 0) continue;
+          std::uint64_t n = 0;
+          const std::uint64_t limit = count_size >= 4 ? 0xffffffffu : (1ull << (8 * count_size)) - 1;
+          if (!parse_u64(word, &n) || n > limit) {
+            throw FormatError(path, "PLY: list size " + quote(word) + " in " + where +
+                                        " does not fit its type");
+          }
+          for (std::uint64_t j = 0; j < n; ++j) {
+            if (!(words >> word) || !is_number(word)) {
+              throw FormatError(path, "PLY: the list of " + where + " is shorter than its size " +
+                                          std::to_string(n) + " or holds a non-number");
+            }
+          }
+        }
+        if (words >> word) throw FormatError(path, "PLY: " + where + " has more values than announced");
+      }
+    }
   }
   return info;
 }

@@ -332,7 +332,7 @@ TEST(FuzzFindings, CrashingInputsAreFormatErrors) {
     expect_error<FormatError>([&] { load_scene(p); }, p);
   }
   for (const char* name : {"object_face_without_vertices.ply", "object_end_header_vertical_tab.ply",
-                           "object_cloud_vertex_list.ply"}) {
+                           "object_cloud_vertex_list.ply", "object_ascii_list_count_huge.ply"}) {
     const std::string p = source_path(std::string("tests/fixtures/fuzz/") + name);
     ASSERT_TRUE(fs::is_regular_file(p)) << p;
     const auto t0 = std::chrono::steady_clock::now();
@@ -882,6 +882,26 @@ TEST_F(IoTest, PlyCloudWithAVertexListIsAFormatError) {
                               "property list uchar int neighbours\nend_header\n"
                               "0 0 0 1 1\n1 1 1 1 0\n");
   EXPECT_THAT(expect_error<FormatError>([&] { load_object(p); }, p), HasSubstr("list"));
+}
+
+// Found by fuzz/fuzz_load_object_ply.cpp: an ASCII face whose vertex count
+// read as a huge number made assimp try to allocate gigabytes. List counts
+// must fit their type and the body.
+TEST_F(IoTest, PlyListCountsMustFitTheirTypeAndTheBody) {
+  const std::string faces = "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const std::string& first_face : {"38888888888888 0 2 1\n", "256 0 2 1\n", "-3 0 2 1\n",
+                                        "x 0 2 1\n", "9 0 2 1\n"}) {
+    const std::string p = write("counts.ply", std::string(kTetraPlyHeader) + faces + kTetraVertices +
+                                                  first_face + "3 0 1 3\n");
+    SCOPED_TRACE(first_face);
+    const auto t0 = std::chrono::steady_clock::now();
+    expect_error<FormatError>([&] { load_object(p); }, p);
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+  }
+  // The same file with sound counts loads.
+  const std::string ok = write("ok.ply", std::string(kTetraPlyHeader) + faces + kTetraVertices +
+                                             "3 0 2 1\n3 0 1 3\n");
+  EXPECT_GT(load_object(ok).size(), 0);
 }
 
 std::string base64(const void* data, std::size_t n) {
