@@ -659,10 +659,12 @@ PlyInfo inspect_ply(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     in.seekg(static_cast<std::streamoff>(body_offset));
     std::string line, word;
+    // The whole word must be the number: an embedded NUL ends strtod's view
+    // of it, not assimp's.
     const auto is_number = [](const std::string& w) {
       char* end = nullptr;
       std::strtod(w.c_str(), &end);
-      return !w.empty() && *end == '\0';
+      return !w.empty() && end == w.c_str() + w.size();
     };
     for (const Element& e : elements) {
       for (std::uint64_t k = 0; k < e.count; ++k) {

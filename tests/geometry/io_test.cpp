@@ -332,7 +332,8 @@ TEST(FuzzFindings, CrashingInputsAreFormatErrors) {
     expect_error<FormatError>([&] { load_scene(p); }, p);
   }
   for (const char* name : {"object_face_without_vertices.ply", "object_end_header_vertical_tab.ply",
-                           "object_cloud_vertex_list.ply", "object_ascii_list_count_huge.ply"}) {
+                           "object_cloud_vertex_list.ply", "object_ascii_list_count_huge.ply",
+                           "object_ascii_nul_in_vertex.ply"}) {
     const std::string p = source_path(std::string("tests/fixtures/fuzz/") + name);
     ASSERT_TRUE(fs::is_regular_file(p)) << p;
     const auto t0 = std::chrono::steady_clock::now();
