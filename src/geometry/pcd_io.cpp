@@ -563,11 +563,28 @@ PlyInfo inspect_ply(const std::string& path) {
   if (body_offset == std::string::npos) {
     throw FormatError(path, "PLY header has no end_header line");
   }
+  // The header is text. Control characters in it are refused, and the last
+  // line must be "end_header" alone: assimp's PLY reader (5.2.5) never
+  // returns from a file whose "end_header" is followed by a vertical tab
+  // (found by fuzz/fuzz_load_object_ply.cpp).
+  if (lines.back() != "end_header") {
+    throw FormatError(path, "PLY header: the last line is " + quote(lines.back()) +
+                                ", not 'end_header'");
+  }
+  for (const std::string& line : lines) {
+    for (char c : line) {
+      if (static_cast<unsigned char>(c) < 32 && c != '\t') {
+        throw FormatError(path, "PLY header: control character in " + quote(line));
+      }
+    }
+  }
   struct Element {
     std::string name;
     std::uint64_t count = 0;
     std::uint64_t fixed_bytes = 0;  // scalar properties, plus the count of each list
     std::uint64_t values = 0;       // minimum number of ASCII values per element
+    bool lists = false;
+    std::vector<std::uint64_t> list_count_sizes;  // per property: 0 scalar, else the count's bytes
   };
   std::vector<Element> elements;
   std::string format;
@@ -594,9 +611,12 @@ PlyInfo inspect_ply(const std::string& path) {
         }
         e.fixed_bytes += cs;
         e.values += 1;
+        e.lists = true;
+        e.list_count_sizes.push_back(cs);
       } else if (w.size() == 3 && ply_type_size(w[1]) != 0) {
         e.fixed_bytes += ply_type_size(w[1]);
         e.values += 1;
+        e.list_count_sizes.push_back(0);
       } else {
         throw FormatError(path, "PLY header: cannot parse " + quote(lines[i]));
       }
@@ -624,14 +644,68 @@ PlyInfo inspect_ply(const std::string& path) {
       throw FormatError(path, "truncated PLY: the body (" + std::to_string(body) +
                                   " bytes) cannot hold the elements the header promises");
     }
-    if (e.name == "vertex") info.vertices = e.count;
+    if (e.name == "vertex") {
+      info.vertices = e.count;
+      info.vertex_lists = e.lists;
+    }
     if (e.name == "face") info.faces = e.count;
+  }
+  // An ASCII list whose count is a huge number made assimp's reader try to
+  // allocate gigabytes for a 300-byte file (found by
+  // fuzz/fuzz_load_object_ply.cpp). assimp reads one element per line, so
+  // the body is checked the same way: each line holds exactly the numbers
+  // its element announces, and every list count fits its type.
+  if (ascii) {
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(body_offset));
+    std::string line, word;
+    // The whole word must be the number: an embedded NUL ends strtod's view
+    // of it, not assimp's.
+    const auto is_number = [](const std::string& w) {
+      char* end = nullptr;
+      std::strtod(w.c_str(), &end);
+      return !w.empty() && end == w.c_str() + w.size();
+    };
+    for (const Element& e : elements) {
+      for (std::uint64_t k = 0; k < e.count; ++k) {
+        const std::string where = e.name + " element " + std::to_string(k);
+        if (!std::getline(in, line)) throw FormatError(path, "truncated PLY: the body ends before " + where);
+        std::istringstream words(line);
+        for (const std::uint64_t count_size : e.list_count_sizes) {
+          if (!(words >> word) || !is_number(word)) {
+            throw FormatError(path, "PLY: " + where + " has too few values or " + quote(word) +
+                                        " is not a number");
+          }
+          if (count_size == 0) continue;
+          std::uint64_t n = 0;
+          const std::uint64_t limit = count_size >= 4 ? 0xffffffffu : (1ull << (8 * count_size)) - 1;
+          if (!parse_u64(word, &n) || n > limit) {
+            throw FormatError(path, "PLY: list size " + quote(word) + " in " + where +
+                                        " does not fit its type");
+          }
+          for (std::uint64_t j = 0; j < n; ++j) {
+            if (!(words >> word) || !is_number(word)) {
+              throw FormatError(path, "PLY: the list of " + where + " is shorter than its size " +
+                                          std::to_string(n) + " or holds a non-number");
+            }
+          }
+        }
+        if (words >> word) throw FormatError(path, "PLY: " + where + " has more values than announced");
+      }
+    }
   }
   return info;
 }
 
 CloudData read_ply_cloud(const std::string& path) {
   const PlyInfo info = inspect_ply(path);
+  // PCL's reader stores list properties of vertices in its own way and, in
+  // Debian's build, aborts on an assertion when such a list does not fit
+  // (found by fuzz/fuzz_load_object_ply.cpp); a point cloud has no use for
+  // them.
+  if (info.vertex_lists) {
+    throw FormatError(path, "PLY cloud: list properties in the vertex element are not supported");
+  }
   if (info.vertices == 0) return CloudData{};
   pcl::PCLPointCloud2 cloud;
   int rc = -1;
