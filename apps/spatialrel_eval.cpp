@@ -76,6 +76,7 @@ struct Flags {
   std::string kind = "random";
   bool all_scenes = false;
   std::string plot;
+  std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
 };
 
 int run(const Flags& flags) {
@@ -108,7 +109,9 @@ int run(const Flags& flags) {
     } else {
       test = dataset.splits[static_cast<std::size_t>(k - 1)].test;
     }
-    const SplitEvaluation e = evaluate_scenes(dataset, test, model);  // its own projection
+    Precision precision = kDefaultPrecision;
+    parse_precision(flags.precision, &precision);  // checked by the parser
+    const SplitEvaluation e = evaluate_scenes(dataset, test, model, precision);  // its own projection
     l3.push_back(100 * e.learned.three_of_five);
     l5.push_back(100 * e.learned.five_of_five);
     b3.push_back(100 * e.baseline.three_of_five);
@@ -168,5 +171,10 @@ int main(int argc, char** argv) {
       ->excludes(splits);
   app.add_option("--plot", f.plot, "2-D embedding plot of the first split's test scenes")
       ->type_name("FILE.png");
+  app.add_option("--precision", f.precision,
+                 "arithmetic of the network: fp32, or bf16 on the CPU's AMX tiles (fp32 where "
+                 "the CPU has none)")
+      ->check(CLI::IsMember({"fp32", "bf16"}).description(""))
+      ->type_name("fp32|bf16");
   return cli::run(app, argc, argv, [&] { return run(f); });
 }

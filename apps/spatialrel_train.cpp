@@ -35,6 +35,7 @@ struct Flags {
   std::string loss = "softmax";
   std::string optimizer = "sgd";
   std::string triplets = "sampled";
+  std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
   long threads = 0;
   bool resume = false;
   double log_seconds = 30.0;
@@ -56,6 +57,7 @@ int run(Flags& flags) {
       loss == "paper" ? LossOptions::Type::kPaperHinge : LossOptions::Type::kSoftmaxRatio;
   if (triplets == "batch-all") o.step.loss.triplets = LossOptions::Triplets::kAllInBatch;
   if (optimizer == "adam") o.optimizer.type = OptimizerOptions::Type::kAdam;
+  parse_precision(flags.precision, &o.step.precision);
   if (threads > 0) omp_set_num_threads(static_cast<int>(threads));
   o.checkpoint_path = out;
   std::string why;
@@ -77,7 +79,9 @@ int run(Flags& flags) {
       {"training.loss", loss},           {"training.triplets", triplets},
       {"training.optimizer", optimizer}, {"training.lr", lr.str()},
       {"training.batch", std::to_string(o.batch_triplets)},
-      {"training.sgdr_period", std::to_string(o.optimizer.sgdr_period)}};
+      {"training.sgdr_period", std::to_string(o.optimizer.sgdr_period)},
+      // What runs, not what was asked for: bf16 is fp32 without AMX.
+      {"training.precision", to_string(Network::effective_precision(o.step.precision))}};
   ModelFile model = [&] {
     if (!resume) return make_training_model(o, NetworkArchitecture::Paper(o.projection.resolution));
     ModelFile m = load_model(out, NetworkArchitecture::Paper(o.projection.resolution));
@@ -102,7 +106,7 @@ int run(Flags& flags) {
   std::cerr << "training on " << scenes.size() << " scenes, " << dataset.num_labels()
             << " labels, from step " << model.training.iterations << " to " << o.iterations
             << ", " << o.batch_triplets << " triplets per step, " << omp_get_max_threads()
-            << " threads, kernels " << Network::kernel_isa() << "\n";
+            << " threads, kernels " << Network::kernel_isa(o.step.precision) << "\n";
 
   std::signal(SIGINT, on_sigint);
   cli::ProgressBar bar("train", static_cast<long>(o.iterations), flags.log_seconds);
@@ -171,6 +175,12 @@ int main(int argc, char** argv) {
   app.add_option("--seed", f.o.seed, "seed of initialisation, sampling and augmentation")
       ->check(cli::kNonNegative)
       ->type_name("S");
+  app.add_option("--precision", f.precision,
+                 "arithmetic of the network's passes: fp32, or bf16 products with fp32 sums on "
+                 "the CPU's AMX tiles (fp32 where the CPU has none); weights and optimiser stay "
+                 "fp32")
+      ->check(CLI::IsMember({"fp32", "bf16"}).description(""))
+      ->type_name("fp32|bf16");
   app.add_option("--threads", f.threads, "OpenMP threads (0: all cores)")
       ->check(cli::kNonNegative)
       ->type_name("N");

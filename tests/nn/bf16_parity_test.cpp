@@ -63,13 +63,9 @@ TEST(Bf16Parity, BundledModelKeepsItsNeighboursOnAnotherSeed) {
   fs::remove_all(dir);
   std::vector<int> all(dataset.scenes.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  ProjectionOptions po;
-  po.resolution = model.network.architecture().resolution;
-  const Projector projector(po);
-  const SplitEvaluation e32 =
-      evaluate_scenes(dataset, all, model.network, projector, Precision::kFp32);
-  const SplitEvaluation e16 =
-      evaluate_scenes(dataset, all, model.network, projector, Precision::kBf16);
+  const Projector projector(model.projection);
+  const SplitEvaluation e32 = evaluate_scenes(dataset, all, model, Precision::kFp32);
+  const SplitEvaluation e16 = evaluate_scenes(dataset, all, model, Precision::kBf16);
   ASSERT_EQ(e32.learned.scenes, 546);
   const std::vector<int> l32 = five_nearest_labels(e32.embeddings, e32.labels, dataset.num_labels());
   const std::vector<int> l16 = five_nearest_labels(e16.embeddings, e16.labels, dataset.num_labels());
@@ -99,18 +95,16 @@ TEST(Bf16Parity, BundledModelKeepsItsNeighboursOnAnotherSeed) {
     const Scene s = dataset.make_scene(static_cast<std::size_t>(3 * k));
     const Scene r = dataset.make_scene(static_cast<std::size_t>(3 * k + 1));
     const Projection ps = projector.project(s), pr = projector.project(r);
-    const Eigen::Map<const Eigen::VectorXf> is(ps.images().data(), static_cast<Eigen::Index>(ps.images().size()));
-    const Eigen::Map<const Eigen::VectorXf> ir(pr.images().data(), static_cast<Eigen::Index>(pr.images().size()));
     Eigen::VectorXd g[2];
     Eigen::MatrixXf dinput[2];
     for (int q = 0; q < 2; ++q) {
       const Precision precision = q == 0 ? Precision::kFp32 : Precision::kBf16;
       ForwardTape tape;
-      const Eigen::VectorXf es = model.network.embed(is, &tape, precision).col(0);
-      const Eigen::VectorXf er = model.network.embed(ir, precision).col(0);
+      const Eigen::VectorXf es = model.network.embed(ps, &tape, precision);
+      const Eigen::VectorXf er = model.network.embed(pr, nullptr, precision);
       const Eigen::VectorXf diff = es - er;
       dinput[q] = model.network.input_gradient(tape, diff / diff.norm());
-      const ProjectionGradient pg = projector.backward(s, ps, dinput[q].data());
+      const ProjectionGradient pg = projector.backward(s, ps, dinput[q].col(0));
       g[q].resize(14);
       for (int o = 0; o < 2; ++o) {
         g[q].segment<3>(7 * o) = pg.translation[o];
