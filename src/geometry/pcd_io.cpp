@@ -633,6 +633,12 @@ PlyInfo inspect_ply(const std::string& path) {
   std::uint64_t need = 0;
   PlyInfo info;
   for (const Element& e : elements) {
+    // An element without properties takes no bytes, so no file size bounds
+    // its count; PCL's reader loops over all of them (a 200-byte file with
+    // 10^16 such elements never finished; found by fuzz/fuzz_load_object_ply.cpp).
+    if (e.values == 0 && e.count > 0) {
+      throw FormatError(path, "PLY header: element '" + e.name + "' has no properties");
+    }
     const std::uint64_t per = ascii ? 2 * std::max<std::uint64_t>(e.values, 1) : e.fixed_bytes;
     if (per > 0 && e.count > (body + 1) / per) {
       throw FormatError(path, "truncated PLY: header promises " + std::to_string(e.count) + " " +
