@@ -601,6 +601,13 @@ PlyInfo inspect_ply(const std::string& path) {
         throw FormatError(path, "PLY header: element count " + quote(w[2]) + " is not an integer");
       }
       e.count = count;
+      // Two elements of one name (two "vertex" lists) corrupted assimp's
+      // heap (a bad free in ~Importer; found by fuzz/fuzz_load_object_ply.cpp).
+      for (const Element& other : elements) {
+        if (other.name == e.name) {
+          throw FormatError(path, "PLY header: element '" + e.name + "' is declared twice");
+        }
+      }
       elements.push_back(e);
     } else if (w[0] == "property" && !elements.empty()) {
       Element& e = elements.back();

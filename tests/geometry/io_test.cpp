@@ -333,7 +333,8 @@ TEST(FuzzFindings, CrashingInputsAreFormatErrors) {
   }
   for (const char* name : {"object_face_without_vertices.ply", "object_end_header_vertical_tab.ply",
                            "object_cloud_vertex_list.ply", "object_ascii_list_count_huge.ply",
-                           "object_ascii_nul_in_vertex.ply", "object_element_without_properties.ply"}) {
+                           "object_ascii_nul_in_vertex.ply", "object_element_without_properties.ply",
+                           "object_binary_vertex_element_twice.ply"}) {
     const std::string p = source_path(std::string("tests/fixtures/fuzz/") + name);
     ASSERT_TRUE(fs::is_regular_file(p)) << p;
     const auto t0 = std::chrono::steady_clock::now();
@@ -813,6 +814,9 @@ TEST_F(IoTest, BadPlyFiles) {
       {"no_end.ply", std::string(kTetraPlyHeader)},
       {"bad_format.ply", "ply\nformat zip 1.0\nelement vertex 1\nproperty float x\nend_header\n0\n"},
       {"not_ply.ply", "solid nothing\nendsolid\n"},
+      // Two vertex elements (assimp's heap was corrupted).
+      {"two_vertex_elements.ply", std::string(kTetraPlyHeader) + "element vertex 1\nproperty float x\n"
+                                  "end_header\n" + kTetraVertices + "0\n"},
       // No properties, so no body size bounds the count (PCL looped over all).
       {"no_properties.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\n"
                             "property float x\nproperty float y\nproperty float z\n"
