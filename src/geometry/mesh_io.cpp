@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <iomanip>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -163,6 +164,16 @@ Placement placement(const std::string& path, const Eigen::Vector3d& lo, const Ei
   return out;
 }
 
+// A point count for a message. The count can exceed every integer type (a
+// corrupt file's area over a small spacing); converting such a double to an
+// integer is undefined behaviour (found by UBSan in fuzz/fuzz_load_object_ply.cpp).
+std::string point_count_text(double count) {
+  if (count < 1e15) return std::to_string(static_cast<std::uint64_t>(count));
+  std::ostringstream s;
+  s << std::setprecision(3) << count;
+  return s.str();
+}
+
 std::size_t expected_samples(double area, double spacing) {
   return static_cast<std::size_t>(std::max(1.0, std::round(area / (spacing * spacing))));
 }
@@ -205,7 +216,7 @@ Eigen::Matrix3Xf sample_surface(const TriangleMesh& mesh, double spacing, std::u
   const double expected = total / (spacing * spacing);
   if (expected > static_cast<double>(max_points)) {
     throw OptionsError("sampling at spacing " + std::to_string(spacing) + " would give about " +
-                       std::to_string(static_cast<std::uint64_t>(expected)) +
+                       point_count_text(expected) +
                        " points, more than the limit of " + std::to_string(max_points) +
                        "; choose a larger spacing");
   }
@@ -383,7 +394,7 @@ ObjectCloud load_object(const std::string& path, const ObjectLoadOptions& option
       throw OptionsError(path + ": sampling its " + std::to_string(info.surface_area) +
                          " square units at spacing " + std::to_string(options.point_spacing) +
                          " would give about " +
-                         std::to_string(static_cast<std::uint64_t>(expected)) +
+                         point_count_text(expected) +
                          " points, more than max_points = " + std::to_string(options.max_points) +
                          "; choose a larger spacing or a smaller size");
     }

@@ -913,6 +913,22 @@ TEST_F(IoTest, PlyListCountsMustFitTheirTypeAndTheBody) {
   EXPECT_GT(load_object(ok).size(), 0);
 }
 
+// Found by UBSan in fuzz/fuzz_load_object_ply.cpp: a mesh with a vertex at
+// 10^23 has an area whose point count overflows every integer type, and the
+// message that refuses it converted that count to an integer (undefined
+// behaviour). The count is now printed as a floating-point number.
+TEST(FuzzFindings, HugeMeshAreaIsRefusedWithItsMagnitude) {
+  const std::string p = source_path("tests/fixtures/fuzz/object_huge_coordinate.ply");
+  ASSERT_TRUE(fs::is_regular_file(p)) << p;
+  try {
+    load_object(p);
+    FAIL() << "no exception";
+  } catch (const OptionsError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("e+"));
+    EXPECT_THAT(e.what(), HasSubstr("object_huge_coordinate.ply"));
+  }
+}
+
 std::string base64(const void* data, std::size_t n) {
   static const char* kDigits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   const auto* b = static_cast<const unsigned char*>(data);
