@@ -39,8 +39,12 @@ class HeightField {
 
  private:
   long long cell_of(float v) const { return static_cast<long long>(std::floor(v / cell_)); }
+  // Shifted as unsigned: shifting a negative cx left is undefined behaviour
+  // (UBSan, tests/imitation under scripts/test.sh --sanitize); the bits are
+  // the same as before on two's-complement machines.
   static long long key(long long cx, long long cy) {
-    return (cx << 32) ^ static_cast<long long>(static_cast<std::uint32_t>(cy));
+    return static_cast<long long>(static_cast<std::uint64_t>(cx) << 32) ^
+           static_cast<long long>(static_cast<std::uint32_t>(cy));
   }
   double cell_;
   std::unordered_map<long long, float> top_;
