@@ -97,7 +97,12 @@ void train_step(benchmark::State& state, Precision precision) {
   Network net = bench_network();
   const int triplets = static_cast<int>(state.range(0));
   const Eigen::MatrixXf scenes = random_scenes(3 * triplets);
+  // The loop repeats one batch: at the default rate (1e-3) the paper's
+  // loss then diverges within about eight steps in either precision (the
+  // weights become non-finite and set_parameters refuses them). A small
+  // rate keeps the weights finite; a step does the same work at any rate.
   spatialrel::OptimizerOptions oo;
+  oo.learning_rate = 1e-5;
   spatialrel::Optimizer opt(oo, net.parameter_count());
   spatialrel::TrainStepOptions to;
   to.precision = precision;

@@ -93,14 +93,18 @@ printf '%-36s %9s %9s %9s %9s %8s %8s %9s %9s\n' "" "fp32" "bf16 CL" "fp32" "bf1
   "bf16 GF/s" "share"
 # One task: PyTorch's key in its fp32 and bf16 output (its bf16 keys have
 # "_bf16" before the unit), our benchmark in fp32 and bf16.
+# A number with `digits` decimals, or "-" for a missing one (a task that
+# failed leaves its columns empty instead of ending the table).
+num() { python3 -c "import sys; print('%.*f' % (int(sys.argv[2]), float(sys.argv[1])))" "$1" "$2" 2>/dev/null || echo -; }
 row_pair() {
   local label="$1" key32="$2" key16="$3" ours32="$4" ours16="$5" gf share
   gf="$(ours "$ours16" GFLOP/s)"
   share="$(python3 -c "import sys; g, p = sys.argv[1:]; print('%.1f %%' % (100 * float(g) / float(p)))" \
            "$gf" "$peak" 2>/dev/null || echo -)"
-  printf '%-36s %9s %9s %9.2f %9.2f %8.0f %8.0f %9.0f %9s\n' "$label" "$(torch_value "$key32" fp32)" \
-    "$(torch_value "$key16" bf16)" "$(ours "$ours32" ms)" "$(ours "$ours16" ms)" \
-    "$(ours "$ours32" peak_rss_MiB)" "$(ours "$ours16" peak_rss_MiB)" "$gf" "$share"
+  printf '%-36s %9s %9s %9s %9s %8s %8s %9s %9s\n' "$label" "$(torch_value "$key32" fp32)" \
+    "$(torch_value "$key16" bf16)" "$(num "$(ours "$ours32" ms)" 2)" "$(num "$(ours "$ours16" ms)" 2)" \
+    "$(num "$(ours "$ours32" peak_rss_MiB)" 0)" "$(num "$(ours "$ours16" peak_rss_MiB)" 0)" \
+    "$(num "$gf" 0)" "$share"
 }
 row_pair "forward, batch 1 (ms/scene)" forward_b1_ms_per_scene forward_b1_bf16_ms_per_scene \
   forward/fp32/1/ forward/bf16/1/

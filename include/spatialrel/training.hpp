@@ -44,6 +44,8 @@ struct TrainingOptions {
   int batch_triplets = 100;
   ProjectionOptions projection;
   OptimizerOptions optimizer;
+  // The loss, the moving-mean momentum and step.precision, the arithmetic
+  // of the network's passes (fp32 or bf16 on AMX, see network.hpp).
   TrainStepOptions step;
   AugmentationOptions augmentation;
   // Every random choice of step k derives from (seed, k) alone, so a run

@@ -158,7 +158,7 @@ TEST(nn_Network, FloatMatchesDoubleOnThePaperNetwork) {
   engine.set_parameters(net.parameters().cast<double>());
   const Eigen::MatrixXf scenes = random_scenes<Eigen::MatrixXf>(net.architecture(), 1, 11);
   ForwardTape tape;
-  const Eigen::MatrixXf e = net.embed(scenes, &tape);
+  const Eigen::MatrixXf e = net.embed(scenes, &tape, Precision::kFp32);  // the fp32 kernels
   nn::Engine<double>::Tape dtape;
   const Eigen::MatrixXd ed = engine.forward(scenes.cast<double>(), &dtape, nullptr);
   ASSERT_EQ(e.rows(), 64);
