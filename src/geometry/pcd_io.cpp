@@ -616,6 +616,13 @@ PlyInfo inspect_ply(const std::string& path) {
         if (cs == 0 || ply_type_size(w[3]) == 0) {
           throw FormatError(path, "PLY header: unknown list type in " + quote(lines[i]));
         }
+        // A list's size is a count: a floating-point size type made assimp
+        // read float bits as a count and allocate 32 GB (found by
+        // fuzz/fuzz_load_object_ply.cpp).
+        if (w[2] == "float" || w[2] == "float32" || w[2] == "double" || w[2] == "float64") {
+          throw FormatError(path, "PLY header: the size of a list must be an integer type in " +
+                                      quote(lines[i]));
+        }
         e.fixed_bytes += cs;
         e.values += 1;
         e.lists = true;

@@ -334,7 +334,7 @@ TEST(FuzzFindings, CrashingInputsAreFormatErrors) {
   for (const char* name : {"object_face_without_vertices.ply", "object_end_header_vertical_tab.ply",
                            "object_cloud_vertex_list.ply", "object_ascii_list_count_huge.ply",
                            "object_ascii_nul_in_vertex.ply", "object_element_without_properties.ply",
-                           "object_binary_vertex_element_twice.ply"}) {
+                           "object_binary_vertex_element_twice.ply", "object_binary_float_list_size.ply"}) {
     const std::string p = source_path(std::string("tests/fixtures/fuzz/") + name);
     ASSERT_TRUE(fs::is_regular_file(p)) << p;
     const auto t0 = std::chrono::steady_clock::now();
