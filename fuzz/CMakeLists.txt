@@ -26,6 +26,7 @@ add_library(spatialrel_readers STATIC
   # AVX units): the targets never run the network.
   ${PROJECT_SOURCE_DIR}/src/nn/architecture.cpp
   ${PROJECT_SOURCE_DIR}/src/nn/engine.cpp
+  ${PROJECT_SOURCE_DIR}/src/nn/engine_bf16.cpp
   ${PROJECT_SOURCE_DIR}/src/nn/kernels_dispatch.cpp
   ${PROJECT_SOURCE_DIR}/src/nn/kernels_generic.cpp
   ${PROJECT_SOURCE_DIR}/src/nn/layers.cpp
