@@ -36,7 +36,7 @@ namespace spatialrel {
 //    runs as kFp32 (Network::effective_precision says which).
 enum class Precision { kFp32, kBf16 };
 // The library's default: see README, "The network G_W".
-inline constexpr Precision kDefaultPrecision = Precision::kFp32;
+inline constexpr Precision kDefaultPrecision = Precision::kBf16;
 // "fp32" / "bf16".
 const char* to_string(Precision precision);
 // Parses "fp32" or "bf16"; false (and *precision unchanged) otherwise.
