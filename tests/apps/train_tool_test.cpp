@@ -160,6 +160,10 @@ TEST_F(TrainTool, KillNineAtRandomMomentsLosesAtMostOneIntervalAndResumesBitIden
     }
     // A progress line per step, so that the log says which step was done.
     args.insert(args.end(), {"--log-seconds", "0"});
+    // fp32 steps: the kill moments are drawn over the whole run, and with
+    // the faster bf16 steps (the default on AMX machines) the run at 32 px is
+    // mostly start-up, so too few kills fall between checkpoints.
+    args.insert(args.end(), {"--precision", "fp32"});
     return args;
   };
   const std::string reference_path = (dir_ / "uninterrupted.srm").string();
