@@ -585,6 +585,10 @@ PlyInfo inspect_ply(const std::string& path) {
     std::uint64_t values = 0;       // minimum number of ASCII values per element
     bool lists = false;
     std::vector<std::uint64_t> list_count_sizes;  // per property: 0 scalar, else the count's bytes
+    // Per property, for the binary walk: the scalar's (or the list items')
+    // bytes, and whether the list's count is a signed type.
+    std::vector<std::uint64_t> value_sizes;
+    std::vector<bool> signed_counts;
   };
   std::vector<Element> elements;
   std::string format;
@@ -627,10 +631,15 @@ PlyInfo inspect_ply(const std::string& path) {
         e.values += 1;
         e.lists = true;
         e.list_count_sizes.push_back(cs);
+        e.value_sizes.push_back(ply_type_size(w[3]));
+        e.signed_counts.push_back(w[2] == "char" || w[2] == "int8" || w[2] == "short" ||
+                                  w[2] == "int16" || w[2] == "int" || w[2] == "int32");
       } else if (w.size() == 3 && ply_type_size(w[1]) != 0) {
         e.fixed_bytes += ply_type_size(w[1]);
         e.values += 1;
         e.list_count_sizes.push_back(0);
+        e.value_sizes.push_back(ply_type_size(w[1]));
+        e.signed_counts.push_back(false);
       } else {
         throw FormatError(path, "PLY header: cannot parse " + quote(lines[i]));
       }
@@ -711,6 +720,57 @@ PlyInfo inspect_ply(const std::string& path) {
           }
         }
         if (words >> word) throw FormatError(path, "PLY: " + where + " has more values than announced");
+      }
+    }
+  }
+  // The same for a binary body: a list count is read from the file, and a
+  // count of 10^9 in a 400-byte file made assimp's reader allocate for it
+  // (found by fuzz/fuzz_load_object_ply.cpp). The body is walked element by
+  // element; every list must fit in the bytes that remain, and a signed
+  // count must not be negative. The walk is linear in the body's size.
+  if (!ascii && std::any_of(elements.begin(), elements.end(), [](const Element& e) { return e.lists; })) {
+    const bool big_endian = format == "binary_big_endian";
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(body_offset));
+    std::uint64_t left = body;
+    unsigned char bytes[8];
+    const auto skip = [&](std::uint64_t n, const std::string& where) {
+      if (n > left) throw FormatError(path, "truncated PLY: the body ends inside " + where);
+      in.seekg(static_cast<std::streamoff>(n), std::ios::cur);
+      left -= n;
+    };
+    for (const Element& e : elements) {
+      if (!e.lists) {  // fixed size: checked above
+        skip(e.count * e.fixed_bytes, "the " + e.name + " elements");
+        continue;
+      }
+      for (std::uint64_t k = 0; k < e.count; ++k) {
+        for (std::size_t p = 0; p < e.list_count_sizes.size(); ++p) {
+          const std::uint64_t cs = e.list_count_sizes[p];
+          if (cs == 0) {
+            skip(e.value_sizes[p], e.name + " element " + std::to_string(k));
+            continue;
+          }
+          const std::string where = "the list of " + e.name + " element " + std::to_string(k);
+          if (cs > left || !in.read(reinterpret_cast<char*>(bytes), static_cast<std::streamsize>(cs))) {
+            throw FormatError(path, "truncated PLY: the body ends inside " + where);
+          }
+          left -= cs;
+          std::uint64_t n = 0;
+          for (std::uint64_t b = 0; b < cs; ++b) {
+            const unsigned char byte = bytes[big_endian ? b : cs - 1 - b];
+            n = (n << 8) | byte;
+          }
+          if (e.signed_counts[p] && (n >> (8 * cs - 1)) != 0) {
+            throw FormatError(path, "PLY: " + where + " has a negative size");
+          }
+          if (e.value_sizes[p] != 0 && n > left / e.value_sizes[p]) {
+            throw FormatError(path, "PLY: " + where + " announces " + std::to_string(n) +
+                                        " values, more than the " + std::to_string(left) +
+                                        " bytes left in the file hold");
+          }
+          skip(n * e.value_sizes[p], where);
+        }
       }
     }
   }

@@ -800,6 +800,61 @@ TEST_F(IoTest, PlyWithFacesIsAMeshWithoutFacesACloud) {
   EXPECT_EQ(b.points.col(2), Eigen::Vector3f(0, 0, 0.125f));
 }
 
+// A binary PLY mesh: the header checks walk its face lists (count, then
+// that many indices) in either byte order.
+std::string binary_tetra(bool big_endian, std::uint8_t first_count = 3, std::int32_t second_count = 3) {
+  std::string bytes = std::string("ply\nformat ") + (big_endian ? "binary_big_endian" : "binary_little_endian") +
+                      " 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                      "element face 4\nproperty list uchar int vertex_indices\n"
+                      "element edge 1\nproperty list int uchar ends\nend_header\n";
+  const auto put = [&](const void* v, std::size_t n) {
+    const char* c = static_cast<const char*>(v);
+    for (std::size_t i = 0; i < n; ++i) bytes.push_back(c[big_endian ? n - 1 - i : i]);
+  };
+  const float xyz[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  for (float f : xyz) put(&f, 4);
+  const std::int32_t faces[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  for (int f = 0; f < 4; ++f) {
+    const std::uint8_t n = f == 0 ? first_count : 3;
+    put(&n, 1);
+    for (std::int32_t i : faces[f]) put(&i, 4);
+  }
+  put(&second_count, 4);
+  for (int i = 0; i < 3; ++i) bytes.push_back(static_cast<char>(i));
+  return bytes;
+}
+
+TEST_F(IoTest, BinaryPlyMeshesInBothByteOrders) {
+  ObjectLoadOptions o;
+  o.point_spacing = 0.01;
+  for (bool big : {false, true}) {
+    SCOPED_TRACE(big ? "big endian" : "little endian");
+    ObjectLoadSummary s;
+    const ObjectCloud tetra = load_object(write("bin_tetra.ply", binary_tetra(big)), o, &s);
+    EXPECT_EQ(s.format, "mesh:ply");
+    EXPECT_EQ(s.source_faces, 4u);
+    EXPECT_NEAR(s.surface_area, 1.5 + std::sqrt(3.0) / 2.0, 1e-6);
+    EXPECT_GT(tetra.size(), 100);
+  }
+}
+
+TEST_F(IoTest, BinaryPlyListsLongerThanTheFileAreRefused) {
+  for (bool big : {false, true}) {
+    SCOPED_TRACE(big ? "big endian" : "little endian");
+    // A face announcing 200 indices, and an edge announcing 10^9 (or a
+    // negative number of) values: the file holds far fewer bytes.
+    for (const auto& [bytes, what] :
+         {std::pair{binary_tetra(big, 200), std::string("face element 0")},
+          std::pair{binary_tetra(big, 3, 1000000000), std::string("edge element 0")},
+          std::pair{binary_tetra(big, 3, -5), std::string("negative size")}}) {
+      const std::string p = write("bad_list.ply", bytes);
+      const auto t0 = std::chrono::steady_clock::now();
+      EXPECT_THAT(expect_error<FormatError>([&] { load_object(p); }, p), HasSubstr(what));
+      EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+    }
+  }
+}
+
 TEST_F(IoTest, BadPlyFiles) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"huge_cloud.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n"
