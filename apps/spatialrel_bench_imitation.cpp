@@ -208,6 +208,7 @@ int main(int argc, char** argv) {
   // best start; adam: the paper's loop from the test scene as given.
   std::string solvers = "default,ceres,adam";
   std::string method = "lbfgs";
+  std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
                  "generated dataset for the known objects (default: generated with seed 1 into a "
@@ -228,6 +229,9 @@ int main(int argc, char** argv) {
   app.add_option("--limit", limit, "at most this many combinations per object set (0: all)")->check(cli::kNonNegative);
   app.add_option("--seed", seed, "seed of the pair sampling")->check(cli::kNonNegative);
   app.add_option("--csv", out_csv, "write every imitation's outcome to this CSV file");
+  app.add_option("--precision", precision, "arithmetic of the network: fp32, or bf16 on AMX tiles")
+      ->check(CLI::IsMember({"fp32", "bf16"}).description(""))
+      ->type_name("fp32|bf16");
   return cli::run(app, argc, argv, [&] {
     // -------------------------------------------------------------- inputs
     if (model_path.empty()) model_path = SPATIALREL_DEFAULT_MODEL;
@@ -330,6 +334,7 @@ int main(int argc, char** argv) {
         const std::size_t c = job / solver_names.size(), s = job % solver_names.size();
         try {
           ImitationOptions o;
+          parse_precision(precision, &o.precision);  // checked by the parser
           o.threads = 1;
           o.solver = solver_names[s] == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
           if (solver_names[s] == "ceres") o.max_iterations = 10;

@@ -90,6 +90,7 @@ struct Flags {
   std::string solver = "ceres";
   std::string ceres_method = "lbfgs";
   std::string kernel = "5";
+  std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
   bool pin_object0 = false;
   bool yaw_only = false;
   bool no_settle = false;
@@ -135,6 +136,11 @@ void declare(spatialrel::cli::App& app, Flags& f) {
   app.add_option("--kernel", f.kernel, "image-axis kernel: 3, 5, 7, ... or sobel")->type_name("K");
   app.add_flag("--constant-normalization", f.constant_normalization,
                "scene scale and centre constant in the gradient");
+  app.add_option("--precision", f.precision,
+                 "arithmetic of the network: fp32, or bf16 on the CPU's AMX tiles (fp32 where "
+                 "the CPU has none)")
+      ->check(CLI::IsMember({"fp32", "bf16"}).description(""))
+      ->type_name("fp32|bf16");
   app.add_option("--threads", f.options.threads, "threads, 0: the OpenMP default")
       ->type_name("N")
       ->check(kNonNegative);
@@ -153,6 +159,7 @@ spatialrel::ImitationOptions imitation_options(const Flags& f) {
                    : f.ceres_method == "ncg"    ? ImitationOptions::CeresMethod::kConjugateGradientArmijo
                                                 : ImitationOptions::CeresMethod::kLbfgsWolfe;
   o.search_arrangements = !f.no_arrangements;
+  spatialrel::parse_precision(f.precision, &o.precision);  // checked by the parser
   if (f.kernel == "sobel") {
     o.gradient_kernel = GradientKernel::kSobel;
     o.gradient_kernel_size = 3;
@@ -387,6 +394,7 @@ Json summary_json(const Flags& f, const std::string& model_path,
                   {"gain", o.image_axis_gain},
                   {"kernel", f.kernel},
                   {"differentiate_normalization", o.differentiate_normalization},
+                  {"precision", f.precision},
                   {"threads", o.threads},
                   {"seed", o.seed}};
   return j;

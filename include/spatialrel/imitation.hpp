@@ -124,6 +124,10 @@ struct ImitationOptions {
   // straight down onto the table or onto it, whichever it meets first.
   bool settle = true;
 
+  // The network's arithmetic (network.hpp): bf16 on AMX where the CPU has
+  // it (fp32 elsewhere). On the imitation benchmark the two precisions give
+  // the same success rate within the figures in the README ("Precision").
+  Precision precision = kDefaultPrecision;
   // OpenMP threads of the network and the projection (0: the OpenMP default).
   int threads = 0;
   std::uint64_t seed = 1;
@@ -193,7 +197,8 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
 
 // The normalised distance d(reference, scene) under `model` with its own
 // projection (what imitate() minimises).
-double metric_distance(const ModelFile& model, const Scene& reference, const Scene& scene);
+double metric_distance(const ModelFile& model, const Scene& reference, const Scene& scene,
+                       Precision precision = kDefaultPrecision);
 
 // The rigid motion taking an object from pose `from` to pose `to`, in the
 // world frame (see ImitationSummary::motions).

@@ -445,10 +445,11 @@ Pose motion_between(const Pose& from, const Pose& to) {
   return m;
 }
 
-double metric_distance(const ModelFile& model, const Scene& reference, const Scene& scene) {
+double metric_distance(const ModelFile& model, const Scene& reference, const Scene& scene,
+                       Precision precision) {
   const Projector projector = imitation_projector(model, ImitationOptions());
-  const Eigen::VectorXf a = model.network.embed(projector.project(reference));
-  const Eigen::VectorXf b = model.network.embed(projector.project(scene));
+  const Eigen::VectorXf a = model.network.embed(projector.project(reference), nullptr, precision);
+  const Eigen::VectorXf b = model.network.embed(projector.project(scene), nullptr, precision);
   return (a - b).cast<double>().norm() / model.network.distance_mean();
 }
 
@@ -462,7 +463,9 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   const ThreadScope threads(options.threads);
   const Projector projector = imitation_projector(model, options);
 
-  MetricCost cost(model.network, projector, model.network.embed(projector.project(reference)), test);
+  MetricCost cost(model.network, projector,
+                  model.network.embed(projector.project(reference), nullptr, options.precision), test,
+                  options.precision);
   const int H = projector.resolution();
   const double span = largest_span(test);
   const double unit = span / (H - 2);  // one pixel of the test scene at the start

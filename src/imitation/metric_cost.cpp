@@ -5,17 +5,18 @@
 namespace spatialrel::imitation {
 
 MetricCost::MetricCost(const Network& network, const Projector& projector,
-                       Eigen::VectorXf reference, const Scene& scene)
+                       Eigen::VectorXf reference, const Scene& scene, Precision precision)
     : network_(network),
       projector_(projector),
       reference_(std::move(reference)),
       inverse_mean_(1.0 / network.distance_mean()),
-      scene_(scene) {}
+      scene_(scene),
+      precision_(precision) {}
 
 double MetricCost::evaluate(const std::array<Pose, 2>& poses, PoseGradient* gradient) {
   scene_.poses = poses;
   const Projection projection = projector_.project(scene_);
-  const Eigen::VectorXf embedding = network_.embed(projection, gradient ? &tape_ : nullptr);
+  const Eigen::VectorXf embedding = network_.embed(projection, gradient ? &tape_ : nullptr, precision_);
   ++costs_;
   const Eigen::VectorXf diff = embedding - reference_;
   const double norm = diff.cast<double>().norm();
@@ -39,7 +40,7 @@ std::vector<double> MetricCost::evaluate_batch(const std::vector<std::array<Pose
   Eigen::MatrixXf images(static_cast<Eigen::Index>(projector_.image_size()),
                          static_cast<Eigen::Index>(poses.size()));
   projector_.project_batch(scenes, images.data());
-  const Eigen::MatrixXf embeddings = network_.embed(images);
+  const Eigen::MatrixXf embeddings = network_.embed(images, precision_);
   costs_ += static_cast<int>(poses.size());
   std::vector<double> out(poses.size());
   for (std::size_t k = 0; k < poses.size(); ++k) {

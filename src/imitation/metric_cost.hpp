@@ -26,7 +26,7 @@ struct PoseGradient {
 class MetricCost {
  public:
   MetricCost(const Network& network, const Projector& projector, Eigen::VectorXf reference,
-             const Scene& scene);
+             const Scene& scene, Precision precision = kDefaultPrecision);
 
   // The distance with the test objects at `poses`; fills `gradient` when it
   // is not null (then the backward pass runs too).
@@ -44,6 +44,7 @@ class MetricCost {
   Eigen::VectorXf reference_;
   double inverse_mean_;
   Scene scene_;
+  Precision precision_;
   ForwardTape tape_;
   int costs_ = 0;
   int gradients_ = 0;

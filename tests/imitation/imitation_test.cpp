@@ -174,6 +174,32 @@ TEST(Imitation, PutsTheCanIntoTheBowlLikeTheReference) {
   }
 }
 
+// ImitationOptions::precision reaches the network: an fp32 imitation's
+// distances are fp32 distances, and bf16 ones differ from them by its
+// rounding only (or not at all where the CPU has no AMX and bf16 runs fp32).
+TEST(Imitation, PrecisionOptionReachesTheNetwork) {
+  const ModelFile& model = bundled_model();
+  const Scene reference = bundled_pair("bowl", "can", {0.01, 0, 0.006});
+  const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
+  const double fp32 = metric_distance(model, reference, test, Precision::kFp32);
+  const double bf16 = metric_distance(model, reference, test, Precision::kBf16);
+  if (Network::effective_precision(Precision::kBf16) == Precision::kBf16) {
+    EXPECT_NE(fp32, bf16);
+  } else {
+    EXPECT_EQ(fp32, bf16);
+  }
+  EXPECT_NEAR(bf16, fp32, 0.05 * fp32);
+  for (Precision p : {Precision::kFp32, Precision::kBf16}) {
+    SCOPED_TRACE(to_string(p));
+    ImitationOptions o;
+    o.precision = p;
+    o.search_arrangements = false;  // one start: the given scene, settled
+    const ImitationSummary s = imitate(model, reference, test, o);
+    EXPECT_DOUBLE_EQ(s.initial_distance, metric_distance(model, reference, test, p));
+    EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, p), 1e-6);
+  }
+}
+
 TEST(Imitation, RespectsTheFreedoms) {
   const ModelFile& model = bundled_model();
   ImitationOptions o;
