@@ -3,6 +3,24 @@
 find_package(CLI11 2.1 CONFIG REQUIRED)
 add_library(spatialrel_cli STATIC cli.cpp)
 target_link_libraries(spatialrel_cli PUBLIC spatialrel CLI11::CLI11 PRIVATE spatialrel_build_flags)
+# The bundled model, relative to the tools: installed, it is
+# <prefix>/share/spatialrel/models/default.srm beside <prefix>/bin (top
+# CMakeLists.txt); the build copies it to the same place relative to the
+# build's tools. Only this relative path is compiled in, no path of the
+# machine that built the tools (cli::bundled_model_path).
+include(GNUInstallDirs)
+file(RELATIVE_PATH spatialrel_bundled_model ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/spatialrel/models/default.srm)
+target_compile_definitions(spatialrel_cli PUBLIC
+  SPATIALREL_BUNDLED_MODEL="${spatialrel_bundled_model}")
+get_filename_component(spatialrel_build_model
+  ${CMAKE_CURRENT_BINARY_DIR}/${spatialrel_bundled_model} ABSOLUTE)
+add_custom_command(OUTPUT ${spatialrel_build_model}
+  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/data/models/default.srm
+          ${spatialrel_build_model}
+  DEPENDS ${PROJECT_SOURCE_DIR}/data/models/default.srm
+  COMMENT "Copying the bundled model to where the build's tools look for it")
+add_custom_target(spatialrel_bundled_model DEPENDS ${spatialrel_build_model})
 
 function(spatialrel_add_app name)
   add_executable(${name} ${name}.cpp)
@@ -18,11 +36,10 @@ spatialrel_add_app(spatialrel_train)
 target_link_libraries(spatialrel_train PRIVATE OpenMP::OpenMP_CXX)
 spatialrel_add_app(spatialrel_eval)
 
-# The imitation benchmark (a separate command, not a test). It defaults to
-# the bundled model of this source tree.
+# The imitation benchmark (a separate command, not a test); it defaults to
+# the bundled model, as spatialrel_imitate does.
 spatialrel_add_app(spatialrel_bench_imitation)
-target_compile_definitions(spatialrel_bench_imitation PRIVATE
-  SPATIALREL_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/data/models/default.srm")
+add_dependencies(spatialrel_bench_imitation spatialrel_bundled_model)
 
 # spatialrel_imitate parses its flags with CLI11 and writes JSON with
 # nlohmann-json (both header-only).
@@ -30,21 +47,4 @@ find_package(CLI11 2.1 CONFIG REQUIRED)
 find_package(nlohmann_json 3.2 CONFIG REQUIRED)
 spatialrel_add_app(spatialrel_imitate)
 target_link_libraries(spatialrel_imitate PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
-# The bundled model, relative to the tool: installed, it is
-# <prefix>/share/spatialrel/models/default.srm beside <prefix>/bin (top
-# CMakeLists.txt); the build copies it to the same place relative to the
-# build's tools. Only this relative path is compiled in, no path of the
-# machine that built the tool.
-file(RELATIVE_PATH spatialrel_bundled_model ${CMAKE_INSTALL_FULL_BINDIR}
-     ${CMAKE_INSTALL_FULL_DATADIR}/spatialrel/models/default.srm)
-target_compile_definitions(spatialrel_imitate PRIVATE
-  SPATIALREL_BUNDLED_MODEL="${spatialrel_bundled_model}")
-get_filename_component(spatialrel_build_model
-  ${CMAKE_CURRENT_BINARY_DIR}/${spatialrel_bundled_model} ABSOLUTE)
-add_custom_command(OUTPUT ${spatialrel_build_model}
-  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/data/models/default.srm
-          ${spatialrel_build_model}
-  DEPENDS ${PROJECT_SOURCE_DIR}/data/models/default.srm
-  COMMENT "Copying the bundled model to where the build's spatialrel_imitate looks for it")
-add_custom_target(spatialrel_bundled_model DEPENDS ${spatialrel_build_model})
 add_dependencies(spatialrel_imitate spatialrel_bundled_model)

@@ -3,11 +3,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iomanip>
 
 #include <unistd.h>
 #include <iostream>
 #include <sstream>
+#include <system_error>
 
 #include "spatialrel/error.hpp"
 
@@ -138,6 +140,26 @@ int run(App& app, int argc, char** argv, const std::function<int()>& body) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
+}
+
+// The bundled model lies at SPATIALREL_BUNDLED_MODEL relative to this
+// program's folder: <prefix>/share/spatialrel/models/default.srm beside
+// <prefix>/bin after installation, and the build copies it to the same place
+// relative to the build's tools (apps/CMakeLists.txt), so no path of the
+// machine that built the tool is compiled into it.
+std::string bundled_model_path() {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) {
+    throw spatialrel::IoError("/proc/self/exe", "cannot locate this program to find the bundled "
+                                                "model (" + ec.message() + "); pass --model FILE");
+  }
+  const std::filesystem::path model = (self.parent_path() / SPATIALREL_BUNDLED_MODEL).lexically_normal();
+  if (!std::filesystem::exists(model, ec)) {
+    throw spatialrel::IoError(model.string(), "the bundled model is not installed beside this "
+                                              "program; pass --model FILE");
+  }
+  return model.string();
 }
 
 }  // namespace spatialrel::cli

@@ -71,4 +71,10 @@ class ProgressBar {
 // "1h02m", "3m05s", "12s".
 std::string format_duration(double seconds);
 
+// The bundled model (data/models/default.srm) where the tools find it:
+// <prefix>/share/spatialrel/models/default.srm beside <prefix>/bin after
+// installation, the same place relative to the build's tools in a build.
+// Throws IoError, with a pointer to --model, when it is not there.
+std::string bundled_model_path();
+
 }  // namespace spatialrel::cli

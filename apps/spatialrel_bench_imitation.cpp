@@ -234,7 +234,7 @@ int main(int argc, char** argv) {
       ->type_name("fp32|bf16");
   return cli::run(app, argc, argv, [&] {
     // -------------------------------------------------------------- inputs
-    if (model_path.empty()) model_path = SPATIALREL_DEFAULT_MODEL;
+    if (model_path.empty()) model_path = cli::bundled_model_path();
     const ModelFile model = load_model(model_path);
     fs::path temp;
     if (dataset_dir.empty()) {

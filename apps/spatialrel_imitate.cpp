@@ -189,26 +189,6 @@ spatialrel::ImitationOptions imitation_options(const Flags& f) {
 
 // --------------------------------------------------------------- the model
 
-// The bundled model lies at SPATIALREL_BUNDLED_MODEL relative to this
-// program's folder: <prefix>/share/spatialrel/models/default.srm beside
-// <prefix>/bin after installation, and the build copies it to the same place
-// relative to the build's tools (apps/CMakeLists.txt), so no path of the
-// machine that built the tool is compiled into it.
-std::string bundled_model_path() {
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) {
-    throw spatialrel::IoError("/proc/self/exe", "cannot locate this program to find the bundled "
-                                                "model (" + ec.message() + "); pass --model FILE");
-  }
-  const fs::path model = (self.parent_path() / SPATIALREL_BUNDLED_MODEL).lexically_normal();
-  if (!fs::exists(model, ec)) {
-    throw spatialrel::IoError(model.string(), "the bundled model is not installed beside this "
-                                              "program; pass --model FILE");
-  }
-  return model.string();
-}
-
 // What imitate() needs of a model beyond a valid file, checked here so that
 // the message names the file.
 void check_model_fits(const std::string& path, const spatialrel::ModelFile& model) {
@@ -481,7 +461,7 @@ int imitate_tool(const Flags& f) {
   ImitationOptions options = imitation_options(f);
   check_output_folder(f.output);
 
-  const std::string model_path = f.model.empty() ? bundled_model_path() : f.model;
+  const std::string model_path = f.model.empty() ? spatialrel::cli::bundled_model_path() : f.model;
   const ModelFile model = load_model(model_path);
   check_model_fits(model_path, model);
   const Scene reference = load_scene(f.reference);
