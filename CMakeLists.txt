@@ -27,6 +27,10 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(assimp 5.2 REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
+# Bullet (the feasibility simulation): Debian's pkg-config file `bullet` is
+# the single-precision build.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 
 # Flags shared by every target of this project (not exported).
 add_library(spatialrel_build_flags INTERFACE)

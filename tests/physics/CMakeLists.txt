@@ -1,0 +1,1 @@
+spatialrel_add_test(feasibility_test feasibility_test.cpp)

@@ -1,0 +1,230 @@
+// assess_feasibility on hand-built scenes (issue 12): every object is a
+// sampled mesh in its own frame, placed by its pose, as the imitator's
+// objects are.
+#include <gtest/gtest.h>
+
+#include "relation/scenes.hpp"
+#include "spatialrel/error.hpp"
+#include "spatialrel/feasibility.hpp"
+#include "synth/catalog.hpp"
+
+namespace spatialrel {
+namespace {
+
+using testing::about_x;
+using testing::about_y;
+using testing::bundled;
+
+const Eigen::Matrix3d kI = Eigen::Matrix3d::Identity();
+const TriangleMesh kBlock = synth::make_box({0.2, 0.2, 0.1});
+const TriangleMesh kCube = synth::make_box({0.08, 0.08, 0.08});
+
+// `mesh` sampled at `spacing` in its own frame; its pose turns it by `r`
+// and puts its lowest point at z = bottom and its bounding-box centre at xy.
+ObjectCloud object(const TriangleMesh& mesh, double spacing, const std::string& name = "object") {
+  ObjectCloud o;
+  o.name = name;
+  o.points = sample_surface(mesh, spacing, 1);
+  return o;
+}
+Pose pose(const ObjectCloud& o, const Eigen::Vector2d& xy, double bottom, const Eigen::Matrix3d& r = kI) {
+  const Eigen::Matrix3Xd rotated = r * o.points.cast<double>();
+  const Eigen::Vector3d lo = rotated.rowwise().minCoeff(), hi = rotated.rowwise().maxCoeff();
+  Pose p;
+  const Eigen::Quaterniond q(r);
+  p.rotation << q.w(), q.x(), q.y(), q.z();
+  p.translation = Eigen::Vector3d(xy.x() - 0.5 * (lo.x() + hi.x()), xy.y() - 0.5 * (lo.y() + hi.y()), bottom - lo.z());
+  return p;
+}
+Scene scene(const ObjectCloud& a, const Pose& pa, const ObjectCloud& b, const Pose& pb) {
+  Scene s;
+  s.objects = {a, b};
+  s.poses = {pa, pb};
+  return s;
+}
+
+bool mentions(const FeasibilityReport& r, const std::string& what) {
+  return r.BriefReport().find(what) != std::string::npos;
+}
+
+TEST(Feasibility, StableStackStaysPut) {
+  const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
+  const FeasibilityReport r =
+      assess_feasibility(scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.03, -0.02}, 0.1005)));
+  EXPECT_TRUE(r.feasible) << r.FullReport();
+  EXPECT_TRUE(r.simulated);
+  EXPECT_EQ(r.BriefReport(), "feasible");
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_GT(r.shape_boxes[i], 10);
+    // The cube starts 0.5 mm above the block and drops onto it.
+    EXPECT_LT(r.displacement[i], 0.001) << r.FullReport();
+    EXPECT_LT(r.rotation_deg[i], 0.5) << r.FullReport();
+  }
+  EXPECT_GT(r.stack_com_margin, 0.05);
+}
+
+TEST(Feasibility, InterpenetratingBoxes) {
+  const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
+  // The cube 4 mm into the block's side: the oracle's plausibility allows
+  // 5 mm, feasibility 2 mm.
+  const Scene s = scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.1 + 0.04 - 0.004, 0}, 0));
+  const FeasibilityReport r = assess_feasibility(s);
+  EXPECT_TRUE(r.interpenetrating) << r.FullReport();
+  EXPECT_FALSE(r.feasible);
+  EXPECT_TRUE(mentions(r, "interpenetrating")) << r.BriefReport();
+  EXPECT_FALSE(r.unsupported[0] || r.unsupported[1] || r.unstable[0] || r.unstable[1]) << r.FullReport();
+  EXPECT_TRUE(assess_plausibility(s).plausible);
+  // 1 cm apart: feasible.
+  const FeasibilityReport apart =
+      assess_feasibility(scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.1 + 0.04 + 0.01, 0}, 0)));
+  EXPECT_TRUE(apart.feasible) << apart.FullReport();
+}
+
+TEST(Feasibility, FloatingCubeFallsInTheSimulation) {
+  const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
+  const FeasibilityReport r =
+      assess_feasibility(scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.2, 0}, 0.03)));
+  EXPECT_FALSE(r.feasible);
+  EXPECT_TRUE(r.unsupported[1]) << r.FullReport();
+  EXPECT_FALSE(r.unsupported[0]);
+  EXPECT_TRUE(r.moved[1]);
+  EXPECT_NEAR(r.displacement[1], 0.03, 0.005) << r.FullReport();
+  EXPECT_FALSE(r.moved[0]);
+  EXPECT_TRUE(mentions(r, "object 1 floating")) << r.BriefReport();
+  EXPECT_TRUE(mentions(r, "object 1 moved")) << r.BriefReport();
+}
+
+TEST(Feasibility, GivenTable) {
+  const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
+  const Scene stack = scene(block, pose(block, {0, 0}, 0.05), cube, pose(cube, {0, 0}, 0.1505));
+  FeasibilityOptions o;
+  o.fixed_table = true;
+  o.table_z = 0.0;
+  // The whole stack 5 cm above the table: both fall.
+  const FeasibilityReport r = assess_feasibility(stack, o);
+  EXPECT_TRUE(r.off_table) << r.FullReport();
+  EXPECT_FALSE(r.feasible);
+  EXPECT_TRUE(r.moved[0] && r.moved[1]) << r.FullReport();
+  EXPECT_TRUE(mentions(r, "above the table")) << r.BriefReport();
+  // On a table at 5 cm it is fine; without a given table too.
+  o.table_z = 0.05;
+  EXPECT_TRUE(assess_feasibility(stack, o).feasible) << assess_feasibility(stack, o).FullReport();
+  EXPECT_TRUE(assess_feasibility(stack).feasible);
+  // Sunk 1 cm into the table.
+  o.table_z = 0.06;
+  const FeasibilityReport sunk = assess_feasibility(stack, o);
+  EXPECT_TRUE(sunk.off_table);
+  EXPECT_TRUE(mentions(sunk, "into the table")) << sunk.BriefReport();
+}
+
+// A cube tipped 30 degrees onto an edge topples (the static rule and the
+// simulation agree); tipped 45 degrees, balanced on the edge, the static
+// rule rejects it.
+TEST(Feasibility, CubeOnAnEdge) {
+  const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
+  const Pose far = pose(block, {0.5, 0}, 0);
+  const FeasibilityReport tipped = assess_feasibility(scene(cube, pose(cube, {0, 0}, 0, about_x(30)), block, far));
+  EXPECT_FALSE(tipped.feasible);
+  EXPECT_TRUE(tipped.unstable[0]) << tipped.FullReport();
+  EXPECT_TRUE(tipped.moved[0]) << tipped.FullReport();
+  EXPECT_GT(tipped.rotation_deg[0], 20.0) << tipped.FullReport();
+  EXPECT_FALSE(tipped.moved[1]);
+  const FeasibilityReport balanced = assess_feasibility(scene(cube, pose(cube, {0, 0}, 0, about_x(45)), block, far));
+  EXPECT_TRUE(balanced.unstable[0]) << balanced.FullReport();
+  EXPECT_FALSE(balanced.feasible);
+  EXPECT_TRUE(mentions(balanced, "object 0 unstable")) << balanced.BriefReport();
+  // On a face it is feasible.
+  EXPECT_TRUE(assess_feasibility(scene(cube, pose(cube, {0, 0}, 0), block, far)).feasible);
+}
+
+// A cube overhanging the block's corner with its centroid beyond the edge:
+// on top at the corner for the relation, but it falls.
+TEST(Feasibility, OverhangingCubeFalls) {
+  const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
+  const FeasibilityReport r =
+      assess_feasibility(scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.12, 0.12}, 0.1005)));
+  EXPECT_FALSE(r.feasible);
+  EXPECT_TRUE(r.unstable[1]) << r.FullReport();
+  EXPECT_TRUE(r.moved[1]) << r.FullReport();
+}
+
+// The bowl keeps its cavity in the compound of boxes: the can stands inside.
+TEST(Feasibility, CanInBowl) {
+  const ObjectCloud bowl = object(bundled("bowl.obj"), 0.003), can = object(bundled("can.obj"), 0.003);
+  const FeasibilityReport r =
+      assess_feasibility(scene(bowl, pose(bowl, {0, 0}, 0), can, pose(can, {0, 0}, 0.0045)));
+  EXPECT_TRUE(r.feasible) << r.FullReport();
+  EXPECT_TRUE(r.simulated);
+  // It settles on the coarse boxes of the curved floor, well within 1 cm.
+  EXPECT_FALSE(r.moved[0] || r.moved[1]) << r.FullReport();
+  EXPECT_LT(r.displacement[1], 0.008) << r.FullReport();
+}
+
+// The bottle tipped 25 degrees, its rim on the ground and its shoulder
+// against the box's side: held by friction and the box.
+TEST(Feasibility, BottleLeaningOnBox) {
+  const ObjectCloud box = object(synth::make_box({0.2, 0.14, 0.25}), 0.003);
+  const ObjectCloud bottle = object(load_mesh(testing::real_mesh("bottle.obj")), 0.003, "bottle");
+  const Eigen::Matrix3d tilt = about_y(-25);
+  const Eigen::Matrix3Xd rotated = tilt * bottle.points.cast<double>();
+  const double width = rotated.row(0).maxCoeff() - rotated.row(0).minCoeff();
+  const FeasibilityReport r = assess_feasibility(
+      scene(box, pose(box, {0, 0}, 0), bottle, pose(bottle, {0.1 + 0.0005 + width / 2, 0}, 0, tilt)));
+  EXPECT_TRUE(r.statics.support[1].leaning) << r.FullReport();
+  EXPECT_TRUE(r.feasible) << r.FullReport();
+  // Without the box it falls over.
+  const FeasibilityReport alone = assess_feasibility(
+      scene(box, pose(box, {-0.5, 0}, 0), bottle, pose(bottle, {0.1 + 0.0005 + width / 2, 0}, 0, tilt)));
+  EXPECT_FALSE(alone.feasible);
+  EXPECT_TRUE(alone.moved[1]) << alone.FullReport();
+  EXPECT_GT(alone.rotation_deg[1], 20.0) << alone.FullReport();
+}
+
+// A handful of points, a single plane: no collision shape, the static checks
+// only, and the report says so.
+TEST(Feasibility, ObjectsWithoutACollisionShape) {
+  const ObjectCloud block = object(kBlock, 0.003);
+  ObjectCloud few;
+  few.name = "few";
+  few.points = object(kCube, 0.003).points.leftCols(12);
+  const FeasibilityReport r = assess_feasibility(scene(block, pose(block, {0, 0}, 0), few, pose(few, {0.3, 0}, 0)));
+  EXPECT_FALSE(r.simulated);
+  EXPECT_FALSE(r.shape_problem[1].empty());
+  EXPECT_TRUE(r.shape_problem[0].empty());
+  EXPECT_TRUE(mentions(r, "object 1: no collision shape (12 points < 30); static checks only")) << r.BriefReport();
+
+  ObjectCloud sheet;
+  sheet.name = "sheet";
+  sheet.points.resize(3, 400);
+  for (int k = 0; k < 400; ++k) sheet.points.col(k) << 0.005f * (k % 20), 0.005f * (k / 20), 0.0f;
+  const FeasibilityReport flat =
+      assess_feasibility(scene(block, pose(block, {0, 0}, 0), sheet, pose(sheet, {0.3, 0}, 0)));
+  EXPECT_FALSE(flat.simulated);
+  EXPECT_TRUE(mentions(flat, "a single plane")) << flat.BriefReport();
+  // Statically it lies flat on the table: feasible as far as checked.
+  EXPECT_TRUE(flat.feasible) << flat.FullReport();
+  EXPECT_NE(flat.BriefReport().find("static checks only"), std::string::npos);
+}
+
+TEST(Feasibility, RejectsBadInput) {
+  const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
+  const Scene s = scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.3, 0}, 0));
+  FeasibilityOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.max_penetration = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THROW(assess_feasibility(s, o), OptionsError);
+  o = FeasibilityOptions();
+  o.time_step = 0;
+  EXPECT_THROW(assess_feasibility(s, o), OptionsError);
+  o = FeasibilityOptions();
+  o.max_cells_per_axis = 1000;
+  EXPECT_FALSE(o.IsValid(&why));
+  Scene bad = s;
+  bad.objects[1].points(0, 0) = std::nanf("");
+  EXPECT_THROW(assess_feasibility(bad), DataError);
+}
+
+}  // namespace
+}  // namespace spatialrel
