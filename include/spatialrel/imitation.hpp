@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "spatialrel/feasibility.hpp"
 #include "spatialrel/model_file.hpp"
 #include "spatialrel/projection.hpp"
 #include "spatialrel/scene.hpp"
@@ -124,6 +125,36 @@ struct ImitationOptions {
   // straight down onto the table or onto it, whichever it meets first.
   bool settle = true;
 
+  // Physical feasibility (issue 12; README "Feasible imitation"). With
+  // `enabled` false the imitator behaves as the paper's (and as before
+  // issue 12). With it:
+  //   * the cost is d + E, E the weighted feasibility terms of
+  //     src/imitation/feasibility_cost.hpp - penetration (depth of each
+  //     object's points inside the other, from a distance field precomputed
+  //     in each object's frame), support (each object's lowest point to the
+  //     table or to the other object) and an upright prior, each switched
+  //     off by a zero weight - in the solver (max_iterations > 0) and in the
+  //     ranking of the start arrangements and results;
+  //   * final settling: the best `candidates` results by d + E are dropped
+  //     onto the table in a Bullet simulation (feasibility.hpp), judged by
+  //     assess_feasibility and by the relation oracle, and the first that is
+  //     feasible and still shows the relation the oracle names in the
+  //     reference is kept; if none is, the best by d + E, dropped when its
+  //     relation survives the drop.
+  struct Feasibility {
+    bool enabled = false;
+    double penetration_weight = 1.0;
+    double support_weight = 1.0;
+    double upright_weight = 0.0;
+    // The terms' length scale in a 30 cm scene, scaled with the scene (m).
+    double length_scale = 0.01;
+    bool drop = true;
+    int candidates = 3;
+    // The check (and the drop's simulation); its table is the test scene's.
+    FeasibilityOptions check;
+  };
+  Feasibility feasibility;
+
   // OpenMP threads of the network and the projection (0: the OpenMP default).
   int threads = 0;
   std::uint64_t seed = 1;
@@ -171,6 +202,14 @@ struct ImitationSummary {
   std::vector<double> distances;
   std::vector<std::array<Pose, 2>> trajectory;
   std::vector<ImitationStartSummary> starts;
+
+  // With options.feasibility.enabled: the result's feasibility (table: the
+  // test scene's), the feasibility terms at the result, and which candidate
+  // the final settling kept and why.
+  bool feasibility_checked = false;
+  FeasibilityReport feasibility;
+  double feasibility_cost = 0;
+  std::string settling;
 
   int cost_evaluations = 0;      // forward passes psi -> rho -> G_W
   int gradient_evaluations = 0;  // of those, with the backward pass

@@ -1,1 +1,1 @@
-target_sources(spatialrel PRIVATE imitate.cpp metric_cost.cpp arrangement.cpp)
+target_sources(spatialrel PRIVATE imitate.cpp metric_cost.cpp arrangement.cpp feasibility_cost.cpp)

@@ -19,6 +19,11 @@
 //           direction that is up in the test scene as given (an optional
 //           prior: the inclined relations need tilts).
 //
+// Both fields are interpolated between grid nodes, which overestimates a
+// distance near its zero by up to about half a cell c: D and U enter as
+// max(0, D - c/2) and max(0, U - c/2), so an object resting on the other
+// costs nothing.
+//
 // s is a length scale (1 cm in a 30 cm scene, scaled with the scene), so the
 // terms are dimensionless like the metric distance. The gradient is that of
 // the interpolants (piecewise smooth: D, U and the choice of the lowest point
@@ -45,6 +50,7 @@ class GridField {
             double outside_slope);
   // The value at x and, if `gradient` is not null, its gradient.
   double value(const Eigen::Vector3d& x, Eigen::Vector3d* gradient) const;
+  double cell() const { return cell_; }
 
  private:
   double at(int i, int j, int k) const;
@@ -71,6 +77,7 @@ class FeasibilityCost {
  private:
   std::array<Eigen::Matrix3Xd, 2> points_;  // object frames
   std::array<GridField, 2> depth_, distance_;
+  std::array<double, 2> slack_{{0.0, 0.0}};  // half a cell of each object's fields
   std::array<Eigen::Vector3d, 2> up_;
   double table_z_, scale_;
   double w_pen_, w_sup_, w_up_;

@@ -14,8 +14,11 @@
 #include <ceres/ceres.h>
 
 #include "imitation/arrangement.hpp"
+#include "imitation/feasibility_cost.hpp"
 #include "imitation/metric_cost.hpp"
+#include "physics/simulation.hpp"
 #include "spatialrel/error.hpp"
+#include "spatialrel/relation.hpp"
 
 namespace spatialrel {
 
@@ -167,14 +170,17 @@ class PoseManifold final : public ceres::Manifold {
   ceres::QuaternionManifold quaternion_;
 };
 
-// d(distance)/d(ambient parameters) for Ceres.
+// d(distance)/d(ambient parameters) for Ceres, plus the feasibility terms
+// when `feasibility` is not null.
 class MetricFunction final : public ceres::FirstOrderFunction {
  public:
-  MetricFunction(MetricCost* cost, double unit) : cost_(cost), unit_(unit) {}
+  MetricFunction(MetricCost* cost, double unit, const imitation::FeasibilityCost* feasibility)
+      : cost_(cost), unit_(unit), feasibility_(feasibility) {}
   bool Evaluate(const double* x, double* value, double* gradient) const override {
     const std::array<Pose, 2> poses = poses_from(x, unit_);
     PoseGradient g;
     *value = cost_->evaluate(poses, gradient ? &g : nullptr);
+    if (feasibility_ != nullptr) *value += feasibility_->evaluate(poses, gradient ? &g : nullptr).total;
     if (gradient != nullptr) {
       for (int i = 0; i < 2; ++i) {
         Eigen::Map<Eigen::Vector3d>(gradient + kTranslationAt[i]) = g.translation[i] * unit_;
@@ -188,6 +194,7 @@ class MetricFunction final : public ceres::FirstOrderFunction {
  private:
   MetricCost* cost_;
   double unit_;
+  const imitation::FeasibilityCost* feasibility_;
 };
 
 // ------------------------------------------------------------- optimisation
@@ -254,10 +261,10 @@ class CeresRecorder final : public ceres::IterationCallback {
   RunResult* run_;
 };
 
-RunResult run_ceres(MetricCost* cost, const std::array<Pose, 2>& start, double unit,
-                    const ImitationOptions& options, Recorder* recorder) {
+RunResult run_ceres(MetricCost* cost, const imitation::FeasibilityCost* feasibility, const std::array<Pose, 2>& start,
+                    double unit, const ImitationOptions& options, Recorder* recorder) {
   Eigen::Matrix<double, kAmbient, 1> x = parameters_from(start, unit);
-  ceres::GradientProblem problem(new MetricFunction(cost, unit), new PoseManifold(options.objects));
+  ceres::GradientProblem problem(new MetricFunction(cost, unit, feasibility), new PoseManifold(options.objects));
   ceres::GradientProblemSolver::Options o;
   switch (options.ceres_method) {
     case ImitationOptions::CeresMethod::kLbfgsWolfe:
@@ -308,8 +315,8 @@ RunResult run_ceres(MetricCost* cost, const std::array<Pose, 2>& start, double u
 
 // The paper's loop (SPEC §7): Adam on the raw parameters, the quaternions'
 // w held fixed, translations in pixel units. The best iterate is kept.
-RunResult run_adam(MetricCost* cost, const std::array<Pose, 2>& start, double unit,
-                   const ImitationOptions& options, Recorder* recorder) {
+RunResult run_adam(MetricCost* cost, const imitation::FeasibilityCost* feasibility, const std::array<Pose, 2>& start,
+                   double unit, const ImitationOptions& options, Recorder* recorder) {
   Eigen::Matrix<double, kAmbient, 1> x = parameters_from(start, unit);
   Eigen::Matrix<double, kAmbient, 1> m = Eigen::Matrix<double, kAmbient, 1>::Zero(), v = m, rate;
   for (int i = 0; i < 2; ++i) {
@@ -322,7 +329,7 @@ RunResult run_adam(MetricCost* cost, const std::array<Pose, 2>& start, double un
   RunResult run;
   Eigen::Matrix<double, kAmbient, 1> best = x;
   double best_distance = std::numeric_limits<double>::infinity();
-  MetricFunction f(cost, unit);
+  MetricFunction f(cost, unit, feasibility);
   for (int step = 0; step <= options.max_iterations; ++step) {
     double d = 0;
     Eigen::Matrix<double, kAmbient, 1> g;
@@ -423,6 +430,16 @@ bool ImitationOptions::IsValid(std::string* why) const {
   if (!(image_axis_gain > 0) || !std::isfinite(image_axis_gain))
     return fail("image_axis_gain must be > 0");
   if (threads < 0) return fail("threads must be >= 0");
+  {
+    const Feasibility& f = feasibility;
+    auto weight = [](double w) { return w >= 0 && std::isfinite(w); };
+    if (!weight(f.penetration_weight) || !weight(f.support_weight) || !weight(f.upright_weight))
+      return fail("feasibility weights must be finite and >= 0");
+    if (!(f.length_scale > 0) || !std::isfinite(f.length_scale)) return fail("feasibility length_scale must be > 0");
+    if (f.candidates < 1) return fail("feasibility candidates must be >= 1");
+    std::string inner;
+    if (!f.check.IsValid(&inner)) return fail("feasibility check: " + inner);
+  }
   bool any = false;
   for (const ObjectFreedom& f : objects)
     any = any || f.translate || f.rotation != ObjectFreedom::Rotation::kFixed;
@@ -500,23 +517,50 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   for (const auto& c : candidates) candidate_poses.push_back(c.poses);
   const std::vector<double> candidate_distance = cost.evaluate_batch(candidate_poses);
   summary.initial_distance = candidate_distance[0];
+  // Feasibility terms (issue 12): they join the distance in the solver and
+  // in every ranking below.
+  std::unique_ptr<imitation::FeasibilityCost> feasibility;
+  if (options.feasibility.enabled) {
+    feasibility = std::make_unique<imitation::FeasibilityCost>(
+        test, table_z, options.feasibility.length_scale * span / 0.3, options);
+  }
+  auto penalty = [&](const std::array<Pose, 2>& poses) {
+    return feasibility ? feasibility->evaluate(poses, nullptr).total : 0.0;
+  };
+  std::vector<double> candidate_score(candidates.size());
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    candidate_score[c] = candidate_distance[c] + penalty(candidate_poses[c]);
   std::vector<std::size_t> order(candidates.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin() + 1, order.end(), [&](std::size_t a, std::size_t b) {
-    return candidate_distance[a] < candidate_distance[b];
+    return candidate_score[a] < candidate_score[b];
   });
   order.resize(std::min<std::size_t>(order.size(), static_cast<std::size_t>(options.starts)));
 
   // Every settled candidate is itself a possible result: the metric ranks
   // arrangements well even where its gradient leads nowhere (README).
-  double best = std::numeric_limits<double>::infinity();
+  // Every result, for the final settling (feasibility only).
+  struct Result {
+    double score = 0, distance = 0;
+    std::string name;
+    int start = -1;
+    std::vector<double> distances;
+    std::vector<std::array<Pose, 2>> trajectory;
+  };
+  std::vector<Result> pool;
+  double best = std::numeric_limits<double>::infinity();  // score: distance (+ feasibility terms)
+  double best_distance = best;
   Scene result = test;
   for (std::size_t c = 1; c < candidates.size(); ++c) {
-    if (candidate_distance[c] < best) {
-      best = candidate_distance[c];
+    if (feasibility)
+      pool.push_back({candidate_score[c], candidate_distance[c], candidates[c].name, -1, {candidate_distance[c]},
+                      {candidates[c].poses}});
+    if (candidate_score[c] < best) {
+      best = candidate_score[c];
+      best_distance = candidate_distance[c];
       result.poses = candidates[c].poses;
       summary.best_start = -1;
-      summary.distances = {best};
+      summary.distances = {best_distance};
       summary.trajectory = {result.poses};
     }
   }
@@ -524,7 +568,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
                               ? candidates[order.size() > 1 ? order[1] : 0].name
                               : std::string("given");
   for (std::size_t c = 1; c < candidates.size(); ++c)
-    if (candidate_distance[c] == best) best_name = candidates[c].name;
+    if (candidate_score[c] == best) best_name = candidates[c].name;
 
   bool any_limit = false, user_stop = false, out_of_time = false;
   for (std::size_t k = 0; k < order.size() && !user_stop && !out_of_time; ++k) {
@@ -535,9 +579,9 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
       // No refinement: the start itself, recorded once.
       recorder.record(0, candidate_distance[order[k]], start.poses, &run);
     } else if (options.solver == ImitationOptions::Solver::kCeres) {
-      run = run_ceres(&cost, start.poses, unit, options, &recorder);
+      run = run_ceres(&cost, feasibility.get(), start.poses, unit, options, &recorder);
     } else {
-      run = run_adam(&cost, start.poses, unit, options, &recorder);
+      run = run_adam(&cost, feasibility.get(), start.poses, unit, options, &recorder);
     }
     any_limit = any_limit || run.hit_iteration_limit;
     user_stop = run.stopped_by_user;
@@ -558,8 +602,16 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     if (options.settle) imitation::settle(&candidate, table_z, cell, pinned ? 0 : -1);
     s.settled_distance = cost.evaluate(candidate.poses, nullptr);
     summary.starts.push_back(s);
-    if (s.settled_distance < best) {
-      best = s.settled_distance;
+    const double score = s.settled_distance + penalty(candidate.poses);
+    if (feasibility) {
+      Result r{score, s.settled_distance, s.name + " (optimised)", static_cast<int>(k), run.distances, run.trajectory};
+      r.distances.push_back(s.settled_distance);
+      r.trajectory.push_back(candidate.poses);
+      pool.push_back(std::move(r));
+    }
+    if (score < best) {
+      best = score;
+      best_distance = s.settled_distance;
       best_name = s.name + " (optimised)";
       result = candidate;
       summary.best_start = static_cast<int>(k);
@@ -569,10 +621,79 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
       summary.trajectory.push_back(candidate.poses);
     }
   }
+  // Final settling (feasibility): drop the best results onto the table and
+  // keep the first that is feasible and still shows the reference's
+  // relation (as the oracle names it).
+  if (feasibility && !user_stop) {
+    FeasibilityOptions check = options.feasibility.check;
+    check.fixed_table = true;
+    check.table_z = table_z;
+    std::stable_sort(pool.begin(), pool.end(), [](const Result& a, const Result& b) { return a.score < b.score; });
+    const Relation wanted = judge_relation(reference).relation;
+    auto dropped_scene = [&](const std::array<Pose, 2>& poses, std::string* why) {
+      Scene d = test;
+      d.poses = poses;
+      std::array<Pose, 2> settled;
+      if (options.feasibility.drop && physics::drop(d, table_z, check, &settled, why)) d.poses = settled;
+      return d;
+    };
+    const std::size_t tries = std::min<std::size_t>(pool.size(), static_cast<std::size_t>(options.feasibility.candidates));
+    int chosen = -1;
+    Scene chosen_scene = test;
+    std::ostringstream log;
+    for (std::size_t k = 0; k < tries && chosen < 0; ++k) {
+      std::string why;
+      const Scene d = dropped_scene(pool[k].trajectory.back(), &why);
+      const FeasibilityReport fr = assess_feasibility(d, check);
+      const Relation got = judge_relation(d).relation;
+      if (fr.feasible && got == wanted) {
+        chosen = static_cast<int>(k);
+        chosen_scene = d;
+        summary.feasibility = fr;
+      } else {
+        log << "'" << pool[k].name << "' " << (fr.feasible ? "feasible" : "infeasible") << " as "
+            << relation_name(got) << "; ";
+      }
+    }
+    if (chosen >= 0) {
+      log << "kept '" << pool[static_cast<std::size_t>(chosen)].name << "', feasible as " << relation_name(wanted);
+    } else if (!pool.empty()) {
+      // None qualified: the best by score, dropped if the drop keeps its relation.
+      chosen = 0;
+      std::string why;
+      Scene undropped = test;
+      undropped.poses = pool[0].trajectory.back();
+      const Scene d = dropped_scene(undropped.poses, &why);
+      chosen_scene = judge_relation(d).relation == judge_relation(undropped).relation ? d : undropped;
+      summary.feasibility = assess_feasibility(chosen_scene, check);
+      log << "none of " << tries << " feasible as " << relation_name(wanted) << "; kept '" << pool[0].name << "'"
+          << (chosen_scene.poses[0].translation == d.poses[0].translation ? " dropped" : " as it was");
+    }
+    if (chosen >= 0) {
+      const Result& r = pool[static_cast<std::size_t>(chosen)];
+      result = chosen_scene;
+      best_name = r.name;
+      summary.best_start = r.start;
+      summary.distances = r.distances;
+      summary.trajectory = r.trajectory;
+      best_distance = cost.evaluate(result.poses, nullptr);
+      summary.distances.push_back(best_distance);
+      summary.trajectory.push_back(result.poses);
+      summary.feasibility_checked = true;
+    }
+    summary.settling = log.str();
+  } else if (feasibility) {
+    FeasibilityOptions check = options.feasibility.check;
+    check.fixed_table = true;
+    check.table_z = table_z;
+    summary.feasibility = assess_feasibility(result, check);
+    summary.feasibility_checked = true;
+  }
+  if (feasibility) summary.feasibility_cost = penalty(result.poses);
   summary.final_poses = result.poses;
   for (int i = 0; i < 2; ++i) summary.motions[i] = motion_between(test.poses[i], result.poses[i]);
   summary.result = result;
-  summary.final_distance = best;
+  summary.final_distance = best_distance;
   summary.cost_evaluations = cost.cost_evaluations();
   summary.gradient_evaluations = cost.gradient_evaluations();
   summary.termination = user_stop     ? ImitationSummary::Termination::kUserStop
@@ -613,6 +734,10 @@ std::string ImitationSummary::FullReport() const {
     const Pose& m = motions[i];
     s << "object " << i << " motion: translate " << m.translation.transpose() << ", rotate (w x y z) "
       << m.rotation.transpose() << "\n";
+  }
+  if (feasibility_checked) {
+    s << "feasibility terms at the result " << feasibility_cost << "; settling: " << settling << "\n";
+    s << feasibility.BriefReport() << "\n";
   }
   return s.str();
 }

@@ -1,1 +1,2 @@
 spatialrel_add_test(imitation_test imitation_test.cpp)
+spatialrel_add_test(imitation_feasibility_test feasibility_cost_test.cpp)

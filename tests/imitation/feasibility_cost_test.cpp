@@ -1,0 +1,171 @@
+// The imitator's feasibility terms (src/imitation/feasibility_cost.hpp):
+// what each term sees, and its analytic gradient against central
+// differences; and an imitation with the terms and the final settling.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "imitation/feasibility_cost.hpp"
+#include "projection/projection_test_util.hpp"
+#include "spatialrel/imitation.hpp"
+#include "spatialrel/io.hpp"
+#include "spatialrel/relation.hpp"
+#include "support/finite_difference.hpp"
+#include "support/fixtures.hpp"
+
+namespace spatialrel {
+namespace {
+
+using imitation::FeasibilityCost;
+using imitation::PoseGradient;
+using testing::box_surface;
+using testing::scene_from_world;
+
+// A block and a cube on it; `sink` lowers the cube into the block (m).
+Scene stack(double sink, double lift = 0.0) {
+  return scene_from_world(box_surface({0, 0, 0}, {0.2f, 0.2f, 0.1f}, 0.005f),
+                          box_surface({0.06f, 0.06f, float(0.1 - sink + lift)},
+                                      {0.14f, 0.14f, float(0.18 - sink + lift)}, 0.005f));
+}
+
+ImitationOptions weights(double penetration, double support, double upright) {
+  ImitationOptions o;
+  o.feasibility.enabled = true;
+  o.feasibility.penetration_weight = penetration;
+  o.feasibility.support_weight = support;
+  o.feasibility.upright_weight = upright;
+  return o;
+}
+
+// x = [t0, q0, t1, q1] (14 values).
+std::array<Pose, 2> poses_of(const Eigen::VectorXd& x) {
+  std::array<Pose, 2> p;
+  for (int i = 0; i < 2; ++i) {
+    p[i].translation = x.segment<3>(7 * i);
+    p[i].rotation = x.segment<4>(7 * i + 3);
+  }
+  return p;
+}
+Eigen::VectorXd vector_of(const std::array<Pose, 2>& p) {
+  Eigen::VectorXd x(14);
+  for (int i = 0; i < 2; ++i) {
+    x.segment<3>(7 * i) = p[i].translation;
+    x.segment<4>(7 * i + 3) = p[i].rotation;
+  }
+  return x;
+}
+
+TEST(FeasibilityTerms, EachTermSeesItsProblem) {
+  const double s = 0.01;
+  // Resting on the block: no penetration, supported, upright.
+  const Scene resting = stack(0.0);
+  const FeasibilityCost resting_cost(resting, 0.0, s, weights(1, 1, 1));
+  const imitation::FeasibilityTerms ok = resting_cost.evaluate(resting.poses, nullptr);
+  EXPECT_LT(ok.penetration, 1e-3);
+  EXPECT_LT(ok.support, 1e-3);
+  EXPECT_NEAR(ok.upright, 0.0, 1e-9);
+  // 3 cm into the block: penetration grows with the depth.
+  const Scene sunk = stack(0.03);
+  const FeasibilityCost sunk_cost(sunk, 0.0, s, weights(1, 1, 1));
+  const double p3 = sunk_cost.evaluate(sunk.poses, nullptr).penetration;
+  const Scene sunk1 = stack(0.015);
+  const double p1 = FeasibilityCost(sunk1, 0.0, s, weights(1, 1, 1)).evaluate(sunk1.poses, nullptr).penetration;
+  EXPECT_GT(p1, 0.05);
+  EXPECT_GT(p3, 2 * p1);
+  // 2 cm above the block: support ((2 cm - slack) / 1 cm)^2 for the cube,
+  // the slack half a cell of the block's field (6.25 mm).
+  const Scene lifted = stack(0.0, 0.02);
+  const imitation::FeasibilityTerms up =
+      FeasibilityCost(lifted, 0.0, s, weights(1, 1, 1)).evaluate(lifted.poses, nullptr);
+  EXPECT_NEAR(up.support, std::pow((0.02 - 0.2 / 64) / s, 2), 0.3);
+  EXPECT_LT(up.penetration, 1e-3);
+  // Tipped by 30 degrees: upright 1 - cos 30.
+  std::array<Pose, 2> tipped = resting.poses;
+  tipped[1].rotation = Pose::FromAxisAngle({1, 0, 0}, M_PI / 6).rotation;
+  EXPECT_NEAR(resting_cost.evaluate(tipped, nullptr).upright, 1 - std::cos(M_PI / 6), 1e-9);
+  // A zero weight switches a term off.
+  EXPECT_NEAR(FeasibilityCost(sunk, 0.0, s, weights(0, 1, 1)).evaluate(sunk.poses, nullptr).total,
+              sunk_cost.evaluate(sunk.poses, nullptr).total - p3, 1e-9);
+}
+
+// Each term's gradient, and their sum, against central differences at a
+// pose where all three are active: the cube sunk 1.5 cm into the block,
+// turned, and the block lifted 5 mm off the table.
+TEST(FeasibilityTerms, GradientsAgreeWithCentralDifferences) {
+  const Scene given = stack(0.015);
+  Scene scene = given;
+  scene.poses[0].translation.z() += 0.005;
+  scene.poses[1].translation.z() += 0.005;
+  scene.poses[1].rotation = Eigen::Vector4d(0.97, 0.12, -0.08, 0.2);  // not unit on purpose
+  scene.poses[0].rotation = Eigen::Vector4d(1.0, 0.03, 0.02, -0.05);
+  const Eigen::VectorXd x = vector_of(scene.poses);
+  for (const auto& w : {std::array<double, 3>{1, 0, 0}, std::array<double, 3>{0, 1, 0},
+                        std::array<double, 3>{0, 0, 1}, std::array<double, 3>{1, 2, 0.5}}) {
+    const FeasibilityCost cost(given, 0.0, 0.01, weights(w[0], w[1], w[2]));
+    PoseGradient g;
+    const double e = cost.evaluate(scene.poses, &g).total;
+    EXPECT_GT(e, 0.0) << w[0] << " " << w[1] << " " << w[2];
+    Eigen::VectorXd analytic(14);
+    for (int i = 0; i < 2; ++i) {
+      analytic.segment<3>(7 * i) = g.translation[i];
+      analytic.segment<4>(7 * i + 3) = g.rotation[i];
+    }
+    EXPECT_GT(analytic.norm(), 0.0);
+    testing::FiniteDifferenceOptions fd;
+    fd.step = 1e-6;
+    fd.relative_tolerance = 1e-4;
+    fd.absolute_tolerance = 1e-6;
+    const auto report = testing::CheckGradient(
+        [&](const Eigen::VectorXd& v) { return cost.evaluate(poses_of(v), nullptr).total; }, x, analytic, fd);
+    EXPECT_TRUE(report.ok) << "weights " << w[0] << " " << w[1] << " " << w[2] << "\n" << report.log;
+  }
+}
+
+const ModelFile& bundled_model() {
+  static const ModelFile model = load_model(testing::source_path("data/models/default.srm"));
+  return model;
+}
+
+Scene bundled_pair(const std::string& a, const std::string& b, const Eigen::Vector3d& offset) {
+  ObjectLoadOptions lo;
+  lo.point_spacing = 0.003;
+  lo.origin = ObjectOrigin::kBoundingBoxBottom;
+  const Eigen::Matrix3Xf pa = load_object(testing::source_path("data/objects/" + a + ".obj"), lo).points;
+  const Eigen::Matrix3Xf pb = load_object(testing::source_path("data/objects/" + b + ".obj"), lo).points;
+  return scene_from_world(pa, pb.colwise() + offset.cast<float>());
+}
+
+// The README's demo with the terms and the final settling: the can ends up
+// in the bowl, and the result is feasible.
+TEST(FeasibleImitation, PutsTheCanIntoTheBowlFeasibly) {
+  const Scene reference = bundled_pair("bowl", "can", {0.01, 0, 0.006});
+  const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
+  ImitationOptions o;
+  o.feasibility.enabled = true;
+  const ImitationSummary s = imitate(bundled_model(), reference, test, o);
+  EXPECT_TRUE(s.feasibility_checked);
+  EXPECT_TRUE(s.feasibility.feasible) << s.FullReport() << s.feasibility.FullReport();
+  EXPECT_EQ(judge_relation(s.result).relation, Relation::kInside) << s.FullReport();
+  EXPECT_FALSE(s.settling.empty());
+  EXPECT_NEAR(s.final_distance, metric_distance(bundled_model(), reference, s.result), 1e-6);
+  // Off, nothing is checked.
+  const ImitationSummary off = imitate(bundled_model(), reference, test, ImitationOptions());
+  EXPECT_FALSE(off.feasibility_checked);
+}
+
+TEST(FeasibleImitation, BadOptionsAreRefused) {
+  ImitationOptions o;
+  std::string why;
+  o.feasibility.penetration_weight = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = ImitationOptions();
+  o.feasibility.candidates = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = ImitationOptions();
+  o.feasibility.check.max_displacement = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("feasibility"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace spatialrel
