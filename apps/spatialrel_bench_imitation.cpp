@@ -8,7 +8,10 @@
 // imitated with ordered pairs of the objects in --objects folders (side by
 // side, as the paper placed its five models). Success: the oracle names the
 // result's relation as the reference's label. The Ceres default and the
-// paper's Adam loop run on the same combinations in the same run.
+// paper's Adam loop run on the same combinations in the same run, each
+// without and with the feasibility terms and final settling (--feasible,
+// issue 12); every result is judged by assess_feasibility (feasibility.hpp)
+// on the imitator's table (the test scene's lowest point).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -29,6 +32,7 @@
 #include "cli.hpp"
 #include "spatialrel/dataset.hpp"
 #include "spatialrel/error.hpp"
+#include "spatialrel/feasibility.hpp"
 #include "spatialrel/imitation.hpp"
 #include "spatialrel/io.hpp"
 #include "spatialrel/model_file.hpp"
@@ -54,6 +58,10 @@ struct Outcome {
   Relation relation = Relation::kNone;
   bool success = false;
   bool plausible = false;  // the oracle's plausibility report on the result
+  // assess_feasibility on the result and its reasons.
+  bool feasible = false;
+  bool interpenetrating = false, floating = false, unstable = false, moved = false, no_shape = false;
+  std::string reasons;
   double seconds = 0;
   double initial_distance = 0, final_distance = 0;
   int evaluations = 0;
@@ -208,6 +216,8 @@ int main(int argc, char** argv) {
   // best start; adam: the paper's loop from the test scene as given.
   std::string solvers = "default,ceres,adam";
   std::string method = "lbfgs";
+  std::string feasible_mode = "both";
+  int feasible_candidates = ImitationOptions().feasibility.candidates;
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
                  "generated dataset for the known objects (default: generated with seed 1 into a "
@@ -222,6 +232,14 @@ int main(int argc, char** argv) {
                  "comma-separated: default (ranked arrangements, no refinement), ceres (10 L-BFGS "
                  "iterations on the best start), adam (the paper's loop)");
   app.add_option("--ceres-method", method, "lbfgs (Wolfe), steepest or ncg (Armijo)");
+  app.add_option("--feasible", feasible_mode,
+                 "off, on or both: each solver without and/or with the feasibility terms and the final "
+                 "settling (ImitationOptions::feasibility); 'both' runs them side by side")
+      ->check(CLI::IsMember({"off", "on", "both"}));
+  app.add_option("--feasible-candidates", feasible_candidates,
+                 "with the feasibility terms: results dropped and checked in the final settling")
+      ->check(cli::kPositive)
+      ->capture_default_str();
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
   app.add_option("--starts", starts, "start arrangements (default: the library's)");
   app.add_option("--jobs", jobs, "imitations in parallel (each single-threaded)")->check(cli::kPositive);
@@ -245,13 +263,18 @@ int main(int argc, char** argv) {
     DatasetLoadOptions lo;
     lo.num_splits = split;
     const Dataset dataset = load_dataset(dataset_dir, lo);
+    // Variants: each solver without ("default") and with ("default+feasible")
+    // the feasibility terms.
     std::vector<std::string> solver_names;
     {
       std::stringstream ss(solvers);
       std::string s;
-      while (std::getline(ss, s, ','))
-        if (s == "default" || s == "ceres" || s == "adam") solver_names.push_back(s);
-        else throw cli::UsageError("--solvers takes default, ceres and adam, not '" + s + "'");
+      while (std::getline(ss, s, ',')) {
+        if (s != "default" && s != "ceres" && s != "adam")
+          throw cli::UsageError("--solvers takes default, ceres and adam, not '" + s + "'");
+        if (feasible_mode != "on") solver_names.push_back(s);
+        if (feasible_mode != "off") solver_names.push_back(s + "+feasible");
+      }
     }
 
     std::mt19937_64 rng(seed);
@@ -329,10 +352,14 @@ int main(int argc, char** argv) {
       for (std::size_t job; (job = next++) < total;) {
         const std::size_t c = job / solver_names.size(), s = job % solver_names.size();
         try {
+          const std::string& variant = solver_names[s];
+          const std::string solver = variant.substr(0, variant.find('+'));
           ImitationOptions o;
           o.threads = 1;
-          o.solver = solver_names[s] == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
-          if (solver_names[s] == "ceres") o.max_iterations = 10;
+          o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
+          o.feasibility.candidates = feasible_candidates;
+          o.solver = solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
+          if (solver == "ceres") o.max_iterations = 10;
           if (o.solver == ImitationOptions::Solver::kAdam) {
             // The paper's loop: the test scene as given, 300 Adam steps.
             o.max_iterations = 300;
@@ -349,6 +376,20 @@ int main(int argc, char** argv) {
           out.relation = judged.relation;
           out.plausible = judged.plausibility.plausible;
           out.success = static_cast<int>(out.relation) == combos[c].label;
+          // One definition for every variant: the library's, on the
+          // imitator's table.
+          FeasibilityOptions fo;
+          fo.fixed_table = true;
+          fo.table_z = std::min(combos[c].test_scene.world_points(0).row(2).minCoeff(),
+                                combos[c].test_scene.world_points(1).row(2).minCoeff());
+          const FeasibilityReport fr = assess_feasibility(r.result, fo);
+          out.feasible = fr.feasible;
+          out.interpenetrating = fr.interpenetrating;
+          out.floating = fr.unsupported[0] || fr.unsupported[1] || fr.off_table;
+          out.unstable = fr.unstable[0] || fr.unstable[1] || fr.stack_unstable;
+          out.moved = fr.moved[0] || fr.moved[1];
+          out.no_shape = !fr.shape_problem[0].empty() || !fr.shape_problem[1].empty();
+          for (std::size_t k = 0; k < fr.reasons.size(); ++k) out.reasons += (k ? "; " : "") + fr.reasons[k];
           out.seconds = r.seconds;
           out.initial_distance = r.initial_distance;
           out.final_distance = r.final_distance;
@@ -378,20 +419,25 @@ int main(int argc, char** argv) {
       for (const auto& c : combos) any = any || c.set == set;
       if (!any) continue;
       std::cout << "\n" << set << " objects\n";
+      // Per variant: successes, successes that are also feasible (by
+      // assess_feasibility), successes the oracle's plausibility report
+      // rejects, and the median and 90th percentile of the time.
       std::cout << std::left << std::setw(18) << "class" << std::right << std::setw(6) << "n";
       for (const auto& s : solver_names)
-        std::cout << std::setw(12) << (s + " ok") << std::setw(12) << "implausible" << std::setw(9) << "med s"
-                  << std::setw(9) << "p90 s";
+        std::cout << "  | " << std::setw(16) << s << std::setw(11) << "ok+feas" << std::setw(12) << "implausible"
+                  << std::setw(7) << "med s" << std::setw(7) << "p90 s";
       std::cout << "\n";
       for (int label = -1; label < dataset.num_labels(); ++label) {
         int n = 0;
-        std::vector<int> ok(solver_names.size(), 0), implausible(solver_names.size(), 0);
+        std::vector<int> ok(solver_names.size(), 0), ok_feasible(solver_names.size(), 0),
+            implausible(solver_names.size(), 0);
         std::vector<std::vector<double>> times(solver_names.size());
         for (std::size_t c = 0; c < combos.size(); ++c) {
           if (combos[c].set != set || (label >= 0 && combos[c].label != label)) continue;
           ++n;
           for (std::size_t s = 0; s < solver_names.size(); ++s) {
             ok[s] += outcomes[c][s].success;
+            ok_feasible[s] += outcomes[c][s].success && outcomes[c][s].feasible;
             implausible[s] += outcomes[c][s].success && !outcomes[c][s].plausible;
             times[s].push_back(outcomes[c][s].seconds);
           }
@@ -402,23 +448,50 @@ int main(int argc, char** argv) {
         for (std::size_t s = 0; s < solver_names.size(); ++s) {
           std::ostringstream cell;
           cell << ok[s] << " (" << std::fixed << std::setprecision(0) << 100.0 * ok[s] / n << "%)";
+          std::ostringstream feas;
+          feas << ok_feasible[s] << " (" << std::fixed << std::setprecision(0) << 100.0 * ok_feasible[s] / n << "%)";
           std::ostringstream bad;
           bad << implausible[s] << " of " << ok[s];
-          std::cout << std::setw(12) << cell.str() << std::setw(12) << bad.str() << std::setw(9) << std::setprecision(2)
-                    << percentile(times[s], 0.5) << std::setw(9) << percentile(times[s], 0.9)
-                    << std::setprecision(1);
+          std::cout << "  | " << std::setw(16) << cell.str() << std::setw(11) << feas.str() << std::setw(12) << bad.str()
+                    << std::setw(7) << std::setprecision(2) << percentile(times[s], 0.5) << std::setw(7)
+                    << percentile(times[s], 0.9) << std::setprecision(1);
         }
         std::cout << "\n";
+      }
+      // Why successful imitations are infeasible (a result may have several
+      // reasons); "no shape": an object without a collision shape, checked
+      // statically only (not a reason by itself).
+      std::cout << "\n" << set << " objects, successful imitations: reasons of infeasibility\n";
+      std::cout << std::left << std::setw(18) << "variant" << std::right << std::setw(6) << "ok" << std::setw(12)
+                << "infeasible" << std::setw(10) << "penetr." << std::setw(10) << "floating" << std::setw(10)
+                << "unstable" << std::setw(10) << "moved" << std::setw(10) << "no shape" << "\n";
+      for (std::size_t s = 0; s < solver_names.size(); ++s) {
+        int ok = 0, infeasible = 0, pen = 0, flo = 0, uns = 0, mov = 0, nos = 0;
+        for (std::size_t c = 0; c < combos.size(); ++c) {
+          const Outcome& o = outcomes[c][s];
+          if (combos[c].set != set || !o.success) continue;
+          ++ok;
+          infeasible += !o.feasible;
+          pen += o.interpenetrating;
+          flo += o.floating;
+          uns += o.unstable;
+          mov += o.moved;
+          nos += o.no_shape;
+        }
+        std::cout << std::left << std::setw(18) << solver_names[s] << std::right << std::setw(6) << ok
+                  << std::setw(12) << infeasible << std::setw(10) << pen << std::setw(10) << flo << std::setw(10)
+                  << uns << std::setw(10) << mov << std::setw(10) << nos << "\n";
       }
     }
     if (!out_csv.empty()) {
       std::ofstream f(out_csv);
-      f << "set,reference,label,test,solver,relation,success,plausible,seconds,initial_distance,final_distance,evaluations\n";
+      f << "set,reference,label,test,solver,relation,success,plausible,feasible,reasons,seconds,initial_distance,"
+           "final_distance,evaluations\n";
       for (std::size_t c = 0; c < combos.size(); ++c)
         for (const Outcome& o : outcomes[c])
           f << combos[c].set << "," << combos[c].reference << "," << combos[c].label << "," << combos[c].test_name
             << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << "," << o.plausible << ","
-            << o.seconds << ","
+            << o.feasible << ",\"" << o.reasons << "\"," << o.seconds << ","
             << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "\n";
       if (!f) throw IoError(out_csv, "cannot write");
     }

@@ -26,6 +26,7 @@
 
 #include "cli.hpp"
 #include "spatialrel/error.hpp"
+#include "spatialrel/feasibility.hpp"
 #include "spatialrel/imitation.hpp"
 #include "spatialrel/io.hpp"
 #include "spatialrel/model_file.hpp"
@@ -66,7 +67,8 @@ const char* const kFooter = R"(--json prints, instead of the text summary, one J
 content of poses.json ("reference", "test", "model", "relations" {"reference",
 "before", "after" each {"relation", "base"}, "match"}, "initial_distance",
 "final_distance", "termination", "message", "seconds", "cost_evaluations",
-"gradient_evaluations", "objects" [{"name", "initial", "final", "motion"}],
+"gradient_evaluations", "feasibility" {"feasible", "simulated", "reasons",
+and with --feasible on "settling"}, "objects" [{"name", "initial", "final", "motion"}],
 "best_start" (an index into "starts"; -1 when a start arrangement won
 without optimisation), "starts", "distances", "options") and "files" (the
 paths written).
@@ -96,6 +98,9 @@ struct Flags {
   bool no_arrangements = false;
   bool constant_normalization = false;
   bool json = false;
+  // on: the feasibility terms and the final settling (ImitationOptions::
+  // feasibility); the default is the library's.
+  std::string feasible = spatialrel::ImitationOptions().feasibility.enabled ? "on" : "off";
   spatialrel::ImitationOptions options;  // the numeric flags bind to it directly
 };
 
@@ -129,6 +134,11 @@ void declare(spatialrel::cli::App& app, Flags& f) {
   app.add_flag("--pin-object0", f.pin_object0, "object 0 neither translates nor rotates");
   app.add_flag("--yaw-only", f.yaw_only, "rotations about the vertical only");
   app.add_flag("--no-settle", f.no_settle, "skip the contact stage");
+  app.add_option("--feasible", f.feasible,
+                 "on: feasibility terms in the cost and ranking, and a final physics drop kept only when "
+                 "feasible (README \"Feasible imitation\"); off: the paper's behaviour")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   app.add_option("--gain", f.options.image_axis_gain, "image-axis gain of the backward pass")
       ->type_name("G")
       ->check(kPositive);
@@ -153,6 +163,7 @@ spatialrel::ImitationOptions imitation_options(const Flags& f) {
                    : f.ceres_method == "ncg"    ? ImitationOptions::CeresMethod::kConjugateGradientArmijo
                                                 : ImitationOptions::CeresMethod::kLbfgsWolfe;
   o.search_arrangements = !f.no_arrangements;
+  o.feasibility.enabled = f.feasible == "on";
   if (f.kernel == "sobel") {
     o.gradient_kernel = GradientKernel::kSobel;
     o.gradient_kernel_size = 3;
@@ -335,6 +346,7 @@ const char* termination_key(spatialrel::ImitationSummary::Termination t) {
 
 struct Relations {
   spatialrel::RelationReport reference, before, after;
+  spatialrel::FeasibilityReport feasibility;  // of the result, on the test scene's table
   bool match() const { return after.relation == reference.relation && after.base == reference.base; }
 };
 
@@ -349,6 +361,10 @@ Json summary_json(const Flags& f, const std::string& model_path,
                     {"before", relation_json(rel.before)},
                     {"after", relation_json(rel.after)},
                     {"match", rel.match()}};
+  j["feasibility"] = {{"feasible", rel.feasibility.feasible},
+                      {"simulated", rel.feasibility.simulated},
+                      {"reasons", rel.feasibility.reasons}};
+  if (s.feasibility_checked) j["feasibility"]["settling"] = s.settling;
   j["initial_distance"] = s.initial_distance;
   j["final_distance"] = s.final_distance;
   j["termination"] = termination_key(s.termination);
@@ -384,6 +400,7 @@ Json summary_json(const Flags& f, const std::string& model_path,
                   {"pin_object0", f.pin_object0},
                   {"yaw_only", f.yaw_only},
                   {"settle", o.settle},
+                  {"feasible", o.feasibility.enabled},
                   {"gain", o.image_axis_gain},
                   {"kernel", f.kernel},
                   {"differentiate_normalization", o.differentiate_normalization},
@@ -500,6 +517,16 @@ int imitate_tool(const Flags& f) {
   const ImitationSummary summary = imitate(model, reference, test, options);
   progress.finish(distance_caption(summary.final_distance));
   relations.after = judge_relation(summary.result);
+  // The verdict with or without --feasible: the library's definition on the
+  // imitator's table (the test scene's lowest point).
+  if (summary.feasibility_checked) {
+    relations.feasibility = summary.feasibility;
+  } else {
+    FeasibilityOptions fo;
+    fo.fixed_table = true;
+    fo.table_z = std::min(test.world_points(0).row(2).minCoeff(), test.world_points(1).row(2).minCoeff());
+    relations.feasibility = assess_feasibility(summary.result, fo);
+  }
 
   // Everything that can fail without touching the disk comes first.
   const std::vector<TimelinePanel> panels = timeline_panels(model, reference, test, summary);
@@ -529,6 +556,7 @@ int imitate_tool(const Flags& f) {
             << relation_line("after      ", files[0], relations.after)
             << (relations.match() ? "the result shows the reference's relation\n"
                                   : "the result does not show the reference's relation\n")
+            << "feasibility: " << relations.feasibility.BriefReport() << "\n"
             << summary.FullReport() << "wrote";
   for (const std::string& file : files) std::cout << " " << file;
   std::cout << "\n";
