@@ -218,6 +218,7 @@ int main(int argc, char** argv) {
   std::string method = "lbfgs";
   std::string feasible_mode = "both";
   int feasible_candidates = ImitationOptions().feasibility.candidates;
+  bool no_steep_leans = false;
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
                  "generated dataset for the known objects (default: generated with seed 1 into a "
@@ -240,6 +241,8 @@ int main(int argc, char** argv) {
                  "with the feasibility terms: results dropped and checked in the final settling")
       ->check(cli::kPositive)
       ->capture_default_str();
+  app.add_flag("--no-steep-leans", no_steep_leans,
+               "with the feasibility terms: without the extra 35-degree leaning arrangements");
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
   app.add_option("--starts", starts, "start arrangements (default: the library's)");
   app.add_option("--jobs", jobs, "imitations in parallel (each single-threaded)")->check(cli::kPositive);
@@ -358,6 +361,7 @@ int main(int argc, char** argv) {
           o.threads = 1;
           o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
           o.feasibility.candidates = feasible_candidates;
+          if (no_steep_leans) o.feasibility.steep_leans_deg.clear();
           o.solver = solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
           if (solver == "ceres") o.max_iterations = 10;
           if (o.solver == ImitationOptions::Solver::kAdam) {

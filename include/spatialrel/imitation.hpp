@@ -126,8 +126,11 @@ struct ImitationOptions {
   bool settle = true;
 
   // Physical feasibility (issue 12; README "Feasible imitation"). With
-  // `enabled` false the imitator behaves as the paper's (and as before
-  // issue 12). With it:
+  // `enabled` false the imitator behaves as before issue 12 (the paper's
+  // loop: also search_arrangements false, solver kAdam). With it (the
+  // default, chosen by the benchmark: on 63 known-object imitations success
+  // rose from 57 to 65 % and success-and-feasible from 37 to 54 %, at about
+  // 4 times the time):
   //   * the cost is d + E, E the weighted feasibility terms of
   //     src/imitation/feasibility_cost.hpp - penetration (depth of each
   //     object's points inside the other, from a distance field precomputed
@@ -136,20 +139,28 @@ struct ImitationOptions {
   //     off by a zero weight - in the solver (max_iterations > 0) and in the
   //     ranking of the start arrangements and results;
   //   * final settling: the best `candidates` results by d + E are dropped
-  //     onto the table in a Bullet simulation (feasibility.hpp), judged by
-  //     assess_feasibility and by the relation oracle, and the first that is
-  //     feasible and still shows the relation the oracle names in the
+  //     onto the table in a Bullet simulation (feasibility.hpp; pinned
+  //     objects stay, rotation-restricted ones turn only as allowed), judged
+  //     by assess_feasibility and by the relation oracle, and the first that
+  //     is feasible and still shows the relation the oracle names in the
   //     reference is kept; if none is, the best by d + E, dropped when its
-  //     relation survives the drop.
+  //     relation survives the drop. The oracle thus takes part in choosing
+  //     the result (among the metric's best `candidates`).
   struct Feasibility {
-    bool enabled = false;
+    bool enabled = true;
     double penetration_weight = 1.0;
     double support_weight = 1.0;
     double upright_weight = 0.0;
     // The terms' length scale in a 30 cm scene, scaled with the scene (m).
     double length_scale = 0.01;
     bool drop = true;
-    int candidates = 3;
+    // 8: on 14 + 14 imitations, 3 candidates gave 5 + 3 successes that are
+    // also feasible, 8 gave 7 + 6, 30 gave 8 + 7 at twice the time of 8.
+    int candidates = 8;
+    // Further start arrangements leaning by these tilts (degrees) beside
+    // the 20-degree ones: a squat object needs a steeper lean for its
+    // centroid to pass its base and rest on the other.
+    std::vector<double> steep_leans_deg{35.0};
     // The check (and the drop's simulation); its table is the test scene's.
     FeasibilityOptions check;
   };

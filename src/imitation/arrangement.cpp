@@ -137,7 +137,7 @@ double gap_along(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, i
 }  // namespace
 
 std::vector<StartArrangement> start_arrangements(const Scene& test, double table_z, double gap,
-                                                 double cell) {
+                                                 double cell, const std::vector<double>& steep_leans_deg) {
   std::vector<StartArrangement> out;
   out.push_back({"given", test.poses});
   auto add = [&](const std::string& name, Scene s) {
@@ -184,14 +184,18 @@ std::vector<StartArrangement> start_arrangements(const Scene& test, double table
       std::tuple{"-y", 1, -1.0}};
   for (const auto& [mover, still] : {std::pair{1, 0}, std::pair{0, 1}}) {
     for (const auto& [side, axis, sign] : sides) {
-      for (int kind = 0; kind < 3; ++kind) {  // touching, 4 gaps apart, leaning
-        if (mover == 0 && kind != 2) continue;  // beside is symmetric
+      // touching, 4 gaps apart, leaning by 20 degrees, then leaning by each
+      // of steep_leans_deg
+      const int kinds = 3 + static_cast<int>(steep_leans_deg.size());
+      for (int kind = 0; kind < kinds; ++kind) {
+        if (mover == 0 && kind < 2) continue;  // beside is symmetric
         Scene s = test;
-        if (kind == 2) {
+        if (kind >= 2) {
           // Tilt about the horizontal axis normal to the side direction so
           // the top moves towards the still object.
           const Eigen::Vector3d toward = sign * Eigen::Vector3d::Unit(axis) * (mover == 1 ? -1.0 : 1.0);
-          tilt(&s, mover, Eigen::Vector3d::UnitZ().cross(toward), tilt_angle);
+          const double angle = kind == 2 ? tilt_angle : steep_leans_deg[static_cast<std::size_t>(kind - 3)] * M_PI / 180;
+          tilt(&s, mover, Eigen::Vector3d::UnitZ().cross(toward), angle);
         }
         const Eigen::Matrix3Xf p = s.world_points(still);
         const Eigen::Vector3d c = centroid(s, still) - centroid(s, mover);
@@ -210,7 +214,12 @@ std::vector<StartArrangement> start_arrangements(const Scene& test, double table
           const double g = gap_along(s.world_points(still), s.world_points(mover), axis, dir, cell);
           if (std::isfinite(g)) s.poses[mover].translation[axis] -= dir * g;
         }
-        const char* what = kind == 0 ? " touching " : kind == 1 ? " beside " : " leaning on ";
+        const std::string what = kind == 0   ? " touching "
+                                 : kind == 1 ? " beside "
+                                 : kind == 2 ? " leaning on "
+                                             : " leaning " + std::to_string(static_cast<int>(std::lround(
+                                                                 steep_leans_deg[static_cast<std::size_t>(kind - 3)]))) +
+                                                   " deg on ";
         add(std::to_string(mover) + what + std::to_string(still) + " (" + side + ")", s);
       }
     }

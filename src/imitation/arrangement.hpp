@@ -41,8 +41,11 @@ struct StartArrangement {
 // leaning on object 0, and object 0 leaning on object 1, along +x, -x, +y,
 // -y. Every candidate but "given" is settled (touching and leaning ones slid
 // into contact); candidates that coincide with an earlier one are dropped.
+// `steep_leans_deg`: further leaning arrangements at these tilts (the
+// feasible imitation adds 35 degrees: a squat object leaning by 20 degrees
+// has its centroid over its own base and rights itself in the drop).
 std::vector<StartArrangement> start_arrangements(const Scene& test, double table_z, double gap,
-                                                 double cell);
+                                                 double cell, const std::vector<double>& steep_leans_deg = {});
 
 // Lowest z over both objects in their poses.
 double lowest_point(const Scene& scene);

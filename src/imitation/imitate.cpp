@@ -496,7 +496,9 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   // given arrangement is always among the optimised ones.
   std::vector<imitation::StartArrangement> candidates =
       options.search_arrangements
-          ? imitation::start_arrangements(test, table_z, 0.01 * span / 0.3, cell)
+          ? imitation::start_arrangements(test, table_z, 0.01 * span / 0.3, cell,
+                                          options.feasibility.enabled ? options.feasibility.steep_leans_deg
+                                                                      : std::vector<double>{})
           : std::vector<imitation::StartArrangement>{{"given", test.poses}};
   // Only arrangements the freedoms allow: a pinned object keeps its pose,
   // an object that may not turn freely is not tilted.
@@ -634,7 +636,16 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
       Scene d = test;
       d.poses = poses;
       std::array<Pose, 2> settled;
-      if (options.feasibility.drop && physics::drop(d, table_z, check, &settled, why)) d.poses = settled;
+      std::array<physics::Mobility, 2> mobility;
+      for (std::size_t i = 0; i < 2; ++i) {
+        mobility[i].translate = options.objects[i].translate;
+        mobility[i].rotation = options.objects[i].rotation == ObjectFreedom::Rotation::kFree
+                                   ? physics::Mobility::Rotation::kFree
+                               : options.objects[i].rotation == ObjectFreedom::Rotation::kYawOnly
+                                   ? physics::Mobility::Rotation::kYawOnly
+                                   : physics::Mobility::Rotation::kFixed;
+      }
+      if (options.feasibility.drop && physics::drop(d, table_z, check, &settled, why, mobility)) d.poses = settled;
       return d;
     };
     const std::size_t tries = std::min<std::size_t>(pool.size(), static_cast<std::size_t>(options.feasibility.candidates));

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
 #include "physics/simulation.hpp"
 #include "relation/analysis.hpp"
 #include "relation/hull2d.hpp"
@@ -35,7 +37,7 @@ double object_mass(Eigen::Index points, double spacing) {
 namespace physics {
 
 bool drop(const Scene& scene, double table_z, const FeasibilityOptions& options, std::array<Pose, 2>* poses,
-          std::string* why) {
+          std::string* why, const std::array<Mobility, 2>& mobility) {
   *poses = scene.poses;
   std::array<CompoundShape, 2> shapes;
   std::array<double, 2> mass{};
@@ -49,7 +51,24 @@ bool drop(const Scene& scene, double table_z, const FeasibilityOptions& options,
     }
     mass[i] = object_mass(scene.objects[i].points.cols(), model.spacing());
   }
-  *poses = simulate(shapes, scene.poses, mass, table_z, options).final_poses;
+  *poses = simulate(shapes, scene.poses, mass, table_z, options, mobility).final_poses;
+  // Bullet works in single precision: a static body keeps its pose exactly,
+  // and restricted rotations are made exact again (a fixed one kept, a yaw
+  // recomposed in double precision from the simulated turn about z).
+  for (std::size_t i = 0; i < 2; ++i) {
+    const Pose& before = scene.poses[i];
+    Pose& after = (*poses)[i];
+    if (!mobility[i].translate) after = before;
+    if (mobility[i].rotation == Mobility::Rotation::kFixed) after.rotation = before.rotation;
+    if (mobility[i].rotation == Mobility::Rotation::kYawOnly) {
+      const Eigen::Matrix3d turn = after.rotation_matrix() * before.rotation_matrix().transpose();
+      const double yaw = std::atan2(turn(1, 0), turn(0, 0));
+      const Eigen::Vector4d q = before.rotation.normalized();
+      const Eigen::Quaterniond r = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) *
+                                   Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+      after.rotation = Eigen::Vector4d(r.w(), r.x(), r.y(), r.z());
+    }
+  }
   return true;
 }
 

@@ -29,6 +29,14 @@ struct CompoundShape {
 std::string make_compound(const Eigen::Matrix3Xf& points, double spacing, const FeasibilityOptions& options,
                           CompoundShape* shape);
 
+// What the simulation may change of an object (the imitator's freedoms,
+// ObjectFreedom in imitation.hpp): a pinned object is static, a
+// rotation-restricted one turns about the vertical only, or not at all.
+struct Mobility {
+  bool translate = true;
+  enum class Rotation { kFree, kYawOnly, kFixed } rotation = Rotation::kFree;
+};
+
 struct SimulationResult {
   std::array<double, 2> displacement{{0.0, 0.0}};  // m, of each centre of mass
   std::array<double, 2> rotation_deg{{0.0, 0.0}};
@@ -41,7 +49,8 @@ struct SimulationResult {
 // lets them move under gravity for options.simulation_seconds. `mass` in
 // any unit (only the ratio matters).
 SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std::array<Pose, 2>& poses,
-                          const std::array<double, 2>& mass, double table_z, const FeasibilityOptions& options);
+                          const std::array<double, 2>& mass, double table_z, const FeasibilityOptions& options,
+                          const std::array<Mobility, 2>& mobility = {});
 
 // The imitator's final settling step (imitation.hpp): drops the scene's
 // objects from their poses onto the table z = table_z, simulating
@@ -49,6 +58,6 @@ SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std:
 // poses they come to rest in. false (and `why`) when an object has no
 // collision shape; `poses` is then the scene's.
 bool drop(const Scene& scene, double table_z, const FeasibilityOptions& options, std::array<Pose, 2>* poses,
-          std::string* why);
+          std::string* why, const std::array<Mobility, 2>& mobility = {});
 
 }  // namespace spatialrel::physics

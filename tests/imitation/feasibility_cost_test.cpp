@@ -140,16 +140,17 @@ Scene bundled_pair(const std::string& a, const std::string& b, const Eigen::Vect
 TEST(FeasibleImitation, PutsTheCanIntoTheBowlFeasibly) {
   const Scene reference = bundled_pair("bowl", "can", {0.01, 0, 0.006});
   const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
-  ImitationOptions o;
-  o.feasibility.enabled = true;
-  const ImitationSummary s = imitate(bundled_model(), reference, test, o);
+  const ImitationSummary s = imitate(bundled_model(), reference, test);
   EXPECT_TRUE(s.feasibility_checked);
   EXPECT_TRUE(s.feasibility.feasible) << s.FullReport() << s.feasibility.FullReport();
   EXPECT_EQ(judge_relation(s.result).relation, Relation::kInside) << s.FullReport();
   EXPECT_FALSE(s.settling.empty());
   EXPECT_NEAR(s.final_distance, metric_distance(bundled_model(), reference, s.result), 1e-6);
-  // Off, nothing is checked.
-  const ImitationSummary off = imitate(bundled_model(), reference, test, ImitationOptions());
+  // On by default; off, nothing is checked.
+  EXPECT_TRUE(ImitationOptions().feasibility.enabled);
+  ImitationOptions paper;
+  paper.feasibility.enabled = false;
+  const ImitationSummary off = imitate(bundled_model(), reference, test, paper);
   EXPECT_FALSE(off.feasibility_checked);
 }
 
