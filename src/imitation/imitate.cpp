@@ -675,10 +675,11 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
       Scene undropped = test;
       undropped.poses = pool[0].trajectory.back();
       const Scene d = dropped_scene(undropped.poses, &why);
-      chosen_scene = judge_relation(d).relation == judge_relation(undropped).relation ? d : undropped;
+      const bool keep_drop = judge_relation(d).relation == judge_relation(undropped).relation;
+      chosen_scene = keep_drop ? d : undropped;
       summary.feasibility = assess_feasibility(chosen_scene, check);
       log << "none of " << tries << " feasible as " << relation_name(wanted) << "; kept '" << pool[0].name << "'"
-          << (chosen_scene.poses[0].translation == d.poses[0].translation ? " dropped" : " as it was");
+          << (keep_drop ? " dropped" : " as it was (the drop changed its relation)");
     }
     if (chosen >= 0) {
       const Result& r = pool[static_cast<std::size_t>(chosen)];
