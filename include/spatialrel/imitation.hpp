@@ -208,7 +208,9 @@ struct ImitationSummary {
   double final_distance = 0;    // of `result`
   // The kept start (an index into `starts`, or -1 when a start arrangement
   // that was not optimised won): its distance and poses per iteration (entry
-  // 0 its start arrangement), then the settled result as the last entry.
+  // 0 its start arrangement), then the settled result as the last entry
+  // (with the feasibility settling, then the dropped result; when an
+  // unoptimised arrangement won, the result alone).
   int best_start = 0;
   std::vector<double> distances;
   std::vector<std::array<Pose, 2>> trajectory;

@@ -686,9 +686,11 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
       result = chosen_scene;
       best_name = r.name;
       summary.best_start = r.start;
-      summary.distances = r.distances;
-      summary.trajectory = r.trajectory;
       best_distance = cost.evaluate(result.poses, nullptr);
+      // An optimised start's record gets the dropped result as a further
+      // last entry; an unoptimised arrangement's record is the result alone.
+      summary.distances = r.start >= 0 ? r.distances : std::vector<double>{};
+      summary.trajectory = r.start >= 0 ? r.trajectory : std::vector<std::array<Pose, 2>>{};
       summary.distances.push_back(best_distance);
       summary.trajectory.push_back(result.poses);
       summary.feasibility_checked = true;

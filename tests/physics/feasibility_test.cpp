@@ -148,6 +148,41 @@ TEST(Feasibility, OverhangingCubeFalls) {
   EXPECT_TRUE(r.moved[1]) << r.FullReport();
 }
 
+// A post with a shelf reaching out on one side (one object: the union of two
+// sampled boxes) stands on its own; a cube on the shelf's far end is held by
+// the shelf, but the stack's combined centroid lies beyond the post's foot,
+// so the whole falls over.
+TEST(Feasibility, StackWhoseCombinedCentroidOverhangs) {
+  const Eigen::Matrix3Xf post = sample_surface(synth::make_box({0.04, 0.04, 0.1}), 0.003, 1);
+  const Eigen::Matrix3Xf shelf = sample_surface(synth::make_box({0.12, 0.04, 0.01}), 0.003, 2);
+  ObjectCloud base;
+  base.name = "post with shelf";
+  base.points.resize(3, post.cols() + shelf.cols());
+  // make_box is centred at the origin: the post's foot spans x in [-2, 2] cm,
+  // the shelf x in [-2, 10] cm on top of it.
+  base.points << post, (shelf.colwise() + Eigen::Vector3f(0.04f, 0.0f, 0.055f));
+  const ObjectCloud cube = object(kCube, 0.003);
+  // Placed with its bounding box centred at x = 0: the foot spans x in
+  // [-6, -2] cm, the shelf [-6, 6] cm, its top at 11 cm; the base's
+  // centroid (surface density) lies at x = -2.4 cm, over the foot. The
+  // 8 cm cube on the shelf's end spans [-2, 6] cm: the combined centroid is
+  // at about x = 0, 2 cm beyond the foot.
+  const Pose base_pose = pose(base, {0.0, 0}, 0);
+  const Pose on_shelf = pose(cube, {0.02, 0}, 0.1105);
+  const FeasibilityReport r = assess_feasibility(scene(base, base_pose, cube, on_shelf));
+  EXPECT_FALSE(r.unstable[0]) << r.FullReport();  // each alone is held
+  EXPECT_FALSE(r.unstable[1]) << r.FullReport();
+  EXPECT_TRUE(r.stack_unstable) << r.FullReport();
+  EXPECT_LT(r.stack_com_margin, 0.0);
+  EXPECT_TRUE(mentions(r, "stack unstable")) << r.BriefReport();
+  EXPECT_TRUE(r.moved[0] || r.moved[1]) << r.FullReport();
+  EXPECT_FALSE(r.feasible);
+  // The base alone stands.
+  const FeasibilityReport alone =
+      assess_feasibility(scene(base, base_pose, cube, pose(cube, {0.5, 0}, 0)));
+  EXPECT_TRUE(alone.feasible) << alone.FullReport();
+}
+
 // The bowl keeps its cavity in the compound of boxes: the can stands inside.
 TEST(Feasibility, CanInBowl) {
   const ObjectCloud bowl = object(bundled("bowl.obj"), 0.003), can = object(bundled("can.obj"), 0.003);
