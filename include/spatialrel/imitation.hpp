@@ -138,14 +138,14 @@ struct ImitationOptions {
   //     table or to the other object) and an upright prior, each switched
   //     off by a zero weight - in the solver (max_iterations > 0) and in the
   //     ranking of the start arrangements and results;
-  //   * final settling: the best `candidates` results by d + E are dropped
-  //     onto the table in a Bullet simulation (feasibility.hpp; pinned
-  //     objects stay, rotation-restricted ones turn only as allowed), judged
-  //     by assess_feasibility and by the relation oracle, and the first that
-  //     is feasible and still shows the relation the oracle names in the
-  //     reference is kept; if none is, the best by d + E, dropped when its
-  //     relation survives the drop. The oracle thus takes part in choosing
-  //     the result (among the metric's best `candidates`).
+  //   * final settling: the best `candidates` results by d + E are judged
+  //     by assess_feasibility and by the relation oracle, each as it is and,
+  //     if that fails, dropped onto the table in a Bullet simulation
+  //     (feasibility.hpp; pinned objects stay, rotation-restricted ones turn
+  //     only as allowed); the first that is feasible and shows the relation
+  //     the oracle names in the reference is kept; if none is, the best by
+  //     d + E as it is. The oracle thus takes part in choosing the result
+  //     (among the metric's best `candidates`).
   struct Feasibility {
     bool enabled = true;
     double penetration_weight = 1.0;

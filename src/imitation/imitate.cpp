@@ -623,9 +623,9 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
       summary.trajectory.push_back(candidate.poses);
     }
   }
-  // Final settling (feasibility): drop the best results onto the table and
-  // keep the first that is feasible and still shows the reference's
-  // relation (as the oracle names it).
+  // Final settling (feasibility): of the best results, keep the first that
+  // is feasible and shows the reference's relation (as the oracle names
+  // it), as it is or else dropped onto the table.
   if (feasibility && !user_stop) {
     FeasibilityOptions check = options.feasibility.check;
     check.fixed_table = true;
@@ -650,36 +650,49 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     };
     const std::size_t tries = std::min<std::size_t>(pool.size(), static_cast<std::size_t>(options.feasibility.candidates));
     int chosen = -1;
+    bool chosen_dropped = false;
     Scene chosen_scene = test;
     std::ostringstream log;
     for (std::size_t k = 0; k < tries && chosen < 0; ++k) {
-      std::string why;
-      const Scene d = dropped_scene(pool[k].trajectory.back(), &why);
-      const FeasibilityReport fr = assess_feasibility(d, check);
-      const Relation got = judge_relation(d).relation;
+      // The result as it is first, dropped only when that is not feasible:
+      // the drop's coarse collision shapes can tilt an object that already
+      // rests (a box near a tray's wall).
+      Scene as_is = test;
+      as_is.poses = pool[k].trajectory.back();
+      FeasibilityReport fr = assess_feasibility(as_is, check);
+      Relation got = judge_relation(as_is).relation;
       if (fr.feasible && got == wanted) {
         chosen = static_cast<int>(k);
-        chosen_scene = d;
+        chosen_scene = as_is;
         summary.feasibility = fr;
+        break;
+      }
+      std::string why;
+      const Scene d = dropped_scene(as_is.poses, &why);
+      const FeasibilityReport fd = assess_feasibility(d, check);
+      const Relation got_dropped = judge_relation(d).relation;
+      if (fd.feasible && got_dropped == wanted) {
+        chosen = static_cast<int>(k);
+        chosen_dropped = true;
+        chosen_scene = d;
+        summary.feasibility = fd;
+        log << "'" << pool[k].name << "' dropped; ";
       } else {
         log << "'" << pool[k].name << "' " << (fr.feasible ? "feasible" : "infeasible") << " as "
-            << relation_name(got) << "; ";
+            << relation_name(got) << ", dropped " << (fd.feasible ? "feasible" : "infeasible") << " as "
+            << relation_name(got_dropped) << "; ";
       }
     }
     if (chosen >= 0) {
       log << "kept '" << pool[static_cast<std::size_t>(chosen)].name << "', feasible as " << relation_name(wanted);
     } else if (!pool.empty()) {
-      // None qualified: the best by score, dropped if the drop keeps its relation.
+      // None qualified: the best by score, as it is (the metric's choice).
       chosen = 0;
-      std::string why;
-      Scene undropped = test;
-      undropped.poses = pool[0].trajectory.back();
-      const Scene d = dropped_scene(undropped.poses, &why);
-      const bool keep_drop = judge_relation(d).relation == judge_relation(undropped).relation;
-      chosen_scene = keep_drop ? d : undropped;
+      chosen_scene = test;
+      chosen_scene.poses = pool[0].trajectory.back();
       summary.feasibility = assess_feasibility(chosen_scene, check);
-      log << "none of " << tries << " feasible as " << relation_name(wanted) << "; kept '" << pool[0].name << "'"
-          << (keep_drop ? " dropped" : " as it was (the drop changed its relation)");
+      log << "none of " << tries << " feasible as " << relation_name(wanted) << "; kept '" << pool[0].name
+          << "' as it is";
     }
     if (chosen >= 0) {
       const Result& r = pool[static_cast<std::size_t>(chosen)];
@@ -687,12 +700,15 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
       best_name = r.name;
       summary.best_start = r.start;
       best_distance = cost.evaluate(result.poses, nullptr);
-      // An optimised start's record gets the dropped result as a further
-      // last entry; an unoptimised arrangement's record is the result alone.
+      // An optimised start's record ends with its settled result, and then
+      // the dropped one if it was dropped; an unoptimised arrangement's
+      // record is the result alone.
       summary.distances = r.start >= 0 ? r.distances : std::vector<double>{};
       summary.trajectory = r.start >= 0 ? r.trajectory : std::vector<std::array<Pose, 2>>{};
-      summary.distances.push_back(best_distance);
-      summary.trajectory.push_back(result.poses);
+      if (r.start < 0 || chosen_dropped) {
+        summary.distances.push_back(best_distance);
+        summary.trajectory.push_back(result.poses);
+      }
       summary.feasibility_checked = true;
     }
     summary.settling = log.str();
