@@ -128,9 +128,9 @@ struct ImitationOptions {
   // Physical feasibility (issue 12; README "Feasible imitation"). With
   // `enabled` false the imitator behaves as before issue 12 (the paper's
   // loop: also search_arrangements false, solver kAdam). With it (the
-  // default, chosen by the benchmark: on 63 known-object imitations success
-  // rose from 57 to 65 % and success-and-feasible from 37 to 54 %, at about
-  // 4 times the time):
+  // default, chosen by the benchmark, README "Feasible imitation": on 147
+  // known-object imitations success rose from 59 to 69 % and
+  // success-and-feasible from 36 to 55 %, at about 5 times the time):
   //   * the cost is d + E, E the weighted feasibility terms of
   //     src/imitation/feasibility_cost.hpp - penetration (depth of each
   //     object's points inside the other, from a distance field precomputed
