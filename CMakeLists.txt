@@ -27,6 +27,19 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(assimp 5.2 REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
+# MPI for data-parallel training (spatialrel_train under mpirun); optional.
+find_package(MPI COMPONENTS CXX QUIET)
+option(SPATIALREL_MPI "Build spatialrel_train with MPI (data-parallel training)" ${MPI_CXX_FOUND})
+if(SPATIALREL_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "SPATIALREL_MPI is ON but no MPI for C++ was found (Debian: apt-get install "
+                      "libopenmpi-dev), or configure with -DSPATIALREL_MPI=OFF")
+elseif(SPATIALREL_MPI)
+  message(STATUS "MPI ${MPI_CXX_VERSION} found: spatialrel_train runs data-parallel under mpirun "
+                 "(${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "SPATIALREL_MPI is OFF (MPI for C++ not found, or turned off): spatialrel_train "
+                 "runs as one process; install libopenmpi-dev for data-parallel training")
+endif()
 
 # Flags shared by every target of this project (not exported).
 add_library(spatialrel_build_flags INTERFACE)

@@ -16,6 +16,14 @@ spatialrel_add_app(spatialrel_synth)
 spatialrel_add_app(spatialrel_relation)
 spatialrel_add_app(spatialrel_train)
 target_link_libraries(spatialrel_train PRIVATE OpenMP::OpenMP_CXX)
+# Data-parallel training over MPI (top-level option SPATIALREL_MPI): only
+# the tool links MPI; the library sees the Communicator interface.
+if(SPATIALREL_MPI)
+  target_sources(spatialrel_train PRIVATE processes_mpi.cpp)
+  target_link_libraries(spatialrel_train PRIVATE MPI::MPI_CXX)
+else()
+  target_sources(spatialrel_train PRIVATE processes_single.cpp)
+endif()
 spatialrel_add_app(spatialrel_eval)
 
 # The imitation benchmark (a separate command, not a test). It defaults to

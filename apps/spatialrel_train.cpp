@@ -1,9 +1,12 @@
 // spatialrel_train: learns the metric on a dataset in the Freiburg layout
 // (the Freiburg Spatial Relations dataset or one made by spatialrel_synth).
 #include <omp.h>
+#include <sched.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -11,6 +14,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "processes.hpp"
 #include "spatialrel/dataset.hpp"
 #include "spatialrel/model_file.hpp"
 #include "spatialrel/training.hpp"
@@ -21,7 +25,12 @@ const char* const kDescription = R"(Trains the metric network on the scenes of a
 triplet network (paper Sec. IV-A, V-A). The model file is written every
 --checkpoint-every steps and at the end, always through a temporary file.
 Ctrl-C saves a checkpoint and exits (status 130); --resume continues it and
-gives the same weights as an uninterrupted run (same seed and --threads).)";
+gives the same weights as an uninterrupted run (same seed).
+
+Data-parallel: mpirun -np N spatialrel_train ... (tools built with MPI) shares
+every step's scenes among the N processes; the weights are bit-identical to
+one process's when N is a power of two dividing the gradient blocks (16).
+Under mpirun, kill -USR1 the mpirun process to stop after a checkpoint.)";
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted.store(true); }
@@ -38,6 +47,7 @@ struct Flags {
   std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
   long threads = 0;
   bool resume = false;
+  spatialrel::cli::Processes* processes = nullptr;
   double log_seconds = 30.0;
   spatialrel::TrainingOptions o;
 };
@@ -58,7 +68,28 @@ int run(Flags& flags) {
   if (triplets == "batch-all") o.step.loss.triplets = LossOptions::Triplets::kAllInBatch;
   if (optimizer == "adam") o.optimizer.type = OptimizerOptions::Type::kAdam;
   parse_precision(flags.precision, &o.step.precision);
-  if (threads > 0) omp_set_num_threads(static_cast<int>(threads));
+  cli::Processes& processes = *flags.processes;
+  const bool lead = processes.rank() == 0;
+  if (threads > 0) {
+    omp_set_num_threads(static_cast<int>(threads));
+  } else if (processes.local_size() > 1 && std::getenv("OMP_NUM_THREADS") == nullptr) {
+    // The cores of this machine shared among its ranks.
+    omp_set_num_threads(std::max(1, omp_get_max_threads() / processes.local_size()));
+  }
+  if (lead) {
+    std::cerr << processes.size() << (processes.size() == 1 ? " process" : " processes") << " ("
+              << cli::Processes::backend() << "), " << omp_get_max_threads()
+              << (omp_get_max_threads() == 1 ? " thread" : " threads") << " each\n";
+  }
+  // mpirun binds each rank to a core by default (up to two ranks): more
+  // threads than the cores a process may use only take turns.
+  cpu_set_t allowed;
+  if (sched_getaffinity(0, sizeof(allowed), &allowed) == 0 &&
+      CPU_COUNT(&allowed) < omp_get_max_threads()) {
+    std::cerr << "warning: rank " << processes.rank() << " may run on " << CPU_COUNT(&allowed)
+              << " core(s) only but has " << omp_get_max_threads()
+              << " threads (mpirun --bind-to none lifts the binding)\n";
+  }
   o.checkpoint_path = out;
   std::string why;
   if (!o.IsValid(&why)) throw cli::UsageError(why);
@@ -68,7 +99,9 @@ int run(Flags& flags) {
   if (split == 0) lo.num_splits = 0;
   if (split > 0) lo.num_splits = static_cast<int>(split);
   const Dataset dataset = load_dataset(dataset_dir, lo);
-  for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << "\n";
+  if (lead) {
+    for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << "\n";
+  }
   const std::vector<int> scenes = training_scenes(dataset, static_cast<int>(split));
 
   // The options that shape the weights, kept in the model so that --resume
@@ -80,6 +113,7 @@ int run(Flags& flags) {
       {"training.optimizer", optimizer}, {"training.lr", lr.str()},
       {"training.batch", std::to_string(o.batch_triplets)},
       {"training.sgdr_period", std::to_string(o.optimizer.sgdr_period)},
+      {"training.gradient_blocks", std::to_string(o.gradient_blocks)},
       // What runs, not what was asked for: bf16 is fp32 without AMX.
       {"training.precision", to_string(Network::effective_precision(o.step.precision))}};
   ModelFile model = [&] {
@@ -103,12 +137,14 @@ int run(Flags& flags) {
   model.training.dataset = std::filesystem::path(dataset_dir).filename().string() +
                            (split ? " split " + std::to_string(split) + " (" + kind + ")" : " all");
   model.settings["training.threads"] = std::to_string(omp_get_max_threads());
-  std::cerr << "training on " << scenes.size() << " scenes, " << dataset.num_labels()
+  model.settings["training.processes"] = std::to_string(processes.size());
+  if (lead) std::cerr << "training on " << scenes.size() << " scenes, " << dataset.num_labels()
             << " labels, from step " << model.training.iterations << " to " << o.iterations
             << ", " << o.batch_triplets << " triplets per step, " << omp_get_max_threads()
             << " threads, kernels " << Network::kernel_isa(o.step.precision) << "\n";
 
   std::signal(SIGINT, on_sigint);
+  std::signal(SIGUSR1, on_sigint);  // what mpirun forwards to the ranks
   cli::ProgressBar bar("train", static_cast<long>(o.iterations), flags.log_seconds);
   TrainingCallbacks callbacks;
   callbacks.should_stop = [] { return g_interrupted.load(); };
@@ -119,7 +155,16 @@ int run(Flags& flags) {
       << cli::format_duration(p.seconds_left);
     bar.update(static_cast<long>(p.iteration), s.str());
   };
-  const TrainingSummary summary = train(dataset, scenes, o, &model, callbacks);
+  TrainingSummary summary;
+  try {
+    summary = train(dataset, scenes, o, &model, callbacks, processes.communicator());
+  } catch (const std::exception& e) {
+    if (processes.size() == 1) throw;
+    // The other ranks may be waiting for this one in a collective call.
+    std::cerr << "error: rank " << processes.rank() << ": " << e.what() << "\n";
+    processes.abort(1);
+  }
+  if (!lead) return summary.stopped ? 130 : 0;
   bar.finish(summary.BriefReport());
   if (summary.stopped) {
     std::cerr << "interrupted at step " << summary.iterations << "; checkpoint saved to " << out
@@ -134,8 +179,10 @@ int run(Flags& flags) {
 
 int main(int argc, char** argv) {
   namespace cli = spatialrel::cli;
+  spatialrel::cli::Processes processes(&argc, &argv);
   cli::App app("spatialrel_train", "--dataset DIR --out MODEL.srm [options]", kDescription);
   Flags f;
+  f.processes = &processes;
   f.o.iterations = 14000;
   f.o.batch_triplets = 100;
   f.o.projection.resolution = 100;
@@ -181,9 +228,14 @@ int main(int argc, char** argv) {
                  "fp32")
       ->check(CLI::IsMember({"fp32", "bf16"}).description(""))
       ->type_name("fp32|bf16");
-  app.add_option("--threads", f.threads, "OpenMP threads (0: all cores)")
+  app.add_option("--threads", f.threads,
+                 "OpenMP threads per process (0: the machine's cores shared among its ranks)")
       ->check(cli::kNonNegative)
       ->type_name("N");
+  app.add_option("--gradient-blocks", f.o.gradient_blocks,
+                 "blocks of a step's scenes whose gradients are summed in a fixed order (at "
+                 "most this many processes x threads share a step)")
+      ->type_name("B");
   app.add_option("--checkpoint-every", f.o.checkpoint_every, "steps between checkpoints")
       ->check(cli::kNonNegative)
       ->type_name("N");

@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev libpcl-dev libopencv-dev libassimp-dev libcgal-dev
   libceres-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev
+  libopenmpi-dev openmpi-bin
 )
 if [ "${1:-}" = "--fuzz" ]; then
   packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)

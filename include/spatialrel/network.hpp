@@ -225,6 +225,23 @@ class Network {
                                 const std::vector<int>* labels = nullptr,
                                 Precision precision = kDefaultPrecision) const;
 
+  // The two halves of triplet_gradient for data-parallel training (train()
+  // in training.hpp), where the loss needs the embeddings of every column of
+  // a step but each process or thread passes a block of them:
+  // forward_train runs the training forward pass (dropout on) of columns
+  // [first_column, first_column + N) of a step, with the dropout masks those
+  // columns get in triplet_gradient over the whole step (same dropout_seed),
+  // keeping the activations in `tape`; parameter_gradient ADDS
+  // dL/dparameters of that pass, from dL/d(its embeddings), to *gradient
+  // (parameter_count() values). Throws DataError when the tape was not
+  // filled by forward_train of this network or the shapes do not fit.
+  Eigen::MatrixXf forward_train(const Eigen::Ref<const Eigen::MatrixXf>& scenes,
+                                std::uint64_t dropout_seed, std::ptrdiff_t first_column,
+                                ForwardTape* tape, Precision precision = kDefaultPrecision) const;
+  void parameter_gradient(const ForwardTape& tape,
+                          const Eigen::Ref<const Eigen::MatrixXf>& dembeddings,
+                          Eigen::VectorXf* gradient) const;
+
   // The moving mean of training distances (d+ and d- averaged, SPEC
   // section 4); 1 before any update. Imitation divides distances by it.
   double distance_mean() const;

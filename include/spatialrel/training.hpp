@@ -56,6 +56,15 @@ struct TrainingOptions {
   // checkpoint_path (empty: never).
   std::uint64_t checkpoint_every = 500;
   std::string checkpoint_path;
+  // A step's 3 * T scene columns are cut into this many contiguous blocks
+  // (fewer when the step has fewer columns); each block's forward and
+  // backward pass runs on one thread, and the blocks' gradients are added
+  // along a fixed binary tree (halving the block range). The weights
+  // therefore do not depend on the thread count, nor on the number of
+  // processes of a data-parallel run when that number is a power of two
+  // dividing the block count (see Communicator). More blocks allow more
+  // processes and threads; each costs a gradient vector of memory.
+  int gradient_blocks = 16;
 
   bool IsValid(std::string* why) const;
 };
@@ -76,6 +85,26 @@ struct TrainingCallbacks {
   std::function<bool()> should_stop;
 };
 
+// The processes of a data-parallel run, as the trainer needs them; an
+// implementation over MPI is in apps/ (mpi_communicator.hpp), so that the
+// library itself does not depend on MPI. Every rank calls the same
+// functions in the same order with the same sizes (collective calls).
+class Communicator {
+ public:
+  virtual ~Communicator() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  // Every rank passes its counts[rank()] values in `mine`; `all` (the sum
+  // of counts values) receives every rank's values in rank order.
+  virtual void all_gather(const float* mine, const std::vector<int>& counts, float* all) = 0;
+  // Sends `count` values to rank `partner` and receives as many from it
+  // (the partner calls exchange with this rank at the same time).
+  virtual void exchange(int partner, const float* send, float* receive, std::ptrdiff_t count) = 0;
+  // Element-wise sum over the ranks in an order the implementation chooses
+  // (MPI_Allreduce): used only when the size is not a power of two.
+  virtual void all_sum(float* values, std::ptrdiff_t count) = 0;
+};
+
 struct TrainingSummary {
   std::uint64_t first_iteration = 0;  // where this run started (resume)
   std::uint64_t iterations = 0;       // steps done in total
@@ -84,6 +113,10 @@ struct TrainingSummary {
   // Mean loss and distances over the first and the last 10 % of the run's steps.
   TripletStats first, last;
   std::vector<std::string> checkpoints;  // files written
+  int processes = 1;                     // ranks of the communicator
+  // Whether the gradient sum's order was the fixed tree of
+  // TrainingOptions::gradient_blocks (false: all_sum, see Communicator).
+  bool fixed_sum_order = true;
 
   std::string BriefReport() const;
 };
@@ -103,9 +136,24 @@ ModelFile make_training_model(const TrainingOptions& options,
 // resolution; its optimiser state is created if missing. Throws
 // OptionsError for invalid options, DataError when the scenes cannot form
 // triplets (fewer than two labels, or no label with two scenes).
+//
+// With a communicator (synchronous data parallelism): every rank holds the
+// same model, dataset and options; each step's gradient blocks are shared
+// out in rank order (rank r takes blocks [r B / N, (r + 1) B / N)), each
+// rank projects and passes only its columns, the embeddings (64 floats a
+// scene) are gathered so that every rank evaluates the loss over the whole
+// step, and the blocks' gradients are summed so that every rank applies the
+// same update. For N a power of two dividing the block count B the sum
+// runs along the same tree as in one process (recursive doubling with
+// exchange(); IEEE addition is commutative, so both partners get the same
+// bits), which makes the weights bit-identical to a single-process run;
+// otherwise the ranks' partial sums go through all_sum. Only rank 0 writes
+// checkpoints and calls on_progress; should_stop stops every rank when it
+// is true on any.
 TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
                       const TrainingOptions& options, ModelFile* model,
-                      const TrainingCallbacks& callbacks = {});
+                      const TrainingCallbacks& callbacks = {},
+                      Communicator* communicator = nullptr);
 
 // The scenes of one training step, exposed for tests and tools: 3 * T scenes
 // (anchor, positive, negative, ...) for step `iteration`, with their labels;

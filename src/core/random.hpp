@@ -29,6 +29,8 @@ class Random {
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
     return z ^ (z >> 31);
   }
+  // Skips n draws of next() (SplitMix64's state advances by a constant).
+  void discard(std::uint64_t n) { state_ += n * 0x9E3779B97F4A7C15ULL; }
   // Uniform in [0, 1) with 53 random bits.
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
   // Uniform integer in [0, n), n > 0.

@@ -1,7 +1,11 @@
+#include <omp.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <map>
+#include <mutex>
 #include <sstream>
 
 #include "core/random.hpp"
@@ -115,6 +119,65 @@ TripletStats mean_of(const std::vector<TripletStats>& v, std::size_t begin, std:
   return m;
 }
 
+// The communicator of a run without one.
+class SingleProcess final : public Communicator {
+ public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
+  void all_gather(const float* mine, const std::vector<int>& counts, float* all) override {
+    std::copy_n(mine, counts.at(0), all);
+  }
+  void exchange(int, const float*, float*, std::ptrdiff_t) override {
+    SPATIALREL_CHECK(false, "a single process has no partner to exchange with");
+  }
+  void all_sum(float*, std::ptrdiff_t) override {}
+};
+
+// First column of block b when C columns are cut into B blocks.
+std::ptrdiff_t block_begin(int b, int blocks, std::ptrdiff_t columns) {
+  return columns * b / blocks;
+}
+
+// Adds g[lo + 1 .. hi) into g[lo] along the halving tree of the block range
+// [lo, hi): the sum of a node is (sum of its left half) + (sum of its right
+// half), mid = lo + (hi - lo) / 2. A rank's range of blocks, when the rank
+// count is a power of two dividing the block count, is a node of the tree
+// over all blocks, so its sum is the one a single process forms there.
+void tree_sum(std::vector<Eigen::VectorXf>* g, int lo, int hi) {
+  if (hi - lo < 2) return;
+  const int mid = lo + (hi - lo) / 2;
+  tree_sum(g, lo, mid);
+  tree_sum(g, mid, hi);
+  (*g)[static_cast<std::size_t>(lo)] += (*g)[static_cast<std::size_t>(mid)];
+}
+
+bool power_of_two(int n) { return n > 0 && (n & (n - 1)) == 0; }
+
+// Runs body(b) for b in [begin, end) on the OpenMP threads, one thread per
+// call and each call single-threaded inside (omp_set_num_threads(1) sets the
+// calling task's thread count only), so the network's passes of a block sum
+// in the same order whatever the thread count. The first exception is
+// rethrown after the loop.
+template <typename Body>
+void for_blocks(int begin, int end, const Body& body) {
+  std::exception_ptr failure;
+  std::mutex mutex;
+#pragma omp parallel
+  {
+    omp_set_num_threads(1);
+#pragma omp for schedule(dynamic)
+    for (int b = begin; b < end; ++b) {
+      try {
+        body(b);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+      }
+    }
+  }
+  if (failure) std::rethrow_exception(failure);
+}
+
 }  // namespace
 
 bool AugmentationOptions::IsValid(std::string* why) const {
@@ -136,6 +199,7 @@ bool TrainingOptions::IsValid(std::string* why) const {
     return false;
   };
   if (batch_triplets < 1 || batch_triplets > 4096) return fail("batch_triplets must be in [1, 4096]");
+  if (gradient_blocks < 1 || gradient_blocks > 4096) return fail("gradient_blocks must be in [1, 4096]");
   std::string sub;
   if (!projection.IsValid(&sub)) return fail("projection: " + sub);
   if (!optimizer.IsValid(&sub)) return fail("optimizer: " + sub);
@@ -218,7 +282,7 @@ std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int
 
 TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
                       const TrainingOptions& options, ModelFile* model,
-                      const TrainingCallbacks& callbacks) {
+                      const TrainingCallbacks& callbacks, Communicator* communicator) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError("training options: " + why);
   SPATIALREL_CHECK(model != nullptr, "train() needs a model");
@@ -239,39 +303,123 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
   }
   index_labels(dataset, scenes);  // fails early when no triplet can be formed
   if (!model->optimizer) model->optimizer.emplace(options.optimizer, model->network.parameter_count());
+  SingleProcess single;
+  Communicator& comm = communicator != nullptr ? *communicator : single;
+  const int ranks = comm.size(), rank = comm.rank();
+  SPATIALREL_CHECK(ranks >= 1 && rank >= 0 && rank < ranks, "communicator rank and size");
   const Projector projector(options.projection);
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
 
+  // This rank's share of every step: blocks [first_block, end_block) of B,
+  // columns [first_column, end_column) of C (TrainingOptions::gradient_blocks).
+  const std::ptrdiff_t C = 3 * static_cast<std::ptrdiff_t>(options.batch_triplets);
+  const int B = static_cast<int>(std::min<std::ptrdiff_t>(options.gradient_blocks, C));
+  auto first_block_of = [&](int r) { return B * r / ranks; };
+  const int first_block = first_block_of(rank), end_block = first_block_of(rank + 1);
+  const std::ptrdiff_t first_column = block_begin(first_block, B, C);
+  const std::ptrdiff_t end_column = block_begin(end_block, B, C);
+  const int E = model->network.architecture().embedding_size();
+  std::vector<int> gather_counts(static_cast<std::size_t>(ranks));
+  for (int r = 0; r < ranks; ++r) {
+    gather_counts[static_cast<std::size_t>(r)] = static_cast<int>(
+        E * (block_begin(first_block_of(r + 1), B, C) - block_begin(first_block_of(r), B, C)));
+  }
+  const bool fixed_order = power_of_two(ranks) && B % ranks == 0;
+  const std::ptrdiff_t P = model->network.parameter_count();
+
   TrainingSummary summary;
   summary.first_iteration = model->training.iterations;
+  summary.processes = ranks;
+  summary.fixed_sum_order = fixed_order;
   std::vector<TripletStats> history;
-  Eigen::MatrixXf batch(model->network.architecture().input_size(), 3 * options.batch_triplets);
-  ForwardTape workspace;  // the activations' memory, reused from step to step
+  Eigen::MatrixXf batch(model->network.architecture().input_size(), end_column - first_column);
+  // Per block of this rank: the activations' memory (reused from step to
+  // step) and the gradient.
+  std::vector<ForwardTape> tapes(static_cast<std::size_t>(end_block - first_block));
+  std::vector<Eigen::VectorXf> gradients(tapes.size());
+  Eigen::VectorXf received;
   auto checkpoint = [&] {
-    if (options.checkpoint_path.empty()) return;
+    if (options.checkpoint_path.empty() || rank != 0) return;
     save_model(options.checkpoint_path, *model);
     summary.checkpoints.push_back(options.checkpoint_path);
   };
+  auto any_rank = [&](bool mine) {
+    if (ranks == 1) return mine;
+    const float flag = mine ? 1.f : 0.f;
+    std::vector<float> all(static_cast<std::size_t>(ranks));
+    comm.all_gather(&flag, std::vector<int>(static_cast<std::size_t>(ranks), 1), all.data());
+    return std::any_of(all.begin(), all.end(), [](float f) { return f != 0; });
+  };
+  Network& network = model->network;
+  const Precision precision = options.step.precision;
   while (model->training.iterations < options.iterations) {
-    if (callbacks.should_stop && callbacks.should_stop()) {
+    if (any_rank(callbacks.should_stop && callbacks.should_stop())) {
       summary.stopped = true;
       break;
     }
     const std::uint64_t k = model->training.iterations;
     std::vector<int> labels;
-    const std::vector<Scene> triplets = sample_triplets(dataset, scenes, options, k, &labels);
-    projector.project_batch(triplets, batch.data());
+    std::vector<Scene> triplets = sample_triplets(dataset, scenes, options, k, &labels);
+    const std::vector<Scene> mine(std::make_move_iterator(triplets.begin() + first_column),
+                                  std::make_move_iterator(triplets.begin() + end_column));
+    triplets.clear();
+    if (!mine.empty()) projector.project_batch(mine, batch.data());
     const std::uint64_t dropout_seed = stream(options.seed, k, 2).next();
     // A step that would make the weights non-finite is refused by the network
     // and leaves them as they were; report it as divergence with the step.
-    const Eigen::VectorXf before = model->network.parameters();
+    const Eigen::VectorXf before = network.parameters();
     TripletStats stats;
     try {
-      stats = train_step(batch, options.step, dropout_seed, &model->network, &*model->optimizer,
-                         &workspace, &labels);
+      // Forward passes of this rank's blocks, then every rank gets every
+      // column's embedding, so the loss (also batch-all) and dL/de are the
+      // single-process ones on every rank.
+      Eigen::MatrixXf local_embeddings(E, end_column - first_column);
+      for_blocks(first_block, end_block, [&](int b) {
+        const std::ptrdiff_t c0 = block_begin(b, B, C), n = block_begin(b + 1, B, C) - c0;
+        local_embeddings.middleCols(c0 - first_column, n) =
+            network.forward_train(batch.middleCols(c0 - first_column, n), dropout_seed, c0,
+                                  &tapes[static_cast<std::size_t>(b - first_block)], precision);
+      });
+      Eigen::MatrixXf embeddings(E, C);
+      comm.all_gather(local_embeddings.data(), gather_counts, embeddings.data());
+      Eigen::MatrixXf dembeddings;
+      stats = triplet_loss(options.step.loss, embeddings, labels, &dembeddings);
+      for_blocks(first_block, end_block, [&](int b) {
+        const std::ptrdiff_t c0 = block_begin(b, B, C), n = block_begin(b + 1, B, C) - c0;
+        Eigen::VectorXf& g = gradients[static_cast<std::size_t>(b - first_block)];
+        g.setZero(P);
+        network.parameter_gradient(tapes[static_cast<std::size_t>(b - first_block)],
+                                   dembeddings.middleCols(c0, n), &g);
+      });
+      // The sum over blocks: this rank's node of the tree, then the nodes
+      // above it by recursive doubling (both partners add the same two
+      // sums), or all_sum when the ranks' ranges are not nodes of the tree.
+      Eigen::VectorXf gradient;
+      if (gradients.empty()) {
+        gradient.setZero(P);
+      } else {
+        tree_sum(&gradients, 0, static_cast<int>(gradients.size()));
+        gradient = std::move(gradients[0]);
+      }
+      if (fixed_order) {
+        received.resize(P);
+        for (int d = 1; d < ranks; d <<= 1) {
+          comm.exchange(rank ^ d, gradient.data(), received.data(), P);
+          gradient += received;
+        }
+      } else {
+        comm.all_sum(gradient.data(), P);
+      }
+      // The update of train_step (optimizer.hpp), the same on every rank.
+      Eigen::VectorXf w = network.parameters();
+      model->optimizer->step(&w, gradient);
+      network.set_parameters(w);
+      network.update_distance_mean(
+          0.5 * (stats.mean_positive_distance + stats.mean_negative_distance),
+          options.step.distance_mean_momentum);
     } catch (const Error& e) {
       throw DataError(dataset.root, "training diverged at step " + std::to_string(k + 1) + " (" +
                                         e.problem() +
@@ -279,14 +427,14 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
                                         "rate or use Adam");
     }
     if (!std::isfinite(stats.loss)) {
-      model->network.set_parameters(before);
+      network.set_parameters(before);
       throw DataError(dataset.root, "training diverged at step " + std::to_string(k + 1) +
                                         " (non-finite loss); the last checkpoint is intact - "
                                         "lower the learning rate or use Adam");
     }
     history.push_back(stats);
     model->training.iterations = k + 1;
-    if (callbacks.on_progress) {
+    if (callbacks.on_progress && rank == 0) {
       TrainingProgress p;
       p.iteration = k + 1;
       p.total = options.iterations;

@@ -61,7 +61,9 @@ bool machine_is_quiet() {
 template <typename S>
 std::ptrdiff_t Engine<S>::whole_images(std::ptrdiff_t images, bool weight_gradients) const {
   const int threads = omp_get_max_threads();
-  if (threads <= 1) return 0;
+  // One thread: every image whole, one after another (the trainer runs its
+  // gradient blocks so, one thread each).
+  if (threads <= 1) return images;
   const std::ptrdiff_t even = images / threads * threads;
   if (even == images) return images;
   bool split = true;
@@ -289,7 +291,8 @@ void Engine<S>::backward_image(const S* arena, const S* dfeatures, S* draw, S* d
 template <typename S>
 typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, Tape* tape,
                                            const std::uint64_t* dropout_seed,
-                                           Precision precision) const {
+                                           Precision precision,
+                                           std::ptrdiff_t dropout_column) const {
   if (!scenes.allFinite()) throw DataError("network input contains NaN or infinity");
   if (scenes.rows() != arch_.input_size()) {
     throw DataError("network input has " + std::to_string(scenes.rows()) +
@@ -388,6 +391,9 @@ typename Engine<S>::Mat Engine<S>::forward(const Eigen::Ref<const Mat>& scenes, 
       // Inverted dropout: kept units are scaled by 1 / (1 - rate) so that
       // inference needs no rescaling.
       core::Random rng(*dropout_seed * 0x9E3779B97F4A7C15ULL + i);
+      // One draw per unit, column-major over the whole batch: skip the
+      // draws of the columns before this block.
+      rng.discard(static_cast<std::uint64_t>(dropout_column) * static_cast<std::uint64_t>(d.out));
       const double keep = 1.0 - d.dropout;
       Mat mask(d.out, N);
       for (std::ptrdiff_t j = 0; j < mask.size(); ++j)

@@ -63,9 +63,11 @@ class Engine {
 
   // Embeddings (embedding x N) of N scene columns. With a tape the
   // activations are kept for backward(); `dropout_seed` non-null turns the
-  // dropout layers on (training).
+  // dropout layers on (training). The columns get the dropout masks of
+  // columns [dropout_column, dropout_column + N) of a pass over a whole
+  // batch, so a batch passed in blocks is masked as when passed at once.
   Mat forward(const Eigen::Ref<const Mat>& scenes, Tape* tape, const std::uint64_t* dropout_seed,
-              Precision precision = Precision::kFp32) const;
+              Precision precision = Precision::kFp32, std::ptrdiff_t dropout_column = 0) const;
 
   // The precision a request runs as: kBf16 for float engines with AMX
   // kernels, kFp32 otherwise.

@@ -128,6 +128,32 @@ TripletStats Network::triplet_gradient(const Eigen::Ref<const Eigen::MatrixXf>& 
   return stats;
 }
 
+Eigen::MatrixXf Network::forward_train(const Eigen::Ref<const Eigen::MatrixXf>& scenes,
+                                       std::uint64_t dropout_seed, std::ptrdiff_t first_column,
+                                       ForwardTape* tape, Precision precision) const {
+  SPATIALREL_CHECK(tape != nullptr, "forward_train needs a tape");
+  if (first_column < 0) throw DataError("forward_train: negative first column");
+  tape->impl_->network = impl_.get();
+  return impl_->engine.forward(scenes, &tape->impl_->tape, &dropout_seed, precision, first_column);
+}
+
+void Network::parameter_gradient(const ForwardTape& tape,
+                                 const Eigen::Ref<const Eigen::MatrixXf>& dembeddings,
+                                 Eigen::VectorXf* gradient) const {
+  SPATIALREL_CHECK(gradient != nullptr, "parameter_gradient needs a gradient vector");
+  const nn::Engine<float>::Tape& t = tape.impl_->tape;
+  const bool filled = t.precision == Precision::kBf16 ? t.images.data() != nullptr
+                                                       : t.arenas != nullptr;
+  if (tape.impl_->network != impl_.get() || !filled) {
+    throw DataError("parameter_gradient: the tape was not filled by forward_train() of this network");
+  }
+  if (gradient->size() != parameter_count()) {
+    throw DataError("parameter_gradient: the gradient has " + std::to_string(gradient->size()) +
+                    " values, the network " + std::to_string(parameter_count()));
+  }
+  impl_->engine.backward(t, dembeddings, nullptr, gradient);
+}
+
 double Network::distance_mean() const { return impl_->distance_mean; }
 std::uint64_t Network::distance_mean_updates() const { return impl_->distance_updates; }
 

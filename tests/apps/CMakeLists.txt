@@ -25,3 +25,13 @@ target_link_libraries(imitate_tool_test PRIVATE ${OpenCV_LIBS} nlohmann_json::nl
 target_include_directories(imitate_tool_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(imitate_tool_test PRIVATE
   SPATIALREL_IMITATE_APP="$<TARGET_FILE:spatialrel_imitate>")
+
+# spatialrel_train under mpirun (tools built with MPI only).
+if(SPATIALREL_MPI)
+  spatialrel_add_test(train_mpi_test train_mpi_test.cpp)
+  add_dependencies(train_mpi_test spatialrel_train spatialrel_synth)
+  target_compile_definitions(train_mpi_test PRIVATE
+    SPATIALREL_TRAIN_APP="$<TARGET_FILE:spatialrel_train>"
+    SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>"
+    SPATIALREL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()

@@ -1,2 +1,4 @@
 spatialrel_add_test(training_test training_test.cpp)
 spatialrel_add_test(default_model_test default_model_test.cpp)
+spatialrel_add_test(data_parallel_test data_parallel_test.cpp)
+target_link_libraries(data_parallel_test PRIVATE OpenMP::OpenMP_CXX)

@@ -1,0 +1,13 @@
+// Processes without MPI: always one.
+#include <cstdlib>
+
+#include "processes.hpp"
+
+namespace spatialrel::cli {
+
+Processes::Processes(int*, char***) {}
+Processes::~Processes() = default;
+const char* Processes::backend() { return "no MPI"; }
+void Processes::abort(int status) { std::exit(status); }
+
+}  // namespace spatialrel::cli
