@@ -76,20 +76,6 @@ int run(Flags& flags) {
     // The cores of this machine shared among its ranks.
     omp_set_num_threads(std::max(1, omp_get_max_threads() / processes.local_size()));
   }
-  if (lead) {
-    std::cerr << processes.size() << (processes.size() == 1 ? " process" : " processes") << " ("
-              << cli::Processes::backend() << "), " << omp_get_max_threads()
-              << (omp_get_max_threads() == 1 ? " thread" : " threads") << " each\n";
-  }
-  // mpirun binds each rank to a core by default (up to two ranks): more
-  // threads than the cores a process may use only take turns.
-  cpu_set_t allowed;
-  if (sched_getaffinity(0, sizeof(allowed), &allowed) == 0 &&
-      CPU_COUNT(&allowed) < omp_get_max_threads()) {
-    std::cerr << "warning: rank " << processes.rank() << " may run on " << CPU_COUNT(&allowed)
-              << " core(s) only but has " << omp_get_max_threads()
-              << " threads (mpirun --bind-to none lifts the binding)\n";
-  }
   o.checkpoint_path = out;
   std::string why;
   if (!o.IsValid(&why)) throw cli::UsageError(why);
@@ -138,6 +124,21 @@ int run(Flags& flags) {
                            (split ? " split " + std::to_string(split) + " (" + kind + ")" : " all");
   model.settings["training.threads"] = std::to_string(omp_get_max_threads());
   model.settings["training.processes"] = std::to_string(processes.size());
+  // The first line of a run that starts (bad input fails with one line).
+  if (lead) {
+    std::cerr << processes.size() << (processes.size() == 1 ? " process" : " processes") << " ("
+              << cli::Processes::backend() << "), " << omp_get_max_threads()
+              << (omp_get_max_threads() == 1 ? " thread" : " threads") << " each\n";
+  }
+  // mpirun binds each rank to a core by default (up to two ranks): more
+  // threads than the cores a process may use only take turns.
+  cpu_set_t allowed;
+  if (sched_getaffinity(0, sizeof(allowed), &allowed) == 0 &&
+      CPU_COUNT(&allowed) < omp_get_max_threads()) {
+    std::cerr << "warning: rank " << processes.rank() << " may run on " << CPU_COUNT(&allowed)
+              << " core(s) only but has " << omp_get_max_threads()
+              << " threads (mpirun --bind-to none lifts the binding)\n";
+  }
   if (lead) std::cerr << "training on " << scenes.size() << " scenes, " << dataset.num_labels()
             << " labels, from step " << model.training.iterations << " to " << o.iterations
             << ", " << o.batch_triplets << " triplets per step, " << omp_get_max_threads()
