@@ -33,6 +33,10 @@ int main(int argc, char** argv) {
   app.add_option("--held-out", o.held_out_object_share,
                  "share of each object family held out in an object-disjoint split")
       ->type_name("F");
+  app.add_option("--min-class-test", o.min_object_disjoint_test_scenes,
+                 "test scenes of every class an object-disjoint split should hold (held-out "
+                 "objects are drawn again until it does; 0: the first draw)")
+      ->type_name("N");
   app.add_option("--spacing", o.point_spacing,
                  "finest point spacing of the object clouds, m (coarser where an object would "
                  "exceed --max-points)")

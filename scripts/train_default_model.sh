@@ -7,8 +7,8 @@
 #   scripts/train_default_model.sh [WORK_DIR]   (default: build/default-model)
 #
 # Environment: ITERATIONS (default 4500), SPLIT (default 1; 0 = all scenes),
-# SPLITS (random or object, default random), THREADS (default 2: the thread
-# count is part of what makes a resumed run bit-exact).
+# SPLITS (random or object, default random), THREADS (default 2; since issue 13
+# the weights do not depend on it).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SPATIALREL_BUILD_DIR:-$root/build}"

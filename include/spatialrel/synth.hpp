@@ -33,6 +33,14 @@ struct SynthOptions {
   // Share of each object family held out in an object-disjoint split (at
   // least one object per family).
   double held_out_object_share = 0.3;
+  // An object-disjoint split's held-out objects are drawn again (up to
+  // 2000 times) until its test set has at least this many scenes of every
+  // class and no earlier split held out the same objects: with fewer than
+  // three scenes of a class, none of them can have three same-class
+  // neighbours among its five, which caps the 3-out-of-5 accuracy (issue
+  // 13). When no draw reaches it, the draw with the largest smallest class
+  // is kept (SynthSummary says how small). 0 keeps the first draw.
+  int min_object_disjoint_test_scenes = 6;
   // Surface sampling of the written object clouds: the finest spacing (m)
   // tried; coarser spacings (in whole millimetres) are used for objects that
   // would exceed max_points_per_object.
@@ -57,6 +65,9 @@ struct SynthSummary {
   int max_points_per_object = 0;
   long long placement_attempts = 0;  // sampled poses, accepted or not
   double seconds = 0.0;
+  // The smallest number of test scenes of one class in any object-disjoint
+  // split (compare SynthOptions::min_object_disjoint_test_scenes).
+  int object_disjoint_min_class_test_scenes = 0;
 
   std::string BriefReport() const;
 };

@@ -50,7 +50,7 @@ struct TrainingOptions {
   AugmentationOptions augmentation;
   // Every random choice of step k derives from (seed, k) alone, so a run
   // that is stopped and resumed gives the same weights as one that is not
-  // (for the same thread count).
+  // (with any thread count, see gradient_blocks).
   std::uint64_t seed = 1;
   // Save the model every this many steps (0: only at the end) to
   // checkpoint_path (empty: never).

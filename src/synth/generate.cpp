@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "core/atomic_file.hpp"
@@ -35,6 +37,7 @@ bool SynthOptions::IsValid(std::string* why) const {
   if (!(held_out_object_share > 0.0 && held_out_object_share < 1.0)) {
     return fail("held_out_object_share must be in (0, 1)");
   }
+  if (min_object_disjoint_test_scenes < 0) return fail("min_object_disjoint_test_scenes must be >= 0");
   if (!(point_spacing >= 0.0005 && point_spacing <= 0.05)) {
     return fail("point_spacing must be in [0.0005, 0.05] m");
   }
@@ -51,7 +54,8 @@ std::string SynthSummary::BriefReport() const {
   }
   s << "), " << num_objects << " objects, " << total_points << " points (" << min_points_per_object
     << " to " << max_points_per_object << " per object), " << placement_attempts
-    << " placement attempts, " << seconds << " s";
+    << " placement attempts, " << seconds << " s; object-disjoint test sets hold at least "
+    << object_disjoint_min_class_test_scenes << " scenes of every class";
   return s.str();
 }
 
@@ -261,33 +265,59 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
 
   // ---- object-disjoint splits: hold out part of every family; test scenes
   // use held-out objects only, training scenes none (mixed scenes are in
-  // neither).
+  // neither). Which relations a pair of objects can show depends on their
+  // families (a bowl holds, a plate does not), so one draw of held-out
+  // objects may leave a class with one or two test scenes: draws are
+  // repeated until every class has min_object_disjoint_test_scenes (see
+  // SynthOptions), else the best draw is kept.
   std::map<synth::Family, std::vector<int>> families;
   for (int k = 0; k < static_cast<int>(catalog.size()); ++k) families[catalog[k].family].push_back(k);
+  std::set<std::vector<bool>> used;  // held-out sets of the earlier splits
+  summary.object_disjoint_min_class_test_scenes = std::numeric_limits<int>::max();
   for (int k = 0; k < options.num_splits; ++k) {
     Rng rng(synth::mix_seed(options.seed, (3ull << 32) + k));
     std::vector<int> train, test;
-    for (int round = 0; round < 100 && (train.empty() || test.empty()); ++round) {
-      train.clear();
-      test.clear();
+    std::vector<bool> chosen;
+    int best = -1;  // smallest class count of the kept draw
+    constexpr int kMaxDraws = 2000;
+    for (int round = 0; round < kMaxDraws; ++round) {
       std::vector<bool> held_out(catalog.size(), false);
       for (auto [family, members] : families) {
         shuffle(&members, rng);
         const int count = std::max(1, static_cast<int>(std::lround(options.held_out_object_share * members.size())));
         for (int j = 0; j < count && j < static_cast<int>(members.size()); ++j) held_out[members[j]] = true;
       }
+      if (used.count(held_out) != 0) continue;
+      std::vector<int> draw_train, draw_test;
+      std::vector<int> per_class(kNumRelations, 0);
       for (int i = 0; i < n; ++i) {
         const bool h1 = held_out[scene_objects[i][0]], h2 = held_out[scene_objects[i][1]];
-        if (h1 && h2) test.push_back(i);
-        if (!h1 && !h2) train.push_back(i);
+        if (h1 && h2) {
+          draw_test.push_back(i);
+          ++per_class[static_cast<std::size_t>(scenes[i].label)];
+        }
+        if (!h1 && !h2) draw_train.push_back(i);
       }
+      if (draw_train.empty() || draw_test.empty()) continue;
+      const int smallest = *std::min_element(per_class.begin(), per_class.end());
+      if (smallest > best) {
+        best = smallest;
+        train = std::move(draw_train);
+        test = std::move(draw_test);
+        chosen = held_out;
+      }
+      if (best >= options.min_object_disjoint_test_scenes) break;
     }
     if (train.empty() || test.empty()) {
       throw DataError(out_dir, "cannot form an object-disjoint split with scenes on both sides; "
                                "generate more scenes");
     }
+    used.insert(chosen);
+    summary.object_disjoint_min_class_test_scenes =
+        std::min(summary.object_disjoint_min_class_test_scenes, best);
     write_split(SplitKind::kObjectDisjoint, k, train, test);
   }
+  if (options.num_splits == 0) summary.object_disjoint_min_class_test_scenes = 0;
 
   // ---- one example scene file per class
   if (options.write_examples) {

@@ -35,3 +35,10 @@ if(SPATIALREL_MPI)
     SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>"
     SPATIALREL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+
+# scripts/cross_validate.sh on a tiny dataset.
+spatialrel_add_test(cross_validate_test cross_validate_test.cpp)
+add_dependencies(cross_validate_test spatialrel_train spatialrel_eval spatialrel_synth)
+if(SPATIALREL_MPI)
+  target_compile_definitions(cross_validate_test PRIVATE SPATIALREL_TEST_MPI)
+endif()

@@ -107,7 +107,15 @@ void FullDataset::CheckObjectDisjointSplits() {
     }
     EXPECT_GE(s.test.size(), 10u);
     EXPECT_GE(s.train.size(), 150u);
+    // Every class in every test set with at least 6 scenes (issue 13).
+    std::vector<int> per_class(kNumRelations, 0);
+    for (int i : s.test) ++per_class[static_cast<std::size_t>(d.scenes[i].label)];
+    for (int l = 0; l < kNumRelations; ++l) EXPECT_GE(per_class[l], 6) << d.label_names[l];
   }
+  EXPECT_GE(summary_.object_disjoint_min_class_test_scenes, 6);
+  // No two splits hold out the same objects.
+  std::set<std::vector<int>> tests;
+  for (const auto& s : d.splits) EXPECT_TRUE(tests.insert(s.test).second) << "two equal test sets";
 }
 
 void FullDataset::CheckEveryScenePlausible() {

@@ -1,0 +1,145 @@
+// scripts/cross_validate.sh end to end on a tiny dataset (2 splits of each
+// kind, 3 steps at 32 px): Table I is written with a row per kind, a second
+// run skips the finished splits, an interrupted split resumes into the
+// model of an uninterrupted one, and (with MPI) ranks over splits give the
+// same models as one split after another.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "spatialrel/model_file.hpp"
+#include "support/fixtures.hpp"
+#include "support/run_tool.hpp"
+
+namespace spatialrel {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class CrossValidate : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ::setenv("SPATIALREL_BUILD_DIR", SPATIALREL_BINARY_DIR, 1);
+    ::setenv("SPLITS", "1-2", 1);
+    ::setenv("KINDS", "random object", 1);
+    ::setenv("ITERATIONS", "3", 1);
+    ::setenv("BATCH", "2", 1);
+    ::setenv("RESOLUTION", "32", 1);
+    ::setenv("THREADS", "1", 1);
+    ::setenv("MPIRUN_ARGS", "--oversubscribe", 1);
+    dir_ = fs::path(::testing::TempDir()) / ("cross_validate_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    const auto r = testing::run_tool(std::string(SPATIALREL_BINARY_DIR) + "/apps/spatialrel_synth",
+                                     {"--out", (dir_ / "ds").string(), "--seed", "3", "--scenes",
+                                      "42", "--splits", "2", "--no-examples"},
+                                     dir_.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static testing::ToolResult run(const std::string& work) {
+    return testing::run_tool("bash",
+                             {testing::source_path("scripts/cross_validate.sh"),
+                              (dir_ / "ds").string(), (dir_ / work).string()},
+                             dir_.string());
+  }
+  static fs::path dir_;
+};
+fs::path CrossValidate::dir_;
+
+void expect_same_weights(const fs::path& a, const fs::path& b) {
+  EXPECT_TRUE((load_model(a.string()).network.parameters().array() ==
+               load_model(b.string()).network.parameters().array()).all())
+      << a << " and " << b << " differ";
+}
+
+TEST_F(CrossValidate, WritesTableOneSkipsFinishedSplitsAndResumes) {
+  ::setenv("PARALLEL", "none", 1);
+  const auto r = run("seq");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::string table = slurp(dir_ / "seq" / "table1.md");
+  EXPECT_THAT(table, HasSubstr("| learned 3-out-of-5 | learned 5-out-of-5 | baseline 3-out-of-5"));
+  EXPECT_THAT(table, HasSubstr("| 2 random splits |"));
+  EXPECT_THAT(table, HasSubstr("| 2 object-disjoint splits |"));
+  EXPECT_THAT(table, ::testing::ContainsRegex("\\| [0-9.]+ ± [0-9.]+ % \\| [0-9.]+ ± [0-9.]+ % \\|"));
+  EXPECT_THAT(slurp(dir_ / "seq" / "eval-object.txt"), HasSubstr("mean   learned 3-out-of-5"));
+  for (const char* kind : {"random", "object"}) {
+    for (int k = 1; k <= 2; ++k) {
+      const fs::path model = dir_ / "seq" / kind / ("model-" + std::to_string(k) + ".srm");
+      EXPECT_EQ(load_model(model.string()).training.iterations, 3u) << model;
+    }
+  }
+  // Again: nothing to train, the same table.
+  const auto again = run("seq");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(std::count(again.out.begin(), again.out.end(), '\n') -
+                std::count(table.begin(), table.end(), '\n'),
+            4)
+      << again.out;  // four "skipped" lines, then the table
+  EXPECT_THAT(again.out, HasSubstr("random split 2: finished earlier, skipped"));
+
+  // An interrupted split: 2 of 3 steps trained, no .done; the next run
+  // resumes it into the uninterrupted model.
+  ::setenv("ITERATIONS", "2", 1);
+  ::setenv("SPLITS", "1", 1);
+  ::setenv("KINDS", "random", 1);
+  ASSERT_EQ(run("part").exit_code, 0);
+  fs::remove(dir_ / "part" / "random" / "model-1.done");
+  ::setenv("ITERATIONS", "3", 1);
+  const auto resumed = run("part");
+  ::setenv("SPLITS", "1-2", 1);
+  ::setenv("KINDS", "random object", 1);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_THAT(resumed.out, HasSubstr("random split 1: training (resuming)"));
+  expect_same_weights(dir_ / "part" / "random" / "model-1.srm",
+                      dir_ / "seq" / "random" / "model-1.srm");
+}
+
+TEST_F(CrossValidate, BadArgumentsFail) {
+  const auto none = testing::run_tool("bash", {testing::source_path("scripts/cross_validate.sh")},
+                                      dir_.string());
+  EXPECT_EQ(none.exit_code, 2);
+  const auto missing = testing::run_tool(
+      "bash", {testing::source_path("scripts/cross_validate.sh"), (dir_ / "nothing").string(),
+               (dir_ / "w").string()},
+      dir_.string());
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("not a dataset"));
+}
+
+#ifdef SPATIALREL_TEST_MPI
+TEST_F(CrossValidate, RanksOverSplitsGiveTheModelsOfOneSplitAfterAnother) {
+  ::setenv("PARALLEL", "splits", 1);
+  ::setenv("PROCS", "2", 1);
+  const auto r = run("ranks");
+  ::setenv("PARALLEL", "none", 1);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const auto s = run("seq2");
+  ASSERT_EQ(s.exit_code, 0) << s.out << s.err;
+  for (const char* kind : {"random", "object"}) {
+    for (int k = 1; k <= 2; ++k) {
+      const std::string name = "model-" + std::to_string(k) + ".srm";
+      expect_same_weights(dir_ / "ranks" / kind / name, dir_ / "seq2" / kind / name);
+    }
+  }
+  // Rank 0 trained split 1 of each kind, rank 1 split 2, each as a job of
+  // one process (not as a member of the script's job).
+  EXPECT_THAT(slurp(dir_ / "ranks" / "random" / "train-1.log"), HasSubstr("1 process (MPI)"));
+  EXPECT_THAT(slurp(dir_ / "ranks" / "object" / "train-2.log"), HasSubstr("1 process (MPI)"));
+}
+#endif
+
+}  // namespace
+}  // namespace spatialrel
