@@ -29,7 +29,7 @@ gives the same weights as an uninterrupted run (same seed).
 
 Data-parallel: mpirun -np N spatialrel_train ... (tools built with MPI) shares
 every step's scenes among the N processes; the weights are bit-identical to
-one process's when N is a power of two dividing the gradient blocks (16).
+one process's when N is a power of two dividing the gradient blocks (8).
 Under mpirun, kill -USR1 the mpirun process to stop after a checkpoint.)";
 
 std::atomic<bool> g_interrupted{false};

@@ -33,9 +33,12 @@ for c in $configs; do
   # default binding of one core per rank.
   if [ "$p" -gt 1 ]; then cmd=(mpirun --oversubscribe -np "$p" "${cmd[@]}"); fi
   before="$(cut -d' ' -f1 /proc/loadavg)"
-  log="$("${cmd[@]}" 2>&1 >/dev/null)"
+  # CPU time (user + system) of the tool and its ranks, start-up included.
+  log="$(/usr/bin/time -f '%U %S' -o "$work/cpu-$c.txt" "${cmd[@]}" 2>&1 >/dev/null)"
   after="$(cut -d' ' -f1 /proc/loadavg)"
   seconds="$(sed -n 's/.*steps 0 -> [0-9]* in \([0-9.e+]*\) s.*/\1/p' <<<"$log" | tail -1)"
+  cpu="$(tail -1 "$work/cpu-$c.txt" | awk '{ print $1 + $2 }')"
   awk -v c="$c" -v s="$seconds" -v n="$steps" -v b="$before" -v a="$after" -v pr="$precision" \
-    'BEGIN { printf "%s (processes x threads) %s: %d steps in %.1f s = %.3f steps/s (%.3f s/step), load %s -> %s\n", c, pr, n, s, n / s, s / n, b, a }'
+      -v cpu="$cpu" \
+    'BEGIN { printf "%s (processes x threads) %s: %d steps in %.1f s = %.3f steps/s (%.3f s/step), CPU %.1f s (%.3f s/step with start-up), load %s -> %s\n", c, pr, n, s, n / s, s / n, cpu, cpu / n, b, a }'
 done

@@ -21,8 +21,9 @@
 #                     same models as PARALLEL=none, bit for bit)
 #   PARALLEL=splits   one MPI job of PROCS ranks, rank r training the splits
 #                     r, r + PROCS, ... one process each (separate models in
-#                     parallel; MPIRUN_ARGS are added to mpirun)
-#   PROCS=2  MPIRUN=mpirun  SPATIALREL_BUILD_DIR=build
+#                     parallel)
+#   PROCS=2  MPIRUN=mpirun  MPIRUN_ARGS (added to mpirun, e.g. --oversubscribe)
+#   SPATIALREL_BUILD_DIR=build
 # Output: WORK_DIR/table1.md, WORK_DIR/eval-<kind>.txt (per-split figures).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -40,7 +41,7 @@ schedule=(--iterations "${ITERATIONS:-4500}" --batch "${BATCH:-32}"
           --precision "${PRECISION:-bf16}" --threads "${THREADS:-0}"
           --checkpoint-every "${CHECKPOINT_EVERY:-100}")
 
-usage() { sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0" >&2; exit 2; }
 [ $# -eq 2 ] || usage
 dataset="$1"
 work="$2"
@@ -80,7 +81,8 @@ train_split() {
   [ -f "$model" ] && resume=(--resume)
   local cmd=("$bin/spatialrel_train" --dataset "$dataset" --split "$k" --splits "$kind"
              --out "$model" "${schedule[@]}" --log-seconds 300 "${resume[@]}")
-  if [ "$parallel" = data ]; then cmd=("$mpirun" -np "$procs" "${cmd[@]}"); fi
+  # shellcheck disable=SC2206  # MPIRUN_ARGS is a list of words
+  if [ "$parallel" = data ]; then cmd=("$mpirun" -np "$procs" ${MPIRUN_ARGS:-} "${cmd[@]}"); fi
   echo "$kind split $k: training${resume:+ (resuming)}"
   "${cmd[@]}" >"$dir/train-$k.log" 2>&1 || {
     echo "error: $kind split $k: spatialrel_train failed (status $?), see $dir/train-$k.log" >&2

@@ -63,8 +63,11 @@ struct TrainingOptions {
   // therefore do not depend on the thread count, nor on the number of
   // processes of a data-parallel run when that number is a power of two
   // dividing the block count (see Communicator). More blocks allow more
-  // processes and threads; each costs a gradient vector of memory.
-  int gradient_blocks = 16;
+  // processes and threads; each costs a gradient vector of memory and
+  // passes over fewer scenes (CPU time per step at 64 px, bf16, one thread,
+  // against one block: +9 % with 4 blocks, +13 % with 8, +22 % with 16;
+  // README, "Data-parallel training with MPI").
+  int gradient_blocks = 8;
 
   bool IsValid(std::string* why) const;
 };

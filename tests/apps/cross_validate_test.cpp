@@ -138,6 +138,19 @@ TEST_F(CrossValidate, RanksOverSplitsGiveTheModelsOfOneSplitAfterAnother) {
   // one process (not as a member of the script's job).
   EXPECT_THAT(slurp(dir_ / "ranks" / "random" / "train-1.log"), HasSubstr("1 process (MPI)"));
   EXPECT_THAT(slurp(dir_ / "ranks" / "object" / "train-2.log"), HasSubstr("1 process (MPI)"));
+
+  // Data-parallel splits: mpirun -np 2 per split, the same model again.
+  ::setenv("PARALLEL", "data", 1);
+  ::setenv("SPLITS", "1", 1);
+  ::setenv("KINDS", "random", 1);
+  const auto d = run("data");
+  ::setenv("PARALLEL", "none", 1);
+  ::setenv("SPLITS", "1-2", 1);
+  ::setenv("KINDS", "random object", 1);
+  ASSERT_EQ(d.exit_code, 0) << d.out << d.err;
+  EXPECT_THAT(slurp(dir_ / "data" / "random" / "train-1.log"), HasSubstr("2 processes (MPI)"));
+  expect_same_weights(dir_ / "data" / "random" / "model-1.srm",
+                      dir_ / "seq2" / "random" / "model-1.srm");
 }
 #endif
 

@@ -104,7 +104,7 @@ NetworkArchitecture architecture() {
 TrainingOptions options(Precision precision, LossOptions::Triplets triplets) {
   TrainingOptions o;
   o.iterations = 4;
-  o.batch_triplets = 6;  // 18 columns: blocks of one or two columns
+  o.batch_triplets = 6;  // 18 columns: blocks of two or three columns
   o.projection.resolution = 32;
   o.optimizer.learning_rate = 1e-3;
   o.checkpoint_every = 0;
@@ -196,7 +196,7 @@ TEST(DataParallel, ThreeRanksSumThroughAllSumAndStayClose) {
   const TrainingOptions o = options(Precision::kFp32, LossOptions::Triplets::kAllInBatch);
   const Result one = train_ranks(1, 1, o);
   const Result three = train_ranks(3, 1, o);
-  EXPECT_FALSE(three.summary.fixed_sum_order);  // 16 blocks do not split in three
+  EXPECT_FALSE(three.summary.fixed_sum_order);  // 8 blocks do not split in three
   EXPECT_EQ(three.sums, 4);
   EXPECT_EQ(three.exchanges, 0);
   // Only the order of the sums differs: float rounding, far below the step.
