@@ -14,8 +14,8 @@ namespace spatialrel::cli {
 class Processes {
  public:
   // Initialises MPI (MPI_Init_thread, funnelled: only the main thread
-  // calls MPI) when built with it; a tool started without mpirun is a job
-  // of one process.
+  // calls MPI) when built with it and started by an MPI launcher; a tool
+  // started without one is one process and does not initialise MPI.
   Processes(int* argc, char*** argv);
   ~Processes();  // MPI_Finalize
   Processes(const Processes&) = delete;
@@ -25,8 +25,8 @@ class Processes {
   int size() const { return size_; }
   // Ranks of this job on this machine (for the default thread count).
   int local_size() const { return local_size_; }
-  // "MPI" or "no MPI" (how the tool was built).
-  static const char* backend();
+  // "MPI", "not under mpirun" or "built without MPI".
+  const char* backend() const;
   // The trainer's communicator; null for a single process.
   Communicator* communicator() { return communicator_.get(); }
   // Ends every rank of the job with `status` (MPI_Abort): a failure on one
@@ -35,6 +35,7 @@ class Processes {
 
  private:
   int rank_ = 0, size_ = 1, local_size_ = 1;
+  bool initialized_ = false;  // MPI_Init was called
   std::unique_ptr<Communicator> communicator_;
 };
 

@@ -68,9 +68,22 @@ class MpiCommunicator final : public Communicator {
   int rank_, size_;
 };
 
+// Whether a launcher (mpirun, mpiexec, srun) started this process as a rank:
+// Open MPI sets OMPI_COMM_WORLD_SIZE, PMIx launchers PMIX_RANK, MPICH's
+// Hydra and Slurm PMI_RANK. Without one, the tool runs as one process and
+// skips MPI_Init, whose singleton start-up costs about 0.4 s here.
+bool launched_as_rank() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"}) {
+    if (std::getenv(name) != nullptr) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 Processes::Processes(int* argc, char*** argv) {
+  initialized_ = launched_as_rank();
+  if (!initialized_) return;
   int provided = 0;
   if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
     throw IoError("MPI_COMM_WORLD", "MPI_Init_thread failed");
@@ -86,13 +99,13 @@ Processes::Processes(int* argc, char*** argv) {
 
 Processes::~Processes() {
   communicator_.reset();
-  MPI_Finalize();
+  if (initialized_) MPI_Finalize();
 }
 
-const char* Processes::backend() { return "MPI"; }
+const char* Processes::backend() const { return initialized_ ? "MPI" : "not under mpirun"; }
 
 void Processes::abort(int status) {
-  if (size_ > 1) MPI_Abort(MPI_COMM_WORLD, status);
+  if (initialized_ && size_ > 1) MPI_Abort(MPI_COMM_WORLD, status);
   std::exit(status);
 }
 

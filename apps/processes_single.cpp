@@ -7,7 +7,7 @@ namespace spatialrel::cli {
 
 Processes::Processes(int*, char***) {}
 Processes::~Processes() = default;
-const char* Processes::backend() { return "no MPI"; }
+const char* Processes::backend() const { return "built without MPI"; }
 void Processes::abort(int status) { std::exit(status); }
 
 }  // namespace spatialrel::cli

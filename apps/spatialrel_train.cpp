@@ -127,7 +127,7 @@ int run(Flags& flags) {
   // The first line of a run that starts (bad input fails with one line).
   if (lead) {
     std::cerr << processes.size() << (processes.size() == 1 ? " process" : " processes") << " ("
-              << cli::Processes::backend() << "), " << omp_get_max_threads()
+              << processes.backend() << "), " << omp_get_max_threads()
               << (omp_get_max_threads() == 1 ? " thread" : " threads") << " each\n";
   }
   // mpirun binds each rank to a core by default (up to two ranks): more

@@ -136,8 +136,10 @@ TEST_F(CrossValidate, RanksOverSplitsGiveTheModelsOfOneSplitAfterAnother) {
   }
   // Rank 0 trained split 1 of each kind, rank 1 split 2, each as a job of
   // one process (not as a member of the script's job).
-  EXPECT_THAT(slurp(dir_ / "ranks" / "random" / "train-1.log"), HasSubstr("1 process (MPI)"));
-  EXPECT_THAT(slurp(dir_ / "ranks" / "object" / "train-2.log"), HasSubstr("1 process (MPI)"));
+  EXPECT_THAT(slurp(dir_ / "ranks" / "random" / "train-1.log"),
+              HasSubstr("1 process (not under mpirun)"));
+  EXPECT_THAT(slurp(dir_ / "ranks" / "object" / "train-2.log"),
+              HasSubstr("1 process (not under mpirun)"));
 
   // Data-parallel splits: mpirun -np 2 per split, the same model again.
   ::setenv("PARALLEL", "data", 1);

@@ -83,6 +83,7 @@ TEST_P(TrainMpiPrecision, TwoProcessesGiveTheModelOfOne) {
   EXPECT_EQ(r2.out, "wrote " + two + " (6 steps)\n");
   const auto r0 = train(0, plain, 6, p);
   ASSERT_EQ(r0.exit_code, 0) << r0.err;
+  EXPECT_THAT(r0.err, StartsWith("1 process (not under mpirun)"));
   expect_same_model(one, two);
   expect_same_model(one, plain);
   // Another seed trains another model (the comparison can fail).
