@@ -27,12 +27,10 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(assimp 5.2 REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
-<<<<<<< HEAD
 # Bullet (the feasibility simulation): Debian's pkg-config file `bullet` is
 # the single-precision build.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
-=======
 # MPI for data-parallel training (spatialrel_train under mpirun); optional.
 find_package(MPI COMPONENTS CXX QUIET)
 option(SPATIALREL_MPI "Build spatialrel_train with MPI (data-parallel training)" ${MPI_CXX_FOUND})
@@ -46,7 +44,6 @@ else()
   message(STATUS "SPATIALREL_MPI is OFF (MPI for C++ not found, or turned off): spatialrel_train "
                  "runs as one process; install libopenmpi-dev for data-parallel training")
 endif()
->>>>>>> mpi
 
 # Flags shared by every target of this project (not exported).
 add_library(spatialrel_build_flags INTERFACE)
