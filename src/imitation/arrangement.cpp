@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <tuple>
 #include <unordered_map>
@@ -11,6 +12,15 @@
 namespace spatialrel::imitation {
 
 namespace {
+
+// A 2-D grid cell (cx, cy) as one hash key. Shifted as unsigned: shifting a
+// negative cx left is undefined behaviour (UBSan, tests/imitation under
+// scripts/test.sh --sanitize); the bits are those of the signed shift on
+// two's-complement machines.
+long long cell_key(long long cx, long long cy) {
+  return static_cast<long long>(static_cast<std::uint64_t>(cx) << 32) ^
+         static_cast<long long>(static_cast<std::uint32_t>(cy));
+}
 
 // The highest point of a cloud per grid cell, dilated by one cell.
 class HeightField {
@@ -45,13 +55,7 @@ class HeightField {
 
  private:
   long long cell_of(float v) const { return static_cast<long long>(std::floor(v / cell_)); }
-  // Shifted as unsigned: shifting a negative cx left is undefined behaviour
-  // (UBSan, tests/imitation under scripts/test.sh --sanitize); the bits are
-  // the same as before on two's-complement machines.
-  static long long key(long long cx, long long cy) {
-    return static_cast<long long>(static_cast<std::uint64_t>(cx) << 32) ^
-           static_cast<long long>(static_cast<std::uint32_t>(cy));
-  }
+  static long long key(long long cx, long long cy) { return cell_key(cx, cy); }
   double cell_;
   std::unordered_map<long long, float> top_;
 };
@@ -116,8 +120,8 @@ double gap_along(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, i
                  double sign, double cell) {
   const int b = (axis + 1) % 3, c = (axis + 2) % 3;
   auto key = [&](const Eigen::Matrix3Xf& p, Eigen::Index i) {
-    return (static_cast<long long>(std::floor(p(b, i) / cell)) << 32) ^
-           static_cast<long long>(static_cast<std::uint32_t>(static_cast<int>(std::floor(p(c, i) / cell))));
+    return cell_key(static_cast<long long>(std::floor(p(b, i) / cell)),
+                    static_cast<int>(std::floor(p(c, i) / cell)));
   };
   // Along -sign the mover approaches: the still object's extreme towards it.
   std::unordered_map<long long, float> front;
