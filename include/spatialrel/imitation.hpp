@@ -126,8 +126,9 @@ struct ImitationOptions {
   bool settle = true;
 
   // The network's arithmetic (network.hpp): bf16 on AMX where the CPU has
-  // it (fp32 elsewhere). On the imitation benchmark the two precisions give
-  // the same success rate within the figures in the README ("Precision").
+  // it (fp32 elsewhere). On the imitation benchmark's 315 imitations the two
+  // gave the same relation in every result, bf16 in a third of the time
+  // (README, "The default is bf16").
   Precision precision = kDefaultPrecision;
   // Physical feasibility (issue 12; README "Feasible imitation"). With
   // `enabled` false the imitator behaves as before issue 12 (the paper's
