@@ -773,7 +773,7 @@ std::string ImitationSummary::FullReport() const {
   }
   if (feasibility_checked) {
     s << "feasibility terms at the result " << feasibility_cost << "; settling: " << settling << "\n";
-    s << feasibility.BriefReport() << "\n";
+    s << "feasibility of the result: " << feasibility.BriefReport() << "\n";
   }
   return s.str();
 }
