@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "imitation/feasibility_cost.hpp"
+#include "imitation/bundled_scenes.hpp"
 #include "projection/projection_test_util.hpp"
 #include "spatialrel/imitation.hpp"
 #include "spatialrel/io.hpp"
@@ -19,6 +20,8 @@ namespace {
 using imitation::FeasibilityCost;
 using imitation::PoseGradient;
 using testing::box_surface;
+using testing::bundled_model;
+using testing::bundled_pair;
 using testing::scene_from_world;
 
 // A block and a cube on it; `sink` lowers the cube into the block (m).
@@ -119,20 +122,6 @@ TEST(FeasibilityTerms, GradientsAgreeWithCentralDifferences) {
         [&](const Eigen::VectorXd& v) { return cost.evaluate(poses_of(v), nullptr).total; }, x, analytic, fd);
     EXPECT_TRUE(report.ok) << "weights " << w[0] << " " << w[1] << " " << w[2] << "\n" << report.log;
   }
-}
-
-const ModelFile& bundled_model() {
-  static const ModelFile model = load_model(testing::source_path("data/models/default.srm"));
-  return model;
-}
-
-Scene bundled_pair(const std::string& a, const std::string& b, const Eigen::Vector3d& offset) {
-  ObjectLoadOptions lo;
-  lo.point_spacing = 0.003;
-  lo.origin = ObjectOrigin::kBoundingBoxBottom;
-  const Eigen::Matrix3Xf pa = load_object(testing::source_path("data/objects/" + a + ".obj"), lo).points;
-  const Eigen::Matrix3Xf pb = load_object(testing::source_path("data/objects/" + b + ".obj"), lo).points;
-  return scene_from_world(pa, pb.colwise() + offset.cast<float>());
 }
 
 // The README's demo with the terms and the final settling: the can ends up

@@ -10,6 +10,7 @@
 
 #include "imitation/arrangement.hpp"
 #include "imitation/metric_cost.hpp"
+#include "imitation/bundled_scenes.hpp"
 #include "projection/projection_test_util.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/imitation.hpp"
@@ -21,12 +22,9 @@ namespace spatialrel {
 namespace {
 
 using testing::box_surface;
+using testing::bundled_model;
+using testing::bundled_pair;
 using testing::scene_from_world;
-
-const ModelFile& bundled_model() {
-  static const ModelFile model = load_model(testing::source_path("data/models/default.srm"));
-  return model;
-}
 
 // A box's surface without its top face: an open container.
 Eigen::Matrix3Xf open_box(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, float step) {
@@ -131,15 +129,6 @@ TEST(ImitationGradient, CostGradientAgreesWithCentralDifferences) {
 }
 
 // The bundled objects (data/objects), each frame at its cloud's centroid.
-Scene bundled_pair(const std::string& a, const std::string& b, const Eigen::Vector3d& offset) {
-  ObjectLoadOptions lo;
-  lo.point_spacing = 0.003;
-  lo.origin = ObjectOrigin::kBoundingBoxBottom;
-  const Eigen::Matrix3Xf pa = load_object(testing::source_path("data/objects/" + a + ".obj"), lo).points;
-  const Eigen::Matrix3Xf pb = load_object(testing::source_path("data/objects/" + b + ".obj"), lo).points;
-  return scene_from_world(pa, pb.colwise() + offset.cast<float>());
-}
-
 TEST(Imitation, PutsTheCanIntoTheBowlLikeTheReference) {
   const ModelFile& model = bundled_model();
   // The README's demo scene: a can standing in a bowl.
