@@ -32,12 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::slurp;
 
 // Starts `args` (args[0] the program) in the background with stdout to
 // /dev/null and stderr to `err_file`; returns its pid (0 if it could not start).

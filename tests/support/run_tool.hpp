@@ -18,6 +18,14 @@ struct ToolResult {
   std::string out, err;
 };
 
+// The whole content of a file ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 inline std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -35,12 +43,6 @@ inline ToolResult run_tool(const std::string& tool, const std::vector<std::strin
   for (const auto& a : args) cmd += " " + shell_quote(a);
   cmd += " < /dev/null > " + shell_quote(out_file) + " 2> " + shell_quote(err_file);
   const int status = std::system(cmd.c_str());
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  };
   ToolResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out_file);
