@@ -80,6 +80,18 @@ for t in "${targets[@]}"; do [ "$(cat "$build/logs/$t.rc" 2>/dev/null)" = 0 ] ||
 echo "fuzz targets ($mode ${amount}, each from fuzz/corpus/<target> and build-fuzz/corpus/<target>):"
 for t in "${targets[@]}"; do cat "$build/logs/$t.summary"; done
 if [ "$failed" -ne 0 ]; then
+  # The report of each failed target, so that a CI log alone says what was
+  # found (the artifact itself is printed in hex, up to 4 KiB).
+  for t in "${targets[@]}"; do
+    [ "$(cat "$build/logs/$t.rc" 2>/dev/null)" = 0 ] && continue
+    echo "---- $t: end of $build/logs/$t.log" >&2
+    grep -v '^#[0-9]' "$build/logs/$t.log" | grep -v 'pcl::PLYReader\|ignoring extra data' | tail -n 60 >&2 || true
+    for a in "$build/artifacts/$t-"*; do
+      [ -f "$a" ] || continue
+      echo "---- $t: input $(basename "$a") ($(stat -c %s "$a") bytes)" >&2
+      head -c 4096 "$a" | od -An -tx1 -v >&2
+    done
+  done
   echo "error: a fuzz target failed; its input is in $build/artifacts/" >&2
   exit 1
 fi

@@ -571,11 +571,28 @@ PlyInfo inspect_ply(const std::string& path) {
     throw FormatError(path, "PLY header: the last line is " + quote(lines.back()) +
                                 ", not 'end_header'");
   }
+  // Bytes outside ASCII are allowed in comments only: a format line with
+  // 0xff bytes in it and a second format line after it was read as ASCII by
+  // assimp and as binary here, and assimp then allocated 7.5 GB for a
+  // 500-byte file (found by fuzz/fuzz_load_object_ply.cpp).
   for (const std::string& line : lines) {
+    const bool comment = line.rfind("comment", 0) == 0 || line.rfind("obj_info", 0) == 0;
     for (char c : line) {
-      if (static_cast<unsigned char>(c) < 32 && c != '\t') {
-        throw FormatError(path, "PLY header: control character in " + quote(line));
-      }
+      const auto u = static_cast<unsigned char>(c);
+      if (u < 32 && c != '\t') throw FormatError(path, "PLY header: control character in " + quote(line));
+      if (u >= 127 && !comment) throw FormatError(path, "PLY header: a byte outside ASCII in " + quote(line));
+    }
+  }
+  // The format line comes right after the magic, once, and the readers
+  // behind this check must agree on it.
+  {
+    const auto w = lines.size() > 1 ? split_words(lines[1]) : std::vector<std::string>{};
+    if (w.size() != 3 || w[0] != "format" ||
+        (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian") ||
+        w[2].find_first_not_of("0123456789.") != std::string::npos) {
+      throw FormatError(path, "PLY header: the second line must be 'format ascii|binary_little_endian|"
+                              "binary_big_endian <version>', not " +
+                                  quote(lines.size() > 1 ? lines[1] : std::string()));
     }
   }
   struct Element {
@@ -595,7 +612,8 @@ PlyInfo inspect_ply(const std::string& path) {
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const auto w = split_words(lines[i]);
     if (w.empty() || w[0] == "comment" || w[0] == "obj_info" || w[0] == "end_header") continue;
-    if (w[0] == "format" && w.size() >= 2) {
+    if (w[0] == "format") {
+      if (i != 1) throw FormatError(path, "PLY header: a second format line " + quote(lines[i]));
       format = w[1];
     } else if (w[0] == "element" && w.size() == 3) {
       Element e;
@@ -678,6 +696,22 @@ PlyInfo inspect_ply(const std::string& path) {
       info.vertex_lists = e.lists;
     }
     if (e.name == "face") info.faces = e.count;
+  }
+  // A mesh goes to assimp, whose reader knows the elements "vertex" and
+  // "face" and reads an ASCII body of any other element out of step: with
+  // "vertez" in place of "vertex" it read a coordinate as a face's vertex
+  // count and allocated 10 GB (found by fuzz/fuzz_load_object_ply.cpp). An
+  // ASCII mesh holds exactly these two elements; a binary body is read in
+  // step whatever its elements (IoTest.BinaryPlyMeshesInBothByteOrders has
+  // an "edge" element).
+  if (info.faces > 0) {
+    for (const Element& e : elements) {
+      if (ascii && e.name != "vertex" && e.name != "face") {
+        throw FormatError(path, "PLY mesh: element '" + e.name +
+                                    "' is not read (an ASCII mesh holds the elements 'vertex' and 'face' only)");
+      }
+    }
+    if (info.vertices == 0) throw FormatError(path, "PLY mesh: faces but no vertex element");
   }
   // An ASCII list whose count is a huge number made assimp's reader try to
   // allocate gigabytes for a 300-byte file (found by

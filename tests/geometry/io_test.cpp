@@ -334,7 +334,8 @@ TEST(FuzzFindings, CrashingInputsAreFormatErrors) {
   for (const char* name : {"object_face_without_vertices.ply", "object_end_header_vertical_tab.ply",
                            "object_cloud_vertex_list.ply", "object_ascii_list_count_huge.ply",
                            "object_ascii_nul_in_vertex.ply", "object_element_without_properties.ply",
-                           "object_binary_vertex_element_twice.ply", "object_binary_float_list_size.ply"}) {
+                           "object_binary_vertex_element_twice.ply", "object_binary_float_list_size.ply",
+                           "object_second_format_line.ply", "object_unknown_mesh_element.ply"}) {
     const std::string p = source_path(std::string("tests/fixtures/fuzz/") + name);
     ASSERT_TRUE(fs::is_regular_file(p)) << p;
     const auto t0 = std::chrono::steady_clock::now();
@@ -876,6 +877,18 @@ TEST_F(IoTest, BadPlyFiles) {
       {"no_properties.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\n"
                             "property float x\nproperty float y\nproperty float z\n"
                             "element junk 11111111111111114\nend_header\n" + std::string(12, '\0')},
+      // The format line must come second and only once; assimp and this
+      // check read a second one differently (assimp allocated 7.5 GB).
+      {"late_format.ply", "ply\nelement vertex 1\nformat ascii 1.0\nproperty float x\nend_header\n0\n"},
+      {"two_formats.ply", "ply\nformat ascii 1.0\nformat binary_little_endian 1.0\nelement vertex 1\n"
+                          "property float x\nend_header\n0\n"},
+      {"format_without_version.ply", "ply\nformat ascii\nelement vertex 1\nproperty float x\nend_header\n0\n"},
+      // Elements other than vertex and face in a mesh (assimp read the body
+      // out of step and allocated 10 GB).
+      {"unknown_mesh_element.ply", "ply\nformat ascii 1.0\nelement vertez 4\nproperty float x\nproperty float y\n"
+                                   "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                   "end_header\n 9999999999920 0 0\n0 1 0\n0 0.1 0\n0 0 0.1\n3 0 2 1\n"},
+      {"not_ascii_property.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\xff\nend_header\n0\n"},
   };
   for (const auto& [name, bytes] : cases) {
     SCOPED_TRACE(name);
@@ -884,6 +897,12 @@ TEST_F(IoTest, BadPlyFiles) {
     expect_error<FormatError>([&] { load_object(p); }, p);
     EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
   }
+  // Bytes outside ASCII are fine in a comment.
+  const std::string accented = write("accented_comment.ply",
+                                     "ply\nformat ascii 1.0\ncomment cr\xc3\xa9\xc3\xa9\nelement vertex 4\n"
+                                     "property float x\nproperty float y\nproperty float z\nend_header\n"
+                                     "0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
+  EXPECT_EQ(load_object(accented).points.cols(), 4);
   // A cloud without z.
   const std::string no_z = write("no_z.ply",
                                  "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
@@ -922,7 +941,7 @@ TEST_F(IoTest, PlyFaceWithoutVerticesIsAFormatError) {
 TEST_F(IoTest, PlyHeaderWithControlCharactersIsAFormatError) {
   const std::string body = std::string(kTetraVertices) + "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
   const std::string faces = "element face 4\nproperty list uchar int vertex_indices\n";
-  for (const std::string& end : {"end_header\x0b\n", "end_header x\n"}) {
+  for (const char* end : {"end_header\x0b\n", "end_header x\n"}) {
     const std::string p = write("bad_end.ply", std::string(kTetraPlyHeader) + faces + end + body);
     expect_error<FormatError>([&] { load_object(p); }, p);
   }
@@ -953,7 +972,7 @@ TEST_F(IoTest, PlyCloudWithAVertexListIsAFormatError) {
 // must fit their type and the body.
 TEST_F(IoTest, PlyListCountsMustFitTheirTypeAndTheBody) {
   const std::string faces = "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
-  for (const std::string& first_face : {"38888888888888 0 2 1\n", "256 0 2 1\n", "-3 0 2 1\n",
+  for (const char* first_face : {"38888888888888 0 2 1\n", "256 0 2 1\n", "-3 0 2 1\n",
                                         "x 0 2 1\n", "9 0 2 1\n"}) {
     const std::string p = write("counts.ply", std::string(kTetraPlyHeader) + faces + kTetraVertices +
                                                   first_face + "3 0 1 3\n");
