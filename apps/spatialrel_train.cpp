@@ -113,8 +113,15 @@ int run(Flags& flags) {
       const auto it = m.settings.find(key);
       // Models from before these keys were recorded resume on trust.
       if (it != m.settings.end() && it->second != value) {
-        throw cli::UsageError("--resume: " + out + " was trained with " + key + " = " +
-                              it->second + ", not " + value);
+        std::string why = "--resume: " + out + " was trained with " + key + " = " + it->second + ", not " + value;
+        // A bf16 run moved to a CPU without AMX-BF16 would continue in fp32:
+        // say so rather than leave "not fp32" unexplained after --precision bf16.
+        if (key == "training.precision" && o.step.precision == Precision::kBf16 &&
+            Network::effective_precision(Precision::kBf16) == Precision::kFp32) {
+          why += " (--precision bf16 runs as fp32 here: this CPU or kernel has no AMX-BF16, or SPATIALREL_ISA is "
+                 "below amx; a bf16 run resumes bit-exactly only on a CPU with AMX)";
+        }
+        throw cli::UsageError(why);
       }
     }
     return m;

@@ -84,7 +84,7 @@ train_split() {
   # shellcheck disable=SC2206  # MPIRUN_ARGS is a list of words
   if [ "$parallel" = data ]; then cmd=("$mpirun" -np "$procs" ${MPIRUN_ARGS:-} "${cmd[@]}"); fi
   echo "$kind split $k: training${resume:+ (resuming)}"
-  "${cmd[@]}" >"$dir/train-$k.log" 2>&1 || {
+  "${cmd[@]}" >>"$dir/train-$k.log" 2>&1 || {
     echo "error: $kind split $k: spatialrel_train failed (status $?), see $dir/train-$k.log" >&2
     return 1
   }

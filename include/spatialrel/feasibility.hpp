@@ -68,9 +68,18 @@ struct FeasibilityOptions {
   double time_step = 1.0 / 120.0;
   double max_displacement = 0.01;  // m, of an object's centre of mass
   double max_rotation_deg = 5.0;
-  // Coulomb friction of every contact (table and objects); wood or
-  // cardboard on wood is about 0.4-0.6.
+  // Coulomb friction coefficient of every contact (table and objects); wood
+  // or cardboard on wood is about 0.4-0.6. (Each Bullet body gets its square
+  // root: Bullet multiplies the two bodies' values.)
   double friction = 0.6;
+  // Rolling and spinning resistance of every contact, as a lever (m): a
+  // contact resists turning with a torque of up to this times its normal
+  // force. Bullet's contacts are points; a real contact is a patch of a few
+  // millimetres, and without it a can or bottle leaning on its rim is in an
+  // unstable equilibrium about the line through its two contacts and rolls
+  // off (README "Feasible imitation" gives the measured effect of 0 to
+  // 5 mm on the generator's leaning scenes). 0: point contacts.
+  double rolling_resistance = 0.002;
   // The simulation ends early once both objects have been at rest (every
   // body speed below rest_speed m/s and rest_angular_speed_deg deg/s) for
   // rest_seconds: a resting configuration under gravity alone stays at rest,
@@ -82,6 +91,11 @@ struct FeasibilityOptions {
   double rest_angular_speed_deg = 3.0;
   // Collision shapes (see above).
   int max_cells_per_axis = 8;
+  // A cell's box thicker than refine_thickness x its side along all three
+  // axes (a corner or a curved patch) is split into octants, at most
+  // refine_levels times (0: never).
+  int refine_levels = 2;
+  double refine_thickness = 0.5;
   double min_half_thickness = 0.001;  // m
   int min_shape_points = 30;
   double min_thickness = 0.001;  // m: thinner along the narrowest principal axis is a single plane

@@ -89,10 +89,13 @@ bool FeasibilityOptions::IsValid(std::string* why) const {
   if (!positive(max_displacement)) return fail("max_displacement must be positive");
   if (!positive(max_rotation_deg)) return fail("max_rotation_deg must be positive");
   if (!(friction >= 0) || !std::isfinite(friction)) return fail("friction must be >= 0");
+  if (!(rolling_resistance >= 0) || rolling_resistance > 0.05) return fail("rolling_resistance must be in [0, 0.05] m");
   if (!(rest_seconds >= 0) || !std::isfinite(rest_seconds)) return fail("rest_seconds must be >= 0");
   if (!positive(rest_speed) || !positive(rest_angular_speed_deg)) return fail("rest speeds must be positive");
   if (max_cells_per_axis < 1 || max_cells_per_axis > 256) return fail("max_cells_per_axis must be in [1, 256]");
   if (!positive(min_half_thickness)) return fail("min_half_thickness must be positive");
+  if (refine_levels < 0 || refine_levels > 4) return fail("refine_levels must be in [0, 4]");
+  if (!(refine_thickness > 0 && refine_thickness <= 1)) return fail("refine_thickness must be in (0, 1]");
   if (min_shape_points < 4) return fail("min_shape_points must be >= 4");
   if (!(min_thickness >= 0) || !std::isfinite(min_thickness)) return fail("min_thickness must be >= 0");
   std::string inner;

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <unordered_map>
@@ -51,10 +52,21 @@ struct World {
     for (auto& b : bodies) world.removeRigidBody(b.get());
   }
   btRigidBody* add_body(btCollisionShape* shape, double mass, const btVector3& inertia, const btTransform& at,
-                        double friction) {
+                        double friction, double rolling_lever) {
     states.push_back(std::make_unique<btDefaultMotionState>(at));
     btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(mass), states.back().get(), shape, inertia);
-    info.m_friction = static_cast<btScalar>(friction);
+    // Bullet combines the two bodies' frictions of a contact by product
+    // (btManifoldResult::calculateCombinedFriction), so each body gets the
+    // square root of the coefficient asked for.
+    info.m_friction = static_cast<btScalar>(std::sqrt(friction));
+    // Rolling and spinning friction (a torque of at most lever x normal
+    // force, the lever in Bullet units) are combined as r0 f1 + r1 f0
+    // (calculateCombinedRollingFriction), so r = lever / (2 sqrt(friction)).
+    if (rolling_lever > 0 && friction > 0) {
+      const double r = rolling_lever * kScale / (2.0 * std::sqrt(friction));
+      info.m_rollingFriction = static_cast<btScalar>(r);
+      info.m_spinningFriction = static_cast<btScalar>(r);
+    }
     info.m_restitution = 0;
     bodies.push_back(std::make_unique<btRigidBody>(info));
     world.addRigidBody(bodies.back().get());
@@ -86,41 +98,68 @@ std::string make_compound(const Eigen::Matrix3Xf& points, double spacing, const 
   }
   const Eigen::Vector3d lo = p.rowwise().minCoeff(), hi = p.rowwise().maxCoeff();
   const double cell = std::max(3.0 * spacing, (hi - lo).maxCoeff() / options.max_cells_per_axis);
-  // Per occupied cell: the bounding box of its points.
-  struct Cell {
-    Eigen::Vector3d lo, hi;
-    int n = 0;
-  };
-  std::unordered_map<std::uint64_t, Cell> cells;
+  // The points of each occupied cell.
+  std::unordered_map<std::uint64_t, std::vector<Eigen::Index>> cells;
   for (Eigen::Index k = 0; k < p.cols(); ++k) {
-    const Eigen::Vector3d q = p.col(k);
-    const Eigen::Array3i c = ((q - lo) / cell).array().floor().cast<int>();
+    const Eigen::Array3i c = ((p.col(k) - lo) / cell).array().floor().cast<int>();
     // At most max_cells_per_axis + 1 cells per axis: 16 bits each suffice.
     const std::uint64_t key = (static_cast<std::uint64_t>(c[0]) << 32) | (static_cast<std::uint64_t>(c[1]) << 16) |
                               static_cast<std::uint64_t>(c[2]);
-    auto [it, fresh] = cells.try_emplace(key);
-    Cell& b = it->second;
-    if (fresh) b.lo = b.hi = q;
-    b.lo = b.lo.cwiseMin(q);
-    b.hi = b.hi.cwiseMax(q);
-    ++b.n;
+    cells[key].push_back(k);
   }
-  // A cell of a flat face has a box of no thickness along the face normal;
-  // it is thickened to 2 min_half_thickness towards the object's centroid
-  // (inwards for a convex object; a thin wall's cell has points on both of
+  // Each cell becomes the bounding box of its points. A box that is thick
+  // along all three axes holds a concave corner (a crate's floor meeting
+  // its wall) or a curved patch, and fills space the object does not: at 8
+  // cells per axis a crate's corner boxes reached 1 cm into its cavity and
+  // pushed a tin standing there aside. Such a box is split into the octants
+  // of its cell, down to cells of 3 spacings (at most `refine_levels`
+  // times); a flat patch stays one box.
+  //
+  // A box of a flat face has no thickness along the face normal; it is
+  // thickened to 2 min_half_thickness towards the object's centroid
+  // (inwards for a convex object; a thin wall's box has points on both of
   // its sides and needs no thickening), so that a face resting on the table
   // or on the other object does not start sunk into it.
   const double t = 2.0 * options.min_half_thickness;
-  for (const auto& [key, b] : cells) {
-    Eigen::Vector3d blo = b.lo, bhi = b.hi;
-    for (int a = 0; a < 3; ++a) {
-      if (bhi[a] - blo[a] >= t) continue;
-      if (mean[a] >= 0.5 * (blo[a] + bhi[a])) bhi[a] = blo[a] + t;
-      else blo[a] = bhi[a] - t;
-    }
-    shape->centre.push_back(0.5 * (blo + bhi));
-    shape->half_extent.push_back(0.5 * (bhi - blo));
-    shape->points.push_back(b.n);
+  const std::function<void(const std::vector<Eigen::Index>&, const Eigen::Vector3d&, double, int)> emit =
+      [&](const std::vector<Eigen::Index>& members, const Eigen::Vector3d& origin, double side, int level) {
+        Eigen::Vector3d blo = p.col(members[0]), bhi = blo;
+        for (Eigen::Index k : members) {
+          blo = blo.cwiseMin(p.col(k));
+          bhi = bhi.cwiseMax(p.col(k));
+        }
+        const double half = 0.5 * side;
+        if (level < options.refine_levels && half >= 3.0 * spacing && members.size() >= 8 &&
+            (bhi - blo).minCoeff() > options.refine_thickness * side) {
+          std::array<std::vector<Eigen::Index>, 8> octant;
+          for (Eigen::Index k : members) {
+            const Eigen::Vector3d q = p.col(k) - origin;
+            octant[(q.x() >= half ? 1 : 0) | (q.y() >= half ? 2 : 0) | (q.z() >= half ? 4 : 0)].push_back(k);
+          }
+          for (int o = 0; o < 8; ++o) {
+            if (octant[o].empty()) continue;
+            const Eigen::Vector3d corner = origin + half * Eigen::Vector3d(o & 1, (o >> 1) & 1, (o >> 2) & 1);
+            emit(octant[o], corner, half, level + 1);
+          }
+          return;
+        }
+        for (int a = 0; a < 3; ++a) {
+          if (bhi[a] - blo[a] >= t) continue;
+          if (mean[a] >= 0.5 * (blo[a] + bhi[a])) bhi[a] = blo[a] + t;
+          else blo[a] = bhi[a] - t;
+        }
+        shape->centre.push_back(0.5 * (blo + bhi));
+        shape->half_extent.push_back(0.5 * (bhi - blo));
+        shape->points.push_back(static_cast<int>(members.size()));
+      };
+  // In key order, so that the compound does not depend on the hash map.
+  std::vector<std::uint64_t> keys;
+  for (const auto& entry : cells) keys.push_back(entry.first);
+  std::sort(keys.begin(), keys.end());
+  for (std::uint64_t key : keys) {
+    const Eigen::Vector3d index(static_cast<double>(key >> 32), static_cast<double>((key >> 16) & 0xffff),
+                                static_cast<double>(key & 0xffff));
+    emit(cells[key], lo + cell * index, cell, 0);
   }
   return std::string();
 }
@@ -130,9 +169,19 @@ SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std:
                           const std::array<Mobility, 2>& mobility) {
   World w;
   w.world.setGravity(btVector3(0, 0, static_cast<btScalar>(-kGravity * kScale)));
+  // The box compounds approximate the surfaces to a few millimetres, so two
+  // objects that touch start with a little overlap. Bullet resolves a
+  // penetration shallower than m_splitImpulsePenetrationThreshold (0.04
+  // units, 4 mm here) by Baumgarte velocity, which kicks the bodies apart: a
+  // can standing in a crate jumped 1.1 cm in the first 0.1 s. With the
+  // threshold at 0 every overlap is resolved by split impulse, a position
+  // correction that gives the bodies no momentum.
+  w.world.getSolverInfo().m_splitImpulse = 1;
+  w.world.getSolverInfo().m_splitImpulsePenetrationThreshold = 0;
   // The table: a static plane z = table_z.
   w.shapes.push_back(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), static_cast<btScalar>(table_z * kScale)));
-  w.add_body(w.shapes.back().get(), 0.0, btVector3(0, 0, 0), btTransform::getIdentity(), options.friction);
+  w.add_body(w.shapes.back().get(), 0.0, btVector3(0, 0, 0), btTransform::getIdentity(), options.friction,
+             options.rolling_resistance);
 
   std::array<btRigidBody*, 2> body{};
   std::array<btTransform, 2> start;
@@ -144,7 +193,13 @@ SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std:
     int total = 0;
     for (int n : s.points) total += n;
     for (std::size_t k = 0; k < s.centre.size(); ++k) {
-      w.shapes.push_back(std::make_unique<btBoxShape>(to_bt(s.half_extent[k] * kScale)));
+      auto box = std::make_unique<btBoxShape>(to_bt(s.half_extent[k] * kScale));
+      // Bullet's default margin (0.04 units, 4 mm here) rounds every box's
+      // edges with that radius and exceeds the half-thickness of the 2 mm
+      // face boxes; it is kept to at most half of the smallest half-extent.
+      const double thinnest = s.half_extent[k].minCoeff() * kScale;
+      box->setMargin(static_cast<btScalar>(std::min<double>(box->getMargin(), 0.5 * thinnest)));
+      w.shapes.push_back(std::move(box));
       compound->addChildShape(btTransform(btQuaternion::getIdentity(), to_bt(s.centre[k] * kScale)),
                               w.shapes.back().get());
       masses.push_back(static_cast<btScalar>(mass[static_cast<std::size_t>(i)] * s.points[k] / total));
@@ -164,7 +219,7 @@ SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std:
     // A pinned object is part of the static world (mass 0).
     btRigidBody* b = w.add_body(w.shapes.back().get(), m.translate ? mass[static_cast<std::size_t>(i)] : 0.0,
                                 m.translate ? inertia : btVector3(0, 0, 0), start[static_cast<std::size_t>(i)],
-                                options.friction);
+                                options.friction, options.rolling_resistance);
     if (m.rotation == Mobility::Rotation::kFixed) b->setAngularFactor(btVector3(0, 0, 0));
     if (m.rotation == Mobility::Rotation::kYawOnly) b->setAngularFactor(btVector3(0, 0, 1));
     // The boxes of a flat face are 2 mm thick; a falling object moves up to

@@ -215,6 +215,30 @@ TEST(Feasibility, BottleLeaningOnBox) {
   EXPECT_GT(alone.rotation_deg[1], 20.0) << alone.FullReport();
 }
 
+// A can standing in an open box, 1 mm from its wall and its floor: the
+// compound's boxes where the floor meets the wall are split (refine_levels)
+// so that they do not fill the cavity's corner and push the can aside.
+TEST(Feasibility, CanStandingInACornerOfAnOpenBox) {
+  // 26 x 18 x 10 cm, walls and floor 8 mm thick (the generator's fruit crate).
+  const double H = 0.10, wall = 0.008;
+  const TriangleMesh open_box = synth::make_swept({{-1, 0}, {0, 0}, {0, H}, {wall, H}, {wall, wall}, {-1, wall}},
+                                                  Eigen::Vector2d(0.13, 0.09), false, 4);
+  const ObjectCloud crate = object(open_box, 0.002, "crate");
+  const ObjectCloud can = object(bundled("can.obj"), 0.002, "can");
+  const double r = 0.5 * (can.points.row(0).maxCoeff() - can.points.row(0).minCoeff());
+  const Pose crate_pose = pose(crate, {0, 0}, 0);
+  const Pose can_pose = pose(can, {0.13 - wall - 0.001 - r, 0.09 - wall - 0.001 - r}, wall + 0.001);
+  const FeasibilityReport r_default = assess_feasibility(scene(crate, crate_pose, can, can_pose));
+  EXPECT_TRUE(r_default.feasible) << r_default.FullReport();
+  EXPECT_FALSE(r_default.moved[1]) << r_default.FullReport();
+  // One box per cell: the corner boxes fill the cavity and push the can.
+  FeasibilityOptions coarse;
+  coarse.refine_levels = 0;
+  const FeasibilityReport r_coarse = assess_feasibility(scene(crate, crate_pose, can, can_pose), coarse);
+  EXPECT_FALSE(r_coarse.feasible) << r_coarse.FullReport();
+  EXPECT_GT(r_coarse.displacement[1], 2 * r_default.displacement[1]);
+}
+
 // A handful of points, a single plane: no collision shape, the static checks
 // only, and the report says so.
 TEST(Feasibility, ObjectsWithoutACollisionShape) {
