@@ -4,6 +4,7 @@
 
 #include "cli.hpp"
 #include "spatialrel/error.hpp"
+#include "spatialrel/feasibility.hpp"
 #include "spatialrel/io.hpp"
 #include "spatialrel/relation.hpp"
 
@@ -16,7 +17,11 @@ plausibility report (interpenetration, floating, resting on an edge or a
 corner; docs/oracle.md). The first line is "relation: NAME", NAME one of
 on_top, on_top_corner, inside, inside_inclined, next_to, inclined, touching,
 none. Sampling allowances follow each cloud's measured spacing; the
-distances of the options are geometric.)";
+distances of the options are geometric. With --feasibility it also judges
+physical feasibility by the definition the generator, the imitator and the
+imitation benchmark share (assess_feasibility: interpenetration, support,
+static stability and a 2 s Bullet simulation; README "Feasible imitation"),
+printed last as "feasibility: feasible" or "feasibility: infeasible: REASONS".)";
 
 }  // namespace
 
@@ -27,7 +32,9 @@ int main(int argc, char** argv) {
   bool brief = false;
   spatialrel::RelationOptions o;
   app.add_option("SCENE.pcd", scene_path, "scene file")->required();
-  app.add_flag("--brief", brief, "print two lines only: the relation and the plausibility");
+  app.add_flag("--brief", brief, "print two lines only: the relation and the plausibility (three with --feasibility)");
+  bool feasibility = false;
+  app.add_flag("--feasibility", feasibility, "also judge physical feasibility (assess_feasibility)");
   app.add_option("--contact", o.contact_distance, "largest gap between touching surfaces, m")->type_name("D");
   app.add_option("--ground-tolerance", o.ground_tolerance, "on-the-ground tolerance beyond the spacing, m")
       ->type_name("D");
@@ -48,6 +55,14 @@ int main(int argc, char** argv) {
       std::cout << report.BriefReport() << "\n" << report.plausibility.BriefReport() << "\n";
     } else {
       std::cout << report.FullReport();
+    }
+    if (feasibility) {
+      const spatialrel::FeasibilityReport f = spatialrel::assess_feasibility(scene);
+      if (brief) {
+        std::cout << "feasibility: " << f.BriefReport() << "\n";
+      } else {
+        std::cout << "feasibility: " << f.FullReport();
+      }
     }
     return 0;
   });

@@ -43,8 +43,17 @@ int main(int argc, char** argv) {
       ->type_name("S");
   app.add_option("--max-points", o.max_points_per_object, "point budget per object")->type_name("N");
   app.add_flag("--no-examples", no_examples, "do not write examples/");
+  std::string feasibility = "off";
+  app.add_option("--feasibility", feasibility,
+                 "judge each scene by assess_feasibility (README \"Feasible imitation\"): off, report (count the "
+                 "feasible ones), require (reject infeasible placements)")
+      ->check(CLI::IsMember({"off", "report", "require"}))
+      ->capture_default_str()
+      ->type_name("off|report|require");
   return cli::run(app, argc, argv, [&] {
     o.write_examples = !no_examples;
+    using F = spatialrel::SynthOptions::Feasibility;
+    o.feasibility = feasibility == "require" ? F::kRequire : feasibility == "report" ? F::kReport : F::kOff;
     std::string why;
     if (!o.IsValid(&why)) throw cli::UsageError(why);
     const spatialrel::SynthSummary summary = spatialrel::generate_dataset(out, o);

@@ -51,6 +51,17 @@ struct SynthOptions {
   // Also write ROOT/examples/<label>.pcd: one scene file per class (world
   // frame, fields x y z label) for pictures and the oracle command.
   bool write_examples = true;
+  // Physical feasibility by the one definition of feasibility.hpp
+  // (assess_feasibility with its defaults, on the written clouds and poses),
+  // on top of the generator's own mesh checks above:
+  //  kOff      not judged (the datasets of this project so far);
+  //  kReport   every scene judged, SynthSummary counts the feasible ones;
+  //  kRequire  an infeasible placement counts as a failed attempt, so every
+  //            scene written is feasible (README "Feasible imitation": the
+  //            leaning classes then keep about one placement in eight).
+  // Judging costs about 0.1-0.2 s per placement on 2 cores.
+  enum class Feasibility { kOff, kReport, kRequire };
+  Feasibility feasibility = Feasibility::kOff;
 
   bool IsValid(std::string* why) const;
 };
@@ -68,6 +79,11 @@ struct SynthSummary {
   // The smallest number of test scenes of one class in any object-disjoint
   // split (compare SynthOptions::min_object_disjoint_test_scenes).
   int object_disjoint_min_class_test_scenes = 0;
+  // With SynthOptions::feasibility kReport or kRequire: feasible scenes per
+  // label, and placements rejected as infeasible (kRequire); empty / 0
+  // otherwise.
+  std::vector<int> feasible_per_label;
+  long long infeasible_placements = 0;
 
   std::string BriefReport() const;
 };

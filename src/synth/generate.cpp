@@ -12,6 +12,7 @@
 #include "core/atomic_file.hpp"
 #include "spatialrel/dataset.hpp"
 #include "spatialrel/error.hpp"
+#include "spatialrel/feasibility.hpp"
 #include "spatialrel/io.hpp"
 #include "spatialrel/relation.hpp"
 #include "spatialrel/synth.hpp"
@@ -52,7 +53,18 @@ std::string SynthSummary::BriefReport() const {
   for (std::size_t i = 0; i < scenes_per_label.size(); ++i) {
     s << (i ? ", " : "") << label_names[i] << " " << scenes_per_label[i];
   }
-  s << "), " << num_objects << " objects, " << total_points << " points (" << min_points_per_object
+  s << ")";
+  if (!feasible_per_label.empty()) {
+    int feasible = 0;
+    for (int f : feasible_per_label) feasible += f;
+    s << ", feasible " << feasible << " (";
+    for (std::size_t i = 0; i < feasible_per_label.size(); ++i) {
+      s << (i ? ", " : "") << label_names[i] << " " << feasible_per_label[i];
+    }
+    s << ")";
+    if (infeasible_placements > 0) s << " after rejecting " << infeasible_placements << " infeasible placements";
+  }
+  s << ", " << num_objects << " objects, " << total_points << " points (" << min_points_per_object
     << " to " << max_points_per_object << " per object), " << placement_attempts
     << " placement attempts, " << seconds << " s; object-disjoint test sets hold at least "
     << object_disjoint_min_class_test_scenes << " scenes of every class";
@@ -101,8 +113,17 @@ struct GeneratedScene {
   bool base_is_object1 = true;
   int label = 0;
   int attempts = 0;
+  int infeasible = 0;      // placements rejected by assess_feasibility
+  int feasible = -1;       // -1 not judged, else 0 / 1
   std::string error;
 };
+
+Pose pose_of(const Eigen::Isometry3d& iso) {
+  Pose p;
+  p.rotation = wxyz(iso.linear());
+  p.translation = iso.translation();
+  return p;
+}
 
 double mesh_area(const TriangleMesh& m) {
   double a = 0.0;
@@ -129,36 +150,6 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
   const synth::PlacementOptions placement_options;
   const synth::SceneSampler sampler(catalog, placement_options);
 
-  // ---- scenes: class i % 7, each from its own random stream, so the result
-  // does not depend on the number of threads.
-  const int n = options.num_scenes;
-  std::vector<GeneratedScene> scenes(n);
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int i = 0; i < n; ++i) {
-    GeneratedScene& g = scenes[i];
-    g.label = i % kNumRelations;
-    Rng rng(synth::mix_seed(options.seed, static_cast<std::uint64_t>(i)));
-    bool ok = false;
-    try {
-      while (!ok && g.attempts < options.max_attempts_per_scene) {
-        ++g.attempts;
-        ok = sampler.try_sample(static_cast<Relation>(g.label), rng, &g.placement);
-      }
-    } catch (const std::exception& e) {
-      g.error = e.what();
-    }
-    if (!ok && g.error.empty()) {
-      g.error = std::string("no plausible '") + relation_name(static_cast<Relation>(g.label)) +
-                "' scene in " + std::to_string(g.attempts) + " attempts";
-    }
-    g.base_is_object1 = rng.chance(0.5);
-  }
-  SynthSummary summary;
-  for (const auto& g : scenes) {
-    if (!g.error.empty()) throw DataError(out_dir, g.error);
-    summary.placement_attempts += g.attempts;
-  }
-
   // ---- object clouds
   fs::create_directories(fs::path(out_dir) / "objects", ec);
   for (const auto& entry : fs::recursive_directory_iterator(fs::path(out_dir) / "objects", ec)) {
@@ -169,6 +160,7 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
       fs::remove(entry.path(), ec);
     }
   }
+  SynthSummary summary;
   summary.min_points_per_object = -1;
   std::vector<ObjectCloud> clouds(catalog.size());
   for (std::size_t k = 0; k < catalog.size(); ++k) {
@@ -208,6 +200,53 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     summary.max_points_per_object = std::max(summary.max_points_per_object, count);
     summary.min_points_per_object =
         summary.min_points_per_object < 0 ? count : std::min(summary.min_points_per_object, count);
+  }
+
+  // ---- scenes: class i % 7, each from its own random stream, so the result
+  // does not depend on the number of threads.
+  const int n = options.num_scenes;
+  std::vector<GeneratedScene> scenes(n);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int i = 0; i < n; ++i) {
+    GeneratedScene& g = scenes[i];
+    g.label = i % kNumRelations;
+    Rng rng(synth::mix_seed(options.seed, static_cast<std::uint64_t>(i)));
+    bool ok = false;
+    // The scene as written: the two clouds in their placement poses.
+    auto feasible = [&](const synth::Placement& pl) {
+      Scene sc;
+      sc.objects = {clouds[static_cast<std::size_t>(pl.base)], clouds[static_cast<std::size_t>(pl.other)]};
+      sc.poses = {pose_of(pl.base_pose), pose_of(pl.other_pose)};
+      return assess_feasibility(sc).feasible;
+    };
+    try {
+      while (!ok && g.attempts < options.max_attempts_per_scene) {
+        ++g.attempts;
+        ok = sampler.try_sample(static_cast<Relation>(g.label), rng, &g.placement);
+        if (ok && options.feasibility != SynthOptions::Feasibility::kOff) {
+          g.feasible = feasible(g.placement) ? 1 : 0;
+          if (g.feasible == 0 && options.feasibility == SynthOptions::Feasibility::kRequire) {
+            ok = false;
+            ++g.infeasible;
+          }
+        }
+      }
+    } catch (const std::exception& e) {
+      g.error = e.what();
+    }
+    if (!ok && g.error.empty()) {
+      g.error = std::string("no plausible '") + relation_name(static_cast<Relation>(g.label)) +
+                "' scene in " + std::to_string(g.attempts) + " attempts" +
+                (g.infeasible > 0 ? " (" + std::to_string(g.infeasible) + " plausible ones were infeasible)" : "");
+    }
+    g.base_is_object1 = rng.chance(0.5);
+  }
+  if (options.feasibility != SynthOptions::Feasibility::kOff) summary.feasible_per_label.assign(kNumRelations, 0);
+  for (const auto& g : scenes) {
+    if (!g.error.empty()) throw DataError(out_dir, g.error);
+    summary.placement_attempts += g.attempts;
+    summary.infeasible_placements += g.infeasible;
+    if (g.feasible == 1) ++summary.feasible_per_label[static_cast<std::size_t>(g.label)];
   }
 
   // ---- labels, scenes, names

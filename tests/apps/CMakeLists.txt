@@ -13,6 +13,11 @@ target_compile_definitions(train_tool_test PRIVATE
   SPATIALREL_EVAL_APP="$<TARGET_FILE:spatialrel_eval>"
   SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>")
 
+spatialrel_add_test(relation_tool_test relation_tool_test.cpp)
+add_dependencies(relation_tool_test spatialrel_relation)
+target_compile_definitions(relation_tool_test PRIVATE
+  SPATIALREL_RELATION_APP="$<TARGET_FILE:spatialrel_relation>")
+
 # cli.hpp in-process: flag conventions and exit codes.
 spatialrel_add_test(cli_test cli_test.cpp)
 target_link_libraries(cli_test PRIVATE spatialrel_cli)

@@ -8,6 +8,7 @@
 
 #include "spatialrel/dataset.hpp"
 #include "spatialrel/error.hpp"
+#include "spatialrel/feasibility.hpp"
 #include "spatialrel/relation.hpp"
 #include "spatialrel/synth.hpp"
 #include "synth/placement.hpp"
@@ -210,6 +211,45 @@ TEST(Generate, OracleAgreesOnSeveralSeeds) {
     const Dataset d = load_dataset(dir.path(), lo);
     EXPECT_GE(oracle_agreement(d, "seed " + std::to_string(seed) + ", 140 scenes"), 0.99) << seed;
   }
+}
+
+// SynthOptions::feasibility: the generator judges its scenes by the one
+// definition (assess_feasibility), as written to disk and loaded back.
+TEST(Generate, FeasibilityReportCountsAndRequireRejects) {
+  SynthOptions o;
+  o.seed = 5;
+  o.num_scenes = 14;
+  o.num_splits = 1;
+  o.write_examples = false;
+  DatasetLoadOptions lo;
+  lo.num_splits = 1;
+  auto judged = [&](const std::string& dir) {
+    const Dataset d = load_dataset(dir, lo);
+    std::vector<int> feasible(kNumRelations, 0);
+    for (std::size_t i = 0; i < d.scenes.size(); ++i)
+      if (assess_feasibility(d.make_scene(i)).feasible) ++feasible[static_cast<std::size_t>(d.scenes[i].label)];
+    return feasible;
+  };
+  const TempDir off("synth_feas_off"), report("synth_feas_report"), require("synth_feas_require");
+  const SynthSummary s_off = generate_dataset(off.path(), o);
+  EXPECT_TRUE(s_off.feasible_per_label.empty());
+  o.feasibility = SynthOptions::Feasibility::kReport;
+  const SynthSummary s_report = generate_dataset(report.path(), o);
+  // Reporting changes nothing written, and its counts are those of the files.
+  EXPECT_EQ(testing::read_text(off / "scenes.txt"), testing::read_text(report / "scenes.txt"));
+  EXPECT_EQ(s_report.feasible_per_label, judged(report.path()));
+  EXPECT_EQ(s_report.infeasible_placements, 0);
+  o.feasibility = SynthOptions::Feasibility::kRequire;
+  const SynthSummary s_require = generate_dataset(require.path(), o);
+  EXPECT_EQ(s_require.feasible_per_label, std::vector<int>(kNumRelations, 2));
+  EXPECT_EQ(judged(require.path()), std::vector<int>(kNumRelations, 2));
+  // Seed 5's leaning scenes are not all feasible as first placed (README
+  // "Feasible imitation": about one in eight is), so some were rejected.
+  int reported = 0;
+  for (int f : s_report.feasible_per_label) reported += f;
+  EXPECT_LT(reported, 14);
+  EXPECT_GT(s_require.infeasible_placements, 0);
+  EXPECT_NE(s_require.BriefReport().find("infeasible placements"), std::string::npos) << s_require.BriefReport();
 }
 
 TEST(Generate, RejectsInvalidOptions) {
