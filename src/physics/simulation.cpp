@@ -172,10 +172,11 @@ SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std:
   // The box compounds approximate the surfaces to a few millimetres, so two
   // objects that touch start with a little overlap. Bullet resolves a
   // penetration shallower than m_splitImpulsePenetrationThreshold (0.04
-  // units, 4 mm here) by Baumgarte velocity, which kicks the bodies apart: a
-  // can standing in a crate jumped 1.1 cm in the first 0.1 s. With the
-  // threshold at 0 every overlap is resolved by split impulse, a position
-  // correction that gives the bodies no momentum.
+  // units, 4 mm here) by Baumgarte velocity, which pushes the bodies apart
+  // with momentum. With the threshold at 0 every overlap is resolved by
+  // split impulse, a position correction that gives them none (measured on
+  // the generated seed-1 scenes: 7 more of 546 feasible, inside 33 -> 37 and
+  // touching 71 -> 74 of 78).
   w.world.getSolverInfo().m_splitImpulse = 1;
   w.world.getSolverInfo().m_splitImpulsePenetrationThreshold = 0;
   // The table: a static plane z = table_z.

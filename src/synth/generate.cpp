@@ -150,19 +150,13 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
   const synth::PlacementOptions placement_options;
   const synth::SceneSampler sampler(catalog, placement_options);
 
-  // ---- object clouds
-  fs::create_directories(fs::path(out_dir) / "objects", ec);
-  for (const auto& entry : fs::recursive_directory_iterator(fs::path(out_dir) / "objects", ec)) {
-    std::string name;
-    double spacing = 0;
-    // Clouds of an earlier run (perhaps another spacing) would clash.
-    if (entry.is_regular_file() && parse_object_file_name(entry.path().filename().string(), &name, &spacing)) {
-      fs::remove(entry.path(), ec);
-    }
-  }
+  // ---- object clouds, sampled first (the feasibility check judges the
+  // clouds as written) and written once every scene has been placed, so that
+  // a class that cannot be filled leaves the folder as it was.
   SynthSummary summary;
   summary.min_points_per_object = -1;
   std::vector<ObjectCloud> clouds(catalog.size());
+  std::vector<fs::path> cloud_files(catalog.size());  // below objects/
   for (std::size_t k = 0; k < catalog.size(); ++k) {
     const synth::ObjectModel& m = catalog[k];
     double area = 0;
@@ -190,11 +184,9 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     cloud.name = m.name;
     cloud.points.resize(3, static_cast<Eigen::Index>(kept.size()));
     for (std::size_t i = 0; i < kept.size(); ++i) cloud.points.col(i) = kept[i];
-    const fs::path dir = fs::path(out_dir) / "objects" / synth::family_name(m.family);
-    fs::create_directories(dir, ec);
     char file[128];
     std::snprintf(file, sizeof(file), "%s_uniform_leafzise_%.3f.pcd", m.name.c_str(), spacing);
-    save_object_cloud((dir / file).string(), cloud, PcdEncoding::kAscii);
+    cloud_files[k] = fs::path(synth::family_name(m.family)) / file;
     const int count = static_cast<int>(kept.size());
     summary.total_points += count;
     summary.max_points_per_object = std::max(summary.max_points_per_object, count);
@@ -247,6 +239,20 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     summary.placement_attempts += g.attempts;
     summary.infeasible_placements += g.infeasible;
     if (g.feasible == 1) ++summary.feasible_per_label[static_cast<std::size_t>(g.label)];
+  }
+  fs::create_directories(fs::path(out_dir) / "objects", ec);
+  for (const auto& entry : fs::recursive_directory_iterator(fs::path(out_dir) / "objects", ec)) {
+    std::string name;
+    double spacing = 0;
+    // Clouds of an earlier run (perhaps another spacing) would clash.
+    if (entry.is_regular_file() && parse_object_file_name(entry.path().filename().string(), &name, &spacing)) {
+      fs::remove(entry.path(), ec);
+    }
+  }
+  for (std::size_t k = 0; k < clouds.size(); ++k) {
+    const fs::path file = fs::path(out_dir) / "objects" / cloud_files[k];
+    fs::create_directories(file.parent_path(), ec);
+    save_object_cloud(file.string(), clouds[k], PcdEncoding::kAscii);
   }
 
   // ---- labels, scenes, names

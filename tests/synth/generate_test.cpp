@@ -252,6 +252,27 @@ TEST(Generate, FeasibilityReportCountsAndRequireRejects) {
   EXPECT_NE(s_require.BriefReport().find("infeasible placements"), std::string::npos) << s_require.BriefReport();
 }
 
+// A class that cannot be filled is a DataError naming the class, and nothing
+// is written: the clouds are sampled first but written only after every scene
+// has been placed.
+TEST(Generate, UnfillableClassWritesNothing) {
+  SynthOptions o;
+  o.seed = 2;
+  o.num_scenes = 28;
+  o.num_splits = 1;
+  o.max_attempts_per_scene = 1;
+  const TempDir dir("synth_unfillable");
+  try {
+    generate_dataset(dir.path(), o);
+    ADD_FAILURE() << "28 scenes of one placement attempt each: expected a DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("attempts"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "objects"));
+  EXPECT_FALSE(fs::exists(dir / "labels.tsv"));
+  EXPECT_FALSE(fs::exists(dir / "scenes.txt"));
+}
+
 TEST(Generate, RejectsInvalidOptions) {
   SynthOptions o;
   std::string why;
