@@ -58,7 +58,7 @@ struct SynthOptions {
   //  kReport   every scene judged, SynthSummary counts the feasible ones;
   //  kRequire  an infeasible placement counts as a failed attempt, so every
   //            scene written is feasible (README "Feasible imitation": the
-  //            leaning classes then keep about one placement in eight).
+  //            leaning classes then keep about one placement in seven).
   // Judging costs about 0.1-0.2 s per placement on 2 cores.
   enum class Feasibility { kOff, kReport, kRequire };
   Feasibility feasibility = Feasibility::kOff;
