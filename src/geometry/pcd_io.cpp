@@ -665,10 +665,8 @@ PlyInfo inspect_ply(const std::string& path) {
       throw FormatError(path, "PLY header: unexpected line " + quote(lines[i]));
     }
   }
+  // A known format: the second-line check above.
   const bool ascii = format == "ascii";
-  if (!ascii && format != "binary_little_endian" && format != "binary_big_endian") {
-    throw FormatError(path, "PLY header: unknown format " + quote(format));
-  }
   // The smallest body that can hold every element the header announces.
   const std::uint64_t body = size - body_offset;
   std::uint64_t need = 0;
