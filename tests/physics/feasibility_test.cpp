@@ -3,6 +3,11 @@
 // objects are.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "physics/simulation.hpp"
 #include "relation/scenes.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/feasibility.hpp"
@@ -215,6 +220,26 @@ TEST(Feasibility, BottleLeaningOnBox) {
   EXPECT_GT(alone.rotation_deg[1], 20.0) << alone.FullReport();
 }
 
+// Leaning steeper, 35 degrees from the vertical, on the same box: a rigid
+// body leaning on a wall stands while tan 35 = 0.70 < 2 mu (friction at both
+// contacts helps further). With Bullet's default single friction direction
+// per contact (simulation.cpp) both slid and turned by 9-17 degrees; with two
+// they stay.
+TEST(Feasibility, CanAndCartonLeaningSteeplyOnBox) {
+  const ObjectCloud box = object(synth::make_box({0.2, 0.14, 0.25}), 0.003);
+  for (const char* mesh : {"can.obj", "milk.obj"}) {
+    const ObjectCloud leaning = object(load_mesh(testing::real_mesh(mesh)), 0.003, mesh);
+    const Eigen::Matrix3d tilt = about_y(-35);
+    const Eigen::Matrix3Xd rotated = tilt * leaning.points.cast<double>();
+    const double width = rotated.row(0).maxCoeff() - rotated.row(0).minCoeff();
+    const FeasibilityReport r = assess_feasibility(
+        scene(box, pose(box, {0, 0}, 0), leaning, pose(leaning, {0.1 + 0.0005 + width / 2, 0}, 0, tilt)));
+    EXPECT_TRUE(r.statics.support[1].leaning) << mesh << "\n" << r.FullReport();
+    EXPECT_TRUE(r.feasible) << mesh << "\n" << r.FullReport();
+    EXPECT_LT(r.rotation_deg[1], 5.0) << mesh;
+  }
+}
+
 // A can standing in an open box, 1 mm from its wall and its floor: the
 // compound's boxes where the floor meets the wall are split (refine_levels)
 // so that they do not fill the cavity's corner and push the can aside.
@@ -263,6 +288,51 @@ TEST(Feasibility, ObjectsWithoutACollisionShape) {
   // Statically it lies flat on the table: feasible as far as checked.
   EXPECT_TRUE(flat.feasible) << flat.FullReport();
   EXPECT_NE(flat.BriefReport().find("static checks only"), std::string::npos);
+}
+
+// Golden test of the simulation's friction: a 10 x 10 x 5 cm block on a
+// pinned slab tilted by a. Coulomb: it holds while tan a < mu, and above
+// slides from rest with acceleration g (sin a - mu cos a), d = a t^2 / 2.
+TEST(Feasibility, BlockOnAnInclineFollowsCoulomb) {
+  auto single_box = [](const Eigen::Vector3d& half) {
+    physics::CompoundShape s;
+    s.centre = {Eigen::Vector3d::Zero()};
+    s.half_extent = {half};
+    s.points = {100};
+    return s;
+  };
+  const std::array<physics::CompoundShape, 2> shapes{
+      {single_box({2.0, 2.0, 0.01}), single_box({0.05, 0.05, 0.025})}};
+  std::array<physics::Mobility, 2> mobility;
+  mobility[0].translate = false;  // the slab is part of the static world
+  FeasibilityOptions o;
+  o.rest_seconds = 0;  // always the full simulation_seconds
+  for (const double mu : {0.3, 0.6}) {
+    o.friction = mu;
+    const double limit = std::atan(mu) * 180 / M_PI;  // 16.7 and 31.0 degrees
+    for (const double deg : {limit - 3, limit - 1, limit + 2, limit + 4}) {
+      const double a = deg * M_PI / 180;
+      const Eigen::Quaterniond q(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()));
+      Pose slab, block;
+      slab.rotation << q.w(), q.x(), q.y(), q.z();
+      slab.translation = Eigen::Vector3d(0, 0, 1.5);
+      block.rotation = slab.rotation;
+      block.translation = slab.translation + q * Eigen::Vector3d(0, 0, 0.01 + 0.025 + 0.0002);
+      const physics::SimulationResult r = physics::simulate(shapes, {slab, block}, {1.0, 1.0}, 0.0, o, mobility);
+      const double t = o.simulation_seconds;
+      const double expected = std::max(0.0, 0.5 * 9.81 * (std::sin(a) - mu * std::cos(a)) * t * t);
+      SCOPED_TRACE(::testing::Message() << "mu " << mu << ", incline " << deg << " deg: moved " << r.displacement[1]
+                                        << " m (expected " << expected << "), turned " << r.rotation_deg[1] << " deg");
+      EXPECT_EQ(r.displacement[0], 0.0);
+      if (expected == 0.0) {
+        EXPECT_LT(r.displacement[1], 0.001);
+        EXPECT_LT(r.rotation_deg[1], 0.5);
+      } else {
+        EXPECT_NEAR(r.displacement[1], expected, 0.1 * expected);
+        EXPECT_LT(r.rotation_deg[1], 15.0);  // it slides (turning a little), it does not tumble
+      }
+    }
+  }
 }
 
 TEST(Feasibility, RejectsBadInput) {
