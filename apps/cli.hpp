@@ -71,6 +71,12 @@ class ProgressBar {
 // "1h02m", "3m05s", "12s".
 std::string format_duration(double seconds);
 
+// Writes `text` to `path` through a temporary file beside it, renamed into
+// place once complete, so a failed or interrupted run never leaves a
+// half-written file (the library's writers do the same). Throws IoError
+// naming `path`.
+void write_text_file(const std::string& path, const std::string& text);
+
 // The bundled model (data/models/default.srm) where the tools find it:
 // <prefix>/share/spatialrel/models/default.srm beside <prefix>/bin after
 // installation, the same place relative to the build's tools in a build.

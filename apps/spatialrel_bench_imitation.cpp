@@ -221,6 +221,7 @@ int main(int argc, char** argv) {
   int feasible_candidates = ImitationOptions().feasibility.candidates;
   bool no_steep_leans = false;
   bool no_relation_check = false;
+  std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
                  "generated dataset for the known objects (default: generated with seed 1 into a "
@@ -248,6 +249,11 @@ int main(int argc, char** argv) {
   app.add_flag("--no-relation-check", no_relation_check,
                "with the feasibility terms: the settling keeps the first feasible candidate without "
                "asking the oracle for the reference's relation (the metric's own choice)");
+  app.add_option("--fallback", fallback,
+                 "with the feasibility terms, when no candidate is both feasible and shows the "
+                 "reference's relation: feasible keeps a feasible one, best the metric's best as it is")
+      ->check(CLI::IsMember({"feasible", "best"}))
+      ->capture_default_str();
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
   app.add_option("--starts", starts, "start arrangements (default: the library's)");
   app.add_option("--jobs", jobs, "imitations in parallel (each single-threaded)")->check(cli::kPositive);
@@ -261,6 +267,15 @@ int main(int argc, char** argv) {
     // -------------------------------------------------------------- inputs
     if (model_path.empty()) model_path = cli::bundled_model_path();
     const ModelFile model = load_model(model_path);
+    if (!out_csv.empty()) {
+      // Refuse an unwritable --csv now, not after the whole benchmark.
+      std::error_code ec;
+      const fs::path csv(out_csv);
+      const fs::path folder = csv.has_parent_path() ? csv.parent_path() : fs::path(".");
+      if (fs::is_directory(csv, ec)) throw IoError(out_csv, "is a folder, not a file");
+      if (!fs::is_directory(folder, ec) || ::access(folder.c_str(), W_OK) != 0)
+        throw IoError(out_csv, "its folder does not exist or is not writable");
+    }
     fs::path temp;
     if (dataset_dir.empty()) {
       temp = fs::temp_directory_path() / ("spatialrel-bench-" + std::to_string(::getpid()));
@@ -372,6 +387,7 @@ int main(int argc, char** argv) {
           o.feasibility.candidates = feasible_candidates;
           if (no_steep_leans) o.feasibility.steep_leans_deg.clear();
           o.feasibility.relation_check = !no_relation_check;
+          o.feasibility.fallback_to_feasible = fallback == "feasible";
           o.solver = solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
           if (solver == "ceres") o.max_iterations = 10;
           if (o.solver == ImitationOptions::Solver::kAdam) {
@@ -498,7 +514,7 @@ int main(int argc, char** argv) {
       }
     }
     if (!out_csv.empty()) {
-      std::ofstream f(out_csv);
+      std::ostringstream f;
       f << "set,reference,label,test,solver,relation,success,plausible,feasible,reasons,seconds,initial_distance,"
            "final_distance,evaluations\n";
       for (std::size_t c = 0; c < combos.size(); ++c)
@@ -507,7 +523,7 @@ int main(int argc, char** argv) {
             << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << "," << o.plausible << ","
             << o.feasible << ",\"" << o.reasons << "\"," << o.seconds << ","
             << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "\n";
-      if (!f) throw IoError(out_csv, "cannot write");
+      cli::write_text_file(out_csv, f.str());
     }
     return 0;
   });

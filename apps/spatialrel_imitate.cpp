@@ -102,6 +102,8 @@ struct Flags {
   // on: the feasibility terms and the final settling (ImitationOptions::
   // feasibility); the default is the library's.
   std::string feasible = spatialrel::ImitationOptions().feasibility.enabled ? "on" : "off";
+  // With --feasible on, when no candidate is feasible and shows the relation.
+  std::string fallback = spatialrel::ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   spatialrel::ImitationOptions options;  // the numeric flags bind to it directly
 };
 
@@ -140,6 +142,12 @@ void declare(spatialrel::cli::App& app, Flags& f) {
                  "feasible (README \"Feasible imitation\"); off: the paper's behaviour")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  app.add_option("--fallback", f.fallback,
+                 "with --feasible on, when no candidate is both feasible and shows the reference's "
+                 "relation: feasible keeps a feasible one showing another relation, best the "
+                 "metric's best as it is (the relation, perhaps unbuildable)")
+      ->check(CLI::IsMember({"feasible", "best"}))
+      ->capture_default_str();
   app.add_option("--gain", f.options.image_axis_gain, "image-axis gain of the backward pass")
       ->type_name("G")
       ->check(kPositive);
@@ -171,6 +179,7 @@ spatialrel::ImitationOptions imitation_options(const Flags& f) {
   o.search_arrangements = !f.no_arrangements;
   spatialrel::parse_precision(f.precision, &o.precision);  // checked by the parser
   o.feasibility.enabled = f.feasible == "on";
+  o.feasibility.fallback_to_feasible = f.fallback == "feasible";
   if (f.kernel == "sobel") {
     o.gradient_kernel = GradientKernel::kSobel;
     o.gradient_kernel_size = 3;
@@ -388,6 +397,7 @@ Json summary_json(const Flags& f, const std::string& model_path,
                   {"yaw_only", f.yaw_only},
                   {"settle", o.settle},
                   {"feasible", o.feasibility.enabled},
+                  {"fallback", f.fallback},
                   {"gain", o.image_axis_gain},
                   {"kernel", f.kernel},
                   {"differentiate_normalization", o.differentiate_normalization},

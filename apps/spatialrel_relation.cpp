@@ -16,7 +16,9 @@ every predicate value and threshold behind the decision, then the physical
 plausibility report (interpenetration, floating, resting on an edge or a
 corner; docs/oracle.md). The first line is "relation: NAME", NAME one of
 on_top, on_top_corner, inside, inside_inclined, next_to, inclined, touching,
-none. Sampling allowances follow each cloud's measured spacing; the
+none; with --brief it is "NAME (base: object K): REASON" (the base only for
+the relations that have one), and the second line is the plausibility
+verdict. Sampling allowances follow each cloud's measured spacing; the
 distances of the options are geometric. With --feasibility it also judges
 physical feasibility by the definition the generator, the imitator and the
 imitation benchmark share (assess_feasibility: interpenetration, support,

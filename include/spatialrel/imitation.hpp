@@ -148,9 +148,10 @@ struct ImitationOptions {
   //     if that fails, dropped onto the table in a Bullet simulation
   //     (feasibility.hpp; pinned objects stay, rotation-restricted ones turn
   //     only as allowed); the first that is feasible and shows the relation
-  //     the oracle names in the reference is kept; if none is, the best by
-  //     d + E as it is. The oracle thus takes part in choosing the result
-  //     (among the metric's best `candidates`).
+  //     the oracle names in the reference is kept; if none is, the first
+  //     feasible one (fallback_to_feasible), else the best by d + E as it
+  //     is. The oracle thus takes part in choosing the result (among the
+  //     metric's best `candidates`).
   struct Feasibility {
     bool enabled = true;
     double penetration_weight = 1.0;
@@ -169,6 +170,12 @@ struct ImitationOptions {
     // the first feasible candidate, the metric's choice among the feasible
     // ones (README "Feasible imitation" has both).
     bool relation_check = true;
+    // When no candidate is both feasible and shows the relation: true keeps
+    // the first feasible candidate, a placement a robot can build that shows
+    // another relation (ImitationSummary::settling says so); false the best
+    // by d + E as it is, the relation perhaps unbuildable (before session 6).
+    // The imitation benchmark, README "Feasible imitation", has both.
+    bool fallback_to_feasible = true;
     // Further start arrangements leaning by these tilts (degrees) beside
     // the 20-degree ones: a squat object needs a steeper lean for its
     // centroid to pass its base and rest on the other.

@@ -656,6 +656,15 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     bool chosen_dropped = false;
     Scene chosen_scene = test;
     std::ostringstream log;
+    // The first feasible candidate that shows another relation, for the
+    // fallback when none shows the wanted one (Feasibility::fallback_to_feasible).
+    struct Feasible {
+      int k = -1;
+      bool dropped = false;
+      Scene scene;
+      FeasibilityReport report;
+      Relation relation = Relation::kNone;
+    } other;
     for (std::size_t k = 0; k < tries && chosen < 0; ++k) {
       // The result as it is first, dropped only when that is not feasible:
       // the drop's coarse collision shapes can tilt an object that already
@@ -670,6 +679,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
         summary.feasibility = fr;
         break;
       }
+      if (fr.feasible && other.k < 0) other = {static_cast<int>(k), false, as_is, fr, got};
       std::string why;
       const Scene d = dropped_scene(as_is.poses, &why);
       const FeasibilityReport fd = assess_feasibility(d, check);
@@ -681,6 +691,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
         summary.feasibility = fd;
         log << "'" << pool[k].name << "' dropped; ";
       } else {
+        if (fd.feasible && other.k < 0) other = {static_cast<int>(k), true, d, fd, got_dropped};
         log << "'" << pool[k].name << "' " << (fr.feasible ? "feasible" : "infeasible") << " as "
             << relation_name(got) << ", dropped " << (fd.feasible ? "feasible" : "infeasible") << " as "
             << relation_name(got_dropped) << "; ";
@@ -689,6 +700,16 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     if (chosen >= 0) {
       log << "kept '" << pool[static_cast<std::size_t>(chosen)].name << "', feasible";
       if (options.feasibility.relation_check) log << " as " << relation_name(wanted);
+    } else if (other.k >= 0 && options.feasibility.fallback_to_feasible) {
+      // None is feasible and shows the relation: a placement the robot can
+      // build comes before the relation.
+      chosen = other.k;
+      chosen_dropped = other.dropped;
+      chosen_scene = other.scene;
+      summary.feasibility = other.report;
+      log << "none of " << tries << " feasible as " << relation_name(wanted) << "; kept '"
+          << pool[static_cast<std::size_t>(chosen)].name << "'" << (other.dropped ? " dropped" : "")
+          << ", feasible as " << relation_name(other.relation) << " (the relation given up)";
     } else if (!pool.empty()) {
       // None qualified: the best by score, as it is (the metric's choice).
       chosen = 0;

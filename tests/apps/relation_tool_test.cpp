@@ -65,7 +65,7 @@ TEST_F(RelationTool, BriefReportWithAndWithoutFeasibility) {
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   const auto two = lines(plain.out);
   ASSERT_EQ(two.size(), 2u) << plain.out;
-  EXPECT_EQ(two[0].rfind("on_top ", 0), 0u) << plain.out;
+  EXPECT_EQ(two[0].rfind("on_top (base: object 0): ", 0), 0u) << plain.out;  // as --help says
   EXPECT_EQ(two[1], "plausible") << plain.out;
 
   const auto judged = run({stack, "--brief", "--feasibility"});
@@ -86,9 +86,11 @@ TEST_F(RelationTool, BriefReportWithAndWithoutFeasibility) {
   EXPECT_NE(l[2].find("object 1"), std::string::npos) << fell.out;
   EXPECT_NE(l[2].find("floating"), std::string::npos) << fell.out;
 
-  // The full report ends with the feasibility report's values.
+  // The full report starts with "relation: NAME" and ends with the
+  // feasibility report's values.
   const auto full = run({stack, "--feasibility"});
   ASSERT_EQ(full.exit_code, 0) << full.err;
+  EXPECT_EQ(full.out.rfind("relation: on_top\n", 0), 0u) << full.out;
   EXPECT_NE(full.out.find("\nfeasibility: feasible\n"), std::string::npos) << full.out;
   EXPECT_NE(full.out.find("simulated "), std::string::npos) << full.out;
 }

@@ -143,6 +143,26 @@ TEST(FeasibleImitation, PutsTheCanIntoTheBowlFeasibly) {
   EXPECT_FALSE(off.feasibility_checked);
 }
 
+// A relation the test objects cannot show: "inside" with a closed box for
+// a container. No candidate shows it feasibly, so the settling falls back:
+// to a feasible placement that shows another relation (the default), or to
+// the metric's best as it is.
+TEST(FeasibleImitation, FallsBackToAFeasiblePlacementWhenTheRelationIsOutOfReach) {
+  const Scene reference = bundled_pair("bowl", "can", {0.01, 0, 0.006});
+  ASSERT_EQ(judge_relation(reference).relation, Relation::kInside);
+  const Scene test = bundled_pair("box", "can", {0.2, 0.02, 0});
+  ImitationOptions o;
+  ASSERT_TRUE(o.feasibility.fallback_to_feasible);
+  const ImitationSummary s = imitate(bundled_model(), reference, test, o);
+  EXPECT_NE(s.settling.find("the relation given up"), std::string::npos) << s.settling;
+  EXPECT_TRUE(s.feasibility.feasible) << s.settling << "\n" << s.feasibility.FullReport();
+  EXPECT_NE(judge_relation(s.result).relation, Relation::kInside);
+  o.feasibility.fallback_to_feasible = false;
+  const ImitationSummary best = imitate(bundled_model(), reference, test, o);
+  EXPECT_NE(best.settling.find("as it is"), std::string::npos) << best.settling;
+  EXPECT_EQ(best.settling.find("the relation given up"), std::string::npos) << best.settling;
+}
+
 TEST(FeasibleImitation, BadOptionsAreRefused) {
   ImitationOptions o;
   std::string why;

@@ -335,6 +335,51 @@ TEST(Feasibility, BlockOnAnInclineFollowsCoulomb) {
   }
 }
 
+// Golden test of a lean: a plank (2 x 10 x 30 cm) leaning at theta from
+// the vertical against a heavy block, friction mu at the floor and at the
+// block. The ladder's statics: it stands while tan theta <= 2 mu / (1 - mu^2),
+// 33.4 degrees for mu = 0.3; beyond, its foot slides out and it falls.
+TEST(Feasibility, PlankLeaningOnABlockStandsUpToTheLadderLimit) {
+  auto single_box = [](const Eigen::Vector3d& half) {
+    physics::CompoundShape s;
+    s.centre = {Eigen::Vector3d::Zero()};
+    s.half_extent = {half};
+    s.points = {100};
+    return s;
+  };
+  const Eigen::Vector3d plank(0.01, 0.05, 0.15), block(0.1, 0.1, 0.15);
+  FeasibilityOptions o;
+  o.rest_seconds = 0;
+  o.friction = 0.3;
+  const double limit = std::atan(2 * 0.3 / (1 - 0.3 * 0.3)) * 180 / M_PI;
+  for (const double deg : {10.0, limit - 5, limit + 5}) {
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitY()));
+    double lowest = 1e9, front = -1e9;  // of the plank's corners
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner =
+          q * Eigen::Vector3d((c & 1 ? 1 : -1) * plank.x(), (c & 2 ? 1 : -1) * plank.y(), (c & 4 ? 1 : -1) * plank.z());
+      lowest = std::min(lowest, corner.z());
+      front = std::max(front, corner.x());
+    }
+    Pose p, b;
+    p.rotation << q.w(), q.x(), q.y(), q.z();
+    p.translation = Eigen::Vector3d(0, 0, 0.0002 - lowest);
+    b.rotation << 1, 0, 0, 0;
+    b.translation = Eigen::Vector3d(front + 0.0005 + block.x(), 0, block.z() + 0.0002);
+    const physics::SimulationResult r =
+        physics::simulate({single_box(plank), single_box(block)}, {p, b}, {1.0, 20.0}, 0.0, o);
+    SCOPED_TRACE(::testing::Message() << "lean " << deg << " deg (limit " << limit << "): plank moved "
+                                      << r.displacement[0] << " m, turned " << r.rotation_deg[0] << " deg");
+    EXPECT_LT(r.displacement[1], 0.001);  // the block stays
+    if (deg < limit) {
+      EXPECT_LT(r.displacement[0], 0.002);
+      EXPECT_LT(r.rotation_deg[0], 0.5);
+    } else {
+      EXPECT_GT(r.rotation_deg[0], 20.0);
+    }
+  }
+}
+
 TEST(Feasibility, RejectsBadInput) {
   const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
   const Scene s = scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.3, 0}, 0));
