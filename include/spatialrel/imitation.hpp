@@ -134,8 +134,9 @@ struct ImitationOptions {
   // `enabled` false the imitator behaves as before issue 12 (the paper's
   // loop: also search_arrangements false, solver kAdam). With it (the
   // default, chosen by the benchmark, README "Feasible imitation": on 147
-  // known-object imitations success rose from 59 to 69 % and
-  // success-and-feasible from 36 to 55 %, at about 5 times the time):
+  // known-object imitations success went from 59 to 60 % and
+  // success-and-feasible from 41 to 60 %, every success feasible, at about
+  // 2.7 times the time):
   //   * the cost is d + E, E the weighted feasibility terms of
   //     src/imitation/feasibility_cost.hpp - penetration (depth of each
   //     object's points inside the other, from a distance field precomputed

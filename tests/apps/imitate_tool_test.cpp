@@ -207,6 +207,7 @@ TEST_F(ImitateTool, JsonOnStdoutWithTheBundledModel) {
   EXPECT_TRUE(std::isfinite(j.at("final_distance").get<double>()));
   EXPECT_EQ(j.at("options").at("iterations").get<int>(), 5);
   EXPECT_EQ(j.at("options").at("solver").get<std::string>(), "adam");
+  EXPECT_EQ(j.at("options").at("fallback").get<std::string>(), "feasible");  // the library's default
   // The pinned object does not move.
   const Pose motion0 = pose_from(j.at("objects").at(0).at("motion"));
   EXPECT_LT(motion0.translation.norm(), 1e-9);
@@ -297,6 +298,7 @@ TEST_F(ImitateTool, UsageErrorsExitWithTwoAndHelpWithZero) {
       {ref, test, "--starts", "0"},
       {ref, test, "--solver", "newton"},
       {ref, test, "--ceres-method", "bfgs"},
+      {ref, test, "--fallback", "relation"},
       {ref, test, "--kernel", "4"},
       {ref, test, "--kernel", "five"},
       {ref, test, "--gain", "0"},
