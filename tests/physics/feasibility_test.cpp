@@ -48,6 +48,15 @@ Scene scene(const ObjectCloud& a, const Pose& pa, const ObjectCloud& b, const Po
   return s;
 }
 
+// A collision shape of one box of half-extents `half`, centred on its origin.
+physics::CompoundShape single_box(const Eigen::Vector3d& half) {
+  physics::CompoundShape s;
+  s.centre = {Eigen::Vector3d::Zero()};
+  s.half_extent = {half};
+  s.points = {100};
+  return s;
+}
+
 bool mentions(const FeasibilityReport& r, const std::string& what) {
   return r.BriefReport().find(what) != std::string::npos;
 }
@@ -294,13 +303,6 @@ TEST(Feasibility, ObjectsWithoutACollisionShape) {
 // pinned slab tilted by a. Coulomb: it holds while tan a < mu, and above
 // slides from rest with acceleration g (sin a - mu cos a), d = a t^2 / 2.
 TEST(Feasibility, BlockOnAnInclineFollowsCoulomb) {
-  auto single_box = [](const Eigen::Vector3d& half) {
-    physics::CompoundShape s;
-    s.centre = {Eigen::Vector3d::Zero()};
-    s.half_extent = {half};
-    s.points = {100};
-    return s;
-  };
   const std::array<physics::CompoundShape, 2> shapes{
       {single_box({2.0, 2.0, 0.01}), single_box({0.05, 0.05, 0.025})}};
   std::array<physics::Mobility, 2> mobility;
@@ -340,13 +342,6 @@ TEST(Feasibility, BlockOnAnInclineFollowsCoulomb) {
 // block. The ladder's statics: it stands while tan theta <= 2 mu / (1 - mu^2),
 // 33.4 degrees for mu = 0.3; beyond, its foot slides out and it falls.
 TEST(Feasibility, PlankLeaningOnABlockStandsUpToTheLadderLimit) {
-  auto single_box = [](const Eigen::Vector3d& half) {
-    physics::CompoundShape s;
-    s.centre = {Eigen::Vector3d::Zero()};
-    s.half_extent = {half};
-    s.points = {100};
-    return s;
-  };
   const Eigen::Vector3d plank(0.01, 0.05, 0.15), block(0.1, 0.1, 0.15);
   FeasibilityOptions o;
   o.rest_seconds = 0;
