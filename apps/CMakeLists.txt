@@ -3,6 +3,9 @@
 find_package(CLI11 2.1 CONFIG REQUIRED)
 add_library(spatialrel_cli STATIC cli.cpp)
 target_link_libraries(spatialrel_cli PUBLIC spatialrel CLI11::CLI11 PRIVATE spatialrel_build_flags)
+# cli.cpp alone uses one internal helper of the library (core/atomic_file.hpp,
+# exported by it), so that the tools write files the way the library does.
+target_include_directories(spatialrel_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # The bundled model, relative to the tools: installed, it is
 # <prefix>/share/spatialrel/models/default.srm beside <prefix>/bin (top
 # CMakeLists.txt); the build copies it to the same place relative to the

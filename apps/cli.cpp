@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 
 #include <unistd.h>
@@ -12,6 +11,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "core/atomic_file.hpp"
 #include "spatialrel/error.hpp"
 
 namespace spatialrel::cli {
@@ -164,28 +164,7 @@ std::string bundled_model_path() {
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  std::error_code ec;
-  if (fs::is_directory(target, ec)) throw spatialrel::IoError(path, "is a folder, not a file");
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder, ec)) throw spatialrel::IoError(path, "its folder does not exist");
-  const fs::path temp = folder / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      fs::remove(temp, ec);
-      throw spatialrel::IoError(path, "cannot write the file (disk full or no permission?)");
-    }
-  }
-  fs::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(temp, ignored);
-    throw spatialrel::IoError(path, "cannot rename the finished file into place: " + ec.message());
-  }
+  spatialrel::core::write_file_atomically(path, text);
 }
 
 }  // namespace spatialrel::cli

@@ -73,8 +73,8 @@ std::string format_duration(double seconds);
 
 // Writes `text` to `path` through a temporary file beside it, renamed into
 // place once complete, so a failed or interrupted run never leaves a
-// half-written file (the library's writers do the same). Throws IoError
-// naming `path`.
+// half-written file: the library's own writer (core::write_file_atomically).
+// Throws IoError naming `path`.
 void write_text_file(const std::string& path, const std::string& text);
 
 // The bundled model (data/models/default.srm) where the tools find it:

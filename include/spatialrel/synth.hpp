@@ -57,8 +57,8 @@ struct SynthOptions {
   //  kOff      not judged (the datasets of this project so far);
   //  kReport   every scene judged, SynthSummary counts the feasible ones;
   //  kRequire  an infeasible placement counts as a failed attempt, so every
-  //            scene written is feasible (README "Feasible imitation": the
-  //            leaning classes then keep about one placement in seven).
+  //            scene written is feasible (README "Feasible imitation":
+  //            seed 1 rejected 136 placements in 2,245 attempts).
   // Judging costs about 0.1-0.2 s per placement on 2 cores.
   enum class Feasibility { kOff, kReport, kRequire };
   Feasibility feasibility = Feasibility::kOff;
