@@ -24,7 +24,11 @@
 #                     parallel)
 #   PROCS=2  MPIRUN=mpirun  MPIRUN_ARGS (added to mpirun, e.g. --oversubscribe)
 #   SPATIALREL_BUILD_DIR=build
-# Output: WORK_DIR/table1.md, WORK_DIR/eval-<kind>.txt (per-split figures).
+#   TABLE_ONLY=1      train nothing: the table of the splits finished so far
+#                     (its rows say "K of N splits")
+# Output: WORK_DIR/table1.md, WORK_DIR/eval-<kind>.txt (per-split figures
+# and their mean), WORK_DIR/<kind>/eval-K.txt (each split's evaluation,
+# made when its training ends, with its confusion table).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SPATIALREL_BUILD_DIR:-$root/build}"
@@ -68,6 +72,20 @@ read -ra split_numbers <<<"$(split_list "$splits")"
 # Open MPI refuses to run as root without these (containers, CI).
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
+# Evaluates the model of split $2 of kind $1 on that split's test scenes
+# (WORK_DIR/<kind>/eval-K.txt, written through a temporary file). The table
+# is made from these files, so a finished split's model is not needed again
+# (runs/ commits the figures, not every model).
+evaluate_split() {
+  local kind="$1" k="$2" dir="$work/$1"
+  "$bin/spatialrel_eval" --dataset "$dataset" --model "$dir/model-$k.srm" --splits "$k" \
+      --kind "$kind" >"$dir/eval-$k.txt.tmp" 2>"$dir/eval-$k.log" || {
+    echo "error: $kind split $k: spatialrel_eval failed, see $dir/eval-$k.log" >&2
+    return 1
+  }
+  mv "$dir/eval-$k.txt.tmp" "$dir/eval-$k.txt"
+}
+
 # Trains (or resumes, or skips) the model of split $2 of kind $1.
 train_split() {
   local kind="$1" k="$2" dir="$work/$1"
@@ -75,6 +93,8 @@ train_split() {
   mkdir -p "$dir"
   if [ -f "$done_file" ]; then
     echo "$kind split $k: finished earlier, skipped"
+    # A split finished before the evaluation moved here is evaluated now.
+    [ -f "$dir/eval-$k.txt" ] || evaluate_split "$kind" "$k" || return 1
     return 0
   fi
   local resume=()
@@ -88,6 +108,7 @@ train_split() {
     echo "error: $kind split $k: spatialrel_train failed (status $?), see $dir/train-$k.log" >&2
     return 1
   }
+  evaluate_split "$kind" "$k" || return 1
   touch "$done_file"
 }
 
@@ -115,7 +136,9 @@ fi
 
 mkdir -p "$work"
 start=$(date +%s)
-if [ "$parallel" = splits ]; then
+if [ "${TABLE_ONLY:-0}" = 1 ]; then
+  :  # the table of what is finished, nothing trained
+elif [ "$parallel" = splits ]; then
   # The ranks read the same settings (one thread each unless THREADS says
   # otherwise); -x passes them to ranks on other machines too.
   export KINDS="$kinds" SPLITS="$splits" ITERATIONS="${ITERATIONS:-4500}" BATCH="${BATCH:-32}"
@@ -139,23 +162,39 @@ else
 fi
 trained=$(( $(date +%s) - start ))
 
-# Evaluation: every split's model on its own split's test scenes.
-csv="$(IFS=,; echo "${split_numbers[*]}")"
+# Table I from the splits' own evaluations: mean and population standard
+# deviation over the splits of each figure (each split's figure as
+# spatialrel_eval printed it, to 0.1 %). TABLE_ONLY=1 skips the training and
+# tables the splits finished so far.
 rows=()
 for kind in $kinds; do
-  "$bin/spatialrel_eval" --dataset "$dataset" --model "$work/$kind/model-{split}.srm" \
-      --splits "$csv" --kind "$kind" >"$work/eval-$kind.txt" 2>"$work/eval-$kind.log" || {
-    echo "error: spatialrel_eval failed for the $kind splits, see $work/eval-$kind.log" >&2
-    exit 1
-  }
-  # "mean   learned 3-out-of-5 96.1 % +- 1.2, 5-out-of-5 85.0 % +- 3.0"
-  # "       baseline 3-out-of-5 ..."
-  learned="$(sed -n 's/.*learned 3-out-of-5 \([0-9.]*\) % +- \([0-9.]*\), 5-out-of-5 \([0-9.]*\) % +- \([0-9.]*\).*/\1 ± \2 % | \3 ± \4 %/p' "$work/eval-$kind.txt")"
-  baseline="$(sed -n 's/.*baseline 3-out-of-5 \([0-9.]*\) % +- \([0-9.]*\), 5-out-of-5 \([0-9.]*\) % +- \([0-9.]*\).*/\1 ± \2 % | \3 ± \4 %/p' "$work/eval-$kind.txt")"
-  scenes="$(awk '$1 ~ /^[0-9]+$/ { n += $2; c++ } END { if (c) printf "%.0f", n / c }' "$work/eval-$kind.txt")"
-  [ -n "$learned" ] && [ -n "$baseline" ] || { echo "error: cannot read $work/eval-$kind.txt" >&2; exit 1; }
+  files=()
+  for k in "${split_numbers[@]}"; do
+    [ -f "$work/$kind/model-$k.done" ] && [ -f "$work/$kind/eval-$k.txt" ] && files+=("$work/$kind/eval-$k.txt")
+  done
+  [ ${#files[@]} -gt 0 ] || { echo "error: no finished $kind split under $work/$kind" >&2; exit 1; }
+  # Line 2 of each file: split scenes learned-3/5 5/5 baseline-3/5 5/5 d_sim d_dis.
+  awk 'FNR == 2 && $1 ~ /^[0-9]+$/ { print; next } FNR == 2 { bad = FILENAME; exit 1 }
+       END { if (bad != "") { print "error: cannot read " bad > "/dev/stderr"; exit 1 } }' \
+      "${files[@]}" >"$work/eval-$kind.tmp" || exit 1
+  awk -v kind="$kind" '
+    { n++; for (c = 2; c <= 8; c++) { s[c] += $c; q[c] += $c * $c } }
+    function m(c) { return s[c] / n }
+    function sd(c) { v = q[c] / n - m(c) * m(c); return v > 0 ? sqrt(v) : 0 }
+    END {
+      printf "mean   learned 3-out-of-5 %.1f %% +- %.1f, 5-out-of-5 %.1f %% +- %.1f\n", m(3), sd(3), m(4), sd(4)
+      printf "       baseline 3-out-of-5 %.1f %% +- %.1f, 5-out-of-5 %.1f %% +- %.1f\n", m(5), sd(5), m(6), sd(6)
+      printf "scenes %.0f\n", m(2)
+    }' "$work/eval-$kind.tmp" >"$work/eval-$kind.sum"
+  { echo "split  scenes  learned 3/5  5/5   baseline 3/5  5/5   d_similar d_dissimilar"
+    cat "$work/eval-$kind.tmp"; sed -n 1,2p "$work/eval-$kind.sum"; } >"$work/eval-$kind.txt"
+  learned="$(sed -n 's/.*learned 3-out-of-5 \([0-9.]*\) % +- \([0-9.]*\), 5-out-of-5 \([0-9.]*\) % +- \([0-9.]*\).*/\1 ± \2 % | \3 ± \4 %/p' "$work/eval-$kind.sum")"
+  baseline="$(sed -n 's/.*baseline 3-out-of-5 \([0-9.]*\) % +- \([0-9.]*\), 5-out-of-5 \([0-9.]*\) % +- \([0-9.]*\).*/\1 ± \2 % | \3 ± \4 %/p' "$work/eval-$kind.sum")"
+  scenes="$(sed -n 's/^scenes //p' "$work/eval-$kind.sum")"
+  rm -f "$work/eval-$kind.tmp" "$work/eval-$kind.sum"
   name="$kind"; [ "$kind" = object ] && name="object-disjoint"
-  rows+=("| ${#split_numbers[@]} $name splits | $scenes | $learned | $baseline |")
+  count="${#files[@]}"; [ "$count" -eq "${#split_numbers[@]}" ] || count="$count of ${#split_numbers[@]}"
+  rows+=("| $count $name splits | $scenes | $learned | $baseline |")
 done
 
 table="$work/table1.md"
@@ -166,7 +205,16 @@ table="$work/table1.md"
   echo
   echo "Mean ± standard deviation over the splits (population standard deviation), one model per split, k = 5 neighbours (spatialrel_eval)."
   echo "Dataset: $(basename "$dataset"); schedule: spatialrel_train ${schedule[*]}; PARALLEL=$parallel."
-  echo "Training wall time of this invocation: ${trained} s (splits finished earlier were skipped)."
+  # Each run of spatialrel_train logs "steps A -> B in X s"; a resumed split has several.
+  total="$(for kind in $kinds; do for k in "${split_numbers[@]}"; do
+             [ -f "$work/$kind/model-$k.done" ] && cat "$work/$kind/train-$k.log" 2>/dev/null; done; done |
+           awk '/^train done/ { for (i = 1; i < NF; i++) if ($(i + 1) == "s;" ) t += $i } END { printf "%.0f", t }')"
+  echo "Training time of the splits in the table, summed from their logs: ${total} s."
+  if [ "${TABLE_ONLY:-0}" = 1 ]; then
+    echo "Nothing trained by this invocation (TABLE_ONLY=1)."
+  else
+    echo "Training wall time of this invocation: ${trained} s (splits finished earlier were skipped)."
+  fi
 } >"$table.tmp"
 mv "$table.tmp" "$table"
 cat "$table"

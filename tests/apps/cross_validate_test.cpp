@@ -20,6 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 using testing::slurp;
 
@@ -84,6 +85,26 @@ TEST_F(CrossValidate, WritesTableOneSkipsFinishedSplitsAndResumes) {
             4)
       << again.out;  // four "skipped" lines, then the table
   EXPECT_THAT(again.out, HasSubstr("random split 2: finished earlier, skipped"));
+
+  // The table comes from each split's own evaluation, so it needs no model
+  // once a split is finished; TABLE_ONLY=1 tables what is finished so far.
+  EXPECT_THAT(slurp(dir_ / "seq" / "object" / "eval-2.txt"), HasSubstr("confusion of the learned metric"));
+  fs::remove(dir_ / "seq" / "object" / "model-2.srm");
+  fs::remove(dir_ / "seq" / "random" / "model-2.done");
+  ::setenv("TABLE_ONLY", "1", 1);
+  const auto partial = run("seq");
+  ::unsetenv("TABLE_ONLY");
+  ASSERT_EQ(partial.exit_code, 0) << partial.err;
+  EXPECT_THAT(partial.out, HasSubstr("| 1 of 2 random splits |"));
+  EXPECT_THAT(partial.out, HasSubstr("| 2 object-disjoint splits |"));
+  EXPECT_THAT(partial.out, HasSubstr("Nothing trained by this invocation (TABLE_ONLY=1)."));
+  EXPECT_THAT(partial.out, Not(HasSubstr(": training")));
+  // The two object rows, with and without the model file, agree.
+  const auto object_row = [](const std::string& t) {
+    const auto b = t.find("| 2 object-disjoint splits |");
+    return b == std::string::npos ? std::string() : t.substr(b, t.find('\n', b) - b);
+  };
+  EXPECT_EQ(object_row(partial.out), object_row(table));
 
   // An interrupted split: 2 of 3 steps trained, no .done; the next run
   // resumes it into the uninterrupted model.
