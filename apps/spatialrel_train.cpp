@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "cli.hpp"
@@ -47,6 +48,7 @@ struct Flags {
   std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
   long threads = 0;
   bool resume = false;
+  std::string init;  // --init: start from this model's weights
   spatialrel::cli::Processes* processes = nullptr;
   double log_seconds = 30.0;
   spatialrel::TrainingOptions o;
@@ -90,6 +92,18 @@ int run(Flags& flags) {
   }
   const std::vector<int> scenes = training_scenes(dataset, static_cast<int>(split));
 
+  // --init: fine-tuning. The weights and the moving distance mean come from
+  // the given model, with its projection (the one those weights were
+  // trained for); the optimiser and the schedule start afresh at step 0.
+  const NetworkArchitecture architecture = NetworkArchitecture::Paper(o.projection.resolution);
+  std::optional<ModelFile> init;
+  if (!flags.init.empty()) {
+    init = load_model(flags.init, architecture);  // names the file and what differs
+    o.projection = init->projection;
+  }
+  const std::string init_name =
+      init ? std::filesystem::path(flags.init).filename().string() : std::string("none");
+
   // The options that shape the weights, kept in the model so that --resume
   // can refuse a command that would not continue the same run.
   std::ostringstream lr;
@@ -100,11 +114,20 @@ int run(Flags& flags) {
       {"training.batch", std::to_string(o.batch_triplets)},
       {"training.sgdr_period", std::to_string(o.optimizer.sgdr_period)},
       {"training.gradient_blocks", std::to_string(o.gradient_blocks)},
+      {"training.init", init_name},
       // What runs, not what was asked for: bf16 is fp32 without AMX.
       {"training.precision", to_string(Network::effective_precision(o.step.precision))}};
   ModelFile model = [&] {
-    if (!resume) return make_training_model(o, NetworkArchitecture::Paper(o.projection.resolution));
-    ModelFile m = load_model(out, NetworkArchitecture::Paper(o.projection.resolution));
+    if (!resume) {
+      ModelFile m = make_training_model(o, architecture);
+      if (init) {
+        m.network = init->network;
+        m.settings["training.init_from"] = init->training.dataset + ", " +
+                                           std::to_string(init->training.iterations) + " steps";
+      }
+      return m;
+    }
+    ModelFile m = load_model(out, architecture);
     if (m.training.seed != o.seed) {
       throw cli::UsageError("--resume: " + out + " was trained with --seed " +
                             std::to_string(m.training.seed) + ", not " + std::to_string(o.seed));
@@ -251,6 +274,10 @@ int main(int argc, char** argv) {
                  "seconds between progress lines when stderr is not a terminal (0: every step)")
       ->check(cli::kNonNegative)
       ->type_name("S");
+  app.add_option("--init", f.init,
+                 "fine-tune: start from this model's weights and projection (same resolution), "
+                 "with a fresh optimiser and schedule")
+      ->type_name("MODEL");
   app.add_flag("--resume", f.resume,
                "continue the model in --out (the options that shape training must be the ones "
                "it was started with)");

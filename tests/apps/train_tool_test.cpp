@@ -221,6 +221,64 @@ TEST_F(TrainTool, KillNineAtRandomMomentsLosesAtMostOneIntervalAndResumesBitIden
   EXPECT_GE(killed_with_checkpoint, 2);
 }
 
+// --init (fine-tuning): the run starts from the given model's weights and
+// distance mean with a fresh optimiser at step 0. Zero steps copy the
+// weights; steps move them away from both the source and a run from the
+// seed; the checkpoint records the source, so --resume without --init is
+// refused; a model of another resolution is refused with its name.
+TEST_F(TrainTool, InitFineTunesFromAnotherModel) {
+  const std::string source = (dir_ / "init_source.srm").string();
+  ASSERT_EQ(testing::run_tool(SPATIALREL_TRAIN_APP, train_args(source, 4), dir_.string()).exit_code, 0);
+  const ModelFile src = load_model(source);
+  ASSERT_EQ(src.training.iterations, 4u);
+
+  const std::string copy = (dir_ / "init_copy.srm").string();
+  std::vector<std::string> args = train_args(copy, 0);
+  args.insert(args.end(), {"--init", source, "--seed", "7"});
+  auto r = testing::run_tool(SPATIALREL_TRAIN_APP, args, dir_.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ModelFile copied = load_model(copy);
+  EXPECT_EQ(copied.training.iterations, 0u);
+  EXPECT_TRUE((copied.network.parameters().array() == src.network.parameters().array()).all());
+  EXPECT_EQ(copied.network.distance_mean(), src.network.distance_mean());
+  EXPECT_EQ(copied.settings.at("training.init"), "init_source.srm");
+  EXPECT_THAT(copied.settings.at("training.init_from"), HasSubstr("4 steps"));
+
+  const std::string tuned = (dir_ / "init_tuned.srm").string();
+  args = train_args(tuned, 3);
+  args.insert(args.end(), {"--init", source, "--seed", "7"});
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, args, dir_.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string fresh = (dir_ / "init_fresh.srm").string();
+  std::vector<std::string> fresh_args = train_args(fresh, 3);
+  fresh_args.insert(fresh_args.end(), {"--seed", "7"});
+  ASSERT_EQ(testing::run_tool(SPATIALREL_TRAIN_APP, fresh_args, dir_.string()).exit_code, 0);
+  const Eigen::VectorXf t = load_model(tuned).network.parameters();
+  EXPECT_EQ(load_model(tuned).training.iterations, 3u);
+  EXPECT_GT((t - src.network.parameters()).norm(), 0.0f);
+  // Adam's three steps move each weight by at most about 3 lr: the tuned
+  // weights stay near the source's, far from a network initialised afresh.
+  EXPECT_LT((t - src.network.parameters()).norm(), 0.5f * (t - load_model(fresh).network.parameters()).norm());
+
+  std::vector<std::string> resume = train_args(tuned, 5);
+  resume.insert(resume.end(), {"--seed", "7", "--resume"});
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, resume, dir_.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("training.init = init_source.srm, not none"));
+  resume.insert(resume.end(), {"--init", source});
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, resume, dir_.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(load_model(tuned).training.iterations, 5u);
+
+  args = train_args((dir_ / "init_bad.srm").string(), 1);
+  args[11] = "48";  // --resolution 48 against the source's 32
+  args.insert(args.end(), {"--init", source});
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, args, dir_.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("init_source.srm"));
+  EXPECT_FALSE(fs::exists(dir_ / "init_bad.srm"));
+}
+
 TEST_F(TrainTool, BadInputFailsWithOneLine) {
   const std::string model = (dir_ / "bad.srm").string();
   std::vector<std::string> args = train_args(model, 3);
