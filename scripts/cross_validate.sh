@@ -170,7 +170,9 @@ rows=()
 for kind in $kinds; do
   files=()
   for k in "${split_numbers[@]}"; do
-    [ -f "$work/$kind/model-$k.done" ] && [ -f "$work/$kind/eval-$k.txt" ] && files+=("$work/$kind/eval-$k.txt")
+    if [ -f "$work/$kind/model-$k.done" ] && [ -f "$work/$kind/eval-$k.txt" ]; then
+      files+=("$work/$kind/eval-$k.txt")
+    fi
   done
   [ ${#files[@]} -gt 0 ] || { echo "error: no finished $kind split under $work/$kind" >&2; exit 1; }
   # Line 2 of each file: split scenes learned-3/5 5/5 baseline-3/5 5/5 d_sim d_dis.
@@ -194,7 +196,8 @@ for kind in $kinds; do
   rm -f "$work/eval-$kind.tmp" "$work/eval-$kind.sum"
   name="$kind"; [ "$kind" = object ] && name="object-disjoint"
   count="${#files[@]}"; [ "$count" -eq "${#split_numbers[@]}" ] || count="$count of ${#split_numbers[@]}"
-  rows+=("| $count $name splits | $scenes | $learned | $baseline |")
+  noun=splits; [ "$count" = 1 ] && noun=split
+  rows+=("| $count $name $noun | $scenes | $learned | $baseline |")
 done
 
 table="$work/table1.md"
@@ -207,7 +210,8 @@ table="$work/table1.md"
   echo "Dataset: $(basename "$dataset"); schedule: spatialrel_train ${schedule[*]}; PARALLEL=$parallel."
   # Each run of spatialrel_train logs "steps A -> B in X s"; a resumed split has several.
   total="$(for kind in $kinds; do for k in "${split_numbers[@]}"; do
-             [ -f "$work/$kind/model-$k.done" ] && cat "$work/$kind/train-$k.log" 2>/dev/null; done; done |
+             if [ -f "$work/$kind/model-$k.done" ]; then cat "$work/$kind/train-$k.log" 2>/dev/null || true; fi
+           done; done |
            awk '/^train done/ { for (i = 1; i < NF; i++) if ($(i + 1) == "s;" ) t += $i } END { printf "%.0f", t }')"
   echo "Training time of the splits in the table, summed from their logs: ${total} s."
   if [ "${TABLE_ONLY:-0}" = 1 ]; then

@@ -105,6 +105,13 @@ TEST_F(CrossValidate, WritesTableOneSkipsFinishedSplitsAndResumes) {
     return b == std::string::npos ? std::string() : t.substr(b, t.find('\n', b) - b);
   };
   EXPECT_EQ(object_row(partial.out), object_row(table));
+  // The last split of the last kind unfinished (the loops end on it).
+  fs::remove(dir_ / "seq" / "object" / "model-2.done");
+  ::setenv("TABLE_ONLY", "1", 1);
+  const auto partial2 = run("seq");
+  ::unsetenv("TABLE_ONLY");
+  ASSERT_EQ(partial2.exit_code, 0) << partial2.err;
+  EXPECT_THAT(partial2.out, HasSubstr("| 1 of 2 object-disjoint splits |"));
 
   // An interrupted split: 2 of 3 steps trained, no .done; the next run
   // resumes it into the uninterrupted model.
