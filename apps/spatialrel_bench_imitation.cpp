@@ -224,8 +224,8 @@ int main(int argc, char** argv) {
   std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
-                 "generated dataset for the known objects (default: generated with seed 1 into a "
-                 "temporary folder; the bundled model was trained on split 1 of it)");
+                 "generated dataset for the known objects (default: generated with seed 2 into a "
+                 "temporary folder; the bundled model was trained on every scene of seed 1)");
   app.add_option("--split", split, "the split whose test scenes are the references")->check(CLI::Range(1, 15).description(""));
   app.add_option("--per-class", per_class, "reference scenes per class (known objects)")->check(cli::kPositive);
   app.add_option("--known-tests", known_tests, "test pairs per reference (known objects)")->check(cli::kPositive);
@@ -280,9 +280,9 @@ int main(int argc, char** argv) {
     if (dataset_dir.empty()) {
       temp = fs::temp_directory_path() / ("spatialrel-bench-" + std::to_string(::getpid()));
       SynthOptions so;
-      so.seed = 1;
+      so.seed = 2;  // references the bundled model never saw
       so.write_examples = false;
-      std::cerr << "generating the seed-1 dataset into " << temp << " ...\n";
+      std::cerr << "generating the seed-2 dataset into " << temp << " ...\n";
       generate_dataset(temp.string(), so);
       dataset_dir = temp.string();
     }

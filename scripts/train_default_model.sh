@@ -6,9 +6,14 @@
 #
 #   scripts/train_default_model.sh [WORK_DIR]   (default: build/default-model)
 #
+# Two stages (data/models/README.md): the split-1 model (model-random.srm),
+# then that model fine-tuned on every scene of the dataset (default.srm, the
+# bundled model: its test is other seeds' scenes).
+#
 # Environment: ITERATIONS (default 4500), SPLIT (default 1; 0 = all scenes),
 # SPLITS (random or object, default random), THREADS (default 2; since issue 13
-# the weights do not depend on it).
+# the weights do not depend on it), FINETUNE_ITERATIONS (default 600; 0 skips
+# the second stage).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SPATIALREL_BUILD_DIR:-$root/build}"
@@ -35,7 +40,23 @@ if [ "$split" != 0 ]; then
   "$bin/spatialrel_eval" --dataset "$work/synth-seed1" --model "$model" --splits "$split" \
       --kind "$kind" --plot "$work/embedding_${kind}_split$split.png"
 fi
-# Another seed: scenes and object samples the model has never seen.
-[ -f "$work/synth-seed2/labels.tsv" ] || "$bin/spatialrel_synth" --out "$work/synth-seed2" --seed 2
-"$bin/spatialrel_eval" --dataset "$work/synth-seed2" --model "$model" --all-scenes \
-    --plot "$work/embedding_${kind}_seed2.png"
+# Stage 2: every scene of seed 1, starting from the stage-1 weights; one
+# cosine period from half the learning rate, other sampling (seed 2).
+finetune="${FINETUNE_ITERATIONS:-600}"
+if [ "$finetune" != 0 ]; then
+  final="$work/default.srm"
+  resume=()
+  [ -f "$final" ] && resume=(--resume)
+  "$bin/spatialrel_train" --dataset "$work/synth-seed1" --all --out "$final" --init "$model" \
+      --iterations "$finetune" --batch 32 --resolution 64 --loss softmax \
+      --triplets batch-all --optimizer sgd --lr 0.0015 --sgdr-period "$finetune" --seed 2 \
+      --threads "$threads" --checkpoint-every 100 "${resume[@]}"
+  model="$final"
+fi
+# Other seeds: scenes and object samples the model has never seen.
+for seed in 2 3 4 5; do
+  [ -f "$work/synth-seed$seed/labels.tsv" ] ||
+      "$bin/spatialrel_synth" --out "$work/synth-seed$seed" --seed "$seed" --no-examples
+  "$bin/spatialrel_eval" --dataset "$work/synth-seed$seed" --model "$model" --all-scenes \
+      --plot "$work/embedding_seed$seed.png"
+done
