@@ -51,6 +51,13 @@ class CrossValidate : public ::testing::Test {
                               (dir_ / "ds").string(), (dir_ / work).string()},
                              dir_.string());
   }
+  // The same with TABLE_ONLY=1: the table of what is finished, no training.
+  static testing::ToolResult run_table_only(const std::string& work) {
+    ::setenv("TABLE_ONLY", "1", 1);
+    auto r = run(work);
+    ::unsetenv("TABLE_ONLY");
+    return r;
+  }
   static fs::path dir_;
 };
 fs::path CrossValidate::dir_;
@@ -91,9 +98,7 @@ TEST_F(CrossValidate, WritesTableOneSkipsFinishedSplitsAndResumes) {
   EXPECT_THAT(slurp(dir_ / "seq" / "object" / "eval-2.txt"), HasSubstr("confusion of the learned metric"));
   fs::remove(dir_ / "seq" / "object" / "model-2.srm");
   fs::remove(dir_ / "seq" / "random" / "model-2.done");
-  ::setenv("TABLE_ONLY", "1", 1);
-  const auto partial = run("seq");
-  ::unsetenv("TABLE_ONLY");
+  const auto partial = run_table_only("seq");
   ASSERT_EQ(partial.exit_code, 0) << partial.err;
   EXPECT_THAT(partial.out, HasSubstr("| 1 of 2 random splits |"));
   EXPECT_THAT(partial.out, HasSubstr("| 2 object-disjoint splits |"));
@@ -107,9 +112,7 @@ TEST_F(CrossValidate, WritesTableOneSkipsFinishedSplitsAndResumes) {
   EXPECT_EQ(object_row(partial.out), object_row(table));
   // The last split of the last kind unfinished (the loops end on it).
   fs::remove(dir_ / "seq" / "object" / "model-2.done");
-  ::setenv("TABLE_ONLY", "1", 1);
-  const auto partial2 = run("seq");
-  ::unsetenv("TABLE_ONLY");
+  const auto partial2 = run_table_only("seq");
   ASSERT_EQ(partial2.exit_code, 0) << partial2.err;
   EXPECT_THAT(partial2.out, HasSubstr("| 1 of 2 object-disjoint splits |"));
 
