@@ -175,29 +175,26 @@ for kind in $kinds; do
     fi
   done
   [ ${#files[@]} -gt 0 ] || { echo "error: no finished $kind split under $work/$kind" >&2; exit 1; }
-  # Line 2 of each file: split scenes learned-3/5 5/5 baseline-3/5 5/5 d_sim d_dis.
-  awk 'FNR == 2 && $1 ~ /^[0-9]+$/ { print; next } FNR == 2 { bad = FILENAME; exit 1 }
-       END { if (bad != "") { print "error: cannot read " bad > "/dev/stderr"; exit 1 } }' \
-      "${files[@]}" >"$work/eval-$kind.tmp" || exit 1
-  awk -v kind="$kind" '
-    { n++; for (c = 2; c <= 8; c++) { s[c] += $c; q[c] += $c * $c } }
+  # Line 2 of each file: split scenes learned-3/5 5/5 baseline-3/5 5/5 d_sim
+  # d_dis. One pass writes eval-<kind>.txt (those lines and their means) and
+  # prints the row's cells: scenes | learned 3/5 | 5/5 | baseline 3/5 | 5/5.
+  cells="$(awk -v out="$work/eval-$kind.txt.tmp" '
+    FNR == 2 && $1 !~ /^[0-9]+$/ { print "error: cannot read " FILENAME > "/dev/stderr"; bad = 1; exit 1 }
+    FNR == 2 { n++; lines = lines $0 "\n"; for (c = 2; c <= 8; c++) { s[c] += $c; q[c] += $c * $c } }
     function m(c) { return s[c] / n }
     function sd(c) { v = q[c] / n - m(c) * m(c); return v > 0 ? sqrt(v) : 0 }
     END {
-      printf "mean   learned 3-out-of-5 %.1f %% +- %.1f, 5-out-of-5 %.1f %% +- %.1f\n", m(3), sd(3), m(4), sd(4)
-      printf "       baseline 3-out-of-5 %.1f %% +- %.1f, 5-out-of-5 %.1f %% +- %.1f\n", m(5), sd(5), m(6), sd(6)
-      printf "scenes %.0f\n", m(2)
-    }' "$work/eval-$kind.tmp" >"$work/eval-$kind.sum"
-  { echo "split  scenes  learned 3/5  5/5   baseline 3/5  5/5   d_similar d_dissimilar"
-    cat "$work/eval-$kind.tmp"; sed -n 1,2p "$work/eval-$kind.sum"; } >"$work/eval-$kind.txt"
-  learned="$(sed -n 's/.*learned 3-out-of-5 \([0-9.]*\) % +- \([0-9.]*\), 5-out-of-5 \([0-9.]*\) % +- \([0-9.]*\).*/\1 ± \2 % | \3 ± \4 %/p' "$work/eval-$kind.sum")"
-  baseline="$(sed -n 's/.*baseline 3-out-of-5 \([0-9.]*\) % +- \([0-9.]*\), 5-out-of-5 \([0-9.]*\) % +- \([0-9.]*\).*/\1 ± \2 % | \3 ± \4 %/p' "$work/eval-$kind.sum")"
-  scenes="$(sed -n 's/^scenes //p' "$work/eval-$kind.sum")"
-  rm -f "$work/eval-$kind.tmp" "$work/eval-$kind.sum"
+      if (bad) exit 1
+      printf "split  scenes  learned 3/5  5/5   baseline 3/5  5/5   d_similar d_dissimilar\n%s", lines > out
+      printf "mean   learned 3-out-of-5 %.1f %% +- %.1f, 5-out-of-5 %.1f %% +- %.1f\n", m(3), sd(3), m(4), sd(4) > out
+      printf "       baseline 3-out-of-5 %.1f %% +- %.1f, 5-out-of-5 %.1f %% +- %.1f\n", m(5), sd(5), m(6), sd(6) > out
+      printf "%.0f | %.1f ± %.1f %% | %.1f ± %.1f %% | %.1f ± %.1f %% | %.1f ± %.1f %%", m(2), m(3), sd(3), m(4), sd(4), m(5), sd(5), m(6), sd(6)
+    }' "${files[@]}")" || exit 1
+  mv "$work/eval-$kind.txt.tmp" "$work/eval-$kind.txt"
   name="$kind"; [ "$kind" = object ] && name="object-disjoint"
   count="${#files[@]}"; [ "$count" -eq "${#split_numbers[@]}" ] || count="$count of ${#split_numbers[@]}"
   noun=splits; [ "$count" = 1 ] && noun=split
-  rows+=("| $count $name $noun | $scenes | $learned | $baseline |")
+  rows+=("| $count $name $noun | $cells |")
 done
 
 table="$work/table1.md"
