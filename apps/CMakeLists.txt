@@ -25,6 +25,20 @@ add_custom_command(OUTPUT ${spatialrel_build_model}
   COMMENT "Copying the bundled model to where the build's tools look for it")
 add_custom_target(spatialrel_bundled_model DEPENDS ${spatialrel_build_model})
 
+# The commit the tools were built from, for the provenance header of the
+# benchmark tools (cli::provenance); configured on every scripts/build.sh.
+find_package(Git QUIET)
+set(spatialrel_commit "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=12
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE spatialrel_commit_out
+                  RESULT_VARIABLE spatialrel_commit_rc OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(spatialrel_commit_rc EQUAL 0 AND spatialrel_commit_out)
+    set(spatialrel_commit "${spatialrel_commit_out}")
+  endif()
+endif()
+set_property(SOURCE cli.cpp APPEND PROPERTY COMPILE_DEFINITIONS SPATIALREL_COMMIT="${spatialrel_commit}")
+
 function(spatialrel_add_app name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE spatialrel spatialrel_cli spatialrel_build_flags)

@@ -1,6 +1,9 @@
 #include "cli.hpp"
 
 #include <chrono>
+#include <ctime>
+#include <fstream>
+#include <thread>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +16,7 @@
 
 #include "core/atomic_file.hpp"
 #include "spatialrel/error.hpp"
+#include "spatialrel/network.hpp"
 
 namespace spatialrel::cli {
 
@@ -165,6 +169,28 @@ std::string bundled_model_path() {
 
 void write_text_file(const std::string& path, const std::string& text) {
   spatialrel::core::write_file_atomically(path, text);
+}
+
+std::string provenance(int argc, char** argv) {
+  std::ostringstream out;
+  out << "# command:";
+  // The program's own name without its folder (a path of the machine).
+  for (int i = 0; i < argc; ++i) out << " " << (i == 0 ? std::filesystem::path(argv[0]).filename().string() : argv[i]);
+  out << "\n# commit: " << SPATIALREL_COMMIT << "\n";
+  const std::time_t now = std::time(nullptr);
+  char date[64];
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  out << "# date: " << date << "\n";
+  std::string cpu = "unknown";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  out << "# cpu: " << cpu << ", " << std::thread::hardware_concurrency() << " hardware threads, kernels "
+      << Network::kernel_isa(Precision::kFp32) << " (fp32), " << Network::kernel_isa(Precision::kBf16) << " (bf16)\n";
+  return out.str();
 }
 
 }  // namespace spatialrel::cli

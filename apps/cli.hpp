@@ -83,4 +83,12 @@ void write_text_file(const std::string& path, const std::string& text);
 // Throws IoError, with a pointer to --model, when it is not there.
 std::string bundled_model_path();
 
+// The header a benchmark tool prints above its tables, so that they can be
+// pasted with their provenance: the command line, the commit the tools were
+// built from (at configure time; "-dirty" with uncommitted changes), the
+// date (UTC), the CPU model from /proc/cpuinfo, the cores OpenMP uses and
+// the network kernels that run (fp32 and bf16). One "key: value" per line,
+// each starting with "# ".
+std::string provenance(int argc, char** argv);
+
 }  // namespace spatialrel::cli

@@ -6,12 +6,17 @@
 // each imitated with pairs of other objects of the dataset placed side by
 // side. Never-seen objects: the reference scenes of one scene per class,
 // imitated with ordered pairs of the objects in --objects folders (side by
-// side, as the paper placed its five models). Success: the oracle names the
-// result's relation as the reference's label. The Ceres default and the
-// paper's Adam loop run on the same combinations in the same run, each
-// without and with the feasibility terms and final settling (--feasible,
-// issue 12); every result is judged by assess_feasibility (feasibility.hpp)
-// on the imitator's table (the test scene's lowest point).
+// side, as the paper placed its five models). Success (relation_matches in
+// relation.hpp): the oracle names the reference's label as the result's
+// relation, with the reference's base object (the dataset's base column)
+// where the relation has one; the oracle judges only - in the default
+// variants the imitator's choice does not ask it. The variants (the
+// library's default, 10 L-BFGS iterations, the paper's Adam loop) run on the
+// same combinations in the same run, each without and with the feasibility
+// terms and settling (--feasible), and with --oracle also with the oracle
+// filtering the settled results (Feasibility::relation_check), reported as
+// "+oracle" columns. Every result is judged by assess_feasibility
+// (feasibility.hpp) on the imitator's table (the test scene's lowest point).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -48,6 +53,7 @@ struct Combination {
   std::string set;        // "known" or "never-seen"
   std::string reference;  // scene name
   int label = -1;
+  int base = -1;  // the reference's base object (-1: a symmetric relation)
   Scene reference_scene;
   Scene test_scene;
   std::string test_name;
@@ -56,7 +62,8 @@ struct Combination {
 struct Outcome {
   std::string solver;
   Relation relation = Relation::kNone;
-  bool success = false;
+  bool success = false;       // the relation and the base
+  bool roles_swapped = false;  // the relation, but the other object as the base
   bool plausible = false;  // the oracle's plausibility report on the result
   // assess_feasibility on the result and its reasons.
   bool feasible = false;
@@ -219,8 +226,7 @@ int main(int argc, char** argv) {
   std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
   std::string feasible_mode = "both";
   int feasible_candidates = ImitationOptions().feasibility.candidates;
-  bool no_steep_leans = false;
-  bool no_relation_check = false;
+  bool oracle = false;
   std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
@@ -244,18 +250,18 @@ int main(int argc, char** argv) {
                  "with the feasibility terms: results dropped and checked in the final settling")
       ->check(cli::kPositive)
       ->capture_default_str();
-  app.add_flag("--no-steep-leans", no_steep_leans,
-               "with the feasibility terms: without the extra 35-degree leaning arrangements");
-  app.add_flag("--no-relation-check", no_relation_check,
-               "with the feasibility terms: the settling keeps the first feasible candidate without "
-               "asking the oracle for the reference's relation (the metric's own choice)");
+  app.add_flag("--oracle", oracle,
+               "also run each feasible variant with the relation oracle filtering the settled results "
+               "(Feasibility::relation_check; the oracle then takes part in the choice), in columns "
+               "marked +oracle");
   app.add_option("--fallback", fallback,
-                 "with the feasibility terms, when no candidate is both feasible and shows the "
-                 "reference's relation: feasible keeps a feasible one, best the metric's best as it is")
+                 "in the +oracle variants, when no settled result is both feasible and shows the "
+                 "reference's relation: feasible keeps the closest feasible one, best the metric's best "
+                 "as it is")
       ->check(CLI::IsMember({"feasible", "best"}))
       ->capture_default_str();
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
-  app.add_option("--starts", starts, "start arrangements (default: the library's)");
+  app.add_option("--starts", starts, "candidates refined (default: the library's)");
   app.add_option("--jobs", jobs, "imitations in parallel (each single-threaded)")->check(cli::kPositive);
   app.add_option("--limit", limit, "at most this many combinations per object set (0: all)")->check(cli::kNonNegative);
   app.add_option("--seed", seed, "seed of the pair sampling")->check(cli::kNonNegative);
@@ -300,6 +306,7 @@ int main(int argc, char** argv) {
           throw cli::UsageError("--solvers takes default, ceres and adam, not '" + s + "'");
         if (feasible_mode != "on") solver_names.push_back(s);
         if (feasible_mode != "off") solver_names.push_back(s + "+feasible");
+        if (feasible_mode != "off" && oracle) solver_names.push_back(s + "+feasible+oracle");
       }
     }
 
@@ -343,6 +350,7 @@ int main(int argc, char** argv) {
           c.set = set;
           c.reference = ds.name;
           c.label = ds.label;
+          c.base = relation_has_base(static_cast<Relation>(ds.label)) ? (ds.base >= 0 ? ds.base : rr.base) : -1;
           c.reference_scene = ref;
           c.test_scene = side_by_side(objects[a], objects[b]);
           c.test_name = objects[a].name + "+" + objects[b].name;
@@ -385,15 +393,15 @@ int main(int argc, char** argv) {
           o.threads = 1;
           o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
           o.feasibility.candidates = feasible_candidates;
-          if (no_steep_leans) o.feasibility.steep_leans_deg.clear();
-          o.feasibility.relation_check = !no_relation_check;
+          o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;
+          o.report_relations = false;  // judged below, once
           o.feasibility.fallback_to_feasible = fallback == "feasible";
           o.solver = solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
           if (solver == "ceres") o.max_iterations = 10;
           if (o.solver == ImitationOptions::Solver::kAdam) {
             // The paper's loop: the test scene as given, 300 Adam steps.
             o.max_iterations = 300;
-            o.search_arrangements = false;
+            o.candidates.enabled = false;
           }
           if (iterations >= 0) o.max_iterations = iterations;
           if (method == "steepest") o.ceres_method = ImitationOptions::CeresMethod::kSteepestDescentArmijo;
@@ -405,7 +413,8 @@ int main(int argc, char** argv) {
           const RelationReport judged = judge_relation(r.result);
           out.relation = judged.relation;
           out.plausible = judged.plausibility.plausible;
-          out.success = static_cast<int>(out.relation) == combos[c].label;
+          out.success = relation_matches(static_cast<Relation>(combos[c].label), combos[c].base, judged);
+          out.roles_swapped = !out.success && static_cast<int>(out.relation) == combos[c].label;
           // One definition for every variant: the library's, on the
           // imitator's table.
           FeasibilityOptions fo;
@@ -443,6 +452,8 @@ int main(int argc, char** argv) {
     if (!temp.empty()) fs::remove_all(temp);
 
     // ------------------------------------------------------------- report
+    std::cout << cli::provenance(argc, argv) << "# model: " << fs::path(model_path).filename().string()
+              << ", precision " << precision << ", jobs " << jobs << "\n";
     std::cout << std::fixed << std::setprecision(1);
     for (const std::string set : {"known", "never-seen"}) {
       bool any = false;
@@ -488,6 +499,14 @@ int main(int argc, char** argv) {
         }
         std::cout << "\n";
       }
+      // The relation right but the roles swapped (counted as failures).
+      std::cout << "\n" << set << " objects, the reference's relation with the other object as the base:";
+      for (std::size_t s = 0; s < solver_names.size(); ++s) {
+        int swapped = 0;
+        for (std::size_t c = 0; c < combos.size(); ++c) swapped += combos[c].set == set && outcomes[c][s].roles_swapped;
+        std::cout << (s ? ", " : " ") << solver_names[s] << " " << swapped;
+      }
+      std::cout << "\n";
       // Why successful imitations are infeasible (a result may have several
       // reasons); "no shape": an object without a collision shape, checked
       // statically only (not a reason by itself).
@@ -515,12 +534,13 @@ int main(int argc, char** argv) {
     }
     if (!out_csv.empty()) {
       std::ostringstream f;
-      f << "set,reference,label,test,solver,relation,success,plausible,feasible,reasons,seconds,initial_distance,"
-           "final_distance,evaluations\n";
+      f << "set,reference,label,base,test,solver,relation,success,roles_swapped,plausible,feasible,reasons,seconds,"
+           "initial_distance,final_distance,evaluations\n";
       for (std::size_t c = 0; c < combos.size(); ++c)
         for (const Outcome& o : outcomes[c])
-          f << combos[c].set << "," << combos[c].reference << "," << combos[c].label << "," << combos[c].test_name
-            << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << "," << o.plausible << ","
+          f << combos[c].set << "," << combos[c].reference << "," << combos[c].label << "," << combos[c].base << ","
+            << combos[c].test_name << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << ","
+            << o.roles_swapped << "," << o.plausible << ","
             << o.feasible << ",\"" << o.reasons << "\"," << o.seconds << ","
             << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "\n";
       cli::write_text_file(out_csv, f.str());

@@ -94,7 +94,7 @@ int run(const Flags& flags) {
   lo.num_splits = *std::max_element(splits.begin(), splits.end());  // 0 for --all-scenes
   const Dataset dataset = load_dataset(dataset_dir, lo);
 
-  std::vector<double> l3, l5, b3, b5;
+  std::vector<double> l3, l5, b3, b5, r3, r5, rb3, rb5;  // r: relation and base
   const int L = dataset.num_labels();
   std::vector<std::vector<int>> confusion(static_cast<std::size_t>(L), std::vector<int>(L, 0));
   std::cout << std::fixed << std::setprecision(1);
@@ -116,6 +116,12 @@ int run(const Flags& flags) {
     l5.push_back(100 * e.learned.five_of_five);
     b3.push_back(100 * e.baseline.three_of_five);
     b5.push_back(100 * e.baseline.five_of_five);
+    if (e.has_roles) {
+      r3.push_back(100 * e.learned_roles.three_of_five);
+      r5.push_back(100 * e.learned_roles.five_of_five);
+      rb3.push_back(100 * e.baseline_roles.three_of_five);
+      rb5.push_back(100 * e.baseline_roles.five_of_five);
+    }
     for (int i = 0; i < L; ++i)
       for (int j = 0; j < L; ++j) confusion[i][j] += e.learned.confusion[i][j];
     std::cout << std::setw(5) << (all_scenes ? std::string("all") : std::to_string(k)) << std::setw(8) << e.learned.scenes << std::setw(13) << l3.back()
@@ -134,6 +140,14 @@ int run(const Flags& flags) {
             << mean(l5) << " % +- " << stddev(l5) << "\n"
             << "       baseline 3-out-of-5 " << mean(b3) << " % +- " << stddev(b3) << ", 5-out-of-5 "
             << mean(b5) << " % +- " << stddev(b5) << "\n";
+  if (!r3.empty()) {
+    // The dataset names base objects: a neighbour counts only with the same
+    // relation and the same base.
+    std::cout << "roles  learned 3-out-of-5 " << mean(r3) << " % +- " << stddev(r3) << ", 5-out-of-5 " << mean(r5)
+              << " % +- " << stddev(r5) << " (relation and base)\n"
+              << "       baseline 3-out-of-5 " << mean(rb3) << " % +- " << stddev(rb3) << ", 5-out-of-5 "
+              << mean(rb5) << " % +- " << stddev(rb5) << " (relation and base)\n";
+  }
   std::cout << "\nconfusion of the learned metric (rows: true label, columns: majority of the 5 "
                "nearest), summed over the splits\n";
   std::cout << std::setw(18) << "";

@@ -1,6 +1,6 @@
 // spatialrel_imitate: imitates the spatial relation of a reference scene with
 // the two objects of a test scene by optimising their poses through the
-// learned metric (paper Sec. IV-B, V-B, Fig. 7; SPEC §7), and writes what a
+// learned metric (paper Sec. IV-B, V-B, Fig. 7; docs/method.md, "Imitation"), and writes what a
 // robot or a person needs to act on it and to judge it.
 //
 // Everything is computed before the first output file is written, and the
@@ -45,7 +45,8 @@ const char* const kDescription = R"(Imitates the spatial relation of the referen
 objects of the test scene TEST.pcd: their poses are optimised so that the
 learned metric finds the test scene as close as possible to the reference
 (object i of the test scene takes the role of object i of the reference).
-Scene files are PCDs with fields x y z label (labels 0 and 1). The metric is
+Scene files are PCDs with fields x y z label (labels 0 and 1), in metres
+unless --units says otherwise. The metric is
 the bundled model ()" SPATIALREL_BUNDLED_MODEL R"( from this
 program's folder) unless --model names another.
 
@@ -54,9 +55,11 @@ Writes to OUTDIR (created only when the imitation succeeded):
   poses.json      initial and final pose of each object (translation, and
                   quaternion in (w, x, y, z) order), the rigid motion from one
                   to the other (p_final = R p_initial + t), the distances, the
-                  relations the oracle sees, the starts and the options
-  distances.csv   iteration,distance of the kept start; the last row is the
-                  result after the contact stage
+                  relations the oracle sees (reporting only: the metric and
+                  the physics choose the result), the settled candidates
+                  and the options
+  distances.csv   iteration,distance of the kept result's way: its candidate,
+                  the solver's iterates, the settled and the final scene
   timeline.png    the reference | the test scene | steps of the kept start |
                   the result, three views each, object 0 red, object 1
                   green, with their distances
@@ -67,17 +70,20 @@ const char* const kFooter = R"(--json prints, instead of the text summary, one J
 content of poses.json ("reference", "test", "model", "relations" {"reference",
 "before", "after" each {"relation", "base"}, "match"}, "initial_distance",
 "final_distance", "termination", "message", "seconds", "cost_evaluations",
-"gradient_evaluations", "feasibility" {"feasible", "simulated", "reasons",
-and with --feasible on "settling"}, "objects" [{"name", "initial", "final", "motion"}],
-"best_start" (an index into "starts"; -1 when a start arrangement won
-without optimisation), "starts", "distances", "options") and "files" (the
-paths written).
+"gradient_evaluations", "candidates", "unique_candidates", "chosen",
+"selection", "oracle_assisted", "notes", "feasibility" {"feasible",
+"simulated", "reasons"}, "objects" [{"name", "initial", "final", "motion"}],
+"best_start" (an index into "starts"; -1 when an unrefined candidate won),
+"starts", "settled", "distances", "options") and "files" (the paths
+written). "relations" "match" is the imitation's success: the same relation
+and, where the relation has one, the same base object.
 
 Exit status: 0 success, 1 error (one line on stderr naming the file and the
 problem), 2 usage error.
 
 Example:
-  spatialrel_imitate can_in_bowl.pcd tray_and_box.pcd -o imitation --starts 2
+  spatialrel_imitate can_in_bowl.pcd tray_and_box.pcd -o imitation
+  spatialrel_imitate ref.pcd scan_in_mm.pcd --units mm
 )";
 
 // How many steps of the kept start's trajectory the timeline shows between
@@ -96,7 +102,9 @@ struct Flags {
   bool pin_object0 = false;
   bool yaw_only = false;
   bool no_settle = false;
-  bool no_arrangements = false;
+  bool no_candidates = false;
+  bool relation_check = false;
+  std::string units = "m";
   bool constant_normalization = false;
   bool json = false;
   // on: the feasibility terms and the final settling (ImitationOptions::
@@ -126,26 +134,33 @@ void declare(spatialrel::cli::App& app, Flags& f) {
   app.add_option("--iterations", f.options.max_iterations, "solver iterations per start")
       ->type_name("N")
       ->check(kNonNegative);
-  app.add_option("--starts", f.options.starts, "start arrangements to optimise")
+  app.add_option("--starts", f.options.starts, "best candidates refined (with --iterations > 0)")
       ->type_name("N")
       ->check(kPositive);
   app.add_option("--time-limit", f.options.max_seconds, "wall-time limit, 0: none")
       ->type_name("S")
       ->check(kNonNegative);
-  app.add_flag("--no-arrangements", f.no_arrangements,
-               "only the test scene as given (as the paper)");
+  app.add_flag("--no-candidates", f.no_candidates,
+               "only the test scene as given, no candidate placements (the paper's setting; use "
+               "with --iterations)");
+  app.add_option("--units", f.units, "unit of both scene files' coordinates (converted to metres)")
+      ->check(CLI::IsMember({"m", "cm", "mm"}))
+      ->capture_default_str();
+  app.add_flag("--relation-check", f.relation_check,
+               "with --feasible on: keep only results in which the relation oracle names the "
+               "reference's relation (the oracle then takes part in the choice; off by default)");
   app.add_flag("--pin-object0", f.pin_object0, "object 0 neither translates nor rotates");
   app.add_flag("--yaw-only", f.yaw_only, "rotations about the vertical only");
   app.add_flag("--no-settle", f.no_settle, "skip the contact stage");
   app.add_option("--feasible", f.feasible,
-                 "on: feasibility terms in the cost and ranking, and a final physics drop kept only when "
-                 "feasible (README \"Feasible imitation\"); off: the paper's behaviour")
+                 "on: feasibility terms in the ranking and the cost, the best results settled in the "
+                 "physics and the closest feasible one kept; off: the metric's best placement as it is")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   app.add_option("--fallback", f.fallback,
-                 "with --feasible on, when no candidate is both feasible and shows the reference's "
-                 "relation: feasible keeps a feasible one showing another relation, best the "
-                 "metric's best as it is (the relation, perhaps unbuildable)")
+                 "with --relation-check, when no settled result is both feasible and shows the "
+                 "reference's relation: feasible keeps the closest feasible one, best the metric's "
+                 "best as it is")
       ->check(CLI::IsMember({"feasible", "best"}))
       ->capture_default_str();
   app.add_option("--gain", f.options.image_axis_gain, "image-axis gain of the backward pass")
@@ -176,7 +191,8 @@ spatialrel::ImitationOptions imitation_options(const Flags& f) {
   o.ceres_method = f.ceres_method == "steepest" ? ImitationOptions::CeresMethod::kSteepestDescentArmijo
                    : f.ceres_method == "ncg"    ? ImitationOptions::CeresMethod::kConjugateGradientArmijo
                                                 : ImitationOptions::CeresMethod::kLbfgsWolfe;
-  o.search_arrangements = !f.no_arrangements;
+  o.candidates.enabled = !f.no_candidates;
+  o.feasibility.relation_check = f.relation_check;
   spatialrel::parse_precision(f.precision, &o.precision);  // checked by the parser
   o.feasibility.enabled = f.feasible == "on";
   o.feasibility.fallback_to_feasible = f.fallback == "feasible";
@@ -343,7 +359,7 @@ const char* termination_key(spatialrel::ImitationSummary::Termination t) {
 struct Relations {
   spatialrel::RelationReport reference, before, after;
   spatialrel::FeasibilityReport feasibility;  // of the result, on the test scene's table
-  bool match() const { return after.relation == reference.relation && after.base == reference.base; }
+  bool match() const { return spatialrel::relation_matches(reference.relation, reference.base, after); }
 };
 
 Json summary_json(const Flags& f, const std::string& model_path,
@@ -360,7 +376,6 @@ Json summary_json(const Flags& f, const std::string& model_path,
   j["feasibility"] = {{"feasible", rel.feasibility.feasible},
                       {"simulated", rel.feasibility.simulated},
                       {"reasons", rel.feasibility.reasons}};
-  if (s.feasibility_checked) j["feasibility"]["settling"] = s.settling;
   j["initial_distance"] = s.initial_distance;
   j["final_distance"] = s.final_distance;
   j["termination"] = termination_key(s.termination);
@@ -368,6 +383,12 @@ Json summary_json(const Flags& f, const std::string& model_path,
   j["seconds"] = s.seconds;
   j["cost_evaluations"] = s.cost_evaluations;
   j["gradient_evaluations"] = s.gradient_evaluations;
+  j["candidates"] = s.candidates;
+  j["unique_candidates"] = s.unique_candidates;
+  j["chosen"] = s.chosen;
+  j["selection"] = s.selection;
+  j["oracle_assisted"] = s.oracle_assisted;
+  j["notes"] = s.notes;
   Json objects = Json::array();
   for (int i = 0; i < 2; ++i) {
     objects.push_back({{"name", s.result.objects[static_cast<std::size_t>(i)].name},
@@ -386,12 +407,23 @@ Json summary_json(const Flags& f, const std::string& model_path,
                       {"iterations", st.iterations}});
   }
   j["starts"] = starts;
+  Json settled = Json::array();
+  for (const spatialrel::SettledCandidate& c : s.settled) {
+    settled.push_back({{"name", c.name},
+                       {"distance_before", c.distance_before},
+                       {"distance", c.distance},
+                       {"dropped", c.dropped},
+                       {"feasible", c.feasible}});
+  }
+  j["settled"] = settled;
   j["distances"] = s.distances;
   j["options"] = {{"solver", f.solver},
                   {"ceres_method", f.ceres_method},
                   {"iterations", o.max_iterations},
                   {"starts", o.starts},
-                  {"arrangements", o.search_arrangements},
+                  {"candidates", o.candidates.enabled},
+                  {"relation_check", o.feasibility.relation_check},
+                  {"units", f.units},
                   {"time_limit", o.max_seconds},
                   {"pin_object0", f.pin_object0},
                   {"yaw_only", f.yaw_only},
@@ -430,11 +462,11 @@ bool same_poses(const std::array<spatialrel::Pose, 2>& a, const std::array<spati
   return true;
 }
 
-// The reference | the test scene as given, unless the kept start begins
-// there | up to kTimelineSteps entries of the kept start's trajectory,
-// evenly spaced from its start | the result. The trajectory's last entry is
-// the result itself, so the steps come from the others (none when a start
-// arrangement won without optimisation: its trajectory is the result alone).
+// The reference | the test scene as given, unless the kept result's way
+// begins there | up to kTimelineSteps entries of that way (its candidate,
+// the solver's iterates, the settled scene), evenly spaced from its start |
+// the result. The way's last entry is the result itself, so the steps come
+// from the others.
 std::vector<spatialrel::TimelinePanel> timeline_panels(const spatialrel::ModelFile& model,
                                                        const spatialrel::Scene& reference,
                                                        const spatialrel::Scene& test,
@@ -465,10 +497,8 @@ std::vector<spatialrel::TimelinePanel> timeline_panels(const spatialrel::ModelFi
     if (index >= steps) break;
     if (picked.empty() || picked.back() != index) picked.push_back(index);
   }
-  const bool optimised = s.best_start >= 0 && s.best_start < static_cast<int>(s.starts.size());
-  const std::string start_name = optimised ? s.starts[static_cast<std::size_t>(s.best_start)].name : "";
   for (int index : picked) {
-    panels.push_back({index == 0 ? "start: " + start_name : "step " + std::to_string(index),
+    panels.push_back({index == 0 ? "start: " + s.chosen : "step " + std::to_string(index),
                       distance_caption(s.distances[static_cast<std::size_t>(index)]),
                       project(s.trajectory[static_cast<std::size_t>(index)])});
   }
@@ -491,8 +521,9 @@ int imitate_tool(const Flags& f) {
   const std::string model_path = f.model.empty() ? spatialrel::cli::bundled_model_path() : f.model;
   const ModelFile model = load_model(model_path);
   check_model_fits(model_path, model);
-  const Scene reference = load_scene(f.reference);
-  const Scene test = load_scene(f.test);
+  const LengthUnit unit = length_unit_from_name(f.units);  // checked by the parser
+  const Scene reference = load_scene(f.reference, unit);
+  const Scene test = load_scene(f.test, unit);
 
   Relations relations;
   relations.reference = judge_relation(reference);

@@ -45,6 +45,7 @@ struct Flags {
   std::string loss = "softmax";
   std::string optimizer = "sgd";
   std::string triplets = "sampled";
+  std::string roles = "keep";
   std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
   long threads = 0;
   bool resume = false;
@@ -69,6 +70,7 @@ int run(Flags& flags) {
       loss == "paper" ? LossOptions::Type::kPaperHinge : LossOptions::Type::kSoftmaxRatio;
   if (triplets == "batch-all") o.step.loss.triplets = LossOptions::Triplets::kAllInBatch;
   if (optimizer == "adam") o.optimizer.type = OptimizerOptions::Type::kAdam;
+  o.keep_roles = flags.roles == "keep";
   parse_precision(flags.precision, &o.step.precision);
   cli::Processes& processes = *flags.processes;
   const bool lead = processes.rank() == 0;
@@ -91,6 +93,12 @@ int run(Flags& flags) {
     for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << "\n";
   }
   const std::vector<int> scenes = training_scenes(dataset, static_cast<int>(split));
+  if (lead && o.keep_roles &&
+      std::none_of(dataset.scenes.begin(), dataset.scenes.end(), [](const DatasetScene& s) { return s.base >= 0; })) {
+    std::cerr << "warning: " << dataset_dir
+              << "/labels.tsv names no base object (no BASE column): every scene is swapped at random, so the "
+                 "metric will not tell the roles apart\n";
+  }
 
   // --init: fine-tuning. The weights and the moving distance mean come from
   // the given model, with its projection (the one those weights were
@@ -115,6 +123,7 @@ int run(Flags& flags) {
       {"training.sgdr_period", std::to_string(o.optimizer.sgdr_period)},
       {"training.gradient_blocks", std::to_string(o.gradient_blocks)},
       {"training.init", init_name},
+      {"training.roles", flags.roles},
       // What runs, not what was asked for: bf16 is fp32 without AMX.
       {"training.precision", to_string(Network::effective_precision(o.step.precision))}};
   ModelFile model = [&] {
@@ -244,6 +253,12 @@ int main(int argc, char** argv) {
                  "among the batch's 3 x T scenes")
       ->check(CLI::IsMember({"sampled", "batch-all"}).description(""))
       ->type_name("sampled|batch-all");
+  app.add_option("--roles", f.roles,
+                 "keep: the metric tells 'A on B' from 'B on A' (scenes oriented by the dataset's "
+                 "base column, the role-swapped scene a negative); ignore: objects swapped at random "
+                 "as in the paper")
+      ->check(CLI::IsMember({"keep", "ignore"}).description(""))
+      ->type_name("keep|ignore");
   app.add_option("--optimizer", f.optimizer, "SGD with momentum and warm restarts, or Adam")
       ->check(CLI::IsMember({"sgd", "adam"}).description(""))
       ->type_name("sgd|adam");

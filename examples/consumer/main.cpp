@@ -49,7 +49,7 @@ int main() {
   test.poses[1].translation = Eigen::Vector3d(0.4, 0.1, 0.0);
   spatialrel::ImitationOptions options;
   options.max_iterations = 2;
-  options.search_arrangements = false;
+  options.candidates.enabled = false;
   const spatialrel::ImitationSummary imitation = spatialrel::imitate(model, scene, test, options);
   std::cout << "imitation: " << imitation.BriefReport() << "\n";
   if (!std::isfinite(imitation.final_distance) || imitation.cost_evaluations < 2) {

@@ -2,7 +2,11 @@
 // dataset (SPEC §8), which spatialrel_synth also writes:
 //
 //   ROOT/objects/**/NAME_uniform_leafzise_<spacing>.pcd   one cloud per object
-//   ROOT/labels.tsv     header line, then SCENE<TAB>LABEL (integer)
+//   ROOT/labels.tsv     header line, then SCENE<TAB>LABEL (integer), optionally
+//                       <TAB>BASE: which object is the base (0: object 1 of
+//                       scenes.txt, 1: object 2, -1: none - a symmetric
+//                       relation); files without the column (the Freiburg
+//                       set) load with every base -1
 //   ROOT/scenes.txt     header line, then SCENE;tx,ty,tz;q2w,q2x,q2y,q2z;q1w,...
 //                       t: object 2 relative to object 1's origin (world axes),
 //                       q2: object 2's rotation, q1 (may be empty): object 1's
@@ -32,6 +36,10 @@ struct DatasetScene {
   // poses[1]: object 2 at t with rotation q2.
   std::array<Pose, 2> poses;
   int label = -1;
+  // The supporting, containing or leaned-against object: 0 (poses[0],
+  // Scene::objects[0]), 1, or -1 for a symmetric relation (next to,
+  // touching) or a dataset that does not say.
+  int base = -1;
 };
 
 struct DatasetSplit {

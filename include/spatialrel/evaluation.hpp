@@ -49,6 +49,13 @@ struct SplitEvaluation {
   double mean_dissimilar = 0;
   Eigen::MatrixXf embeddings;  // of the test scenes, in `test` order
   std::vector<int> labels;
+  // When the dataset names base objects (DatasetScene::base): the same
+  // statistics where a neighbour counts only with the same relation and the
+  // same base (3 * label + base + 1 as the class; the confusion table is of
+  // those classes). The scenes are taken in the dataset's object order.
+  bool has_roles = false;
+  NeighbourStats learned_roles;
+  NeighbourStats baseline_roles;
 };
 
 // Embeds the scenes `test` of `dataset` (no augmentation) in `precision`

@@ -1,28 +1,42 @@
-// Imitation (paper Sec. IV-B, V-B, V-C; SPEC §7): given a reference scene and
-// a test scene of two other objects, find the test scene's poses
-// (t_0, q_0, t_1, q_1) that minimise the learned distance
+// Imitation (paper Sec. IV-B, V-B, V-C; docs/method.md, "Imitation"): given
+// a reference scene and a test scene of two other objects, find poses of the
+// test scene's objects (t_0, q_0, t_1, q_1) whose scene the learned metric
+// finds closest to the reference,
 //     d(s_ref, s_test) = |Gamma(s_ref) - Gamma(s_test)| / mean        (eq. 1, 2)
 // with Gamma = G_W o rho o psi and `mean` the model's moving mean of training
-// distances (so one step size fits every model).
+// distances (so one step size fits every model). Object i of the test scene
+// takes the role of object i of the reference.
 //
-// The cost and its gradient (one "evaluation"): the reference embedding is
-// computed once; per evaluation psi -> rho -> G_W forward, then
-// Network::input_gradient -> Projector::backward -> the pose Jacobians of
-// transform.hpp give dd/dt and dd/dq of both objects.
+// The pipeline, one file per stage in src/imitation/:
+//   1. candidates (candidates.cpp): placements of one object relative to the
+//      other sampled over the relative pose - each object over the other on
+//      a grid of its footprint, beside it in several directions and at
+//      several distances, leaning on it at several angles; each with several
+//      yaws, upright, upside down or on a side - each set onto what supports
+//      it (the contact stage, contact.cpp);
+//   2. ranking (ranking.cpp): every candidate's distance, in batched forward
+//      passes (identical projections embedded once), plus the feasibility
+//      terms; a second round varies the best few one factor at a time;
+//   3. refinement (refinement.cpp): optional gradient descent from the best
+//      candidates with Ceres (or the paper's Adam loop) on the analytic
+//      gradient psi -> rho -> G_W;
+//   4. settling (settling.cpp): the best results are checked for physical
+//      feasibility (feasibility.hpp) and, where they fail, dropped onto the
+//      table in a rigid-body simulation;
+//   5. selection (selection.cpp): of the settled results the one the metric
+//      finds closest to the reference among the feasible ones. The relation
+//      oracle (relation.hpp) does not take part unless
+//      Feasibility::relation_check asks for it.
+// The result is then put in its gauge (gauge.cpp): the metric sees neither a
+// common translation of both objects nor, having been trained on scenes
+// turned about the vertical, a common turn about it; so the object that
+// moved less keeps its horizontal position, the lowest point goes onto the
+// table, and the scene is turned about the vertical through that object so
+// that the other lies in the reference's direction from it.
 //
-// The objective is piecewise constant on the pixel grid and its image-axis
-// gradient is an estimate (SPEC §3), so the solver is wrapped in what the
-// measurements favoured (README "Imitation"): several start arrangements,
-// each optimised, the best kept by its distance *after* a contact stage that
-// sets the objects onto what supports them (the metric cannot see a gap of a
-// few millimetres at 64 px, so the result would otherwise hover).
-//
-// Gauge: the projection normalises the scene's position and size, so the
-// metric is blind to a common translation (and scale) of both objects. The
-// result is therefore anchored: its lowest point is put on the test scene's
-// table (the lowest point at the start) and object 0's centroid keeps its
-// horizontal position, so the optimiser's common drift does not reach the
-// robot.
+// Units: metres (scene.hpp); both scenes must be of tabletop size
+// (check_tabletop_extent). Thread safety: imitate() is pure (no printing, no
+// global state) and may be called from several threads with the same model.
 #pragma once
 
 #include <array>
@@ -38,17 +52,6 @@
 
 namespace spatialrel {
 
-// The degrees of freedom of one object.
-struct ObjectFreedom {
-  bool translate = true;
-  enum class Rotation {
-    kFree,     // any rotation (3 degrees of freedom)
-    kYawOnly,  // about the world z axis through the object's origin only
-    kFixed,
-  };
-  Rotation rotation = Rotation::kFree;
-};
-
 // What the per-iteration callback sees.
 struct ImitationIteration {
   int start = 0;        // index into ImitationSummary::starts
@@ -62,23 +65,55 @@ enum class CallbackResult { kContinue, kStop };
 
 struct ImitationOptions {
   enum class Solver {
-    // ceres::GradientProblemSolver (L-BFGS) on translations in R^3 and
-    // rotations on Ceres' quaternion manifold, with the analytic gradient.
+    // ceres::GradientProblemSolver on translations in R^3 and rotations on
+    // Ceres' quaternion manifold, with the analytic gradient.
     kCeres,
-    // The paper's loop (SPEC §7): Adam on (t, q) with the quaternion's w
-    // held fixed, a fixed number of steps; kept for comparison.
+    // The paper's loop (docs/method.md, "Imitation"): Adam on (t, q) with
+    // the quaternion's w held fixed, a fixed number of steps.
     kAdam,
   };
   Solver solver = Solver::kCeres;
+  // What each object may do; a pinned object keeps its pose in every
+  // candidate and in the simulation.
   std::array<ObjectFreedom, 2> objects;
 
-  // Per start: solver iterations (Ceres) or Adam steps. The default 0 only
-  // ranks the start arrangements and settles them: on the benchmark (README
-  // "Imitation") refining the best one with 3 or 10 L-BFGS iterations lowered
-  // the success rate (50 % vs 60 % of 42 known-object imitations) at twice
-  // the time - at 64 px the gradient leads to lower distances in
-  // arrangements of other relations. Set it > 0 to refine.
+  // Stage 1: the candidate placements (src/imitation/candidates.hpp). One
+  // object (the "mover") is placed relative to the other (its base or
+  // neighbour); both roles are tried.
+  struct Candidates {
+    // false: the test scene as given is the only candidate (the paper's
+    // setting; then refinement does all the work).
+    bool enabled = true;
+    // Yaws of the mover about the vertical: this many, 360 / yaw_steps
+    // degrees apart.
+    int yaw_steps = 8;
+    // Also upside down and on each of its four sides, beside upright.
+    bool flips = true;
+    // Over the base: the mover's centre on a footprint_grid x footprint_grid
+    // grid spanning 60 % of the base's half extents around its centre.
+    int footprint_grid = 3;
+    // Beside and leaning: horizontal directions from the base, this many,
+    // evenly spaced, starting at +x.
+    int directions = 8;
+    // Beside: gaps between the two objects (m); 0 is in contact.
+    std::vector<double> distances{0.0, 0.02, 0.05, 0.10, 0.20};
+    // Leaning on the base: tilts of the mover (degrees).
+    std::vector<double> lean_deg{20.0, 35.0};
+    // Placements drawn at random over all of the above (seeded by
+    // ImitationOptions::seed) beside the structured first round.
+    int random = 16;
+    // The second round varies each of the best `local_best` placements of
+    // the first one factor at a time (every yaw, up state, grid position,
+    // direction, distance, tilt and the swapped roles).
+    int local_best = 3;
+  };
+  Candidates candidates;
+
+  // Stage 3, refinement: solver iterations (Ceres) or Adam steps from each
+  // of the best `starts` candidates (0: none; the candidates are then the
+  // results).
   int max_iterations = 0;
+  int starts = 1;
   // Wall-time limit of the whole call, seconds (0: none). When it runs out,
   // the best result so far is returned.
   double max_seconds = 0;
@@ -86,8 +121,7 @@ struct ImitationOptions {
   // Ceres: the search direction and line search. L-BFGS needs Wolfe line
   // searches (a Ceres rule), whose curvature condition rarely holds on a
   // piecewise constant objective; steepest descent and nonlinear conjugate
-  // gradients work with Armijo, which needs costs only (README "Imitation"
-  // has the measurements).
+  // gradients work with Armijo, which needs costs only.
   enum class CeresMethod { kLbfgsWolfe, kSteepestDescentArmijo, kConjugateGradientArmijo };
   CeresMethod ceres_method = CeresMethod::kLbfgsWolfe;
 
@@ -95,21 +129,6 @@ struct ImitationOptions {
   // (its largest span / (H - 2)), rotation in quaternion units.
   double adam_translation_rate = 0.5;
   double adam_rotation_rate = 0.02;
-
-  // Start arrangements: the test scene as given, and with
-  // `search_arrangements` 22 more - each object lowered onto the other
-  // (centred, over its corner, tilted; over a container it lands inside),
-  // object 1 touching, 4 cm beside and leaning on object 0 and object 0
-  // leaning on object 1 along +x, -x, +y, -y - each set onto its support
-  // (contact stage) and ranked by distance in one batched pass. Every ranked
-  // arrangement is a candidate result; the best `starts` of them (the given
-  // one always first) are refined when max_iterations > 0, and the lowest
-  // distance after the contact stage wins. Arrangements the freedoms forbid
-  // (a pinned object moved, a tilt where rotation is not free) are left out.
-  int starts = 1;
-  // false: the test scene as given is the only start and candidate, as in
-  // the paper.
-  bool search_arrangements = true;
 
   // The backward pass of the projection (ProjectionOptions): the imitator
   // projects with the model's own forward settings and these gradient
@@ -120,95 +139,92 @@ struct ImitationOptions {
   float image_axis_gain = 10.0f;
   bool differentiate_normalization = true;
 
-  // The contact stage on refined results (the ranked arrangements are always
-  // settled): the lower object is set on the table, the other lowered
-  // straight down onto the table or onto it, whichever it meets first.
+  // The contact stage on refined results (candidates are always settled):
+  // the lower object is set on the table, the other lowered straight down
+  // onto the table or onto it, whichever it meets first.
   bool settle = true;
 
   // The network's arithmetic (network.hpp): bf16 on AMX where the CPU has
-  // it (fp32 elsewhere). On the imitation benchmark's 315 imitations the two
-  // gave the same relation in every result, bf16 in a third of the time
-  // (README, "The default is bf16").
+  // it (fp32 elsewhere).
   Precision precision = kDefaultPrecision;
-  // Physical feasibility (issue 12; README "Feasible imitation"). With
-  // `enabled` false the imitator behaves as before issue 12 (the paper's
-  // loop: also search_arrangements false, solver kAdam). With it (the
-  // default, chosen by the benchmark, README "Feasible imitation": on 147
-  // known-object imitations success went from 59 to 60 % and
-  // success-and-feasible from 41 to 60 %, every success feasible, at about
-  // 2.7 times the time):
-  //   * the cost is d + E, E the weighted feasibility terms of
-  //     src/imitation/feasibility_cost.hpp - penetration (depth of each
-  //     object's points inside the other, from a distance field precomputed
-  //     in each object's frame), support (each object's lowest point to the
-  //     table or to the other object) and an upright prior, each switched
-  //     off by a zero weight - in the solver (max_iterations > 0) and in the
-  //     ranking of the start arrangements and results;
-  //   * final settling: the best `candidates` results by d + E are judged
-  //     by assess_feasibility and by the relation oracle, each as it is and,
-  //     if that fails, dropped onto the table in a Bullet simulation
-  //     (feasibility.hpp; pinned objects stay, rotation-restricted ones turn
-  //     only as allowed); the first that is feasible and shows the relation
-  //     the oracle names in the reference is kept; if none is, the first
-  //     feasible one (fallback_to_feasible), else the best by d + E as it
-  //     is. The oracle thus takes part in choosing the result (among the
-  //     metric's best `candidates`).
+
+  // Physical feasibility (stages 2, 4 and 5).
   struct Feasibility {
+    // false: no feasibility terms and no settling; the result is the
+    // metric's best placement as it is.
     bool enabled = true;
+    // The terms E added to the distance in the ranking and the solver
+    // (src/imitation/feasibility_cost.hpp): penetration (depth of each
+    // object's points inside the other), support (each object's lowest point
+    // to the table or to the other) and an upright prior; a zero weight
+    // switches a term off.
     double penetration_weight = 1.0;
     double support_weight = 1.0;
     double upright_weight = 0.0;
     // The terms' length scale in a 30 cm scene, scaled with the scene (m).
     double length_scale = 0.01;
+    // Settling: the best `candidates` results by d + E are checked with
+    // assess_feasibility as they are and, if that fails and `drop` is on,
+    // after a drop onto the table in the simulation (pinned objects stay,
+    // rotation-restricted ones turn only as allowed).
     bool drop = true;
-    // 8: on 14 + 14 imitations, 3 candidates gave 5 + 3 successes that are
-    // also feasible, 8 gave 7 + 6, 30 gave 8 + 7 at twice the time of 8.
     int candidates = 8;
-    // Whether the settling step also asks the oracle (judge_relation) to
-    // name the reference's relation in a candidate before keeping it. The
-    // imitation benchmark judges success with the same oracle, so with this
-    // on its success rate measures metric and oracle together; false keeps
-    // the first feasible candidate, the metric's choice among the feasible
-    // ones (README "Feasible imitation" has both).
-    bool relation_check = true;
-    // When no candidate is both feasible and shows the relation: true keeps
-    // the first feasible candidate, a placement a robot can build that shows
-    // another relation (ImitationSummary::settling says so); false the best
-    // by d + E as it is, the relation perhaps unbuildable (before session 6).
-    // The imitation benchmark, README "Feasible imitation", has both.
+    // Selection: the feasible settled result with the smallest distance.
+    // relation_check true also requires the relation oracle to name the
+    // reference's relation and base in it - the oracle then takes part in
+    // the decision (an opt-in for comparison; the imitation benchmark
+    // reports it in a column of its own).
+    bool relation_check = false;
+    // When no settled result is feasible (or, with relation_check, none
+    // shows the relation): false keeps the metric's best as it is (the
+    // summary says so); true keeps, with relation_check, the closest
+    // feasible one that shows another relation.
     bool fallback_to_feasible = true;
-    // Further start arrangements leaning by these tilts (degrees) beside
-    // the 20-degree ones: a squat object needs a steeper lean for its
-    // centroid to pass its base and rest on the other.
-    std::vector<double> steep_leans_deg{35.0};
     // The check (and the drop's simulation); its table is the test scene's.
     FeasibilityOptions check;
   };
   Feasibility feasibility;
 
-  // OpenMP threads of the network and the projection (0: the OpenMP default).
+  // Report the relation oracle's verdict on the reference and the result in
+  // the summary (reporting only: the oracle does not choose the result).
+  bool report_relations = true;
+
+  // OpenMP threads of the network, the projection and the settling (0: the
+  // OpenMP default).
   int threads = 0;
+  // Seeds the random candidates (Candidates::random).
   std::uint64_t seed = 1;
 
-  // Called after every iteration of every start, from the calling thread;
-  // kStop ends the imitation with the best result so far (robot software
-  // uses it for progress, pictures and early stops).
+  // Called after every iteration of every refined start (and once per start
+  // without refinement), from the calling thread; kStop ends the imitation
+  // with the best result so far (robot software uses it for progress,
+  // pictures and early stops).
   std::function<CallbackResult(const ImitationIteration&)> callback;
 
   bool IsValid(std::string* why) const;
 };
 
 struct ImitationStartSummary {
-  std::string name;             // "given", "on top", "beside +x", ...
-  double initial_distance = 0;  // at the start arrangement
+  std::string name;             // the candidate it started from
+  double initial_distance = 0;  // at the start
   double optimized_distance = 0;
   double settled_distance = 0;  // after the contact stage (= optimized without it)
   int iterations = 0;
 };
 
+// One result of the settling stage.
+struct SettledCandidate {
+  std::string name;
+  double distance_before = 0;  // of the placement as ranked
+  double distance = 0;         // of the settled scene
+  bool dropped = false;        // it had to be dropped in the simulation
+  bool feasible = false;       // assess_feasibility of the settled scene
+  std::array<Pose, 2> poses;   // the settled scene's
+};
+
 struct ImitationSummary {
   enum class Termination {
-    kConverged,      // every start ended by a solver tolerance
+    kConverged,      // every start ended by a solver tolerance (or none ran)
     kMaxIterations,  // some start used all of max_iterations
     kTimeLimit,      // max_seconds ran out
     kUserStop,       // the callback returned kStop
@@ -226,23 +242,39 @@ struct ImitationSummary {
 
   double initial_distance = 0;  // of the test scene as given
   double final_distance = 0;    // of `result`
-  // The kept start (an index into `starts`, or -1 when a start arrangement
-  // that was not optimised won): its distance and poses per iteration (entry
-  // 0 its start arrangement), then the settled result as the last entry
-  // (with the feasibility settling, then the dropped result; when an
-  // unoptimised arrangement won, the result alone).
-  int best_start = 0;
+  // The kept result: its candidate's name, the index into `starts` of the
+  // refined start it came from (-1: an unrefined candidate), and its
+  // distances and poses on the way (the candidate, the solver's iterates,
+  // the settled, then the gauged result).
+  std::string chosen;
+  int best_start = -1;
   std::vector<double> distances;
   std::vector<std::array<Pose, 2>> trajectory;
   std::vector<ImitationStartSummary> starts;
 
+  int candidates = 0;        // placements ranked in both rounds
+  int unique_candidates = 0; // of those, with distinct projections
+  // The settling stage's results in the order they were ranked, and how the
+  // selection chose among them.
+  std::vector<SettledCandidate> settled;
+  std::string selection;
+  bool oracle_assisted = false;  // Feasibility::relation_check was on
+
   // With options.feasibility.enabled: the result's feasibility (table: the
-  // test scene's), the feasibility terms at the result, and which candidate
-  // the final settling kept and why.
+  // test scene's) and the feasibility terms at the result.
   bool feasibility_checked = false;
   FeasibilityReport feasibility;
   double feasibility_cost = 0;
-  std::string settling;
+
+  // With options.report_relations: the oracle's verdicts (reporting only),
+  // whether the result shows the reference's relation in the same roles
+  // (relation_matches), and notes on roles that cannot be kept (a larger
+  // object cannot go inside a smaller one).
+  bool relations_reported = false;
+  RelationReport reference_relation;
+  RelationReport result_relation;
+  bool roles_kept = false;
+  std::vector<std::string> notes;
 
   int cost_evaluations = 0;      // forward passes psi -> rho -> G_W
   int gradient_evaluations = 0;  // of those, with the backward pass
@@ -255,11 +287,10 @@ struct ImitationSummary {
 };
 
 // Imitates `reference` with the objects of `test` (object i of the test scene
-// takes the role of object i of the reference). Pure: no printing, no global
-// state; safe to call from several threads at once with the same model.
-// Throws OptionsError for invalid options, DataError when a scene is
-// unusable (Scene::validate) or the model's projection does not fit its
-// network.
+// takes the role of object i of the reference). Throws OptionsError for
+// invalid options, DataError when a scene is unusable (Scene::validate, or
+// not of tabletop size in metres) or the model's projection does not fit
+// its network.
 ImitationSummary imitate(const ModelFile& model, const Scene& reference, const Scene& test,
                          const ImitationOptions& options = {});
 

@@ -27,11 +27,21 @@ namespace spatialrel {
 
 enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
 
-// Reads a scene file. Each object's frame is put at the centroid of its points
-// with identity rotation (pose.translation = centroid), so rotations act about
+// The unit of a file's coordinates. In memory everything is in metres.
+enum class LengthUnit { kMetre, kCentimetre, kMillimetre };
+// Metres per unit: 1, 0.01, 0.001.
+double metres_per(LengthUnit unit);
+// "m", "cm", "mm"; throws OptionsError for anything else.
+LengthUnit length_unit_from_name(const std::string& name);
+
+// Reads a scene file whose coordinates are in `unit` and converts them to
+// metres. Each object's frame is put at the centroid of its points with
+// identity rotation (pose.translation = centroid), so rotations act about
 // the object's centre; the objects are named "<file stem>#0" and "#1".
-// Throws IoError / FormatError / DataError naming `path`.
-Scene load_scene(const std::string& path);
+// Throws IoError / FormatError / DataError naming `path`; DataError also
+// when the scene is not of tabletop size in metres (check_tabletop_extent:
+// a file in millimetres read as metres).
+Scene load_scene(const std::string& path, LengthUnit unit = LengthUnit::kMetre);
 
 // Writes the world-frame points of both objects (float x y z, uint32 label)
 // after Scene::validate. Throws DataError / IoError; never leaves a partial file.

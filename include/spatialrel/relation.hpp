@@ -71,6 +71,10 @@ constexpr int kNumRelations = 7;
 const char* relation_name(Relation relation);
 // Inverse of relation_name; throws OptionsError for an unknown name.
 Relation relation_from_name(const std::string& name);
+// Whether the relation has a base object (on top, on top at the corner,
+// inside, inside inclined, inclined): its role-swapped scene shows another
+// relation. next_to, touching and none are symmetric in the object order.
+bool relation_has_base(Relation relation);
 
 // How a cloud's sampling and solid are modelled (docs/oracle.md, "Sampling
 // density" and "Solid models"). A cloud's spacing is the median distance
@@ -274,6 +278,12 @@ struct RelationReport {
   // Every predicate and threshold, one per line.
   std::string FullReport() const;
 };
+
+// The success of an imitation (spatialrel_imitate, the imitation benchmark
+// and the tests share it): `result` shows relation `wanted` and, for a
+// relation with a base (relation_has_base), the same base object
+// `wanted_base` (0 or 1). For a symmetric relation the base is not compared.
+bool relation_matches(Relation wanted, int wanted_base, const RelationReport& result);
 
 // Judges two world-frame clouds (3 x N each). Throws DataError for an empty
 // cloud or non-finite coordinates, OptionsError for invalid options.

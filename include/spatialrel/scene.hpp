@@ -1,6 +1,8 @@
 // Scenes: two objects, each a point cloud in its own frame, with a pose each
-// (paper Sec. III; SPEC §1). World frame: z up, gravity along -z. Units are
-// whatever the clouds use (metres for everything spatialrel makes).
+// (paper Sec. III; SPEC §1). World frame: z up, gravity along -z. Lengths
+// are in metres throughout the library: the relation oracle, the
+// feasibility check, gravity and the imitator's distances assume it. Files
+// in other units are converted on load (io.hpp, LengthUnit).
 #pragma once
 
 #include <array>
@@ -49,6 +51,31 @@ struct Scene {
   // objects have points, every coordinate is finite, both quaternions are
   // non-zero and finite, and the world-frame points do not all coincide.
   void validate(const std::string& origin = std::string()) const;
+  // The largest side of the bounding box of both objects in their poses (m).
+  double extent() const;
+};
+
+// Tabletop scenes: the extents (m) a scene must have for the oracle, the
+// feasibility check and the imitator, whose thresholds are in metres. A
+// scene outside them is almost always in another unit (a file in
+// millimetres is a thousand times too large).
+constexpr double kMinSceneExtent = 0.01;
+constexpr double kMaxSceneExtent = 5.0;
+
+// Throws DataError naming `origin` and the scene's size unless
+// kMinSceneExtent <= scene.extent() <= kMaxSceneExtent.
+void check_tabletop_extent(const Scene& scene, const std::string& origin = std::string());
+
+// The degrees of freedom of one object, for the imitator (which poses it
+// may change) and the physics (what the simulation may move).
+struct ObjectFreedom {
+  bool translate = true;
+  enum class Rotation {
+    kFree,     // any rotation (3 degrees of freedom)
+    kYawOnly,  // about the world z axis through the object's origin only
+    kFixed,
+  };
+  Rotation rotation = Rotation::kFree;
 };
 
 }  // namespace spatialrel

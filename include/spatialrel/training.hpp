@@ -27,6 +27,8 @@ struct AugmentationOptions {
   // Rotate the whole scene about the world z axis by a uniform random angle.
   bool rotate_about_z = true;
   // Swap the two objects (and so their channels) with this probability.
+  // With TrainingOptions::keep_roles the trainer orients the scenes itself
+  // and this applies only to scenes without a base (symmetric relations).
   double swap_probability = 0.5;
   // With this probability the negative is replaced by a random transform of
   // itself: each object moved by up to `random_negative_span` scene spans
@@ -48,6 +50,19 @@ struct TrainingOptions {
   // of the network's passes (fp32 or bf16 on AMX, see network.hpp).
   TrainStepOptions step;
   AugmentationOptions augmentation;
+  // Roles (docs/method.md, "Roles"): the metric tells "object 0 on object 1"
+  // from "object 1 on object 0". A scene whose dataset names a base
+  // (DatasetScene::base) is a member of the class (label, base): the anchor
+  // of each triplet is shown with a random base (its objects swapped when
+  // needed), its positive with the same base, and the same relation with the
+  // other base is a negative. With probability role_negative_probability the
+  // negative of a triplet whose anchor has a base is the anchor's own scene
+  // with the roles swapped - the same two objects in the mirrored relation.
+  // Scenes without a base (symmetric relations, or a dataset without the
+  // column) are swapped at random as the paper does. false: the paper's
+  // role-blind training, every scene swapped with swap_probability.
+  bool keep_roles = true;
+  double role_negative_probability = 0.25;
   // Every random choice of step k derives from (seed, k) alone, so a run
   // that is stopped and resumed gives the same weights as one that is not
   // (with any thread count, see gradient_blocks).

@@ -214,13 +214,19 @@ int parse_labels(const std::string& lp, const std::string& text, const NameIndex
     const std::string line = trim(label_lines[li]);
     if (line.empty()) continue;
     const std::vector<std::string> f = split(line, '\t');
-    if (f.size() != 2) throw FormatError(where(lp, li), "expected SCENE<TAB>LABEL");
+    if (f.size() != 2 && f.size() != 3) throw FormatError(where(lp, li), "expected SCENE<TAB>LABEL[<TAB>BASE]");
     const std::string name = trim(f[0]), value = trim(f[1]);
     char* end = nullptr;
     errno = 0;
     const long label = std::strtol(value.c_str(), &end, 10);
     if (value.empty() || end != value.c_str() + value.size() || errno == ERANGE || label < 0 || label > 10000) {
       throw FormatError(where(lp, li), "label '" + value + "' is not an integer in [0, 10000]");
+    }
+    int base = -1;
+    if (f.size() == 3) {
+      const std::string b = trim(f[2]);
+      if (b == "0" || b == "1" || b == "-1") base = std::stoi(b);
+      else throw FormatError(where(lp, li), "base '" + b + "' is not 0, 1 or -1");
     }
     const int idx = scene_index(name);
     if (idx < 0) {
@@ -230,6 +236,7 @@ int parse_labels(const std::string& lp, const std::string& text, const NameIndex
     DatasetScene& scene = scenes->at(static_cast<std::size_t>(idx));
     if (scene.label >= 0) throw DataError(where(lp, li), "second label for scene '" + name + "'");
     scene.label = static_cast<int>(label);
+    scene.base = base;
     max_label = std::max(max_label, static_cast<int>(label));
   }
   return max_label;

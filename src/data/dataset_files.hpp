@@ -26,8 +26,9 @@ std::vector<std::string> split_lines(const std::string& text);
 std::vector<DatasetScene> parse_scenes(const std::string& path, const std::string& text,
                                        const NameIndex& object_index);
 
-// labels.tsv: a header line, then SCENE<TAB>LABEL. Sets the label of each
-// scene of `scenes` found by `scene_index`; a label for an unknown scene is
+// labels.tsv: a header line, then SCENE<TAB>LABEL[<TAB>BASE], BASE one of
+// 0, 1, -1 (DatasetScene::base; -1 where the column is absent). Sets the
+// label and base of each scene of `scenes` found by `scene_index`; a label for an unknown scene is
 // skipped with a warning. Returns the largest label (-1 if none). Does not
 // check that every scene got a label.
 int parse_labels(const std::string& path, const std::string& text, const NameIndex& scene_index,

@@ -870,8 +870,25 @@ void write_pcd(const std::string& path, const Eigen::Matrix3Xf& xyz,
 
 // --- public API -----------------------------------------------------------------
 
-Scene load_scene(const std::string& path) {
-  const geometry::CloudData data = geometry::read_pcd_cloud(path, true);
+double metres_per(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::kMetre: return 1.0;
+    case LengthUnit::kCentimetre: return 0.01;
+    case LengthUnit::kMillimetre: return 0.001;
+  }
+  return 1.0;
+}
+
+LengthUnit length_unit_from_name(const std::string& name) {
+  if (name == "m") return LengthUnit::kMetre;
+  if (name == "cm") return LengthUnit::kCentimetre;
+  if (name == "mm") return LengthUnit::kMillimetre;
+  throw OptionsError("unknown length unit '" + name + "' (m, cm or mm)");
+}
+
+Scene load_scene(const std::string& path, LengthUnit unit) {
+  geometry::CloudData data = geometry::read_pcd_cloud(path, true);
+  if (unit != LengthUnit::kMetre) data.xyz *= static_cast<float>(metres_per(unit));
   const auto n = data.xyz.cols();
   if (n == 0) throw DataError(path, "the scene file has no points");
   if (!data.xyz.allFinite()) {
@@ -915,6 +932,7 @@ Scene load_scene(const std::string& path) {
     scene.objects[k].points.colwise() -= c.cast<float>();
   }
   scene.validate(path);
+  check_tabletop_extent(scene, path);
   return scene;
 }
 

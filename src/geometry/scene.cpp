@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <string>
 
 #include "geometry/scene_checks.hpp"
@@ -59,6 +60,30 @@ void check_objects_and_poses(const Scene& scene, const std::string& origin) {
 }
 
 }  // namespace geometry
+
+double Scene::extent() const {
+  Eigen::Array3f lo = Eigen::Array3f::Constant(std::numeric_limits<float>::max());
+  Eigen::Array3f hi = -lo;
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix3Xf w = world_points(i);
+    lo = lo.min(w.rowwise().minCoeff().array());
+    hi = hi.max(w.rowwise().maxCoeff().array());
+  }
+  return static_cast<double>((hi - lo).maxCoeff());
+}
+
+void check_tabletop_extent(const Scene& scene, const std::string& origin) {
+  const double e = scene.extent();
+  if (e >= kMinSceneExtent && e <= kMaxSceneExtent) return;
+  std::ostringstream m;
+  m << "the scene is " << e << " m across (the largest side of its bounding box); spatialrel works in metres "
+    << "and takes tabletop scenes from " << kMinSceneExtent << " to " << kMaxSceneExtent << " m";
+  if (e > kMaxSceneExtent && e / 1000 >= kMinSceneExtent && e / 1000 <= kMaxSceneExtent)
+    m << " - in millimetres it would be " << e / 1000 << " m (--units mm)";
+  else if (e > kMaxSceneExtent && e / 100 >= kMinSceneExtent && e / 100 <= kMaxSceneExtent)
+    m << " - in centimetres it would be " << e / 100 << " m (--units cm)";
+  throw DataError(origin, m.str());
+}
 
 void Scene::validate(const std::string& origin) const {
   geometry::check_objects_and_poses(*this, origin);

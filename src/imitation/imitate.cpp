@@ -3,20 +3,22 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <numeric>
 #include <sstream>
 
 #include <Eigen/Geometry>
-#include <ceres/ceres.h>
 
-#include "imitation/arrangement.hpp"
+#include "imitation/candidates.hpp"
+#include "imitation/contact.hpp"
 #include "imitation/feasibility_cost.hpp"
+#include "imitation/gauge.hpp"
 #include "imitation/metric_cost.hpp"
-#include "physics/simulation.hpp"
+#include "imitation/ranking.hpp"
+#include "imitation/refinement.hpp"
+#include "imitation/selection.hpp"
+#include "imitation/settling.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/relation.hpp"
 
@@ -24,346 +26,8 @@ namespace spatialrel {
 
 namespace {
 
+using imitation::Clock;
 using imitation::MetricCost;
-using imitation::PoseGradient;
-using Clock = std::chrono::steady_clock;
-
-// ---------------------------------------------------------------- parameters
-//
-// The solver's ambient vector is [t0 / u, q0, t1 / u, q1] (14 values): the
-// translations in units u of the scene's pixel size at the network's
-// resolution, so that one unit of translation and one unit of the
-// quaternion's tangent (half an angle in radians) move an object's points
-// by comparable numbers of pixels, and the quaternions in Ceres' (w, x, y,
-// z) order.
-constexpr int kAmbient = 14;
-constexpr int kQuaternionAt[2] = {3, 10};
-constexpr int kTranslationAt[2] = {0, 7};
-
-std::array<Pose, 2> poses_from(const double* x, double unit) {
-  std::array<Pose, 2> p;
-  for (int i = 0; i < 2; ++i) {
-    p[i].translation = Eigen::Map<const Eigen::Vector3d>(x + kTranslationAt[i]) * unit;
-    p[i].rotation = Eigen::Map<const Eigen::Vector4d>(x + kQuaternionAt[i]).normalized();
-  }
-  return p;
-}
-
-Eigen::Matrix<double, kAmbient, 1> parameters_from(const std::array<Pose, 2>& poses, double unit) {
-  Eigen::Matrix<double, kAmbient, 1> x;
-  for (int i = 0; i < 2; ++i) {
-    x.segment<3>(kTranslationAt[i]) = poses[i].translation / unit;
-    x.segment<4>(kQuaternionAt[i]) = poses[i].rotation.normalized();
-  }
-  return x;
-}
-
-// The manifold of the free degrees of freedom: per object R^3 (or nothing)
-// for the translation and Ceres' QuaternionManifold (or its yaw direction,
-// or nothing) for the rotation. ceres::ProductManifold fixes its factors at
-// compile time; the freedoms are run-time options, so the product is
-// assembled here, delegating every quaternion operation to Ceres.
-class PoseManifold final : public ceres::Manifold {
- public:
-  explicit PoseManifold(const std::array<ObjectFreedom, 2>& freedom) : freedom_(freedom) {
-    for (const ObjectFreedom& f : freedom_) tangent_ += (f.translate ? 3 : 0) + rotation_size(f);
-  }
-  int AmbientSize() const override { return kAmbient; }
-  int TangentSize() const override { return tangent_; }
-
-  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
-    std::copy(x, x + kAmbient, x_plus_delta);
-    int d = 0;
-    for (int i = 0; i < 2; ++i) {
-      if (freedom_[i].translate) {
-        for (int a = 0; a < 3; ++a) x_plus_delta[kTranslationAt[i] + a] += delta[d + a];
-        d += 3;
-      }
-      const int r = rotation_size(freedom_[i]);
-      if (r > 0) {
-        double full[3] = {0.0, 0.0, 0.0};
-        if (r == 3) std::copy(delta + d, delta + d + 3, full);
-        else full[2] = delta[d];  // about world z: Ceres' Plus is exp(delta) * q
-        quaternion_.Plus(x + kQuaternionAt[i], full, x_plus_delta + kQuaternionAt[i]);
-        d += r;
-      }
-    }
-    return true;
-  }
-
-  // Row-major AmbientSize x TangentSize.
-  bool PlusJacobian(const double* x, double* jacobian) const override {
-    std::fill(jacobian, jacobian + kAmbient * tangent_, 0.0);
-    int d = 0;
-    for (int i = 0; i < 2; ++i) {
-      if (freedom_[i].translate) {
-        for (int a = 0; a < 3; ++a) jacobian[(kTranslationAt[i] + a) * tangent_ + d + a] = 1.0;
-        d += 3;
-      }
-      const int r = rotation_size(freedom_[i]);
-      if (r > 0) {
-        double j[12];  // 4 x 3, row-major
-        quaternion_.PlusJacobian(x + kQuaternionAt[i], j);
-        for (int row = 0; row < 4; ++row)
-          for (int c = 0; c < r; ++c)
-            jacobian[(kQuaternionAt[i] + row) * tangent_ + d + c] = j[row * 3 + (r == 3 ? c : 2)];
-        d += r;
-      }
-    }
-    return true;
-  }
-
-  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
-    int d = 0;
-    for (int i = 0; i < 2; ++i) {
-      if (freedom_[i].translate) {
-        for (int a = 0; a < 3; ++a)
-          y_minus_x[d + a] = y[kTranslationAt[i] + a] - x[kTranslationAt[i] + a];
-        d += 3;
-      }
-      const int r = rotation_size(freedom_[i]);
-      if (r > 0) {
-        double full[3];
-        quaternion_.Minus(y + kQuaternionAt[i], x + kQuaternionAt[i], full);
-        if (r == 3) std::copy(full, full + 3, y_minus_x + d);
-        else y_minus_x[d] = full[2];
-        d += r;
-      }
-    }
-    return true;
-  }
-
-  // Row-major TangentSize x AmbientSize.
-  bool MinusJacobian(const double* x, double* jacobian) const override {
-    std::fill(jacobian, jacobian + kAmbient * tangent_, 0.0);
-    int d = 0;
-    for (int i = 0; i < 2; ++i) {
-      if (freedom_[i].translate) {
-        for (int a = 0; a < 3; ++a) jacobian[(d + a) * kAmbient + kTranslationAt[i] + a] = 1.0;
-        d += 3;
-      }
-      const int r = rotation_size(freedom_[i]);
-      if (r > 0) {
-        double j[12];  // 3 x 4, row-major
-        quaternion_.MinusJacobian(x + kQuaternionAt[i], j);
-        for (int c = 0; c < r; ++c)
-          for (int col = 0; col < 4; ++col)
-            jacobian[(d + c) * kAmbient + kQuaternionAt[i] + col] = j[(r == 3 ? c : 2) * 4 + col];
-        d += r;
-      }
-    }
-    return true;
-  }
-
-  static int rotation_size(const ObjectFreedom& f) {
-    switch (f.rotation) {
-      case ObjectFreedom::Rotation::kFree: return 3;
-      case ObjectFreedom::Rotation::kYawOnly: return 1;
-      case ObjectFreedom::Rotation::kFixed: return 0;
-    }
-    return 0;
-  }
-
- private:
-  std::array<ObjectFreedom, 2> freedom_;
-  int tangent_ = 0;
-  ceres::QuaternionManifold quaternion_;
-};
-
-// d(distance)/d(ambient parameters) for Ceres, plus the feasibility terms
-// when `feasibility` is not null.
-class MetricFunction final : public ceres::FirstOrderFunction {
- public:
-  MetricFunction(MetricCost* cost, double unit, const imitation::FeasibilityCost* feasibility)
-      : cost_(cost), unit_(unit), feasibility_(feasibility) {}
-  bool Evaluate(const double* x, double* value, double* gradient) const override {
-    const std::array<Pose, 2> poses = poses_from(x, unit_);
-    PoseGradient g;
-    *value = cost_->evaluate(poses, gradient ? &g : nullptr);
-    if (feasibility_ != nullptr) *value += feasibility_->evaluate(poses, gradient ? &g : nullptr).total;
-    if (gradient != nullptr) {
-      for (int i = 0; i < 2; ++i) {
-        Eigen::Map<Eigen::Vector3d>(gradient + kTranslationAt[i]) = g.translation[i] * unit_;
-        Eigen::Map<Eigen::Vector4d>(gradient + kQuaternionAt[i]) = g.rotation[i];
-      }
-    }
-    return std::isfinite(*value);
-  }
-  int NumParameters() const override { return kAmbient; }
-
- private:
-  MetricCost* cost_;
-  double unit_;
-  const imitation::FeasibilityCost* feasibility_;
-};
-
-// ------------------------------------------------------------- optimisation
-
-struct RunResult {
-  std::vector<double> distances;
-  std::vector<std::array<Pose, 2>> trajectory;
-  bool hit_iteration_limit = false;
-  bool stopped_by_user = false;
-  bool out_of_time = false;
-};
-
-// Shared by both solvers: records every iteration, calls the user's callback
-// and watches the time limit.
-class Recorder {
- public:
-  Recorder(const ImitationOptions& options, Clock::time_point start, int start_index)
-      : options_(options), start_(start), index_(start_index) {}
-  // false: stop.
-  bool record(int iteration, double distance, const std::array<Pose, 2>& poses, RunResult* run) {
-    run->distances.push_back(distance);
-    run->trajectory.push_back(poses);
-    if (options_.callback) {
-      ImitationIteration it;
-      it.start = index_;
-      it.iteration = iteration;
-      it.distance = distance;
-      it.seconds = elapsed();
-      it.poses = poses;
-      if (options_.callback(it) == CallbackResult::kStop) {
-        run->stopped_by_user = true;
-        return false;
-      }
-    }
-    if (options_.max_seconds > 0 && elapsed() >= options_.max_seconds) {
-      run->out_of_time = true;
-      return false;
-    }
-    return true;
-  }
-  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-
- private:
-  const ImitationOptions& options_;
-  Clock::time_point start_;
-  int index_;
-};
-
-class CeresRecorder final : public ceres::IterationCallback {
- public:
-  CeresRecorder(Recorder* recorder, const double* parameters, double unit, RunResult* run)
-      : recorder_(recorder), parameters_(parameters), unit_(unit), run_(run) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    // update_state_every_iteration: `parameters_` holds the current iterate.
-    return recorder_->record(s.iteration, s.cost, poses_from(parameters_, unit_), run_)
-               ? ceres::SOLVER_CONTINUE
-               : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
-  }
-
- private:
-  Recorder* recorder_;
-  const double* parameters_;
-  double unit_;
-  RunResult* run_;
-};
-
-RunResult run_ceres(MetricCost* cost, const imitation::FeasibilityCost* feasibility, const std::array<Pose, 2>& start,
-                    double unit, const ImitationOptions& options, Recorder* recorder) {
-  Eigen::Matrix<double, kAmbient, 1> x = parameters_from(start, unit);
-  ceres::GradientProblem problem(new MetricFunction(cost, unit, feasibility), new PoseManifold(options.objects));
-  ceres::GradientProblemSolver::Options o;
-  switch (options.ceres_method) {
-    case ImitationOptions::CeresMethod::kLbfgsWolfe:
-      o.line_search_direction_type = ceres::LBFGS;
-      o.line_search_type = ceres::WOLFE;
-      break;
-    case ImitationOptions::CeresMethod::kSteepestDescentArmijo:
-      o.line_search_direction_type = ceres::STEEPEST_DESCENT;
-      o.line_search_type = ceres::ARMIJO;
-      break;
-    case ImitationOptions::CeresMethod::kConjugateGradientArmijo:
-      o.line_search_direction_type = ceres::NONLINEAR_CONJUGATE_GRADIENT;
-      o.line_search_type = ceres::ARMIJO;
-      break;
-  }
-  o.max_num_iterations = options.max_iterations;
-  if (options.max_seconds > 0)
-    o.max_solver_time_in_seconds = std::max(1e-3, options.max_seconds - recorder->elapsed());
-  // The distance changes in steps of whole pixels: relative changes below
-  // 1e-4 are noise, and a gradient that small means no pixel would move.
-  o.function_tolerance = 1e-4;
-  o.gradient_tolerance = 1e-8;
-  o.parameter_tolerance = 1e-6;
-  o.logging_type = ceres::SILENT;
-  o.update_state_every_iteration = true;
-  RunResult run;
-  CeresRecorder callback(recorder, x.data(), unit, &run);
-  o.callbacks.push_back(&callback);
-  std::string invalid;
-  SPATIALREL_CHECK(o.IsValid(&invalid), "Ceres options: " + invalid);
-  ceres::GradientProblemSolver::Summary summary;
-  ceres::Solve(o, problem, x.data(), &summary);
-  run.hit_iteration_limit = summary.termination_type == ceres::NO_CONVERGENCE &&
-                            summary.iterations.size() > static_cast<std::size_t>(options.max_iterations);
-  if (run.distances.empty()) run.distances.push_back(summary.final_cost);
-  // The returned iterate is the last accepted one: line searches only accept
-  // decreases, so it is also the best.
-  const std::array<Pose, 2> final_poses = poses_from(x.data(), unit);
-  if (run.trajectory.empty() || (run.trajectory.back()[0].translation != final_poses[0].translation ||
-                                 run.trajectory.back()[1].translation != final_poses[1].translation ||
-                                 run.trajectory.back()[0].rotation != final_poses[0].rotation ||
-                                 run.trajectory.back()[1].rotation != final_poses[1].rotation)) {
-    run.distances.push_back(summary.final_cost);
-    run.trajectory.push_back(final_poses);
-  }
-  return run;
-}
-
-// The paper's loop (SPEC §7): Adam on the raw parameters, the quaternions'
-// w held fixed, translations in pixel units. The best iterate is kept.
-RunResult run_adam(MetricCost* cost, const imitation::FeasibilityCost* feasibility, const std::array<Pose, 2>& start,
-                   double unit, const ImitationOptions& options, Recorder* recorder) {
-  Eigen::Matrix<double, kAmbient, 1> x = parameters_from(start, unit);
-  Eigen::Matrix<double, kAmbient, 1> m = Eigen::Matrix<double, kAmbient, 1>::Zero(), v = m, rate;
-  for (int i = 0; i < 2; ++i) {
-    rate.segment<3>(kTranslationAt[i]).setConstant(options.objects[i].translate ? options.adam_translation_rate : 0.0);
-    rate.segment<4>(kQuaternionAt[i]).setConstant(
-        options.objects[i].rotation == ObjectFreedom::Rotation::kFixed ? 0.0 : options.adam_rotation_rate);
-    rate[kQuaternionAt[i]] = 0.0;  // w held fixed, as the reference code did
-  }
-  const double beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
-  RunResult run;
-  Eigen::Matrix<double, kAmbient, 1> best = x;
-  double best_distance = std::numeric_limits<double>::infinity();
-  MetricFunction f(cost, unit, feasibility);
-  for (int step = 0; step <= options.max_iterations; ++step) {
-    double d = 0;
-    Eigen::Matrix<double, kAmbient, 1> g;
-    f.Evaluate(x.data(), &d, g.data());
-    if (d < best_distance) {
-      best_distance = d;
-      best = x;
-    }
-    if (!recorder->record(step, d, poses_from(x.data(), unit), &run)) break;
-    if (step == options.max_iterations) {
-      run.hit_iteration_limit = true;
-      break;
-    }
-    for (int i = 0; i < 2; ++i) {
-      if (options.objects[i].rotation == ObjectFreedom::Rotation::kYawOnly) {
-        // Keep only the rotation about z: project the quaternion gradient
-        // onto d q / d yaw = (z-axis generator) q / 2.
-        const Eigen::Vector4d q = x.segment<4>(kQuaternionAt[i]);
-        const Eigen::Vector4d dq_dyaw(-q[3], -q[2], q[1], q[0]);
-        const Eigen::Vector4d gq = g.segment<4>(kQuaternionAt[i]);
-        g.segment<4>(kQuaternionAt[i]) = dq_dyaw * (dq_dyaw.dot(gq) / dq_dyaw.squaredNorm());
-      }
-    }
-    m = beta1 * m + (1 - beta1) * g;
-    v = beta2 * v + (1 - beta2) * g.cwiseProduct(g);
-    const double c1 = 1 - std::pow(beta1, step + 1), c2 = 1 - std::pow(beta2, step + 1);
-    x -= (rate.array() * (m.array() / c1) / ((v.array() / c2).sqrt() + epsilon)).matrix();
-  }
-  if (run.trajectory.empty() || best_distance < run.distances.back()) {
-    run.distances.push_back(best_distance);
-    run.trajectory.push_back(poses_from(best.data(), unit));
-  }
-  return run;
-}
 
 // Sets the calling thread's OpenMP team size for the duration of a call
 // (an ICV of the calling thread only, restored on return).
@@ -414,6 +78,50 @@ double largest_span(const Scene& s) {
   return static_cast<double>((hi - lo).maxCoeff());
 }
 
+
+// One possible result: a ranked candidate or a refined start.
+struct PoolEntry {
+  std::string name;
+  std::array<Pose, 2> poses;
+  double distance = 0, score = 0;
+  int start = -1;  // the refined start it came from, or -1
+  std::vector<double> distances;
+  std::vector<std::array<Pose, 2>> trajectory;
+};
+
+// The largest and smallest side of an object's bounding box in its pose.
+Eigen::Vector3f sorted_extent(const Scene& s, int i) {
+  const Eigen::Matrix3Xf p = s.world_points(i);
+  Eigen::Vector3f e = p.rowwise().maxCoeff() - p.rowwise().minCoeff();
+  std::sort(e.data(), e.data() + 3);
+  return e;
+}
+
+// Notes on roles the test objects cannot take (ImitationSummary::notes).
+std::vector<std::string> role_notes(const RelationReport& wanted, const RelationReport& got, const Scene& test) {
+  std::vector<std::string> notes;
+  if (!relation_has_base(wanted.relation) || wanted.base < 0) return notes;
+  const int base = wanted.base, other = 1 - wanted.base;
+  if (wanted.relation == Relation::kInside || wanted.relation == Relation::kInsideInclined) {
+    // Bounding boxes, sides sorted: the inner object fits only if its two
+    // smaller sides are below the container's two larger ones.
+    const Eigen::Vector3f inner = sorted_extent(test, other), outer = sorted_extent(test, base);
+    if (inner[0] >= outer[2] || inner[1] >= outer[2] || inner.prod() >= outer.prod()) {
+      std::ostringstream m;
+      m.precision(3);
+      m << "object " << other << " (" << inner[0] << " x " << inner[1] << " x " << inner[2]
+        << " m) cannot go inside object " << base << " (" << outer[0] << " x " << outer[1] << " x " << outer[2]
+        << " m) in the reference's roles";
+      notes.push_back(m.str());
+    }
+  }
+  if (got.relation == wanted.relation && got.base == other) {
+    notes.push_back(std::string("the result shows '") + relation_name(wanted.relation) + "' with object " +
+                    std::to_string(other) + " as the base: the roles are swapped");
+  }
+  return notes;
+}
+
 }  // namespace
 
 bool ImitationOptions::IsValid(std::string* why) const {
@@ -430,6 +138,18 @@ bool ImitationOptions::IsValid(std::string* why) const {
   if (!(image_axis_gain > 0) || !std::isfinite(image_axis_gain))
     return fail("image_axis_gain must be > 0");
   if (threads < 0) return fail("threads must be >= 0");
+  {
+    const Candidates& c = candidates;
+    if (c.yaw_steps < 1 || c.yaw_steps > 360) return fail("candidates.yaw_steps must be in [1, 360]");
+    if (c.footprint_grid < 1 || c.footprint_grid > 15) return fail("candidates.footprint_grid must be in [1, 15]");
+    if (c.directions < 1 || c.directions > 360) return fail("candidates.directions must be in [1, 360]");
+    for (double d : c.distances)
+      if (!(d >= 0 && d <= 1)) return fail("candidates.distances must be in [0, 1] m");
+    for (double t : c.lean_deg)
+      if (!(t > 0 && t < 90)) return fail("candidates.lean_deg must be in (0, 90) degrees");
+    if (c.random < 0 || c.random > 10000) return fail("candidates.random must be in [0, 10000]");
+    if (c.local_best < 0 || c.local_best > 100) return fail("candidates.local_best must be in [0, 100]");
+  }
   {
     const Feasibility& f = feasibility;
     auto weight = [](double w) { return w >= 0 && std::isfinite(w); };
@@ -477,6 +197,8 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   if (!options.IsValid(&why)) throw OptionsError("imitation options: " + why);
   reference.validate("reference scene");
   test.validate("test scene");
+  check_tabletop_extent(reference, "reference scene");
+  check_tabletop_extent(test, "test scene");
   const ThreadScope threads(options.threads);
   const Projector projector = imitation_projector(model, options);
 
@@ -491,39 +213,11 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   // on a sloping wall an object rests up to a cell's rise too high), scaled
   // with the scene.
   const double cell = 0.0025 * span / 0.3;
+  const int pinned = !options.objects[0].translate ? 0 : !options.objects[1].translate ? 1 : -1;
 
   ImitationSummary summary;
   summary.initial_poses = test.poses;
-
-  // Candidate starts, ranked by their distance in one batched pass; the
-  // given arrangement is always among the optimised ones.
-  std::vector<imitation::StartArrangement> candidates =
-      options.search_arrangements
-          ? imitation::start_arrangements(test, table_z, 0.01 * span / 0.3, cell,
-                                          options.feasibility.enabled ? options.feasibility.steep_leans_deg
-                                                                      : std::vector<double>{})
-          : std::vector<imitation::StartArrangement>{{"given", test.poses}};
-  // Only arrangements the freedoms allow: a pinned object keeps its pose,
-  // an object that may not turn freely is not tilted.
-  auto allowed = [&](const imitation::StartArrangement& c) {
-    for (int i = 0; i < 2; ++i) {
-      const ObjectFreedom& f = options.objects[i];
-      if (!f.translate && (c.poses[i].translation - test.poses[i].translation).norm() > 1e-9) return false;
-      if (f.rotation != ObjectFreedom::Rotation::kFree &&
-          (c.poses[i].rotation - test.poses[i].rotation).norm() > 1e-12)
-        return false;
-    }
-    return true;
-  };
-  candidates.erase(std::remove_if(candidates.begin() + 1, candidates.end(),
-                                  [&](const auto& c) { return !allowed(c); }),
-                   candidates.end());
-  std::vector<std::array<Pose, 2>> candidate_poses;
-  for (const auto& c : candidates) candidate_poses.push_back(c.poses);
-  const std::vector<double> candidate_distance = cost.evaluate_batch(candidate_poses);
-  summary.initial_distance = candidate_distance[0];
-  // Feasibility terms (issue 12): they join the distance in the solver and
-  // in every ranking below.
+  summary.oracle_assisted = options.feasibility.enabled && options.feasibility.relation_check;
   std::unique_ptr<imitation::FeasibilityCost> feasibility;
   if (options.feasibility.enabled) {
     feasibility = std::make_unique<imitation::FeasibilityCost>(
@@ -532,225 +226,138 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   auto penalty = [&](const std::array<Pose, 2>& poses) {
     return feasibility ? feasibility->evaluate(poses, nullptr).total : 0.0;
   };
-  std::vector<double> candidate_score(candidates.size());
-  for (std::size_t c = 0; c < candidates.size(); ++c)
-    candidate_score[c] = candidate_distance[c] + penalty(candidate_poses[c]);
-  std::vector<std::size_t> order(candidates.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin() + 1, order.end(), [&](std::size_t a, std::size_t b) {
-    return candidate_score[a] < candidate_score[b];
-  });
-  order.resize(std::min<std::size_t>(order.size(), static_cast<std::size_t>(options.starts)));
 
-  // Every settled candidate is itself a possible result: the metric ranks
-  // arrangements well even where its gradient leads nowhere (README).
-  // Every result, for the final settling (feasibility only).
-  struct Result {
-    double score = 0, distance = 0;
-    std::string name;
-    int start = -1;
-    std::vector<double> distances;
-    std::vector<std::array<Pose, 2>> trajectory;
-  };
-  std::vector<Result> pool;
-  double best = std::numeric_limits<double>::infinity();  // score: distance (+ feasibility terms)
-  double best_distance = best;
-  Scene result = test;
-  for (std::size_t c = 1; c < candidates.size(); ++c) {
-    if (feasibility)
-      pool.push_back({candidate_score[c], candidate_distance[c], candidates[c].name, -1, {candidate_distance[c]},
-                      {candidates[c].poses}});
-    if (candidate_score[c] < best) {
-      best = candidate_score[c];
-      best_distance = candidate_distance[c];
-      result.poses = candidates[c].poses;
-      summary.best_start = -1;
-      summary.distances = {best_distance};
-      summary.trajectory = {result.poses};
+  // ---- 1, 2: candidates, ranked by the metric; a second round around the best
+  const imitation::CandidateGenerator generator(test, table_z, cell, options.candidates, options.objects);
+  std::vector<imitation::RankedCandidate> ranked =
+      imitation::rank_candidates(&cost, feasibility.get(), generator.first_round(options.seed));
+  for (const auto& r : ranked)
+    if (r.candidate.placement.kind == imitation::Placement::Kind::kGiven) summary.initial_distance = r.distance;
+  if (options.candidates.enabled && options.candidates.local_best > 0) {
+    std::vector<imitation::Candidate> more;
+    int seeds = 0;
+    for (const auto& r : ranked) {
+      if (seeds == options.candidates.local_best) break;
+      if (r.candidate.placement.kind == imitation::Placement::Kind::kGiven) continue;
+      const std::vector<imitation::Candidate> around = generator.around(r.candidate.placement);
+      more.insert(more.end(), around.begin(), around.end());
+      ++seeds;
     }
+    ranked = imitation::merge_ranked(std::move(ranked), imitation::rank_candidates(&cost, feasibility.get(), more));
   }
-  std::string best_name = best < std::numeric_limits<double>::infinity()
-                              ? candidates[order.size() > 1 ? order[1] : 0].name
-                              : std::string("given");
-  for (std::size_t c = 1; c < candidates.size(); ++c)
-    if (candidate_score[c] == best) best_name = candidates[c].name;
+  summary.candidates = cost.batch_requests();
+  summary.unique_candidates = cost.batch_unique();
+  const int yaw_steps = options.candidates.yaw_steps;
 
+  std::vector<PoolEntry> pool;
+  for (const auto& r : ranked)
+    pool.push_back({r.candidate.placement.name(yaw_steps), r.candidate.poses, r.distance, r.score, -1, {r.distance},
+                    {r.candidate.poses}});
+
+  // ---- 3: refinement of the best `starts` candidates
   bool any_limit = false, user_stop = false, out_of_time = false;
-  for (std::size_t k = 0; k < order.size() && !user_stop && !out_of_time; ++k) {
-    const imitation::StartArrangement& start = candidates[order[k]];
-    Recorder recorder(options, began, static_cast<int>(k));
-    RunResult run;
+  const std::size_t starts = std::min<std::size_t>(ranked.size(), static_cast<std::size_t>(options.starts));
+  for (std::size_t k = 0; k < starts && !user_stop && !out_of_time; ++k) {
+    const imitation::RankedCandidate& start = ranked[k];
+    imitation::Recorder recorder(options, began, static_cast<int>(k));
+    imitation::RunResult run;
     if (options.max_iterations == 0) {
-      // No refinement: the start itself, recorded once.
-      recorder.record(0, candidate_distance[order[k]], start.poses, &run);
-    } else if (options.solver == ImitationOptions::Solver::kCeres) {
-      run = run_ceres(&cost, feasibility.get(), start.poses, unit, options, &recorder);
+      recorder.record(0, start.distance, start.candidate.poses, &run);  // no refinement: the start, once
     } else {
-      run = run_adam(&cost, feasibility.get(), start.poses, unit, options, &recorder);
+      run = imitation::refine(&cost, feasibility.get(), start.candidate.poses, unit, options, &recorder);
     }
     any_limit = any_limit || run.hit_iteration_limit;
     user_stop = run.stopped_by_user;
     out_of_time = run.out_of_time;
-
     ImitationStartSummary s;
-    s.name = start.name;
-    s.initial_distance = candidate_distance[order[k]];
+    s.name = pool[k].name;
+    s.initial_distance = start.distance;
     s.iterations = static_cast<int>(run.distances.size()) - 1;
     s.optimized_distance = run.distances.back();
-    Scene candidate = test;
-    candidate.poses = run.trajectory.back();
-    // Remove the common drift the metric cannot see, then set the objects
-    // onto their support: the distance that ranks the results is that of
-    // the scene the robot would build.
-    const bool pinned = !options.objects[0].translate;
-    if (!pinned) imitation::anchor(&candidate, test, 0, table_z);
-    if (options.settle) imitation::settle(&candidate, table_z, cell, pinned ? 0 : -1);
-    s.settled_distance = cost.evaluate(candidate.poses, nullptr);
+    s.settled_distance = s.optimized_distance;
+    if (options.max_iterations > 0) {
+      Scene candidate = test;
+      candidate.poses = run.trajectory.back();
+      // The solver's common drift removed, the objects set onto their support.
+      if (pinned < 0) imitation::anchor(&candidate, test, 0, table_z);
+      if (options.settle) imitation::settle(&candidate, table_z, cell, pinned);
+      s.settled_distance = cost.evaluate(candidate.poses, nullptr);
+      PoolEntry e{s.name + " (refined)", candidate.poses, s.settled_distance,
+                  s.settled_distance + penalty(candidate.poses), static_cast<int>(k), run.distances, run.trajectory};
+      e.distances.push_back(s.settled_distance);
+      e.trajectory.push_back(candidate.poses);
+      pool.push_back(std::move(e));
+    } else {
+      pool[k].start = static_cast<int>(k);
+    }
     summary.starts.push_back(s);
-    const double score = s.settled_distance + penalty(candidate.poses);
-    if (feasibility) {
-      Result r{score, s.settled_distance, s.name + " (optimised)", static_cast<int>(k), run.distances, run.trajectory};
-      r.distances.push_back(s.settled_distance);
-      r.trajectory.push_back(candidate.poses);
-      pool.push_back(std::move(r));
-    }
-    if (score < best) {
-      best = score;
-      best_distance = s.settled_distance;
-      best_name = s.name + " (optimised)";
-      result = candidate;
-      summary.best_start = static_cast<int>(k);
-      summary.distances = run.distances;
-      summary.trajectory = run.trajectory;
-      summary.distances.push_back(s.settled_distance);
-      summary.trajectory.push_back(candidate.poses);
-    }
   }
-  // Final settling (feasibility): of the best results, keep the first that
-  // is feasible and shows the reference's relation (as the oracle names
-  // it), as it is or else dropped onto the table.
+  std::stable_sort(pool.begin(), pool.end(), [](const PoolEntry& a, const PoolEntry& b) { return a.score < b.score; });
+
+  // ---- 4, 5: settling and selection
+  FeasibilityOptions check = options.feasibility.check;
+  check.fixed_table = true;
+  check.table_z = table_z;
+  PoolEntry chosen = pool.front();
+  std::array<Pose, 2> result_poses = chosen.poses;
+  RelationReport wanted;
+  const bool judge_reference = options.report_relations || summary.oracle_assisted;
+  if (judge_reference) wanted = judge_relation(reference);
   if (feasibility && !user_stop) {
-    FeasibilityOptions check = options.feasibility.check;
-    check.fixed_table = true;
-    check.table_z = table_z;
-    std::stable_sort(pool.begin(), pool.end(), [](const Result& a, const Result& b) { return a.score < b.score; });
-    const Relation wanted = judge_relation(reference).relation;
-    auto dropped_scene = [&](const std::array<Pose, 2>& poses, std::string* why) {
-      Scene d = test;
-      d.poses = poses;
-      std::array<Pose, 2> settled;
-      std::array<physics::Mobility, 2> mobility;
-      for (std::size_t i = 0; i < 2; ++i) {
-        mobility[i].translate = options.objects[i].translate;
-        mobility[i].rotation = options.objects[i].rotation == ObjectFreedom::Rotation::kFree
-                                   ? physics::Mobility::Rotation::kFree
-                               : options.objects[i].rotation == ObjectFreedom::Rotation::kYawOnly
-                                   ? physics::Mobility::Rotation::kYawOnly
-                                   : physics::Mobility::Rotation::kFixed;
-      }
-      if (options.feasibility.drop && physics::drop(d, table_z, check, &settled, why, mobility)) d.poses = settled;
-      return d;
-    };
-    const std::size_t tries = std::min<std::size_t>(pool.size(), static_cast<std::size_t>(options.feasibility.candidates));
-    int chosen = -1;
-    bool chosen_dropped = false;
-    Scene chosen_scene = test;
-    std::ostringstream log;
-    // The first feasible candidate that shows another relation, for the
-    // fallback when none shows the wanted one (Feasibility::fallback_to_feasible).
-    struct Feasible {
-      int k = -1;
-      bool dropped = false;
-      Scene scene;
-      FeasibilityReport report;
-      Relation relation = Relation::kNone;
-    } other;
-    for (std::size_t k = 0; k < tries && chosen < 0; ++k) {
-      // The result as it is first, dropped only when that is not feasible:
-      // the drop's coarse collision shapes can tilt an object that already
-      // rests (a box near a tray's wall).
-      Scene as_is = test;
-      as_is.poses = pool[k].trajectory.back();
-      FeasibilityReport fr = assess_feasibility(as_is, check);
-      Relation got = judge_relation(as_is).relation;
-      if (fr.feasible && (got == wanted || !options.feasibility.relation_check)) {
-        chosen = static_cast<int>(k);
-        chosen_scene = as_is;
-        summary.feasibility = fr;
-        break;
-      }
-      if (fr.feasible && other.k < 0) other = {static_cast<int>(k), false, as_is, fr, got};
-      std::string why;
-      const Scene d = dropped_scene(as_is.poses, &why);
-      const FeasibilityReport fd = assess_feasibility(d, check);
-      const Relation got_dropped = judge_relation(d).relation;
-      if (fd.feasible && (got_dropped == wanted || !options.feasibility.relation_check)) {
-        chosen = static_cast<int>(k);
-        chosen_dropped = true;
-        chosen_scene = d;
-        summary.feasibility = fd;
-        log << "'" << pool[k].name << "' dropped; ";
-      } else {
-        if (fd.feasible && other.k < 0) other = {static_cast<int>(k), true, d, fd, got_dropped};
-        log << "'" << pool[k].name << "' " << (fr.feasible ? "feasible" : "infeasible") << " as "
-            << relation_name(got) << ", dropped " << (fd.feasible ? "feasible" : "infeasible") << " as "
-            << relation_name(got_dropped) << "; ";
-      }
+    std::vector<imitation::ResultToSettle> to_settle;
+    const std::size_t n = std::min<std::size_t>(pool.size(), static_cast<std::size_t>(options.feasibility.candidates));
+    for (std::size_t k = 0; k < n; ++k) to_settle.push_back({pool[k].name, pool[k].poses, pool[k].distance});
+    std::vector<FeasibilityReport> reports;
+    summary.settled = imitation::settle_results(test, table_z, to_settle, options, check, &cost, &reports);
+    const imitation::Selection sel = imitation::select_result(summary.settled, options, [&](int k) {
+      Scene s = test;
+      s.poses = summary.settled[static_cast<std::size_t>(k)].poses;
+      return relation_matches(wanted.relation, wanted.base, judge_relation(s));
+    });
+    summary.selection = sel.log;
+    chosen = pool[static_cast<std::size_t>(sel.index)];
+    result_poses = sel.settled ? summary.settled[static_cast<std::size_t>(sel.index)].poses : chosen.poses;
+    if (sel.settled && summary.settled[static_cast<std::size_t>(sel.index)].dropped) {
+      chosen.distances.push_back(summary.settled[static_cast<std::size_t>(sel.index)].distance);
+      chosen.trajectory.push_back(result_poses);
     }
-    if (chosen >= 0) {
-      log << "kept '" << pool[static_cast<std::size_t>(chosen)].name << "', feasible";
-      if (options.feasibility.relation_check) log << " as " << relation_name(wanted);
-    } else if (other.k >= 0 && options.feasibility.fallback_to_feasible) {
-      // None is feasible and shows the relation: a placement the robot can
-      // build comes before the relation.
-      chosen = other.k;
-      chosen_dropped = other.dropped;
-      chosen_scene = other.scene;
-      summary.feasibility = other.report;
-      log << "none of " << tries << " feasible as " << relation_name(wanted) << "; kept '"
-          << pool[static_cast<std::size_t>(chosen)].name << "'" << (other.dropped ? " dropped" : "")
-          << ", feasible as " << relation_name(other.relation) << " (the relation given up)";
-    } else if (!pool.empty()) {
-      // None qualified: the best by score, as it is (the metric's choice).
-      chosen = 0;
-      chosen_scene = test;
-      chosen_scene.poses = pool[0].trajectory.back();
-      summary.feasibility = assess_feasibility(chosen_scene, check);
-      log << "none of " << tries << " feasible"
-          << (options.feasibility.relation_check ? std::string(" as ") + relation_name(wanted) : std::string())
-          << "; kept '" << pool[0].name
-          << "' as it is";
-    }
-    if (chosen >= 0) {
-      const Result& r = pool[static_cast<std::size_t>(chosen)];
-      result = chosen_scene;
-      best_name = r.name;
-      summary.best_start = r.start;
-      best_distance = cost.evaluate(result.poses, nullptr);
-      // An optimised start's record ends with its settled result, and then
-      // the dropped one if it was dropped; an unoptimised arrangement's
-      // record is the result alone.
-      summary.distances = r.start >= 0 ? r.distances : std::vector<double>{};
-      summary.trajectory = r.start >= 0 ? r.trajectory : std::vector<std::array<Pose, 2>>{};
-      if (r.start < 0 || chosen_dropped) {
-        summary.distances.push_back(best_distance);
-        summary.trajectory.push_back(result.poses);
-      }
-      summary.feasibility_checked = true;
-    }
-    summary.settling = log.str();
-  } else if (feasibility) {
-    FeasibilityOptions check = options.feasibility.check;
-    check.fixed_table = true;
-    check.table_z = table_z;
+  } else {
+    summary.selection = "the best ranked result" + std::string(feasibility ? " (stopped before the settling)" : "");
+  }
+
+  // ---- the gauge: one object stays, the other lies in the reference's direction
+  Scene result = test;
+  result.poses = result_poses;
+  if (pinned < 0) {
+    const int anchor = imitation::least_moved(result, test);
+    imitation::anchor(&result, test, anchor, table_z);
+    const bool may_turn = options.objects[0].rotation != ObjectFreedom::Rotation::kFixed &&
+                          options.objects[1].rotation != ObjectFreedom::Rotation::kFixed;
+    if (may_turn) imitation::align_direction(&result, reference, anchor);
+  }
+  if (feasibility) {
     summary.feasibility = assess_feasibility(result, check);
     summary.feasibility_checked = true;
+    summary.feasibility_cost = penalty(result.poses);
   }
-  if (feasibility) summary.feasibility_cost = penalty(result.poses);
+  summary.final_distance = cost.evaluate(result.poses, nullptr);
+  chosen.distances.push_back(summary.final_distance);
+  chosen.trajectory.push_back(result.poses);
+  summary.chosen = chosen.name;
+  summary.best_start = chosen.start;
+  summary.distances = chosen.distances;
+  summary.trajectory = chosen.trajectory;
   summary.final_poses = result.poses;
   for (int i = 0; i < 2; ++i) summary.motions[i] = motion_between(test.poses[i], result.poses[i]);
   summary.result = result;
-  summary.final_distance = best_distance;
+
+  if (options.report_relations) {
+    summary.relations_reported = true;
+    summary.reference_relation = wanted;
+    summary.result_relation = judge_relation(result);
+    summary.roles_kept = relation_matches(wanted.relation, wanted.base, summary.result_relation);
+    summary.notes = role_notes(wanted, summary.result_relation, test);
+  }
   summary.cost_evaluations = cost.cost_evaluations();
   summary.gradient_evaluations = cost.gradient_evaluations();
   summary.termination = user_stop     ? ImitationSummary::Termination::kUserStop
@@ -759,8 +366,9 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
                                       : ImitationSummary::Termination::kConverged;
   std::ostringstream msg;
   msg << termination_name(summary.termination) << (options.max_iterations == 0 ? " (no refinement)" : "")
-      << "; kept '" << best_name << "' (" << candidates.size()
-      << " start arrangements ranked, " << summary.starts.size() << " optimised)";
+      << "; kept '" << summary.chosen << "' (" << summary.candidates << " candidates ranked, "
+      << summary.unique_candidates << " distinct, " << summary.starts.size() << " refined, " << summary.settled.size()
+      << " settled" << (summary.oracle_assisted ? ", oracle-assisted" : "") << ")";
   summary.message = msg.str();
   summary.seconds = std::chrono::duration<double>(Clock::now() - began).count();
   return summary;
@@ -771,8 +379,7 @@ std::string ImitationSummary::BriefReport() const {
   s.setf(std::ios::fixed);
   s.precision(3);
   s << "distance " << initial_distance << " -> " << final_distance << " in " << seconds << " s, "
-    << cost_evaluations << " evaluations (" << gradient_evaluations << " with gradient), "
-    << message;
+    << cost_evaluations << " evaluations (" << gradient_evaluations << " with gradient), " << message;
   return s.str();
 }
 
@@ -784,18 +391,28 @@ std::string ImitationSummary::FullReport() const {
   for (std::size_t k = 0; k < starts.size(); ++k) {
     const ImitationStartSummary& st = starts[k];
     s << (static_cast<int>(k) == best_start ? "* " : "  ") << "start " << k << " '" << st.name
-      << "': " << st.initial_distance << " -> " << st.optimized_distance << " (settled "
-      << st.settled_distance << ") in " << st.iterations << " iterations\n";
+      << "': " << st.initial_distance << " -> " << st.optimized_distance << " (settled " << st.settled_distance
+      << ") in " << st.iterations << " iterations\n";
   }
+  for (const SettledCandidate& c : settled) {
+    s << (c.name == chosen ? "* " : "  ") << "settled '" << c.name << "': " << c.distance_before << " -> "
+      << c.distance << (c.dropped ? ", dropped" : "") << (c.feasible ? ", feasible" : ", infeasible") << "\n";
+  }
+  if (!selection.empty()) s << "selection: " << selection << "\n";
   for (int i = 0; i < 2; ++i) {
     const Pose& m = motions[i];
     s << "object " << i << " motion: translate " << m.translation.transpose() << ", rotate (w x y z) "
       << m.rotation.transpose() << "\n";
   }
   if (feasibility_checked) {
-    s << "feasibility terms at the result " << feasibility_cost << "; settling: " << settling << "\n";
+    s << "feasibility terms at the result " << feasibility_cost << "\n";
     s << "feasibility of the result: " << feasibility.BriefReport() << "\n";
   }
+  if (relations_reported) {
+    s << "oracle (reporting only): reference " << reference_relation.BriefReport() << "; result "
+      << result_relation.BriefReport() << "; " << (roles_kept ? "same relation and base" : "not the same") << "\n";
+  }
+  for (const std::string& n : notes) s << "note: " << n << "\n";
   return s.str();
 }
 

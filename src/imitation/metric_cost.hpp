@@ -31,12 +31,16 @@ class MetricCost {
   // The distance with the test objects at `poses`; fills `gradient` when it
   // is not null (then the backward pass runs too).
   double evaluate(const std::array<Pose, 2>& poses, PoseGradient* gradient);
-  // Distances of many pose pairs in one batched forward pass.
+  // Distances of many pose pairs in batched forward passes; pose pairs
+  // whose projections are identical are embedded once.
   std::vector<double> evaluate_batch(const std::vector<std::array<Pose, 2>>& poses);
 
   const Scene& scene() const { return scene_; }
   int cost_evaluations() const { return costs_; }
   int gradient_evaluations() const { return gradients_; }
+  // evaluate_batch: pose pairs asked for, and of those with distinct projections.
+  int batch_requests() const { return requested_; }
+  int batch_unique() const { return unique_; }
 
  private:
   const Network& network_;
@@ -48,6 +52,8 @@ class MetricCost {
   ForwardTape tape_;
   int costs_ = 0;
   int gradients_ = 0;
+  int requested_ = 0;
+  int unique_ = 0;
 };
 
 }  // namespace spatialrel::imitation

@@ -153,6 +153,16 @@ SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& 
     features.row(r) = (features.row(r).array() - mean) / (sd > 1e-12 ? sd : 1.0);
   }
   e.baseline = neighbour_stats(features, e.labels, labels);
+  std::vector<int> roles;
+  for (int i : test) {
+    const DatasetScene& d = dataset.scenes[static_cast<std::size_t>(i)];
+    e.has_roles = e.has_roles || d.base >= 0;
+    roles.push_back(3 * d.label + d.base + 1);
+  }
+  if (e.has_roles) {
+    e.learned_roles = neighbour_stats(e.embeddings.cast<double>(), roles, 3 * labels);
+    e.baseline_roles = neighbour_stats(features, roles, 3 * labels);
+  }
   double same = 0, diff = 0;
   long n_same = 0, n_diff = 0;
   for (Eigen::Index i = 0; i < n; ++i)

@@ -49,6 +49,11 @@ double scene_span(const Scene& s) {
   return static_cast<double>((hi - lo).maxCoeff());
 }
 
+void swap_objects(Scene* s) {
+  std::swap(s->objects[0], s->objects[1]);
+  std::swap(s->poses[0], s->poses[1]);
+}
+
 // Returns whether the scene was replaced by a random transform of itself.
 bool augment(Scene* s, const AugmentationOptions& o, bool negative, Random& rng) {
   const bool randomised = negative && rng.uniform() < o.random_negative_probability;
@@ -73,12 +78,13 @@ bool augment(Scene* s, const AugmentationOptions& o, bool negative, Random& rng)
       p.rotation = compose(z.rotation, p.rotation);
     }
   }
-  if (rng.uniform() < o.swap_probability) {
-    std::swap(s->objects[0], s->objects[1]);
-    std::swap(s->poses[0], s->poses[1]);
-  }
+  if (rng.uniform() < o.swap_probability) swap_objects(s);
   return randomised;
 }
+
+// The class of a scene for the triplet loss when roles are kept: the label
+// and which object is the base (none, 0 or 1), one integer.
+int role_class(int label, int base) { return 3 * label + base + 1; }
 
 struct LabelIndex {
   std::map<int, std::vector<int>> by_label;
@@ -205,6 +211,8 @@ bool TrainingOptions::IsValid(std::string* why) const {
   if (!optimizer.IsValid(&sub)) return fail("optimizer: " + sub);
   if (!step.IsValid(&sub)) return fail("step: " + sub);
   if (!augmentation.IsValid(&sub)) return fail("augmentation: " + sub);
+  if (!(role_negative_probability >= 0 && role_negative_probability <= 1))
+    return fail("role_negative_probability must be in [0, 1]");
   return true;
 }
 
@@ -245,6 +253,44 @@ ModelFile make_training_model(const TrainingOptions& options,
   return model;
 }
 
+namespace {
+
+// One triplet with roles (TrainingOptions::keep_roles): `chosen` holds the
+// dataset's anchor, positive and negative scene. The anchor's base is drawn
+// (0 or 1) and anchor and positive are shown with it; the negative is, with
+// role_negative_probability, the anchor's scene with the other base, else
+// `chosen[2]` at random orientation. Scenes without a base are swapped at
+// random. Appends three scenes and their role classes.
+void sample_with_roles(const Dataset& dataset, const TrainingOptions& options, const int chosen[3], Random& rng,
+                       std::vector<Scene>* out, std::vector<int>* labels) {
+  AugmentationOptions no_swap = options.augmentation;
+  no_swap.swap_probability = 0.0;
+  const DatasetScene& anchor = dataset.scenes[static_cast<std::size_t>(chosen[0])];
+  const int anchor_base = rng.uniform() < 0.5 ? 0 : 1;
+  const bool mirrored_negative = anchor.base >= 0 && rng.uniform() < options.role_negative_probability;
+  for (int k = 0; k < 3; ++k) {
+    const int index = k == 2 && mirrored_negative ? chosen[0] : chosen[k];
+    const DatasetScene& d = dataset.scenes[static_cast<std::size_t>(index)];
+    Scene s = dataset.make_scene(static_cast<std::size_t>(index));
+    int base = d.base;
+    if (base >= 0) {
+      const int wanted = k == 2 ? (mirrored_negative ? 1 - anchor_base : (rng.uniform() < 0.5 ? 0 : 1)) : anchor_base;
+      if (base != wanted) {
+        swap_objects(&s);
+        base = wanted;
+      }
+    } else if (rng.uniform() < options.augmentation.swap_probability) {
+      swap_objects(&s);
+    }
+    const bool randomised = augment(&s, no_swap, k == 2, rng);
+    const int column = static_cast<int>(out->size());
+    if (labels) labels->push_back(randomised ? -1 - column : role_class(d.label, base));
+    out->push_back(std::move(s));
+  }
+}
+
+}  // namespace
+
 std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int>& scenes,
                                    const TrainingOptions& options, std::uint64_t iteration,
                                    std::vector<int>* labels) {
@@ -267,6 +313,10 @@ std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int
     const int n = pick(rng, other.size());
     const int chosen[3] = {same[static_cast<std::size_t>(a)], same[static_cast<std::size_t>(p)],
                            other[static_cast<std::size_t>(n)]};
+    if (options.keep_roles) {
+      sample_with_roles(dataset, options, chosen, rng, &out, labels);
+      continue;
+    }
     for (int k = 0; k < 3; ++k) {
       Scene s = dataset.make_scene(static_cast<std::size_t>(chosen[k]));
       const bool randomised = augment(&s, options.augmentation, k == 2, rng);

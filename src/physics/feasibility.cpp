@@ -37,7 +37,7 @@ double object_mass(Eigen::Index points, double spacing) {
 namespace physics {
 
 bool drop(const Scene& scene, double table_z, const FeasibilityOptions& options, std::array<Pose, 2>* poses,
-          std::string* why, const std::array<Mobility, 2>& mobility) {
+          std::string* why, const std::array<ObjectFreedom, 2>& freedom) {
   *poses = scene.poses;
   std::array<CompoundShape, 2> shapes;
   std::array<double, 2> mass{};
@@ -51,16 +51,16 @@ bool drop(const Scene& scene, double table_z, const FeasibilityOptions& options,
     }
     mass[i] = object_mass(scene.objects[i].points.cols(), model.spacing());
   }
-  *poses = simulate(shapes, scene.poses, mass, table_z, options, mobility).final_poses;
+  *poses = simulate(shapes, scene.poses, mass, table_z, options, freedom).final_poses;
   // Bullet works in single precision: a static body keeps its pose exactly,
   // and restricted rotations are made exact again (a fixed one kept, a yaw
   // recomposed in double precision from the simulated turn about z).
   for (std::size_t i = 0; i < 2; ++i) {
     const Pose& before = scene.poses[i];
     Pose& after = (*poses)[i];
-    if (!mobility[i].translate) after = before;
-    if (mobility[i].rotation == Mobility::Rotation::kFixed) after.rotation = before.rotation;
-    if (mobility[i].rotation == Mobility::Rotation::kYawOnly) {
+    if (!freedom[i].translate) after = before;
+    if (freedom[i].rotation == ObjectFreedom::Rotation::kFixed) after.rotation = before.rotation;
+    if (freedom[i].rotation == ObjectFreedom::Rotation::kYawOnly) {
       const Eigen::Matrix3d turn = after.rotation_matrix() * before.rotation_matrix().transpose();
       const double yaw = std::atan2(turn(1, 0), turn(0, 0));
       const Eigen::Vector4d q = before.rotation.normalized();

@@ -166,7 +166,7 @@ std::string make_compound(const Eigen::Matrix3Xf& points, double spacing, const 
 
 SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std::array<Pose, 2>& poses,
                           const std::array<double, 2>& mass, double table_z, const FeasibilityOptions& options,
-                          const std::array<Mobility, 2>& mobility) {
+                          const std::array<ObjectFreedom, 2>& freedom) {
   World w;
   w.world.setGravity(btVector3(0, 0, static_cast<btScalar>(-kGravity * kScale)));
   // The box compounds approximate the surfaces to a few millimetres, so two
@@ -226,13 +226,13 @@ SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std:
     start[static_cast<std::size_t>(i)] = to_bt(poses[static_cast<std::size_t>(i)]) * principal;
     w.shapes.push_back(std::move(compound));
     w.shapes.push_back(std::move(shifted));
-    const Mobility& m = mobility[static_cast<std::size_t>(i)];
+    const ObjectFreedom& m = freedom[static_cast<std::size_t>(i)];
     // A pinned object is part of the static world (mass 0).
     btRigidBody* b = w.add_body(w.shapes.back().get(), m.translate ? mass[static_cast<std::size_t>(i)] : 0.0,
                                 m.translate ? inertia : btVector3(0, 0, 0), start[static_cast<std::size_t>(i)],
                                 options.friction, options.rolling_resistance);
-    if (m.rotation == Mobility::Rotation::kFixed) b->setAngularFactor(btVector3(0, 0, 0));
-    if (m.rotation == Mobility::Rotation::kYawOnly) b->setAngularFactor(btVector3(0, 0, 1));
+    if (m.rotation == ObjectFreedom::Rotation::kFixed) b->setAngularFactor(btVector3(0, 0, 0));
+    if (m.rotation == ObjectFreedom::Rotation::kYawOnly) b->setAngularFactor(btVector3(0, 0, 1));
     // The boxes of a flat face are 2 mm thick; a falling object moves up to
     // 1 cm per step after a 10 cm fall, so continuous collision detection
     // (a swept sphere) keeps it from passing through.

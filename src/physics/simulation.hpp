@@ -29,14 +29,6 @@ struct CompoundShape {
 std::string make_compound(const Eigen::Matrix3Xf& points, double spacing, const FeasibilityOptions& options,
                           CompoundShape* shape);
 
-// What the simulation may change of an object (the imitator's freedoms,
-// ObjectFreedom in imitation.hpp): a pinned object is static, a
-// rotation-restricted one turns about the vertical only, or not at all.
-struct Mobility {
-  bool translate = true;
-  enum class Rotation { kFree, kYawOnly, kFixed } rotation = Rotation::kFree;
-};
-
 struct SimulationResult {
   std::array<double, 2> displacement{{0.0, 0.0}};  // m, of each centre of mass
   std::array<double, 2> rotation_deg{{0.0, 0.0}};
@@ -46,11 +38,13 @@ struct SimulationResult {
 };
 
 // Drops both objects, at `poses`, onto a static table at z = table_z and
-// lets them move under gravity for options.simulation_seconds. `mass` in
+// lets them move under gravity for options.simulation_seconds, each only as
+// `freedom` allows (a pinned object is static, a rotation-restricted one
+// turns about the vertical only, or not at all). `mass` in
 // any unit (only the ratio matters).
 SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std::array<Pose, 2>& poses,
                           const std::array<double, 2>& mass, double table_z, const FeasibilityOptions& options,
-                          const std::array<Mobility, 2>& mobility = {});
+                          const std::array<ObjectFreedom, 2>& freedom = {});
 
 // The imitator's final settling step (imitation.hpp): drops the scene's
 // objects from their poses onto the table z = table_z, simulating
@@ -58,6 +52,6 @@ SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std:
 // poses they come to rest in. false (and `why`) when an object has no
 // collision shape; `poses` is then the scene's.
 bool drop(const Scene& scene, double table_z, const FeasibilityOptions& options, std::array<Pose, 2>* poses,
-          std::string* why, const std::array<Mobility, 2>& mobility = {});
+          std::string* why, const std::array<ObjectFreedom, 2>& freedom = {});
 
 }  // namespace spatialrel::physics

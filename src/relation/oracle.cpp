@@ -63,6 +63,25 @@ const char* relation_name(Relation relation) {
   return i >= 0 && i < kNumRelations ? kNames[i] : "none";
 }
 
+bool relation_has_base(Relation relation) {
+  switch (relation) {
+    case Relation::kOnTop:
+    case Relation::kOnTopCorner:
+    case Relation::kInside:
+    case Relation::kInsideInclined:
+    case Relation::kInclined: return true;
+    case Relation::kNextTo:
+    case Relation::kTouching:
+    case Relation::kNone: return false;
+  }
+  return false;
+}
+
+bool relation_matches(Relation wanted, int wanted_base, const RelationReport& result) {
+  if (result.relation != wanted) return false;
+  return !relation_has_base(wanted) || result.base == wanted_base;
+}
+
 Relation relation_from_name(const std::string& name) {
   for (int i = 0; i < kNumRelations; ++i) {
     if (name == kNames[i]) return static_cast<Relation>(i);

@@ -256,7 +256,7 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
   }
 
   // ---- labels, scenes, names
-  std::vector<std::string> names(n), label_lines = {"scene\tlabel"},
+  std::vector<std::string> names(n), label_lines = {"scene\tlabel\tbase"},
                                      scene_lines = {"scene;translation;rotation_object2;rotation_object1"};
   std::vector<std::array<int, 2>> scene_objects(n);
   for (int i = 0; i < n; ++i) {
@@ -268,7 +268,10 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     const Eigen::Isometry3d& pose2 = g.base_is_object1 ? p.other_pose : p.base_pose;
     scene_objects[i] = {o1, o2};
     names[i] = catalog[o1].name + "_" + catalog[o2].name + "_" + std::to_string(i);
-    label_lines.push_back(names[i] + "\t" + std::to_string(g.label));
+    // The base column: which object of the file (0: object 1) holds,
+    // contains or is leaned on by the other; -1 for a symmetric relation.
+    const int base = relation_has_base(static_cast<Relation>(g.label)) ? (g.base_is_object1 ? 0 : 1) : -1;
+    label_lines.push_back(names[i] + "\t" + std::to_string(g.label) + "\t" + std::to_string(base));
     const Eigen::Vector3d t = pose2.translation() - pose1.translation();
     const Eigen::Vector4d q2 = wxyz(pose2.linear()), q1 = wxyz(pose1.linear());
     scene_lines.push_back(names[i] + ";" + format_numbers(t.data(), 3, 6) + ";" +

@@ -148,9 +148,12 @@ TEST_F(ImitateTool, ShortRunWritesConsistentOutputs) {
     EXPECT_DOUBLE_EQ(d, distances.at(rows).get<double>());
   }
   EXPECT_EQ(rows, distances.size());
-  // The last entry is the result; the first is the kept start's
-  // arrangement, or the result itself when an arrangement won unoptimised.
+  // The last entry is the result; the first is the kept result's candidate
+  // (the refined start's first entry when it came from one).
   EXPECT_DOUBLE_EQ(distances.back().get<double>(), poses.at("final_distance").get<double>());
+  EXPECT_FALSE(poses.at("chosen").get<std::string>().empty());
+  EXPECT_FALSE(poses.at("oracle_assisted").get<bool>());
+  EXPECT_GT(poses.at("candidates").get<int>(), 40);
   const int best_start = poses.at("best_start").get<int>();
   if (best_start >= 0) {
     const Json& kept = poses.at("starts").at(static_cast<std::size_t>(best_start));
@@ -158,7 +161,7 @@ TEST_F(ImitateTool, ShortRunWritesConsistentOutputs) {
                 1e-3 * (1 + kept.at("initial_distance").get<double>()));
   } else {
     EXPECT_EQ(best_start, -1);
-    EXPECT_EQ(distances.size(), 1u);
+    EXPECT_GE(distances.size(), 2u);  // the candidate, then the result
   }
 
   // timeline.png is a PNG showing both objects (red and green pixels).
@@ -285,6 +288,30 @@ TEST_F(ImitateTool, BadInputFailsWithOneLineNamingTheFileAndNoOutput) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
+// Scenes in millimetres read as metres are 1000 times too large: refused,
+// naming the file and the unit to give; with --units mm they are imitated
+// and the result is written in metres.
+TEST_F(ImitateTool, MillimetreScenesAreRefusedUnlessTheUnitIsGiven) {
+  for (const char* name : {"on_top", "apart"}) {
+    Scene s = load_scene(path(std::string(name) + ".pcd"));
+    for (Pose& p : s.poses) p.translation *= 1000;
+    for (ObjectCloud& o : s.objects) o.points *= 1000;
+    save_scene(path(std::string(name) + "_mm.pcd"), s);
+  }
+  const std::string out = path("out");
+  const auto refused = run({path("on_top_mm.pcd"), path("apart_mm.pcd"), "--model", model(), "-o", out});
+  EXPECT_EQ(refused.exit_code, 1) << refused.err;
+  EXPECT_THAT(refused.err, HasSubstr(path("on_top_mm.pcd")));
+  EXPECT_THAT(refused.err, HasSubstr("--units mm"));
+  EXPECT_FALSE(fs::exists(out));
+  const auto r = run({path("on_top_mm.pcd"), path("apart_mm.pcd"), "--model", model(), "-o", out, "--units", "mm",
+                      "--threads", "2"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Scene result = load_scene((fs::path(out) / "result.pcd").string());
+  EXPECT_LT(result.extent(), 1.0);  // metres
+  EXPECT_GT(result.extent(), 0.1);
+}
+
 TEST_F(ImitateTool, UsageErrorsExitWithTwoAndHelpWithZero) {
   const std::string out = path("out");
   const std::string ref = path("on_top.pcd"), test = path("apart.pcd");
@@ -306,6 +333,7 @@ TEST_F(ImitateTool, UsageErrorsExitWithTwoAndHelpWithZero) {
       {ref, test, "--threads", "-1"},
       {ref, test, "--seed", "-1"},
       {ref, test, "--model"},
+      {ref, test, "--units", "inch"},
   };
   for (std::vector<std::string> args : usages) {
     args.insert(args.end(), {"-o", out});
@@ -322,7 +350,7 @@ TEST_F(ImitateTool, UsageErrorsExitWithTwoAndHelpWithZero) {
   EXPECT_THAT(help.out, HasSubstr("usage: spatialrel_imitate REF.pcd TEST.pcd"));
   for (const char* flag :
        {"--model", "--output", "--solver", "--ceres-method", "--iterations", "--starts",
-        "--no-arrangements", "--time-limit", "--pin-object0", "--yaw-only", "--no-settle", "--gain",
+        "--no-candidates", "--units", "--relation-check", "--time-limit", "--pin-object0", "--yaw-only", "--no-settle", "--gain",
         "--kernel", "--constant-normalization", "--threads", "--seed", "--json"}) {
     EXPECT_THAT(help.out, HasSubstr(flag));
   }

@@ -123,6 +123,8 @@ TEST(Dataset, MalformedLinesAreFormatErrorsWithTheLine) {
       {"scenes.txt", "h\nboxcan;0,0,0;1,0,0,0;\n", "not OBJ1_OBJ2_ID"},
       {"labels.tsv", "h\nbox_can_1\tzero\n", "labels.tsv:2"},
       {"labels.tsv", "h\nbox_can_1\t0\nbox_can_2 3\n", "labels.tsv:3"},
+      {"labels.tsv", "h\nbox_can_1\t0\t2\n", "base '2' is not 0, 1 or -1"},
+      {"labels.tsv", "h\nbox_can_1\t0\t1\t1\n", "labels.tsv:2"},
   };
   for (const auto& c : cases) {
     const TempDir d("ds_malformed");
@@ -130,6 +132,18 @@ TEST(Dataset, MalformedLinesAreFormatErrorsWithTheLine) {
     write_text(d / c.file, c.text);
     EXPECT_THAT(error_of<FormatError>(d.path()), HasSubstr(c.expect)) << c.text;
   }
+}
+
+TEST(Dataset, ReadsTheBaseColumnAndDefaultsItWhereAbsent) {
+  const TempDir d("ds_base");
+  write_dataset(d);
+  const Dataset without = load_dataset(d.path());
+  for (const DatasetScene& s : without.scenes) EXPECT_EQ(s.base, -1) << s.name;
+  write_text(d / "labels.tsv", "scene\tlabel\tbase\nbox_can_1\t0\t1\nbox_can_2\t3\t-1\r\ncan_box_3\t1\t0\n");
+  const Dataset with = load_dataset(d.path());
+  EXPECT_EQ(with.scenes[0].base, 1);
+  EXPECT_EQ(with.scenes[1].base, -1);
+  EXPECT_EQ(with.scenes[2].base, 0);
 }
 
 TEST(Dataset, SceneWithoutLabelIsADataError) {

@@ -162,6 +162,40 @@ INSTANTIATE_TEST_SUITE_P(AllEncodings, SceneEncodingTest,
                          ::testing::Values(PcdEncoding::kAscii, PcdEncoding::kBinary,
                                            PcdEncoding::kBinaryCompressed));
 
+// Scenes are in metres: a file in millimetres read as metres is refused
+// with the scene's size and the unit to give; read with its unit it is
+// converted.
+TEST_F(IoTest, SceneUnitsAreCheckedAndConverted) {
+  const Scene s = two_cubes();
+  ASSERT_GE(s.extent(), kMinSceneExtent);
+  ASSERT_LE(s.extent(), kMaxSceneExtent);
+  Scene mm = s, tiny = s;
+  for (int k = 0; k < 2; ++k) {
+    mm.poses[k].translation *= 1000;
+    mm.objects[k].points *= 1000;
+    tiny.poses[k].translation *= 0.01;
+    tiny.objects[k].points *= 0.01;
+  }
+  save_scene(path("mm.pcd"), mm);
+  save_scene(path("tiny.pcd"), tiny);
+  try {
+    load_scene(path("mm.pcd"));
+    ADD_FAILURE() << "no error for a scene in millimetres";
+  } catch (const DataError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(path("mm.pcd")));
+    EXPECT_THAT(e.what(), HasSubstr("m across"));
+    EXPECT_THAT(e.what(), HasSubstr("--units mm"));
+  }
+  EXPECT_THROW(load_scene(path("tiny.pcd")), DataError);
+  const Scene back = load_scene(path("mm.pcd"), LengthUnit::kMillimetre);
+  EXPECT_NEAR(back.extent(), s.extent(), 1e-6);
+  for (int k = 0; k < 2; ++k) EXPECT_TRUE(back.world_points(k).isApprox(s.world_points(k), 1e-5f));
+  EXPECT_THROW(load_scene(path("tiny.pcd"), LengthUnit::kCentimetre), DataError);  // smaller still
+  EXPECT_EQ(length_unit_from_name("mm"), LengthUnit::kMillimetre);
+  EXPECT_DOUBLE_EQ(metres_per(length_unit_from_name("cm")), 0.01);
+  EXPECT_THROW(length_unit_from_name("inch"), OptionsError);
+}
+
 TEST_F(IoTest, SaveSceneWritesBinaryByDefault) {
   const std::string p = path("scene.pcd");
   save_scene(p, two_cubes());

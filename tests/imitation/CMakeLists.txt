@@ -1,2 +1,5 @@
 spatialrel_add_test(imitation_test imitation_test.cpp)
 spatialrel_add_test(imitation_feasibility_test feasibility_cost_test.cpp)
+spatialrel_add_test(imitation_contact_test contact_test.cpp)
+spatialrel_add_test(imitation_candidates_test candidates_test.cpp)
+spatialrel_add_test(imitation_stages_test stages_test.cpp)

@@ -3,6 +3,8 @@
 // differences; and an imitation with the terms and the final settling.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 
 #include "imitation/feasibility_cost.hpp"
@@ -124,43 +126,62 @@ TEST(FeasibilityTerms, GradientsAgreeWithCentralDifferences) {
   }
 }
 
-// The README's demo with the terms and the final settling: the can ends up
-// in the bowl, and the result is feasible.
-TEST(FeasibleImitation, PutsTheCanIntoTheBowlFeasibly) {
+// The demo's scenes with the feasibility terms and the settling: the can
+// ends up in the bowl, the result is feasible, and the metric chose it -
+// no feasible settled result is closer to the reference, and the oracle was
+// not asked.
+TEST(FeasibleImitation, PutsTheCanIntoTheBowlFeasiblyByTheMetric) {
   const Scene reference = bundled_pair("bowl", "can", {0.01, 0, 0.006});
   const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
   const ImitationSummary s = imitate(bundled_model(), reference, test);
   EXPECT_TRUE(s.feasibility_checked);
   EXPECT_TRUE(s.feasibility.feasible) << s.FullReport() << s.feasibility.FullReport();
-  EXPECT_EQ(judge_relation(s.result).relation, Relation::kInside) << s.FullReport();
-  EXPECT_FALSE(s.settling.empty());
+  EXPECT_FALSE(s.oracle_assisted);
+  const RelationReport r = judge_relation(s.result);
+  EXPECT_TRUE(relation_matches(Relation::kInside, 0, r)) << s.FullReport() << r.BriefReport();
+  EXPECT_TRUE(s.relations_reported);
+  EXPECT_TRUE(s.roles_kept);
+  EXPECT_EQ(s.reference_relation.relation, Relation::kInside);
+  ASSERT_FALSE(s.settled.empty());
+  double closest_feasible = std::numeric_limits<double>::infinity();
+  const SettledCandidate* kept = nullptr;
+  for (const SettledCandidate& c : s.settled) {
+    if (c.feasible) closest_feasible = std::min(closest_feasible, c.distance);
+    if (c.name == s.chosen) kept = &c;
+  }
+  ASSERT_NE(kept, nullptr) << s.FullReport();
+  EXPECT_DOUBLE_EQ(kept->distance, closest_feasible) << s.FullReport();
   EXPECT_NEAR(s.final_distance, metric_distance(bundled_model(), reference, s.result), 1e-6);
   // On by default; off, nothing is checked.
   EXPECT_TRUE(ImitationOptions().feasibility.enabled);
-  ImitationOptions paper;
-  paper.feasibility.enabled = false;
-  const ImitationSummary off = imitate(bundled_model(), reference, test, paper);
-  EXPECT_FALSE(off.feasibility_checked);
+  EXPECT_FALSE(ImitationOptions().feasibility.relation_check);
+  ImitationOptions off;
+  off.feasibility.enabled = false;
+  const ImitationSummary plain = imitate(bundled_model(), reference, test, off);
+  EXPECT_FALSE(plain.feasibility_checked);
+  EXPECT_TRUE(plain.settled.empty());
 }
 
 // A relation the test objects cannot show: "inside" with a closed box for
-// a container. No candidate shows it feasibly, so the settling falls back:
-// to a feasible placement that shows another relation (the default), or to
-// the metric's best as it is.
-TEST(FeasibleImitation, FallsBackToAFeasiblePlacementWhenTheRelationIsOutOfReach) {
+// a container. With the oracle opted in, no settled result shows it, so the
+// selection falls back to the closest feasible one that shows another
+// relation, or to the metric's best as it is.
+TEST(FeasibleImitation, TheOracleOptInFallsBackWhenTheRelationIsOutOfReach) {
   const Scene reference = bundled_pair("bowl", "can", {0.01, 0, 0.006});
   ASSERT_EQ(judge_relation(reference).relation, Relation::kInside);
   const Scene test = bundled_pair("box", "can", {0.2, 0.02, 0});
   ImitationOptions o;
+  o.feasibility.relation_check = true;
   ASSERT_TRUE(o.feasibility.fallback_to_feasible);
   const ImitationSummary s = imitate(bundled_model(), reference, test, o);
-  EXPECT_NE(s.settling.find("the relation given up"), std::string::npos) << s.settling;
-  EXPECT_TRUE(s.feasibility.feasible) << s.settling << "\n" << s.feasibility.FullReport();
+  EXPECT_TRUE(s.oracle_assisted);
+  EXPECT_NE(s.selection.find("the relation given up"), std::string::npos) << s.selection;
+  EXPECT_TRUE(s.feasibility.feasible) << s.selection << "\n" << s.feasibility.FullReport();
   EXPECT_NE(judge_relation(s.result).relation, Relation::kInside);
   o.feasibility.fallback_to_feasible = false;
   const ImitationSummary best = imitate(bundled_model(), reference, test, o);
-  EXPECT_NE(best.settling.find("as it is"), std::string::npos) << best.settling;
-  EXPECT_EQ(best.settling.find("the relation given up"), std::string::npos) << best.settling;
+  EXPECT_NE(best.selection.find("as it is"), std::string::npos) << best.selection;
+  EXPECT_EQ(best.selection.find("the relation given up"), std::string::npos) << best.selection;
 }
 
 TEST(FeasibleImitation, BadOptionsAreRefused) {

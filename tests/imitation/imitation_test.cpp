@@ -5,11 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <set>
 #include <thread>
 
-#include "imitation/arrangement.hpp"
 #include "imitation/metric_cost.hpp"
+#include "imitation/box_scenes.hpp"
 #include "imitation/bundled_scenes.hpp"
 #include "projection/projection_test_util.hpp"
 #include "spatialrel/error.hpp"
@@ -22,34 +21,12 @@ namespace spatialrel {
 namespace {
 
 using testing::box_surface;
+using testing::inside;
+using testing::side_by_side;
+using testing::stacked;
 using testing::bundled_model;
 using testing::bundled_pair;
 using testing::scene_from_world;
-
-// A box's surface without its top face: an open container.
-Eigen::Matrix3Xf open_box(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, float step) {
-  const Eigen::Matrix3Xf all = box_surface(lo, hi, step);
-  Eigen::Matrix3Xf out(3, all.cols());
-  Eigen::Index n = 0;
-  for (Eigen::Index i = 0; i < all.cols(); ++i)
-    if (all(2, i) < hi.z() - 1e-6f) out.col(n++) = all.col(i);
-  return out.leftCols(n);
-}
-
-const Eigen::Vector3f kBaseLo(0, 0, 0), kBaseHi(0.2f, 0.2f, 0.1f);
-
-Scene side_by_side() {
-  return scene_from_world(box_surface(kBaseLo, kBaseHi, 0.005f),
-                          box_surface({0.25f, 0.06f, 0}, {0.33f, 0.14f, 0.08f}, 0.005f));
-}
-Scene stacked() {
-  return scene_from_world(box_surface(kBaseLo, kBaseHi, 0.005f),
-                          box_surface({0.06f, 0.06f, 0.1f}, {0.14f, 0.14f, 0.18f}, 0.005f));
-}
-Scene inside() {
-  return scene_from_world(open_box(kBaseLo, kBaseHi, 0.005f),
-                          box_surface({0.06f, 0.06f, 0.0f}, {0.14f, 0.14f, 0.08f}, 0.005f));
-}
 
 double cosine(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   const double n = a.norm() * b.norm();
@@ -182,7 +159,7 @@ TEST(Imitation, PrecisionOptionReachesTheNetwork) {
     SCOPED_TRACE(to_string(p));
     ImitationOptions o;
     o.precision = p;
-    o.search_arrangements = false;  // one start: the given scene, settled
+    o.candidates.enabled = false;  // one candidate: the given scene
     const ImitationSummary s = imitate(model, reference, test, o);
     EXPECT_DOUBLE_EQ(s.initial_distance, metric_distance(model, reference, test, p));
     EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, p), 1e-6);
@@ -219,7 +196,7 @@ TEST(Imitation, CallbackStopsEarly) {
 TEST(Imitation, AdamModeLowersTheDistanceFromTheGivenArrangement) {
   ImitationOptions o;
   o.solver = ImitationOptions::Solver::kAdam;
-  o.search_arrangements = false;
+  o.candidates.enabled = false;
   o.max_iterations = 30;
   const ImitationSummary s = imitate(bundled_model(), stacked(), side_by_side(), o);
   EXPECT_EQ(s.starts.size(), 1u);
@@ -259,58 +236,6 @@ TEST(Imitation, BadInputIsRefused) {
 }
 
 // ------------------------------------------------------------ contact stage
-
-float lowest(const Scene& s, int i) { return s.world_points(i).row(2).minCoeff(); }
-
-TEST(ContactStage, LowersABoxOntoAnotherAndIntoAContainer) {
-  const float cell = 0.0025f;
-  Scene hover = scene_from_world(box_surface(kBaseLo, kBaseHi, 0.005f),
-                                 box_surface({0.06f, 0.06f, 0.15f}, {0.14f, 0.14f, 0.23f}, 0.005f));
-  imitation::settle(&hover, 0.0, cell);
-  EXPECT_NEAR(lowest(hover, 1), kBaseHi.z(), 1e-6);
-  EXPECT_NEAR(lowest(hover, 0), 0.0, 1e-6);
-  EXPECT_EQ(judge_relation(hover).relation, Relation::kOnTop);
-  // Over an open box it falls to the floor.
-  Scene over_container = scene_from_world(open_box(kBaseLo, kBaseHi, 0.005f),
-                                          box_surface({0.06f, 0.06f, 0.15f}, {0.14f, 0.14f, 0.23f}, 0.005f));
-  imitation::settle(&over_container, 0.0, cell);
-  EXPECT_NEAR(lowest(over_container, 1), 0.0, 1e-6);
-  EXPECT_EQ(judge_relation(over_container).relation, Relation::kInside);
-  // Both objects raised: the lower one goes to the table first.
-  Scene raised = stacked();
-  for (Pose& p : raised.poses) p.translation.z() += 0.05;
-  imitation::settle(&raised, 0.0, cell);
-  EXPECT_NEAR(lowest(raised, 0), 0.0, 1e-6);
-  EXPECT_NEAR(lowest(raised, 1), kBaseHi.z(), 1e-6);
-}
-
-TEST(ContactStage, ASideContactDoesNotLiftAnObject) {
-  // A small box pressed against the base's side, on the table: the base's
-  // height field reaches one cell into its footprint, but what is above its
-  // bottom there is a wall beside it, not a support.
-  Scene s = scene_from_world(box_surface(kBaseLo, kBaseHi, 0.005f),
-                             box_surface({0.2005f, 0.06f, 0}, {0.28f, 0.14f, 0.08f}, 0.005f));
-  imitation::settle(&s, 0.0, 0.0025);
-  EXPECT_NEAR(lowest(s, 1), 0.0, 1e-6);
-  EXPECT_EQ(judge_relation(s).relation, Relation::kTouching);
-}
-
-TEST(ContactStage, StartArrangementsCoverTheRelations) {
-  // The bundled bowl and can side by side: the starts include arrangements
-  // the oracle reads as inside, on top (at the corner), touching, next to
-  // and leaning - the metric only has to rank them.
-  const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
-  const auto starts = imitation::start_arrangements(test, 0.0, 0.01, 0.0025);
-  std::set<Relation> seen;
-  for (const auto& a : starts) {
-    Scene s = test;
-    s.poses = a.poses;
-    seen.insert(judge_relation(s).relation);
-  }
-  for (Relation r : {Relation::kInside, Relation::kOnTopCorner, Relation::kTouching, Relation::kNextTo,
-                     Relation::kInclined, Relation::kInsideInclined})
-    EXPECT_EQ(seen.count(r), 1u) << relation_name(r);
-}
 
 TEST(Imitation, MotionBetweenPoses) {
   const Pose from = Pose::FromAxisAngle({0, 0, 1}, 0.3, {0.1, 0.2, 0.0});

@@ -1,6 +1,7 @@
 // Training and evaluation of the metric (issue 5): kNN statistics with known
 // answers, triplet sampling, a short run that lowers the loss and separates
 // two classes, bit-exact resume and the stop/checkpoint path.
+#include <array>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -101,6 +102,101 @@ TEST(Training, TripletsHaveTheRightLabelsAndAreReproducible) {
   // Another step draws other scenes.
   const std::vector<Scene> c = sample_triplets(d, d.splits[0].train, o, 8);
   EXPECT_NE(a[0].poses[1].translation, c[0].poses[1].translation);
+}
+
+// The tiny dataset with its "on top" scenes' base named (object 0 is the
+// lower box); "next to" stays symmetric.
+Dataset tiny_dataset_with_bases() {
+  Dataset d = tiny_dataset();
+  for (DatasetScene& s : d.scenes) s.base = s.label == 0 ? 0 : -1;
+  return d;
+}
+
+// Which object of an "on top" scene is the base: the lower one.
+int lower_object(const Scene& s) {
+  return s.world_points(0).row(2).minCoeff() < s.world_points(1).row(2).minCoeff() ? 0 : 1;
+}
+
+TEST(Training, KeptRolesOrientAnchorAndPositiveAndMirrorTheNegative) {
+  const Dataset d = tiny_dataset_with_bases();
+  TrainingOptions o = small_options(1);
+  o.batch_triplets = 64;
+  o.role_negative_probability = 1.0;
+  o.augmentation.translation_noise = 0;
+  o.augmentation.rotation_noise_deg = 0;
+  o.augmentation.rotate_about_z = false;
+  o.augmentation.random_negative_probability = 0;
+  std::vector<int> labels;
+  const std::vector<Scene> a = sample_triplets(d, d.splits[0].train, o, 3, &labels);
+  std::array<int, 2> bases_seen{{0, 0}};
+  int on_top_anchors = 0;
+  for (int t = 0; t < o.batch_triplets; ++t) {
+    const Scene &anchor = a[3 * t], &positive = a[3 * t + 1], &negative = a[3 * t + 2];
+    EXPECT_EQ(labels[3 * t], labels[3 * t + 1]);
+    EXPECT_NE(labels[3 * t], labels[3 * t + 2]);
+    if (labels[3 * t] == 0 * 3 + 2 || labels[3 * t] == 0 * 3 + 1) {  // on top, base 1 or 0
+      ++on_top_anchors;
+      const int base = lower_object(anchor);
+      ++bases_seen[static_cast<std::size_t>(base)];
+      EXPECT_EQ(labels[3 * t], 3 * 0 + base + 1);
+      EXPECT_EQ(lower_object(positive), base);
+      // The negative is the anchor's scene with the objects swapped.
+      EXPECT_EQ(labels[3 * t + 2], 3 * 0 + (1 - base) + 1);
+      EXPECT_EQ(lower_object(negative), 1 - base);
+      EXPECT_TRUE(negative.objects[0].points.isApprox(anchor.objects[1].points));
+      EXPECT_TRUE(negative.objects[1].points.isApprox(anchor.objects[0].points));
+    } else {
+      EXPECT_EQ(labels[3 * t], 3 * 1 + 0);  // next to: no base
+    }
+  }
+  EXPECT_GT(on_top_anchors, 16);
+  EXPECT_GT(bases_seen[0], 4);  // both roles are shown
+  EXPECT_GT(bases_seen[1], 4);
+
+  // Role-blind training keeps the dataset's labels as the classes.
+  o.keep_roles = false;
+  sample_triplets(d, d.splits[0].train, o, 3, &labels);
+  for (int l : labels) EXPECT_TRUE(l == 0 || l == 1 || l < 0);
+}
+
+TEST(Training, KeptRolesTellASceneFromItsMirror) {
+  const Dataset d = tiny_dataset_with_bases();
+  TrainingOptions o = small_options(150);
+  o.step.loss.triplets = LossOptions::Triplets::kAllInBatch;
+  ModelFile m = make_training_model(o, small_architecture());
+  train(d, d.splits[0].train, o, &m);
+  const Projector projector(o.projection);
+  // Held-out "on top" scenes and their mirrors (the roles swapped): the
+  // mirror is farther from the scene than another held-out scene of the
+  // same relation and base, on average.
+  std::vector<Scene> scenes, mirrors;
+  for (int i : d.splits[0].test) {
+    if (d.scenes[static_cast<std::size_t>(i)].label != 0) continue;
+    scenes.push_back(d.make_scene(static_cast<std::size_t>(i)));
+    Scene m2 = scenes.back();
+    std::swap(m2.objects[0], m2.objects[1]);
+    std::swap(m2.poses[0], m2.poses[1]);
+    mirrors.push_back(m2);
+  }
+  ASSERT_GE(scenes.size(), 2u);
+  const int n = static_cast<int>(scenes.size());
+  Eigen::MatrixXf images(m.network.architecture().input_size(), n), mirrored(images.rows(), n);
+  projector.project_batch(scenes, images.data());
+  projector.project_batch(mirrors, mirrored.data());
+  const Eigen::MatrixXf e = m.network.embed(images, Precision::kFp32);
+  const Eigen::MatrixXf em = m.network.embed(mirrored, Precision::kFp32);
+  double to_mirror = 0, to_same = 0;
+  int pairs = 0;
+  for (int i = 0; i < n; ++i) {
+    to_mirror += (e.col(i) - em.col(i)).norm() / n;
+    for (int j = 0; j < n; ++j)
+      if (j != i) {
+        to_same += (e.col(i) - e.col(j)).norm();
+        ++pairs;
+      }
+  }
+  to_same /= pairs;
+  EXPECT_GT(to_mirror, 1.5 * to_same) << "scene to its mirror " << to_mirror << ", to the same relation " << to_same;
 }
 
 TEST(Training, RejectsScenesThatCannotFormTriplets) {

@@ -305,7 +305,7 @@ TEST(Feasibility, ObjectsWithoutACollisionShape) {
 TEST(Feasibility, BlockOnAnInclineFollowsCoulomb) {
   const std::array<physics::CompoundShape, 2> shapes{
       {single_box({2.0, 2.0, 0.01}), single_box({0.05, 0.05, 0.025})}};
-  std::array<physics::Mobility, 2> mobility;
+  std::array<ObjectFreedom, 2> mobility;
   mobility[0].translate = false;  // the slab is part of the static world
   FeasibilityOptions o;
   o.rest_seconds = 0;  // always the full simulation_seconds

@@ -1,0 +1,293 @@
+#include "imitation/candidates.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "core/random.hpp"
+#include "imitation/contact.hpp"
+
+namespace spatialrel::imitation {
+
+namespace {
+
+constexpr int kUpStates = 6;
+
+// The turn that puts an object into up state `up` (see Placement::up).
+Eigen::Quaterniond up_turn(int up) {
+  switch (up) {
+    case 1: return Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+    case 2: return Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+    case 3: return Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()));
+    case 4: return Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+    case 5: return Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()));
+    default: return Eigen::Quaterniond::Identity();
+  }
+}
+
+const char* up_name(int up) {
+  switch (up) {
+    case 1: return ", upside down";
+    case 2: return ", on its side (+x turn)";
+    case 3: return ", on its side (-x turn)";
+    case 4: return ", on its side (+y turn)";
+    case 5: return ", on its side (-y turn)";
+    default: return "";
+  }
+}
+
+int degrees(double radians) { return static_cast<int>(std::lround(radians * 180 / M_PI)) % 360; }
+
+double lowest_z(const Scene& s, int i) { return s.world_points(i).row(2).minCoeff(); }
+
+// The values of a grid of n points over [-0.6, 0.6] (just 0 for n = 1).
+std::vector<double> grid_values(int n) {
+  if (n <= 1) return {0.0};
+  std::vector<double> v;
+  for (int k = 0; k < n; ++k) v.push_back(-0.6 + 1.2 * k / (n - 1));
+  return v;
+}
+
+bool same_poses(const std::array<Pose, 2>& a, const std::array<Pose, 2>& b, double tolerance) {
+  for (int i = 0; i < 2; ++i) {
+    if ((a[i].translation - b[i].translation).norm() > tolerance) return false;
+    // q and -q are the same rotation.
+    const double dot = std::abs(a[i].rotation.normalized().dot(b[i].rotation.normalized()));
+    if (dot < 1 - 1e-9) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string Placement::name(int yaw_steps) const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(1);
+  const int base = 1 - mover;
+  switch (kind) {
+    case Kind::kGiven: return "given";
+    case Kind::kOver:
+      s << mover << " over " << base;
+      if (u != 0 || v != 0) s << " at (" << u << ", " << v << ")";
+      if (tilt_deg != 0) s << ", tilted " << std::lround(tilt_deg) << " deg";
+      break;
+    case Kind::kBeside:
+      s << mover << " beside " << base << " at " << degrees(direction) << " deg, " << 100 * distance << " cm";
+      break;
+    case Kind::kLean:
+      s << mover << " leaning " << std::lround(tilt_deg) << " deg on " << base << " from " << degrees(direction)
+        << " deg";
+      break;
+  }
+  s << up_name(up);
+  if (yaw != 0) s << ", yaw " << std::lround(360.0 * yaw / yaw_steps);
+  return s.str();
+}
+
+CandidateGenerator::CandidateGenerator(const Scene& test, double table_z, double cell,
+                                       const ImitationOptions::Candidates& options,
+                                       const std::array<ObjectFreedom, 2>& freedom)
+    : test_(test), table_z_(table_z), cell_(cell), options_(options), freedom_(freedom) {}
+
+bool CandidateGenerator::allowed(const std::array<Pose, 2>& poses) const {
+  for (int i = 0; i < 2; ++i) {
+    const ObjectFreedom& f = freedom_[static_cast<std::size_t>(i)];
+    const Pose& was = test_.poses[static_cast<std::size_t>(i)];
+    const Pose& now = poses[static_cast<std::size_t>(i)];
+    if (!f.translate && (now.translation - was.translation).norm() > 1e-9) return false;
+    const Eigen::Quaterniond a(was.rotation[0], was.rotation[1], was.rotation[2], was.rotation[3]);
+    const Eigen::Quaterniond b(now.rotation[0], now.rotation[1], now.rotation[2], now.rotation[3]);
+    const Eigen::Quaterniond turn = b.normalized() * a.normalized().conjugate();
+    switch (f.rotation) {
+      case ObjectFreedom::Rotation::kFree: break;
+      case ObjectFreedom::Rotation::kFixed:
+        if (std::abs(turn.w()) < 1 - 1e-12) return false;
+        break;
+      case ObjectFreedom::Rotation::kYawOnly:
+        if (std::abs(turn.x()) > 1e-9 || std::abs(turn.y()) > 1e-9) return false;
+        break;
+    }
+  }
+  return true;
+}
+
+std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
+  Scene s = test_;
+  if (p.kind == Placement::Kind::kGiven) return Candidate{p, s.poses};
+  const int m = p.mover, b = 1 - p.mover;
+  // A pinned object keeps its place in the contact stage.
+  const int fixed = !freedom_[static_cast<std::size_t>(b)].translate ? b
+                    : !freedom_[static_cast<std::size_t>(m)].translate ? m
+                                                                        : -1;
+  const Eigen::Vector3d d(std::cos(p.direction), std::sin(p.direction), 0.0);
+  // Orientation: the up state in the world frame, then the yaw, then a tilt.
+  const double yaw = 2 * M_PI * p.yaw / std::max(1, options_.yaw_steps);
+  rotate_object(&s, m, Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * up_turn(p.up));
+  if (p.tilt_deg != 0) {
+    // Leaning: the top moves towards the base, which lies at -d.
+    const Eigen::Vector3d axis =
+        p.kind == Placement::Kind::kLean ? Eigen::Vector3d::UnitZ().cross(-d) : Eigen::Vector3d::UnitZ().cross(d);
+    rotate_object(&s, m, Eigen::Quaterniond(Eigen::AngleAxisd(p.tilt_deg * M_PI / 180, axis.normalized())));
+  }
+  if (fixed != b) s.poses[static_cast<std::size_t>(b)].translation.z() -= lowest_z(s, b) - table_z_;
+  const Eigen::Matrix3Xf pb = s.world_points(b);
+  const Eigen::Vector3d lo = pb.rowwise().minCoeff().cast<double>(), hi = pb.rowwise().maxCoeff().cast<double>();
+  const Eigen::Vector3d centre = (lo + hi) / 2, half = (hi - lo) / 2;
+  auto mover_box_centre = [&] {
+    const Eigen::Matrix3Xf pm = s.world_points(m);
+    return Eigen::Vector3d(((pm.rowwise().minCoeff() + pm.rowwise().maxCoeff()) / 2).cast<double>());
+  };
+  Pose& mover = s.poses[static_cast<std::size_t>(m)];
+  if (p.kind == Placement::Kind::kOver) {
+    const Eigen::Vector3d c = mover_box_centre();
+    mover.translation.x() += centre.x() + p.u * half.x() - c.x();
+    mover.translation.y() += centre.y() + p.v * half.y() - c.y();
+    // Above the base's highest point; the contact stage lowers it onto the
+    // base's top or into its cavity.
+    mover.translation.z() += hi.z() + 4 * cell_ - lowest_z(s, m);
+    settle(&s, table_z_, cell_, fixed);
+  } else {
+    // Beside or leaning: centred on the base, then moved along d until the
+    // objects' extremes along d are `distance` apart, on the table.
+    const Eigen::Vector3d c = mover_box_centre();
+    mover.translation.x() += centre.x() - c.x();
+    mover.translation.y() += centre.y() - c.y();
+    const Eigen::Matrix3Xf pm = s.world_points(m);
+    const double base_front = (d.transpose().cast<float>() * pb).maxCoeff();
+    const double mover_back = (d.transpose().cast<float>() * pm).minCoeff();
+    const double distance = p.kind == Placement::Kind::kBeside ? p.distance : 0.0;
+    mover.translation += (base_front - mover_back + distance) * d;
+    mover.translation.z() -= lowest_z(s, m) - table_z_;
+    if (distance == 0) {
+      // Extremes that touch leave curved or tilted shapes apart: slide the
+      // mover on until its points meet the base's.
+      settle(&s, table_z_, cell_, fixed);
+      const double g = gap_along(s.world_points(b), s.world_points(m), d, cell_);
+      if (std::isfinite(g)) s.poses[static_cast<std::size_t>(m)].translation -= g * d;
+    }
+  }
+  if (!allowed(s.poses)) return std::nullopt;
+  return Candidate{p, s.poses};
+}
+
+void CandidateGenerator::add(const Placement& p, std::vector<Candidate>* out) const {
+  std::optional<Candidate> c = realize(p);
+  if (!c) return;
+  for (const Candidate& o : *out)
+    if (same_poses(o.poses, c->poses, 0.5 * cell_)) return;
+  out->push_back(std::move(*c));
+}
+
+std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const {
+  std::vector<Candidate> out;
+  add(Placement{}, &out);
+  if (!options_.enabled) return out;
+  using Kind = Placement::Kind;
+  const std::vector<int> ups = options_.flips ? std::vector<int>{0, 1, 2, 4} : std::vector<int>{0};
+  for (int mover : {1, 0}) {
+    for (const auto& [u, v] : {std::pair{0.0, 0.0}, std::pair{0.6, 0.6}})
+      for (int up : ups) {
+        Placement p;
+        p.kind = Kind::kOver;
+        p.mover = mover;
+        p.up = up;
+        p.u = u;
+        p.v = v;
+        add(p, &out);
+      }
+    Placement tilted;
+    tilted.kind = Kind::kOver;
+    tilted.mover = mover;
+    tilted.tilt_deg = 20;
+    add(tilted, &out);
+    for (int k = 0; k < 4; ++k)
+      for (double tilt : options_.lean_deg) {
+        Placement p;
+        p.kind = Kind::kLean;
+        p.mover = mover;
+        p.direction = k * M_PI / 2;
+        p.tilt_deg = tilt;
+        add(p, &out);
+      }
+  }
+  // Beside is symmetric in the roles: object 1 moves.
+  std::vector<double> distances;
+  if (!options_.distances.empty()) {
+    distances.push_back(options_.distances.front());
+    if (options_.distances.size() > 2) distances.push_back(options_.distances[options_.distances.size() / 2]);
+  }
+  for (int k = 0; k < 4; ++k)
+    for (double distance : distances) {
+      Placement p;
+      p.kind = Kind::kBeside;
+      p.direction = k * M_PI / 2;
+      p.distance = distance;
+      add(p, &out);
+    }
+  // Random placements over the whole space of the structured ones.
+  core::Random rng(core::mix_seed(seed, 0x1A7E));
+  const double max_lean = options_.lean_deg.empty() ? 35.0 : *std::max_element(options_.lean_deg.begin(), options_.lean_deg.end());
+  for (int k = 0; k < options_.random; ++k) {
+    Placement p;
+    const int kind = static_cast<int>(rng.index(3));
+    p.kind = kind == 0 ? Kind::kOver : kind == 1 ? Kind::kBeside : Kind::kLean;
+    p.mover = static_cast<int>(rng.index(2));
+    p.up = options_.flips ? static_cast<int>(rng.index(kUpStates)) : 0;
+    p.yaw = static_cast<int>(rng.index(static_cast<std::uint64_t>(std::max(1, options_.yaw_steps))));
+    p.u = 1.2 * rng.uniform() - 0.6;
+    p.v = 1.2 * rng.uniform() - 0.6;
+    p.direction = 2 * M_PI * rng.uniform();
+    if (p.kind == Kind::kBeside && !options_.distances.empty())
+      p.distance = options_.distances[rng.index(options_.distances.size())];
+    if (p.kind == Kind::kLean) p.tilt_deg = 10 + (max_lean - 10) * rng.uniform();
+    if (p.kind != Kind::kOver) p.u = p.v = 0;
+    add(p, &out);
+  }
+  return out;
+}
+
+std::vector<Candidate> CandidateGenerator::around(const Placement& p) const {
+  std::vector<Candidate> out;
+  if (p.kind == Placement::Kind::kGiven) return out;
+  auto vary = [&](auto change) {
+    Placement q = p;
+    change(q);
+    add(q, &out);
+  };
+  for (int y = 0; y < options_.yaw_steps; ++y)
+    if (y != p.yaw) vary([&](Placement& q) { q.yaw = y; });
+  if (options_.flips)
+    for (int up = 0; up < kUpStates; ++up)
+      if (up != p.up) vary([&](Placement& q) { q.up = up; });
+  vary([&](Placement& q) { q.mover = 1 - q.mover; });
+  std::vector<double> directions;
+  for (int k = 0; k < options_.directions; ++k) directions.push_back(2 * M_PI * k / options_.directions);
+  switch (p.kind) {
+    case Placement::Kind::kOver:
+      for (double u : grid_values(options_.footprint_grid))
+        for (double v : grid_values(options_.footprint_grid))
+          if (u != p.u || v != p.v) vary([&](Placement& q) { q.u = u, q.v = v; });
+      vary([&](Placement& q) { q.tilt_deg = p.tilt_deg == 0 ? 20 : 0; });
+      break;
+    case Placement::Kind::kBeside:
+      for (double dir : directions)
+        if (std::abs(dir - p.direction) > 1e-9) vary([&](Placement& q) { q.direction = dir; });
+      for (double distance : options_.distances)
+        if (distance != p.distance) vary([&](Placement& q) { q.distance = distance; });
+      break;
+    case Placement::Kind::kLean:
+      for (double dir : directions)
+        if (std::abs(dir - p.direction) > 1e-9) vary([&](Placement& q) { q.direction = dir; });
+      for (double tilt : options_.lean_deg)
+        if (tilt != p.tilt_deg) vary([&](Placement& q) { q.tilt_deg = tilt; });
+      break;
+    case Placement::Kind::kGiven: break;
+  }
+  return out;
+}
+
+}  // namespace spatialrel::imitation

@@ -1,0 +1,87 @@
+// Stage 1 of the imitator: candidate placements over the relative pose of
+// the two test objects (ImitationOptions::Candidates; docs/method.md,
+// "Imitation"). A placement puts one object, the mover, relative to the
+// other, its base or neighbour, which keeps its pose (lowered onto the
+// table): over it (landing on its top or in its cavity), beside it, or
+// leaning on it; the mover turned first - upright, upside down or on one of
+// its sides, then about the vertical.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "spatialrel/imitation.hpp"
+#include "spatialrel/scene.hpp"
+
+namespace spatialrel::imitation {
+
+// The parameters of one placement.
+struct Placement {
+  enum class Kind {
+    kGiven,   // the test scene as it is
+    kOver,    // the mover above the base, lowered onto it
+    kBeside,  // both on the table, `distance` apart along `direction`
+    kLean,    // the mover tilted towards the base and slid against it
+  };
+  Kind kind = Kind::kGiven;
+  int mover = 1;
+  // 0 upright (as given), 1 upside down, 2 and 3 on the side of its +y / -y
+  // axis... turned by +-90 degrees about world x, 4 and 5 about world y.
+  int up = 0;
+  // Turn about the vertical: yaw * 360 / yaw_steps degrees.
+  int yaw = 0;
+  // kOver: the mover's centre offset from the base's, in units of the
+  // base's horizontal half extents (x, y).
+  double u = 0, v = 0;
+  // kBeside, kLean: direction from the base to the mover (radians from +x).
+  double direction = 0;
+  // kBeside: the gap between the objects (m).
+  double distance = 0;
+  // kOver, kLean: the mover's tilt (degrees); kOver tilts about the
+  // horizontal axis normal to `direction`.
+  double tilt_deg = 0;
+
+  // E.g. "1 over 0 at (0.6, 0.6), upside down, yaw 45".
+  std::string name(int yaw_steps) const;
+};
+
+struct Candidate {
+  Placement placement;
+  std::array<Pose, 2> poses;
+};
+
+class CandidateGenerator {
+ public:
+  // `table_z`: the test scene's table; `cell`: the contact stage's grid.
+  CandidateGenerator(const Scene& test, double table_z, double cell, const ImitationOptions::Candidates& options,
+                     const std::array<ObjectFreedom, 2>& freedom);
+
+  // The first round: the given scene first, then the structured placements
+  // (both roles over and leaning, beside with object 1 as the mover) and
+  // `options.random` random ones drawn with `seed`. Placements the freedoms
+  // forbid are left out.
+  std::vector<Candidate> first_round(std::uint64_t seed) const;
+  // The second round around `p`: each factor varied alone over all its
+  // values, and the roles swapped.
+  std::vector<Candidate> around(const Placement& p) const;
+  // The placement's poses, set onto their support; nullopt when the
+  // freedoms forbid it (a pinned object would move, an object that may only
+  // turn about the vertical would tilt).
+  std::optional<Candidate> realize(const Placement& p) const;
+
+  const ImitationOptions::Candidates& options() const { return options_; }
+
+ private:
+  bool allowed(const std::array<Pose, 2>& poses) const;
+  void add(const Placement& p, std::vector<Candidate>* out) const;
+
+  Scene test_;
+  double table_z_, cell_;
+  ImitationOptions::Candidates options_;
+  std::array<ObjectFreedom, 2> freedom_;
+};
+
+}  // namespace spatialrel::imitation

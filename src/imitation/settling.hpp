@@ -1,0 +1,32 @@
+// Stage 4 of the imitator: the physics of the best results. Each is checked
+// with assess_feasibility (feasibility.hpp) as it is and, when that fails
+// and dropping is on, dropped onto the table in the rigid-body simulation
+// (each object only as its freedom allows) and checked again; the settled
+// scenes' distances are measured again, so that the selection compares
+// what a robot would build. The results are settled in parallel on the
+// OpenMP threads.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "imitation/metric_cost.hpp"
+#include "spatialrel/feasibility.hpp"
+#include "spatialrel/imitation.hpp"
+
+namespace spatialrel::imitation {
+
+struct ResultToSettle {
+  std::string name;
+  std::array<Pose, 2> poses;
+  double distance = 0;
+};
+
+// `check` is the feasibility check with the test scene's table; `reports`
+// receives each settled scene's feasibility report.
+std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, const std::vector<ResultToSettle>& results,
+                                             const ImitationOptions& options, const FeasibilityOptions& check,
+                                             MetricCost* cost, std::vector<FeasibilityReport>* reports);
+
+}  // namespace spatialrel::imitation

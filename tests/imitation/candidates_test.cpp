@@ -1,0 +1,175 @@
+// The imitator's candidate placements (src/imitation/candidates.hpp): what
+// each kind of placement builds, that the first round covers the relations,
+// the freedoms, and the seed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include <Eigen/Geometry>
+
+#include "imitation/box_scenes.hpp"
+#include "imitation/bundled_scenes.hpp"
+#include "imitation/candidates.hpp"
+#include "spatialrel/relation.hpp"
+
+namespace spatialrel {
+namespace {
+
+using imitation::Candidate;
+using imitation::CandidateGenerator;
+using imitation::Placement;
+using testing::bundled_pair;
+using testing::kBaseHi;
+using testing::side_by_side;
+
+constexpr double kCell = 0.0025;
+
+Scene with(const Scene& s, const std::array<Pose, 2>& poses) {
+  Scene out = s;
+  out.poses = poses;
+  return out;
+}
+
+Eigen::Vector3f lo(const Scene& s, int i) { return s.world_points(i).rowwise().minCoeff(); }
+Eigen::Vector3f hi(const Scene& s, int i) { return s.world_points(i).rowwise().maxCoeff(); }
+
+// Object i's up axis (its frame's z) in the world.
+Eigen::Vector3d up(const Scene& s, int i) { return s.poses[i].rotation_matrix().col(2); }
+
+TEST(Candidates, EachKindOfPlacementBuildsWhatItSays) {
+  const Scene test = side_by_side();
+  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});
+
+  Placement over;
+  over.kind = Placement::Kind::kOver;
+  over.mover = 1;
+  const Scene on = with(test, g.realize(over)->poses);
+  EXPECT_NEAR(lo(on, 1).z(), kBaseHi.z(), 1e-5);  // on the base's top
+  EXPECT_NEAR(lo(on, 0).z(), 0.0, 1e-6);
+  EXPECT_EQ(judge_relation(on).relation, Relation::kOnTop);
+
+  // 10 cm beside the base along -y: the gap between the bounding boxes.
+  Placement beside;
+  beside.kind = Placement::Kind::kBeside;
+  beside.direction = -M_PI / 2;
+  beside.distance = 0.10;
+  const Scene front = with(test, g.realize(beside)->poses);
+  EXPECT_NEAR(lo(front, 0).y() - hi(front, 1).y(), 0.10, 1e-5);
+  EXPECT_NEAR(lo(front, 1).z(), 0.0, 1e-6);
+
+  // Upside down and turned by 45 degrees about the vertical.
+  Placement flipped = over;
+  flipped.up = 1;
+  flipped.yaw = 1;  // of 8
+  const Scene f = with(test, g.realize(flipped)->poses);
+  EXPECT_NEAR(up(f, 1).z(), -1.0, 1e-9);
+  const Eigen::Vector3d x = f.poses[1].rotation_matrix().col(0);
+  EXPECT_NEAR(std::atan2(x.y(), x.x()), M_PI / 4, 1e-9);  // a turn about x keeps x; then 45 about z
+  EXPECT_NEAR(lo(f, 1).z(), kBaseHi.z(), 1e-5);
+
+  // On its side: the up axis horizontal.
+  Placement side = over;
+  side.up = 4;
+  EXPECT_NEAR(up(with(test, g.realize(side)->poses), 1).z(), 0.0, 1e-9);
+
+  // Leaning 20 degrees on the base from +x: tilted towards it, in contact.
+  Placement lean;
+  lean.kind = Placement::Kind::kLean;
+  lean.direction = 0;
+  lean.tilt_deg = 20;
+  const Scene l = with(test, g.realize(lean)->poses);
+  EXPECT_NEAR(std::acos(up(l, 1).z()) * 180 / M_PI, 20.0, 1e-6);
+  EXPECT_LT(up(l, 1).x(), 0.0);  // the top towards the base at -x
+  EXPECT_NEAR(lo(l, 1).z(), 0.0, 1e-5);
+  EXPECT_LT(lo(l, 1).x() - hi(l, 0).x(), 0.005);
+
+  EXPECT_EQ(over.name(8), "1 over 0");
+  EXPECT_EQ(flipped.name(8), "1 over 0, upside down, yaw 45");
+  EXPECT_EQ(beside.name(8), "1 beside 0 at -90 deg, 10.0 cm");
+}
+
+TEST(Candidates, FirstRoundCoversTheRelations) {
+  // The bundled bowl and can side by side: the placements include ones the
+  // oracle reads as each of the seven relations, in both roles where the
+  // relation has a base - the metric only has to rank them.
+  const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
+  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});
+  const std::vector<Candidate> first = g.first_round(1);
+  EXPECT_EQ(first.front().placement.kind, Placement::Kind::kGiven);
+  std::set<std::pair<Relation, int>> seen;
+  for (const Candidate& c : first) {
+    const RelationReport r = judge_relation(with(test, c.poses));
+    seen.insert({r.relation, r.base});
+  }
+  for (Relation r : {Relation::kInside, Relation::kInsideInclined, Relation::kOnTopCorner, Relation::kInclined})
+    EXPECT_EQ(seen.count({r, 0}), 1u) << relation_name(r) << " in the bowl (base 0)";
+  EXPECT_EQ(seen.count({Relation::kOnTop, 1}), 1u) << "the bowl on the can (base 1)";
+  for (Relation r : {Relation::kTouching, Relation::kNextTo}) EXPECT_EQ(seen.count({r, -1}), 1u) << relation_name(r);
+  EXPECT_GT(first.size(), 40u);
+}
+
+TEST(Candidates, TheSecondRoundVariesOneFactorAtATime) {
+  const Scene test = side_by_side();
+  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});
+  Placement p;
+  p.kind = Placement::Kind::kBeside;
+  p.distance = 0.05;
+  const std::vector<Candidate> around = g.around(p);
+  int yaws = 0, ups = 0, directions = 0, distances = 0, swapped = 0;
+  for (const Candidate& c : around) {
+    const Placement& q = c.placement;
+    const int changed = (q.yaw != p.yaw) + (q.up != p.up) + (q.direction != p.direction) +
+                        (q.distance != p.distance) + (q.mover != p.mover);
+    EXPECT_EQ(changed, 1) << q.name(8);
+    yaws += q.yaw != p.yaw;
+    ups += q.up != p.up;
+    directions += q.direction != p.direction;
+    distances += q.distance != p.distance;
+    swapped += q.mover != p.mover;
+  }
+  // A box has no rotational symmetry that would merge yaws of 45 degrees.
+  EXPECT_EQ(yaws, 7);
+  EXPECT_EQ(ups, 5);
+  EXPECT_EQ(directions, 7);
+  EXPECT_EQ(distances, 4);
+  EXPECT_EQ(swapped, 1);
+}
+
+TEST(Candidates, RespectTheFreedoms) {
+  const Scene test = side_by_side();
+  std::array<ObjectFreedom, 2> freedom;
+  freedom[0] = {false, ObjectFreedom::Rotation::kFixed};
+  freedom[1].rotation = ObjectFreedom::Rotation::kYawOnly;
+  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), freedom);
+  std::vector<Candidate> all = g.first_round(3);
+  for (const Candidate& c : g.around(all.back().placement)) all.push_back(c);
+  ASSERT_GT(all.size(), 5u);
+  for (const Candidate& c : all) {
+    EXPECT_EQ(c.poses[0].translation, test.poses[0].translation) << c.placement.name(8);
+    EXPECT_EQ(c.poses[0].rotation, test.poses[0].rotation) << c.placement.name(8);
+    EXPECT_NEAR(with(test, c.poses).poses[1].rotation_matrix()(2, 2), 1.0, 1e-9) << c.placement.name(8);
+  }
+}
+
+TEST(Candidates, TheSeedDrawsTheRandomPlacements) {
+  const Scene test = side_by_side();
+  ImitationOptions::Candidates o;
+  const CandidateGenerator g(test, 0.0, kCell, o, {});
+  const std::vector<Candidate> a = g.first_round(1), b = g.first_round(1), c = g.first_round(2);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k].poses[1].translation, b[k].poses[1].translation);
+  bool differs = a.size() != c.size();
+  for (std::size_t k = 0; k < std::min(a.size(), c.size()) && !differs; ++k)
+    differs = a[k].poses[1].translation != c[k].poses[1].translation;
+  EXPECT_TRUE(differs);
+  o.random = 0;
+  o.enabled = true;
+  const std::size_t structured = CandidateGenerator(test, 0.0, kCell, o, {}).first_round(1).size();
+  EXPECT_LT(structured, a.size());
+  o.enabled = false;
+  EXPECT_EQ(CandidateGenerator(test, 0.0, kCell, o, {}).first_round(1).size(), 1u);
+}
+
+}  // namespace
+}  // namespace spatialrel

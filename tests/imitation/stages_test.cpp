@@ -1,0 +1,173 @@
+// The imitator's later stages, each alone: ranking (identical projections
+// embedded once, order by score), settling (the drop makes a floating
+// result feasible, a feasible one is kept as it is), selection (the metric
+// decides among the feasible results; the oracle only when asked) and the
+// gauge (one object stays, the other lies in the reference's direction).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "imitation/box_scenes.hpp"
+#include "imitation/bundled_scenes.hpp"
+#include "imitation/candidates.hpp"
+#include "imitation/gauge.hpp"
+#include "imitation/metric_cost.hpp"
+#include "imitation/ranking.hpp"
+#include "imitation/selection.hpp"
+#include "imitation/settling.hpp"
+#include "spatialrel/relation.hpp"
+
+namespace spatialrel {
+namespace {
+
+using testing::bundled_model;
+using testing::side_by_side;
+using testing::stacked;
+
+Eigen::Vector3d centroid(const Scene& s, int i) { return s.world_points(i).rowwise().mean().cast<double>(); }
+
+// The imitator's projector with its default gradient settings.
+Projector projector_of(const ModelFile& m) {
+  const ImitationOptions o;
+  ProjectionOptions p = m.projection;
+  p.gradient_kernel = o.gradient_kernel;
+  p.gradient_kernel_size = o.gradient_kernel_size;
+  return Projector(p);
+}
+
+TEST(Ranking, IdenticalProjectionsAreEmbeddedOnceAndTheOrderIsByScore) {
+  const ModelFile& model = bundled_model();
+  const Projector projector = projector_of(model);
+  const Scene test = side_by_side();
+  imitation::MetricCost cost(model.network, projector, model.network.embed(projector.project(stacked())), test,
+                             Precision::kFp32);
+  const imitation::CandidateGenerator g(test, 0.0, 0.0025, ImitationOptions::Candidates(), {});
+  std::vector<imitation::Candidate> candidates = g.first_round(1);
+  const std::size_t n = candidates.size();
+  // The same placement twice, and one moved by far less than a pixel.
+  candidates.push_back(candidates[3]);
+  candidates.push_back(candidates[3]);
+  candidates.back().poses[0].translation.x() += 1e-7;
+  candidates.back().poses[1].translation.x() += 1e-7;
+  const std::vector<imitation::RankedCandidate> ranked = imitation::rank_candidates(&cost, nullptr, candidates);
+  ASSERT_EQ(ranked.size(), n + 2);
+  EXPECT_EQ(cost.batch_requests(), static_cast<int>(n + 2));
+  EXPECT_LE(cost.batch_unique(), static_cast<int>(n));
+  for (std::size_t k = 1; k < ranked.size(); ++k) EXPECT_LE(ranked[k - 1].score, ranked[k].score);
+  for (const auto& r : ranked) {
+    EXPECT_DOUBLE_EQ(r.score, r.distance);  // no feasibility terms
+    Scene s = test;
+    s.poses = r.candidate.poses;
+    EXPECT_NEAR(r.distance, metric_distance(model, stacked(), s, Precision::kFp32), 1e-5);
+  }
+}
+
+TEST(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
+  const ModelFile& model = bundled_model();
+  const Projector projector = projector_of(model);
+  const Scene test = side_by_side();
+  imitation::MetricCost cost(model.network, projector, model.network.embed(projector.project(stacked())), test,
+                             Precision::kFp32);
+  std::array<Pose, 2> floating = stacked().poses;
+  floating[1].translation.z() += 0.03;  // 3 cm above the base
+  const std::vector<imitation::ResultToSettle> results = {{"floating", floating, 0.5}, {"stacked", stacked().poses, 0.4}};
+  ImitationOptions o;
+  FeasibilityOptions check;
+  check.fixed_table = true;
+  check.table_z = 0.0;
+  std::vector<FeasibilityReport> reports;
+  const std::vector<SettledCandidate> s = imitation::settle_results(test, 0.0, results, o, check, &cost, &reports);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_TRUE(s[0].dropped);
+  EXPECT_TRUE(s[0].feasible) << reports[0].FullReport();
+  EXPECT_NEAR(s[0].poses[1].translation.z(), stacked().poses[1].translation.z(), 0.005);
+  EXPECT_FALSE(s[1].dropped);
+  EXPECT_TRUE(s[1].feasible);
+  EXPECT_EQ(s[1].poses[1].translation, stacked().poses[1].translation);
+  Scene settled = test;
+  settled.poses = s[0].poses;
+  EXPECT_NEAR(s[0].distance, metric_distance(model, stacked(), settled, Precision::kFp32), 1e-5);
+  EXPECT_DOUBLE_EQ(s[0].distance_before, 0.5);
+  o.feasibility.drop = false;
+  const std::vector<SettledCandidate> kept = imitation::settle_results(test, 0.0, results, o, check, &cost, &reports);
+  EXPECT_FALSE(kept[0].dropped);
+  EXPECT_FALSE(kept[0].feasible);
+}
+
+SettledCandidate settled(const std::string& name, double distance, bool feasible) {
+  SettledCandidate c;
+  c.name = name;
+  c.distance = distance;
+  c.feasible = feasible;
+  return c;
+}
+
+TEST(Selection, TheMetricDecidesAmongTheFeasibleResults) {
+  const std::vector<SettledCandidate> s = {settled("a", 0.30, false), settled("b", 0.50, true),
+                                           settled("c", 0.20, false), settled("d", 0.40, true)};
+  ImitationOptions o;
+  int asked = 0;
+  const auto oracle = [&](int k) {
+    ++asked;
+    return k == 1;
+  };
+  const imitation::Selection sel = imitation::select_result(s, o, oracle);
+  EXPECT_EQ(sel.index, 3);  // the closest feasible one
+  EXPECT_TRUE(sel.settled);
+  EXPECT_EQ(asked, 0);  // the oracle is not consulted by default
+  EXPECT_NE(sel.log.find("'d'"), std::string::npos) << sel.log;
+  // Opted in: the oracle filters.
+  o.feasibility.relation_check = true;
+  EXPECT_EQ(imitation::select_result(s, o, oracle).index, 1);
+  EXPECT_GT(asked, 0);
+  // No feasible one shows the relation: the closest feasible one, or the
+  // best ranked as it is.
+  const auto never = [](int) { return false; };
+  const imitation::Selection given_up = imitation::select_result(s, o, never);
+  EXPECT_EQ(given_up.index, 3);
+  EXPECT_NE(given_up.log.find("the relation given up"), std::string::npos) << given_up.log;
+  o.feasibility.fallback_to_feasible = false;
+  const imitation::Selection as_is = imitation::select_result(s, o, never);
+  EXPECT_EQ(as_is.index, 0);
+  EXPECT_FALSE(as_is.settled);
+  // Nothing feasible at all.
+  o = ImitationOptions();
+  const imitation::Selection none = imitation::select_result({settled("a", 0.3, false), settled("b", 0.1, false)}, o, oracle);
+  EXPECT_EQ(none.index, 0);
+  EXPECT_FALSE(none.settled);
+  EXPECT_NE(none.log.find("none feasible"), std::string::npos) << none.log;
+}
+
+TEST(Gauge, TurnsTheSceneSoTheOtherObjectLiesInTheReferencesDirection) {
+  // The reference: object 1 in front of object 0 (along -y); the result:
+  // object 1 beside object 0 along +x.
+  Scene reference = side_by_side();
+  reference.poses[1].translation = reference.poses[0].translation + Eigen::Vector3d(0, -0.25, -0.01);
+  Scene result = side_by_side();
+  const Scene before = result;
+  const double gap = (centroid(result, 1) - centroid(result, 0)).norm();
+  ASSERT_TRUE(imitation::align_direction(&result, reference, 0));
+  const Eigen::Vector3d offset = centroid(result, 1) - centroid(result, 0);
+  EXPECT_NEAR(offset.norm(), gap, 2e-5);  // a rigid turn (float clouds)
+  EXPECT_NEAR(std::atan2(offset.y(), offset.x()), -M_PI / 2, 1e-4);
+  EXPECT_LT((centroid(result, 0) - centroid(before, 0)).norm(), 2e-5);  // about object 0's centroid
+  // A centred stack has no direction to keep.
+  Scene stack = stacked();
+  EXPECT_FALSE(imitation::align_direction(&stack, reference, 0));
+  EXPECT_EQ(stack.poses[1].translation, stacked().poses[1].translation);
+}
+
+TEST(Gauge, TheLeastMovedObjectKeepsItsPlaceAndTheSceneRestsOnTheTable) {
+  const Scene initial = side_by_side();
+  Scene moved = initial;
+  for (Pose& p : moved.poses) p.translation += Eigen::Vector3d(0.3, -0.1, 0.2);  // a common drift
+  moved.poses[1].translation.x() += 0.05;
+  EXPECT_EQ(imitation::least_moved(moved, initial), 0);
+  imitation::anchor(&moved, initial, 0, 0.0);
+  EXPECT_LT((centroid(moved, 0) - centroid(initial, 0)).head<2>().norm(), 2e-5);
+  EXPECT_NEAR(std::min(moved.world_points(0).row(2).minCoeff(), moved.world_points(1).row(2).minCoeff()), 0.0, 2e-5);
+  EXPECT_NEAR((centroid(moved, 1) - centroid(initial, 1)).x(), 0.05, 2e-5);
+}
+
+}  // namespace
+}  // namespace spatialrel
