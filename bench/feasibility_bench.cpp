@@ -1,4 +1,4 @@
-// assess_feasibility (issue 12): the whole check and the Bullet simulation
+// assess_feasibility: the whole check and the Bullet simulation
 // alone, on a stable stack of two boxes and a can in a bowl, at the default
 // step (1/120 s) and at 1/240 s, and at 8 and 12 cells per axis. The
 // counters report the simulated time (the simulation stops once both

@@ -2,8 +2,7 @@
 // points), each timed with the hand-written kd-tree and hull, with PCL's
 // kd-tree, CGAL's hull, and both, in the same run (PCL's search and the
 // hand-written hull live in bench/baseline/). The parts that differ are
-// timed on their own too. The figures and the decision are at the top of
-// src/relation/kdtree.cpp and in docs/oracle.md.
+// timed on their own too. The figures are in docs/results/oracle.md.
 // Run:
 //   build/bench/oracle_bench --benchmark_enable_random_interleaving=true
 //       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -1,5 +1,5 @@
 // Projection rho, forward and backward, for a scene of 2 x 50,000 points at
-// H = 100 on one core (issue target: forward < 2 ms, backward < 4 ms).
+// H = 100 on one core (figures: docs/results/projection.md).
 // Run: build/bench/projection_bench --benchmark_counters_tabular=true
 #include <random>
 

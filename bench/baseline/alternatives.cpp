@@ -1,8 +1,8 @@
 // The alternatives the oracle_bench compares the library's choices with:
-// PCL's kd-tree (measured slower, not adopted; src/relation/kdtree.cpp has
-// the figures) and the hand-written convex hull that CGAL's replaced
-// (src/relation/hull2d.cpp). Kept here only so that the comparison can be
-// rerun.
+// PCL's kd-tree and a hand-written convex hull (Andrew's monotone chain),
+// against the library's own kd-tree and CGAL's hull (src/relation/hull2d.cpp);
+// the figures are in docs/results/oracle.md. Here only so that the
+// comparison can be rerun.
 #include "baseline/alternatives.hpp"
 
 #include <algorithm>

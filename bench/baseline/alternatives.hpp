@@ -1,4 +1,4 @@
-// PCL's kd-tree and the former hand-written planar hull, as parts of a
+// PCL's kd-tree and a hand-written planar hull (monotone chain), as parts of a
 // relation::Backend for bench/oracle_bench.cpp.
 #pragma once
 

@@ -5,9 +5,8 @@
 // flags (kernels_generic.cpp, kernels_avx2.cpp, kernels_avx512.cpp, each
 // inside its own namespace) and one table of function pointers is chosen at
 // run time from what the CPU supports, so a portable build of the library
-// still runs AVX-512 code on a machine that has it (measured on this
-// project's AVX-512 server, one core, the paper's layer 2: generic SSE2
-// 28 GFLOP/s, AVX2 91, AVX-512 141).
+// still runs AVX-512 code on a machine that has it (the speed of each set:
+// docs/results/network_speed.md).
 //
 // Layout contract ("flattened padded planes", shared by every caller):
 //  * A padded input plane of a k x k SAME convolution of an H x W image has

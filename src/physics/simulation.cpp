@@ -174,20 +174,18 @@ SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std:
   // penetration shallower than m_splitImpulsePenetrationThreshold (0.04
   // units, 4 mm here) by Baumgarte velocity, which pushes the bodies apart
   // with momentum. With the threshold at 0 every overlap is resolved by
-  // split impulse, a position correction that gives them none (measured on
-  // the generated seed-1 scenes: 7 more of 546 feasible, inside 33 -> 37 and
-  // touching 71 -> 74 of 78).
+  // split impulse, a position correction that gives them none (its effect on
+  // the generated scenes: docs/results/feasibility.md).
   w.world.getSolverInfo().m_splitImpulse = 1;
   w.world.getSolverInfo().m_splitImpulsePenetrationThreshold = 0;
   // By default Bullet's solver gives each contact one friction constraint,
   // along the contact's lateral velocity; the tangent direction across it is
   // free, so a body held by friction alone can drift sideways. A leaning
-  // object is held by friction in both tangent directions, and with one
-  // constraint most of the generator's leaning scenes fell over: on seed 1,
-  // inclined 10 and inside_inclined 12 of 78 stayed put; with two
-  // directions (Coulomb's cone as a pyramid) 45 and 41. Other classes and
-  // the block on an incline (BlockOnAnInclineFollowsCoulomb, which holds
-  // below atan(mu) and slides above it either way) are unchanged.
+  // object is held by friction in both tangent directions, so every contact
+  // gets two (Coulomb's cone as a pyramid); with one, most of the
+  // generator's leaning scenes fall over (docs/results/feasibility.md). The
+  // block on an incline (BlockOnAnInclineFollowsCoulomb, which holds below
+  // atan(mu) and slides above it) behaves the same either way.
   w.world.getSolverInfo().m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
   // The table: a static plane z = table_z.
   w.shapes.push_back(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), static_cast<btScalar>(table_z * kScale)));

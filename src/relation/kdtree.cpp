@@ -1,28 +1,11 @@
 // The oracle's nearest-neighbour search: a kd-tree written for it.
 //
-// It was to be replaced by PCL's pcl::KdTreeFLANN (issue: use the linked
-// libraries), and is kept because the measurement showed PCL's slower by
-// more than 20 % for the oracle's use. bench/oracle_bench (PCL's search in
-// bench/baseline/, the same judge_relation and CGAL hull otherwise), run as
-//   oracle_bench --benchmark_enable_random_interleaving=true
-//                --benchmark_repetitions=5 --benchmark_min_time=0.3
-// on this project's shared 2-core machine (load average 10-13), median CPU
-// time of judge_relation:
-//
-//   scene (points)                       this tree   PCL kd-tree
-//   can on block, 4,000 + 4,000            5.48 ms     8.63 ms  (+57 %)
-//   can on block, 40,000 + 8,000 at 2 mm  28.2 ms     34.0 ms   (+21 %)
-//   can in bowl, 30,100 + 32,100          49.4 ms     78.7 ms   (+59 %)
-//   post leaning on box, 36,200 + 5,600   17.8 ms     18.5 ms   (+4 %)
-//   box next to block, 40,000 + 15,800    22.5 ms     23.9 ms   (+6 %)
-//   can sunk into block, 40,000 + 8,000  29.1 ms     77.2 ms   (+165 %)
-//   all six                               152 ms      241 ms    (+58 %)
-//
-// Per query (8,000 queries into the 40,000-point block): ten nearest 0.61
-// vs 0.94 us, nearest within 1 cm 0.05 vs 0.57 us (FLANN enters an OpenMP
-// region and allocates on every query), nearest from inside the block 0.27
-// vs 5.4 us (FLANN prunes by the cells its split planes bound, which inside
-// a hollow shell are large and empty). Building the tree: 6.5 vs 6.0 ms.
+// It is used instead of PCL's pcl::KdTreeFLANN, which bench/oracle_bench
+// (PCL's search in bench/baseline/, the same judge_relation otherwise)
+// measures slower for the oracle's queries: FLANN enters an OpenMP region
+// and allocates on every query, and it prunes by the cells its split planes
+// bound, which inside a hollow shell are large and empty. The figures are in
+// docs/results/oracle.md.
 #include "relation/kdtree.hpp"
 
 #include <algorithm>
