@@ -1,5 +1,5 @@
 // spatialrel_eval: nearest-neighbour retrieval accuracy of a learned metric
-// (paper Table I, SPEC §6) per cross-validation split, with a hand-made
+// (paper Table I, docs/method.md §9) per cross-validation split, with a hand-made
 // geometric baseline measured on the same scenes.
 #include <cmath>
 #include <iomanip>

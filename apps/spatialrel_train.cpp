@@ -240,7 +240,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"softmax", "paper"}).description(""))
       ->type_name("softmax|paper");
   app.add_option("--triplets", f.triplets,
-                 "the loss on the sampled triplets (SPEC section 5), or on every valid triplet "
+                 "the loss on the sampled triplets (docs/method.md §5), or on every valid triplet "
                  "among the batch's 3 x T scenes")
       ->check(CLI::IsMember({"sampled", "batch-all"}).description(""))
       ->type_name("sampled|batch-all");

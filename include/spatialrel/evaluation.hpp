@@ -1,4 +1,4 @@
-// Evaluating a metric the way Table I of the paper does (SPEC §6): for each
+// Evaluating a metric the way Table I of the paper does (docs/method.md §9): for each
 // test scene its k nearest test scenes in the metric; "x-out-of-k" is the
 // share of test scenes with at least x neighbours of their own label. A
 // hand-made geometric baseline is measured on the same scenes.

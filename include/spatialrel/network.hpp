@@ -1,9 +1,9 @@
 // The metric network G_W of Jund et al. 2018 (paper Sec. IV-A, Fig. 4;
-// SPEC section 4): a sibling network that maps the three depth projections
+// docs/method.md §4): a sibling network that maps the three depth projections
 // of a scene to an embedding; the distance between two scenes is the
 // Euclidean distance of their embeddings.
 //
-// Input convention (SPEC section 2): one scene is views * channels_per_view
+// Input convention (docs/method.md §2): one scene is views * channels_per_view
 // planes of resolution x resolution RAW projection values (object depth +
 // 100, empty pixels 0), in the order [U0 o_m, U0 o_n, U1 o_m, U1 o_n, U2 o_m,
 // U2 o_n], row-major within a plane. A batch is a matrix with one scene per
@@ -81,7 +81,7 @@ struct NetworkArchitecture {
   double input_scale = 1.0 / 255.0;
   double input_offset = -0.0138672649823;  // minus the reference code's data mean
 
-  // The paper's network (SPEC section 4): conv 32@10, 42@8, 64@6, 64@4, 128@4
+  // The paper's network (docs/method.md §4): conv 32@10, 42@8, 64@6, 64@4, 128@4
   // each with ELU and max-pooling, conv 128@4 and 128@2 with ELU, then dense
   // 64 with ELU and dropout 0.5. Other resolutions keep the same layers.
   static NetworkArchitecture Paper(int resolution = 100);
@@ -109,15 +109,15 @@ struct LossOptions {
     // Paper eq. (4): C = 1/2 d+^2 + 1/2 max(0, margin - d-)^2. It bounds the
     // distances, so one imitation step size fits every trained model.
     kPaperHinge,
-    // The reference code's softmax-ratio loss (Hoffer et al. 2015, SPEC
-    // section 5): with (p+, p-) = softmax(d+, d-), C = (p+ - p- + 1)^2.
+    // The reference code's softmax-ratio loss (Hoffer et al. 2015,
+    // docs/method.md §5): with (p+, p-) = softmax(d+, d-), C = (p+ - p- + 1)^2.
     kSoftmaxRatio,
   };
   Type type = Type::kPaperHinge;
   double margin = 1.0;
   // Which triplets of a batch of 3 * T columns the loss averages over:
-  //  kGiven: the T triplets (anchor, positive, negative) as laid out (SPEC
-  //    section 5);
+  //  kGiven: the T triplets (anchor, positive, negative) as laid out
+  //    (docs/method.md §5);
   //  kAllInBatch: every (a, p, n) of columns with label[a] == label[p],
   //    a != p, label[n] != label[a] ("batch all", Hermans et al. 2017). With
   //    N = 3T columns of L balanced labels the same N forward and backward
@@ -178,7 +178,7 @@ class Network {
  public:
   // The paper's architecture at 100 x 100, initialised with seed 1.
   Network();
-  // Weights Gaussian with variance 2.1 / fan_in (SPEC section 4), biases 0,
+  // Weights Gaussian with variance 2.1 / fan_in (docs/method.md §4), biases 0,
   // from a generator seeded with `seed` (deterministic on every platform).
   // Throws OptionsError for an invalid architecture.
   explicit Network(const NetworkArchitecture& architecture, std::uint64_t seed = 1);
@@ -242,8 +242,8 @@ class Network {
                           const Eigen::Ref<const Eigen::MatrixXf>& dembeddings,
                           Eigen::VectorXf* gradient) const;
 
-  // The moving mean of training distances (d+ and d- averaged, SPEC
-  // section 4); 1 before any update. Imitation divides distances by it.
+  // The moving mean of training distances (d+ and d- averaged,
+  // docs/method.md §4); 1 before any update. Imitation divides distances by it.
   double distance_mean() const;
   std::uint64_t distance_mean_updates() const;
   // mean <- momentum * mean + (1 - momentum) * batch_mean; the first update

@@ -1,4 +1,4 @@
-// Optimisers for the metric network (SPEC section 5, paper Sec. V-A): SGD
+// Optimisers for the metric network (docs/method.md §6, paper Sec. V-A): SGD
 // with momentum and warm restarts (SGDR, Loshchilov & Hutter) plus the
 // reference code's decoupled weight decay, and Adam. Their state is part of
 // the model file so that training resumes exactly.

@@ -1,8 +1,8 @@
-// rho (paper Sec. IV-A, IV-B, Fig. 3 and 5; SPEC §2, §3): the orthogonal depth
+// rho (paper Sec. IV-A, IV-B, Fig. 3 and 5; docs/method.md §2, §3): the orthogonal depth
 // projection of a two-object scene to three views, and its hand-written
 // backward pass from dL/d(images) to dL/d(points) and on to dL/d(pose).
 //
-// Forward (SPEC §2). One scale for the whole scene: with min/max per axis over
+// Forward (docs/method.md §2). One scale for the whole scene: with min/max per axis over
 // the points of both objects, span = max - min and
 //     s = (H - 2) / max(span),   p' = s p + shift,
 //     shift = -min s + ((H - 2) - span s) / 2,
@@ -20,7 +20,7 @@
 // the depth bias (100); an empty pixel is 0. Images are row-major, channel
 // after channel: value(c, row, col) = data[(c * H + row) * H + col].
 //
-// Backward (SPEC §3). Given G = dL/dU:
+// Backward (docs/method.md §3). Given G = dL/dU:
 //  * depth axis: G at a pixel goes to the point that won its z-buffer, along
 //    the view's depth axis (with the sign of the table);
 //  * image axes: G is correlated with a derivative kernel K_x (K_y its
@@ -140,7 +140,7 @@ struct ProjectionGradient {
   Eigen::Matrix3Xf world_points;
 };
 
-// Image-axis gradient maps (SPEC §3), each 6 x H x H like the images.
+// Image-axis gradient maps (docs/method.md §3), each 6 x H x H like the images.
 struct ImageAxisGradients {
   std::vector<float> along_x;
   std::vector<float> along_y;

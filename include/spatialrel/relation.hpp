@@ -1,6 +1,6 @@
 // The relation oracle: explicit geometric predicates that name the spatial
 // relation between two objects given only their points in the world frame
-// (z up, gravity along -z; SPEC §1). It labels the procedural dataset's scenes
+// (z up, gravity along -z; docs/method.md §1). It labels the procedural dataset's scenes
 // independently of how they were made, and it judges imitation results, so it
 // must work on any two shapes - boxes, bottles, a teapot - not only on the
 // objects the generator builds, and at any reasonable sampling density.
@@ -39,7 +39,7 @@
 // corner. judge_relation() includes the same report.
 //
 // Relations are symmetric in the object order (training swaps the order at
-// random, SPEC §5); the report names which object is the base.
+// random, docs/method.md §6); the report names which object is the base.
 #pragma once
 
 #include <array>

@@ -1,5 +1,5 @@
 // Scenes: two objects, each a point cloud in its own frame, with a pose each
-// (paper Sec. III; SPEC §1). World frame: z up, gravity along -z. Units are
+// (paper Sec. III; docs/method.md §1). World frame: z up, gravity along -z. Units are
 // whatever the clouds use (metres for everything spatialrel makes).
 #pragma once
 
@@ -38,7 +38,7 @@ struct ObjectCloud {
 };
 
 // Two objects and their poses. Object 0 is the paper's o_m, object 1 is o_n;
-// the projection puts them in separate channels in that order (SPEC §2).
+// the projection puts them in separate channels in that order (docs/method.md §2).
 struct Scene {
   std::array<ObjectCloud, 2> objects;
   std::array<Pose, 2> poses;

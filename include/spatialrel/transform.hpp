@@ -1,4 +1,4 @@
-// psi (paper eq. 3; SPEC §1): rotate an object's points by its normalised
+// psi (paper eq. 3; docs/method.md §1): rotate an object's points by its normalised
 // quaternion about the object origin, then translate - with the analytic
 // Jacobians the imitator and the projection's backward pass need.
 //

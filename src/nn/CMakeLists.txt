@@ -1,4 +1,4 @@
-# The metric network G_W (SPEC section 4): layers, network, losses,
+# The metric network G_W (docs/method.md §4): layers, network, losses,
 # optimisers, model files.
 target_sources(spatialrel PRIVATE
   architecture.cpp

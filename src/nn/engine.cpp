@@ -145,7 +145,7 @@ void Engine<S>::forward_image(const S* raw, S* arena, S* features, bool parallel
   const int R = arch_.resolution;
   const std::size_t L = plan_.conv.size();
   {
-    // Normalise (SPEC section 2). The SAME border is 0 in the normalised
+    // Normalise (docs/method.md §2). The SAME border is 0 in the normalised
     // image, as when TensorFlow/PyTorch pad the network's input tensor.
     const ConvGeometry& g = plan_.conv[0].geo;
     S* in = arena + plan_.conv[0].arena_in;

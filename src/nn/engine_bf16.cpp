@@ -313,7 +313,7 @@ void Bf16Path::forward_image(const AmxKernels& K, const float* params, const flo
                              bool parallel) const {
   const Bf16Stage& first = conv_.front();
   {
-    // Normalise (SPEC section 2) into the first CL plane; the SAME border
+    // Normalise (docs/method.md §2) into the first CL plane; the SAME border
     // is 0 in the normalised image, as in the fp32 engine.
     bf16* x = reinterpret_cast<bf16*>(image + first.tape_in);
     std::fill_n(x, first.plane * first.ci, bf16(0));

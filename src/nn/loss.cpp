@@ -1,4 +1,4 @@
-// The triplet losses of SPEC section 5 and their gradients.
+// The triplet losses of docs/method.md §5 and their gradients.
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -15,7 +15,7 @@
 namespace spatialrel {
 namespace {
 
-// How one view reads a scaled point p' (SPEC §2). `axis` is the world axis
+// How one view reads a scaled point p' (docs/method.md §2). `axis` is the world axis
 // and `inverted` says whether the view uses inv(v) = H - 1 - v of it.
 struct AxisUse {
   int axis;
@@ -51,7 +51,7 @@ Eigen::MatrixXf make_kernel_x(GradientKernel kind, int size) {
   return k;
 }
 
-// The scene normalisation of SPEC §2 computed on the world points.
+// The scene normalisation of docs/method.md §2 computed on the world points.
 struct Normalization {
   float scale;
   Eigen::Vector3f shift, min, max;

@@ -54,9 +54,9 @@ TEST(nn_Architecture, PaperNetworkHasTheSpecLayerSizes) {
     EXPECT_NE(d.find(s), std::string::npos) << s << " missing in\n" << d;
   }
   const Network net;
-  // About 1.1 M parameters (SPEC section 4); this is the exact count.
+  // About 1.1 M parameters (docs/method.md §4); this is the exact count.
   EXPECT_EQ(net.parameter_count(), 1107338);
-  EXPECT_NEAR(a.forward_flops() / 1e9, 2.17, 0.01);  // SPEC: about 2.2 GFLOP
+  EXPECT_NEAR(a.forward_flops() / 1e9, 2.17, 0.01);  // docs/method.md §4: 2.17 GFLOP
 }
 
 TEST(nn_Architecture, IsValidRejectsBrokenDescriptions) {

@@ -1,4 +1,4 @@
-// The backward pass of rho (SPEC §3): signs and axes of the approximate
+// The backward pass of rho (docs/method.md §3): signs and axes of the approximate
 // image-axis gradients, the exact depth-axis path, the kernels, and the
 // optional differentiation through the scene normalisation.
 //

@@ -1,6 +1,6 @@
 // The forward projection rho: golden images from the paper's reference
 // implementation, hand-made axis golden tests, movement directions, batching
-// and bad input (SPEC §2).
+// and bad input (docs/method.md §2).
 #include <cmath>
 #include <fstream>
 #include <map>
