@@ -18,8 +18,8 @@ namespace spatialrel::cli {
 
 namespace {
 
-// The help of a tool: its synopsis first, as the old hand-written usage texts
-// had it, then CLI11's lists of arguments and flags.
+// The help of a tool: its synopsis first, then CLI11's lists of arguments
+// and flags.
 class HelpFormatter : public CLI::Formatter {
  public:
   explicit HelpFormatter(std::string synopsis) : synopsis_(std::move(synopsis)) {

@@ -22,7 +22,7 @@ verdict. Sampling allowances follow each cloud's measured spacing; the
 distances of the options are geometric. With --feasibility it also judges
 physical feasibility by the definition the generator, the imitator and the
 imitation benchmark share (assess_feasibility: interpenetration, support,
-static stability and a 2 s Bullet simulation; README "Feasible imitation"),
+static stability and a 2 s Bullet simulation; docs/method.md §12),
 printed last as "feasibility: feasible" or "feasibility: infeasible: REASONS".)";
 
 }  // namespace

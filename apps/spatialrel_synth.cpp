@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-examples", no_examples, "do not write examples/");
   std::string feasibility = "off";
   app.add_option("--feasibility", feasibility,
-                 "judge each scene by assess_feasibility (README \"Feasible imitation\"): off, report (count the "
+                 "judge each scene by assess_feasibility (docs/method.md §12): off, report (count the "
                  "feasible ones), require (reject infeasible placements)")
       ->check(CLI::IsMember({"off", "report", "require"}))
       ->capture_default_str()

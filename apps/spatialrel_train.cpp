@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
       ->type_name("H");
   app.add_option("--loss", f.loss,
                  "the reference code's softmax-ratio loss or eq. (4) of the paper (softmax: with "
-                 "eq. (4) the pilot runs collapsed or diverged, see data/models/README.md)")
+                 "eq. (4) the pilot runs collapsed or diverged, see docs/results/metric.md)")
       ->check(CLI::IsMember({"softmax", "paper"}).description(""))
       ->type_name("softmax|paper");
   app.add_option("--triplets", f.triplets,

@@ -2,8 +2,9 @@
 # Steps per second of spatialrel_train with the bundled model's schedule
 # (data/models/README.md) for: 1 process x 1 thread, 1 process x 2 threads,
 # 2 MPI processes x 1 thread. Prints one line per configuration with the
-# training time the tool reports (start-up and loading excluded) and the
-# load average before and after (the machine may be shared).
+# training time the tool reports (start-up and loading excluded) and
+# /proc/loadavg before and after, which tells whether other work shared the
+# cores.
 #
 #   scripts/bench_mpi_scaling.sh [WORK_DIR]     (default: build/bench-mpi)
 #

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Table I by cross-validation (issue 13): one model per split - the random
+# Table I by cross-validation: one model per split - the random
 # and the object-disjoint splits of a dataset - trained with one schedule,
 # each evaluated with spatialrel_eval on its own split's test scenes; writes
 # the mean +- standard deviation over the splits of the learned metric's

@@ -10,7 +10,7 @@
 #  3. the fast part of the AddressSanitizer + UndefinedBehaviorSanitizer
 #     suite (build-asan/): the library and the unit-test binaries listed in
 #     $fast_sanitized below, chosen by their measured time under the
-#     sanitizers (README, "Testing");
+#     sanitizers (docs/results/testing.md);
 #  4. every libFuzzer target for 30 seconds (scripts/fuzz.sh 30).
 #
 #   scripts/test.sh --sanitize   instead: the whole suite under the

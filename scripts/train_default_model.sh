@@ -11,9 +11,9 @@
 # bundled model: its test is other seeds' scenes).
 #
 # Environment: ITERATIONS (default 4500), SPLIT (default 1; 0 = all scenes),
-# SPLITS (random or object, default random), THREADS (default 2; since issue 13
-# the weights do not depend on it), FINETUNE_ITERATIONS (default 600; 0 skips
-# the second stage).
+# SPLITS (random or object, default random), THREADS (default 2; the weights
+# do not depend on it), FINETUNE_ITERATIONS (default 600; 0 skips the second
+# stage).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SPATIALREL_BUILD_DIR:-$root/build}"

@@ -1,4 +1,4 @@
-// Physical feasibility of a scene (issue 12): could a robot build it and
+// Physical feasibility of a scene (docs/method.md §12): could a robot build it and
 // would it stay as built? A scene is feasible when
 //   1. the objects interpenetrate by at most `max_penetration` (2 mm): the
 //      depth of the deepest point of one inside the other's solid model;
@@ -61,10 +61,9 @@ struct FeasibilityOptions {
   // Rule 4: the simulation (false: rules 1-3 only).
   bool simulate = true;
   double simulation_seconds = 2.0;
-  // Bullet's step (s). Measured on a stack of two boxes
-  // (README "Feasibility"): at 1/240 s the compounds' many contact
-  // manifolds kept the top box jittering at a few mm/s for the whole 2 s;
-  // at 1/120 s both came to rest within 0.26 s.
+  // Bullet's step (s). On a stack of two boxes, at 1/240 s the compounds'
+  // many contact manifolds keep the top box jittering for the whole 2 s; at
+  // 1/120 s both come to rest (docs/results/feasibility.md).
   double time_step = 1.0 / 120.0;
   double max_displacement = 0.01;  // m, of an object's centre of mass
   double max_rotation_deg = 5.0;
@@ -77,8 +76,8 @@ struct FeasibilityOptions {
   // force. Bullet's contacts are points; a real contact is a patch of a few
   // millimetres, and without it a can or bottle leaning on its rim is in an
   // unstable equilibrium about the line through its two contacts and rolls
-  // off (README "Feasible imitation" gives the measured effect of 0 to
-  // 5 mm on the generator's leaning scenes). 0: point contacts.
+  // off (docs/results/feasibility.md gives the measured effect of 0 to
+  // 15 mm on the generator's leaning scenes). 0: point contacts.
   double rolling_resistance = 0.002;
   // The simulation ends early once both objects have been at rest (every
   // body speed below rest_speed m/s and rest_angular_speed_deg deg/s) for

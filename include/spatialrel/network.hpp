@@ -35,7 +35,7 @@ namespace spatialrel {
 //    the operating system lacks AMX, or SPATIALREL_ISA is below "amx", it
 //    runs as kFp32 (Network::effective_precision says which).
 enum class Precision { kFp32, kBf16 };
-// The library's default: see README, "The network G_W".
+// The library's default (bf16 against fp32: docs/results/precision.md).
 inline constexpr Precision kDefaultPrecision = Precision::kBf16;
 // "fp32" / "bf16".
 const char* to_string(Precision precision);

@@ -85,7 +85,8 @@ struct ProjectionOptions {
   //     dL/dd = -sum_x U'(x) dU/dx(x) = sum_x U(x) (K * U')(x)
   // for an antisymmetric difference kernel K, i.e. the masked estimate
   // weighted by the pixel value U (100..H+100); `image_axis_gain` stands in
-  // for that factor. See README "Backward pass" for the measurements.
+  // for that factor (docs/method.md §3; measurements of the backward pass:
+  // docs/results/projection.md).
   float image_axis_gain = 1.0f;
   // Also differentiate through the scene's scale and centring (see above).
   bool differentiate_normalization = false;

@@ -1,5 +1,5 @@
 // spatialrel_relation as a user runs it: the oracle's report and, with
-// --feasibility, the feasibility verdict of assess_feasibility (issue 12).
+// --feasibility, the feasibility verdict of assess_feasibility.
 #include <filesystem>
 
 #include <gtest/gtest.h>

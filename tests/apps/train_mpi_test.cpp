@@ -1,4 +1,4 @@
-// spatialrel_train under mpirun (issue 13): two processes give the model of
+// spatialrel_train under mpirun: two processes give the model of
 // one, bit for bit, in fp32 and bf16; a run stopped and resumed under MPI
 // ends in the same model; the first line names the processes. Built when
 // the tools are built with MPI (SPATIALREL_MPI). Open MPI refuses root

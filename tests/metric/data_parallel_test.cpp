@@ -1,4 +1,4 @@
-// Data-parallel training (issue 13): a step's gradient blocks shared out
+// Data-parallel training (docs/method.md §8): a step's gradient blocks shared out
 // among ranks give the weights of one process bit for bit (ranks a power of
 // two dividing the blocks), whatever the thread count; the blocks' forward
 // and backward passes give triplet_gradient's gradient. The ranks here are

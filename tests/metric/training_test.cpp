@@ -1,4 +1,4 @@
-// Training and evaluation of the metric (issue 5): kNN statistics with known
+// Training and evaluation of the metric (docs/method.md §6, §9): kNN statistics with known
 // answers, triplet sampling, a short run that lowers the loss and separates
 // two classes, bit-exact resume and the stop/checkpoint path.
 #include <filesystem>

@@ -1,4 +1,4 @@
-// assess_feasibility on hand-built scenes (issue 12): every object is a
+// assess_feasibility on hand-built scenes: every object is a
 // sampled mesh in its own frame, placed by its pose, as the imitator's
 // objects are.
 #include <gtest/gtest.h>

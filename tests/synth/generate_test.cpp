@@ -66,8 +66,9 @@ TEST_F(FullDataset, LayoutBalanceSplitsPlausibilityAndOracle) {
 
 void FullDataset::CheckLayoutAndBalance() {
   SCOPED_TRACE("layout and balance");
-  // The summary records the time (a figure for the README, not a limit: speed
-  // is measured by benchmarks, and the sanitizer build takes 150 s here).
+  // The summary records the time (a figure for docs/results/generator.md,
+  // not a limit: speed is measured by benchmarks, and a sanitizer build is
+  // many times slower).
   EXPECT_GT(summary_.seconds, 0.0);
   const Dataset d = load_dataset(dir_.path());
   EXPECT_EQ(d.scenes.size(), 546u);
@@ -110,7 +111,7 @@ void FullDataset::CheckObjectDisjointSplits() {
     }
     EXPECT_GE(s.test.size(), 10u);
     EXPECT_GE(s.train.size(), 150u);
-    // Every class in every test set with at least 6 scenes (issue 13).
+    // Every class in every test set with at least 6 scenes (--min-class-test).
     std::vector<int> per_class(kNumRelations, 0);
     for (int i : s.test) ++per_class[static_cast<std::size_t>(d.scenes[i].label)];
     for (int l = 0; l < kNumRelations; ++l) EXPECT_GE(per_class[l], 6) << d.label_names[l];
@@ -243,8 +244,8 @@ TEST(Generate, FeasibilityReportCountsAndRequireRejects) {
   const SynthSummary s_require = generate_dataset(require.path(), o);
   EXPECT_EQ(s_require.feasible_per_label, std::vector<int>(kNumRelations, 2));
   EXPECT_EQ(judged(require.path()), std::vector<int>(kNumRelations, 2));
-  // Seed 5's leaning scenes are not all feasible as first placed (README
-  // "Feasible imitation": about one in eight is), so some were rejected.
+  // Seed 5's leaning scenes are not all feasible as first placed
+  // (docs/results/feasibility.md), so some were rejected.
   int reported = 0;
   for (int f : s_report.feasible_per_label) reported += f;
   EXPECT_LT(reported, 14);
