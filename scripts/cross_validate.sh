@@ -93,7 +93,8 @@ train_split() {
   mkdir -p "$dir"
   if [ -f "$done_file" ]; then
     echo "$kind split $k: finished earlier, skipped"
-    # A split finished before the evaluation moved here is evaluated now.
+    # A finished split without its evaluation file is evaluated now (this
+    # needs its model).
     [ -f "$dir/eval-$k.txt" ] || evaluate_split "$kind" "$k" || return 1
     return 0
   fi
