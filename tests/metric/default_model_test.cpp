@@ -1,4 +1,4 @@
-// The bundled default model (data/models/default.srm, README): it loads with
+// The bundled default model (data/models/default.srm, data/models/README.md): it loads with
 // the projection it was trained for, and on scenes it never saw - a small
 // dataset generated with another seed than its training data - its metric
 // finds neighbours of the same relation far more often than an untrained
