@@ -245,11 +245,11 @@ int main(int argc, char** argv) {
       ->type_name("H");
   app.add_option("--loss", f.loss,
                  "the reference code's softmax-ratio loss or eq. (4) of the paper (softmax: with "
-                 "eq. (4) the pilot runs collapsed or diverged, see data/models/README.md)")
+                 "eq. (4) the pilot runs collapsed or diverged, see docs/results/metric.md)")
       ->check(CLI::IsMember({"softmax", "paper"}).description(""))
       ->type_name("softmax|paper");
   app.add_option("--triplets", f.triplets,
-                 "the loss on the sampled triplets (SPEC section 5), or on every valid triplet "
+                 "the loss on the sampled triplets (docs/method.md §5), or on every valid triplet "
                  "among the batch's 3 x T scenes")
       ->check(CLI::IsMember({"sampled", "batch-all"}).description(""))
       ->type_name("sampled|batch-all");

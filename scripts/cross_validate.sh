@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Table I by cross-validation (issue 13): one model per split - the random
+# Table I by cross-validation: one model per split - the random
 # and the object-disjoint splits of a dataset - trained with one schedule,
 # each evaluated with spatialrel_eval on its own split's test scenes; writes
 # the mean +- standard deviation over the splits of the learned metric's
@@ -93,7 +93,8 @@ train_split() {
   mkdir -p "$dir"
   if [ -f "$done_file" ]; then
     echo "$kind split $k: finished earlier, skipped"
-    # A split finished before the evaluation moved here is evaluated now.
+    # A finished split without its evaluation file is evaluated now (this
+    # needs its model).
     [ -f "$dir/eval-$k.txt" ] || evaluate_split "$kind" "$k" || return 1
     return 0
   fi

@@ -1,6 +1,6 @@
 // Scenes: two objects, each a point cloud in its own frame, with a pose each
-// (paper Sec. III; SPEC §1). World frame: z up, gravity along -z. Lengths
-// are in metres throughout the library: the relation oracle, the
+// (paper Sec. III; docs/method.md §1). World frame: z up, gravity along -z.
+// Lengths are in metres throughout the library: the relation oracle, the
 // feasibility check, gravity and the imitator's distances assume it. Files
 // in other units are converted on load (io.hpp, LengthUnit).
 #pragma once
@@ -40,7 +40,7 @@ struct ObjectCloud {
 };
 
 // Two objects and their poses. Object 0 is the paper's o_m, object 1 is o_n;
-// the projection puts them in separate channels in that order (SPEC §2).
+// the projection puts them in separate channels in that order (docs/method.md §2).
 struct Scene {
   std::array<ObjectCloud, 2> objects;
   std::array<Pose, 2> poses;
