@@ -227,6 +227,7 @@ int main(int argc, char** argv) {
   std::string feasible_mode = "both";
   int feasible_candidates = ImitationOptions().feasibility.candidates;
   bool oracle = false;
+  ImitationOptions::Candidates candidates;
   std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
@@ -259,6 +260,18 @@ int main(int argc, char** argv) {
                  "reference's relation: feasible keeps the closest feasible one, best the metric's best "
                  "as it is")
       ->check(CLI::IsMember({"feasible", "best"}))
+      ->capture_default_str();
+  app.add_option("--yaw-steps", candidates.yaw_steps, "candidates: yaws of the placed object")
+      ->check(CLI::Range(1, 360))
+      ->capture_default_str();
+  app.add_flag("--no-flips", [&](std::int64_t) { candidates.flips = false; },
+               "candidates: upright only (not upside down or on a side)");
+  app.add_option("--random-candidates", candidates.random, "candidates: random placements")
+      ->check(CLI::Range(0, 10000))
+      ->capture_default_str();
+  app.add_option("--local-best", candidates.local_best,
+                 "candidates: placements the second round varies (0: no second round)")
+      ->check(CLI::Range(0, 100))
       ->capture_default_str();
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
   app.add_option("--starts", starts, "candidates refined (default: the library's)");
@@ -393,6 +406,7 @@ int main(int argc, char** argv) {
           o.threads = 1;
           o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
           o.feasibility.candidates = feasible_candidates;
+          o.candidates = candidates;
           o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;
           o.report_relations = false;  // judged below, once
           o.feasibility.fallback_to_feasible = fallback == "feasible";
