@@ -34,6 +34,8 @@
 
 #include <unistd.h>
 
+#include <Eigen/Geometry>
+
 #include "cli.hpp"
 #include "spatialrel/dataset.hpp"
 #include "spatialrel/error.hpp"
@@ -57,6 +59,9 @@ struct Combination {
   Scene reference_scene;
   Scene test_scene;
   std::string test_name;
+  // The "beyond" set: judged by the relative pose, not by the oracle.
+  bool by_pose = false;
+  RelativePoseTolerances tolerances;
 };
 
 struct Outcome {
@@ -72,6 +77,7 @@ struct Outcome {
   double seconds = 0;
   double initial_distance = 0, final_distance = 0;
   int evaluations = 0;
+  std::string pose_match;  // the "beyond" set: RelativePoseMatch::BriefReport
 };
 
 // ------------------------------------------------------------ test objects
@@ -193,6 +199,60 @@ std::vector<TestObject> objects_of_folders(const std::vector<std::string>& dirs,
     out.push_back(make_test_object(stem, c.points));
   }
   return out;
+}
+
+// ------------------------------------------------- relations no class names
+
+// References of relations the generator's seven classes do not produce,
+// composed from two upright objects as the scene tool does (object 0 at the
+// origin, object 1 turned by `turn`, then set on object 0's top, centred, or
+// beside it along `direction` with a gap of `gap`); judged by the relative
+// pose (compare_relative_poses) with `tolerances`.
+struct BeyondRelation {
+  std::string name;
+  std::string object0, object1;  // the reference's objects (file stems)
+  Eigen::Quaterniond turn;
+  bool beside = false;
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+  double gap = 0;
+  RelativePoseTolerances tolerances;
+};
+
+std::vector<BeyondRelation> beyond_relations() {
+  RelativePoseTolerances no_yaw;
+  no_yaw.yaw_deg = 180;  // the relative yaw is not part of these relations
+  RelativePoseTolerances yaw = no_yaw;
+  yaw.yaw_deg = 15;
+  yaw.yaw_period_deg = 180;  // a box turned by half a turn looks the same
+  const Eigen::Quaterniond none = Eigen::Quaterniond::Identity();
+  return {
+      {"upside down on", "box", "bowl", Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())), false,
+       {}, 0, no_yaw},
+      {"turned 45 deg on", "box", "box", Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ())),
+       false, {}, 0, yaw},
+      {"10 cm in front of", "box", "can", none, true, -Eigen::Vector3d::UnitY(), 0.10, no_yaw},
+      {"on its side on", "box", "can", Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY())),
+       false, {}, 0, no_yaw},
+  };
+}
+
+// The reference scene of `r` with objects a (object 0) and b (object 1), each
+// frame at its bounding box's bottom centre before the turn.
+Scene beyond_reference(const BeyondRelation& r, const TestObject& a, const TestObject& b) {
+  Scene s;
+  s.objects = {a.cloud, b.cloud};
+  s.poses[1].rotation << r.turn.w(), r.turn.x(), r.turn.y(), r.turn.z();
+  const Eigen::Matrix3Xf pa = s.world_points(0), pb = s.world_points(1);
+  const Eigen::Vector3d lo = pb.rowwise().minCoeff().cast<double>(), hi = pb.rowwise().maxCoeff().cast<double>();
+  Eigen::Vector3d t(-(lo.x() + hi.x()) / 2, -(lo.y() + hi.y()) / 2, -lo.z());
+  if (r.beside) {
+    const Eigen::RowVector3f d = r.direction.transpose().cast<float>();
+    t += ((d * pa).maxCoeff() - (d * pb).minCoeff() + r.gap) * r.direction;
+  } else {
+    t.z() += pa.row(2).maxCoeff();
+  }
+  s.poses[1].translation = t;
+  return s;
 }
 
 // ---------------------------------------------------------------- statistics
@@ -383,6 +443,33 @@ int main(int argc, char** argv) {
       add_set("never-seen", objects_of_folders(object_dirs, fit), unseen_refs, unseen_per_reference,
               &excluded_unseen);
     }
+    // Relations no class names: references of the bundled objects, test
+    // pairs of four other objects of the --objects folders.
+    int beyond = 0;
+    if (!object_dirs.empty()) {
+      std::map<std::string, TestObject> by_name;
+      for (TestObject& o : objects_of_folders(object_dirs, fit)) by_name.emplace(o.name, std::move(o));
+      const std::vector<std::pair<std::string, std::string>> pairs = {
+          {"cereal", "mug"}, {"jenga", "milk"}, {"cereal", "jenga"}, {"jenga", "mug"}};
+      for (const BeyondRelation& r : beyond_relations()) {
+        if (!by_name.count(r.object0) || !by_name.count(r.object1)) continue;
+        const Scene ref = beyond_reference(r, by_name.at(r.object0), by_name.at(r.object1));
+        for (const auto& [a, b] : pairs) {
+          if (!by_name.count(a) || !by_name.count(b)) continue;
+          Combination c;
+          c.set = "beyond";
+          c.reference = r.name;
+          c.by_pose = true;
+          c.tolerances = r.tolerances;
+          c.reference_scene = ref;
+          c.test_scene = side_by_side(by_name.at(a), by_name.at(b));
+          c.test_name = a + "+" + b;
+          combos.push_back(std::move(c));
+          ++beyond;
+        }
+      }
+    }
+    std::cerr << beyond << " combinations of relations no class names; ";
     std::cerr << combos.size() << " combinations (" << excluded_known << " known and " << excluded_unseen
               << " never-seen pairs excluded by the cavity rule), " << solver_names.size() << " solvers, "
               << jobs << " jobs\n";
@@ -427,8 +514,14 @@ int main(int argc, char** argv) {
           const RelationReport judged = judge_relation(r.result);
           out.relation = judged.relation;
           out.plausible = judged.plausibility.plausible;
-          out.success = relation_matches(static_cast<Relation>(combos[c].label), combos[c].base, judged);
-          out.roles_swapped = !out.success && static_cast<int>(out.relation) == combos[c].label;
+          if (combos[c].by_pose) {
+            const RelativePoseMatch m = compare_relative_poses(combos[c].reference_scene, r.result, combos[c].tolerances);
+            out.success = m.matches;
+            out.pose_match = m.BriefReport();
+          } else {
+            out.success = relation_matches(static_cast<Relation>(combos[c].label), combos[c].base, judged);
+            out.roles_swapped = !out.success && static_cast<int>(out.relation) == combos[c].label;
+          }
           // One definition for every variant: the library's, on the
           // imitator's table.
           FeasibilityOptions fo;
@@ -546,6 +639,39 @@ int main(int argc, char** argv) {
                   << uns << std::setw(10) << mov << std::setw(10) << nos << "\n";
       }
     }
+    // Relations no class names, per relation: matched within the pose
+    // tolerances (relative yaw 15 deg where it matters, up vectors 20 deg,
+    // direction 20 deg, gap 2 cm).
+    if (beyond > 0) {
+      std::cout << "\nrelations no class names (judged by the relative pose, not by the oracle)\n";
+      std::cout << std::left << std::setw(20) << "relation" << std::right << std::setw(6) << "n";
+      for (const auto& sn : solver_names) std::cout << "  | " << std::setw(16) << sn << std::setw(7) << "med s";
+      std::cout << "\n";
+      std::vector<std::string> names = {"all"};
+      for (const BeyondRelation& r : beyond_relations()) names.push_back(r.name);
+      for (const std::string& name : names) {
+        int n = 0;
+        std::vector<int> ok(solver_names.size(), 0);
+        std::vector<std::vector<double>> times(solver_names.size());
+        for (std::size_t c = 0; c < combos.size(); ++c) {
+          if (combos[c].set != "beyond" || (name != "all" && combos[c].reference != name)) continue;
+          ++n;
+          for (std::size_t s = 0; s < solver_names.size(); ++s) {
+            ok[s] += outcomes[c][s].success;
+            times[s].push_back(outcomes[c][s].seconds);
+          }
+        }
+        if (n == 0) continue;
+        std::cout << std::left << std::setw(20) << name << std::right << std::setw(6) << n;
+        for (std::size_t s = 0; s < solver_names.size(); ++s) {
+          std::ostringstream cell;
+          cell << ok[s] << " (" << std::fixed << std::setprecision(0) << 100.0 * ok[s] / n << "%)";
+          std::cout << "  | " << std::setw(16) << cell.str() << std::setw(7) << std::setprecision(2)
+                    << percentile(times[s], 0.5) << std::setprecision(1);
+        }
+        std::cout << "\n";
+      }
+    }
     if (!out_csv.empty()) {
       std::ostringstream f;
       f << "set,reference,label,base,test,solver,relation,success,roles_swapped,plausible,feasible,reasons,seconds,"
@@ -555,7 +681,7 @@ int main(int argc, char** argv) {
           f << combos[c].set << "," << combos[c].reference << "," << combos[c].label << "," << combos[c].base << ","
             << combos[c].test_name << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << ","
             << o.roles_swapped << "," << o.plausible << ","
-            << o.feasible << ",\"" << o.reasons << "\"," << o.seconds << ","
+            << o.feasible << ",\"" << (o.pose_match.empty() ? o.reasons : o.pose_match) << "\"," << o.seconds << ","
             << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "\n";
       cli::write_text_file(out_csv, f.str());
     }

@@ -1,6 +1,6 @@
 // spatialrel_imitate: imitates the spatial relation of a reference scene with
 // the two objects of a test scene by optimising their poses through the
-// learned metric (paper Sec. IV-B, V-B, Fig. 7; docs/method.md, "Imitation"), and writes what a
+// learned metric (paper Sec. IV-B, V-B, Fig. 7; docs/method.md §10, §11), and writes what a
 // robot or a person needs to act on it and to judge it.
 //
 // Everything is computed before the first output file is written, and the

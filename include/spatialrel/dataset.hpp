@@ -1,5 +1,5 @@
 // Spatial-relation datasets in the layout of the Freiburg Spatial Relations
-// dataset (SPEC §8), which spatialrel_synth also writes:
+// dataset (docs/method.md §13), which spatialrel_synth also writes:
 //
 //   ROOT/objects/**/NAME_uniform_leafzise_<spacing>.pcd   one cloud per object
 //   ROOT/labels.tsv     header line, then SCENE<TAB>LABEL (integer), optionally

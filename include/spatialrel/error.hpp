@@ -1,4 +1,4 @@
-// The one error policy of spatialrel (see README, "Errors"):
+// The one error policy of spatialrel (README, "Errors"):
 //
 //  * Bad input that reaches the library through its API - a file that is
 //    missing, unreadable, truncated or corrupt, data that is empty, NaN or

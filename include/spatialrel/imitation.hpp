@@ -1,4 +1,4 @@
-// Imitation (paper Sec. IV-B, V-B, V-C; docs/method.md, "Imitation"): given
+// Imitation (paper Sec. IV-B, V-B, V-C; docs/method.md §10, §11): given
 // a reference scene and a test scene of two other objects, find poses of the
 // test scene's objects (t_0, q_0, t_1, q_1) whose scene the learned metric
 // finds closest to the reference,
@@ -68,7 +68,7 @@ struct ImitationOptions {
     // ceres::GradientProblemSolver on translations in R^3 and rotations on
     // Ceres' quaternion manifold, with the analytic gradient.
     kCeres,
-    // The paper's loop (docs/method.md, "Imitation"): Adam on (t, q) with
+    // The paper's loop (docs/method.md §10, §11): Adam on (t, q) with
     // the quaternion's w held fixed, a fixed number of steps.
     kAdam,
   };

@@ -302,4 +302,42 @@ PlausibilityReport assess_plausibility(const Eigen::Matrix3Xf& object0, const Ei
 PlausibilityReport assess_plausibility(const Scene& scene, const PlausibilityOptions& options = {},
                                        const SamplingOptions& sampling = {});
 
+// ------------------------------------------------- relative poses
+
+// How closely `result` reproduces the relative pose of `reference`, for
+// relations no class names ("upside down on", "turned 45 degrees on", "10 cm
+// in front of"). Both scenes' objects must have been upright in their own
+// frames (identity rotation) before they were posed, so that an object's
+// frame z axis is its up direction. Lengths in metres.
+struct RelativePoseTolerances {
+  double yaw_deg = 15.0;        // object 1's yaw relative to object 0's
+  double up_deg = 20.0;         // each object's up axis
+  double direction_deg = 20.0;  // horizontal direction from object 0 to object 1
+  double distance = 0.02;       // the gap between the objects (m)
+  // The relative yaw is compared modulo this (360; 180 for objects that look
+  // the same turned by half a turn, 90 for square ones).
+  double yaw_period_deg = 360.0;
+  // Below this horizontal offset between the centroids (m) a scene has no
+  // direction, and the gap is the vertical one.
+  double min_offset = 0.03;
+  bool IsValid(std::string* why) const;
+};
+
+struct RelativePoseMatch {
+  double yaw_error_deg = 0;
+  std::array<double, 2> up_error_deg{{0, 0}};
+  double direction_error_deg = 0;  // 0 when the reference has no direction
+  double distance_error = 0;       // m
+  bool has_direction = false;      // the reference's offset is at least min_offset
+  bool matches = false;            // every error within its tolerance
+  std::string BriefReport() const;
+};
+
+// The gap: with a direction, the support-function gap along it (object 1's
+// nearest extreme minus object 0's farthest, horizontally); without, the
+// height of object 1's lowest point above object 0's highest. Throws
+// DataError for invalid scenes, OptionsError for invalid tolerances.
+RelativePoseMatch compare_relative_poses(const Scene& reference, const Scene& result,
+                                         const RelativePoseTolerances& tolerances = {});
+
 }  // namespace spatialrel

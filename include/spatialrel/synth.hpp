@@ -37,8 +37,7 @@ struct SynthOptions {
   // 2000 times) until its test set has at least this many scenes of every
   // class and no earlier split held out the same objects: with fewer than
   // three scenes of a class, none of them can have three same-class
-  // neighbours among its five, which caps the 3-out-of-5 accuracy (issue
-  // 13). When no draw reaches it, the draw with the largest smallest class
+  // neighbours among its five, which caps the 3-out-of-5 accuracy. When no draw reaches it, the draw with the largest smallest class
   // is kept (SynthSummary says how small). 0 keeps the first draw.
   int min_object_disjoint_test_scenes = 6;
   // Surface sampling of the written object clouds: the finest spacing (m)
@@ -54,11 +53,12 @@ struct SynthOptions {
   // Physical feasibility by the one definition of feasibility.hpp
   // (assess_feasibility with its defaults, on the written clouds and poses),
   // on top of the generator's own mesh checks above:
-  //  kOff      not judged (the datasets of this project so far);
+  //  kOff      not judged (the datasets the bundled model was trained and
+  //            evaluated on);
   //  kReport   every scene judged, SynthSummary counts the feasible ones;
   //  kRequire  an infeasible placement counts as a failed attempt, so every
-  //            scene written is feasible (README "Feasible imitation":
-  //            seed 1 rejected 136 placements in 2,245 attempts).
+  //            scene written is feasible (its cost on seed 1:
+  //            docs/results/generator.md).
   // Judging costs about 0.1-0.2 s per placement on 2 cores.
   enum class Feasibility { kOff, kReport, kRequire };
   Feasibility feasibility = Feasibility::kOff;

@@ -1,4 +1,4 @@
-// Learning the metric (paper Sec. IV-A, V-A; SPEC §5): triplets of projected
+// Learning the metric (paper Sec. IV-A, V-A; docs/method.md §6): triplets of projected
 // scenes (s, s+, s-) drawn so that the anchors' labels are uniform over the
 // classes, augmented without changing their relation, fed to the triplet
 // loss; checkpoints that resume bit-exactly.
@@ -17,7 +17,7 @@
 
 namespace spatialrel {
 
-// Augmentation that keeps a scene's relation (SPEC §5).
+// Augmentation that keeps a scene's relation (docs/method.md §6).
 struct AugmentationOptions {
   // Gaussian noise on each object's translation (standard deviation per
   // axis, in scene units - metres) and rotation (angle about a random axis,
@@ -50,7 +50,7 @@ struct TrainingOptions {
   // of the network's passes (fp32 or bf16 on AMX, see network.hpp).
   TrainStepOptions step;
   AugmentationOptions augmentation;
-  // Roles (docs/method.md, "Roles"): the metric tells "object 0 on object 1"
+  // Roles (docs/method.md §6): the metric tells "object 0 on object 1"
   // from "object 1 on object 0". A scene whose dataset names a base
   // (DatasetScene::base) is a member of the class (label, base): the anchor
   // of each triplet is shown with a random base (its objects swapped when
@@ -79,9 +79,8 @@ struct TrainingOptions {
   // processes of a data-parallel run when that number is a power of two
   // dividing the block count (see Communicator). More blocks allow more
   // processes and threads; each costs a gradient vector of memory and
-  // passes over fewer scenes (CPU time per step at 64 px, bf16, one thread,
-  // against one block: +9 % with 4 blocks, +13 % with 8, +22 % with 16;
-  // README, "Data-parallel training with MPI").
+  // passes over fewer scenes (the cost per block count is measured in
+  // docs/results/training_mpi.md).
   int gradient_blocks = 8;
 
   bool IsValid(std::string* why) const;
@@ -104,7 +103,7 @@ struct TrainingCallbacks {
 };
 
 // The processes of a data-parallel run, as the trainer needs them; an
-// implementation over MPI is in apps/ (mpi_communicator.hpp), so that the
+// implementation over MPI is in apps/ (processes_mpi.cpp), so that the
 // library itself does not depend on MPI. Every rank calls the same
 // functions in the same order with the same sizes (collective calls).
 class Communicator {

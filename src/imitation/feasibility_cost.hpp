@@ -1,4 +1,4 @@
-// The imitator's feasibility terms (issue 12; ImitationOptions::feasibility
+// The imitator's feasibility terms (docs/method.md §12; ImitationOptions::feasibility
 // in imitation.hpp), a smooth stand-in for assess_feasibility that the
 // optimiser and the ranking can afford at every evaluation:
 //

@@ -1,4 +1,4 @@
-// The gauge of the imitator's result (docs/method.md, "Imitation"). The
+// The gauge of the imitator's result (docs/method.md §10, §11). The
 // metric is blind to a common translation of both objects (the projection
 // centres the scene) and, trained on scenes turned about the vertical at
 // random, nearly blind to a common turn about it. Both are fixed here so

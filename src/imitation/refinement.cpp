@@ -255,7 +255,7 @@ RunResult run_ceres_impl(MetricCost* cost, const FeasibilityCost* feasibility, c
   return run;
 }
 
-// The paper's loop (docs/method.md, "Imitation"): Adam on the raw parameters, the quaternions'
+// The paper's loop (docs/method.md §10, §11): Adam on the raw parameters, the quaternions'
 // w held fixed, translations in pixel units. The best iterate is kept.
 RunResult run_adam_impl(MetricCost* cost, const FeasibilityCost* feasibility, const std::array<Pose, 2>& start,
                    double unit, const ImitationOptions& options, Recorder* recorder) {

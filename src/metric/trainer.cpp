@@ -300,7 +300,7 @@ std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int
   out.reserve(3 * static_cast<std::size_t>(options.batch_triplets));
   if (labels) labels->clear();
   for (int t = 0; t < options.batch_triplets; ++t) {
-    // Anchor labels uniform over the classes (SPEC §5): a label with two
+    // Anchor labels uniform over the classes (docs/method.md §6): a label with two
     // scenes for (s, s+), any other label for s-.
     const int la = idx.anchor_labels[static_cast<std::size_t>(pick(rng, idx.anchor_labels.size()))];
     int lb = la;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <set>
+#include <tuple>
 
 #include <Eigen/Geometry>
 
@@ -107,6 +108,42 @@ TEST(Candidates, FirstRoundCoversTheRelations) {
   EXPECT_EQ(seen.count({Relation::kOnTop, 1}), 1u) << "the bowl on the can (base 1)";
   for (Relation r : {Relation::kTouching, Relation::kNextTo}) EXPECT_EQ(seen.count({r, -1}), 1u) << relation_name(r);
   EXPECT_GT(first.size(), 40u);
+}
+
+// Relations no class names (upside down on, turned by 45 degrees on, 10 cm
+// in front of, on its side on) are within the search: a first-round
+// placement or one of its variations matches each within the pose
+// tolerances (compare_relative_poses), so the metric can find them.
+TEST(Candidates, RelationsNoClassNamesAreWithinReach) {
+  const Scene test = side_by_side();  // a 20 x 20 x 10 cm box and an 8 x 8 x 8 cm box
+  const Eigen::Vector3d on_top(0.1, 0.1, kBaseHi.z() + 0.04);
+  auto reference = [&](const Eigen::Vector3d& at, const Eigen::Quaterniond& turn) {
+    Scene s = test;
+    s.poses[1].translation = at;
+    s.poses[1].rotation << turn.w(), turn.x(), turn.y(), turn.z();
+    return s;
+  };
+  RelativePoseTolerances no_yaw;
+  no_yaw.yaw_deg = 180;
+  RelativePoseTolerances yaw;
+  yaw.yaw_period_deg = 90;  // a cube
+  const Eigen::Quaterniond none = Eigen::Quaterniond::Identity();
+  const std::vector<std::tuple<std::string, Scene, RelativePoseTolerances>> relations = {
+      {"upside down on", reference(on_top, Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))), no_yaw},
+      {"turned 45 deg on", reference(on_top, Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ()))), yaw},
+      {"10 cm in front of", reference({0.1, -0.14, 0.04}, none), no_yaw},
+      {"on its side on", reference(on_top, Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()))), no_yaw},
+  };
+  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});
+  std::vector<Candidate> all = g.first_round(1);
+  const std::size_t first = all.size();
+  for (std::size_t k = 1; k < first; ++k)
+    for (const Candidate& c : g.around(all[k].placement)) all.push_back(c);
+  for (const auto& [name, ref, tolerances] : relations) {
+    bool found = false;
+    for (const Candidate& c : all) found = found || compare_relative_poses(ref, with(test, c.poses), tolerances).matches;
+    EXPECT_TRUE(found) << name;
+  }
 }
 
 TEST(Candidates, TheSecondRoundVariesOneFactorAtATime) {

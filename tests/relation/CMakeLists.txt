@@ -1,1 +1,2 @@
 spatialrel_add_test(oracle_test density_test.cpp solid_test.cpp plausibility_test.cpp)
+spatialrel_add_test(relative_pose_test relative_pose_test.cpp)
