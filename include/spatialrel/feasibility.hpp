@@ -145,4 +145,14 @@ struct FeasibilityReport {
 // and thread-safe: every call builds its own physics world.
 FeasibilityReport assess_feasibility(const Scene& scene, const FeasibilityOptions& options = {});
 
+// Drops the scene's objects from their poses onto a table at z = table_z in
+// the rigid-body simulation of rule 4 (options' friction, time and shapes),
+// each only as `freedom` allows (a pinned object is static, a
+// rotation-restricted one turns about the vertical only, or not at all),
+// and returns in `poses` the poses they come to rest in. false (and `why`)
+// when an object cannot be made into a collision shape; `poses` is then the
+// scene's. Thread-safe like assess_feasibility.
+bool drop_onto_table(const Scene& scene, double table_z, const FeasibilityOptions& options, std::array<Pose, 2>* poses,
+                     std::string* why = nullptr, const std::array<ObjectFreedom, 2>& freedom = {});
+
 }  // namespace spatialrel

@@ -3,7 +3,6 @@
 #include <exception>
 #include <mutex>
 
-#include "physics/simulation.hpp"
 
 namespace spatialrel::imitation {
 
@@ -31,7 +30,7 @@ std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, 
         // that already rests (a box near a tray's wall).
         std::array<Pose, 2> dropped;
         std::string why;
-        if (physics::drop(s, table_z, check, &dropped, &why, options.objects)) {
+        if (drop_onto_table(s, table_z, check, &dropped, &why, options.objects)) {
           s.poses = dropped;
           report = assess_feasibility(s, check);
           out.dropped = true;

@@ -34,24 +34,23 @@ double object_mass(Eigen::Index points, double spacing) {
 
 }  // namespace
 
-namespace physics {
-
-bool drop(const Scene& scene, double table_z, const FeasibilityOptions& options, std::array<Pose, 2>* poses,
-          std::string* why, const std::array<ObjectFreedom, 2>& freedom) {
+bool drop_onto_table(const Scene& scene, double table_z, const FeasibilityOptions& options, std::array<Pose, 2>* poses,
+                     std::string* why, const std::array<ObjectFreedom, 2>& freedom) {
+  using physics::CompoundShape;  // Bullet stays in simulation.cpp
   *poses = scene.poses;
   std::array<CompoundShape, 2> shapes;
   std::array<double, 2> mass{};
   const relation::Backend backend = relation::library_backend();
   for (std::size_t i = 0; i < 2; ++i) {
     const relation::CloudModel model(scene.objects[i].points, backend, options.sampling, 0.0);
-    const std::string problem = make_compound(scene.objects[i].points, model.spacing(), options, &shapes[i]);
+    const std::string problem = physics::make_compound(scene.objects[i].points, model.spacing(), options, &shapes[i]);
     if (!problem.empty()) {
       if (why) *why = "object " + std::to_string(i) + ": " + problem;
       return false;
     }
     mass[i] = object_mass(scene.objects[i].points.cols(), model.spacing());
   }
-  *poses = simulate(shapes, scene.poses, mass, table_z, options, freedom).final_poses;
+  *poses = physics::simulate(shapes, scene.poses, mass, table_z, options, freedom).final_poses;
   // Bullet works in single precision: a static body keeps its pose exactly,
   // and restricted rotations are made exact again (a fixed one kept, a yaw
   // recomposed in double precision from the simulated turn about z).
@@ -71,8 +70,6 @@ bool drop(const Scene& scene, double table_z, const FeasibilityOptions& options,
   }
   return true;
 }
-
-}  // namespace physics
 
 bool FeasibilityOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {

@@ -46,12 +46,4 @@ SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std:
                           const std::array<double, 2>& mass, double table_z, const FeasibilityOptions& options,
                           const std::array<ObjectFreedom, 2>& freedom = {});
 
-// The imitator's final settling step (imitation.hpp): drops the scene's
-// objects from their poses onto the table z = table_z, simulating
-// options.simulation_seconds as assess_feasibility does, and returns the
-// poses they come to rest in. false (and `why`) when an object has no
-// collision shape; `poses` is then the scene's.
-bool drop(const Scene& scene, double table_z, const FeasibilityOptions& options, std::array<Pose, 2>* poses,
-          std::string* why, const std::array<ObjectFreedom, 2>& freedom = {});
-
 }  // namespace spatialrel::physics
