@@ -287,6 +287,7 @@ int main(int argc, char** argv) {
   std::string feasible_mode = "both";
   int feasible_candidates = ImitationOptions().feasibility.candidates;
   bool oracle = false;
+  std::string sets = "known,never-seen,beyond";
   ImitationOptions::Candidates candidates;
   std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   app.add_option("--model", model_path, "model file (default: the bundled model)");
@@ -320,6 +321,10 @@ int main(int argc, char** argv) {
                  "reference's relation: feasible keeps the closest feasible one, best the metric's best "
                  "as it is")
       ->check(CLI::IsMember({"feasible", "best"}))
+      ->capture_default_str();
+  app.add_option("--sets", sets,
+                 "comma-separated: known (dataset objects), never-seen (--objects), beyond (relations no "
+                 "class names, of the --objects files, judged by the relative pose)")
       ->capture_default_str();
   app.add_option("--yaw-steps", candidates.yaw_steps, "candidates: yaws of the placed object")
       ->check(CLI::Range(1, 360))
@@ -438,15 +443,22 @@ int main(int argc, char** argv) {
       known_refs.insert(known_refs.end(), v.begin(), v.end());
       unseen_refs.push_back(v.front());
     }
-    add_set("known", known, known_refs, known_tests, &excluded_known);
-    if (!object_dirs.empty()) {
+    auto wanted = [&](const std::string& set) { return ("," + sets + ",").find("," + set + ",") != std::string::npos; };
+    for (std::stringstream ss(sets); ss.good();) {
+      std::string set;
+      std::getline(ss, set, ',');
+      if (set != "known" && set != "never-seen" && set != "beyond")
+        throw cli::UsageError("--sets takes known, never-seen and beyond, not '" + set + "'");
+    }
+    if (wanted("known")) add_set("known", known, known_refs, known_tests, &excluded_known);
+    if (!object_dirs.empty() && wanted("never-seen")) {
       add_set("never-seen", objects_of_folders(object_dirs, fit), unseen_refs, unseen_per_reference,
               &excluded_unseen);
     }
     // Relations no class names: references of the bundled objects, test
     // pairs of four other objects of the --objects folders.
     int beyond = 0;
-    if (!object_dirs.empty()) {
+    if (!object_dirs.empty() && wanted("beyond")) {
       std::map<std::string, TestObject> by_name;
       for (TestObject& o : objects_of_folders(object_dirs, fit)) by_name.emplace(o.name, std::move(o));
       const std::vector<std::pair<std::string, std::string>> pairs = {

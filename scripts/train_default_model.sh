@@ -6,14 +6,15 @@
 #
 #   scripts/train_default_model.sh [WORK_DIR]   (default: build/default-model)
 #
-# Two stages (data/models/README.md): the split-1 model (model-random.srm),
-# then that model fine-tuned on every scene of the dataset (default.srm, the
-# bundled model: its test is other seeds' scenes).
+# Three stages (data/models/README.md): the split-1 model (model-random.srm),
+# that model fine-tuned on every scene of the dataset (model-all.srm), both
+# role-blind as in the paper; then fine-tuned on every scene keeping the
+# roles (default.srm, the bundled model: its test is other seeds' scenes).
 #
 # Environment: ITERATIONS (default 4500), SPLIT (default 1; 0 = all scenes),
 # SPLITS (random or object, default random), THREADS (default 2; the weights
 # do not depend on it), FINETUNE_ITERATIONS (default 600; 0 skips the second
-# stage).
+# and third stages), ROLES_ITERATIONS (default 600; 0 skips the third).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SPATIALREL_BUILD_DIR:-$root/build}"
@@ -26,14 +27,17 @@ bin="$build/apps"
 bash "$root/scripts/build.sh"
 mkdir -p "$work"
 
-[ -f "$work/synth-seed1/labels.tsv" ] || "$bin/spatialrel_synth" --out "$work/synth-seed1" --seed 1
+# A dataset without labels.tsv's base column (written by an older generator)
+# is made again: the third stage needs the base objects.
+head -n 1 "$work/synth-seed1/labels.tsv" 2>/dev/null | grep -q base ||
+    "$bin/spatialrel_synth" --out "$work/synth-seed1" --seed 1
 model="$work/model-$kind.srm"
 if [ "$split" = 0 ]; then which=(--all); else which=(--split "$split"); fi
 resume=()
 [ -f "$model" ] && resume=(--resume)
 "$bin/spatialrel_train" --dataset "$work/synth-seed1" "${which[@]}" --splits "$kind" \
     --out "$model" --iterations "$iterations" --batch 32 --resolution 64 --loss softmax \
-    --triplets batch-all --optimizer sgd --lr 0.003 --sgdr-period 1500 --seed 1 \
+    --triplets batch-all --optimizer sgd --lr 0.003 --sgdr-period 1500 --seed 1 --roles ignore \
     --threads "$threads" --checkpoint-every 100 "${resume[@]}"
 
 if [ "$split" != 0 ]; then
@@ -43,15 +47,30 @@ fi
 # Stage 2: every scene of seed 1, starting from the stage-1 weights; one
 # cosine period from half the learning rate, other sampling (seed 2).
 finetune="${FINETUNE_ITERATIONS:-600}"
+roles="${ROLES_ITERATIONS:-600}"
 if [ "$finetune" != 0 ]; then
-  final="$work/default.srm"
+  all="$work/model-all.srm"
   resume=()
-  [ -f "$final" ] && resume=(--resume)
-  "$bin/spatialrel_train" --dataset "$work/synth-seed1" --all --out "$final" --init "$model" \
+  [ -f "$all" ] && resume=(--resume)
+  "$bin/spatialrel_train" --dataset "$work/synth-seed1" --all --out "$all" --init "$model" \
       --iterations "$finetune" --batch 32 --resolution 64 --loss softmax \
-      --triplets batch-all --optimizer sgd --lr 0.0015 --sgdr-period "$finetune" --seed 2 \
-      --threads "$threads" --checkpoint-every 100 "${resume[@]}"
-  model="$final"
+      --triplets batch-all --optimizer sgd --lr 0.0015 --sgdr-period "$finetune" --seed 2 --roles ignore \
+      --threads "$threads" --checkpoint-every 100 --precision fp32 "${resume[@]}"
+  model="$all"
+  # Stage 3: every scene again, the roles kept (docs/method.md §6): the same
+  # object order as the dataset's base column says, the role-swapped scene a
+  # negative; 600 steps of a cosine period of 800 from lr 0.0015, sampling
+  # seed 3.
+  if [ "$roles" != 0 ]; then
+    final="$work/default.srm"
+    resume=()
+    [ -f "$final" ] && resume=(--resume)
+    "$bin/spatialrel_train" --dataset "$work/synth-seed1" --all --out "$final" --init "$model" \
+        --iterations "$roles" --batch 32 --resolution 64 --loss softmax \
+        --triplets batch-all --optimizer sgd --lr 0.0015 --sgdr-period 800 --seed 3 --roles keep \
+        --threads "$threads" --checkpoint-every 50 --precision fp32 "${resume[@]}"
+    model="$final"
+  fi
 fi
 # Other seeds: scenes and object samples the model has never seen.
 for seed in 2 3 4 5; do

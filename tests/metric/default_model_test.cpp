@@ -54,6 +54,14 @@ TEST(DefaultModel, RetrievesRelationsOnScenesItNeverSaw) {
   EXPECT_GT(learned.learned.three_of_five, chance.learned.three_of_five + 0.3)
       << "untrained " << chance.learned.three_of_five;
   EXPECT_GT(learned.mean_dissimilar, 2 * learned.mean_similar);
+  // Trained keeping the roles (data/models/README.md, stage 3): by relation
+  // and base object it retrieves more than the hand-made baseline, which is
+  // blind to the object order, and the file says how it was trained.
+  ASSERT_TRUE(learned.has_roles);
+  EXPECT_GT(learned.learned_roles.three_of_five, learned.baseline_roles.three_of_five + 0.05)
+      << "baseline " << learned.baseline_roles.three_of_five;
+  EXPECT_EQ(model.settings.count("training.roles"), 1u);
+  if (model.settings.count("training.roles")) EXPECT_EQ(model.settings.at("training.roles"), "keep");
   fs::remove_all(dir);
 }
 
