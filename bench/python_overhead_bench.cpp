@@ -1,0 +1,74 @@
+// The C++ side of bench/python_overhead.py: times the two calls the Python
+// bindings are measured on, done directly on the library -
+//   embed:   Model.embed of 64 scenes = Projector::project_batch with the
+//            model's projection + Network::embed, in the default precision;
+//   imitate: imitate(model, reference, test) with the default options and
+//            `threads` OpenMP threads.
+// Prints one line per repetition, "embed <seconds>" or "imitate <seconds>
+// <final distance>", so the Python script can interleave runs of both sides.
+//
+//   spatialrel_python_overhead_bench MODEL REF.pcd TEST.pcd REPEATS THREADS [embed|imitate|both]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "spatialrel/error.hpp"
+#include "spatialrel/imitation.hpp"
+#include "spatialrel/io.hpp"
+#include "spatialrel/model_file.hpp"
+#include "spatialrel/projection.hpp"
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 6) {
+    std::cerr << "usage: " << argv[0] << " MODEL REF.pcd TEST.pcd REPEATS THREADS [embed|imitate|both]\n";
+    return 2;
+  }
+  try {
+    const spatialrel::ModelFile model = spatialrel::load_model(argv[1]);
+    const spatialrel::Scene reference = spatialrel::load_scene(argv[2]);
+    const spatialrel::Scene test = spatialrel::load_scene(argv[3]);
+    const int repeats = std::atoi(argv[4]);
+    const int threads = std::atoi(argv[5]);
+    const std::string what = argc > 6 ? argv[6] : "both";
+
+    // 64 scenes: the reference and the test scene, alternating.
+    std::vector<spatialrel::Scene> scenes;
+    for (int k = 0; k < 64; ++k) scenes.push_back(k % 2 == 0 ? reference : test);
+    spatialrel::ImitationOptions options;
+    options.threads = threads;
+
+    for (int r = 0; r < repeats; ++r) {
+      if (what == "embed" || what == "both") {
+        const auto start = std::chrono::steady_clock::now();
+        const spatialrel::Projector projector(model.projection);
+        Eigen::MatrixXf batch(model.network.architecture().input_size(), static_cast<Eigen::Index>(scenes.size()));
+        projector.project_batch(scenes, batch.data());
+        const Eigen::MatrixXf e = model.network.embed(batch);
+        const double s = seconds_since(start);
+        std::printf("embed %.6f %.6f\n", s, static_cast<double>(e(0, 0)));
+      }
+      if (what == "imitate" || what == "both") {
+        const auto start = std::chrono::steady_clock::now();
+        const spatialrel::ImitationSummary summary = spatialrel::imitate(model, reference, test, options);
+        const double s = seconds_since(start);
+        std::printf("imitate %.6f %.17g\n", s, summary.final_distance);
+      }
+      std::fflush(stdout);
+    }
+  } catch (const spatialrel::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

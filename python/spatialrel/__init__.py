@@ -1,0 +1,86 @@
+"""spatialrel: a learned metric over spatial relations between two objects in
+3D point clouds, and imitation of a relation with other objects (Jund et al.,
+ICRA 2018) - the C++ library, from numpy.
+
+Points are (N, 3) float arrays, quaternions (w, x, y, z), images (6, H, H)
+float32 (channel = 2 * view + object). Long calls (imitate, embed,
+evaluate_scenes, generate_dataset, batch projections) release the GIL.
+Errors are spatialrel.Error subclasses carrying the C++ message ("file:
+problem"): IoError (also an OSError), FormatError, DataError and OptionsError
+(also ValueErrors), InternalError (a RuntimeError). See docs/python.md.
+"""
+
+from ._core import (
+    DEFAULT_PRECISION,
+    IMITATION_OPTIONS,
+    RELATION_NAMES,
+    DataError,
+    Dataset,
+    DatasetLoadOptions,
+    DatasetScene,
+    DatasetSplit,
+    Error,
+    FeasibilityOptions,
+    FeasibilityReport,
+    FormatError,
+    GradientKernel,
+    ImitationIteration,
+    ImitationStartSummary,
+    ImitationSummary,
+    InternalError,
+    IoError,
+    Model,
+    NeighbourStats,
+    ObjectCloud,
+    ObjectLoadOptions,
+    ObjectLoadSummary,
+    ObjectOrigin,
+    ObjectPredicates,
+    OptionsError,
+    PairPredicates,
+    PcdEncoding,
+    PlausibilityOptions,
+    PlausibilityReport,
+    Pose,
+    Precision,
+    Projection,
+    ProjectionOptions,
+    Projector,
+    RelationOptions,
+    RelationReport,
+    SamplingOptions,
+    Scene,
+    SplitEvaluation,
+    SplitKind,
+    SynthOptions,
+    SynthSummary,
+    UpAxis,
+    assess_feasibility,
+    assess_plausibility,
+    baseline_feature_names,
+    baseline_features,
+    effective_precision,
+    evaluate_scenes,
+    generate_dataset,
+    imitate,
+    judge_relation,
+    kernel_isa,
+    load_dataset,
+    load_mesh,
+    load_object,
+    load_scene,
+    metric_distance,
+    motion_between,
+    neighbour_stats,
+    project,
+    project_backward,
+    relation_from_name,
+    relation_name,
+    sample_surface,
+    save_object_cloud,
+    save_scene,
+)
+from ._core import __version__
+from ._paths import bundled_model_path
+
+__all__ = [name for name in dir() if not name.startswith("_")]
