@@ -11,6 +11,9 @@ packages=(
   libceres-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libbullet-dev
   libopenmpi-dev openmpi-bin
+  # the Python package (python/, docs/python.md) and its tests; python3-venv
+  # and python3-pip for `pip install .` (scripts/test_python_package.sh)
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-venv python3-pip
 )
 if [ "${1:-}" = "--fuzz" ]; then
   packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)

@@ -41,3 +41,21 @@ add_subdirectory(data)
 add_subdirectory(synth)
 add_subdirectory(relation)
 add_subdirectory(physics)
+
+# The Python package's tests (tests/python/, pytest), against the package the
+# build puts together in <build>/python; a module that does not import fails
+# the run. They read data/ from the source tree (SPATIALREL_TEST_SOURCE_DIR
+# moves them to a clone, as the "fixtures" label promises) and the tools of
+# this build.
+if(SPATIALREL_BUILD_PYTHON)
+  get_filename_component(python_path ${SPATIALREL_PYTHON_PACKAGE_DIR} DIRECTORY)
+  set(python_test_env "PYTHONPATH=${python_path}" "OMP_NUM_THREADS=2" "PYTHONDONTWRITEBYTECODE=1")
+  if(SPATIALREL_BUILD_APPS)
+    list(APPEND python_test_env "SPATIALREL_SCENE_APP=$<TARGET_FILE:spatialrel_scene>"
+                                "SPATIALREL_IMITATE_APP=$<TARGET_FILE:spatialrel_imitate>")
+  endif()
+  add_test(NAME python.pytest
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "${python_test_env}" LABELS "python;fixtures")
+endif()

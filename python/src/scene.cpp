@@ -135,8 +135,15 @@ void bind_scene(py::module_& m) {
           "Rotation of angle_rad about axis (need not be unit), then translation.")
       .def_static("from_matrix", &pose_from_matrix, py::arg("matrix"),
                   "From a 4 x 4 (or 3 x 4) rigid transform.")
-      .def_readwrite("translation", &Pose::translation, "(3,) float64, a view into the pose")
-      .def_readwrite("rotation", &Pose::rotation, "(4,) float64, raw quaternion (w, x, y, z), a view")
+      .def_property(
+          "translation", [](Pose& p) -> Eigen::Vector3d& { return p.translation; },
+          [](Pose& p, const py::object& v) { p.translation = vector3(v, "Pose.translation"); },
+          py::return_value_policy::reference_internal, "(3,) float64, a writable view into the pose")
+      .def_property(
+          "rotation", [](Pose& p) -> Eigen::Vector4d& { return p.rotation; },
+          [](Pose& p, const py::object& v) { p.rotation = vector4(v, "Pose.rotation"); },
+          py::return_value_policy::reference_internal,
+          "(4,) float64: the raw quaternion (w, x, y, z), a writable view into the pose")
       .def_property_readonly(
           "quaternion", [](const Pose& p) -> Eigen::Vector4d { return p.rotation.normalized(); },
           "The unit quaternion (w, x, y, z).")

@@ -1,0 +1,74 @@
+"""The synthetic dataset generator, the dataset reader and the kNN evaluation."""
+
+import numpy as np
+import pytest
+
+import spatialrel
+
+
+@pytest.fixture(scope="module")
+def dataset_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("synth")
+    summary = spatialrel.generate_dataset(out, seed=3, num_scenes=14, num_splits=1, write_examples=False,
+                                          point_spacing=0.004)
+    assert summary.num_scenes == 14 and summary.scenes_per_label == [2] * 7
+    assert summary.label_names[0] == "on_top" and "14 scenes" in summary.brief_report()
+    return out
+
+
+def test_generated_dataset_loads(dataset_dir):
+    dataset = spatialrel.load_dataset(dataset_dir, num_splits=1)
+    assert len(dataset) == 14 and dataset.num_labels == 7 and dataset.label_counts() == [2] * 7
+    assert len(dataset.splits) == 1 and dataset.splits[0].test
+    scene = dataset.make_scene(0)
+    first = dataset.scenes[0]
+    assert dataset.scene_index(first.name) == 0
+    assert scene.objects[0].name == first.object_names[0]
+    # the generator's scenes carry the relation the oracle sees
+    assert spatialrel.judge_relation(scene).relation == dataset.label_names[first.label]
+    ids = first.object_ids
+    np.testing.assert_array_equal(dataset.objects[ids[0]].points, scene.objects[0].points)
+    disjoint = spatialrel.load_dataset(dataset_dir, num_splits=1, splits="object_disjoint", load_clouds=False)
+    assert not disjoint.objects or len(disjoint.objects[0]) == 0
+
+
+def test_evaluate_scenes(dataset_dir, model):
+    dataset = spatialrel.load_dataset(dataset_dir, num_splits=1)
+    everything = list(range(len(dataset)))
+    evaluation = spatialrel.evaluate_scenes(dataset, everything, model)
+    assert evaluation.embeddings.shape == (14, 64)
+    assert evaluation.labels == [s.label for s in dataset.scenes]
+    assert evaluation.learned.scenes == 14 and 0 <= evaluation.learned.three_of_five <= 1
+    assert evaluation.learned.confusion.shape == (7, 7) and evaluation.learned.confusion.sum() == 14
+    assert evaluation.mean_dissimilar > 0
+    np.testing.assert_allclose(evaluation.embeddings[3], model.embed(dataset.make_scene(3)), rtol=1e-4, atol=1e-5)
+    with pytest.raises(spatialrel.DataError, match="scene index 99"):
+        spatialrel.evaluate_scenes(dataset, [99], model)
+
+
+def test_neighbour_stats_of_separated_clusters():
+    rng = np.random.default_rng(1)
+    centres = np.array([[0, 0], [10, 0], [0, 10]], dtype=float)
+    labels = np.repeat([0, 1, 2], 8)
+    points = centres[labels] + rng.normal(scale=0.1, size=(24, 2))
+    stats = spatialrel.neighbour_stats(points, labels, 3)
+    assert stats.scenes == 24 and stats.three_of_five == 1.0 and stats.five_of_five == 1.0
+    np.testing.assert_array_equal(stats.confusion, np.diag([8, 8, 8]))
+    with pytest.raises(spatialrel.DataError, match="24 points but 3 labels"):
+        spatialrel.neighbour_stats(points, [0, 1, 2], 3)
+
+
+def test_baseline_features(on_top):
+    features = spatialrel.baseline_features(on_top)
+    assert len(features) == len(spatialrel.baseline_feature_names()) and np.isfinite(features).all()
+
+
+def test_generator_options_are_validated(tmp_path):
+    with pytest.raises(spatialrel.OptionsError):
+        spatialrel.generate_dataset(tmp_path, num_scenes=3)
+    assert spatialrel.SynthOptions(feasibility="report").feasibility == spatialrel.SynthOptions.Feasibility.report
+
+
+def test_missing_dataset_names_the_folder(tmp_path):
+    with pytest.raises(spatialrel.IoError, match=str(tmp_path / "none")):
+        spatialrel.load_dataset(tmp_path / "none")

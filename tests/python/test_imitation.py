@@ -1,0 +1,112 @@
+"""imitate(): its summary, options and callback."""
+
+import threading
+
+import numpy as np
+import pytest
+
+import spatialrel
+
+
+@pytest.fixture(scope="module")
+def summary(model, on_top, apart):
+    return spatialrel.imitate(model, on_top, apart, threads=2)
+
+
+def test_summary_has_the_cpp_names(summary, apart):
+    # the settling keeps a feasible candidate that shows the relation, not
+    # always the nearest one, so the final distance may exceed the initial
+    assert 0 <= summary.final_distance < 10 and 0 <= summary.initial_distance < 10
+    assert summary.distances.dtype == np.float64 and summary.distances[-1] == pytest.approx(summary.final_distance)
+    assert len(summary.final_poses) == 2 and len(summary.motions) == 2 and len(summary.initial_poses) == 2
+    assert summary.termination in {"converged", "max_iterations", "time_limit", "user_stop"}
+    assert summary.cost_evaluations > 0 and summary.seconds > 0
+    assert summary.starts and summary.starts[0].name == "given"
+    assert summary.feasibility_checked and isinstance(summary.feasibility.feasible, bool)
+    assert summary.settling
+    assert summary.brief_report().startswith("distance ")
+    assert summary.full_report().count("\n") > 3
+    for i in range(2):
+        np.testing.assert_allclose(summary.initial_poses[i].matrix, apart.poses[i].matrix, atol=1e-12)
+
+
+def test_motions_take_the_test_objects_to_the_result(summary, apart):
+    result = summary.result
+    for i in range(2):
+        motion = summary.motions[i].matrix
+        np.testing.assert_allclose(motion @ summary.initial_poses[i].matrix, summary.final_poses[i].matrix, atol=1e-9)
+        moved = apart.world_points(i).astype(np.float64) @ motion[:3, :3].T + motion[:3, 3]
+        np.testing.assert_allclose(moved, result.world_points(i), atol=1e-5)
+        q, t = summary.final_poses[i].quaternion, summary.final_poses[i].translation
+        assert q.shape == (4,) and t.shape == (3,) and np.linalg.norm(q) == pytest.approx(1.0)
+
+
+def test_result_shows_the_reference_relation(summary, model, on_top):
+    assert spatialrel.judge_relation(summary.result).relation == spatialrel.judge_relation(on_top).relation
+    assert model.distance(on_top, summary.result) == pytest.approx(summary.final_distance, rel=1e-4, abs=1e-6)
+
+
+def test_options_are_mapped_and_validated(model, on_top, apart):
+    with pytest.raises(spatialrel.OptionsError) as info:
+        spatialrel.imitate(model, on_top, apart, starts=0)
+    assert isinstance(info.value, ValueError) and "starts" in str(info.value)
+    with pytest.raises(TypeError, match="unknown option 'iterations'"):
+        spatialrel.imitate(model, on_top, apart, iterations=3)
+    with pytest.raises(spatialrel.OptionsError, match="'newton' is not one of adam, ceres"):
+        spatialrel.imitate(model, on_top, apart, solver="newton")
+    with pytest.raises(TypeError, match="feasibility.enabled"):
+        spatialrel.imitate(model, on_top, apart, feasibility={"enabled": "maybe"})
+    assert "max_iterations" in spatialrel.IMITATION_OPTIONS and "feasibility.relation_check" in spatialrel.IMITATION_OPTIONS
+
+
+def test_pinned_object_and_paper_loop(model, on_top, apart):
+    s = spatialrel.imitate(
+        model, on_top, apart, objects=["pinned", {"translate": True, "rotation": "yaw_only"}],
+        search_arrangements=False, max_iterations=2, feasibility={"enabled": False}, threads=2,
+    )
+    assert not s.feasibility_checked
+    np.testing.assert_allclose(s.motions[0].matrix, np.eye(4), atol=1e-12)
+
+
+def test_callback_sees_iterations_and_can_stop(model, on_top, apart):
+    seen = []
+
+    def callback(iteration):
+        seen.append((iteration.start, iteration.iteration, iteration.distance))
+        assert len(iteration.poses) == 2
+        return True  # stop at once
+
+    s = spatialrel.imitate(model, on_top, apart, max_iterations=20, callback=callback, threads=2,
+                           feasibility={"enabled": False})
+    assert seen and s.termination == "user_stop"
+
+
+def test_callback_exception_propagates(model, on_top, apart):
+    def callback(iteration):
+        raise KeyError("from the callback")
+
+    with pytest.raises(KeyError, match="from the callback"):
+        spatialrel.imitate(model, on_top, apart, max_iterations=5, callback=callback, threads=2)
+
+
+def test_imitate_releases_the_gil(model, on_top, apart):
+    """Two imitations in two Python threads give the result of one alone."""
+    alone = spatialrel.imitate(model, on_top, apart, threads=1, feasibility={"enabled": False})
+    out = [None, None]
+
+    def work(k):
+        out[k] = spatialrel.imitate(model, on_top, apart, threads=1, feasibility={"enabled": False})
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for s in out:
+        assert s.final_distance == alone.final_distance
+        np.testing.assert_array_equal(s.final_poses[1].matrix, alone.final_poses[1].matrix)
+
+
+def test_bad_scene_is_a_data_error(model, on_top):
+    with pytest.raises(TypeError):
+        spatialrel.imitate(model, on_top, "apart.pcd")
