@@ -7,7 +7,8 @@
 // Prints one line per repetition, "embed <seconds>" or "imitate <seconds>
 // <final distance>", so the Python script can interleave runs of both sides.
 //
-//   spatialrel_python_overhead_bench MODEL REF.pcd TEST.pcd REPEATS THREADS [embed|imitate|both]
+//   spatialrel_python_overhead_bench MODEL REF.pcd TEST.pcd REPEATS THREADS [embed|imitate|both|parts]
+// (parts: the projection and the network of embed, timed apart)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -31,7 +32,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 int main(int argc, char** argv) {
   if (argc < 6) {
-    std::cerr << "usage: " << argv[0] << " MODEL REF.pcd TEST.pcd REPEATS THREADS [embed|imitate|both]\n";
+    std::cerr << "usage: " << argv[0] << " MODEL REF.pcd TEST.pcd REPEATS THREADS [embed|imitate|both|parts]\n";
     return 2;
   }
   try {
@@ -57,6 +58,16 @@ int main(int argc, char** argv) {
         const Eigen::MatrixXf e = model.network.embed(batch);
         const double s = seconds_since(start);
         std::printf("embed %.6f %.6f\n", s, static_cast<double>(e(0, 0)));
+      }
+      if (what == "parts") {  // the two halves of embed, timed apart
+        const spatialrel::Projector projector(model.projection);
+        Eigen::MatrixXf batch(model.network.architecture().input_size(), static_cast<Eigen::Index>(scenes.size()));
+        auto start = std::chrono::steady_clock::now();
+        projector.project_batch(scenes, batch.data());
+        const double project_s = seconds_since(start);
+        start = std::chrono::steady_clock::now();
+        const Eigen::MatrixXf e = model.network.embed(batch);
+        std::printf("project %.6f 0\nnetwork %.6f %.6f\n", project_s, seconds_since(start), static_cast<double>(e(0, 0)));
       }
       if (what == "imitate" || what == "both") {
         const auto start = std::chrono::steady_clock::now();

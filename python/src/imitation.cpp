@@ -251,12 +251,17 @@ void bind_imitation(py::module_& m) {
   m.def(
       "imitate",
       [](const Model& model, const Scene& reference, const Scene& test, const py::kwargs& kwargs_in) {
-        py::dict kwargs = py::reinterpret_borrow<py::dict>(kwargs_in);
         py::object callback = py::none();
-        if (kwargs.contains("callback")) {
-          callback = kwargs["callback"];
-          kwargs = py::dict(kwargs);
-          PyDict_DelItemString(kwargs.ptr(), "callback");
+        py::dict kwargs;
+        for (auto item : kwargs_in) {
+          if (py::str(item.first).cast<std::string>() == "callback") {
+            callback = py::reinterpret_borrow<py::object>(item.second);
+          } else {
+            kwargs[item.first] = item.second;
+          }
+        }
+        if (!callback.is_none() && !PyCallable_Check(callback.ptr())) {
+          throw py::type_error("imitate: callback must be callable");
         }
         ImitationOptions options = imitation_options(kwargs);
         // Called from this thread without the GIL: take it, run the Python
