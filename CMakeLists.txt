@@ -9,23 +9,8 @@ option(SPATIALREL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SPATIALREL_NATIVE "Compile with -march=native (local builds; not portable)" OFF)
 option(SPATIALREL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (any UB fails)" OFF)
 option(SPATIALREL_FUZZ "Build only the libFuzzer targets of fuzz/ (needs Clang; scripts/fuzz.sh)" OFF)
-# The Python package (python/, docs/python.md): on by default when pybind11
-# and Python's headers are found, except in sanitizer builds (an instrumented
-# module cannot be loaded by an uninstrumented interpreter); `pip install .`
-# (scikit-build-core) forces it.
-if(SKBUILD)
-  set(SPATIALREL_BUILD_PYTHON ON CACHE BOOL "Build the Python package spatialrel" FORCE)
-else()
-  find_package(Python 3.8 QUIET COMPONENTS Interpreter Development.Module)
-  find_package(pybind11 2.10 CONFIG QUIET)
-  if(Python_FOUND AND pybind11_FOUND AND NOT SPATIALREL_SANITIZE)
-    set(_spatialrel_python_default ON)
-  else()
-    set(_spatialrel_python_default OFF)
-  endif()
-  option(SPATIALREL_BUILD_PYTHON "Build the Python package spatialrel (needs pybind11-dev, python3-dev)"
-         ${_spatialrel_python_default})
-endif()
+# The Python package (python/, docs/python.md): SPATIALREL_BUILD_PYTHON.
+include(python/option.cmake)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
