@@ -12,8 +12,9 @@ a box side by side, composed here from data/objects and written to a
 temporary folder that both sides read. Rounds alternate between the two sides
 (a fresh C++ process, then the same number of calls in this process) so that
 a change of the machine's load hits both; the first call of each round is a
-warm-up and not counted. Prints the medians and the overhead; docs/results/
-python.md has the figures.
+warm-up and not counted. Prints the medians, the minima and the overheads
+(also the median over the rounds of each round's ratio, which a slow change
+of the load affects least); docs/results/python.md has the figures.
 
     PYTHONPATH=build/python python3 bench/python_overhead.py --build build [--rounds 3 --repeats 5]
 """
@@ -97,6 +98,7 @@ def python_round(what):
 
 cpp = {"embed": [], "imitate": []}
 py = {"embed": [], "imitate": []}
+ratios = {"embed": [], "imitate": []}  # per round: Python median / C++ median
 for r in range(args.rounds):
     c, c_distances = cpp_round(args.only)
     p, p_distances = python_round(args.only)
@@ -105,20 +107,25 @@ for r in range(args.rounds):
     for k in cpp:
         cpp[k] += c[k]
         py[k] += p[k]
+        if c[k]:
+            ratios[k].append(statistics.median(p[k]) / statistics.median(c[k]))
     print(f"round {r + 1}/{args.rounds}: " + ", ".join(
         f"{k} C++ {statistics.median(c[k]):.4f} s, Python {statistics.median(p[k]):.4f} s" for k in cpp if c[k]),
         flush=True)
 
 print(f"\n{args.rounds} rounds x {args.repeats} calls per side, {args.threads} threads, "
       f"precision {spatialrel.effective_precision(None).name} ({spatialrel.kernel_isa(None)})")
-print("| call | C++ median s | Python median s | overhead | C++ min s | Python min s |")
-print("|---|---|---|---|---|---|")
+print("| call | C++ median s | Python median s | overhead of the medians | median of the rounds' overheads "
+      "| C++ min s | Python min s | overhead of the minima |")
+print("|---|---|---|---|---|---|---|---|")
 for k in ("embed", "imitate"):
     if not cpp[k]:
         continue
     c_med, p_med = statistics.median(cpp[k]), statistics.median(py[k])
+    c_min, p_min = min(cpp[k]), min(py[k])
     print(f"| {'embed, 64 scenes' if k == 'embed' else 'imitate'} | {c_med:.4f} | {p_med:.4f} | "
-          f"{100 * (p_med - c_med) / c_med:+.1f} % | {min(cpp[k]):.4f} | {min(py[k]):.4f} |")
+          f"{100 * (p_med - c_med) / c_med:+.1f} % | {100 * (statistics.median(ratios[k]) - 1):+.1f} % | "
+          f"{c_min:.4f} | {p_min:.4f} | {100 * (p_min - c_min) / c_min:+.1f} % |")
 for path in (reference_path, test_path):
     path.unlink()
 workdir.rmdir()

@@ -97,6 +97,11 @@ Options options_from(const py::object& options, const py::dict& kwargs, const st
     validate(defaults);
     return defaults;
   }
+  if (!options.is_none() && !py::isinstance<Options>(options)) {
+    throw py::type_error(what + ": options must be a " +
+                         py::str(py::type::of<Options>().attr("__name__")).cast<std::string>() + ", not " +
+                         py::str(py::type::of(options).attr("__name__")).cast<std::string>());
+  }
   py::object o = options.is_none() ? py::cast(Options()) : py::cast(py::cast<Options>(options));
   apply_kwargs(o, kwargs, what);
   Options result = py::cast<Options>(o);

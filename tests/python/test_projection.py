@@ -78,6 +78,8 @@ def test_projection_options_are_validated(on_top):
     assert "resolution=24" in repr(options)
     with pytest.raises(TypeError, match="expected int"):
         spatialrel.ProjectionOptions(resolution="large")
+    with pytest.raises(TypeError, match="options must be a ProjectionOptions, not RelationOptions"):
+        spatialrel.project(on_top, spatialrel.RelationOptions())
 
 
 def test_project_batch_error_names_the_scene(on_top):
