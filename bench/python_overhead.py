@@ -28,12 +28,15 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
 parser.add_argument("--build", default="build", help="the CMake build folder (default: build)")
 parser.add_argument("--rounds", type=int, default=3)
 parser.add_argument("--repeats", type=int, default=5, help="counted calls per round and side")
 parser.add_argument("--threads", type=int, default=2, help="OpenMP threads of both sides")
 parser.add_argument("--only", choices=["embed", "imitate", "both"], default="both")
+parser.add_argument("--tiny", action="store_true", help="only the fixed cost of a call (with --threads 1)")
 args = parser.parse_args()
 
 # OpenMP reads this when the library is loaded: before the import.
@@ -63,6 +66,39 @@ spatialrel.save_scene(test_path, spatialrel.Scene(
 
 model = spatialrel.Model.load()
 reference, test = spatialrel.load_scene(reference_path), spatialrel.load_scene(test_path)
+
+
+def tiny_costs():
+    cpp_out = subprocess.run([str(program), model.path, str(reference_path), str(test_path), "1", "1", "tiny"],
+                             capture_output=True, text=True, check=True).stdout.split()
+    cpp = {cpp_out[0]: float(cpp_out[1]), cpp_out[3]: float(cpp_out[4])}
+    corners = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=np.float32)
+    tiny = spatialrel.Scene(corners, corners, poses=[spatialrel.Pose(), spatialrel.Pose(translation=[2, 0, 0])])
+    batch = [tiny] * 64
+    batch_s, single_s = [], []
+    for _ in range(2000):
+        start = time.perf_counter()
+        projector = spatialrel.Projector(resolution=8)
+        projector.project_images(batch)
+        batch_s.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        projector.project(tiny)
+        single_s.append(time.perf_counter() - start)
+    print("\nthe fixed cost of a call (one OpenMP thread, medians of 2000 calls):")
+    print("| call | C++ us | Python us | difference us |")
+    print("|---|---|---|---|")
+    for name, key, values in (("Projector + project_images of 64 scenes of 8 points, 8 px", "tiny_batch", batch_s),
+                              ("Projector.project of one, with its tape", "tiny_single", single_s)):
+        p = statistics.median(values)
+        print(f"| {name} | {1e6 * cpp[key]:.1f} | {1e6 * p:.1f} | {1e6 * (p - cpp[key]):+.1f} |")
+
+
+if args.tiny:
+    tiny_costs()
+    for path in (reference_path, test_path):
+        path.unlink()
+    workdir.rmdir()
+    sys.exit(0)
 scenes = [reference if k % 2 == 0 else test for k in range(64)]
 
 
@@ -126,6 +162,15 @@ for k in ("embed", "imitate"):
     print(f"| {'embed, 64 scenes' if k == 'embed' else 'imitate'} | {c_med:.4f} | {p_med:.4f} | "
           f"{100 * (p_med - c_med) / c_med:+.1f} % | {100 * (statistics.median(ratios[k]) - 1):+.1f} % | "
           f"{c_min:.4f} | {p_min:.4f} | {100 * (p_min - c_min) / c_min:+.1f} % |")
+# The fixed cost of a call, where the library has almost nothing to do: 64
+# scenes of 8 points projected at 8 px (the path of embed's scenes: borrowing
+# them, the options, releasing the GIL, wrapping the result), and one with its
+# tape, on both sides. In a child process with one OpenMP thread: on a loaded
+# machine the start of a parallel region (waking a worker) takes milliseconds
+# on both sides and would hide what is measured here.
+out = subprocess.run([sys.executable, __file__, "--build", args.build, "--tiny", "--threads", "1"],
+                     capture_output=True, text=True, check=True).stdout
+print(out, end="")
 for path in (reference_path, test_path):
     path.unlink()
 workdir.rmdir()

@@ -7,8 +7,11 @@
 // Prints one line per repetition, "embed <seconds>" or "imitate <seconds>
 // <final distance>", so the Python script can interleave runs of both sides.
 //
-//   spatialrel_python_overhead_bench MODEL REF.pcd TEST.pcd REPEATS THREADS [embed|imitate|both|parts]
-// (parts: the projection and the network of embed, timed apart)
+//   spatialrel_python_overhead_bench MODEL REF.pcd TEST.pcd REPEATS THREADS [embed|imitate|both|parts|tiny]
+// (parts: the projection and the network of embed, timed apart; tiny: the
+// medians of 2000 projections of 64 scenes of 8 points at 8 px and of one
+// with its tape, where the library has almost nothing to do)
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -32,7 +35,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 int main(int argc, char** argv) {
   if (argc < 6) {
-    std::cerr << "usage: " << argv[0] << " MODEL REF.pcd TEST.pcd REPEATS THREADS [embed|imitate|both|parts]\n";
+    std::cerr << "usage: " << argv[0] << " MODEL REF.pcd TEST.pcd REPEATS THREADS [embed|imitate|both|parts|tiny]\n";
     return 2;
   }
   try {
@@ -68,6 +71,30 @@ int main(int argc, char** argv) {
         start = std::chrono::steady_clock::now();
         const Eigen::MatrixXf e = model.network.embed(batch);
         std::printf("project %.6f 0\nnetwork %.6f %.6f\n", project_s, seconds_since(start), static_cast<double>(e(0, 0)));
+      }
+      if (what == "tiny") {  // the fixed cost of a call: 64 scenes of 8 points at 8 px, and one with its tape
+        spatialrel::Scene tiny;
+        tiny.objects[0].points.resize(3, 4);
+        tiny.objects[0].points << 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1;
+        tiny.objects[1].points = tiny.objects[0].points;
+        tiny.poses[1].translation = Eigen::Vector3d(2, 0, 0);
+        const std::vector<spatialrel::Scene> batch(64, tiny);
+        spatialrel::ProjectionOptions o;
+        o.resolution = 8;
+        std::vector<double> batch_s, single_s;
+        for (int k = 0; k < 2000; ++k) {
+          auto start = std::chrono::steady_clock::now();
+          const spatialrel::Projector projector(o);
+          std::vector<float> images(batch.size() * projector.image_size());
+          projector.project_batch(batch, images.data());
+          batch_s.push_back(seconds_since(start));
+          start = std::chrono::steady_clock::now();
+          const spatialrel::Projection p = projector.project(tiny);
+          single_s.push_back(seconds_since(start) + 0 * p.scale());
+        }
+        std::sort(batch_s.begin(), batch_s.end());
+        std::sort(single_s.begin(), single_s.end());
+        std::printf("tiny_batch %.9f 0\ntiny_single %.9f 0\n", batch_s[batch_s.size() / 2], single_s[single_s.size() / 2]);
       }
       if (what == "imitate" || what == "both") {
         const auto start = std::chrono::steady_clock::now();
