@@ -1,6 +1,7 @@
 """imitate(): its summary, options and callback."""
 
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -89,8 +90,9 @@ def test_callback_exception_propagates(model, on_top, apart):
         spatialrel.imitate(model, on_top, apart, max_iterations=5, callback=callback, threads=2)
 
 
-def test_imitate_releases_the_gil(model, on_top, apart):
-    """Two imitations in two Python threads give the result of one alone."""
+def test_imitate_in_two_threads_gives_the_result_of_one(model, on_top, apart):
+    """Two imitations in two Python threads at once (the GIL is released) give
+    the result of one alone."""
     alone = spatialrel.imitate(model, on_top, apart, threads=1, feasibility={"enabled": False})
     out = [None, None]
 
@@ -98,10 +100,19 @@ def test_imitate_releases_the_gil(model, on_top, apart):
         out[k] = spatialrel.imitate(model, on_top, apart, threads=1, feasibility={"enabled": False})
 
     threads = [threading.Thread(target=work, args=(k,)) for k in range(2)]
+    start = time.perf_counter()
     for t in threads:
         t.start()
+    # this thread keeps running Python meanwhile
+    largest_gap, last = 0.0, time.perf_counter()
+    while any(t.is_alive() for t in threads):
+        now = time.perf_counter()
+        largest_gap, last = max(largest_gap, now - last), now
+        time.sleep(0.001)
     for t in threads:
         t.join()
+    seconds = time.perf_counter() - start
+    assert largest_gap < 0.5 * seconds + 0.05, (largest_gap, seconds)
     for s in out:
         assert s.final_distance == alone.final_distance
         np.testing.assert_array_equal(s.final_poses[1].matrix, alone.final_poses[1].matrix)
