@@ -6,12 +6,17 @@
 // each imitated with pairs of other objects of the dataset placed side by
 // side. Never-seen objects: the reference scenes of one scene per class,
 // imitated with ordered pairs of the objects in --objects folders (side by
-// side, as the paper placed its five models). Success: the oracle names the
-// result's relation as the reference's label. The Ceres default and the
-// paper's Adam loop run on the same combinations in the same run, each
-// without and with the feasibility terms and final settling (--feasible,
-// issue 12); every result is judged by assess_feasibility (feasibility.hpp)
-// on the imitator's table (the test scene's lowest point).
+// side, as the paper placed its five models). Success (relation_matches in
+// relation.hpp): the oracle names the reference's label as the result's
+// relation, with the reference's base object (the dataset's base column)
+// where the relation has one; the oracle judges only - in the default
+// variants the imitator's choice does not ask it. The variants (the
+// library's default, 10 L-BFGS iterations, the paper's Adam loop) run on the
+// same combinations in the same run, each without and with the feasibility
+// terms and settling (--feasible), and with --oracle also with the oracle
+// filtering the settled results (Feasibility::relation_check), reported as
+// "+oracle" columns. Every result is judged by assess_feasibility
+// (feasibility.hpp) on the imitator's table (the test scene's lowest point).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -28,6 +33,8 @@
 #include <thread>
 
 #include <unistd.h>
+
+#include <Eigen/Geometry>
 
 #include "cli.hpp"
 #include "spatialrel/dataset.hpp"
@@ -48,15 +55,20 @@ struct Combination {
   std::string set;        // "known" or "never-seen"
   std::string reference;  // scene name
   int label = -1;
+  int base = -1;  // the reference's base object (-1: a symmetric relation)
   Scene reference_scene;
   Scene test_scene;
   std::string test_name;
+  // The "beyond" set: judged by the relative pose, not by the oracle.
+  bool by_pose = false;
+  RelativePoseTolerances tolerances;
 };
 
 struct Outcome {
   std::string solver;
   Relation relation = Relation::kNone;
-  bool success = false;
+  bool success = false;       // the relation and the base
+  bool roles_swapped = false;  // the relation, but the other object as the base
   bool plausible = false;  // the oracle's plausibility report on the result
   // assess_feasibility on the result and its reasons.
   bool feasible = false;
@@ -65,6 +77,7 @@ struct Outcome {
   double seconds = 0;
   double initial_distance = 0, final_distance = 0;
   int evaluations = 0;
+  std::string pose_match;  // the "beyond" set: RelativePoseMatch::BriefReport
 };
 
 // ------------------------------------------------------------ test objects
@@ -188,6 +201,60 @@ std::vector<TestObject> objects_of_folders(const std::vector<std::string>& dirs,
   return out;
 }
 
+// ------------------------------------------------- relations no class names
+
+// References of relations the generator's seven classes do not produce,
+// composed from two upright objects as the scene tool does (object 0 at the
+// origin, object 1 turned by `turn`, then set on object 0's top, centred, or
+// beside it along `direction` with a gap of `gap`); judged by the relative
+// pose (compare_relative_poses) with `tolerances`.
+struct BeyondRelation {
+  std::string name;
+  std::string object0, object1;  // the reference's objects (file stems)
+  Eigen::Quaterniond turn;
+  bool beside = false;
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+  double gap = 0;
+  RelativePoseTolerances tolerances;
+};
+
+std::vector<BeyondRelation> beyond_relations() {
+  RelativePoseTolerances no_yaw;
+  no_yaw.yaw_deg = 180;  // the relative yaw is not part of these relations
+  RelativePoseTolerances yaw = no_yaw;
+  yaw.yaw_deg = 15;
+  yaw.yaw_period_deg = 180;  // a box turned by half a turn looks the same
+  const Eigen::Quaterniond none = Eigen::Quaterniond::Identity();
+  return {
+      {"upside down on", "box", "bowl", Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())), false,
+       {}, 0, no_yaw},
+      {"turned 45 deg on", "box", "box", Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ())),
+       false, {}, 0, yaw},
+      {"10 cm in front of", "box", "can", none, true, -Eigen::Vector3d::UnitY(), 0.10, no_yaw},
+      {"on its side on", "box", "can", Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY())),
+       false, {}, 0, no_yaw},
+  };
+}
+
+// The reference scene of `r` with objects a (object 0) and b (object 1), each
+// frame at its bounding box's bottom centre before the turn.
+Scene beyond_reference(const BeyondRelation& r, const TestObject& a, const TestObject& b) {
+  Scene s;
+  s.objects = {a.cloud, b.cloud};
+  s.poses[1].rotation << r.turn.w(), r.turn.x(), r.turn.y(), r.turn.z();
+  const Eigen::Matrix3Xf pa = s.world_points(0), pb = s.world_points(1);
+  const Eigen::Vector3d lo = pb.rowwise().minCoeff().cast<double>(), hi = pb.rowwise().maxCoeff().cast<double>();
+  Eigen::Vector3d t(-(lo.x() + hi.x()) / 2, -(lo.y() + hi.y()) / 2, -lo.z());
+  if (r.beside) {
+    const Eigen::RowVector3f d = r.direction.transpose().cast<float>();
+    t += ((d * pa).maxCoeff() - (d * pb).minCoeff() + r.gap) * r.direction;
+  } else {
+    t.z() += pa.row(2).maxCoeff();
+  }
+  s.poses[1].translation = t;
+  return s;
+}
+
 // ---------------------------------------------------------------- statistics
 
 double percentile(std::vector<double> v, double q) {
@@ -219,8 +286,8 @@ int main(int argc, char** argv) {
   std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
   std::string feasible_mode = "both";
   int feasible_candidates = ImitationOptions().feasibility.candidates;
-  bool no_steep_leans = false;
-  bool no_relation_check = false;
+  bool oracle = false;
+  ImitationOptions::Candidates candidates;
   std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
@@ -244,18 +311,30 @@ int main(int argc, char** argv) {
                  "with the feasibility terms: results dropped and checked in the final settling")
       ->check(cli::kPositive)
       ->capture_default_str();
-  app.add_flag("--no-steep-leans", no_steep_leans,
-               "with the feasibility terms: without the extra 35-degree leaning arrangements");
-  app.add_flag("--no-relation-check", no_relation_check,
-               "with the feasibility terms: the settling keeps the first feasible candidate without "
-               "asking the oracle for the reference's relation (the metric's own choice)");
+  app.add_flag("--oracle", oracle,
+               "also run each feasible variant with the relation oracle filtering the settled results "
+               "(Feasibility::relation_check; the oracle then takes part in the choice), in columns "
+               "marked +oracle");
   app.add_option("--fallback", fallback,
-                 "with the feasibility terms, when no candidate is both feasible and shows the "
-                 "reference's relation: feasible keeps a feasible one, best the metric's best as it is")
+                 "in the +oracle variants, when no settled result is both feasible and shows the "
+                 "reference's relation: feasible keeps the closest feasible one, best the metric's best "
+                 "as it is")
       ->check(CLI::IsMember({"feasible", "best"}))
       ->capture_default_str();
+  app.add_option("--yaw-steps", candidates.yaw_steps, "candidates: yaws of the placed object")
+      ->check(CLI::Range(1, 360))
+      ->capture_default_str();
+  app.add_flag("--no-flips", [&](std::int64_t) { candidates.flips = false; },
+               "candidates: upright only (not upside down or on a side)");
+  app.add_option("--random-candidates", candidates.random, "candidates: random placements")
+      ->check(CLI::Range(0, 10000))
+      ->capture_default_str();
+  app.add_option("--local-best", candidates.local_best,
+                 "candidates: placements the second round varies (0: no second round)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
-  app.add_option("--starts", starts, "start arrangements (default: the library's)");
+  app.add_option("--starts", starts, "candidates refined (default: the library's)");
   app.add_option("--jobs", jobs, "imitations in parallel (each single-threaded)")->check(cli::kPositive);
   app.add_option("--limit", limit, "at most this many combinations per object set (0: all)")->check(cli::kNonNegative);
   app.add_option("--seed", seed, "seed of the pair sampling")->check(cli::kNonNegative);
@@ -300,6 +379,7 @@ int main(int argc, char** argv) {
           throw cli::UsageError("--solvers takes default, ceres and adam, not '" + s + "'");
         if (feasible_mode != "on") solver_names.push_back(s);
         if (feasible_mode != "off") solver_names.push_back(s + "+feasible");
+        if (feasible_mode != "off" && oracle) solver_names.push_back(s + "+feasible+oracle");
       }
     }
 
@@ -343,6 +423,7 @@ int main(int argc, char** argv) {
           c.set = set;
           c.reference = ds.name;
           c.label = ds.label;
+          c.base = relation_has_base(static_cast<Relation>(ds.label)) ? (ds.base >= 0 ? ds.base : rr.base) : -1;
           c.reference_scene = ref;
           c.test_scene = side_by_side(objects[a], objects[b]);
           c.test_name = objects[a].name + "+" + objects[b].name;
@@ -362,6 +443,33 @@ int main(int argc, char** argv) {
       add_set("never-seen", objects_of_folders(object_dirs, fit), unseen_refs, unseen_per_reference,
               &excluded_unseen);
     }
+    // Relations no class names: references of the bundled objects, test
+    // pairs of four other objects of the --objects folders.
+    int beyond = 0;
+    if (!object_dirs.empty()) {
+      std::map<std::string, TestObject> by_name;
+      for (TestObject& o : objects_of_folders(object_dirs, fit)) by_name.emplace(o.name, std::move(o));
+      const std::vector<std::pair<std::string, std::string>> pairs = {
+          {"cereal", "mug"}, {"jenga", "milk"}, {"cereal", "jenga"}, {"jenga", "mug"}};
+      for (const BeyondRelation& r : beyond_relations()) {
+        if (!by_name.count(r.object0) || !by_name.count(r.object1)) continue;
+        const Scene ref = beyond_reference(r, by_name.at(r.object0), by_name.at(r.object1));
+        for (const auto& [a, b] : pairs) {
+          if (!by_name.count(a) || !by_name.count(b)) continue;
+          Combination c;
+          c.set = "beyond";
+          c.reference = r.name;
+          c.by_pose = true;
+          c.tolerances = r.tolerances;
+          c.reference_scene = ref;
+          c.test_scene = side_by_side(by_name.at(a), by_name.at(b));
+          c.test_name = a + "+" + b;
+          combos.push_back(std::move(c));
+          ++beyond;
+        }
+      }
+    }
+    std::cerr << beyond << " combinations of relations no class names; ";
     std::cerr << combos.size() << " combinations (" << excluded_known << " known and " << excluded_unseen
               << " never-seen pairs excluded by the cavity rule), " << solver_names.size() << " solvers, "
               << jobs << " jobs\n";
@@ -385,15 +493,16 @@ int main(int argc, char** argv) {
           o.threads = 1;
           o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
           o.feasibility.candidates = feasible_candidates;
-          if (no_steep_leans) o.feasibility.steep_leans_deg.clear();
-          o.feasibility.relation_check = !no_relation_check;
+          o.candidates = candidates;
+          o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;
+          o.report_relations = false;  // judged below, once
           o.feasibility.fallback_to_feasible = fallback == "feasible";
           o.solver = solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
           if (solver == "ceres") o.max_iterations = 10;
           if (o.solver == ImitationOptions::Solver::kAdam) {
             // The paper's loop: the test scene as given, 300 Adam steps.
             o.max_iterations = 300;
-            o.search_arrangements = false;
+            o.candidates.enabled = false;
           }
           if (iterations >= 0) o.max_iterations = iterations;
           if (method == "steepest") o.ceres_method = ImitationOptions::CeresMethod::kSteepestDescentArmijo;
@@ -405,7 +514,14 @@ int main(int argc, char** argv) {
           const RelationReport judged = judge_relation(r.result);
           out.relation = judged.relation;
           out.plausible = judged.plausibility.plausible;
-          out.success = static_cast<int>(out.relation) == combos[c].label;
+          if (combos[c].by_pose) {
+            const RelativePoseMatch m = compare_relative_poses(combos[c].reference_scene, r.result, combos[c].tolerances);
+            out.success = m.matches;
+            out.pose_match = m.BriefReport();
+          } else {
+            out.success = relation_matches(static_cast<Relation>(combos[c].label), combos[c].base, judged);
+            out.roles_swapped = !out.success && static_cast<int>(out.relation) == combos[c].label;
+          }
           // One definition for every variant: the library's, on the
           // imitator's table.
           FeasibilityOptions fo;
@@ -443,6 +559,8 @@ int main(int argc, char** argv) {
     if (!temp.empty()) fs::remove_all(temp);
 
     // ------------------------------------------------------------- report
+    std::cout << cli::provenance(argc, argv) << "# model: " << fs::path(model_path).filename().string()
+              << ", precision " << precision << ", jobs " << jobs << "\n";
     std::cout << std::fixed << std::setprecision(1);
     for (const std::string set : {"known", "never-seen"}) {
       bool any = false;
@@ -488,6 +606,14 @@ int main(int argc, char** argv) {
         }
         std::cout << "\n";
       }
+      // The relation right but the roles swapped (counted as failures).
+      std::cout << "\n" << set << " objects, the reference's relation with the other object as the base:";
+      for (std::size_t s = 0; s < solver_names.size(); ++s) {
+        int swapped = 0;
+        for (std::size_t c = 0; c < combos.size(); ++c) swapped += combos[c].set == set && outcomes[c][s].roles_swapped;
+        std::cout << (s ? ", " : " ") << solver_names[s] << " " << swapped;
+      }
+      std::cout << "\n";
       // Why successful imitations are infeasible (a result may have several
       // reasons); "no shape": an object without a collision shape, checked
       // statically only (not a reason by itself).
@@ -513,15 +639,49 @@ int main(int argc, char** argv) {
                   << uns << std::setw(10) << mov << std::setw(10) << nos << "\n";
       }
     }
+    // Relations no class names, per relation: matched within the pose
+    // tolerances (relative yaw 15 deg where it matters, up vectors 20 deg,
+    // direction 20 deg, gap 2 cm).
+    if (beyond > 0) {
+      std::cout << "\nrelations no class names (judged by the relative pose, not by the oracle)\n";
+      std::cout << std::left << std::setw(20) << "relation" << std::right << std::setw(6) << "n";
+      for (const auto& sn : solver_names) std::cout << "  | " << std::setw(16) << sn << std::setw(7) << "med s";
+      std::cout << "\n";
+      std::vector<std::string> names = {"all"};
+      for (const BeyondRelation& r : beyond_relations()) names.push_back(r.name);
+      for (const std::string& name : names) {
+        int n = 0;
+        std::vector<int> ok(solver_names.size(), 0);
+        std::vector<std::vector<double>> times(solver_names.size());
+        for (std::size_t c = 0; c < combos.size(); ++c) {
+          if (combos[c].set != "beyond" || (name != "all" && combos[c].reference != name)) continue;
+          ++n;
+          for (std::size_t s = 0; s < solver_names.size(); ++s) {
+            ok[s] += outcomes[c][s].success;
+            times[s].push_back(outcomes[c][s].seconds);
+          }
+        }
+        if (n == 0) continue;
+        std::cout << std::left << std::setw(20) << name << std::right << std::setw(6) << n;
+        for (std::size_t s = 0; s < solver_names.size(); ++s) {
+          std::ostringstream cell;
+          cell << ok[s] << " (" << std::fixed << std::setprecision(0) << 100.0 * ok[s] / n << "%)";
+          std::cout << "  | " << std::setw(16) << cell.str() << std::setw(7) << std::setprecision(2)
+                    << percentile(times[s], 0.5) << std::setprecision(1);
+        }
+        std::cout << "\n";
+      }
+    }
     if (!out_csv.empty()) {
       std::ostringstream f;
-      f << "set,reference,label,test,solver,relation,success,plausible,feasible,reasons,seconds,initial_distance,"
-           "final_distance,evaluations\n";
+      f << "set,reference,label,base,test,solver,relation,success,roles_swapped,plausible,feasible,reasons,seconds,"
+           "initial_distance,final_distance,evaluations\n";
       for (std::size_t c = 0; c < combos.size(); ++c)
         for (const Outcome& o : outcomes[c])
-          f << combos[c].set << "," << combos[c].reference << "," << combos[c].label << "," << combos[c].test_name
-            << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << "," << o.plausible << ","
-            << o.feasible << ",\"" << o.reasons << "\"," << o.seconds << ","
+          f << combos[c].set << "," << combos[c].reference << "," << combos[c].label << "," << combos[c].base << ","
+            << combos[c].test_name << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << ","
+            << o.roles_swapped << "," << o.plausible << ","
+            << o.feasible << ",\"" << (o.pose_match.empty() ? o.reasons : o.pose_match) << "\"," << o.seconds << ","
             << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "\n";
       cli::write_text_file(out_csv, f.str());
     }

@@ -1,6 +1,6 @@
 // The relation oracle: explicit geometric predicates that name the spatial
 // relation between two objects given only their points in the world frame
-// (z up, gravity along -z; SPEC §1). It labels the procedural dataset's scenes
+// (z up, gravity along -z; docs/method.md §1). It labels the procedural dataset's scenes
 // independently of how they were made, and it judges imitation results, so it
 // must work on any two shapes - boxes, bottles, a teapot - not only on the
 // objects the generator builds, and at any reasonable sampling density.
@@ -39,7 +39,7 @@
 // corner. judge_relation() includes the same report.
 //
 // Relations are symmetric in the object order (training swaps the order at
-// random, SPEC §5); the report names which object is the base.
+// random, docs/method.md §6); the report names which object is the base.
 #pragma once
 
 #include <array>
@@ -71,6 +71,10 @@ constexpr int kNumRelations = 7;
 const char* relation_name(Relation relation);
 // Inverse of relation_name; throws OptionsError for an unknown name.
 Relation relation_from_name(const std::string& name);
+// Whether the relation has a base object (on top, on top at the corner,
+// inside, inside inclined, inclined): its role-swapped scene shows another
+// relation. next_to, touching and none are symmetric in the object order.
+bool relation_has_base(Relation relation);
 
 // How a cloud's sampling and solid are modelled (docs/oracle.md, "Sampling
 // density" and "Solid models"). A cloud's spacing is the median distance
@@ -275,6 +279,12 @@ struct RelationReport {
   std::string FullReport() const;
 };
 
+// The success of an imitation (spatialrel_imitate, the imitation benchmark
+// and the tests share it): `result` shows relation `wanted` and, for a
+// relation with a base (relation_has_base), the same base object
+// `wanted_base` (0 or 1). For a symmetric relation the base is not compared.
+bool relation_matches(Relation wanted, int wanted_base, const RelationReport& result);
+
 // Judges two world-frame clouds (3 x N each). Throws DataError for an empty
 // cloud or non-finite coordinates, OptionsError for invalid options.
 RelationReport judge_relation(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,
@@ -291,5 +301,43 @@ PlausibilityReport assess_plausibility(const Eigen::Matrix3Xf& object0, const Ei
 // Same for a scene's two objects in their poses.
 PlausibilityReport assess_plausibility(const Scene& scene, const PlausibilityOptions& options = {},
                                        const SamplingOptions& sampling = {});
+
+// ------------------------------------------------- relative poses
+
+// How closely `result` reproduces the relative pose of `reference`, for
+// relations no class names ("upside down on", "turned 45 degrees on", "10 cm
+// in front of"). Both scenes' objects must have been upright in their own
+// frames (identity rotation) before they were posed, so that an object's
+// frame z axis is its up direction. Lengths in metres.
+struct RelativePoseTolerances {
+  double yaw_deg = 15.0;        // object 1's yaw relative to object 0's
+  double up_deg = 20.0;         // each object's up axis
+  double direction_deg = 20.0;  // horizontal direction from object 0 to object 1
+  double distance = 0.02;       // the gap between the objects (m)
+  // The relative yaw is compared modulo this (360; 180 for objects that look
+  // the same turned by half a turn, 90 for square ones).
+  double yaw_period_deg = 360.0;
+  // Below this horizontal offset between the centroids (m) a scene has no
+  // direction, and the gap is the vertical one.
+  double min_offset = 0.03;
+  bool IsValid(std::string* why) const;
+};
+
+struct RelativePoseMatch {
+  double yaw_error_deg = 0;
+  std::array<double, 2> up_error_deg{{0, 0}};
+  double direction_error_deg = 0;  // 0 when the reference has no direction
+  double distance_error = 0;       // m
+  bool has_direction = false;      // the reference's offset is at least min_offset
+  bool matches = false;            // every error within its tolerance
+  std::string BriefReport() const;
+};
+
+// The gap: with a direction, the support-function gap along it (object 1's
+// nearest extreme minus object 0's farthest, horizontally); without, the
+// height of object 1's lowest point above object 0's highest. Throws
+// DataError for invalid scenes, OptionsError for invalid tolerances.
+RelativePoseMatch compare_relative_poses(const Scene& reference, const Scene& result,
+                                         const RelativePoseTolerances& tolerances = {});
 
 }  // namespace spatialrel

@@ -1,4 +1,4 @@
-// Learning the metric (paper Sec. IV-A, V-A; SPEC §5): triplets of projected
+// Learning the metric (paper Sec. IV-A, V-A; docs/method.md §6): triplets of projected
 // scenes (s, s+, s-) drawn so that the anchors' labels are uniform over the
 // classes, augmented without changing their relation, fed to the triplet
 // loss; checkpoints that resume bit-exactly.
@@ -17,7 +17,7 @@
 
 namespace spatialrel {
 
-// Augmentation that keeps a scene's relation (SPEC §5).
+// Augmentation that keeps a scene's relation (docs/method.md §6).
 struct AugmentationOptions {
   // Gaussian noise on each object's translation (standard deviation per
   // axis, in scene units - metres) and rotation (angle about a random axis,
@@ -27,6 +27,8 @@ struct AugmentationOptions {
   // Rotate the whole scene about the world z axis by a uniform random angle.
   bool rotate_about_z = true;
   // Swap the two objects (and so their channels) with this probability.
+  // With TrainingOptions::keep_roles the trainer orients the scenes itself
+  // and this applies only to scenes without a base (symmetric relations).
   double swap_probability = 0.5;
   // With this probability the negative is replaced by a random transform of
   // itself: each object moved by up to `random_negative_span` scene spans
@@ -48,6 +50,19 @@ struct TrainingOptions {
   // of the network's passes (fp32 or bf16 on AMX, see network.hpp).
   TrainStepOptions step;
   AugmentationOptions augmentation;
+  // Roles (docs/method.md §6): the metric tells "object 0 on object 1"
+  // from "object 1 on object 0". A scene whose dataset names a base
+  // (DatasetScene::base) is a member of the class (label, base): the anchor
+  // of each triplet is shown with a random base (its objects swapped when
+  // needed), its positive with the same base, and the same relation with the
+  // other base is a negative. With probability role_negative_probability the
+  // negative of a triplet whose anchor has a base is the anchor's own scene
+  // with the roles swapped - the same two objects in the mirrored relation.
+  // Scenes without a base (symmetric relations, or a dataset without the
+  // column) are swapped at random as the paper does. false: the paper's
+  // role-blind training, every scene swapped with swap_probability.
+  bool keep_roles = true;
+  double role_negative_probability = 0.25;
   // Every random choice of step k derives from (seed, k) alone, so a run
   // that is stopped and resumed gives the same weights as one that is not
   // (with any thread count, see gradient_blocks).
@@ -64,9 +79,8 @@ struct TrainingOptions {
   // processes of a data-parallel run when that number is a power of two
   // dividing the block count (see Communicator). More blocks allow more
   // processes and threads; each costs a gradient vector of memory and
-  // passes over fewer scenes (CPU time per step at 64 px, bf16, one thread,
-  // against one block: +9 % with 4 blocks, +13 % with 8, +22 % with 16;
-  // README, "Data-parallel training with MPI").
+  // passes over fewer scenes (the cost per block count is measured in
+  // docs/results/training_mpi.md).
   int gradient_blocks = 8;
 
   bool IsValid(std::string* why) const;
@@ -89,7 +103,7 @@ struct TrainingCallbacks {
 };
 
 // The processes of a data-parallel run, as the trainer needs them; an
-// implementation over MPI is in apps/ (mpi_communicator.hpp), so that the
+// implementation over MPI is in apps/ (processes_mpi.cpp), so that the
 // library itself does not depend on MPI. Every rank calls the same
 // functions in the same order with the same sizes (collective calls).
 class Communicator {
