@@ -6,7 +6,7 @@ import spatialrel
 
 reference, test = spatialrel.load_scene(sys.argv[1]), spatialrel.load_scene(sys.argv[2])
 out = Path(sys.argv[3] if len(sys.argv) > 3 else "imitation-output")
-summary = spatialrel.imitate(spatialrel.Model.load(), reference, test, starts=2)
+summary = spatialrel.imitate(spatialrel.Model.load(), reference, test)
 print(summary.brief_report())
 for obj, motion in zip(summary.result.objects, summary.motions):
     print(f"{obj.name}: rotate by q (w, x, y, z) = {motion.quaternion.round(4)}, then move by {motion.translation.round(4)}")

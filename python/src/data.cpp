@@ -91,6 +91,7 @@ void bind_data(py::module_& m) {
       .def_property_readonly("object_ids", [](const DatasetScene& s) { return py::make_tuple(s.object_ids[0], s.object_ids[1]); })
       .def_property_readonly("poses", [](const DatasetScene& s) { return poses_to_python(s.poses); })
       .def_readonly("label", &DatasetScene::label)
+      .def_readonly("base", &DatasetScene::base)
       .def("__repr__", [](const DatasetScene& s) { return "<DatasetScene " + s.name + " label " + std::to_string(s.label) + ">"; });
   py::class_<DatasetSplit>(m, "DatasetSplit")
       .def_readonly("train", &DatasetSplit::train)
@@ -163,7 +164,12 @@ void bind_data(py::module_& m) {
       .def_readonly("mean_dissimilar", &SplitEvaluation::mean_dissimilar)
       .def_property_readonly("embeddings", [](const SplitEvaluation& e) { return columns_to_rows(Eigen::MatrixXf(e.embeddings)); },
                              "(N, E) float32, in the order of the test scenes")
-      .def_readonly("labels", &SplitEvaluation::labels);
+      .def_readonly("labels", &SplitEvaluation::labels)
+      .def_readonly("has_roles", &SplitEvaluation::has_roles,
+                    "The dataset names base objects: learned_roles and baseline_roles count a neighbour "
+                    "only with the same relation and base.")
+      .def_readonly("learned_roles", &SplitEvaluation::learned_roles)
+      .def_readonly("baseline_roles", &SplitEvaluation::baseline_roles);
 
   m.def(
       "neighbour_stats",

@@ -27,6 +27,10 @@ template <typename T>
 Setter feasibility_field(T ImitationOptions::Feasibility::*member) {
   return [member](ImitationOptions& o, const py::handle& v) { o.feasibility.*member = v.cast<T>(); };
 }
+template <typename T>
+Setter candidates_field(T ImitationOptions::Candidates::*member) {
+  return [member](ImitationOptions& o, const py::handle& v) { o.candidates.*member = v.cast<T>(); };
+}
 
 // A string among `names` (or an int/enum the caster takes) -> the value.
 template <typename E>
@@ -99,7 +103,6 @@ const std::map<std::string, Setter>& imitation_setters() {
       {"adam_translation_rate", field(&ImitationOptions::adam_translation_rate)},
       {"adam_rotation_rate", field(&ImitationOptions::adam_rotation_rate)},
       {"starts", field(&ImitationOptions::starts)},
-      {"search_arrangements", field(&ImitationOptions::search_arrangements)},
       {"gradient_kernel",
        [](ImitationOptions& o, const py::handle& v) {
          o.gradient_kernel = choice<GradientKernel>(
@@ -113,8 +116,19 @@ const std::map<std::string, Setter>& imitation_setters() {
       {"precision", [](ImitationOptions& o, const py::handle& v) {
          o.precision = precision_from(py::reinterpret_borrow<py::object>(v));
        }},
+      {"report_relations", field(&ImitationOptions::report_relations)},
       {"threads", field(&ImitationOptions::threads)},
       {"seed", field(&ImitationOptions::seed)},
+      // candidates={...}: the nested struct, by its field names.
+      {"candidates.enabled", candidates_field(&ImitationOptions::Candidates::enabled)},
+      {"candidates.yaw_steps", candidates_field(&ImitationOptions::Candidates::yaw_steps)},
+      {"candidates.flips", candidates_field(&ImitationOptions::Candidates::flips)},
+      {"candidates.footprint_grid", candidates_field(&ImitationOptions::Candidates::footprint_grid)},
+      {"candidates.directions", candidates_field(&ImitationOptions::Candidates::directions)},
+      {"candidates.distances", candidates_field(&ImitationOptions::Candidates::distances)},
+      {"candidates.lean_deg", candidates_field(&ImitationOptions::Candidates::lean_deg)},
+      {"candidates.random", candidates_field(&ImitationOptions::Candidates::random)},
+      {"candidates.local_best", candidates_field(&ImitationOptions::Candidates::local_best)},
       // feasibility={...}: the nested struct, by its field names.
       {"feasibility.enabled", feasibility_field(&ImitationOptions::Feasibility::enabled)},
       {"feasibility.candidates", feasibility_field(&ImitationOptions::Feasibility::candidates)},
@@ -165,9 +179,9 @@ ImitationOptions imitation_options(const py::dict& kwargs) {
   ImitationOptions o;
   for (auto item : kwargs) {
     const std::string name = py::str(item.first);
-    if (name == "feasibility" && py::isinstance<py::dict>(item.second)) {
+    if ((name == "feasibility" || name == "candidates") && py::isinstance<py::dict>(item.second)) {
       for (auto sub : item.second.cast<py::dict>()) {
-        set_option(o, "feasibility." + py::str(sub.first).cast<std::string>(), sub.second);
+        set_option(o, name + "." + py::str(sub.first).cast<std::string>(), sub.second);
       }
     } else {
       set_option(o, name, item.second);
@@ -195,6 +209,18 @@ void bind_imitation(py::module_& m) {
         return "<ImitationStartSummary '" + s.name + "' settled_distance=" + std::to_string(s.settled_distance) + ">";
       });
 
+  py::class_<SettledCandidate>(m, "SettledCandidate", "One result of the settling stage.")
+      .def_readonly("name", &SettledCandidate::name)
+      .def_readonly("distance_before", &SettledCandidate::distance_before)
+      .def_readonly("distance", &SettledCandidate::distance)
+      .def_readonly("dropped", &SettledCandidate::dropped)
+      .def_readonly("feasible", &SettledCandidate::feasible)
+      .def_property_readonly("poses", [](const SettledCandidate& c) { return poses_to_python(c.poses); })
+      .def("__repr__", [](const SettledCandidate& c) {
+        return "<SettledCandidate '" + c.name + "' distance=" + std::to_string(c.distance) +
+               (c.feasible ? " feasible" : " infeasible") + ">";
+      });
+
   py::class_<ImitationSummary>(m, "ImitationSummary",
                                "imitate()'s result, with the C++ names. Poses are Pose objects (pose.matrix: "
                                "4 x 4; pose.quaternion (w, x, y, z), pose.translation).")
@@ -207,7 +233,9 @@ void bind_imitation(py::module_& m) {
           "The test scene in its final poses (a view into the summary).")
       .def_readonly("initial_distance", &ImitationSummary::initial_distance)
       .def_readonly("final_distance", &ImitationSummary::final_distance)
-      .def_readonly("best_start", &ImitationSummary::best_start)
+      .def_readonly("chosen", &ImitationSummary::chosen, "The kept result's candidate.")
+      .def_readonly("best_start", &ImitationSummary::best_start,
+                    "The index into starts of the refined start it came from (-1: an unrefined candidate).")
       .def_property_readonly(
           "distances",
           [](const ImitationSummary& s) { return py::array_t<double>(static_cast<py::ssize_t>(s.distances.size()), s.distances.data()); },
@@ -222,7 +250,16 @@ void bind_imitation(py::module_& m) {
       .def_readonly("feasibility_checked", &ImitationSummary::feasibility_checked)
       .def_readonly("feasibility", &ImitationSummary::feasibility)
       .def_readonly("feasibility_cost", &ImitationSummary::feasibility_cost)
-      .def_readonly("settling", &ImitationSummary::settling)
+      .def_readonly("candidates", &ImitationSummary::candidates)
+      .def_readonly("unique_candidates", &ImitationSummary::unique_candidates)
+      .def_readonly("settled", &ImitationSummary::settled)
+      .def_readonly("selection", &ImitationSummary::selection)
+      .def_readonly("oracle_assisted", &ImitationSummary::oracle_assisted)
+      .def_readonly("relations_reported", &ImitationSummary::relations_reported)
+      .def_readonly("reference_relation", &ImitationSummary::reference_relation)
+      .def_readonly("result_relation", &ImitationSummary::result_relation)
+      .def_readonly("roles_kept", &ImitationSummary::roles_kept)
+      .def_readonly("notes", &ImitationSummary::notes)
       .def_readonly("cost_evaluations", &ImitationSummary::cost_evaluations)
       .def_readonly("gradient_evaluations", &ImitationSummary::gradient_evaluations)
       .def_readonly("seconds", &ImitationSummary::seconds)
@@ -292,10 +329,11 @@ void bind_imitation(py::module_& m) {
       "takes the role of object i of the reference); runs without the GIL. Keyword arguments, named "
       "as the ImitationOptions fields (IMITATION_OPTIONS lists them): solver ('ceres'|'adam'), "
       "ceres_method, objects (two of 'free'|'yaw_only'|'fixed'|'pinned' or {'translate', 'rotation'}), "
-      "max_iterations, max_seconds, starts, search_arrangements, gradient_kernel, gradient_kernel_size, "
-      "image_axis_gain, differentiate_normalization, settle, precision, threads, seed, feasibility "
-      "(a dict: enabled, candidates, drop, relation_check, fallback_to_feasible, the weights, check), "
-      "callback(iteration) -> true to stop. Returns an ImitationSummary.");
+      "candidates (a dict: enabled, yaw_steps, flips, footprint_grid, directions, distances, lean_deg, "
+      "random, local_best), max_iterations, starts, max_seconds, gradient_kernel, gradient_kernel_size, "
+      "image_axis_gain, differentiate_normalization, settle, precision, report_relations, threads, seed, "
+      "feasibility (a dict: enabled, candidates, drop, relation_check, fallback_to_feasible, the weights, "
+      "check), callback(iteration) -> true to stop. Returns an ImitationSummary.");
   m.def(
       "metric_distance",
       [](const Model& model, const Scene& reference, const Scene& scene, const py::object& precision) {

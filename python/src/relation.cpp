@@ -166,6 +166,17 @@ void bind_relation(py::module_& m) {
       py::arg("name"), "The label of a relation name; OptionsError for an unknown one.");
 
   m.def(
+      "relation_has_base", [](const std::string& name) { return relation_has_base(relation_from_name(name)); },
+      py::arg("relation"), "Whether a relation (by name) has a base object (on_top, inside, ...).");
+  m.def(
+      "relation_matches",
+      [](const std::string& wanted, int wanted_base, const RelationReport& result) {
+        return relation_matches(relation_from_name(wanted), wanted_base, result);
+      },
+      py::arg("wanted"), py::arg("wanted_base"), py::arg("result"),
+      "Whether a RelationReport shows relation `wanted` (a name) with the same base (for a relation "
+      "that has one): the success of an imitation.");
+  m.def(
       "judge_relation",
       [](const py::object& scene, const py::object& object1, const py::object& options, const py::kwargs& kwargs) {
         const RelationOptions o = options_from<RelationOptions>(options, kwargs, "judge_relation");

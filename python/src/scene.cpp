@@ -309,8 +309,13 @@ void bind_scene(py::module_& m) {
   };
 
   m.def(
-      "load_scene", [](const py::object& path) { return load_scene(path_from(path)); }, py::arg("path"),
-      "Reads a scene file (PCD with x y z label). Each object's frame is at its centroid.");
+      "load_scene",
+      [](const py::object& path, const std::string& unit) {
+        return load_scene(path_from(path), length_unit_from_name(unit));
+      },
+      py::arg("path"), py::arg("unit") = "m",
+      "Reads a scene file (PCD with x y z label) whose coordinates are in `unit` ('m', 'cm', 'mm'), "
+      "in metres. Each object's frame is at its centroid.");
   m.def(
       "save_scene",
       [encoding_from](const py::object& path, const Scene& scene, const py::object& encoding) {

@@ -41,6 +41,8 @@ def test_evaluate_scenes(dataset_dir, model):
     assert evaluation.learned.scenes == 14 and 0 <= evaluation.learned.three_of_five <= 1
     assert evaluation.learned.confusion.shape == (7, 7) and evaluation.learned.confusion.sum() == 14
     assert evaluation.mean_dissimilar > 0
+    if evaluation.has_roles:
+        assert evaluation.learned_roles.scenes == 14
     np.testing.assert_allclose(evaluation.embeddings[3], model.embed(dataset.make_scene(3)), rtol=1e-4, atol=1e-5)
     with pytest.raises(spatialrel.DataError, match="scene index 99"):
         spatialrel.evaluate_scenes(dataset, [99], model)

@@ -15,16 +15,18 @@ def summary(model, on_top, apart):
 
 
 def test_summary_has_the_cpp_names(summary, apart):
-    # the settling keeps a feasible candidate that shows the relation, not
-    # always the nearest one, so the final distance may exceed the initial
+    # the selection keeps the nearest feasible settled result, not always the
+    # nearest placement, so the final distance may exceed the initial
     assert 0 <= summary.final_distance < 10 and 0 <= summary.initial_distance < 10
     assert summary.distances.dtype == np.float64 and summary.distances[-1] == pytest.approx(summary.final_distance)
     assert len(summary.final_poses) == 2 and len(summary.motions) == 2 and len(summary.initial_poses) == 2
     assert summary.termination in {"converged", "max_iterations", "time_limit", "user_stop"}
     assert summary.cost_evaluations > 0 and summary.seconds > 0
-    assert summary.starts and summary.starts[0].name == "given"
+    assert summary.chosen and summary.candidates >= summary.unique_candidates > 0
+    assert summary.settled and all(isinstance(c.feasible, bool) for c in summary.settled)
+    assert summary.selection and isinstance(summary.notes, list)
     assert summary.feasibility_checked and isinstance(summary.feasibility.feasible, bool)
-    assert summary.settling
+    assert summary.relations_reported and summary.reference_relation.relation == "on_top"
     assert summary.brief_report().startswith("distance ")
     assert summary.full_report().count("\n") > 3
     for i in range(2):
@@ -42,8 +44,13 @@ def test_motions_take_the_test_objects_to_the_result(summary, apart):
         assert q.shape == (4,) and t.shape == (3,) and np.linalg.norm(q) == pytest.approx(1.0)
 
 
-def test_result_shows_the_reference_relation(summary, model, on_top):
-    assert spatialrel.judge_relation(summary.result).relation == spatialrel.judge_relation(on_top).relation
+def test_reported_relations_and_distance_agree_with_the_library(summary, model, on_top):
+    result = spatialrel.judge_relation(summary.result)
+    assert result.relation == summary.result_relation.relation and result.base == summary.result_relation.base
+    reference = summary.reference_relation
+    assert spatialrel.relation_matches(reference.relation, reference.base, result) == (
+        result.relation == reference.relation
+        and (not spatialrel.relation_has_base(reference.relation) or result.base == reference.base))
     assert model.distance(on_top, summary.result) == pytest.approx(summary.final_distance, rel=1e-4, abs=1e-6)
 
 
@@ -57,13 +64,18 @@ def test_options_are_mapped_and_validated(model, on_top, apart):
         spatialrel.imitate(model, on_top, apart, solver="newton")
     with pytest.raises(TypeError, match="feasibility.enabled"):
         spatialrel.imitate(model, on_top, apart, feasibility={"enabled": "maybe"})
-    assert "max_iterations" in spatialrel.IMITATION_OPTIONS and "feasibility.relation_check" in spatialrel.IMITATION_OPTIONS
+    with pytest.raises(TypeError, match="unknown option 'candidates.grid'"):
+        spatialrel.imitate(model, on_top, apart, candidates={"grid": 3})
+    with pytest.raises(spatialrel.OptionsError, match="yaw_steps"):
+        spatialrel.imitate(model, on_top, apart, candidates={"yaw_steps": 0})
+    for name in ("max_iterations", "feasibility.relation_check", "candidates.yaw_steps", "callback"):
+        assert name in spatialrel.IMITATION_OPTIONS
 
 
 def test_pinned_object_and_paper_loop(model, on_top, apart):
     s = spatialrel.imitate(
         model, on_top, apart, objects=["pinned", {"translate": True, "rotation": "yaw_only"}],
-        search_arrangements=False, max_iterations=2, feasibility={"enabled": False}, threads=2,
+        candidates={"enabled": False}, max_iterations=2, feasibility={"enabled": False}, threads=2,
     )
     assert not s.feasibility_checked
     np.testing.assert_allclose(s.motions[0].matrix, np.eye(4), atol=1e-12)

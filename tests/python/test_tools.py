@@ -39,7 +39,7 @@ def test_imitation_matches_spatialrel_imitate(tmp_path, model, on_top, apart):
     assert summary.final_distance == tool["final_distance"]
     assert summary.initial_distance == tool["initial_distance"]
     assert list(summary.distances) == tool["distances"]
-    assert summary.best_start == tool["best_start"]
+    assert summary.best_start == tool["best_start"] and summary.chosen == tool["chosen"]
     for i, obj in enumerate(tool["objects"]):
         for name, poses in (("final", summary.final_poses), ("motion", summary.motions)):
             np.testing.assert_array_equal(poses[i].translation, obj[name]["translation"], err_msg=f"{name} {i}")
