@@ -9,6 +9,8 @@ option(SPATIALREL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SPATIALREL_NATIVE "Compile with -march=native (local builds; not portable)" OFF)
 option(SPATIALREL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (any UB fails)" OFF)
 option(SPATIALREL_FUZZ "Build only the libFuzzer targets of fuzz/ (needs Clang; scripts/fuzz.sh)" OFF)
+# The Python package (python/, docs/python.md): SPATIALREL_BUILD_PYTHON.
+include(python/option.cmake)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -73,6 +75,9 @@ add_subdirectory(src)
 
 if(SPATIALREL_BUILD_APPS)
   add_subdirectory(apps)
+endif()
+if(SPATIALREL_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(SPATIALREL_BUILD_TESTS)
   enable_testing()
