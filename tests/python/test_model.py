@@ -39,14 +39,14 @@ def test_embed_shapes_and_layout(model, on_top, apart):
     assert one.shape == (64,) and one.dtype == np.float32
     many = model.embed([on_top, apart])
     assert many.shape == (2, 64) and many.flags.c_contiguous
-    np.testing.assert_allclose(many[0], one, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(many[0], one, rtol=1e-5, atol=1e-5)  # float32 sums in another order
     assert not np.allclose(many[0], many[1])
 
 
 def test_embed_of_projections_equals_embed_of_scenes(model, on_top, apart):
     images = spatialrel.project([on_top, apart], model.projection)
-    np.testing.assert_allclose(model.embed(images), model.embed([on_top, apart]), rtol=1e-5, atol=1e-6)
-    np.testing.assert_allclose(model.embed(images[1]), model.embed(apart), rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(model.embed(images), model.embed([on_top, apart]), rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(model.embed(images[1]), model.embed(apart), rtol=1e-5, atol=1e-5)
     with pytest.raises(spatialrel.DataError, match=r"\(N, 6, 64, 64\)"):
         model.embed(np.zeros((2, 6, 32, 32), dtype=np.float32))
 
