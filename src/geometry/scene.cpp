@@ -92,14 +92,7 @@ void Scene::validate(const std::string& origin) const {
       throw DataError(origin, geometry::describe_object(*this, i) + " has NaN or infinite coordinates");
     }
   }
-  Eigen::Array3f lo = Eigen::Array3f::Constant(std::numeric_limits<float>::max());
-  Eigen::Array3f hi = -lo;
-  for (int i = 0; i < 2; ++i) {
-    const Eigen::Matrix3Xf w = world_points(i);
-    lo = lo.min(w.rowwise().minCoeff().array());
-    hi = hi.max(w.rowwise().maxCoeff().array());
-  }
-  if (!((hi - lo) > 0.0f).any()) {
+  if (!(extent() > 0.0)) {
     throw DataError(origin, "all points coincide; the scene has no extent to project");
   }
 }

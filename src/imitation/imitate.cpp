@@ -71,12 +71,6 @@ Projector imitation_projector(const ModelFile& model, const ImitationOptions& op
   return Projector(p);
 }
 
-double largest_span(const Scene& s) {
-  const Eigen::Matrix3Xf a = s.world_points(0), b = s.world_points(1);
-  const Eigen::Vector3f lo = a.rowwise().minCoeff().cwiseMin(b.rowwise().minCoeff());
-  const Eigen::Vector3f hi = a.rowwise().maxCoeff().cwiseMax(b.rowwise().maxCoeff());
-  return static_cast<double>((hi - lo).maxCoeff());
-}
 
 
 // One possible result: a ranked candidate or a refined start.
@@ -206,7 +200,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
                   model.network.embed(projector.project(reference), nullptr, options.precision), test,
                   options.precision);
   const int H = projector.resolution();
-  const double span = largest_span(test);
+  const double span = test.extent();
   const double unit = span / (H - 2);  // one pixel of the test scene at the start
   const double table_z = imitation::lowest_point(test);
   // The contact stage's grid: 2.5 mm in a 30 cm scene (finer than a pixel:

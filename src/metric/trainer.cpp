@@ -39,15 +39,6 @@ Eigen::Vector4d small_rotation(Random& rng, double sigma_rad) {
   return Pose::FromAxisAngle(axis, sigma_rad * rng.gaussian()).rotation;
 }
 
-double scene_span(const Scene& s) {
-  Eigen::Array3f lo = Eigen::Array3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-  for (int i = 0; i < 2; ++i) {
-    const Eigen::Matrix3Xf w = s.world_points(i);
-    lo = lo.min(w.rowwise().minCoeff().array());
-    hi = hi.max(w.rowwise().maxCoeff().array());
-  }
-  return static_cast<double>((hi - lo).maxCoeff());
-}
 
 void swap_objects(Scene* s) {
   std::swap(s->objects[0], s->objects[1]);
@@ -58,7 +49,7 @@ void swap_objects(Scene* s) {
 bool augment(Scene* s, const AugmentationOptions& o, bool negative, Random& rng) {
   const bool randomised = negative && rng.uniform() < o.random_negative_probability;
   if (randomised) {
-    const double span = scene_span(*s);
+    const double span = s->extent();
     for (Pose& p : s->poses) {
       for (int a = 0; a < 3; ++a) p.translation[a] += span * o.random_negative_span * (2 * rng.uniform() - 1);
       for (int a = 0; a < 4; ++a) p.rotation[a] += rng.uniform();
