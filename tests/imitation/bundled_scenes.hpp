@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "projection/projection_test_util.hpp"
+#include "spatialrel/imitation.hpp"
 #include "spatialrel/io.hpp"
 #include "spatialrel/model_file.hpp"
 #include "support/fixtures.hpp"
@@ -17,6 +18,18 @@ namespace spatialrel::testing {
 inline const ModelFile& bundled_model() {
   static const ModelFile model = load_model(source_path("data/models/default.srm"));
   return model;
+}
+
+// The projector the imitator builds: the model's forward settings with the
+// imitator's default gradient settings.
+inline Projector imitation_projector(const ModelFile& model = bundled_model()) {
+  const ImitationOptions o;
+  ProjectionOptions p = model.projection;
+  p.gradient_kernel = o.gradient_kernel;
+  p.gradient_kernel_size = o.gradient_kernel_size;
+  p.image_axis_gain = o.image_axis_gain;
+  p.differentiate_normalization = o.differentiate_normalization;
+  return Projector(p);
 }
 
 // data/objects/<a>.obj at the origin and <b>.obj moved by `offset`, each

@@ -26,23 +26,12 @@ using testing::side_by_side;
 using testing::stacked;
 using testing::bundled_model;
 using testing::bundled_pair;
+using testing::imitation_projector;
 using testing::scene_from_world;
 
 double cosine(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   const double n = a.norm() * b.norm();
   return n > 0 ? a.dot(b) / n : 0.0;
-}
-
-// The projector the imitator builds: the model's forward settings with the
-// imitator's default gradient settings.
-Projector imitation_projector() {
-  const ImitationOptions o;
-  ProjectionOptions p = bundled_model().projection;
-  p.gradient_kernel = o.gradient_kernel;
-  p.gradient_kernel_size = o.gradient_kernel_size;
-  p.image_axis_gain = o.image_axis_gain;
-  p.differentiate_normalization = o.differentiate_normalization;
-  return Projector(p);
 }
 
 // With L = |P(s) - P(s with object 1 moved by 3 px)|^2, the descent direction

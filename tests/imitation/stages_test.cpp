@@ -21,23 +21,15 @@ namespace spatialrel {
 namespace {
 
 using testing::bundled_model;
+using testing::imitation_projector;
 using testing::side_by_side;
 using testing::stacked;
 
 Eigen::Vector3d centroid(const Scene& s, int i) { return s.world_points(i).rowwise().mean().cast<double>(); }
 
-// The imitator's projector with its default gradient settings.
-Projector projector_of(const ModelFile& m) {
-  const ImitationOptions o;
-  ProjectionOptions p = m.projection;
-  p.gradient_kernel = o.gradient_kernel;
-  p.gradient_kernel_size = o.gradient_kernel_size;
-  return Projector(p);
-}
-
 TEST(Ranking, IdenticalProjectionsAreEmbeddedOnceAndTheOrderIsByScore) {
   const ModelFile& model = bundled_model();
-  const Projector projector = projector_of(model);
+  const Projector projector = imitation_projector(model);
   const Scene test = side_by_side();
   imitation::MetricCost cost(model.network, projector, model.network.embed(projector.project(stacked())), test,
                              Precision::kFp32);
@@ -64,7 +56,7 @@ TEST(Ranking, IdenticalProjectionsAreEmbeddedOnceAndTheOrderIsByScore) {
 
 TEST(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
   const ModelFile& model = bundled_model();
-  const Projector projector = projector_of(model);
+  const Projector projector = imitation_projector(model);
   const Scene test = side_by_side();
   imitation::MetricCost cost(model.network, projector, model.network.embed(projector.project(stacked())), test,
                              Precision::kFp32);
