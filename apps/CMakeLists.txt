@@ -65,6 +65,9 @@ spatialrel_add_app(spatialrel_eval)
 # the bundled model, as spatialrel_imitate does.
 spatialrel_add_app(spatialrel_bench_imitation)
 add_dependencies(spatialrel_bench_imitation spatialrel_bundled_model)
+# The metric's ranking benchmark (a separate command, not a test).
+spatialrel_add_app(spatialrel_bench_ranking)
+add_dependencies(spatialrel_bench_ranking spatialrel_bundled_model)
 
 # spatialrel_imitate parses its flags with CLI11 and writes JSON with
 # nlohmann-json (both header-only).

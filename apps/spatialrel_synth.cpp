@@ -42,6 +42,13 @@ int main(int argc, char** argv) {
                  "exceed --max-points)")
       ->type_name("S");
   app.add_option("--max-points", o.max_points_per_object, "point budget per object")->type_name("N");
+  app.add_option("--random-objects", o.random_objects,
+                 "objects of the seven families with random parameters instead of the fixed "
+                 "catalogue of 28 (0: the catalogue)")
+      ->type_name("N");
+  app.add_option("--object-seed", o.random_object_seed, "random seed of --random-objects")
+      ->check(cli::kNonNegative)
+      ->type_name("S");
   app.add_flag("--no-examples", no_examples, "do not write examples/");
   std::string feasibility = "off";
   app.add_option("--feasibility", feasibility,

@@ -16,13 +16,23 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "spatialrel/relation.hpp"
+#include "spatialrel/scene.hpp"
 
 namespace spatialrel {
 
 struct SynthOptions {
   std::uint64_t seed = 1;
+  // The objects: 0 the fixed catalogue of 28 objects (7 families); n > 0
+  // n objects of the seven families in turn with random parameters
+  // (docs/dataset.md), drawn from random_object_seed - new shapes of the
+  // same kinds, for shape diversity or never-seen test objects.
+  int random_objects = 0;
+  std::uint64_t random_object_seed = 1;
   // Scenes in total, spread evenly over the classes (the first
   // num_scenes % classes classes get one more).
   int num_scenes = 546;
@@ -86,6 +96,61 @@ struct SynthSummary {
   long long infeasible_placements = 0;
 
   std::string BriefReport() const;
+};
+
+// ----------------------------------------------------- chosen arrangements
+
+struct ArrangerOptions {
+  // The objects, as SynthOptions::random_objects and random_object_seed.
+  int random_objects = 0;
+  std::uint64_t random_object_seed = 1;
+  // Their clouds, as SynthOptions::point_spacing and max_points_per_object
+  // (a coarser default: arrangements are projected, not written).
+  double point_spacing = 0.004;
+  int max_points_per_object = 10'000;
+  // Seed of the clouds' surface samples.
+  std::uint64_t cloud_seed = 1;
+
+  bool IsValid(std::string* why) const;
+};
+
+// The generator's objects and its placement of a chosen pair in a chosen
+// relation - the same two objects in several relations, which tools compare
+// (the ranking benchmark, the turn check). Immutable after construction:
+// every const member may be called from several threads at once.
+class ObjectArranger {
+ public:
+  // Builds the objects and samples their clouds (about 1 s for the
+  // catalogue). Throws OptionsError for invalid options.
+  explicit ObjectArranger(const ArrangerOptions& options = {});
+  ~ObjectArranger();
+  ObjectArranger(ObjectArranger&&) noexcept;
+  ObjectArranger& operator=(ObjectArranger&&) noexcept;
+
+  int num_objects() const;
+  // Object i's cloud (object frame, metres, named after the object) and
+  // family ("box", "can", "bottle", "bowl", "plate", "mug", "tray").
+  const ObjectCloud& cloud(int i) const;
+  std::string family(int i) const;
+
+  // Whether `other` can be placed in `relation` to `base` at all (the base
+  // has a flat top, a cavity, the height to lean on, ... as the relation
+  // needs; for the leaning relations the other object is elongated).
+  bool can_arrange(Relation relation, int base, int other) const;
+
+  // A scene of objects `base` and `other` in `relation` (`base` holds,
+  // contains or neighbours `other`), drawn from `seed` as the generator
+  // draws its scenes: the base on the ground (z = 0) at the origin. Object
+  // 0 of the scene is `base` unless base_second, then object 1. Tries up to
+  // max_attempts draws; false when none gives a plausible scene of the
+  // relation (the last reason in `why`). Throws OptionsError for an object
+  // index out of range.
+  bool arrange(Relation relation, int base, int other, std::uint64_t seed, Scene* scene,
+               bool base_second = false, int max_attempts = 200, std::string* why = nullptr) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Writes a dataset into `out_dir` (created if missing; existing dataset files

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "spatialrel/error.hpp"
+#include "synth/rng.hpp"
 
 namespace spatialrel::synth {
 namespace {
@@ -349,6 +350,59 @@ std::vector<ObjectModel> build_catalog() {
   c.push_back(open_box("bakingdish", 0.30, 0.20, 0.06, 0.007, 0.015, 0.006));
   c.push_back(open_box("storagebox", 0.30, 0.21, 0.15, 0.006, 0.0, 0.006));
   c.push_back(open_box("fruitcrate", 0.26, 0.18, 0.10, 0.008, 0.0, 0.008));
+  return c;
+}
+
+std::vector<ObjectModel> build_random_catalog(std::uint64_t seed, int count) {
+  SPATIALREL_CHECK(count >= 0, "object count must be >= 0");
+  std::vector<ObjectModel> c;
+  c.reserve(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    // Each object from its own stream: the first n objects do not depend on count.
+    Rng rng(mix_seed(seed, static_cast<std::uint64_t>(i)));
+    const auto family = static_cast<Family>(i % kNumFamilies);
+    const std::string name = std::string("rand") + family_name(family) + std::to_string(i);
+    // The ranges span the fixed catalogue's objects and a margin beyond;
+    // the lower bounds keep walls and floors meshable and every object
+    // within the scene extents of scene.hpp.
+    switch (family) {
+      case Family::kBox: {
+        const double x = rng.uniform(0.04, 0.32), y = rng.uniform(0.03, std::min(x, 0.2));
+        c.push_back(box(name, x, y, rng.uniform(0.025, 0.30)));
+        break;
+      }
+      case Family::kCan: c.push_back(can(name, rng.uniform(0.028, 0.055), rng.uniform(0.035, 0.26))); break;
+      case Family::kBottle: {
+        const double r = rng.uniform(0.025, 0.045);
+        c.push_back(bottle(name, r, rng.uniform(0.14, 0.32), rng.uniform(0.01, 0.45 * r)));
+        break;
+      }
+      case Family::kBowl: {
+        const double R = rng.uniform(0.05, 0.13);
+        c.push_back(bowl_like(name, family, R, rng.uniform(0.45, 0.85) * R, rng.uniform(0.45, 0.65) * R,
+                              rng.uniform(0.003, 0.006), rng.uniform(0.005, 0.008), rng.uniform(1.2, 2.2)));
+        break;
+      }
+      case Family::kPlate: {
+        const double R = rng.uniform(0.07, 0.14);
+        c.push_back(bowl_like(name, family, R, rng.uniform(0.014, 0.03), rng.uniform(0.55, 0.7) * R,
+                              rng.uniform(0.003, 0.005), rng.uniform(0.004, 0.006), rng.uniform(1.3, 1.8)));
+        break;
+      }
+      case Family::kMug: {
+        const double R = rng.uniform(0.035, 0.052);
+        c.push_back(mug(name, R, rng.uniform(0.06, 0.13), rng.uniform(0.85, 1.0) * R));
+        break;
+      }
+      case Family::kTray: {
+        const double x = rng.uniform(0.18, 0.42), y = rng.uniform(0.13, std::min(x, 0.30));
+        const double h = rng.uniform(0.03, 0.16);
+        c.push_back(open_box(name, x, y, h, rng.uniform(0.006, 0.009),
+                             rng.chance(0.5) ? 0.0 : rng.uniform(0.0, 0.015), rng.uniform(0.005, 0.008)));
+        break;
+      }
+    }
+  }
   return c;
 }
 

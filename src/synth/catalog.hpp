@@ -2,6 +2,7 @@
 // parametric shapes, with the facts the scene sampler needs about each.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -70,5 +71,12 @@ struct ObjectModel {
 
 // The fixed catalogue (28 objects of 7 families, sizes in metres).
 std::vector<ObjectModel> build_catalog();
+
+// `count` objects of the seven families in turn (box, can, bottle, bowl,
+// plate, mug, tray, box, ...), each with parameters drawn uniformly from
+// ranges around the fixed catalogue's (docs/dataset.md: boxes of any aspect,
+// vessels of random depth, wall and curvature): the same seed gives the same
+// objects. Names are the family's and a number ("randbowl12").
+std::vector<ObjectModel> build_random_catalog(std::uint64_t seed, int count);
 
 }  // namespace spatialrel::synth

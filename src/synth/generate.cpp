@@ -17,6 +17,7 @@
 #include "spatialrel/relation.hpp"
 #include "spatialrel/synth.hpp"
 #include "synth/catalog.hpp"
+#include "synth/object_clouds.hpp"
 #include "synth/placement.hpp"
 #include "synth/rng.hpp"
 
@@ -44,6 +45,9 @@ bool SynthOptions::IsValid(std::string* why) const {
   }
   if (max_points_per_object < 100) return fail("max_points_per_object must be at least 100");
   if (max_attempts_per_scene < 1) return fail("max_attempts_per_scene must be at least 1");
+  if (random_objects != 0 && (random_objects < 2 * synth::kNumFamilies || random_objects > 100'000)) {
+    return fail("random_objects must be 0 (the fixed catalogue) or in [14, 100000] (two of each family)");
+  }
   return true;
 }
 
@@ -125,17 +129,6 @@ Pose pose_of(const Eigen::Isometry3d& iso) {
   return p;
 }
 
-double mesh_area(const TriangleMesh& m) {
-  double a = 0.0;
-  for (Eigen::Index f = 0; f < m.faces.cols(); ++f) {
-    const Eigen::Vector3d p = m.vertices.col(m.faces(0, f));
-    a += 0.5 * (Eigen::Vector3d(m.vertices.col(m.faces(1, f))) - p)
-                   .cross(Eigen::Vector3d(m.vertices.col(m.faces(2, f))) - p)
-                   .norm();
-  }
-  return a;
-}
-
 }  // namespace
 
 SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& options) {
@@ -146,7 +139,9 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
   fs::create_directories(out_dir, ec);
   if (ec || !fs::is_directory(out_dir)) throw IoError(out_dir, "cannot create the output folder");
 
-  const std::vector<synth::ObjectModel> catalog = synth::build_catalog();
+  const std::vector<synth::ObjectModel> catalog =
+      options.random_objects > 0 ? synth::build_random_catalog(options.random_object_seed, options.random_objects)
+                                 : synth::build_catalog();
   const synth::PlacementOptions placement_options;
   const synth::SceneSampler sampler(catalog, placement_options);
 
@@ -159,35 +154,15 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
   std::vector<fs::path> cloud_files(catalog.size());  // below objects/
   for (std::size_t k = 0; k < catalog.size(); ++k) {
     const synth::ObjectModel& m = catalog[k];
-    double area = 0;
-    for (const auto& part : m.parts) area += mesh_area(part);
-    // The finest spacing (in whole millimetres above the requested one) that
-    // keeps the cloud within the point budget.
-    double spacing = options.point_spacing;
-    while (area / (spacing * spacing) > options.max_points_per_object) spacing += 0.001;
-    std::vector<Eigen::Vector3f> kept;
-    for (int p = 0; p < static_cast<int>(m.parts.size()); ++p) {
-      const Eigen::Matrix3Xf pts = sample_surface(
-          m.parts[p], spacing, synth::mix_seed(options.seed, (1ull << 32) + k * 64 + p));
-      for (Eigen::Index i = 0; i < pts.cols(); ++i) {
-        // Drop the points of one part that are buried inside another (a mug
-        // handle's ends inside the wall).
-        bool buried = false;
-        for (int q = 0; q < static_cast<int>(m.parts.size()) && !buried; ++q) {
-          buried = q != p && sampler.object(static_cast<int>(k)).collider.contains_in_part(
-                                 pts.col(i).cast<double>(), q);
-        }
-        if (!buried) kept.push_back(pts.col(i));
-      }
-    }
+    const synth::SampledCloud sampled = synth::sample_object_cloud(
+        sampler, static_cast<int>(k), options.point_spacing, options.max_points_per_object, options.seed);
+    const double spacing = sampled.spacing;
     ObjectCloud& cloud = clouds[k];
-    cloud.name = m.name;
-    cloud.points.resize(3, static_cast<Eigen::Index>(kept.size()));
-    for (std::size_t i = 0; i < kept.size(); ++i) cloud.points.col(i) = kept[i];
+    cloud = sampled.cloud;
     char file[128];
     std::snprintf(file, sizeof(file), "%s_uniform_leafzise_%.3f.pcd", m.name.c_str(), spacing);
     cloud_files[k] = fs::path(synth::family_name(m.family)) / file;
-    const int count = static_cast<int>(kept.size());
+    const int count = static_cast<int>(cloud.size());
     summary.total_points += count;
     summary.max_points_per_object = std::max(summary.max_points_per_object, count);
     summary.min_points_per_object =

@@ -260,26 +260,54 @@ PlausibilityReport SceneSampler::check(const Placement& pl) const {
 }
 
 bool SceneSampler::try_sample(Relation relation, Rng& rng, Placement* out, std::string* failure) const {
-  const PlacementOptions& o = options_;
   auto fail = [&](const std::string& why) {
     if (failure) *failure = why;
     return false;
   };
   auto pick = [&](const std::vector<int>& from) { return from[rng.index(static_cast<int>(from.size()))]; };
-  Placement pl;
-  const std::vector<int>* bases = &all_;
-  const std::vector<int>* others = &all_;
+  const auto [bases, others] = eligible(relation);
+  const int base = pick(*bases);
+  const int other = pick(*others);
+  if (base == other) return fail("same object twice");
+  return try_place(relation, base, other, rng, out, failure);
+}
+
+std::pair<const std::vector<int>*, const std::vector<int>*> SceneSampler::eligible(Relation relation) const {
   switch (relation) {
     case Relation::kOnTop:
-    case Relation::kOnTopCorner: bases = &flat_tops_; break;
-    case Relation::kInside: bases = &containers_; break;
-    case Relation::kInsideInclined: bases = &deep_containers_; others = &leaners_; break;
-    case Relation::kInclined: bases = &tall_; others = &leaners_; break;
-    default: break;
+    case Relation::kOnTopCorner: return {&flat_tops_, &all_};
+    case Relation::kInside: return {&containers_, &all_};
+    case Relation::kInsideInclined: return {&deep_containers_, &leaners_};
+    case Relation::kInclined: return {&tall_, &leaners_};
+    default: return {&all_, &all_};
   }
-  pl.base = pick(*bases);
-  pl.other = pick(*others);
-  if (pl.base == pl.other) return fail("same object twice");
+}
+
+bool SceneSampler::can_place(Relation relation, int base, int other) const {
+  if (relation == Relation::kNone || base == other) return false;
+  const auto [bases, others] = eligible(relation);
+  return std::find(bases->begin(), bases->end(), base) != bases->end() &&
+         std::find(others->begin(), others->end(), other) != others->end();
+}
+
+bool SceneSampler::try_place(Relation relation, int base, int other, Rng& rng, Placement* out,
+                             std::string* failure) const {
+  const PlacementOptions& o = options_;
+  auto fail = [&](const std::string& why) {
+    if (failure) *failure = why;
+    return false;
+  };
+  if (base < 0 || other < 0 || base >= num_objects() || other >= num_objects()) {
+    return fail("object index out of range");
+  }
+  if (!can_place(relation, base, other)) {
+    return fail("'" + objects_[static_cast<std::size_t>(base)].model->name + "' and '" +
+                objects_[static_cast<std::size_t>(other)].model->name + "' cannot show '" +
+                relation_name(relation) + "' in these roles");
+  }
+  Placement pl;
+  pl.base = base;
+  pl.other = other;
   const PreparedObject& a = objects_[pl.base];
   const PreparedObject& b = objects_[pl.other];
   const ObjectModel& am = *a.model;

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -82,6 +83,16 @@ class SceneSampler {
   bool try_sample(Relation relation, Rng& rng, Placement* placement,
                   std::string* failure = nullptr) const;
 
+  // One attempt at a scene of `relation` with the given objects in the given
+  // roles (catalogue indices); false as try_sample, and also when the pair
+  // cannot show the relation in these roles (can_place).
+  bool try_place(Relation relation, int base, int other, Rng& rng, Placement* placement,
+                 std::string* failure = nullptr) const;
+  // Whether try_place may succeed: `base` has what the relation needs of a
+  // base (a flat top, a cavity, a deep cavity, height to lean on) and
+  // `other` what it needs of the other object (elongated, to lean).
+  bool can_place(Relation relation, int base, int other) const;
+
   PlausibilityReport check(const Placement& placement) const;
 
   const PreparedObject& object(int i) const { return objects_[i]; }
@@ -102,6 +113,10 @@ class SceneSampler {
   double min_gap(const Placement& placement, double limit) const;
 
  private:
+  // The catalogue indices that can be the base and the other object of a
+  // relation.
+  std::pair<const std::vector<int>*, const std::vector<int>*> eligible(Relation relation) const;
+
   std::vector<PreparedObject> objects_;
   PlacementOptions options_;
   std::vector<int> flat_tops_, containers_, deep_containers_, leaners_, tall_, all_;

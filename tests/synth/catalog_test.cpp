@@ -55,6 +55,37 @@ TEST(Catalog, ContainersHaveAFloorInsideTheirBox) {
   }
 }
 
+TEST(RandomCatalog, FamiliesInTurnClosedMeshesAndReproducible) {
+  const auto a = build_random_catalog(7, 42), b = build_random_catalog(7, 42), c = build_random_catalog(8, 42);
+  ASSERT_EQ(a.size(), 42u);
+  std::set<std::string> names;
+  int differs = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const ObjectModel& m = a[i];
+    EXPECT_EQ(static_cast<int>(m.family), static_cast<int>(i) % kNumFamilies) << m.name;
+    EXPECT_TRUE(names.insert(m.name).second) << "duplicate name " << m.name;
+    EXPECT_EQ(m.name.find('_'), std::string::npos) << m.name;
+    for (const auto& part : m.parts) {
+      EXPECT_EQ(count_open_or_misoriented_edges(part), 0) << m.name;
+      EXPECT_GT(signed_volume(part), 0.0) << m.name;
+    }
+    EXPECT_GE(2 * m.half_extent.maxCoeff(), 0.03) << m.name;
+    EXPECT_LE(2 * m.half_extent.maxCoeff(), 0.45) << m.name;
+    EXPECT_GE(2 * m.half_extent.minCoeff(), 0.01) << m.name;
+    if (m.container) {
+      EXPECT_GT(m.floor_half.minCoeff(), 0.005) << m.name;
+      const Collider collider(m.parts);
+      EXPECT_FALSE(collider.contains({0, 0, m.floor_z + 0.002})) << m.name;
+      EXPECT_TRUE(collider.contains({0, 0, m.floor_z - 0.002})) << m.name;
+    }
+    EXPECT_EQ(m.half_extent, b[i].half_extent) << m.name;
+    if (!m.half_extent.isApprox(c[i].half_extent)) ++differs;
+  }
+  EXPECT_GT(differs, 35);  // another seed, other shapes
+  // The first objects do not depend on the count.
+  EXPECT_EQ(build_random_catalog(7, 5)[4].half_extent, a[4].half_extent);
+}
+
 TEST(Collider, RaysDistancesAndIntersections) {
   const Collider box(std::vector<TriangleMesh>{make_box({0.2, 0.1, 0.1})});
   EXPECT_NEAR(box.ray_distance({0, 0, 1}, {0, 0, -1}), 0.95, 1e-9);

@@ -286,7 +286,30 @@ TEST(Generate, RejectsInvalidOptions) {
   o = SynthOptions();
   o.point_spacing = 0.0;
   EXPECT_FALSE(o.IsValid(&why));
+  o = SynthOptions();
+  o.random_objects = 5;  // fewer than two of each family
+  EXPECT_FALSE(o.IsValid(&why));
   EXPECT_TRUE(SynthOptions().IsValid(&why));
+}
+
+TEST(Generate, RandomObjectsGiveADatasetOfNewShapes) {
+  SynthOptions o;
+  o.num_scenes = 14;
+  o.num_splits = 1;
+  o.random_objects = 21;
+  o.random_object_seed = 9;
+  o.write_examples = false;
+  const TempDir dir("synth_random");
+  const SynthSummary s = generate_dataset(dir.path(), o);
+  EXPECT_EQ(s.num_objects, 21);
+  DatasetLoadOptions lo;
+  lo.num_splits = 1;
+  const Dataset d = load_dataset(dir.path(), lo);
+  ASSERT_EQ(d.scenes.size(), 14u);
+  for (const auto& scene : d.scenes) {
+    EXPECT_EQ(scene.name.rfind("rand", 0), 0u) << scene.name;
+  }
+  EXPECT_GE(oracle_agreement(d, "random objects"), 0.85);
 }
 
 }  // namespace

@@ -1,0 +1,74 @@
+// The ranking benchmark with the bundled model on a few cases: every case
+// ranks a placement of the reference's relation and base, the bookkeeping
+// adds up, and the metric ranks far above chance.
+#include <gtest/gtest.h>
+
+#include "spatialrel/error.hpp"
+#include "spatialrel/model_file.hpp"
+#include "spatialrel/ranking_benchmark.hpp"
+#include "support/fixtures.hpp"
+
+namespace spatialrel {
+namespace {
+
+TEST(RankingBenchmark, BundledModelRanksTheReferencesRelationFirstFarAboveChance) {
+  const ModelFile model = load_model(testing::source_path("data/models/default.srm"));
+  const ObjectArranger objects;
+  RankingBenchmarkOptions o;
+  o.references_per_class = 2;
+  o.pairs_per_reference = 1;
+  o.placements_per_class = 2;
+  o.precision = Precision::kFp32;
+  int calls = 0;
+  const RankingSummary s =
+      run_ranking_benchmark(model, objects, objects, o, [&](const RankingProgress& p) {
+        ++calls;
+        EXPECT_EQ(p.done, calls);
+        EXPECT_EQ(p.total, 14);
+      });
+  EXPECT_EQ(calls, 14);
+  ASSERT_EQ(s.total_cases(), 14);
+  ASSERT_EQ(s.cases.size(), 14u);
+  double chance = 0;
+  for (const RankingCase& c : s.cases) {
+    EXPECT_EQ(s.cases_per_class[static_cast<std::size_t>(c.relation)], 2);
+    EXPECT_GE(c.rank_of_right, 0);
+    EXPECT_EQ(c.correct, c.rank_of_right == 0);
+    EXPECT_EQ(c.correct, c.top_relation == c.relation && c.top_base == c.base);
+    // No test object is one of its reference's.
+    for (const std::string& name : {c.test.substr(0, c.test.find(' ')), c.test.substr(c.test.find(' ') + 1)}) {
+      EXPECT_EQ((" " + c.reference + " ").find(" " + name + " "), std::string::npos) << c.reference << " / " << c.test;
+    }
+    // At most placements_per_class of the right class among the ranked.
+    chance += 2.0 / c.placements;
+  }
+  int confusion = 0;
+  for (const auto& row : s.confusion) {
+    for (int k : row) confusion += k;
+  }
+  EXPECT_EQ(confusion, 14);
+  // Two turns of the first placement of every class and role shown.
+  EXPECT_GT(s.turn_checks, 14 * 2 * 4);
+  EXPECT_EQ(s.turn_checks % 2, 0);
+  EXPECT_GE(s.turn_holds, 0);
+  EXPECT_LE(s.turn_holds, s.turn_checks);
+  // Chance is about one in six; the bundled model does much better.
+  EXPECT_GE(s.total_correct(), std::max(7.0, 3 * chance)) << "chance " << chance;
+}
+
+TEST(RankingBenchmark, RejectsInvalidOptions) {
+  RankingBenchmarkOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why));
+  o.placements_per_class = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = RankingBenchmarkOptions();
+  o.turn_degrees = {std::nan("")};
+  EXPECT_FALSE(o.IsValid(&why));
+  const ModelFile model = load_model(testing::source_path("data/models/default.srm"));
+  const ObjectArranger objects;
+  EXPECT_THROW(run_ranking_benchmark(model, objects, objects, o), OptionsError);
+}
+
+}  // namespace
+}  // namespace spatialrel
