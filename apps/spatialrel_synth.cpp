@@ -49,6 +49,10 @@ int main(int argc, char** argv) {
   app.add_option("--object-seed", o.random_object_seed, "random seed of --random-objects")
       ->check(cli::kNonNegative)
       ->type_name("S");
+  app.add_option("--groups", o.group_share,
+                 "share of the blocks of seven scenes that show one pair of objects in every class "
+                 "it can (same-object contrasts for training)")
+      ->type_name("F");
   app.add_flag("--no-examples", no_examples, "do not write examples/");
   std::string feasibility = "off";
   app.add_option("--feasibility", feasibility,

@@ -124,6 +124,11 @@ int run(Flags& flags) {
       {"training.gradient_blocks", std::to_string(o.gradient_blocks)},
       {"training.init", init_name},
       {"training.roles", flags.roles},
+      {"training.same_objects", [&] {
+         std::ostringstream v;
+         v << o.same_objects_negative_probability << "/" << o.near_miss_share;
+         return v.str();
+       }()},
       // What runs, not what was asked for: bf16 is fp32 without AMX.
       {"training.precision", to_string(Network::effective_precision(o.step.precision))}};
   ModelFile model = [&] {
@@ -259,6 +264,15 @@ int main(int argc, char** argv) {
                  "as in the paper")
       ->check(CLI::IsMember({"keep", "ignore"}).description(""))
       ->type_name("keep|ignore");
+  app.add_option("--same-objects", f.o.same_objects_negative_probability,
+                 "probability that a negative is a scene of the anchor's two objects in another "
+                 "relation (needs a dataset made with spatialrel_synth --groups)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->type_name("P");
+  app.add_option("--near-miss", f.o.near_miss_share,
+                 "share of those negatives from the class across the anchor's class boundary")
+      ->check(CLI::Range(0.0, 1.0))
+      ->type_name("F");
   app.add_option("--optimizer", f.optimizer, "SGD with momentum and warm restarts, or Adam")
       ->check(CLI::IsMember({"sgd", "adam"}).description(""))
       ->type_name("sgd|adam");

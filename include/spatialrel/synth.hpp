@@ -55,6 +55,14 @@ struct SynthOptions {
   // would exceed max_points_per_object.
   double point_spacing = 0.002;
   int max_points_per_object = 40'000;
+  // Same-object groups (docs/dataset.md): this share of the blocks of seven
+  // consecutive scenes (one per class) draws one pair of objects for the
+  // whole block and places it in every class it can show, so that training
+  // can contrast the same two objects in different relations
+  // (TrainingOptions::same_objects_negative_probability); a class the pair
+  // cannot show is drawn as usual. 0 gives the datasets the bundled model
+  // was trained on.
+  double group_share = 0.0;
   // Placement tries per scene before another object pair is drawn.
   int max_attempts_per_scene = 500;
   // Also write ROOT/examples/<label>.pcd: one scene file per class (world

@@ -63,6 +63,16 @@ struct TrainingOptions {
   // role-blind training, every scene swapped with swap_probability.
   bool keep_roles = true;
   double role_negative_probability = 0.25;
+  // Same-object contrasts (docs/method.md §6): with this probability the
+  // negative of a triplet is a scene of the same two objects as the anchor
+  // in another relation, where the training scenes hold one (datasets with
+  // SynthOptions::group_share > 0), shown with the same object in the same
+  // channel as the anchor. Of those negatives, near_miss_share come from the
+  // class across the anchor's class boundary where the pair shows it
+  // (on_top / on_top_corner, inside / inside_inclined, next_to / touching,
+  // by the dataset's label names). 0: the paper's random negatives only.
+  double same_objects_negative_probability = 0.0;
+  double near_miss_share = 0.5;
   // Every random choice of step k derives from (seed, k) alone, so a run
   // that is stopped and resumed gives the same weights as one that is not
   // (with any thread count, see gradient_blocks).

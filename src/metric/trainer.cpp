@@ -81,7 +81,38 @@ struct LabelIndex {
   std::map<int, std::vector<int>> by_label;
   std::vector<int> anchor_labels;  // labels with at least two scenes
   std::vector<int> all_labels;
+  // The training scenes of each unordered pair of objects (dataset object
+  // indices, smaller first), and the label across each label's class
+  // boundary (-1: none).
+  std::map<std::pair<int, int>, std::vector<int>> by_pair;
+  std::vector<int> near_miss;
 };
+
+std::pair<int, int> object_pair(const DatasetScene& d) {
+  return {std::min(d.object_ids[0], d.object_ids[1]), std::max(d.object_ids[0], d.object_ids[1])};
+}
+
+// The label across the class boundary of each label, by the dataset's label
+// names (the near misses of docs/method.md §6).
+std::vector<int> near_miss_labels(const Dataset& dataset) {
+  static const std::pair<const char*, const char*> kPartners[] = {
+      {"on_top", "on_top_corner"}, {"inside", "inside_inclined"}, {"next_to", "touching"}};
+  std::vector<int> out(dataset.label_names.size(), -1);
+  auto find = [&](const char* name) {
+    for (std::size_t l = 0; l < dataset.label_names.size(); ++l) {
+      if (dataset.label_names[l] == name) return static_cast<int>(l);
+    }
+    return -1;
+  };
+  for (const auto& [a, b] : kPartners) {
+    const int la = find(a), lb = find(b);
+    if (la >= 0 && lb >= 0) {
+      out[static_cast<std::size_t>(la)] = lb;
+      out[static_cast<std::size_t>(lb)] = la;
+    }
+  }
+  return out;
+}
 
 LabelIndex index_labels(const Dataset& dataset, const std::vector<int>& scenes) {
   LabelIndex idx;
@@ -90,7 +121,9 @@ LabelIndex index_labels(const Dataset& dataset, const std::vector<int>& scenes) 
       throw DataError(dataset.root, "training scene index " + std::to_string(i) + " out of range");
     }
     idx.by_label[dataset.scenes[static_cast<std::size_t>(i)].label].push_back(i);
+    idx.by_pair[object_pair(dataset.scenes[static_cast<std::size_t>(i)])].push_back(i);
   }
+  idx.near_miss = near_miss_labels(dataset);
   for (const auto& [label, members] : idx.by_label) {
     idx.all_labels.push_back(label);
     if (members.size() >= 2) idx.anchor_labels.push_back(label);
@@ -204,6 +237,9 @@ bool TrainingOptions::IsValid(std::string* why) const {
   if (!augmentation.IsValid(&sub)) return fail("augmentation: " + sub);
   if (!(role_negative_probability >= 0 && role_negative_probability <= 1))
     return fail("role_negative_probability must be in [0, 1]");
+  if (!(same_objects_negative_probability >= 0 && same_objects_negative_probability <= 1))
+    return fail("same_objects_negative_probability must be in [0, 1]");
+  if (!(near_miss_share >= 0 && near_miss_share <= 1)) return fail("near_miss_share must be in [0, 1]");
   return true;
 }
 
@@ -252,28 +288,35 @@ namespace {
 // role_negative_probability, the anchor's scene with the other base, else
 // `chosen[2]` at random orientation. Scenes without a base are swapped at
 // random. Appends three scenes and their role classes.
-void sample_with_roles(const Dataset& dataset, const TrainingOptions& options, const int chosen[3], Random& rng,
-                       std::vector<Scene>* out, std::vector<int>* labels) {
+void sample_with_roles(const Dataset& dataset, const TrainingOptions& options, const int chosen[3],
+                       bool same_objects, Random& rng, std::vector<Scene>* out, std::vector<int>* labels) {
   AugmentationOptions no_swap = options.augmentation;
   no_swap.swap_probability = 0.0;
   const DatasetScene& anchor = dataset.scenes[static_cast<std::size_t>(chosen[0])];
   const int anchor_base = rng.uniform() < 0.5 ? 0 : 1;
-  const bool mirrored_negative = anchor.base >= 0 && rng.uniform() < options.role_negative_probability;
+  const bool mirrored_negative =
+      !same_objects && anchor.base >= 0 && rng.uniform() < options.role_negative_probability;
+  int anchor_first_object = -1;  // dataset object index in channel 0 of the anchor
   for (int k = 0; k < 3; ++k) {
     const int index = k == 2 && mirrored_negative ? chosen[0] : chosen[k];
     const DatasetScene& d = dataset.scenes[static_cast<std::size_t>(index)];
     Scene s = dataset.make_scene(static_cast<std::size_t>(index));
     int base = d.base;
-    if (base >= 0) {
+    bool swapped = false;
+    if (k == 2 && same_objects) {
+      // The same object in the same channel as in the anchor.
+      swapped = d.object_ids[0] != anchor_first_object;
+      if (swapped && base >= 0) base = 1 - base;
+    } else if (base >= 0) {
       const int wanted = k == 2 ? (mirrored_negative ? 1 - anchor_base : (rng.uniform() < 0.5 ? 0 : 1)) : anchor_base;
-      if (base != wanted) {
-        swap_objects(&s);
-        base = wanted;
-      }
-    } else if (rng.uniform() < options.augmentation.swap_probability) {
-      swap_objects(&s);
+      swapped = base != wanted;
+      base = wanted;
+    } else {
+      swapped = rng.uniform() < options.augmentation.swap_probability;
     }
-    const bool randomised = augment(&s, no_swap, k == 2, rng);
+    if (swapped) swap_objects(&s);
+    if (k == 0) anchor_first_object = d.object_ids[swapped ? 1 : 0];
+    const bool randomised = augment(&s, no_swap, k == 2 && !same_objects, rng);
     const int column = static_cast<int>(out->size());
     if (labels) labels->push_back(randomised ? -1 - column : role_class(d.label, base));
     out->push_back(std::move(s));
@@ -302,19 +345,44 @@ std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int
     int p = pick(rng, same.size() - 1);
     if (p >= a) ++p;
     const int n = pick(rng, other.size());
-    const int chosen[3] = {same[static_cast<std::size_t>(a)], same[static_cast<std::size_t>(p)],
-                           other[static_cast<std::size_t>(n)]};
+    int chosen[3] = {same[static_cast<std::size_t>(a)], same[static_cast<std::size_t>(p)],
+                     other[static_cast<std::size_t>(n)]};
+    // A same-object negative (drawn only when asked for, so that runs
+    // without it keep their random streams).
+    bool same_objects = false;
+    if (options.same_objects_negative_probability > 0 && rng.uniform() < options.same_objects_negative_probability) {
+      const DatasetScene& anchor = dataset.scenes[static_cast<std::size_t>(chosen[0])];
+      std::vector<int> others, near;
+      for (int j : idx.by_pair.at(object_pair(anchor))) {
+        const int l = dataset.scenes[static_cast<std::size_t>(j)].label;
+        if (l == la) continue;
+        others.push_back(j);
+        if (l == idx.near_miss[static_cast<std::size_t>(la)]) near.push_back(j);
+      }
+      const bool use_near = !near.empty() && rng.uniform() < options.near_miss_share;
+      const std::vector<int>& from = use_near ? near : others;
+      if (!from.empty()) {
+        chosen[2] = from[static_cast<std::size_t>(pick(rng, from.size()))];
+        same_objects = true;
+      }
+    }
     if (options.keep_roles) {
-      sample_with_roles(dataset, options, chosen, rng, &out, labels);
+      sample_with_roles(dataset, options, chosen, same_objects, rng, &out, labels);
       continue;
     }
+    AugmentationOptions no_swap = options.augmentation;
+    no_swap.swap_probability = 0.0;
     for (int k = 0; k < 3; ++k) {
       Scene s = dataset.make_scene(static_cast<std::size_t>(chosen[k]));
-      const bool randomised = augment(&s, options.augmentation, k == 2, rng);
+      const bool contrast = k == 2 && same_objects;
+      const bool randomised = augment(&s, contrast ? no_swap : options.augmentation, k == 2 && !same_objects, rng);
+      // A same-object negative holds the anchor's objects in its channels.
+      if (contrast && s.objects[0].name != out[out.size() - 2].objects[0].name) swap_objects(&s);
       // A randomised negative shows no class of the dataset: a label of its
       // own makes it a negative for every anchor and a positive for none.
       const int column = static_cast<int>(out.size());
-      if (labels) labels->push_back(k < 2 ? la : randomised ? -1 - column : lb);
+      const int negative_label = same_objects ? dataset.scenes[static_cast<std::size_t>(chosen[2])].label : lb;
+      if (labels) labels->push_back(k < 2 ? la : randomised ? -1 - column : negative_label);
       out.push_back(std::move(s));
     }
   }

@@ -1,5 +1,6 @@
 // generate_dataset: objects -> clouds, scenes per class, splits, files.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -45,6 +46,7 @@ bool SynthOptions::IsValid(std::string* why) const {
   }
   if (max_points_per_object < 100) return fail("max_points_per_object must be at least 100");
   if (max_attempts_per_scene < 1) return fail("max_attempts_per_scene must be at least 1");
+  if (!(group_share >= 0.0 && group_share <= 1.0)) return fail("group_share must be in [0, 1]");
   if (random_objects != 0 && (random_objects < 2 * synth::kNumFamilies || random_objects > 100'000)) {
     return fail("random_objects must be 0 (the fixed catalogue) or in [14, 100000] (two of each family)");
   }
@@ -169,6 +171,31 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
         summary.min_points_per_object < 0 ? count : std::min(summary.min_points_per_object, count);
   }
 
+  // ---- same-object groups: block b of seven scenes draws, with
+  // probability group_share, the pair (of 20 random pairs) that can show the
+  // most classes in either role; {-1, -1} for an ungrouped block.
+  auto group_pair = [&](int block) -> std::array<int, 2> {
+    if (options.group_share <= 0.0) return {-1, -1};
+    Rng rng(synth::mix_seed(options.seed, (4ull << 32) + static_cast<std::uint64_t>(block)));
+    if (!rng.chance(options.group_share)) return {-1, -1};
+    std::array<int, 2> best{-1, -1};
+    int best_classes = 0;
+    for (int k = 0; k < 20; ++k) {
+      const int a = rng.index(sampler.num_objects()), b = rng.index(sampler.num_objects());
+      if (a == b) continue;
+      int classes = 0;
+      for (int l = 0; l < kNumRelations; ++l) {
+        const auto r = static_cast<Relation>(l);
+        classes += sampler.can_place(r, a, b) || sampler.can_place(r, b, a) ? 1 : 0;
+      }
+      if (classes > best_classes) {
+        best_classes = classes;
+        best = {a, b};
+      }
+    }
+    return best;
+  };
+
   // ---- scenes: class i % 7, each from its own random stream, so the result
   // does not depend on the number of threads.
   const int n = options.num_scenes;
@@ -186,10 +213,22 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
       sc.poses = {pose_of(pl.base_pose), pose_of(pl.other_pose)};
       return assess_feasibility(sc).feasible;
     };
+    // A same-object group's pair, in the roles it can show this class in.
+    const std::array<int, 2> group = group_pair(i / kNumRelations);
+    std::vector<std::array<int, 2>> roles;
+    for (const auto& r : {group, std::array<int, 2>{group[1], group[0]}}) {
+      if (group[0] >= 0 && sampler.can_place(static_cast<Relation>(g.label), r[0], r[1])) roles.push_back(r);
+    }
     try {
       while (!ok && g.attempts < options.max_attempts_per_scene) {
         ++g.attempts;
-        ok = sampler.try_sample(static_cast<Relation>(g.label), rng, &g.placement);
+        // The group's pair for the first half of the attempts, then any.
+        if (!roles.empty() && 2 * g.attempts <= options.max_attempts_per_scene) {
+          const auto& r = roles[static_cast<std::size_t>(rng.index(static_cast<int>(roles.size())))];
+          ok = sampler.try_place(static_cast<Relation>(g.label), r[0], r[1], rng, &g.placement);
+        } else {
+          ok = sampler.try_sample(static_cast<Relation>(g.label), rng, &g.placement);
+        }
         if (ok && options.feasibility != SynthOptions::Feasibility::kOff) {
           g.feasible = feasible(g.placement) ? 1 : 0;
           if (g.feasible == 0 && options.feasibility == SynthOptions::Feasibility::kRequire) {

@@ -4,6 +4,8 @@
 #include <array>
 #include <filesystem>
 
+#include <set>
+
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -157,6 +159,54 @@ TEST(Training, KeptRolesOrientAnchorAndPositiveAndMirrorTheNegative) {
   o.keep_roles = false;
   sample_triplets(d, d.splits[0].train, o, 3, &labels);
   for (int l : labels) EXPECT_TRUE(l == 0 || l == 1 || l < 0);
+}
+
+TEST(Training, SameObjectNegativesHoldTheAnchorsObjectsInTheSameChannels) {
+  const Dataset d = tiny_dataset_with_bases();
+  std::vector<int> all(d.scenes.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  auto pair_of = [](const Scene& s) {
+    return std::minmax(s.objects[0].name, s.objects[1].name);
+  };
+  // The pairs shown in both relations.
+  std::set<std::pair<std::string, std::string>> on_top, next_to, both;
+  for (std::size_t i = 0; i < d.scenes.size(); ++i) {
+    const Scene s = d.make_scene(i);
+    if (s.objects[0].name == s.objects[1].name) continue;
+    (d.scenes[i].label == 0 ? on_top : next_to).insert(pair_of(s));
+  }
+  for (const auto& p : on_top) {
+    if (next_to.count(p)) both.insert(p);
+  }
+  ASSERT_FALSE(both.empty());
+  for (bool roles : {true, false}) {
+    TrainingOptions o = small_options(1);
+    o.keep_roles = roles;
+    o.batch_triplets = 96;
+    o.same_objects_negative_probability = 1.0;
+    o.augmentation.translation_noise = 0;
+    o.augmentation.rotation_noise_deg = 0;
+    o.augmentation.rotate_about_z = false;
+    o.augmentation.random_negative_probability = 1.0;  // never for a same-object negative
+    std::vector<int> labels;
+    const std::vector<Scene> a = sample_triplets(d, all, o, 5, &labels);
+    int contrasts = 0;
+    for (int t = 0; t < o.batch_triplets; ++t) {
+      const Scene &anchor = a[3 * t], &negative = a[3 * t + 2];
+      if (anchor.objects[0].name == anchor.objects[1].name || !both.count(pair_of(anchor))) continue;
+      ++contrasts;
+      SCOPED_TRACE(anchor.objects[0].name + " " + anchor.objects[1].name);
+      EXPECT_GE(labels[3 * t + 2], 0);  // a dataset scene, not a random transform
+      EXPECT_NE(labels[3 * t + 2], labels[3 * t]);
+      EXPECT_EQ(negative.objects[0].name, anchor.objects[0].name);
+      EXPECT_EQ(negative.objects[1].name, anchor.objects[1].name);
+    }
+    EXPECT_GT(contrasts, 10) << roles;
+  }
+  TrainingOptions bad = small_options(1);
+  bad.same_objects_negative_probability = 1.5;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
 }
 
 TEST(Training, KeptRolesTellASceneFromItsMirror) {

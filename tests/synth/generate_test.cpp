@@ -4,6 +4,8 @@
 #include <iostream>
 #include <set>
 
+#include <map>
+
 #include <gtest/gtest.h>
 
 #include "spatialrel/dataset.hpp"
@@ -290,6 +292,42 @@ TEST(Generate, RejectsInvalidOptions) {
   o.random_objects = 5;  // fewer than two of each family
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_TRUE(SynthOptions().IsValid(&why));
+}
+
+TEST(Generate, GroupsShowOnePairInSeveralClassesAndTheDefaultIsUnchanged) {
+  SynthOptions o;
+  o.num_scenes = 28;
+  o.num_splits = 1;
+  o.seed = 6;
+  o.write_examples = false;
+  const TempDir plain("synth_plain"), grouped("synth_grouped");
+  generate_dataset(plain.path(), o);
+  o.group_share = 1.0;
+  generate_dataset(grouped.path(), o);
+  DatasetLoadOptions lo;
+  lo.num_splits = 1;
+  for (const bool groups : {false, true}) {
+    const Dataset d = load_dataset(groups ? grouped.path() : plain.path(), lo);
+    ASSERT_EQ(d.scenes.size(), 28u);
+    // The largest number of scenes of one block of seven sharing a pair.
+    int largest = 0;
+    for (int block = 0; block < 4; ++block) {
+      std::map<std::pair<std::string, std::string>, int> count;
+      for (int i = 7 * block; i < 7 * block + 7; ++i) {
+        const auto& n = d.scenes[static_cast<std::size_t>(i)].object_names;
+        largest = std::max(largest, ++count[std::minmax(n[0], n[1])]);
+      }
+    }
+    if (groups) {
+      EXPECT_GE(largest, 4);
+      EXPECT_GE(oracle_agreement(d, "groups"), 0.95);
+    } else {
+      EXPECT_LE(largest, 2);
+    }
+  }
+  o.group_share = 1.5;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
 }
 
 TEST(Generate, RandomObjectsGiveADatasetOfNewShapes) {
