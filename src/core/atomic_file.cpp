@@ -55,16 +55,74 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
+namespace {
+// Writes `bytes` to `temp`; errors name `path`, the file the user asked for.
+void write_bytes(const std::string& temp, const std::string& path, const std::string& bytes) {
+  std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+  if (!out) throw IoError(path, std::string("cannot create the file: ") + std::strerror(errno));
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  out.flush();
+  if (!out) throw IoError(path, "write failed (disk full?)");
+}
+}  // namespace
+
 void write_file_atomically(const std::string& path, const std::string& bytes) {
   AtomicFile file(path);
-  {
-    std::ofstream out(file.temp_path(), std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(path, std::string("cannot create the file: ") + std::strerror(errno));
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) throw IoError(path, "write failed (disk full?)");
-  }
+  write_bytes(file.temp_path(), path, bytes);
   file.commit();
+}
+
+AtomicFileSet::AtomicFileSet(std::string dir) : dir_(std::move(dir)) {
+  if (dir_.empty()) throw IoError(dir_, "empty output folder name");
+  std::error_code ec;
+  for (fs::path p = fs::absolute(dir_, ec); !ec && !p.empty() && !fs::exists(p, ec);
+       p = p.parent_path()) {
+    created_.push_back(p.string());
+    if (p == p.root_path()) break;
+  }
+  if (!created_.empty()) {
+    fs::create_directories(dir_, ec);
+    if (ec) {
+      for (const std::string& p : created_) fs::remove(p, ec);
+      throw IoError(dir_, "cannot create the output folder: " + ec.message());
+    }
+  }
+  if (!fs::is_directory(dir_, ec)) throw IoError(dir_, "exists and is not a folder");
+}
+
+AtomicFileSet::~AtomicFileSet() {
+  if (committed_) return;
+  std::error_code ec;
+  // In a folder of its own the set may also take back what commit() had
+  // already renamed into place; in an existing folder such a file has
+  // replaced an older one, which is gone either way.
+  if (!created_.empty()) {
+    for (const auto& f : files_) fs::remove(f->path(), ec);
+  }
+  files_.clear();  // removes the temporary files
+  // fs::remove takes a folder only when it is empty: never anything else.
+  for (const std::string& p : created_) fs::remove(p, ec);
+}
+
+std::string AtomicFileSet::stage(const std::string& name) {
+  files_.push_back(std::make_unique<AtomicFile>((fs::path(dir_) / name).string()));
+  return files_.back()->temp_path();
+}
+
+void AtomicFileSet::write(const std::string& name, const std::string& bytes) {
+  const std::string temp = stage(name);
+  write_bytes(temp, files_.back()->path(), bytes);
+}
+
+std::vector<std::string> AtomicFileSet::paths() const {
+  std::vector<std::string> out;
+  for (const auto& f : files_) out.push_back(f->path());
+  return out;
+}
+
+void AtomicFileSet::commit() {
+  for (const auto& f : files_) f->commit();
+  committed_ = true;
 }
 
 void require_regular_file(const std::string& path) {

@@ -1,6 +1,8 @@
 // The shared plumbing: atomic output files and the typed errors.
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -70,6 +72,52 @@ TEST_F(AtomicFileTest, ReadFileChecksKindAndSize) {
   EXPECT_THROW(core::read_file(p, 4), FormatError);
   EXPECT_THROW(core::read_file(dir_.string(), 100), IoError);
   EXPECT_THROW(core::read_file((dir_ / "missing").string(), 100), IoError);
+}
+
+TEST_F(AtomicFileTest, AFileSetAppearsWholeOnCommit) {
+  const fs::path out = dir_ / "new" / "out";
+  {
+    core::AtomicFileSet set(out.string());
+    EXPECT_TRUE(fs::is_directory(out));
+    std::ofstream(set.stage("a.png")) << "image";
+    set.write("b.json", "{}");
+    EXPECT_EQ(set.paths(), (std::vector<std::string>{(out / "a.png").string(), (out / "b.json").string()}));
+    EXPECT_FALSE(fs::exists(out / "a.png"));  // nothing visible before commit
+    EXPECT_FALSE(fs::exists(out / "b.json"));
+    set.commit();
+  }
+  EXPECT_EQ(core::read_file((out / "a.png").string(), 100), "image");
+  EXPECT_EQ(core::read_file((out / "b.json").string(), 100), "{}");
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(out)) ++n;
+  EXPECT_EQ(n, 2);  // no temporary file left
+}
+
+TEST_F(AtomicFileTest, AnAbandonedFileSetLeavesNoFolderItCreated) {
+  const fs::path out = dir_ / "new" / "out";
+  {
+    core::AtomicFileSet set(out.string());
+    set.write("a.txt", "first");
+    std::ofstream(set.stage("b.txt")) << "half";
+    // No commit: e.g. an exception while writing the second file.
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "new"));  // both folders the set made are gone
+  // In an existing folder the old files stay and nothing is added.
+  std::ofstream(dir_ / "a.txt") << "old";
+  {
+    core::AtomicFileSet set(dir_.string());
+    set.write("a.txt", "new");
+    set.write("c.txt", "new");
+  }
+  EXPECT_EQ(files(), 1);
+  EXPECT_EQ(core::read_file((dir_ / "a.txt").string(), 100), "old");
+}
+
+TEST_F(AtomicFileTest, AFileSetRefusesAFileInPlaceOfItsFolder) {
+  std::ofstream(dir_ / "a_file") << "x";
+  EXPECT_THROW(core::AtomicFileSet((dir_ / "a_file").string()), IoError);
+  EXPECT_THROW(core::AtomicFileSet((dir_ / "a_file" / "out").string()), IoError);
+  EXPECT_EQ(files(), 1);
 }
 
 TEST(Errors, WhatNamesTheFileAndTheProblem) {
