@@ -33,6 +33,8 @@ find_package(Ceres 2.1 REQUIRED)
 # the single-precision build.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
+# JSON (poses.json in the library, spatialrel_imitate): header-only.
+find_package(nlohmann_json 3.2 CONFIG REQUIRED)
 # MPI for data-parallel training (spatialrel_train under mpirun); optional.
 find_package(MPI COMPONENTS CXX QUIET)
 option(SPATIALREL_MPI "Build spatialrel_train with MPI (data-parallel training)" ${MPI_CXX_FOUND})

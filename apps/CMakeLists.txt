@@ -3,8 +3,9 @@
 find_package(CLI11 2.1 CONFIG REQUIRED)
 add_library(spatialrel_cli STATIC cli.cpp)
 target_link_libraries(spatialrel_cli PUBLIC spatialrel CLI11::CLI11 PRIVATE spatialrel_build_flags)
-# cli.cpp alone uses one internal helper of the library (core/atomic_file.hpp,
-# exported by it), so that the tools write files the way the library does.
+# cli.cpp and spatialrel_imitate.cpp use one internal helper of the library
+# (core/atomic_file.hpp, exported by it), so that the tools write files the
+# way the library does.
 target_include_directories(spatialrel_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # The bundled model, relative to the tools: installed, it is
 # <prefix>/share/spatialrel/models/default.srm beside <prefix>/bin (top
@@ -66,10 +67,11 @@ spatialrel_add_app(spatialrel_eval)
 spatialrel_add_app(spatialrel_bench_imitation)
 add_dependencies(spatialrel_bench_imitation spatialrel_bundled_model)
 
-# spatialrel_imitate parses its flags with CLI11 and writes JSON with
-# nlohmann-json (both header-only).
+# spatialrel_imitate parses its flags with CLI11 (header-only); poses.json
+# and its --json are the library's (imitation_io.hpp), and its output files
+# are committed together by the library's core::AtomicFileSet.
 find_package(CLI11 2.1 CONFIG REQUIRED)
-find_package(nlohmann_json 3.2 CONFIG REQUIRED)
 spatialrel_add_app(spatialrel_imitate)
-target_link_libraries(spatialrel_imitate PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(spatialrel_imitate PRIVATE CLI11::CLI11)
+target_include_directories(spatialrel_imitate PRIVATE ${PROJECT_SOURCE_DIR}/src)
 add_dependencies(spatialrel_imitate spatialrel_bundled_model)

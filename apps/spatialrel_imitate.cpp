@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -22,12 +21,13 @@
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Geometry>
-#include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "core/atomic_file.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/feasibility.hpp"
 #include "spatialrel/imitation.hpp"
+#include "spatialrel/imitation_io.hpp"
 #include "spatialrel/io.hpp"
 #include "spatialrel/model_file.hpp"
 #include "spatialrel/projection.hpp"
@@ -37,7 +37,6 @@
 namespace {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::ordered_json;  // keys in the order written: easier to read
 
 const char* const kSynopsis = "REF.pcd TEST.pcd [--model FILE] [-o OUTDIR] [options]";
 
@@ -252,64 +251,6 @@ void check_model_fits(const std::string& path, const spatialrel::ModelFile& mode
 
 // ----------------------------------------------------------------- outputs
 
-// The output files of one run. Each is first written under a temporary name
-// in the output folder; commit() renames them all, so a failure while
-// writing (disk full, ...) leaves the folder as it was, and the folders this
-// run created are removed again.
-class OutputSet {
- public:
-  explicit OutputSet(fs::path dir) : dir_(std::move(dir)) {
-    std::error_code ec;
-    // The folders this run creates, innermost first, to remove on failure.
-    for (fs::path p = fs::absolute(dir_, ec); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
-      created_.push_back(p);
-      if (p == p.root_path()) break;
-    }
-    if (!created_.empty()) {
-      fs::create_directories(dir_, ec);
-      if (ec) throw spatialrel::IoError(dir_.string(), "cannot create the output folder: " + ec.message());
-    }
-  }
-  OutputSet(const OutputSet&) = delete;
-  OutputSet& operator=(const OutputSet&) = delete;
-  ~OutputSet() {
-    if (committed_) return;
-    std::error_code ec;
-    for (const auto& f : files_) fs::remove(f.second, ec);
-    // fs::remove takes a folder only when it is empty: never anything else.
-    for (const fs::path& p : created_) fs::remove(p, ec);
-  }
-
-  // The final path of `name` and the temporary path to write it to; the
-  // temporary name keeps the extension for writers that look at it.
-  std::string stage(const std::string& name) {
-    const fs::path final_path = dir_ / name;
-    fs::path temp = dir_ / ("." + fs::path(name).stem().string() + ".tmp-" +
-                            std::to_string(::getpid()) + fs::path(name).extension().string());
-    files_.emplace_back(final_path, temp);
-    return temp.string();
-  }
-  void commit() {
-    for (const auto& f : files_) {
-      std::error_code ec;
-      fs::rename(f.second, f.first, ec);
-      if (ec) throw spatialrel::IoError(f.first.string(), "cannot rename the finished file into place: " + ec.message());
-    }
-    committed_ = true;
-  }
-  std::vector<std::string> final_paths() const {
-    std::vector<std::string> out;
-    for (const auto& f : files_) out.push_back(f.first.string());
-    return out;
-  }
-
- private:
-  fs::path dir_;
-  std::vector<fs::path> created_;
-  bool committed_ = false;
-  std::vector<std::pair<fs::path, fs::path>> files_;  // final, temporary
-};
-
 // Fails early - before minutes of optimisation - when the output folder can
 // never be made: a file in its place or an unwritable parent.
 void check_output_folder(const std::string& dir) {
@@ -325,118 +266,6 @@ void check_output_folder(const std::string& dir) {
     throw spatialrel::IoError(dir, "cannot create the output folder (" + p.string() +
                                        " is not a writable folder)");
   }
-}
-
-void write_text(const std::string& path, const std::string& text, const std::string& shown_as) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.flush();
-  if (!out) throw spatialrel::IoError(shown_as, "cannot write the file (disk full or no permission?)");
-}
-
-Json pose_json(const spatialrel::Pose& p) {
-  return Json{{"translation", {p.translation.x(), p.translation.y(), p.translation.z()}},
-              {"quaternion_wxyz", {p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]}}};
-}
-
-Json relation_json(const spatialrel::RelationReport& r) {
-  Json j{{"relation", spatialrel::relation_name(r.relation)}};
-  j["base"] = r.base >= 0 ? Json(r.base) : Json(nullptr);
-  return j;
-}
-
-const char* termination_key(spatialrel::ImitationSummary::Termination t) {
-  using T = spatialrel::ImitationSummary::Termination;
-  switch (t) {
-    case T::kConverged: return "converged";
-    case T::kMaxIterations: return "max_iterations";
-    case T::kTimeLimit: return "time_limit";
-    case T::kUserStop: return "user_stop";
-  }
-  return "unknown";
-}
-
-struct Relations {
-  spatialrel::RelationReport reference, before, after;
-  spatialrel::FeasibilityReport feasibility;  // of the result, on the test scene's table
-  bool match() const { return spatialrel::relation_matches(reference.relation, reference.base, after); }
-};
-
-Json summary_json(const Flags& f, const std::string& model_path,
-                  const spatialrel::ImitationOptions& o, const spatialrel::ImitationSummary& s,
-                  const Relations& rel) {
-  Json j;
-  j["reference"] = f.reference;
-  j["test"] = f.test;
-  j["model"] = model_path;
-  j["relations"] = {{"reference", relation_json(rel.reference)},
-                    {"before", relation_json(rel.before)},
-                    {"after", relation_json(rel.after)},
-                    {"match", rel.match()}};
-  j["feasibility"] = {{"feasible", rel.feasibility.feasible},
-                      {"simulated", rel.feasibility.simulated},
-                      {"reasons", rel.feasibility.reasons}};
-  j["initial_distance"] = s.initial_distance;
-  j["final_distance"] = s.final_distance;
-  j["termination"] = termination_key(s.termination);
-  j["message"] = s.message;
-  j["seconds"] = s.seconds;
-  j["cost_evaluations"] = s.cost_evaluations;
-  j["gradient_evaluations"] = s.gradient_evaluations;
-  j["candidates"] = s.candidates;
-  j["unique_candidates"] = s.unique_candidates;
-  j["chosen"] = s.chosen;
-  j["selection"] = s.selection;
-  j["oracle_assisted"] = s.oracle_assisted;
-  j["notes"] = s.notes;
-  Json objects = Json::array();
-  for (int i = 0; i < 2; ++i) {
-    objects.push_back({{"name", s.result.objects[static_cast<std::size_t>(i)].name},
-                       {"initial", pose_json(s.initial_poses[static_cast<std::size_t>(i)])},
-                       {"final", pose_json(s.final_poses[static_cast<std::size_t>(i)])},
-                       {"motion", pose_json(s.motions[static_cast<std::size_t>(i)])}});
-  }
-  j["objects"] = objects;
-  j["best_start"] = s.best_start;
-  Json starts = Json::array();
-  for (const spatialrel::ImitationStartSummary& st : s.starts) {
-    starts.push_back({{"name", st.name},
-                      {"initial_distance", st.initial_distance},
-                      {"optimized_distance", st.optimized_distance},
-                      {"settled_distance", st.settled_distance},
-                      {"iterations", st.iterations}});
-  }
-  j["starts"] = starts;
-  Json settled = Json::array();
-  for (const spatialrel::SettledCandidate& c : s.settled) {
-    settled.push_back({{"name", c.name},
-                       {"distance_before", c.distance_before},
-                       {"distance", c.distance},
-                       {"dropped", c.dropped},
-                       {"feasible", c.feasible}});
-  }
-  j["settled"] = settled;
-  j["distances"] = s.distances;
-  j["options"] = {{"solver", f.solver},
-                  {"ceres_method", f.ceres_method},
-                  {"iterations", o.max_iterations},
-                  {"starts", o.starts},
-                  {"candidates", o.candidates.enabled},
-                  {"relation_check", o.feasibility.relation_check},
-                  {"units", f.units},
-                  {"time_limit", o.max_seconds},
-                  {"pin_object0", f.pin_object0},
-                  {"yaw_only", f.yaw_only},
-                  {"settle", o.settle},
-                  {"feasible", o.feasibility.enabled},
-                  {"fallback", f.fallback},
-                  {"gain", o.image_axis_gain},
-                  {"kernel", f.kernel},
-                  {"differentiate_normalization", o.differentiate_normalization},
-                  {"precision", f.precision},
-                  {"threads", o.threads},
-                  {"seed", o.seed}};
-  return j;
 }
 
 std::string distances_csv(const spatialrel::ImitationSummary& s) {
@@ -525,9 +354,9 @@ int imitate_tool(const Flags& f) {
   const Scene reference = load_scene(f.reference, unit);
   const Scene test = load_scene(f.test, unit);
 
-  Relations relations;
-  relations.reference = judge_relation(reference);
-  relations.before = judge_relation(test);
+  // The oracle's verdict on the test scene as given; the summary holds its
+  // verdicts on the reference and on the result (report_relations is on).
+  ImitationRun run{f.reference, f.test, model_path, unit, {}, judge_relation(test), std::nullopt};
 
   // One progress line: start, iteration, the current and the best distance.
   const long per_start = static_cast<long>(options.max_iterations) + 1;
@@ -545,47 +374,47 @@ int imitate_tool(const Flags& f) {
   };
   const ImitationSummary summary = imitate(model, reference, test, options);
   progress.finish(distance_caption(summary.final_distance));
-  relations.after = judge_relation(summary.result);
   // The verdict with or without --feasible: the library's definition on the
   // imitator's table (the test scene's lowest point).
-  if (summary.feasibility_checked) {
-    relations.feasibility = summary.feasibility;
-  } else {
+  FeasibilityReport feasibility = summary.feasibility;
+  if (!summary.feasibility_checked) {
     FeasibilityOptions fo;
     fo.fixed_table = true;
     fo.table_z = std::min(test.world_points(0).row(2).minCoeff(), test.world_points(1).row(2).minCoeff());
-    relations.feasibility = assess_feasibility(summary.result, fo);
+    feasibility = assess_feasibility(summary.result, fo);
+    run.result_feasibility = feasibility;
   }
+  run.options = options;
 
   // Everything that can fail without touching the disk comes first.
   const std::vector<TimelinePanel> panels = timeline_panels(model, reference, test, summary);
-  Json document = summary_json(f, model_path, options, summary, relations);
+  const ImitationRecord record = imitation_record(summary, run);
+  const std::string poses_json = imitation_record_json(record);
   const std::string csv = distances_csv(summary);
   FigureOptions figure;
   figure.pixel_scale = std::clamp(static_cast<int>(std::lround(192.0 / model.projection.resolution)), 1, 16);
 
-  OutputSet outputs(f.output);
+  core::AtomicFileSet outputs(f.output);
   save_scene(outputs.stage("result.pcd"), summary.result);
-  const std::string poses_tmp = outputs.stage("poses.json");
-  const std::string csv_tmp = outputs.stage("distances.csv");
-  const std::string timeline_tmp = outputs.stage("timeline.png");
-  const std::vector<std::string> files = outputs.final_paths();
-  write_text(poses_tmp, document.dump(2) + "\n", files[1]);
-  write_text(csv_tmp, csv, files[2]);
-  write_timeline_png(timeline_tmp, model.projection.resolution, panels, figure);
+  outputs.write("poses.json", poses_json);
+  outputs.write("distances.csv", csv);
+  write_timeline_png(outputs.stage("timeline.png"), model.projection.resolution, panels, figure);
   outputs.commit();
+  const std::vector<std::string> files = outputs.paths();
 
   if (f.json) {
-    document["files"] = {{"result", files[0]}, {"poses", files[1]}, {"distances", files[2]}, {"timeline", files[3]}};
-    std::cout << document.dump(2) << "\n";
+    std::cout << imitation_record_json(record, {{"result", files[0]},
+                                                {"poses", files[1]},
+                                                {"distances", files[2]},
+                                                {"timeline", files[3]}});
     return 0;
   }
-  std::cout << relation_line("reference  ", f.reference, relations.reference)
-            << relation_line("before     ", f.test, relations.before)
-            << relation_line("after      ", files[0], relations.after)
-            << (relations.match() ? "the result shows the reference's relation\n"
-                                  : "the result does not show the reference's relation\n")
-            << "feasibility: " << relations.feasibility.BriefReport() << "\n"
+  std::cout << relation_line("reference  ", f.reference, summary.reference_relation)
+            << relation_line("before     ", f.test, *run.test_relation)
+            << relation_line("after      ", files[0], summary.result_relation)
+            << (record.relations.match ? "the result shows the reference's relation\n"
+                                       : "the result does not show the reference's relation\n")
+            << "feasibility: " << feasibility.BriefReport() << "\n"
             << summary.FullReport() << "wrote";
   for (const std::string& file : files) std::cout << " " << file;
   std::cout << "\n";

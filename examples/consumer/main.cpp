@@ -1,9 +1,15 @@
-// Projects a two-box scene and pulls a loss gradient back to the poses,
-// using only the installed headers and library.
+// Projects a two-box scene, pulls a loss gradient back to the poses, imitates
+// and writes and reads the result file poses.json, using only the installed
+// headers and library.
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <iostream>
+#include <string>
 
 #include <spatialrel/imitation.hpp>
+#include <spatialrel/imitation_io.hpp>
 #include <spatialrel/model_file.hpp>
 #include <spatialrel/projection.hpp>
 #include <spatialrel/scene.hpp>
@@ -54,6 +60,21 @@ int main() {
   std::cout << "imitation: " << imitation.BriefReport() << "\n";
   if (!std::isfinite(imitation.final_distance) || imitation.cost_evaluations < 2) {
     std::cerr << "unexpected imitation result\n";
+    return 1;
+  }
+  // The result file a robot reads back (poses.json of spatialrel_imitate).
+  const std::string poses = (std::filesystem::temp_directory_path() /
+                             ("spatialrel_consumer_poses_" + std::to_string(::getpid()) + ".json"))
+                                .string();
+  spatialrel::ImitationRun run;
+  run.reference_file = "scene";
+  run.test_file = "test";
+  run.options = options;
+  spatialrel::write_imitation_poses(poses, imitation, run);
+  const spatialrel::ImitationRecord record = spatialrel::read_imitation_poses(poses);
+  std::filesystem::remove(poses);
+  if ((record.objects[1].final_pose.translation - imitation.final_poses[1].translation).norm() > 1e-12) {
+    std::cerr << "poses.json did not read back\n";
     return 1;
   }
   std::cout << "consumer ok\n";

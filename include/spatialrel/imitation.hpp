@@ -34,6 +34,9 @@
 // table, and the scene is turned about the vertical through that object so
 // that the other lies in the reference's direction from it.
 //
+// The result file poses.json (spatialrel_imitate's) is written and read by
+// imitation_io.hpp.
+//
 // Units: metres (scene.hpp); both scenes must be of tabletop size
 // (check_tabletop_extent). Thread safety: imitate() is pure (no printing, no
 // global state) and may be called from several threads with the same model.

@@ -1,2 +1,7 @@
 target_sources(spatialrel PRIVATE imitate.cpp metric_cost.cpp contact.cpp candidates.cpp ranking.cpp refinement.cpp
-                                  settling.cpp selection.cpp gauge.cpp feasibility_cost.cpp)
+                                  settling.cpp selection.cpp gauge.cpp feasibility_cost.cpp
+                                  imitation_io.cpp)
+# poses.json (imitation_io.cpp) is written and read with nlohmann-json, a
+# header-only dependency of the build only: the public headers do not
+# include it.
+target_link_libraries(spatialrel PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

@@ -23,7 +23,6 @@ spatialrel_add_test(cli_test cli_test.cpp)
 target_link_libraries(cli_test PRIVATE spatialrel_cli)
 target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 
-find_package(nlohmann_json 3.2 CONFIG REQUIRED)
 spatialrel_add_test(imitate_tool_test imitate_tool_test.cpp)
 add_dependencies(imitate_tool_test spatialrel_imitate)
 target_link_libraries(imitate_tool_test PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)

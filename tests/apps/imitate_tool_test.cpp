@@ -19,6 +19,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "projection/projection_test_util.hpp"
+#include "spatialrel/imitation_io.hpp"
 #include "spatialrel/io.hpp"
 #include "spatialrel/model_file.hpp"
 #include "spatialrel/network.hpp"
@@ -121,6 +122,16 @@ TEST_F(ImitateTool, ShortRunWritesConsistentOutputs) {
     EXPECT_LT((moved - result.world_points(i).cast<double>()).cwiseAbs().maxCoeff(), 1e-5) << i;
   }
 
+  // The library reads the tool's file back: the same poses, digit for digit.
+  const ImitationRecord record = read_imitation_poses((fs::path(out) / "poses.json").string());
+  for (int i = 0; i < 2; ++i) {
+    const Json& o = poses.at("objects").at(static_cast<std::size_t>(i));
+    EXPECT_EQ(record.objects[static_cast<std::size_t>(i)].final_pose.translation, pose_from(o.at("final")).translation);
+    EXPECT_EQ(record.objects[static_cast<std::size_t>(i)].motion.rotation, pose_from(o.at("motion")).rotation);
+  }
+  EXPECT_EQ(record.distances.size(), poses.at("distances").size());
+  EXPECT_EQ(record.relations.match, poses.at("relations").at("match").get<bool>());
+
   // The relations reported are the oracle's on the reference and on the result.
   const Json& relations = poses.at("relations");
   EXPECT_EQ(relations.at("reference").at("relation").get<std::string>(),
@@ -222,6 +233,12 @@ TEST_F(ImitateTool, JsonOnStdoutWithTheBundledModel) {
   Json printed = j;
   printed.erase("files");
   EXPECT_EQ(Json::parse(slurp(fs::path(out) / "poses.json")), printed);
+  // The options of the run under the flags' names; the pinned object 0.
+  const ImitationRecord record = read_imitation_poses((fs::path(out) / "poses.json").string());
+  EXPECT_EQ(record.options.solver, "adam");
+  EXPECT_TRUE(record.options.pin_object0);
+  EXPECT_FALSE(record.options.yaw_only);
+  EXPECT_EQ(record.options.kernel, "5");
 }
 
 TEST_F(ImitateTool, BadInputFailsWithOneLineNamingTheFileAndNoOutput) {
