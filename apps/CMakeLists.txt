@@ -27,18 +27,20 @@ add_custom_command(OUTPUT ${spatialrel_build_model}
 add_custom_target(spatialrel_bundled_model DEPENDS ${spatialrel_build_model})
 
 # The commit the tools were built from, for the provenance header of the
-# benchmark tools (cli::provenance); configured on every scripts/build.sh.
+# benchmark tools (cli::provenance): looked up at every build, so that a
+# header never names an older commit than the tools'.
 find_package(Git QUIET)
-set(spatialrel_commit "unknown")
+set(spatialrel_git "")
 if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=12
-                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE spatialrel_commit_out
-                  RESULT_VARIABLE spatialrel_commit_rc OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  if(spatialrel_commit_rc EQUAL 0 AND spatialrel_commit_out)
-    set(spatialrel_commit "${spatialrel_commit_out}")
-  endif()
+  set(spatialrel_git "${GIT_EXECUTABLE}")
 endif()
-set_property(SOURCE cli.cpp APPEND PROPERTY COMPILE_DEFINITIONS SPATIALREL_COMMIT="${spatialrel_commit}")
+add_custom_target(spatialrel_commit_id
+  COMMAND ${CMAKE_COMMAND} -DGIT=${spatialrel_git} -DSOURCE=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/spatialrel_commit.inc -P ${PROJECT_SOURCE_DIR}/cmake/commit_id.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/spatialrel_commit.inc
+  COMMENT "" VERBATIM)
+add_dependencies(spatialrel_cli spatialrel_commit_id)
+target_include_directories(spatialrel_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 function(spatialrel_add_app name)
   add_executable(${name} ${name}.cpp)

@@ -15,6 +15,7 @@
 #include <system_error>
 
 #include "core/atomic_file.hpp"
+#include "spatialrel_commit.inc"  // SPATIALREL_COMMIT, written at build time
 #include "spatialrel/error.hpp"
 #include "spatialrel/network.hpp"
 

@@ -6,6 +6,7 @@
 // sharing an object with its reference. Never-seen objects: the test pairs
 // from objects of the seven families with random parameters (--object-seed),
 // the references from the catalogue.
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -41,11 +42,15 @@ std::string percent(int k, int n) {
 
 int main(int argc, char** argv) {
   cli::App app("spatialrel_bench_ranking", "[--model FILE] [options]", kDescription);
-  std::string model_path, sets = "known,never-seen", out_csv, precision = "fp32";
+  std::vector<std::string> model_paths;
+  std::string sets = "known,never-seen", out_csv, precision = "fp32";
   RankingBenchmarkOptions options;
   int random_objects = 70;
   std::uint64_t object_seed = 1001;
-  app.add_option("--model", model_path, "the metric (default: the bundled model)")->type_name("FILE");
+  app.add_option("--model", model_paths,
+                 "the metric (default: the bundled model); several --model rank the same cases, "
+                 "one column each (\"bundled\" names the bundled model)")
+      ->type_name("FILE");
   app.add_option("--sets", sets, "object sets: known, never-seen or both")->capture_default_str();
   app.add_option("--references", options.references_per_class, "reference scenes per class")
       ->check(CLI::Range(1, 10000))
@@ -70,9 +75,19 @@ int main(int argc, char** argv) {
     const bool unseen = sets.find("never-seen") != std::string::npos;
     if (!known && !unseen) throw cli::UsageError("--sets names neither known nor never-seen");
     options.precision = precision == "bf16" ? Precision::kBf16 : Precision::kFp32;
-    if (model_path.empty()) model_path = cli::bundled_model_path();
-    const ModelFile model = load_model(model_path);
-    std::cout << cli::provenance(argc, argv) << "# model: " << model_path << "\n";
+    // The models by their file names: a full path is one of this machine's.
+    if (model_paths.empty()) model_paths = {"bundled"};
+    std::vector<ModelFile> models;
+    std::vector<std::string> model_names;
+    for (const std::string& path : model_paths) {
+      const bool bundled = path == "bundled";
+      models.push_back(load_model(bundled ? cli::bundled_model_path() : path));
+      model_names.push_back(bundled ? "default.srm (bundled)" : std::filesystem::path(path).filename().string());
+    }
+    std::vector<const ModelFile*> model_list;
+    for (const ModelFile& m : models) model_list.push_back(&m);
+    std::cout << cli::provenance(argc, argv);
+    for (std::size_t m = 0; m < models.size(); ++m) std::cout << "# model " << m + 1 << ": " << model_names[m] << "\n";
     std::cerr << "preparing the objects ...\n";
     const ObjectArranger catalogue;
     ArrangerOptions ro;
@@ -81,23 +96,25 @@ int main(int argc, char** argv) {
     const ObjectArranger random_shapes = unseen ? ObjectArranger(ro) : ObjectArranger();
 
     std::ostringstream csv;
-    csv << "set,reference,test,relation,base,top_relation,top_base,correct,placements,rank_of_right\n";
+    csv << "set,model,reference,test,relation,base,top_relation,top_base,correct,placements,rank_of_right\n";
+    // One column per (set, model).
     std::vector<std::pair<std::string, RankingSummary>> results;
     for (const std::string set : {"known", "never-seen"}) {
       if ((set == "known" && !known) || (set == "never-seen" && !unseen)) continue;
-      RankingBenchmarkOptions o = options;
-      const int total = kNumRelations * o.references_per_class * o.pairs_per_reference;
+      const int total = kNumRelations * options.references_per_class * options.pairs_per_reference;
       cli::ProgressBar bar("ranking, " + set, total);
-      const RankingSummary s = run_ranking_benchmark(
-          model, catalogue, set == "known" ? catalogue : random_shapes, o,
-          [&](const RankingProgress& p) { bar.update(p.done, std::to_string(p.correct) + " right"); });
-      bar.finish(std::to_string(s.total_correct()) + " right");
-      for (const RankingCase& c : s.cases) {
-        csv << set << "," << c.reference << "," << c.test << "," << relation_name(c.relation) << "," << c.base
-            << "," << relation_name(c.top_relation) << "," << c.top_base << "," << (c.correct ? 1 : 0) << ","
-            << c.placements << "," << c.rank_of_right << "\n";
+      const std::vector<RankingSummary> s = run_ranking_benchmark(
+          model_list, catalogue, set == "known" ? catalogue : random_shapes, options,
+          [&](const RankingProgress& p) { bar.update(p.done, std::to_string(p.correct) + " right (model 1)"); });
+      bar.finish(std::to_string(s.front().total_correct()) + " right (model 1)");
+      for (std::size_t m = 0; m < s.size(); ++m) {
+        for (const RankingCase& c : s[m].cases) {
+          csv << set << "," << model_names[m] << "," << c.reference << "," << c.test << ","
+              << relation_name(c.relation) << "," << c.base << "," << relation_name(c.top_relation) << ","
+              << c.top_base << "," << (c.correct ? 1 : 0) << "," << c.placements << "," << c.rank_of_right << "\n";
+        }
+        results.emplace_back(set + (s.size() > 1 ? ", model " + std::to_string(m + 1) : std::string()), s[m]);
       }
-      results.emplace_back(set, s);
     }
 
     std::cout << "\n| class |";
@@ -118,7 +135,7 @@ int main(int argc, char** argv) {
     for (const auto& r : results) std::cout << " " << r.second.roles_swapped << " |";
     std::cout << "\n| turn check holds |";
     for (const auto& r : results) std::cout << " " << percent(r.second.turn_holds, r.second.turn_checks) << " |";
-    std::cout << "\n| seconds |";
+    std::cout << "\n| seconds (the set, all models) |";
     for (const auto& r : results) std::cout << " " << std::fixed << std::setprecision(0) << r.second.seconds << " |";
     std::cout << "\n";
     for (const auto& r : results) {

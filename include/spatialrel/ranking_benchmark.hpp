@@ -69,7 +69,7 @@ struct RankingSummary {
   std::vector<std::vector<int>> confusion;
   // The turn check: (placement, turn) pairs checked and holding.
   int turn_checks = 0, turn_holds = 0;
-  double seconds = 0;
+  double seconds = 0;  // of the whole run (all models)
 
   int total_cases() const;
   int total_correct() const;
@@ -78,7 +78,7 @@ struct RankingSummary {
 
 struct RankingProgress {
   int done = 0, total = 0;
-  int correct = 0;
+  int correct = 0;  // of the first model
 };
 
 // Runs the benchmark: references arranged from `reference_objects`, test
@@ -90,5 +90,11 @@ RankingSummary run_ranking_benchmark(const ModelFile& model, const ObjectArrange
                                      const ObjectArranger& test_objects,
                                      const RankingBenchmarkOptions& options = {},
                                      const std::function<void(const RankingProgress&)>& on_progress = {});
+// The same cases - the same references, pairs and placements - ranked by
+// each of `models` (one summary each, in order): models compared in one run.
+std::vector<RankingSummary> run_ranking_benchmark(
+    const std::vector<const ModelFile*>& models, const ObjectArranger& reference_objects,
+    const ObjectArranger& test_objects, const RankingBenchmarkOptions& options = {},
+    const std::function<void(const RankingProgress&)>& on_progress = {});
 
 }  // namespace spatialrel

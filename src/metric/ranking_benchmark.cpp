@@ -83,15 +83,19 @@ struct Placed {
 
 }  // namespace
 
-RankingSummary run_ranking_benchmark(const ModelFile& model, const ObjectArranger& reference_objects,
-                                     const ObjectArranger& test_objects, const RankingBenchmarkOptions& options,
-                                     const std::function<void(const RankingProgress&)>& on_progress) {
+std::vector<RankingSummary> run_ranking_benchmark(const std::vector<const ModelFile*>& models,
+                                                  const ObjectArranger& reference_objects,
+                                                  const ObjectArranger& test_objects,
+                                                  const RankingBenchmarkOptions& options,
+                                                  const std::function<void(const RankingProgress&)>& on_progress) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError(why);
+  if (models.empty()) throw OptionsError("the ranking benchmark needs a model");
+  for (const ModelFile* m : models) SPATIALREL_CHECK(m != nullptr, "a null model");
   const auto start = std::chrono::steady_clock::now();
-  const Projector projector(model.projection);
-  const Network& network = model.network;
-  auto embed = [&](const std::vector<Scene>& scenes) {
+  auto embed = [&](const ModelFile& model, const std::vector<Scene>& scenes) {
+    const Projector projector(model.projection);
+    const Network& network = model.network;
     const Eigen::Index chunk = 64, n = static_cast<Eigen::Index>(scenes.size());
     Eigen::MatrixXf e(network.architecture().embedding_size(), n);
     Eigen::MatrixXf images(network.architecture().input_size(), chunk);
@@ -104,10 +108,12 @@ RankingSummary run_ranking_benchmark(const ModelFile& model, const ObjectArrange
     return e;
   };
 
-  RankingSummary summary;
-  summary.cases_per_class.assign(kNumRelations, 0);
-  summary.correct_per_class.assign(kNumRelations, 0);
-  summary.confusion.assign(kNumRelations, std::vector<int>(kNumRelations + 1, 0));
+  std::vector<RankingSummary> summaries(models.size());
+  for (RankingSummary& summary : summaries) {
+    summary.cases_per_class.assign(kNumRelations, 0);
+    summary.correct_per_class.assign(kNumRelations, 0);
+    summary.confusion.assign(kNumRelations, std::vector<int>(kNumRelations + 1, 0));
+  }
   RankingProgress progress;
   progress.total = kNumRelations * options.references_per_class * options.pairs_per_reference;
   constexpr int kDraws = 2000;  // pair draws before a relation counts as impossible
@@ -214,59 +220,73 @@ RankingSummary run_ranking_benchmark(const ModelFile& model, const ObjectArrange
         for (std::size_t i : first_of_class) {
           for (double deg : options.turn_degrees) scenes.push_back(turned(placed[i].scene, deg));
         }
-        const Eigen::MatrixXf e = embed(scenes);
-        const Eigen::Index n = static_cast<Eigen::Index>(placed.size());
-        std::vector<std::pair<double, int>> order;
-        for (Eigen::Index i = 0; i < n; ++i) order.emplace_back((e.col(1 + i) - e.col(0)).norm(), static_cast<int>(i));
-        std::sort(order.begin(), order.end());
-        RankingCase rc;
-        rc.reference = pair_name(reference);
-        rc.test = pair_name(placed.front().scene);
-        rc.relation = relation;
-        rc.base = ref_base;
-        rc.placements = static_cast<int>(n);
-        const Placed& top = placed[static_cast<std::size_t>(order.front().second)];
-        rc.top_relation = top.relation;
-        rc.top_base = top.base;
-        rc.correct = top.relation == relation && top.base == ref_base;
-        for (std::size_t k = 0; k < order.size(); ++k) {
-          const Placed& p = placed[static_cast<std::size_t>(order[k].second)];
-          if (p.relation == relation && p.base == ref_base) {
-            rc.rank_of_right = static_cast<int>(k);
-            break;
-          }
-        }
-        ++summary.cases_per_class[static_cast<std::size_t>(c)];
-        if (rc.correct) ++summary.correct_per_class[static_cast<std::size_t>(c)];
-        if (!rc.correct && top.relation == relation) ++summary.roles_swapped;
-        ++summary.confusion[static_cast<std::size_t>(c)][static_cast<std::size_t>(top.relation)];
-        summary.cases.push_back(rc);
-        // The turn check.
-        Eigen::Index col = 1 + n;
-        for (std::size_t i : first_of_class) {
-          const Placed& p = placed[i];
-          const Eigen::VectorXf own = e.col(1 + static_cast<Eigen::Index>(i));
-          for (std::size_t d = 0; d < options.turn_degrees.size(); ++d, ++col) {
-            const Eigen::VectorXf turn = e.col(col);
-            double nearest_other = std::numeric_limits<double>::infinity();
-            for (Eigen::Index j = 0; j < n; ++j) {
-              const Placed& q = placed[static_cast<std::size_t>(j)];
-              if (q.relation == p.relation && q.base == p.base) continue;
-              nearest_other = std::min({nearest_other, static_cast<double>((e.col(1 + j) - own).norm()),
-                                        static_cast<double>((e.col(1 + j) - turn).norm())});
+        bool first_correct = false;
+        for (std::size_t mi = 0; mi < models.size(); ++mi) {
+          RankingSummary& summary = summaries[mi];
+          const Eigen::MatrixXf e = embed(*models[mi], scenes);
+          const Eigen::Index n = static_cast<Eigen::Index>(placed.size());
+          std::vector<std::pair<double, int>> order;
+          for (Eigen::Index i = 0; i < n; ++i) order.emplace_back((e.col(1 + i) - e.col(0)).norm(), static_cast<int>(i));
+          std::sort(order.begin(), order.end());
+          RankingCase rc;
+          rc.reference = pair_name(reference);
+          rc.test = pair_name(placed.front().scene);
+          rc.relation = relation;
+          rc.base = ref_base;
+          rc.placements = static_cast<int>(n);
+          const Placed& top = placed[static_cast<std::size_t>(order.front().second)];
+          rc.top_relation = top.relation;
+          rc.top_base = top.base;
+          rc.correct = top.relation == relation && top.base == ref_base;
+          for (std::size_t k = 0; k < order.size(); ++k) {
+            const Placed& p = placed[static_cast<std::size_t>(order[k].second)];
+            if (p.relation == relation && p.base == ref_base) {
+              rc.rank_of_right = static_cast<int>(k);
+              break;
             }
-            ++summary.turn_checks;
-            if ((turn - own).norm() < nearest_other) ++summary.turn_holds;
           }
+          ++summary.cases_per_class[static_cast<std::size_t>(c)];
+          if (rc.correct) ++summary.correct_per_class[static_cast<std::size_t>(c)];
+          if (!rc.correct && top.relation == relation) ++summary.roles_swapped;
+          ++summary.confusion[static_cast<std::size_t>(c)][static_cast<std::size_t>(top.relation)];
+          summary.cases.push_back(rc);
+          // The turn check.
+          Eigen::Index col = 1 + n;
+          for (std::size_t i : first_of_class) {
+            const Placed& p = placed[i];
+            const Eigen::VectorXf own = e.col(1 + static_cast<Eigen::Index>(i));
+            for (std::size_t d = 0; d < options.turn_degrees.size(); ++d, ++col) {
+              const Eigen::VectorXf turn = e.col(col);
+              double nearest_other = std::numeric_limits<double>::infinity();
+              for (Eigen::Index j = 0; j < n; ++j) {
+                const Placed& q = placed[static_cast<std::size_t>(j)];
+                if (q.relation == p.relation && q.base == p.base) continue;
+                nearest_other = std::min({nearest_other, static_cast<double>((e.col(1 + j) - own).norm()),
+                                          static_cast<double>((e.col(1 + j) - turn).norm())});
+              }
+              ++summary.turn_checks;
+              if ((turn - own).norm() < nearest_other) ++summary.turn_holds;
+            }
+          }
+          if (mi == 0) first_correct = rc.correct;
         }
         ++progress.done;
-        if (rc.correct) ++progress.correct;
+        if (first_correct) ++progress.correct;
         if (on_progress) on_progress(progress);
       }
     }
   }
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return summary;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (RankingSummary& summary : summaries) summary.seconds = seconds;
+  return summaries;
+}
+
+RankingSummary run_ranking_benchmark(const ModelFile& model, const ObjectArranger& reference_objects,
+                                     const ObjectArranger& test_objects, const RankingBenchmarkOptions& options,
+                                     const std::function<void(const RankingProgress&)>& on_progress) {
+  return run_ranking_benchmark(std::vector<const ModelFile*>{&model}, reference_objects, test_objects, options,
+                               on_progress)
+      .front();
 }
 
 }  // namespace spatialrel

@@ -20,13 +20,22 @@ TEST(RankingBenchmark, BundledModelRanksTheReferencesRelationFirstFarAboveChance
   o.placements_per_class = 2;
   o.precision = Precision::kFp32;
   int calls = 0;
-  const RankingSummary s =
-      run_ranking_benchmark(model, objects, objects, o, [&](const RankingProgress& p) {
+  // The same model twice: the same cases, ranked the same.
+  const std::vector<RankingSummary> both =
+      run_ranking_benchmark({&model, &model}, objects, objects, o, [&](const RankingProgress& p) {
         ++calls;
         EXPECT_EQ(p.done, calls);
         EXPECT_EQ(p.total, 14);
       });
   EXPECT_EQ(calls, 14);
+  ASSERT_EQ(both.size(), 2u);
+  const RankingSummary& s = both[0];
+  ASSERT_EQ(both[1].cases.size(), s.cases.size());
+  for (std::size_t i = 0; i < s.cases.size(); ++i) {
+    EXPECT_EQ(both[1].cases[i].test, s.cases[i].test);
+    EXPECT_EQ(both[1].cases[i].rank_of_right, s.cases[i].rank_of_right);
+  }
+  EXPECT_EQ(both[1].turn_holds, s.turn_holds);
   ASSERT_EQ(s.total_cases(), 14);
   ASSERT_EQ(s.cases.size(), 14u);
   double chance = 0;
