@@ -404,7 +404,7 @@ int main(int argc, char** argv) {
       for (int r : references) {
         const DatasetScene& ds = dataset.scenes[static_cast<std::size_t>(r)];
         const Scene ref = dataset.make_scene(static_cast<std::size_t>(r));
-        const RelationReport rr = judge_relation(ref);
+        const RelationSummary rr = judge_relation(ref);
         std::vector<std::pair<int, int>> pairs;
         for (int a = 0; a < static_cast<int>(objects.size()); ++a)
           for (int b = 0; b < static_cast<int>(objects.size()); ++b) {
@@ -523,7 +523,7 @@ int main(int argc, char** argv) {
           const ImitationSummary r = imitate(model, combos[c].reference_scene, combos[c].test_scene, o);
           Outcome& out = outcomes[c][s];
           out.solver = solver_names[s];
-          const RelationReport judged = judge_relation(r.result);
+          const RelationSummary judged = judge_relation(r.result);
           out.relation = judged.relation;
           out.plausible = judged.plausibility.plausible;
           if (combos[c].by_pose) {
@@ -540,7 +540,7 @@ int main(int argc, char** argv) {
           fo.fixed_table = true;
           fo.table_z = std::min(combos[c].test_scene.world_points(0).row(2).minCoeff(),
                                 combos[c].test_scene.world_points(1).row(2).minCoeff());
-          const FeasibilityReport fr = assess_feasibility(r.result, fo);
+          const FeasibilitySummary fr = assess_feasibility(r.result, fo);
           out.feasible = fr.feasible;
           out.interpenetrating = fr.interpenetrating;
           out.floating = fr.unsupported[0] || fr.unsupported[1] || fr.off_table;

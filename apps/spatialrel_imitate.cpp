@@ -336,7 +336,7 @@ std::vector<spatialrel::TimelinePanel> timeline_panels(const spatialrel::ModelFi
 }
 
 std::string relation_line(const std::string& what, const std::string& file,
-                          const spatialrel::RelationReport& r) {
+                          const spatialrel::RelationSummary& r) {
   return what + file + ": " + r.BriefReport() + "\n";
 }
 
@@ -376,7 +376,7 @@ int imitate_tool(const Flags& f) {
   progress.finish(distance_caption(summary.final_distance));
   // The verdict with or without --feasible: the library's definition on the
   // imitator's table (the test scene's lowest point).
-  FeasibilityReport feasibility = summary.feasibility;
+  FeasibilitySummary feasibility = summary.feasibility;
   if (!summary.feasibility_checked) {
     FeasibilityOptions fo;
     fo.fixed_table = true;

@@ -52,14 +52,14 @@ int main(int argc, char** argv) {
     std::string why;
     if (!o.IsValid(&why)) throw cli::UsageError(why);
     const spatialrel::Scene scene = spatialrel::load_scene(scene_path);
-    const spatialrel::RelationReport report = spatialrel::judge_relation(scene, o);
+    const spatialrel::RelationSummary report = spatialrel::judge_relation(scene, o);
     if (brief) {
       std::cout << report.BriefReport() << "\n" << report.plausibility.BriefReport() << "\n";
     } else {
       std::cout << report.FullReport();
     }
     if (feasibility) {
-      const spatialrel::FeasibilityReport f = spatialrel::assess_feasibility(scene);
+      const spatialrel::FeasibilitySummary f = spatialrel::assess_feasibility(scene);
       if (brief) {
         std::cout << "feasibility: " << f.BriefReport() << "\n";
       } else {

@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
       ->type_name("off|report|require");
   return cli::run(app, argc, argv, [&] {
     o.write_examples = !no_examples;
-    using F = spatialrel::SynthOptions::Feasibility;
+    using F = spatialrel::SynthOptions::FeasibilityCheck;
     o.feasibility = feasibility == "require" ? F::kRequire : feasibility == "report" ? F::kReport : F::kOff;
     std::string why;
     if (!o.IsValid(&why)) throw cli::UsageError(why);

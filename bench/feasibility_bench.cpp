@@ -48,7 +48,7 @@ void BM_Feasibility(benchmark::State& state) {
   FeasibilityOptions o;
   o.time_step = 1.0 / static_cast<double>(state.range(1));
   o.max_cells_per_axis = static_cast<int>(state.range(2));
-  FeasibilityReport r;
+  FeasibilitySummary r;
   double simulation = 0;
   for (auto _ : state) {
     r = assess_feasibility(s, o);

@@ -98,7 +98,7 @@ void BM_Judge(benchmark::State& state, int scene, int which) {
   const spatialrel::RelationOptions options;
   std::string label;
   for (auto _ : state) {
-    const spatialrel::RelationReport r = relation::judge_relation(b, s.a, s.b, options);
+    const spatialrel::RelationSummary r = relation::judge_relation(b, s.a, s.b, options);
     label = spatialrel::relation_name(r.relation);
     benchmark::DoNotOptimize(r.surface_gap);
   }

@@ -77,6 +77,16 @@ int main() {
     std::cerr << "poses.json did not read back\n";
     return 1;
   }
+  // Poses in Eigen's types: the motion applied to the initial pose gives the final one.
+  const Eigen::Isometry3d motion = imitation.motions[1].isometry();
+  const Eigen::Isometry3d initial = imitation.initial_poses[1].isometry();
+  const Eigen::Isometry3d final_pose = spatialrel::Pose::FromQuaternion(imitation.final_poses[1].quaternion(),
+                                                                        imitation.final_poses[1].translation)
+                                           .isometry();
+  if (!(motion * initial).matrix().isApprox(final_pose.matrix(), 1e-9)) {
+    std::cerr << "motion * initial pose is not the final pose\n";
+    return 1;
+  }
   std::cout << "consumer ok\n";
   return 0;
 }

@@ -14,9 +14,9 @@ out.mkdir(parents=True, exist_ok=True)
 spatialrel.save_scene(out / "result.pcd", summary.result)
 timeline = [{"distance": d, "poses": [p.matrix.tolist() for p in poses]}
             for d, poses in zip(summary.distances.tolist(), summary.trajectory)]
-(out / "poses.json").write_text(json.dumps({
+(out / "timeline.json").write_text(json.dumps({
     "final_distance": summary.final_distance,
     "final_poses": [p.matrix.tolist() for p in summary.final_poses],
     "motions": [m.matrix.tolist() for m in summary.motions],
     "timeline": timeline}, indent=1))
-print(f"wrote {out / 'result.pcd'} and {out / 'poses.json'}")
+print(f"wrote {out / 'result.pcd'} and {out / 'timeline.json'}")

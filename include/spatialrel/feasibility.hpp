@@ -106,9 +106,9 @@ struct FeasibilityOptions {
   bool IsValid(std::string* why) const;
 };
 
-struct FeasibilityReport {
+struct FeasibilitySummary {
   // Rules 1-3 as the oracle sees them (its max_penetration is ours).
-  PlausibilityReport statics;
+  PlausibilitySummary statics;
   bool interpenetrating = false;                      // rule 1
   std::array<bool, 2> unsupported{{false, false}};    // rule 2
   bool off_table = false;                             // rule 2 with fixed_table: floating above or sunk into it
@@ -143,7 +143,7 @@ struct FeasibilityReport {
 // Judges a scene's two objects in their poses. Throws DataError for an
 // unusable scene (Scene::validate), OptionsError for invalid options. Pure
 // and thread-safe: every call builds its own physics world.
-FeasibilityReport assess_feasibility(const Scene& scene, const FeasibilityOptions& options = {});
+FeasibilitySummary assess_feasibility(const Scene& scene, const FeasibilityOptions& options = {});
 
 // Drops the scene's objects from their poses onto a table at z = table_z in
 // the rigid-body simulation of rule 4 (options' friction, time and shapes),

@@ -266,7 +266,7 @@ struct ImitationSummary {
   // With options.feasibility.enabled: the result's feasibility (table: the
   // test scene's) and the feasibility terms at the result.
   bool feasibility_checked = false;
-  FeasibilityReport feasibility;
+  FeasibilitySummary feasibility;
   double feasibility_cost = 0;
 
   // With options.report_relations: the oracle's verdicts (reporting only),
@@ -274,8 +274,8 @@ struct ImitationSummary {
   // (relation_matches), and notes on roles that cannot be kept (a larger
   // object cannot go inside a smaller one).
   bool relations_reported = false;
-  RelationReport reference_relation;
-  RelationReport result_relation;
+  RelationSummary reference_relation;
+  RelationSummary result_relation;
   bool roles_kept = false;
   std::vector<std::string> notes;
 

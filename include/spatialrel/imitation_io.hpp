@@ -48,8 +48,8 @@ struct ImitationRun {
   // judge them again: the relation oracle's on the test scene as given
   // (judge_relation) and, for a summary without a feasibility check, the
   // result's feasibility on the test scene's table.
-  std::optional<RelationReport> test_relation;
-  std::optional<FeasibilityReport> result_feasibility;
+  std::optional<RelationSummary> test_relation;
+  std::optional<FeasibilitySummary> result_feasibility;
 };
 
 // The content of poses.json.
@@ -75,7 +75,7 @@ struct ImitationRecord {
     Verdict after;
     bool match = false;
   };
-  // The result's physical feasibility (FeasibilityReport, on the test
+  // The result's physical feasibility (FeasibilitySummary, on the test
   // scene's table).
   struct Feasibility {
     bool feasible = false;

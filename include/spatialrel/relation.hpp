@@ -151,7 +151,7 @@ struct SupportPredicates {
   bool stable = false;  // carrying contacts spread out, centroid over them
 };
 
-struct PlausibilityReport {
+struct PlausibilitySummary {
   // penetration_depth[i]: how deep object i reaches into object 1 - i's
   // material (m): the largest estimated distance to 1 - i's surface of a
   // point of i inside 1 - i's solid model; 0 when none is inside.
@@ -255,7 +255,7 @@ struct PairPredicates {
   bool inside = false;    // inside the other
 };
 
-struct RelationReport {
+struct RelationSummary {
   Relation relation = Relation::kNone;
   // The supporting / containing / leaned-against object (0 or 1), or -1 for
   // the symmetric relations next_to, touching and none.
@@ -269,7 +269,7 @@ struct RelationReport {
   // pair[i]: object i with respect to object 1 - i.
   std::array<PairPredicates, 2> pair;
   // Interpenetration, floating objects, objects on an edge or a corner.
-  PlausibilityReport plausibility;
+  PlausibilitySummary plausibility;
   std::string reason;  // which rule decided, in words
   RelationOptions options;
 
@@ -283,23 +283,23 @@ struct RelationReport {
 // and the tests share it): `result` shows relation `wanted` and, for a
 // relation with a base (relation_has_base), the same base object
 // `wanted_base` (0 or 1). For a symmetric relation the base is not compared.
-bool relation_matches(Relation wanted, int wanted_base, const RelationReport& result);
+bool relation_matches(Relation wanted, int wanted_base, const RelationSummary& result);
 
 // Judges two world-frame clouds (3 x N each). Throws DataError for an empty
 // cloud or non-finite coordinates, OptionsError for invalid options.
-RelationReport judge_relation(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,
+RelationSummary judge_relation(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,
                               const RelationOptions& options = {});
 // Same for a scene's two objects in their poses.
-RelationReport judge_relation(const Scene& scene, const RelationOptions& options = {});
+RelationSummary judge_relation(const Scene& scene, const RelationOptions& options = {});
 
-// Physical plausibility of two world-frame clouds (see PlausibilityReport).
+// Physical plausibility of two world-frame clouds (see PlausibilitySummary).
 // Throws DataError for an empty cloud or non-finite coordinates,
 // OptionsError for invalid options.
-PlausibilityReport assess_plausibility(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,
+PlausibilitySummary assess_plausibility(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,
                                        const PlausibilityOptions& options = {},
                                        const SamplingOptions& sampling = {});
 // Same for a scene's two objects in their poses.
-PlausibilityReport assess_plausibility(const Scene& scene, const PlausibilityOptions& options = {},
+PlausibilitySummary assess_plausibility(const Scene& scene, const PlausibilityOptions& options = {},
                                        const SamplingOptions& sampling = {});
 
 // ------------------------------------------------- relative poses

@@ -9,6 +9,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace spatialrel {
 
@@ -27,8 +28,19 @@ struct Pose {
   // Rotation of `angle_rad` about `axis` (need not be unit), then translation.
   static Pose FromAxisAngle(const Eigen::Vector3d& axis, double angle_rad,
                             const Eigen::Vector3d& translation = Eigen::Vector3d::Zero());
-  // The normalised rotation as a 3x3 matrix.
+  // From Eigen's types (the robot-facing form): the rotation of `q` (need
+  // not be unit, must not be zero) and a translation; an isometry's linear
+  // part must be a rotation. Throws OptionsError for a zero or non-finite
+  // quaternion.
+  static Pose FromQuaternion(const Eigen::Quaterniond& q,
+                             const Eigen::Vector3d& translation = Eigen::Vector3d::Zero());
+  static Pose FromIsometry(const Eigen::Isometry3d& pose);
+  // The normalised rotation as a 3x3 matrix, as Eigen's quaternion (w >= 0
+  // is not enforced: q and -q are the same rotation), and the whole pose as
+  // an isometry: p_world = isometry() * p_object.
   Eigen::Matrix3d rotation_matrix() const;
+  Eigen::Quaterniond quaternion() const;
+  Eigen::Isometry3d isometry() const;
 };
 
 // One object: its points in its own frame and a name for messages.

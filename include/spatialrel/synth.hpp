@@ -78,8 +78,8 @@ struct SynthOptions {
   //            scene written is feasible (its cost on seed 1:
   //            docs/results/generator.md).
   // Judging costs about 0.1-0.2 s per placement on 2 cores.
-  enum class Feasibility { kOff, kReport, kRequire };
-  Feasibility feasibility = Feasibility::kOff;
+  enum class FeasibilityCheck { kOff, kReport, kRequire };
+  FeasibilityCheck feasibility = FeasibilityCheck::kOff;
 
   bool IsValid(std::string* why) const;
 };

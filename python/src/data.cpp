@@ -29,10 +29,10 @@ void bind_data(py::module_& m) {
   // --------------------------------------------------------- the generator
   {
     OptionsClass<SynthOptions> o(m, "SynthOptions", "The procedural household-scene generator (synth.hpp).");
-    py::enum_<SynthOptions::Feasibility>(o.cls(), "Feasibility")
-        .value("off", SynthOptions::Feasibility::kOff)
-        .value("report", SynthOptions::Feasibility::kReport)
-        .value("require", SynthOptions::Feasibility::kRequire);
+    py::enum_<SynthOptions::FeasibilityCheck>(o.cls(), "Feasibility")
+        .value("off", SynthOptions::FeasibilityCheck::kOff)
+        .value("report", SynthOptions::FeasibilityCheck::kReport)
+        .value("require", SynthOptions::FeasibilityCheck::kRequire);
     o.def_field("seed", &SynthOptions::seed)
         .def_field("num_scenes", &SynthOptions::num_scenes)
         .def_field("num_splits", &SynthOptions::num_splits)

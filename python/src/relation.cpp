@@ -81,15 +81,15 @@ void bind_relation(py::module_& m) {
   }
 
   // --------------------------------------------------------------- reports
-  py::class_<PlausibilityReport>(m, "PlausibilityReport")
-      .def_property_readonly("penetration_depth", [](const PlausibilityReport& r) { return pair(r.penetration_depth); })
-      .def_readonly("interpenetrating", &PlausibilityReport::interpenetrating)
-      .def_property_readonly("floating", [](const PlausibilityReport& r) { return pair(r.floating); })
-      .def_property_readonly("on_edge_or_corner", [](const PlausibilityReport& r) { return pair(r.on_edge_or_corner); })
-      .def_readonly("plausible", &PlausibilityReport::plausible)
-      .def("brief_report", &PlausibilityReport::BriefReport)
-      .def("full_report", &PlausibilityReport::FullReport)
-      .def("__repr__", [](const PlausibilityReport& r) { return "<PlausibilityReport: " + r.BriefReport() + ">"; });
+  py::class_<PlausibilitySummary>(m, "PlausibilitySummary")
+      .def_property_readonly("penetration_depth", [](const PlausibilitySummary& r) { return pair(r.penetration_depth); })
+      .def_readonly("interpenetrating", &PlausibilitySummary::interpenetrating)
+      .def_property_readonly("floating", [](const PlausibilitySummary& r) { return pair(r.floating); })
+      .def_property_readonly("on_edge_or_corner", [](const PlausibilitySummary& r) { return pair(r.on_edge_or_corner); })
+      .def_readonly("plausible", &PlausibilitySummary::plausible)
+      .def("brief_report", &PlausibilitySummary::BriefReport)
+      .def("full_report", &PlausibilitySummary::FullReport)
+      .def("__repr__", [](const PlausibilitySummary& r) { return "<PlausibilitySummary: " + r.BriefReport() + ">"; });
 
   py::class_<ObjectPredicates>(m, "ObjectPredicates")
       .def_readonly("num_points", &ObjectPredicates::num_points)
@@ -111,48 +111,48 @@ void bind_relation(py::module_& m) {
       .def_readonly("rests_on", &PairPredicates::rests_on)
       .def_readonly("inside", &PairPredicates::inside);
 
-  py::class_<RelationReport>(m, "RelationReport", "What the oracle sees: the relation, its base and why.")
-      .def_property_readonly("relation", [](const RelationReport& r) { return std::string(relation_name(r.relation)); },
+  py::class_<RelationSummary>(m, "RelationSummary", "What the oracle sees: the relation, its base and why.")
+      .def_property_readonly("relation", [](const RelationSummary& r) { return std::string(relation_name(r.relation)); },
                              "The relation's name: on_top, on_top_corner, inside, inside_inclined, next_to, "
                              "inclined, touching or none.")
-      .def_property_readonly("label", [](const RelationReport& r) { return static_cast<int>(r.relation); },
+      .def_property_readonly("label", [](const RelationSummary& r) { return static_cast<int>(r.relation); },
                              "The relation's integer label (labels.tsv), -1 for none.")
-      .def_readonly("base", &RelationReport::base,
+      .def_readonly("base", &RelationSummary::base,
                     "The supporting / containing / leaned-against object (0 or 1), -1 for symmetric relations.")
-      .def_readonly("reason", &RelationReport::reason, "Which rule decided, in words.")
-      .def_readonly("ground_z", &RelationReport::ground_z)
-      .def_readonly("min_distance", &RelationReport::min_distance)
-      .def_readonly("surface_gap", &RelationReport::surface_gap)
-      .def_readonly("contact", &RelationReport::contact)
-      .def_property_readonly("objects", [](const RelationReport& r) { return pair(r.objects); })
-      .def_property_readonly("pair", [](const RelationReport& r) { return pair(r.pair); })
-      .def_readonly("plausibility", &RelationReport::plausibility)
-      .def_readonly("options", &RelationReport::options)
-      .def("brief_report", &RelationReport::BriefReport)
-      .def("full_report", &RelationReport::FullReport)
-      .def("__repr__", [](const RelationReport& r) { return "<RelationReport: " + r.BriefReport() + ">"; });
+      .def_readonly("reason", &RelationSummary::reason, "Which rule decided, in words.")
+      .def_readonly("ground_z", &RelationSummary::ground_z)
+      .def_readonly("min_distance", &RelationSummary::min_distance)
+      .def_readonly("surface_gap", &RelationSummary::surface_gap)
+      .def_readonly("contact", &RelationSummary::contact)
+      .def_property_readonly("objects", [](const RelationSummary& r) { return pair(r.objects); })
+      .def_property_readonly("pair", [](const RelationSummary& r) { return pair(r.pair); })
+      .def_readonly("plausibility", &RelationSummary::plausibility)
+      .def_readonly("options", &RelationSummary::options)
+      .def("brief_report", &RelationSummary::BriefReport)
+      .def("full_report", &RelationSummary::FullReport)
+      .def("__repr__", [](const RelationSummary& r) { return "<RelationSummary: " + r.BriefReport() + ">"; });
 
-  py::class_<FeasibilityReport>(m, "FeasibilityReport")
-      .def_readonly("feasible", &FeasibilityReport::feasible)
-      .def_readonly("reasons", &FeasibilityReport::reasons)
-      .def_readonly("statics", &FeasibilityReport::statics)
-      .def_readonly("interpenetrating", &FeasibilityReport::interpenetrating)
-      .def_property_readonly("unsupported", [](const FeasibilityReport& r) { return pair(r.unsupported); })
-      .def_readonly("off_table", &FeasibilityReport::off_table)
-      .def_property_readonly("unstable", [](const FeasibilityReport& r) { return pair(r.unstable); })
-      .def_readonly("stack_unstable", &FeasibilityReport::stack_unstable)
-      .def_readonly("stack_com_margin", &FeasibilityReport::stack_com_margin)
-      .def_readonly("ground_z", &FeasibilityReport::ground_z)
-      .def_property_readonly("shape_problem", [](const FeasibilityReport& r) { return pair(r.shape_problem); })
-      .def_readonly("simulated", &FeasibilityReport::simulated)
-      .def_property_readonly("displacement", [](const FeasibilityReport& r) { return pair(r.displacement); })
-      .def_property_readonly("rotation_deg", [](const FeasibilityReport& r) { return pair(r.rotation_deg); })
-      .def_property_readonly("moved", [](const FeasibilityReport& r) { return pair(r.moved); })
-      .def_readonly("simulated_seconds", &FeasibilityReport::simulated_seconds)
-      .def_readonly("options", &FeasibilityReport::options)
-      .def("brief_report", &FeasibilityReport::BriefReport)
-      .def("full_report", &FeasibilityReport::FullReport)
-      .def("__repr__", [](const FeasibilityReport& r) { return "<FeasibilityReport: " + r.BriefReport() + ">"; });
+  py::class_<FeasibilitySummary>(m, "FeasibilitySummary")
+      .def_readonly("feasible", &FeasibilitySummary::feasible)
+      .def_readonly("reasons", &FeasibilitySummary::reasons)
+      .def_readonly("statics", &FeasibilitySummary::statics)
+      .def_readonly("interpenetrating", &FeasibilitySummary::interpenetrating)
+      .def_property_readonly("unsupported", [](const FeasibilitySummary& r) { return pair(r.unsupported); })
+      .def_readonly("off_table", &FeasibilitySummary::off_table)
+      .def_property_readonly("unstable", [](const FeasibilitySummary& r) { return pair(r.unstable); })
+      .def_readonly("stack_unstable", &FeasibilitySummary::stack_unstable)
+      .def_readonly("stack_com_margin", &FeasibilitySummary::stack_com_margin)
+      .def_readonly("ground_z", &FeasibilitySummary::ground_z)
+      .def_property_readonly("shape_problem", [](const FeasibilitySummary& r) { return pair(r.shape_problem); })
+      .def_readonly("simulated", &FeasibilitySummary::simulated)
+      .def_property_readonly("displacement", [](const FeasibilitySummary& r) { return pair(r.displacement); })
+      .def_property_readonly("rotation_deg", [](const FeasibilitySummary& r) { return pair(r.rotation_deg); })
+      .def_property_readonly("moved", [](const FeasibilitySummary& r) { return pair(r.moved); })
+      .def_readonly("simulated_seconds", &FeasibilitySummary::simulated_seconds)
+      .def_readonly("options", &FeasibilitySummary::options)
+      .def("brief_report", &FeasibilitySummary::BriefReport)
+      .def("full_report", &FeasibilitySummary::FullReport)
+      .def("__repr__", [](const FeasibilitySummary& r) { return "<FeasibilitySummary: " + r.BriefReport() + ">"; });
 
   // ------------------------------------------------------------- functions
   py::list names;
@@ -170,11 +170,11 @@ void bind_relation(py::module_& m) {
       py::arg("relation"), "Whether a relation (by name) has a base object (on_top, inside, ...).");
   m.def(
       "relation_matches",
-      [](const std::string& wanted, int wanted_base, const RelationReport& result) {
+      [](const std::string& wanted, int wanted_base, const RelationSummary& result) {
         return relation_matches(relation_from_name(wanted), wanted_base, result);
       },
       py::arg("wanted"), py::arg("wanted_base"), py::arg("result"),
-      "Whether a RelationReport shows relation `wanted` (a name) with the same base (for a relation "
+      "Whether a RelationSummary shows relation `wanted` (a name) with the same base (for a relation "
       "that has one): the success of an imitation.");
   m.def(
       "judge_relation",
@@ -192,7 +192,7 @@ void bind_relation(py::module_& m) {
       },
       py::arg("scene"), py::arg("object1") = py::none(), py::kw_only(), py::arg("options") = py::none(),
       "The relation the oracle sees in a Scene (or between two (N, 3) world-frame arrays): a "
-      "RelationReport with relation, base, reason, brief_report() and full_report(). Keyword "
+      "RelationSummary with relation, base, reason, brief_report() and full_report(). Keyword "
       "arguments set RelationOptions fields.");
   m.def(
       "assess_plausibility",

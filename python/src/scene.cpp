@@ -55,11 +55,7 @@ Pose pose_from_matrix(const py::handle& matrix) {
   if (a.shape(0) == 4 && (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
     throw DataError("Pose.from_matrix: the last row of a 4 x 4 rigid transform must be 0 0 0 1");
   }
-  const Eigen::Quaterniond q(r);
-  Pose p;
-  p.rotation = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-  p.translation = m.topRightCorner<3, 1>();
-  return p;
+  return Pose::FromQuaternion(Eigen::Quaterniond(r), m.topRightCorner<3, 1>());
 }
 
 Pose pose_from(const py::handle& value, const char* what) {

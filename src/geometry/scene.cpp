@@ -21,6 +21,31 @@ Pose Pose::FromAxisAngle(const Eigen::Vector3d& axis, double angle_rad,
   return pose;
 }
 
+Pose Pose::FromQuaternion(const Eigen::Quaterniond& q, const Eigen::Vector3d& translation) {
+  const double n = q.coeffs().norm();
+  if (!(n > 0.0) || !std::isfinite(n)) throw OptionsError("quaternion must be non-zero and finite");
+  Pose pose;
+  pose.translation = translation;
+  pose.rotation = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+  return pose;
+}
+
+Pose Pose::FromIsometry(const Eigen::Isometry3d& pose) {
+  return FromQuaternion(Eigen::Quaterniond(pose.linear()), pose.translation());
+}
+
+Eigen::Quaterniond Pose::quaternion() const {
+  const Eigen::Vector4d q = rotation.normalized();
+  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+}
+
+Eigen::Isometry3d Pose::isometry() const {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = rotation_matrix();
+  out.translation() = translation;
+  return out;
+}
+
 Eigen::Matrix3d Pose::rotation_matrix() const {
   Eigen::Matrix3d r;
   for (int k = 0; k < 3; ++k) {

@@ -99,9 +99,7 @@ bool CandidateGenerator::allowed(const std::array<Pose, 2>& poses) const {
     const Pose& was = test_.poses[static_cast<std::size_t>(i)];
     const Pose& now = poses[static_cast<std::size_t>(i)];
     if (!f.translate && (now.translation - was.translation).norm() > 1e-9) return false;
-    const Eigen::Quaterniond a(was.rotation[0], was.rotation[1], was.rotation[2], was.rotation[3]);
-    const Eigen::Quaterniond b(now.rotation[0], now.rotation[1], now.rotation[2], now.rotation[3]);
-    const Eigen::Quaterniond turn = b.normalized() * a.normalized().conjugate();
+    const Eigen::Quaterniond turn = now.quaternion() * was.quaternion().conjugate();
     switch (f.rotation) {
       case ObjectFreedom::Rotation::kFree: break;
       case ObjectFreedom::Rotation::kFixed:

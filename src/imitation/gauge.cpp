@@ -45,9 +45,7 @@ bool align_direction(Scene* scene, const Scene& reference, int anchor_object, do
   for (Pose& p : scene->poses) {
     Eigen::Vector3d t = p.translation - c;
     p.translation = c + R * t;
-    const Eigen::Quaterniond q =
-        turn * Eigen::Quaterniond(p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]).normalized();
-    p.rotation << q.w(), q.x(), q.y(), q.z();
+    p = Pose::FromQuaternion(turn * p.quaternion(), p.translation);
   }
   return true;
 }

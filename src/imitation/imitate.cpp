@@ -92,7 +92,7 @@ Eigen::Vector3f sorted_extent(const Scene& s, int i) {
 }
 
 // Notes on roles the test objects cannot take (ImitationSummary::notes).
-std::vector<std::string> role_notes(const RelationReport& wanted, const RelationReport& got, const Scene& test) {
+std::vector<std::string> role_notes(const RelationSummary& wanted, const RelationSummary& got, const Scene& test) {
   std::vector<std::string> notes;
   if (!relation_has_base(wanted.relation) || wanted.base < 0) return notes;
   const int base = wanted.base, other = 1 - wanted.base;
@@ -167,13 +167,8 @@ bool ImitationOptions::IsValid(std::string* why) const {
 }
 
 Pose motion_between(const Pose& from, const Pose& to) {
-  const Eigen::Quaterniond a(from.rotation[0], from.rotation[1], from.rotation[2], from.rotation[3]);
-  const Eigen::Quaterniond b(to.rotation[0], to.rotation[1], to.rotation[2], to.rotation[3]);
-  const Eigen::Quaterniond r = b.normalized() * a.normalized().conjugate();
-  Pose m;
-  m.rotation << r.w(), r.x(), r.y(), r.z();
-  m.translation = to.translation - r.toRotationMatrix() * from.translation;
-  return m;
+  const Eigen::Quaterniond r = to.quaternion() * from.quaternion().conjugate();
+  return Pose::FromQuaternion(r, to.translation - r.toRotationMatrix() * from.translation);
 }
 
 double metric_distance(const ModelFile& model, const Scene& reference, const Scene& scene,
@@ -294,14 +289,14 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   check.table_z = table_z;
   PoolEntry chosen = pool.front();
   std::array<Pose, 2> result_poses = chosen.poses;
-  RelationReport wanted;
+  RelationSummary wanted;
   const bool judge_reference = options.report_relations || summary.oracle_assisted;
   if (judge_reference) wanted = judge_relation(reference);
   if (feasibility && !user_stop) {
     std::vector<imitation::ResultToSettle> to_settle;
     const std::size_t n = std::min<std::size_t>(pool.size(), static_cast<std::size_t>(options.feasibility.candidates));
     for (std::size_t k = 0; k < n; ++k) to_settle.push_back({pool[k].name, pool[k].poses, pool[k].distance});
-    std::vector<FeasibilityReport> reports;
+    std::vector<FeasibilitySummary> reports;
     summary.settled = imitation::settle_results(test, table_z, to_settle, options, check, &cost, &reports);
     const imitation::Selection sel = imitation::select_result(summary.settled, options, [&](int k) {
       Scene s = test;

@@ -38,7 +38,7 @@ const char* unit_name(LengthUnit unit) {
   return "m";
 }
 
-ImitationRecord::Verdict verdict(const RelationReport& r) { return {r.relation, r.base}; }
+ImitationRecord::Verdict verdict(const RelationSummary& r) { return {r.relation, r.base}; }
 
 ImitationRecord::Options record_options(const ImitationOptions& o, LengthUnit units) {
   using Rotation = ObjectFreedom::Rotation;
@@ -474,7 +474,7 @@ ImitationRecord imitation_record(const ImitationSummary& s, const ImitationRun& 
   r.relations.match = relation_matches(s.reference_relation.relation, s.reference_relation.base,
                                        s.result_relation);
 
-  FeasibilityReport feasibility = s.feasibility;
+  FeasibilitySummary feasibility = s.feasibility;
   if (!s.feasibility_checked && run.result_feasibility) {
     feasibility = *run.result_feasibility;
   } else if (!s.feasibility_checked) {

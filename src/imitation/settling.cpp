@@ -8,10 +8,10 @@ namespace spatialrel::imitation {
 
 std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, const std::vector<ResultToSettle>& results,
                                              const ImitationOptions& options, const FeasibilityOptions& check,
-                                             MetricCost* cost, std::vector<FeasibilityReport>* reports) {
+                                             MetricCost* cost, std::vector<FeasibilitySummary>* reports) {
   const int n = static_cast<int>(results.size());
   std::vector<SettledCandidate> settled(results.size());
-  reports->assign(results.size(), FeasibilityReport{});
+  reports->assign(results.size(), FeasibilitySummary{});
   std::exception_ptr failure;
   std::mutex mutex;
 #pragma omp parallel for schedule(dynamic)
@@ -23,7 +23,7 @@ std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, 
       out.distance_before = r.distance;
       Scene s = test;
       s.poses = r.poses;
-      FeasibilityReport report = assess_feasibility(s, check);
+      FeasibilitySummary report = assess_feasibility(s, check);
       if (!report.feasible && options.feasibility.drop) {
         // The result as it is first, dropped only when that is not
         // feasible: the drop's coarse collision shapes can tilt an object

@@ -27,6 +27,6 @@ struct ResultToSettle {
 // receives each settled scene's feasibility report.
 std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, const std::vector<ResultToSettle>& results,
                                              const ImitationOptions& options, const FeasibilityOptions& check,
-                                             MetricCost* cost, std::vector<FeasibilityReport>* reports);
+                                             MetricCost* cost, std::vector<FeasibilitySummary>* reports);
 
 }  // namespace spatialrel::imitation

@@ -60,15 +60,11 @@ Scene turned(const Scene& scene, double degrees) {
   }
   Eigen::Vector3d centre = ((lo + hi) / 2).cast<double>();
   centre.z() = 0;
-  const Pose turn = Pose::FromAxisAngle(Eigen::Vector3d::UnitZ(), degrees * M_PI / 180.0);
-  const Eigen::Matrix3d r = turn.rotation_matrix();
+  const Eigen::Isometry3d turn = Eigen::Translation3d(centre) *
+                                 Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::Translation3d(-centre);
   Scene out = scene;
-  for (Pose& p : out.poses) {
-    p.translation = centre + r * (p.translation - centre);
-    const Eigen::Quaterniond q = Eigen::Quaterniond(turn.rotation[0], turn.rotation[1], turn.rotation[2], turn.rotation[3]) *
-                                 Eigen::Quaterniond(p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]);
-    p.rotation = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-  }
+  for (Pose& p : out.poses) p = Pose::FromIsometry(turn * p.isometry());
   return out;
 }
 

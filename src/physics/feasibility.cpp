@@ -103,11 +103,11 @@ bool FeasibilityOptions::IsValid(std::string* why) const {
   return true;
 }
 
-FeasibilityReport assess_feasibility(const Scene& scene, const FeasibilityOptions& options) {
+FeasibilitySummary assess_feasibility(const Scene& scene, const FeasibilityOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError("feasibility options: " + why);
   scene.validate();
-  FeasibilityReport r;
+  FeasibilitySummary r;
   r.options = options;
   PlausibilityOptions po = options.plausibility;
   po.max_penetration = options.max_penetration;
@@ -218,7 +218,7 @@ FeasibilityReport assess_feasibility(const Scene& scene, const FeasibilityOption
   return r;
 }
 
-std::string FeasibilityReport::BriefReport() const {
+std::string FeasibilitySummary::BriefReport() const {
   std::ostringstream s;
   s << (feasible ? "feasible" : "infeasible");
   if (!reasons.empty()) {
@@ -229,7 +229,7 @@ std::string FeasibilityReport::BriefReport() const {
   return s.str();
 }
 
-std::string FeasibilityReport::FullReport() const {
+std::string FeasibilitySummary::FullReport() const {
   std::ostringstream s;
   s << BriefReport() << "\n";
   s << "table z " << ground_z << (options.fixed_table ? " (given)" : " (the scene's lowest point)") << "\n";

@@ -39,12 +39,12 @@ class SceneModels {
   QueryScratch scratch_;
 };
 
-PlausibilityReport assess_plausibility(SceneModels& models, const Backend& backend,
+PlausibilitySummary assess_plausibility(SceneModels& models, const Backend& backend,
                                        const PlausibilityOptions& options);
 
-RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
+RelationSummary judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
                               const Eigen::Matrix3Xf& cloud1, const RelationOptions& options);
-PlausibilityReport assess_plausibility(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
+PlausibilitySummary assess_plausibility(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
                                        const Eigen::Matrix3Xf& cloud1, const PlausibilityOptions& options,
                                        const SamplingOptions& sampling);
 

@@ -77,7 +77,7 @@ bool relation_has_base(Relation relation) {
   return false;
 }
 
-bool relation_matches(Relation wanted, int wanted_base, const RelationReport& result) {
+bool relation_matches(Relation wanted, int wanted_base, const RelationSummary& result) {
   if (result.relation != wanted) return false;
   return !relation_has_base(wanted) || result.base == wanted_base;
 }
@@ -117,7 +117,7 @@ namespace relation {
 
 Backend library_backend() { return Backend{&make_kdtree_search, &convex_hull, &signed_distance_to_hull}; }
 
-RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
+RelationSummary judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
                               const Eigen::Matrix3Xf& cloud1, const RelationOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError(why);
@@ -126,7 +126,7 @@ RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cl
                                  options.plausibility.contact_tolerance});
   SceneModels m(cloud0, cloud1, backend, options.sampling, reach);
   const Eigen::Matrix3Xf* clouds[2] = {&cloud0, &cloud1};
-  RelationReport r;
+  RelationSummary r;
   r.options = options;
   r.ground_z = m.ground_z();
 
@@ -291,17 +291,17 @@ RelationReport judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cl
 
 }  // namespace relation
 
-RelationReport judge_relation(const Eigen::Matrix3Xf& cloud0, const Eigen::Matrix3Xf& cloud1,
+RelationSummary judge_relation(const Eigen::Matrix3Xf& cloud0, const Eigen::Matrix3Xf& cloud1,
                               const RelationOptions& options) {
   return relation::judge_relation(relation::library_backend(), cloud0, cloud1, options);
 }
 
-RelationReport judge_relation(const Scene& scene, const RelationOptions& options) {
+RelationSummary judge_relation(const Scene& scene, const RelationOptions& options) {
   scene.validate();
   return judge_relation(scene.world_points(0), scene.world_points(1), options);
 }
 
-std::string RelationReport::BriefReport() const {
+std::string RelationSummary::BriefReport() const {
   std::ostringstream s;
   s << relation_name(relation);
   if (base >= 0) s << " (base: object " << base << ")";
@@ -309,7 +309,7 @@ std::string RelationReport::BriefReport() const {
   return s.str();
 }
 
-std::string RelationReport::FullReport() const {
+std::string RelationSummary::FullReport() const {
   std::ostringstream s;
   const RelationOptions& o = options;
   s << "relation: " << relation_name(relation) << "\n";

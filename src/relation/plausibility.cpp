@@ -112,9 +112,9 @@ SupportPredicates support_of(SceneModels& m, int i, const Backend& backend, cons
 
 }  // namespace
 
-PlausibilityReport assess_plausibility(SceneModels& m, const Backend& backend,
+PlausibilitySummary assess_plausibility(SceneModels& m, const Backend& backend,
                                        const PlausibilityOptions& options) {
-  PlausibilityReport r;
+  PlausibilitySummary r;
   r.options = options;
   for (int i = 0; i < 2; ++i) r.penetration_depth[i] = penetration_depth(m, i);
   r.interpenetrating = std::max(r.penetration_depth[0], r.penetration_depth[1]) > options.max_penetration;
@@ -129,7 +129,7 @@ PlausibilityReport assess_plausibility(SceneModels& m, const Backend& backend,
   return r;
 }
 
-PlausibilityReport assess_plausibility(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
+PlausibilitySummary assess_plausibility(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
                                        const Eigen::Matrix3Xf& cloud1, const PlausibilityOptions& options,
                                        const SamplingOptions& sampling) {
   std::string why;
@@ -169,18 +169,18 @@ bool SamplingOptions::IsValid(std::string* why) const {
   return true;
 }
 
-PlausibilityReport assess_plausibility(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,
+PlausibilitySummary assess_plausibility(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,
                                        const PlausibilityOptions& options, const SamplingOptions& sampling) {
   return relation::assess_plausibility(relation::library_backend(), object0, object1, options, sampling);
 }
 
-PlausibilityReport assess_plausibility(const Scene& scene, const PlausibilityOptions& options,
+PlausibilitySummary assess_plausibility(const Scene& scene, const PlausibilityOptions& options,
                                        const SamplingOptions& sampling) {
   scene.validate();
   return assess_plausibility(scene.world_points(0), scene.world_points(1), options, sampling);
 }
 
-std::string PlausibilityReport::BriefReport() const {
+std::string PlausibilitySummary::BriefReport() const {
   std::ostringstream s;
   if (plausible) {
     s << "plausible";
@@ -207,7 +207,7 @@ std::string PlausibilityReport::BriefReport() const {
   return s.str();
 }
 
-std::string PlausibilityReport::FullReport() const {
+std::string PlausibilitySummary::FullReport() const {
   std::ostringstream s;
   const PlausibilityOptions& o = options;
   s << "plausible: " << (plausible ? "yes" : "no") << "\n";

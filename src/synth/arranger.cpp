@@ -27,18 +27,6 @@ struct ObjectArranger::Impl {
   std::vector<ObjectCloud> clouds;
 };
 
-namespace {
-
-Pose pose_of(const Eigen::Isometry3d& iso) {
-  Eigen::Quaterniond q(iso.linear());
-  if (q.w() < 0) q.coeffs() *= -1;
-  Pose p;
-  p.rotation = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-  p.translation = iso.translation();
-  return p;
-}
-
-}  // namespace
 
 ObjectArranger::ObjectArranger(const ArrangerOptions& options) : impl_(std::make_unique<Impl>()) {
   std::string why;
@@ -96,8 +84,8 @@ bool ObjectArranger::arrange(Relation relation, int base, int other, std::uint64
     const int b = base_second ? 1 : 0;
     scene->objects[b] = impl_->clouds[static_cast<std::size_t>(base)];
     scene->objects[1 - b] = impl_->clouds[static_cast<std::size_t>(other)];
-    scene->poses[b] = pose_of(placement.base_pose);
-    scene->poses[1 - b] = pose_of(placement.other_pose);
+    scene->poses[b] = Pose::FromIsometry(placement.base_pose);
+    scene->poses[1 - b] = Pose::FromIsometry(placement.other_pose);
     return true;
   }
   if (why) *why = failure;

@@ -229,9 +229,9 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
         } else {
           ok = sampler.try_sample(static_cast<Relation>(g.label), rng, &g.placement);
         }
-        if (ok && options.feasibility != SynthOptions::Feasibility::kOff) {
+        if (ok && options.feasibility != SynthOptions::FeasibilityCheck::kOff) {
           g.feasible = feasible(g.placement) ? 1 : 0;
-          if (g.feasible == 0 && options.feasibility == SynthOptions::Feasibility::kRequire) {
+          if (g.feasible == 0 && options.feasibility == SynthOptions::FeasibilityCheck::kRequire) {
             ok = false;
             ++g.infeasible;
           }
@@ -247,7 +247,7 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     }
     g.base_is_object1 = rng.chance(0.5);
   }
-  if (options.feasibility != SynthOptions::Feasibility::kOff) summary.feasible_per_label.assign(kNumRelations, 0);
+  if (options.feasibility != SynthOptions::FeasibilityCheck::kOff) summary.feasible_per_label.assign(kNumRelations, 0);
   for (const auto& g : scenes) {
     if (!g.error.empty()) throw DataError(out_dir, g.error);
     summary.placement_attempts += g.attempts;

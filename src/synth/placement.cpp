@@ -239,8 +239,8 @@ bool is_supported(const PreparedObject& x, const Eigen::Isometry3d& x_pose, cons
 
 }  // namespace
 
-PlausibilityReport SceneSampler::check(const Placement& pl) const {
-  PlausibilityReport r;
+PlausibilitySummary SceneSampler::check(const Placement& pl) const {
+  PlausibilitySummary r;
   const PreparedObject& a = objects_[pl.base];
   const PreparedObject& b = objects_[pl.other];
   r.ground_z = std::min(world_min_z(a, pl.base_pose), world_min_z(b, pl.other_pose));
@@ -468,7 +468,7 @@ bool SceneSampler::try_place(Relation relation, int base, int other, Rng& rng, P
   pl.base_pose.translation().setZero();
   pl.base_pose = quantize_pose(pl.base_pose);
   pl.other_pose = quantize_pose(pl.other_pose);
-  const PlausibilityReport report = check(pl);
+  const PlausibilitySummary report = check(pl);
   if (!report.plausible) return fail(report.problem.c_str());
   *out = pl;
   return true;

@@ -63,7 +63,7 @@ struct Placement {
   Eigen::Isometry3d other_pose = Eigen::Isometry3d::Identity();
 };
 
-struct PlausibilityReport {
+struct PlausibilitySummary {
   bool plausible = false;
   bool intersects = false;
   double ground_z = 0.0;
@@ -93,7 +93,7 @@ class SceneSampler {
   // `other` what it needs of the other object (elongated, to lean).
   bool can_place(Relation relation, int base, int other) const;
 
-  PlausibilityReport check(const Placement& placement) const;
+  PlausibilitySummary check(const Placement& placement) const;
 
   const PreparedObject& object(int i) const { return objects_[i]; }
   int num_objects() const { return static_cast<int>(objects_.size()); }

@@ -57,6 +57,33 @@ TEST(Transform, FromAxisAngleMatchesEigen) {
   EXPECT_THROW(Pose::FromAxisAngle({0, 0, 0}, 1.0), Error);
 }
 
+TEST(Transform, PoseConvertsToAndFromEigenQuaternionAndIsometry) {
+  // Golden: 90 degrees about +z is Eigen's Quaterniond(w, x, y, z) =
+  // (sqrt(1/2), 0, 0, sqrt(1/2)), stored by Pose as (w, x, y, z).
+  const double h = std::sqrt(0.5);
+  const Pose z90 = Pose::FromQuaternion(Eigen::Quaterniond(h, 0, 0, h), {1, 2, 3});
+  EXPECT_TRUE(z90.rotation.isApprox(Eigen::Vector4d(h, 0, 0, h), 1e-15));
+  EXPECT_TRUE((z90.isometry() * Eigen::Vector3d(1, 0, 0)).isApprox(Eigen::Vector3d(1, 3, 3), 1e-12));
+  std::mt19937 rng(3);
+  for (int k = 0; k < 10; ++k) {
+    Pose p;
+    p.rotation = random_quaternion(rng, 0.4 + 0.3 * k);  // not unit
+    p.translation = Eigen::Vector3d(0.1 * k, -0.2, 0.05 * k);
+    // quaternion() is the normalised rotation; the isometry applies the pose
+    // as Scene::world_points does.
+    EXPECT_NEAR(p.quaternion().norm(), 1.0, 1e-12);
+    EXPECT_TRUE(p.quaternion().toRotationMatrix().isApprox(p.rotation_matrix(), 1e-12));
+    const Eigen::Vector3d x(0.3, -1.0, 0.7);
+    EXPECT_TRUE((p.isometry() * x).isApprox(p.rotation_matrix() * x + p.translation, 1e-12));
+    // Round trips through Eigen's types give the same rigid motion.
+    const Pose back = Pose::FromIsometry(p.isometry());
+    EXPECT_TRUE(back.isometry().matrix().isApprox(p.isometry().matrix(), 1e-12));
+    EXPECT_TRUE(Pose::FromQuaternion(p.quaternion(), p.translation).rotation_matrix().isApprox(p.rotation_matrix(), 1e-12));
+  }
+  EXPECT_THROW(Pose::FromQuaternion(Eigen::Quaterniond(0, 0, 0, 0)), OptionsError);
+  EXPECT_THROW(Pose::FromQuaternion(Eigen::Quaterniond(std::nan(""), 0, 0, 1)), OptionsError);
+}
+
 TEST(Transform, JacobianWrtQuaternionMatchesFiniteDifferences) {
   std::mt19937 rng(2);
   for (int k = 0; k < 25; ++k) {

@@ -100,7 +100,7 @@ TEST(Candidates, FirstRoundCoversTheRelations) {
   EXPECT_EQ(first.front().placement.kind, Placement::Kind::kGiven);
   std::set<std::pair<Relation, int>> seen;
   for (const Candidate& c : first) {
-    const RelationReport r = judge_relation(with(test, c.poses));
+    const RelationSummary r = judge_relation(with(test, c.poses));
     seen.insert({r.relation, r.base});
   }
   for (Relation r : {Relation::kInside, Relation::kInsideInclined, Relation::kOnTopCorner, Relation::kInclined})

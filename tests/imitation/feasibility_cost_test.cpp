@@ -137,7 +137,7 @@ TEST(FeasibleImitation, PutsTheCanIntoTheBowlFeasiblyByTheMetric) {
   EXPECT_TRUE(s.feasibility_checked);
   EXPECT_TRUE(s.feasibility.feasible) << s.FullReport() << s.feasibility.FullReport();
   EXPECT_FALSE(s.oracle_assisted);
-  const RelationReport r = judge_relation(s.result);
+  const RelationSummary r = judge_relation(s.result);
   EXPECT_TRUE(relation_matches(Relation::kInside, 0, r)) << s.FullReport() << r.BriefReport();
   EXPECT_TRUE(s.relations_reported);
   EXPECT_TRUE(s.roles_kept);

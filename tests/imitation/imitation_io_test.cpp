@@ -238,22 +238,22 @@ TEST_F(ImitationIo, RecordTakesTheSummaryAndTheRun) {
 TEST_F(ImitationIo, RecordJudgesWhatTheSummaryLacks) {
   ImitationSummary s = made_up_summary();
   s.feasibility_checked = false;
-  s.feasibility = FeasibilityReport();
+  s.feasibility = FeasibilitySummary();
   ImitationRun run = made_up_run();
   // The result's feasibility on the test scene's table (its lowest point).
   FeasibilityOptions fo;
   fo.fixed_table = true;
   const Scene test = testing::side_by_side();
   fo.table_z = std::min(test.world_points(0).row(2).minCoeff(), test.world_points(1).row(2).minCoeff());
-  const FeasibilityReport expected = assess_feasibility(s.result, fo);
+  const FeasibilitySummary expected = assess_feasibility(s.result, fo);
   const ImitationRecord judged = imitation_record(s, run);
   EXPECT_EQ(judged.feasibility.feasible, expected.feasible);
   EXPECT_EQ(judged.feasibility.reasons, expected.reasons);
   // Verdicts the caller passes are taken as they are.
-  RelationReport before;
+  RelationSummary before;
   before.relation = Relation::kInclined;
   before.base = 1;
-  FeasibilityReport given;
+  FeasibilitySummary given;
   given.feasible = true;
   given.reasons = {"given"};
   run.test_relation = before;

@@ -112,7 +112,7 @@ TEST(Imitation, PutsTheCanIntoTheBowlLikeTheReference) {
   };
   const ImitationSummary s = imitate(model, reference, test, o);
   EXPECT_LT(s.final_distance, 0.5 * s.initial_distance) << s.FullReport();
-  const RelationReport r = judge_relation(s.result);
+  const RelationSummary r = judge_relation(s.result);
   EXPECT_EQ(r.relation, Relation::kInside) << s.FullReport() << r.FullReport();
   EXPECT_EQ(s.starts.size(), 1u);
   EXPECT_GT(calls, 0);

@@ -67,7 +67,7 @@ TEST(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
   FeasibilityOptions check;
   check.fixed_table = true;
   check.table_z = 0.0;
-  std::vector<FeasibilityReport> reports;
+  std::vector<FeasibilitySummary> reports;
   const std::vector<SettledCandidate> s = imitation::settle_results(test, 0.0, results, o, check, &cost, &reports);
   ASSERT_EQ(s.size(), 2u);
   EXPECT_TRUE(s[0].dropped);

@@ -57,13 +57,13 @@ physics::CompoundShape single_box(const Eigen::Vector3d& half) {
   return s;
 }
 
-bool mentions(const FeasibilityReport& r, const std::string& what) {
+bool mentions(const FeasibilitySummary& r, const std::string& what) {
   return r.BriefReport().find(what) != std::string::npos;
 }
 
 TEST(Feasibility, StableStackStaysPut) {
   const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
-  const FeasibilityReport r =
+  const FeasibilitySummary r =
       assess_feasibility(scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.03, -0.02}, 0.1005)));
   EXPECT_TRUE(r.feasible) << r.FullReport();
   EXPECT_TRUE(r.simulated);
@@ -82,21 +82,21 @@ TEST(Feasibility, InterpenetratingBoxes) {
   // The cube 4 mm into the block's side: the oracle's plausibility allows
   // 5 mm, feasibility 2 mm.
   const Scene s = scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.1 + 0.04 - 0.004, 0}, 0));
-  const FeasibilityReport r = assess_feasibility(s);
+  const FeasibilitySummary r = assess_feasibility(s);
   EXPECT_TRUE(r.interpenetrating) << r.FullReport();
   EXPECT_FALSE(r.feasible);
   EXPECT_TRUE(mentions(r, "interpenetrating")) << r.BriefReport();
   EXPECT_FALSE(r.unsupported[0] || r.unsupported[1] || r.unstable[0] || r.unstable[1]) << r.FullReport();
   EXPECT_TRUE(assess_plausibility(s).plausible);
   // 1 cm apart: feasible.
-  const FeasibilityReport apart =
+  const FeasibilitySummary apart =
       assess_feasibility(scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.1 + 0.04 + 0.01, 0}, 0)));
   EXPECT_TRUE(apart.feasible) << apart.FullReport();
 }
 
 TEST(Feasibility, FloatingCubeFallsInTheSimulation) {
   const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
-  const FeasibilityReport r =
+  const FeasibilitySummary r =
       assess_feasibility(scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.2, 0}, 0.03)));
   EXPECT_FALSE(r.feasible);
   EXPECT_TRUE(r.unsupported[1]) << r.FullReport();
@@ -115,7 +115,7 @@ TEST(Feasibility, GivenTable) {
   o.fixed_table = true;
   o.table_z = 0.0;
   // The whole stack 5 cm above the table: both fall.
-  const FeasibilityReport r = assess_feasibility(stack, o);
+  const FeasibilitySummary r = assess_feasibility(stack, o);
   EXPECT_TRUE(r.off_table) << r.FullReport();
   EXPECT_FALSE(r.feasible);
   EXPECT_TRUE(r.moved[0] && r.moved[1]) << r.FullReport();
@@ -126,7 +126,7 @@ TEST(Feasibility, GivenTable) {
   EXPECT_TRUE(assess_feasibility(stack).feasible);
   // Sunk 1 cm into the table.
   o.table_z = 0.06;
-  const FeasibilityReport sunk = assess_feasibility(stack, o);
+  const FeasibilitySummary sunk = assess_feasibility(stack, o);
   EXPECT_TRUE(sunk.off_table);
   EXPECT_TRUE(mentions(sunk, "into the table")) << sunk.BriefReport();
 }
@@ -137,13 +137,13 @@ TEST(Feasibility, GivenTable) {
 TEST(Feasibility, CubeOnAnEdge) {
   const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
   const Pose far = pose(block, {0.5, 0}, 0);
-  const FeasibilityReport tipped = assess_feasibility(scene(cube, pose(cube, {0, 0}, 0, about_x(30)), block, far));
+  const FeasibilitySummary tipped = assess_feasibility(scene(cube, pose(cube, {0, 0}, 0, about_x(30)), block, far));
   EXPECT_FALSE(tipped.feasible);
   EXPECT_TRUE(tipped.unstable[0]) << tipped.FullReport();
   EXPECT_TRUE(tipped.moved[0]) << tipped.FullReport();
   EXPECT_GT(tipped.rotation_deg[0], 20.0) << tipped.FullReport();
   EXPECT_FALSE(tipped.moved[1]);
-  const FeasibilityReport balanced = assess_feasibility(scene(cube, pose(cube, {0, 0}, 0, about_x(45)), block, far));
+  const FeasibilitySummary balanced = assess_feasibility(scene(cube, pose(cube, {0, 0}, 0, about_x(45)), block, far));
   EXPECT_TRUE(balanced.unstable[0]) << balanced.FullReport();
   EXPECT_FALSE(balanced.feasible);
   EXPECT_TRUE(mentions(balanced, "object 0 unstable")) << balanced.BriefReport();
@@ -155,7 +155,7 @@ TEST(Feasibility, CubeOnAnEdge) {
 // on top at the corner for the relation, but it falls.
 TEST(Feasibility, OverhangingCubeFalls) {
   const ObjectCloud block = object(kBlock, 0.003), cube = object(kCube, 0.003);
-  const FeasibilityReport r =
+  const FeasibilitySummary r =
       assess_feasibility(scene(block, pose(block, {0, 0}, 0), cube, pose(cube, {0.12, 0.12}, 0.1005)));
   EXPECT_FALSE(r.feasible);
   EXPECT_TRUE(r.unstable[1]) << r.FullReport();
@@ -183,7 +183,7 @@ TEST(Feasibility, StackWhoseCombinedCentroidOverhangs) {
   // at about x = 0, 2 cm beyond the foot.
   const Pose base_pose = pose(base, {0.0, 0}, 0);
   const Pose on_shelf = pose(cube, {0.02, 0}, 0.1105);
-  const FeasibilityReport r = assess_feasibility(scene(base, base_pose, cube, on_shelf));
+  const FeasibilitySummary r = assess_feasibility(scene(base, base_pose, cube, on_shelf));
   EXPECT_FALSE(r.unstable[0]) << r.FullReport();  // each alone is held
   EXPECT_FALSE(r.unstable[1]) << r.FullReport();
   EXPECT_TRUE(r.stack_unstable) << r.FullReport();
@@ -192,7 +192,7 @@ TEST(Feasibility, StackWhoseCombinedCentroidOverhangs) {
   EXPECT_TRUE(r.moved[0] || r.moved[1]) << r.FullReport();
   EXPECT_FALSE(r.feasible);
   // The base alone stands.
-  const FeasibilityReport alone =
+  const FeasibilitySummary alone =
       assess_feasibility(scene(base, base_pose, cube, pose(cube, {0.5, 0}, 0)));
   EXPECT_TRUE(alone.feasible) << alone.FullReport();
 }
@@ -200,7 +200,7 @@ TEST(Feasibility, StackWhoseCombinedCentroidOverhangs) {
 // The bowl keeps its cavity in the compound of boxes: the can stands inside.
 TEST(Feasibility, CanInBowl) {
   const ObjectCloud bowl = object(bundled("bowl.obj"), 0.003), can = object(bundled("can.obj"), 0.003);
-  const FeasibilityReport r =
+  const FeasibilitySummary r =
       assess_feasibility(scene(bowl, pose(bowl, {0, 0}, 0), can, pose(can, {0, 0}, 0.0045)));
   EXPECT_TRUE(r.feasible) << r.FullReport();
   EXPECT_TRUE(r.simulated);
@@ -217,12 +217,12 @@ TEST(Feasibility, BottleLeaningOnBox) {
   const Eigen::Matrix3d tilt = about_y(-25);
   const Eigen::Matrix3Xd rotated = tilt * bottle.points.cast<double>();
   const double width = rotated.row(0).maxCoeff() - rotated.row(0).minCoeff();
-  const FeasibilityReport r = assess_feasibility(
+  const FeasibilitySummary r = assess_feasibility(
       scene(box, pose(box, {0, 0}, 0), bottle, pose(bottle, {0.1 + 0.0005 + width / 2, 0}, 0, tilt)));
   EXPECT_TRUE(r.statics.support[1].leaning) << r.FullReport();
   EXPECT_TRUE(r.feasible) << r.FullReport();
   // Without the box it falls over.
-  const FeasibilityReport alone = assess_feasibility(
+  const FeasibilitySummary alone = assess_feasibility(
       scene(box, pose(box, {-0.5, 0}, 0), bottle, pose(bottle, {0.1 + 0.0005 + width / 2, 0}, 0, tilt)));
   EXPECT_FALSE(alone.feasible);
   EXPECT_TRUE(alone.moved[1]) << alone.FullReport();
@@ -241,7 +241,7 @@ TEST(Feasibility, CanAndCartonLeaningSteeplyOnBox) {
     const Eigen::Matrix3d tilt = about_y(-35);
     const Eigen::Matrix3Xd rotated = tilt * leaning.points.cast<double>();
     const double width = rotated.row(0).maxCoeff() - rotated.row(0).minCoeff();
-    const FeasibilityReport r = assess_feasibility(
+    const FeasibilitySummary r = assess_feasibility(
         scene(box, pose(box, {0, 0}, 0), leaning, pose(leaning, {0.1 + 0.0005 + width / 2, 0}, 0, tilt)));
     EXPECT_TRUE(r.statics.support[1].leaning) << mesh << "\n" << r.FullReport();
     EXPECT_TRUE(r.feasible) << mesh << "\n" << r.FullReport();
@@ -262,13 +262,13 @@ TEST(Feasibility, CanStandingInACornerOfAnOpenBox) {
   const double r = 0.5 * (can.points.row(0).maxCoeff() - can.points.row(0).minCoeff());
   const Pose crate_pose = pose(crate, {0, 0}, 0);
   const Pose can_pose = pose(can, {0.13 - wall - 0.001 - r, 0.09 - wall - 0.001 - r}, wall + 0.001);
-  const FeasibilityReport r_default = assess_feasibility(scene(crate, crate_pose, can, can_pose));
+  const FeasibilitySummary r_default = assess_feasibility(scene(crate, crate_pose, can, can_pose));
   EXPECT_TRUE(r_default.feasible) << r_default.FullReport();
   EXPECT_FALSE(r_default.moved[1]) << r_default.FullReport();
   // One box per cell: the corner boxes fill the cavity and push the can.
   FeasibilityOptions coarse;
   coarse.refine_levels = 0;
-  const FeasibilityReport r_coarse = assess_feasibility(scene(crate, crate_pose, can, can_pose), coarse);
+  const FeasibilitySummary r_coarse = assess_feasibility(scene(crate, crate_pose, can, can_pose), coarse);
   EXPECT_FALSE(r_coarse.feasible) << r_coarse.FullReport();
   EXPECT_GT(r_coarse.displacement[1], 2 * r_default.displacement[1]);
 }
@@ -280,7 +280,7 @@ TEST(Feasibility, ObjectsWithoutACollisionShape) {
   ObjectCloud few;
   few.name = "few";
   few.points = object(kCube, 0.003).points.leftCols(12);
-  const FeasibilityReport r = assess_feasibility(scene(block, pose(block, {0, 0}, 0), few, pose(few, {0.3, 0}, 0)));
+  const FeasibilitySummary r = assess_feasibility(scene(block, pose(block, {0, 0}, 0), few, pose(few, {0.3, 0}, 0)));
   EXPECT_FALSE(r.simulated);
   EXPECT_FALSE(r.shape_problem[1].empty());
   EXPECT_TRUE(r.shape_problem[0].empty());
@@ -290,7 +290,7 @@ TEST(Feasibility, ObjectsWithoutACollisionShape) {
   sheet.name = "sheet";
   sheet.points.resize(3, 400);
   for (int k = 0; k < 400; ++k) sheet.points.col(k) << 0.005f * (k % 20), 0.005f * (k / 20), 0.0f;
-  const FeasibilityReport flat =
+  const FeasibilitySummary flat =
       assess_feasibility(scene(block, pose(block, {0, 0}, 0), sheet, pose(sheet, {0.3, 0}, 0)));
   EXPECT_FALSE(flat.simulated);
   EXPECT_TRUE(mentions(flat, "a single plane")) << flat.BriefReport();

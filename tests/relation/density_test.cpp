@@ -15,9 +15,9 @@ using testing::place;
 const Eigen::Matrix3d kI = Eigen::Matrix3d::Identity();
 
 // Judges both object orders and checks they agree.
-RelationReport judge(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b) {
-  const RelationReport r = judge_relation(a, b);
-  const RelationReport swapped = judge_relation(b, a);
+RelationSummary judge(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b) {
+  const RelationSummary r = judge_relation(a, b);
+  const RelationSummary swapped = judge_relation(b, a);
   EXPECT_EQ(r.relation, swapped.relation) << r.FullReport() << swapped.FullReport();
   return r;
 }
@@ -40,7 +40,7 @@ class Density : public ::testing::TestWithParam<double> {
 TEST_P(Density, CanOnBlockIsOnTop) {
   const Eigen::Matrix3Xf block = place(block_, spacing(), {0, 0}, 0);
   const Eigen::Matrix3Xf can = place(can_, spacing(), {0, 0}, 0.1005, kI, 2);
-  const RelationReport r = judge(block, can);
+  const RelationSummary r = judge(block, can);
   EXPECT_EQ(r.relation, Relation::kOnTop) << r.FullReport();
   EXPECT_EQ(r.base, 0);
   EXPECT_GT(r.pair[1].supported_share, 1.0 - r.options.corner_overhang / 2) << r.FullReport();
@@ -64,7 +64,7 @@ class DensityOthers : public Density {};
 // sides) 4 x 4 cm of face and a third of the strip lie over the block, so
 // the overhang is 1 - (16 + 0.4 x 8) / (36 + 0.4 x 24) = 0.58.
 TEST_P(DensityOthers, PostAtTheCornerIsOnTopCorner) {
-  const RelationReport r =
+  const RelationSummary r =
       judge(place(block_, spacing(), {0, 0}, 0), place(post_, spacing(), {0.09, 0.09}, 0.1005));
   EXPECT_EQ(r.relation, Relation::kOnTopCorner) << r.FullReport();
   EXPECT_NEAR(1.0 - r.pair[1].supported_share, 0.58, 0.07) << r.FullReport();
@@ -80,10 +80,10 @@ TEST_P(DensityOthers, TouchingAndNextToDoNotDependOnSpacing) {
   const Eigen::Matrix3Xf block = place(block_, spacing(), {0, 0}, 0);
   for (double gap : {0.0005, 0.012}) {
     const Relation expected = gap < 0.001 ? Relation::kTouching : Relation::kNextTo;
-    const RelationReport post = judge(block, place(post_, spacing(), {0.1 + gap + 0.03, 0.02}, 0));
+    const RelationSummary post = judge(block, place(post_, spacing(), {0.1 + gap + 0.03, 0.02}, 0));
     EXPECT_EQ(post.relation, expected) << gap << "\n" << post.FullReport();
     EXPECT_NEAR(post.surface_gap, gap, 0.001) << gap;
-    const RelationReport can = judge(block, place(can_, spacing(), {0.1 + gap + 0.033, 0.02}, 0));
+    const RelationSummary can = judge(block, place(can_, spacing(), {0.1 + gap + 0.033, 0.02}, 0));
     EXPECT_EQ(can.relation, expected) << gap << "\n" << can.FullReport();
     EXPECT_NEAR(can.surface_gap, gap, 0.001) << gap;
   }
@@ -96,7 +96,7 @@ TEST_P(DensityOthers, LeaningPostIsInclined) {
   const double t = 25 * M_PI / 180;
   const Eigen::Vector3d size(0.04, 0.04, 0.2);
   const double half_width = 0.5 * (size.x() * std::cos(t) + size.z() * std::sin(t));
-  const RelationReport r = judge(place(synth::make_box({0.2, 0.14, 0.25}), spacing(), {0, 0}, 0),
+  const RelationSummary r = judge(place(synth::make_box({0.2, 0.14, 0.25}), spacing(), {0, 0}, 0),
                                  place(synth::make_box(size), spacing(), {0.1 + 0.0005 + half_width, 0}, 0,
                                        about_y(-25)));
   EXPECT_EQ(r.relation, Relation::kInclined) << r.FullReport();
@@ -111,7 +111,7 @@ INSTANTIATE_TEST_SUITE_P(Spacings, DensityOthers, ::testing::Values(0.002, 0.004
 TEST(DensityReport, CanOnBlockAt4000PointsEach) {
   const TriangleMesh can = bundled("can.obj");
   const TriangleMesh block = synth::make_box({0.2, 0.2, 0.1});
-  const RelationReport r = judge(place(block, std::sqrt(block.surface_area() / 4000), {0, 0}, 0),
+  const RelationSummary r = judge(place(block, std::sqrt(block.surface_area() / 4000), {0, 0}, 0),
                                  place(can, std::sqrt(can.surface_area() / 4000), {0, 0}, 0.1005, kI, 2));
   EXPECT_EQ(r.objects[0].num_points, 4000);
   EXPECT_EQ(r.objects[1].num_points, 4000);
@@ -124,7 +124,7 @@ TEST(DensityReport, CanOnBlockAt4000PointsEach) {
 TEST(DensityReport, HoveringCanIsNotOnTopWhenSparse) {
   const TriangleMesh can = bundled("can.obj");
   const TriangleMesh block = synth::make_box({0.2, 0.2, 0.1});
-  const RelationReport r = judge(place(block, 0.006, {0, 0}, 0), place(can, 0.006, {0, 0}, 0.11));
+  const RelationSummary r = judge(place(block, 0.006, {0, 0}, 0), place(can, 0.006, {0, 0}, 0.11));
   EXPECT_EQ(r.relation, Relation::kNone) << r.FullReport();
   EXPECT_EQ(r.pair[1].supported_share, 0.0);
   EXPECT_TRUE(r.plausibility.floating[1]);

@@ -22,9 +22,9 @@ const TriangleMesh kBlock = synth::make_box({0.2, 0.2, 0.1});
 const TriangleMesh kCube = synth::make_box({0.08, 0.08, 0.08});
 
 // Both object orders give the mirrored report.
-PlausibilityReport assess(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b) {
-  const PlausibilityReport r = assess_plausibility(a, b);
-  const PlausibilityReport swapped = assess_plausibility(b, a);
+PlausibilitySummary assess(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b) {
+  const PlausibilitySummary r = assess_plausibility(a, b);
+  const PlausibilitySummary swapped = assess_plausibility(b, a);
   EXPECT_EQ(r.plausible, swapped.plausible) << r.FullReport() << swapped.FullReport();
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(r.floating[i], swapped.floating[1 - i]);
@@ -35,7 +35,7 @@ PlausibilityReport assess(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b) 
 }
 
 TEST(Plausibility, InterpenetratingBoxes) {
-  const PlausibilityReport r =
+  const PlausibilitySummary r =
       assess(place(kBlock, 0.003, {0, 0}, 0), place(kCube, 0.003, {0.1 + 0.04 - 0.015, 0}, 0));
   EXPECT_TRUE(r.interpenetrating);
   EXPECT_NEAR(r.penetration_depth[1], 0.015, 0.002) << r.FullReport();
@@ -47,7 +47,7 @@ TEST(Plausibility, InterpenetratingBoxes) {
 
 TEST(Plausibility, FloatingBox) {
   // The cube 3 cm above the ground, beside the block, touching nothing.
-  const PlausibilityReport r = assess(place(kBlock, 0.003, {0, 0}, 0), place(kCube, 0.003, {0.2, 0}, 0.03));
+  const PlausibilitySummary r = assess(place(kBlock, 0.003, {0, 0}, 0), place(kCube, 0.003, {0.2, 0}, 0.03));
   EXPECT_TRUE(r.floating[1]) << r.FullReport();
   EXPECT_FALSE(r.floating[0]);
   EXPECT_FALSE(r.plausible);
@@ -62,13 +62,13 @@ TEST(Plausibility, FloatingBox) {
 TEST(Plausibility, BoxBalancedOnAnEdgeOrACorner) {
   for (double s : {0.002, 0.006}) {
     const Eigen::Matrix3Xf far_block = place(kBlock, s, {0.5, 0}, 0);
-    const PlausibilityReport edge = assess(place(kCube, s, {0, 0}, 0, about_x(45)), far_block);
+    const PlausibilitySummary edge = assess(place(kCube, s, {0, 0}, 0, about_x(45)), far_block);
     EXPECT_TRUE(edge.on_edge_or_corner[0]) << s << "\n" << edge.FullReport();
     EXPECT_FALSE(edge.floating[0]);
     EXPECT_FALSE(edge.plausible);
     EXPECT_LT(edge.support[0].support_spread, edge.support[0].spread_threshold);
     const Eigen::Matrix3d corner_up = about_y(-std::atan(std::sqrt(0.5)) * 180 / M_PI) * about_x(45);
-    const PlausibilityReport corner = assess(place(kCube, s, {0, 0}, 0, corner_up), far_block);
+    const PlausibilitySummary corner = assess(place(kCube, s, {0, 0}, 0, corner_up), far_block);
     EXPECT_TRUE(corner.on_edge_or_corner[0]) << s << "\n" << corner.FullReport();
     // The same cube on a face is fine.
     EXPECT_TRUE(assess(place(kCube, s, {0, 0}, 0), far_block).plausible) << s;
@@ -76,7 +76,7 @@ TEST(Plausibility, BoxBalancedOnAnEdgeOrACorner) {
 }
 
 TEST(Plausibility, StableStack) {
-  const PlausibilityReport r = assess(place(kBlock, 0.003, {0, 0}, 0), place(kCube, 0.003, {0.03, -0.02}, 0.1005));
+  const PlausibilitySummary r = assess(place(kBlock, 0.003, {0, 0}, 0), place(kCube, 0.003, {0.03, -0.02}, 0.1005));
   EXPECT_TRUE(r.plausible) << r.FullReport();
   EXPECT_GT(r.support[1].object_contacts, 0);
   EXPECT_EQ(r.support[1].ground_contacts, 0);
@@ -88,15 +88,15 @@ TEST(Plausibility, StableStack) {
 // at the corner for the relation, but it would topple.
 TEST(Plausibility, CentroidBeyondTheSupportIsOnAnEdge) {
   const Eigen::Matrix3Xf block = place(kBlock, 0.003, {0, 0}, 0);
-  const PlausibilityReport tipping = assess(block, place(kCube, 0.003, {0.12, 0.12}, 0.1005));
+  const PlausibilitySummary tipping = assess(block, place(kCube, 0.003, {0.12, 0.12}, 0.1005));
   EXPECT_TRUE(tipping.on_edge_or_corner[1]) << tipping.FullReport();
   EXPECT_LT(tipping.support[1].com_margin, 0.0);
-  const PlausibilityReport holding = assess(block, place(kCube, 0.003, {0.08, 0.08}, 0.1005));
+  const PlausibilitySummary holding = assess(block, place(kCube, 0.003, {0.08, 0.08}, 0.1005));
   EXPECT_TRUE(holding.plausible) << holding.FullReport();
 }
 
 TEST(Plausibility, CanInBowl) {
-  const PlausibilityReport r =
+  const PlausibilitySummary r =
       assess(place(bundled("bowl.obj"), 0.003, {0, 0}, 0), place(bundled("can.obj"), 0.003, {0, 0}, 0.0045));
   EXPECT_TRUE(r.plausible) << r.FullReport();
   EXPECT_TRUE(r.support[1].stable);
@@ -106,7 +106,7 @@ TEST(Plausibility, CanInBowl) {
 // widens the strip within the tolerance (half width sqrt(2 r t)), so it
 // counts as resting, not as balanced.
 TEST(Plausibility, LyingCan) {
-  const PlausibilityReport r =
+  const PlausibilitySummary r =
       assess(place(bundled("can.obj"), 0.003, {0, 0}, 0, about_x(90)), place(kBlock, 0.003, {0.3, 0}, 0));
   EXPECT_TRUE(r.plausible) << r.FullReport();
 }
@@ -122,13 +122,13 @@ TEST(Plausibility, BottleLeaningOnBox) {
   const double width = rotated.row(0).maxCoeff() - rotated.row(0).minCoeff();
   for (double s : {0.002, 0.004}) {
     const Eigen::Matrix3Xf box = place(synth::make_box({0.2, 0.14, 0.25}), s, {0, 0}, 0);
-    const PlausibilityReport r = assess(box, place(bottle, s, {0.1 + 0.0005 + width / 2, 0}, 0, tilt));
+    const PlausibilitySummary r = assess(box, place(bottle, s, {0.1 + 0.0005 + width / 2, 0}, 0, tilt));
     EXPECT_TRUE(r.plausible) << s << "\n" << r.FullReport();
     EXPECT_TRUE(r.support[1].leaning) << s;
     EXPECT_GT(r.support[1].ground_contacts, 0);
     EXPECT_GT(r.support[1].object_contacts, 0);
     // Without the box it would stand on its rim: on an edge.
-    const PlausibilityReport alone = assess(place(bottle, s, {0, 0}, 0, tilt), place(kCube, s, {0.4, 0}, 0));
+    const PlausibilitySummary alone = assess(place(bottle, s, {0, 0}, 0, tilt), place(kCube, s, {0.4, 0}, 0));
     EXPECT_TRUE(alone.on_edge_or_corner[0]) << s << "\n" << alone.FullReport();
   }
 }
@@ -153,15 +153,15 @@ TEST(Plausibility, GeneratedScenesArePlausible) {
   const Dataset d = load_dataset(dir.path(), lo);
   ASSERT_EQ(d.scenes.size(), static_cast<std::size_t>(o.num_scenes));
   for (std::size_t i = 0; i < d.scenes.size(); ++i) {
-    const PlausibilityReport r = assess_plausibility(d.make_scene(i));
+    const PlausibilitySummary r = assess_plausibility(d.make_scene(i));
     EXPECT_TRUE(r.plausible) << d.scenes[i].name << "\n" << r.FullReport();
   }
 }
 
 TEST(Plausibility, JudgeRelationIncludesTheSameReport) {
   const Eigen::Matrix3Xf a = place(kBlock, 0.004, {0, 0}, 0), b = place(kCube, 0.004, {0.2, 0}, 0.03);
-  const RelationReport r = judge_relation(a, b);
-  const PlausibilityReport p = assess_plausibility(a, b);
+  const RelationSummary r = judge_relation(a, b);
+  const PlausibilitySummary p = assess_plausibility(a, b);
   EXPECT_EQ(r.plausibility.plausible, p.plausible);
   EXPECT_EQ(r.plausibility.floating, p.floating);
   EXPECT_EQ(r.plausibility.penetration_depth, p.penetration_depth);

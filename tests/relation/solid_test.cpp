@@ -60,7 +60,7 @@ TEST(Interpenetration, CanSunkIntoClosedBoxIsNotInside) {
     for (double s : {0.003, 0.006}) {
       const Eigen::Matrix3Xf base = place(c.base, s, {0, 0}, 0);
       const Eigen::Matrix3Xf sunk = place(can, s, {0, 0}, 0, kI, 2);
-      const RelationReport r = judge_relation(base, sunk);
+      const RelationSummary r = judge_relation(base, sunk);
       EXPECT_NE(r.relation, Relation::kInside) << r.FullReport();
       EXPECT_NE(r.relation, Relation::kInsideInclined);
       EXPECT_GE(r.pair[1].footprint_share, r.options.inside_footprint);
@@ -75,7 +75,7 @@ TEST(Interpenetration, CanSunkIntoClosedBoxIsNotInside) {
   }
   // Sunk 6 cm from above (its bottom 4 cm above the ground), it was none
   // before and is none now, with the penetration in the reason.
-  const RelationReport deep =
+  const RelationSummary deep =
       judge_relation(place(synth::make_box({0.2, 0.2, 0.1}), 0.004, {0, 0}, 0), place(can, 0.004, {0, 0}, 0.04));
   EXPECT_EQ(deep.relation, Relation::kNone);
   EXPECT_NEAR(deep.plausibility.penetration_depth[1], 0.05, 0.004);
@@ -86,7 +86,7 @@ TEST(Interpenetration, CanSunkIntoClosedBoxIsNotInside) {
 // exterior, and neither object reaches into the other's material.
 TEST(Interpenetration, CanInBowlIsInside) {
   for (double s : {0.003, 0.006}) {
-    const RelationReport r =
+    const RelationSummary r =
         judge_relation(place(bundled("bowl.obj"), s, {0, 0}, 0), place(bundled("can.obj"), s, {0, 0}, 0.0045));
     EXPECT_EQ(r.relation, Relation::kInside) << r.FullReport();
     EXPECT_EQ(r.base, 0);
@@ -105,16 +105,16 @@ TEST(Interpenetration, DepthIsMeasuredInMetres) {
   for (double s : {0.002, 0.006}) {
     const Eigen::Matrix3Xf base = place(block, s, {0, 0}, 0);
     for (double sink : {0.003, 0.009}) {
-      const PlausibilityReport p = assess_plausibility(base, place(post, s, {0, 0}, 0.1 - sink));
+      const PlausibilitySummary p = assess_plausibility(base, place(post, s, {0, 0}, 0.1 - sink));
       EXPECT_NEAR(p.penetration_depth[1], sink, 0.0015) << s << " " << sink << "\n" << p.FullReport();
       EXPECT_EQ(p.interpenetrating, sink > 0.005) << s << " " << sink;
     }
-    const PlausibilityReport side = assess_plausibility(base, place(post, s, {0.1 - 0.02 + 0.03, 0}, 0));
+    const PlausibilitySummary side = assess_plausibility(base, place(post, s, {0.1 - 0.02 + 0.03, 0}, 0));
     EXPECT_NEAR(side.penetration_depth[0], 0.02, 0.002) << s << "\n" << side.FullReport();
     EXPECT_NEAR(side.penetration_depth[1], 0.02, 0.002) << s;
     EXPECT_TRUE(side.interpenetrating);
     // Resting on top (0.5 mm above) is no penetration.
-    const PlausibilityReport resting = assess_plausibility(base, place(post, s, {0, 0}, 0.1005));
+    const PlausibilitySummary resting = assess_plausibility(base, place(post, s, {0, 0}, 0.1005));
     EXPECT_LT(std::max(resting.penetration_depth[0], resting.penetration_depth[1]), 0.001) << s;
   }
 }

@@ -24,7 +24,7 @@ void expect_arrangements_show_their_relation(const ObjectArranger& objects, int 
         ++placed;
         EXPECT_EQ(scene.objects[base_second ? 1 : 0].name, objects.cloud(a).name);
         EXPECT_EQ(scene.objects[base_second ? 0 : 1].name, objects.cloud(b).name);
-        const RelationReport report = judge_relation(scene);
+        const RelationSummary report = judge_relation(scene);
         if (relation_matches(relation, base_second ? 1 : 0, report)) ++agreed;
       }
     }

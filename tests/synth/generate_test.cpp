@@ -26,7 +26,7 @@ using testing::TempDir;
 double oracle_agreement(const Dataset& d, const std::string& tag) {
   int agree = 0;
   for (std::size_t i = 0; i < d.scenes.size(); ++i) {
-    const RelationReport r = judge_relation(d.make_scene(i));
+    const RelationSummary r = judge_relation(d.make_scene(i));
     if (static_cast<int>(r.relation) == d.scenes[i].label) {
       ++agree;
     } else {
@@ -156,7 +156,7 @@ void FullDataset::CheckEveryScenePlausible() {
     if (pl.base < 0 || pl.other < 0) continue;
     pl.base_pose = iso(s.poses[0]);
     pl.other_pose = iso(s.poses[1]);
-    const synth::PlausibilityReport r = sampler.check(pl);
+    const synth::PlausibilitySummary r = sampler.check(pl);
     EXPECT_TRUE(r.plausible) << s.name << ": " << r.problem;
     // Resting and touching objects are within the contact tolerance; the
     // others keep their distance.
@@ -236,13 +236,13 @@ TEST(Generate, FeasibilityReportCountsAndRequireRejects) {
   const TempDir off("synth_feas_off"), report("synth_feas_report"), require("synth_feas_require");
   const SynthSummary s_off = generate_dataset(off.path(), o);
   EXPECT_TRUE(s_off.feasible_per_label.empty());
-  o.feasibility = SynthOptions::Feasibility::kReport;
+  o.feasibility = SynthOptions::FeasibilityCheck::kReport;
   const SynthSummary s_report = generate_dataset(report.path(), o);
   // Reporting changes nothing written, and its counts are those of the files.
   EXPECT_EQ(testing::read_text(off / "scenes.txt"), testing::read_text(report / "scenes.txt"));
   EXPECT_EQ(s_report.feasible_per_label, judged(report.path()));
   EXPECT_EQ(s_report.infeasible_placements, 0);
-  o.feasibility = SynthOptions::Feasibility::kRequire;
+  o.feasibility = SynthOptions::FeasibilityCheck::kRequire;
   const SynthSummary s_require = generate_dataset(require.path(), o);
   EXPECT_EQ(s_require.feasible_per_label, std::vector<int>(kNumRelations, 2));
   EXPECT_EQ(judged(require.path()), std::vector<int>(kNumRelations, 2));

@@ -39,7 +39,7 @@ TEST_F(PlacementTest, EveryRelationCanBeSampledAndIsPlausible) {
       ok = sampler_->try_sample(static_cast<Relation>(r), rng, &p);
     }
     ASSERT_TRUE(ok) << relation_name(static_cast<Relation>(r));
-    const PlausibilityReport report = sampler_->check(p);
+    const PlausibilitySummary report = sampler_->check(p);
     EXPECT_TRUE(report.plausible) << relation_name(static_cast<Relation>(r)) << ": " << report.problem;
     EXPECT_FALSE(report.intersects);
     EXPECT_GE(report.min_gap, 0.0);
@@ -53,7 +53,7 @@ TEST_F(PlacementTest, OverlappingObjectsAreRejected) {
   ASSERT_GE(p.base, 0);
   ASSERT_GE(p.other, 0);
   // The can's centre at the box's centre: they interpenetrate.
-  const PlausibilityReport r = sampler_->check(p);
+  const PlausibilitySummary r = sampler_->check(p);
   EXPECT_TRUE(r.intersects);
   EXPECT_FALSE(r.plausible);
 }
@@ -65,7 +65,7 @@ TEST_F(PlacementTest, FloatingObjectIsNotSupported) {
   // Box on the ground (half height 6 cm); the can 5 cm above its top.
   p.base_pose.translation() << 0, 0, 0.06;
   p.other_pose.translation() << 0, 0, 0.12 + 0.05 + 0.061;
-  const PlausibilityReport r = sampler_->check(p);
+  const PlausibilitySummary r = sampler_->check(p);
   EXPECT_FALSE(r.intersects);
   EXPECT_FALSE(r.supported[1]);
   EXPECT_FALSE(r.plausible);
@@ -74,7 +74,7 @@ TEST_F(PlacementTest, FloatingObjectIsNotSupported) {
                                        p.other_pose, -Eigen::Vector3d::UnitZ());
   EXPECT_NEAR(drop, 0.05, 1e-6);
   p.other_pose.translation().z() -= drop - 0.0005;
-  const PlausibilityReport on_top = sampler_->check(p);
+  const PlausibilitySummary on_top = sampler_->check(p);
   EXPECT_TRUE(on_top.plausible) << on_top.problem;
   EXPECT_NEAR(on_top.min_gap, 0.0005, 1e-4);
   EXPECT_DOUBLE_EQ(sampler_->overhang(sampler_->object(p.base), p.base_pose, sampler_->object(p.other),

@@ -75,13 +75,13 @@ class RealObjects : public ::testing::Test {
     t.translation().x() -= d - gap;
     return t;
   }
-  static RelationReport judge(int a, const Eigen::Isometry3d& pa, int b, const Eigen::Isometry3d& pb,
+  static RelationSummary judge(int a, const Eigen::Isometry3d& pa, int b, const Eigen::Isometry3d& pb,
                               const std::string& what) {
     auto cloud = [](int i, const Eigen::Isometry3d& p) -> Eigen::Matrix3Xf {
       const Eigen::Matrix3Xf local = sample_surface(obj(i).model->parts[0], 0.002, 5);
       return (p.linear().cast<float>() * local).colwise() + p.translation().cast<float>();
     };
-    const RelationReport r = judge_relation(cloud(a, pa), cloud(b, pb));
+    const RelationSummary r = judge_relation(cloud(a, pa), cloud(b, pb));
     std::cout << what << ": " << r.BriefReport() << "\n";
     return r;
   }
@@ -98,7 +98,7 @@ TEST_F(RealObjects, CanOnTopOfCerealBox) {
   const Eigen::Matrix3d lying = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).matrix();
   const Eigen::Isometry3d cereal = on_ground(id("cereal"), lying, {0, 0});
   const Eigen::Isometry3d can = drop_onto(id("cereal"), cereal, id("can"), {0.01, -0.02});
-  const RelationReport r = judge(id("cereal"), cereal, id("can"), can, "can on top of the lying cereal box");
+  const RelationSummary r = judge(id("cereal"), cereal, id("can"), can, "can on top of the lying cereal box");
   EXPECT_EQ(r.relation, Relation::kOnTop);
   EXPECT_EQ(r.base, 0);
   // Standing, its top is only 3 cm deep: the same can overhangs both long
@@ -121,7 +121,7 @@ TEST_F(RealObjects, CanOnTheCerealBoxEdge) {
 TEST_F(RealObjects, CanInsideTray) {
   const Eigen::Isometry3d tray = on_ground(id("tray"), kI, {0, 0});
   const Eigen::Isometry3d can = drop_onto(id("tray"), tray, id("can"), {0.05, -0.03});
-  const RelationReport r = judge(id("tray"), tray, id("can"), can, "can inside the tray");
+  const RelationSummary r = judge(id("tray"), tray, id("can"), can, "can inside the tray");
   EXPECT_EQ(r.relation, Relation::kInside);
   EXPECT_EQ(r.base, 0);
 }
@@ -140,7 +140,7 @@ TEST_F(RealObjects, BottleLeaningOnMilkCarton) {
   // Tipped 25 degrees towards -x (the carton), bottom on the ground.
   const Eigen::Matrix3d tilt = Eigen::AngleAxisd(-25 * M_PI / 180, Eigen::Vector3d::UnitY()).matrix();
   const Eigen::Isometry3d bottle = slide_to(id("milk"), milk, id("bottle"), tilt, 0.0005);
-  const RelationReport r = judge(id("milk"), milk, id("bottle"), bottle, "bottle leaning on the milk carton");
+  const RelationSummary r = judge(id("milk"), milk, id("bottle"), bottle, "bottle leaning on the milk carton");
   EXPECT_EQ(r.relation, Relation::kInclined);
   EXPECT_EQ(r.base, 0);
 }

@@ -28,8 +28,8 @@ Eigen::Matrix3Xf open_box(const Eigen::Vector3d& size, const Eigen::Vector3d& ce
 }
 
 Relation judge(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, int* base = nullptr) {
-  const RelationReport r = judge_relation(a, b);
-  const RelationReport swapped = judge_relation(b, a);
+  const RelationSummary r = judge_relation(a, b);
+  const RelationSummary swapped = judge_relation(b, a);
   // The relation does not depend on the object order; the base swaps.
   EXPECT_EQ(r.relation, swapped.relation) << r.FullReport() << swapped.FullReport();
   EXPECT_EQ(r.base < 0 ? -1 : 1 - r.base, swapped.base);
@@ -91,7 +91,7 @@ TEST(RelationOracle, InclinedAgainstTheOther) {
 }
 
 TEST(RelationOracle, ReportsPredicatesAndThresholds) {
-  const RelationReport r = judge_relation(box(kBase, {0, 0, 0.05}), box({0.06, 0.06, 0.1}, {0, 0, 0.1505}));
+  const RelationSummary r = judge_relation(box(kBase, {0, 0, 0.05}), box({0.06, 0.06, 0.1}, {0, 0, 0.1505}));
   EXPECT_TRUE(r.contact);
   EXPECT_TRUE(r.objects[0].on_ground);
   EXPECT_FALSE(r.objects[1].on_ground);
