@@ -43,7 +43,10 @@ def test_imitation_matches_spatialrel_imitate(tmp_path, model, on_top, apart):
     for i, obj in enumerate(tool["objects"]):
         for name, poses in (("final", summary.final_poses), ("motion", summary.motions)):
             np.testing.assert_array_equal(poses[i].translation, obj[name]["translation"], err_msg=f"{name} {i}")
-            np.testing.assert_array_equal(poses[i].rotation, obj[name]["quaternion_wxyz"], err_msg=f"{name} {i}")
+            # poses.json holds the summary's quaternion at unit length.
+            q = np.asarray(poses[i].rotation)
+            np.testing.assert_allclose(q / np.linalg.norm(q), obj[name]["quaternion_wxyz"], rtol=0, atol=1e-12,
+                                       err_msg=f"{name} {i}")
     result_from_tool = spatialrel.load_scene(tmp_path / "out" / "result.pcd")
     for i in range(2):
         np.testing.assert_allclose(result_from_tool.world_points(i), summary.result.world_points(i), atol=1e-6)
