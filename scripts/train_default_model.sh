@@ -6,15 +6,18 @@
 #
 #   scripts/train_default_model.sh [WORK_DIR]   (default: build/default-model)
 #
-# Three stages (data/models/README.md): the split-1 model (model-random.srm),
+# Four stages (data/models/README.md): the split-1 model (model-random.srm),
 # that model fine-tuned on every scene of the dataset (model-all.srm), both
 # role-blind as in the paper; then fine-tuned on every scene keeping the
-# roles (default.srm, the bundled model: its test is other seeds' scenes).
+# roles (default.srm); then with same-object contrasts on a dataset with
+# same-object groups (default-contrasts.srm, the bundled model: its test is
+# other seeds' scenes).
 #
 # Environment: ITERATIONS (default 4500), SPLIT (default 1; 0 = all scenes),
 # SPLITS (random or object, default random), THREADS (default 2; the weights
 # do not depend on it), FINETUNE_ITERATIONS (default 600; 0 skips the second
-# and third stages), ROLES_ITERATIONS (default 600; 0 skips the third).
+# and later stages), ROLES_ITERATIONS (default 600; 0 skips the third and
+# fourth), CONTRAST_ITERATIONS (default 600; 0 skips the fourth).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SPATIALREL_BUILD_DIR:-$root/build}"
@@ -70,6 +73,24 @@ if [ "$finetune" != 0 ]; then
         --triplets batch-all --optimizer sgd --lr 0.0015 --sgdr-period 800 --seed 3 --roles keep \
         --threads "$threads" --checkpoint-every 50 --precision fp32 "${resume[@]}"
     model="$final"
+    # Stage 4: same-object contrasts (docs/method.md §6) on a seed-1 dataset
+    # with same-object groups; 600 steps of a cosine period of 800 from lr
+    # 0.0015, sampling seed 4, a third of the negatives the anchor's objects
+    # in another relation. Its output is the bundled model.
+    contrasts="${CONTRAST_ITERATIONS:-600}"
+    if [ "$contrasts" != 0 ]; then
+      [ -f "$work/synth-seed1-groups/labels.tsv" ] ||
+          "$bin/spatialrel_synth" --out "$work/synth-seed1-groups" --seed 1 --groups 0.5 --no-examples
+      stage4="$work/default-contrasts.srm"
+      resume=()
+      [ -f "$stage4" ] && resume=(--resume)
+      "$bin/spatialrel_train" --dataset "$work/synth-seed1-groups" --all --out "$stage4" --init "$model" \
+          --iterations "$contrasts" --batch 32 --resolution 64 --loss softmax \
+          --triplets batch-all --optimizer sgd --lr 0.0015 --sgdr-period 800 --seed 4 --roles keep \
+          --same-objects 0.3 --near-miss 0.5 --threads "$threads" --checkpoint-every 50 --precision fp32 \
+          "${resume[@]}"
+      model="$stage4"
+    fi
   fi
 fi
 # Other seeds: scenes and object samples the model has never seen.

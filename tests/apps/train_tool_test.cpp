@@ -140,11 +140,12 @@ TEST_F(TrainTool, CtrlCSavesACheckpointAndResumeFinishes) {
 }
 
 // kill -9 gives the trainer no chance to save anything: what is on disk at
-// that moment is all there is. At moments drawn at random over a whole run,
-// the model file must be absent (killed before the first checkpoint) or a
-// complete, loadable checkpoint no more than one interval behind the last
-// step the run reported; --resume from it must end in the very bytes of an
-// uninterrupted run.
+// that moment is all there is. At moments drawn at random over the steps of
+// a run (a random step, then a random part of a step later, so that the
+// moments fall between checkpoints on a fast machine and a slow one alike),
+// the model file must be a complete, loadable checkpoint no more than one
+// interval behind the last step the run reported; --resume from it must end
+// in the very bytes of an uninterrupted run.
 TEST_F(TrainTool, KillNineAtRandomMomentsLosesAtMostOneIntervalAndResumesBitIdentically) {
   constexpr int kIterations = 40;
   constexpr std::uint64_t kEvery = 6;
@@ -168,25 +169,41 @@ TEST_F(TrainTool, KillNineAtRandomMomentsLosesAtMostOneIntervalAndResumesBitIden
   ASSERT_EQ(ref.exit_code, 0) << ref.err;
   const std::string reference = slurp(reference_path);
   ASSERT_FALSE(reference.empty());
+  const double step_seconds = run_seconds / kIterations;  // an upper bound: the run includes its start-up
 
   std::mt19937 rng(9);  // fixed: a failure can be rerun with the same moments
-  std::uniform_real_distribution<double> moment(0.0, run_seconds);
+  // After the first checkpoint and before the last step.
+  std::uniform_int_distribution<std::uint64_t> step(kEvery + 1, kIterations - 1);
+  std::uniform_real_distribution<double> part(0.0, 1.0);
   int killed_with_checkpoint = 0;
   for (int round = 0; round < 5; ++round) {
     const std::string model = (dir_ / ("killed" + std::to_string(round) + ".srm")).string();
     const std::string err_file = (dir_ / ("killed" + std::to_string(round) + "_err.txt")).string();
     std::vector<std::string> args = args_for(model);
     args.insert(args.begin(), SPATIALREL_TRAIN_APP);
-    const double delay = moment(rng);
+    const std::uint64_t target = step(rng);
+    const double delay = part(rng) * step_seconds;
     const pid_t pid = spawn(args, err_file);
     ASSERT_NE(pid, 0);
-    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
-    ASSERT_EQ(kill(pid, SIGKILL), 0);
+    // Wait (polling the progress log) until the run reports the target step
+    // or ends; ctest's timeout catches a run that does neither.
     int status = 0;
-    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    bool ended = false;
+    while (last_reported_step(slurp(err_file)) < target) {
+      if (waitpid(pid, &status, WNOHANG) == pid) {
+        ended = true;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    if (!ended) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+      ASSERT_EQ(kill(pid, SIGKILL), 0);
+      ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    }
     const std::string log = slurp(err_file);
-    SCOPED_TRACE("round " + std::to_string(round) + ", killed after " + std::to_string(delay) +
-                 " s of a " + std::to_string(run_seconds) + " s run");
+    SCOPED_TRACE("round " + std::to_string(round) + ", killed " + std::to_string(delay) + " s after step " +
+                 std::to_string(target) + " of " + std::to_string(kIterations));
     // A run that ended before the signal came is no kill; it must be the reference.
     if (WIFEXITED(status)) {
       EXPECT_EQ(WEXITSTATUS(status), 0) << log;
@@ -216,9 +233,9 @@ TEST_F(TrainTool, KillNineAtRandomMomentsLosesAtMostOneIntervalAndResumesBitIden
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(slurp(model), reference) << "the resumed model differs from the uninterrupted one";
   }
-  // The draws above are fixed; this guards against a change of timing that
-  // would leave no kill between checkpoints to test.
-  EXPECT_GE(killed_with_checkpoint, 2);
+  // Every kill came after the first checkpoint; a run may still have ended
+  // before its signal (the last steps are fast), which is no kill.
+  EXPECT_GE(killed_with_checkpoint, 3);
 }
 
 // --init (fine-tuning): the run starts from the given model's weights and
