@@ -54,14 +54,18 @@ TEST(DefaultModel, RetrievesRelationsOnScenesItNeverSaw) {
   EXPECT_GT(learned.learned.three_of_five, chance.learned.three_of_five + 0.3)
       << "untrained " << chance.learned.three_of_five;
   EXPECT_GT(learned.mean_dissimilar, 2 * learned.mean_similar);
-  // Trained keeping the roles (data/models/README.md, stage 3): by relation
-  // and base object it retrieves more than the hand-made baseline, which is
-  // blind to the object order, and the file says how it was trained.
+  // Trained keeping the roles, with same-object contrasts
+  // (data/models/README.md, stages 3 and 4): by relation and base object it
+  // retrieves far more than the hand-made baseline, which is blind to the
+  // object order, and the file says how it was trained.
   ASSERT_TRUE(learned.has_roles);
-  EXPECT_GT(learned.learned_roles.three_of_five, learned.baseline_roles.three_of_five + 0.05)
+  EXPECT_GT(learned.learned_roles.three_of_five, 0.75);
+  EXPECT_GT(learned.learned_roles.three_of_five, learned.baseline_roles.three_of_five + 0.15)
       << "baseline " << learned.baseline_roles.three_of_five;
   EXPECT_EQ(model.settings.count("training.roles"), 1u);
   if (model.settings.count("training.roles")) EXPECT_EQ(model.settings.at("training.roles"), "keep");
+  EXPECT_EQ(model.settings.count("training.same_objects"), 1u);
+  if (model.settings.count("training.same_objects")) EXPECT_EQ(model.settings.at("training.same_objects"), "0.3/0.5");
   fs::remove_all(dir);
 }
 
