@@ -357,7 +357,8 @@ std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int
         const int l = dataset.scenes[static_cast<std::size_t>(j)].label;
         if (l == la) continue;
         others.push_back(j);
-        if (l == idx.near_miss[static_cast<std::size_t>(la)]) near.push_back(j);
+        const std::size_t at = static_cast<std::size_t>(la);
+        if (at < idx.near_miss.size() && l == idx.near_miss[at]) near.push_back(j);
       }
       const bool use_near = !near.empty() && rng.uniform() < options.near_miss_share;
       const std::vector<int>& from = use_near ? near : others;
