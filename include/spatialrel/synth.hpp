@@ -128,8 +128,8 @@ struct ArrangerOptions {
 // every const member may be called from several threads at once.
 class ObjectArranger {
  public:
-  // Builds the objects and samples their clouds (about 1 s for the
-  // catalogue). Throws OptionsError for invalid options.
+  // Builds the objects and samples their clouds (on all OpenMP threads).
+  // Throws OptionsError for invalid options.
   explicit ObjectArranger(const ArrangerOptions& options = {});
   ~ObjectArranger();
   ObjectArranger(ObjectArranger&&) noexcept;
