@@ -4,10 +4,26 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "metric/embed_scenes.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/evaluation.hpp"
 
 namespace spatialrel {
+
+Eigen::MatrixXf metric::embed_scenes(const Network& network, const Projector& projector,
+                                     const std::vector<Scene>& scenes, Precision precision) {
+  const Eigen::Index chunk = 64, n = static_cast<Eigen::Index>(scenes.size());
+  Eigen::MatrixXf e(network.architecture().embedding_size(), n);
+  Eigen::MatrixXf images(network.architecture().input_size(), chunk);
+  for (Eigen::Index b = 0; b < n; b += chunk) {
+    const Eigen::Index m = std::min(chunk, n - b);
+    const std::vector<Scene> part(scenes.begin() + b, scenes.begin() + b + m);
+    projector.project_batch(part, images.data());
+    e.middleCols(b, m) = network.embed(images.leftCols(m), precision);
+  }
+  return e;
+}
+
 namespace {
 
 // Smallest angle (degrees) between z and the principal axes of a cloud.
@@ -133,16 +149,7 @@ SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& 
     e.labels.push_back(dataset.scenes[static_cast<std::size_t>(i)].label);
     features.col(k) = baseline_features(scenes.back());
   }
-  // Embed in chunks to bound the memory of the projected images.
-  const Eigen::Index chunk = 64;
-  e.embeddings.resize(network.architecture().embedding_size(), n);
-  Eigen::MatrixXf images(network.architecture().input_size(), chunk);
-  for (Eigen::Index b = 0; b < n; b += chunk) {
-    const Eigen::Index m = std::min(chunk, n - b);
-    const std::vector<Scene> part(scenes.begin() + b, scenes.begin() + b + m);
-    projector.project_batch(part, images.data());
-    e.embeddings.middleCols(b, m) = network.embed(images.leftCols(m), precision);
-  }
+  e.embeddings = metric::embed_scenes(network, projector, scenes, precision);
   const int labels = std::max(dataset.num_labels(),
                               *std::max_element(e.labels.begin(), e.labels.end()) + 1);
   e.learned = neighbour_stats(e.embeddings.cast<double>(), e.labels, labels);

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "core/random.hpp"
+#include "metric/embed_scenes.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/projection.hpp"
 
@@ -89,20 +90,10 @@ std::vector<RankingSummary> run_ranking_benchmark(const std::vector<const ModelF
   if (models.empty()) throw OptionsError("the ranking benchmark needs a model");
   for (const ModelFile* m : models) SPATIALREL_CHECK(m != nullptr, "a null model");
   const auto start = std::chrono::steady_clock::now();
-  auto embed = [&](const ModelFile& model, const std::vector<Scene>& scenes) {
-    const Projector projector(model.projection);
-    const Network& network = model.network;
-    const Eigen::Index chunk = 64, n = static_cast<Eigen::Index>(scenes.size());
-    Eigen::MatrixXf e(network.architecture().embedding_size(), n);
-    Eigen::MatrixXf images(network.architecture().input_size(), chunk);
-    for (Eigen::Index b = 0; b < n; b += chunk) {
-      const Eigen::Index m = std::min(chunk, n - b);
-      const std::vector<Scene> part(scenes.begin() + b, scenes.begin() + b + m);
-      projector.project_batch(part, images.data());
-      e.middleCols(b, m) = network.embed(images.leftCols(m), options.precision);
-    }
-    return e;
-  };
+  // One projector per model, with the model's own projection settings.
+  std::vector<Projector> projectors;
+  projectors.reserve(models.size());
+  for (const ModelFile* m : models) projectors.emplace_back(m->projection);
 
   std::vector<RankingSummary> summaries(models.size());
   for (RankingSummary& summary : summaries) {
@@ -219,7 +210,8 @@ std::vector<RankingSummary> run_ranking_benchmark(const std::vector<const ModelF
         bool first_correct = false;
         for (std::size_t mi = 0; mi < models.size(); ++mi) {
           RankingSummary& summary = summaries[mi];
-          const Eigen::MatrixXf e = embed(*models[mi], scenes);
+          const Eigen::MatrixXf e = metric::embed_scenes(models[mi]->network, projectors[mi], scenes,
+                                                         options.precision);
           const Eigen::Index n = static_cast<Eigen::Index>(placed.size());
           std::vector<std::pair<double, int>> order;
           for (Eigen::Index i = 0; i < n; ++i) order.emplace_back((e.col(1 + i) - e.col(0)).norm(), static_cast<int>(i));

@@ -63,9 +63,13 @@ TEST(DefaultModel, RetrievesRelationsOnScenesItNeverSaw) {
   EXPECT_GT(learned.learned_roles.three_of_five, learned.baseline_roles.three_of_five + 0.15)
       << "baseline " << learned.baseline_roles.three_of_five;
   EXPECT_EQ(model.settings.count("training.roles"), 1u);
-  if (model.settings.count("training.roles")) EXPECT_EQ(model.settings.at("training.roles"), "keep");
+  if (model.settings.count("training.roles")) {
+    EXPECT_EQ(model.settings.at("training.roles"), "keep");
+  }
   EXPECT_EQ(model.settings.count("training.same_objects"), 1u);
-  if (model.settings.count("training.same_objects")) EXPECT_EQ(model.settings.at("training.same_objects"), "0.3/0.5");
+  if (model.settings.count("training.same_objects")) {
+    EXPECT_EQ(model.settings.at("training.same_objects"), "0.3/0.5");
+  }
   fs::remove_all(dir);
 }
 
