@@ -75,12 +75,11 @@ bool ObjectArranger::arrange(Relation relation, int base, int other, std::uint64
   synth::Rng rng(seed);
   synth::Placement placement;
   std::string failure = "no attempt";
-  for (int attempt = 0; attempt < max_attempts; ++attempt) {
-    if (!impl_->sampler->try_place(relation, base, other, rng, &placement, &failure)) {
-      // A pair that cannot show the relation will not on a later draw.
-      if (!impl_->sampler->can_place(relation, base, other)) break;
-      continue;
-    }
+  // A pair that cannot show the relation fails on the first draw with the
+  // reason; no later draw can succeed.
+  const int attempts = impl_->sampler->can_place(relation, base, other) ? max_attempts : 1;
+  for (int attempt = 0; attempt < attempts; ++attempt) {
+    if (!impl_->sampler->try_place(relation, base, other, rng, &placement, &failure)) continue;
     const int b = base_second ? 1 : 0;
     scene->objects[b] = impl_->clouds[static_cast<std::size_t>(base)];
     scene->objects[1 - b] = impl_->clouds[static_cast<std::size_t>(other)];
