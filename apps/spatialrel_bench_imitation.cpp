@@ -6,7 +6,9 @@
 // each imitated with pairs of other objects of the dataset placed side by
 // side. Never-seen objects: the reference scenes of one scene per class,
 // imitated with ordered pairs of the objects in --objects folders (side by
-// side, as the paper placed its five models). Success (relation_matches in
+// side, as the paper placed its five models). Only pairs whose shapes can
+// show the reference's relation in its roles are asked (role_obstacle in
+// relation.hpp); the others are counted by reason. Success (relation_matches in
 // relation.hpp): the oracle names the reference's label as the result's
 // relation, with the reference's base object (the dataset's base column)
 // where the relation has one; the oracle judges only - in the default
@@ -82,49 +84,12 @@ struct Outcome {
 
 // ------------------------------------------------------------ test objects
 
-// An object's shape as the benchmark's rules see it: upright as loaded, in
-// its own frame with the bounding-box bottom centre at the origin.
+// A test object upright as loaded, in its own frame with the bounding-box
+// bottom centre at the origin.
 struct TestObject {
   std::string name;
   ObjectCloud cloud;
-  Eigen::Vector3f extent;
-  double cavity_depth = 0;    // how far the top's central region lies below the rim
-  double cavity_opening = 0;  // narrower horizontal extent of that region
 };
-
-// The cavity rule: a height field of the object's top (highest point per
-// 4 mm cell); the cavity is the set of cells at least 1 cm below the
-// object's highest point; its depth is the rim height minus the lowest
-// such cell; its opening the narrower side of the cells' bounding box.
-void measure_cavity(TestObject* o) {
-  const double cell = 0.004;
-  std::map<std::pair<int, int>, float> top;
-  const Eigen::Matrix3Xf& p = o->cloud.points;
-  for (Eigen::Index i = 0; i < p.cols(); ++i) {
-    const auto k = std::make_pair(static_cast<int>(std::floor(p(0, i) / cell)),
-                                  static_cast<int>(std::floor(p(1, i) / cell)));
-    auto [it, fresh] = top.emplace(k, p(2, i));
-    if (!fresh) it->second = std::max(it->second, p(2, i));
-  }
-  const float rim = p.row(2).maxCoeff();
-  int x0 = 1 << 30, x1 = -(1 << 30), y0 = x0, y1 = x1;
-  float floor_z = rim;
-  // Only cells whose 4-neighbours are all present count (inside the
-  // footprint, not its ragged border).
-  for (const auto& [k, z] : top) {
-    if (z > rim - 0.01f) continue;
-    bool interior = true;
-    for (const auto& d : {std::make_pair(1, 0), std::make_pair(-1, 0), std::make_pair(0, 1), std::make_pair(0, -1)})
-      interior = interior && top.count({k.first + d.first, k.second + d.second}) > 0;
-    if (!interior) continue;
-    x0 = std::min(x0, k.first), x1 = std::max(x1, k.first);
-    y0 = std::min(y0, k.second), y1 = std::max(y1, k.second);
-    floor_z = std::min(floor_z, z);
-  }
-  if (x1 < x0) return;
-  o->cavity_depth = rim - floor_z;
-  o->cavity_opening = cell * (std::min(x1 - x0, y1 - y0) + 1);
-}
 
 TestObject make_test_object(const std::string& name, Eigen::Matrix3Xf points) {
   TestObject o;
@@ -133,20 +98,7 @@ TestObject make_test_object(const std::string& name, Eigen::Matrix3Xf points) {
   const Eigen::Vector3f bottom_centre((lo.x() + hi.x()) / 2, (lo.y() + hi.y()) / 2, lo.z());
   o.cloud.name = name;
   o.cloud.points = points.colwise() - bottom_centre;
-  o.extent = hi - lo;
-  measure_cavity(&o);
   return o;
-}
-
-// Whether test objects (a, b) in the roles of the reference's (0, 1) can form
-// `label` with base `base` (judged on the reference). Only "inside" relations
-// exclude pairs: the base needs a cavity at least 1 cm deep whose opening is
-// wider than the inner object's narrowest side.
-bool can_form(Relation label, int base, const TestObject& a, const TestObject& b) {
-  if (label != Relation::kInside && label != Relation::kInsideInclined) return true;
-  const TestObject& container = base == 1 ? b : a;
-  const TestObject& inner = base == 1 ? a : b;
-  return container.cavity_depth >= 0.01 && container.cavity_opening > inner.extent.minCoeff() + 0.002;
 }
 
 // The paper's test arrangement: side by side along x, just touching
@@ -397,9 +349,12 @@ int main(int argc, char** argv) {
       auto& v = refs_by_label[dataset.scenes[static_cast<std::size_t>(i)].label];
       if (static_cast<int>(v.size()) < per_class) v.push_back(i);
     }
-    int excluded_known = 0, excluded_unseen = 0;
+    // Pairs left out, by what stands in the way (role_obstacle's reason,
+    // with its sizes).
+    std::map<std::string, int> excluded_known, excluded_unseen;
     auto add_set = [&](const std::string& set, const std::vector<TestObject>& objects,
-                       const std::vector<int>& references, int tests_per_reference, int* excluded) {
+                       const std::vector<int>& references, int tests_per_reference,
+                       std::map<std::string, int>* excluded) {
       int added = 0;
       for (int r : references) {
         const DatasetScene& ds = dataset.scenes[static_cast<std::size_t>(r)];
@@ -419,8 +374,15 @@ int main(int argc, char** argv) {
         int taken = 0;
         for (const auto& [a, b] : pairs) {
           if (taken == tests_per_reference) break;
-          if (!can_form(static_cast<Relation>(ds.label), rr.base, objects[a], objects[b])) {
-            ++*excluded;
+          // Only pairs whose shapes can show the relation in the
+          // reference's roles (role_obstacle: a flat top to carry, a cavity
+          // to contain, the height to be leaned on, a long axis to lean).
+          const int base = relation_has_base(static_cast<Relation>(ds.label)) ? (ds.base >= 0 ? ds.base : rr.base) : -1;
+          const Scene test = side_by_side(objects[a], objects[b]);
+          const std::string obstacle = role_obstacle(test, static_cast<Relation>(ds.label), base);
+          if (!obstacle.empty()) {
+            const std::string why = obstacle.substr(obstacle.find(": ") + 2);
+            ++(*excluded)[why.substr(0, why.find(" ("))];
             continue;
           }
           if (limit > 0 && added >= limit) return;
@@ -428,9 +390,9 @@ int main(int argc, char** argv) {
           c.set = set;
           c.reference = ds.name;
           c.label = ds.label;
-          c.base = relation_has_base(static_cast<Relation>(ds.label)) ? (ds.base >= 0 ? ds.base : rr.base) : -1;
+          c.base = base;
           c.reference_scene = ref;
-          c.test_scene = side_by_side(objects[a], objects[b]);
+          c.test_scene = test;
           c.test_name = objects[a].name + "+" + objects[b].name;
           combos.push_back(std::move(c));
           ++taken;
@@ -482,8 +444,14 @@ int main(int argc, char** argv) {
       }
     }
     std::cerr << beyond << " combinations of relations no class names; ";
-    std::cerr << combos.size() << " combinations (" << excluded_known << " known and " << excluded_unseen
-              << " never-seen pairs excluded by the cavity rule), " << solver_names.size() << " solvers, "
+    auto total_of = [](const std::map<std::string, int>& m) {
+      int n = 0;
+      for (const auto& [why, k] : m) n += k;
+      return n;
+    };
+    std::cerr << combos.size() << " combinations (" << total_of(excluded_known) << " known and "
+              << total_of(excluded_unseen) << " never-seen pairs left out: their shapes cannot show the relation in "
+              << "the reference's roles), " << solver_names.size() << " solvers, "
               << jobs << " jobs\n";
 
     // --------------------------------------------------------------- runs
@@ -579,6 +547,13 @@ int main(int argc, char** argv) {
       for (const auto& c : combos) any = any || c.set == set;
       if (!any) continue;
       std::cout << "\n" << set << " objects\n";
+      const std::map<std::string, int>& left_out = set == "known" ? excluded_known : excluded_unseen;
+      if (!left_out.empty()) {
+        std::cout << "pairs left out, their shapes cannot show the relation in the reference's roles:";
+        const char* sep = " ";
+        for (const auto& [why, n] : left_out) std::cout << sep << why << " " << n, sep = "; ";
+        std::cout << "\n";
+      }
       // Per variant: successes, successes that are also feasible (by
       // assess_feasibility), successes the oracle's plausibility report
       // rejects, and the median and 90th percentile of the time.

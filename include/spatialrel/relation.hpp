@@ -285,6 +285,16 @@ struct RelationSummary {
 // `wanted_base` (0 or 1). For a symmetric relation the base is not compared.
 bool relation_matches(Relation wanted, int wanted_base, const RelationSummary& result);
 
+// Why the objects of `scene`, in their poses, cannot show `relation` with
+// object `base` as the base - judged from their shapes by the rules the
+// generator places its scenes by (docs/method.md §1, "Roles"): the base
+// needs a flat top to carry the other (and, for on_top, room for it), a
+// cavity at least 1 cm deep that the other fits through to contain it, the
+// height to be leaned on (9 cm; 4.5 cm inside); a leaning object needs a
+// long axis. Empty when nothing stands in the way, and for the symmetric
+// relations (base -1). Throws OptionsError for a base other than -1, 0, 1.
+std::string role_obstacle(const Scene& scene, Relation relation, int base);
+
 // Judges two world-frame clouds (3 x N each). Throws DataError for an empty
 // cloud or non-finite coordinates, OptionsError for invalid options.
 RelationSummary judge_relation(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,

@@ -83,32 +83,13 @@ struct PoolEntry {
   std::vector<std::array<Pose, 2>> trajectory;
 };
 
-// The largest and smallest side of an object's bounding box in its pose.
-Eigen::Vector3f sorted_extent(const Scene& s, int i) {
-  const Eigen::Matrix3Xf p = s.world_points(i);
-  Eigen::Vector3f e = p.rowwise().maxCoeff() - p.rowwise().minCoeff();
-  std::sort(e.data(), e.data() + 3);
-  return e;
-}
-
 // Notes on roles the test objects cannot take (ImitationSummary::notes).
 std::vector<std::string> role_notes(const RelationSummary& wanted, const RelationSummary& got, const Scene& test) {
   std::vector<std::string> notes;
   if (!relation_has_base(wanted.relation) || wanted.base < 0) return notes;
-  const int base = wanted.base, other = 1 - wanted.base;
-  if (wanted.relation == Relation::kInside || wanted.relation == Relation::kInsideInclined) {
-    // Bounding boxes, sides sorted: the inner object fits only if its two
-    // smaller sides are below the container's two larger ones.
-    const Eigen::Vector3f inner = sorted_extent(test, other), outer = sorted_extent(test, base);
-    if (inner[0] >= outer[2] || inner[1] >= outer[2] || inner.prod() >= outer.prod()) {
-      std::ostringstream m;
-      m.precision(3);
-      m << "object " << other << " (" << inner[0] << " x " << inner[1] << " x " << inner[2]
-        << " m) cannot go inside object " << base << " (" << outer[0] << " x " << outer[1] << " x " << outer[2]
-        << " m) in the reference's roles";
-      notes.push_back(m.str());
-    }
-  }
+  const int other = 1 - wanted.base;
+  const std::string obstacle = role_obstacle(test, wanted.relation, wanted.base);
+  if (!obstacle.empty()) notes.push_back(obstacle + ", in the reference's roles");
   if (got.relation == wanted.relation && got.base == other) {
     notes.push_back(std::string("the result shows '") + relation_name(wanted.relation) + "' with object " +
                     std::to_string(other) + " as the base: the roles are swapped");

@@ -1,5 +1,5 @@
 target_sources(spatialrel PRIVATE oracle.cpp plausibility.cpp analysis.cpp cloud_model.cpp kdtree.cpp
-                                  relative_pose.cpp)
+                                  relative_pose.cpp roles.cpp)
 # hull2d.cpp is the oracle's only CGAL translation unit. Like the generator's
 # (src/synth/CMakeLists.txt) it is built apart so that CGAL's -frounding-math
 # stays in it; CGAL's libraries are linked by src/synth.

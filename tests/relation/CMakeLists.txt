@@ -1,2 +1,3 @@
 spatialrel_add_test(oracle_test density_test.cpp solid_test.cpp plausibility_test.cpp)
 spatialrel_add_test(relative_pose_test relative_pose_test.cpp)
+spatialrel_add_test(roles_test roles_test.cpp)
