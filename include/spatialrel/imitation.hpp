@@ -10,8 +10,9 @@
 // The pipeline, one file per stage in src/imitation/:
 //   1. candidates (candidates.cpp): placements of one object relative to the
 //      other sampled over the relative pose - each object over the other on
-//      a grid of its footprint, beside it in several directions and at
-//      several distances, leaning on it at several angles; each with several
+//      a grid of its footprint and over its edges and corners, beside it in
+//      several directions and at several distances, leaning on it or inside
+//      it at several angles; each with several
 //      yaws, upright, upside down or on a side - each set onto what supports
 //      it (the contact stage, contact.cpp);
 //   2. ranking (ranking.cpp): every candidate's distance, in batched forward
@@ -93,15 +94,18 @@ struct ImitationOptions {
     // Also upside down and on each of its four sides, beside upright.
     bool flips = true;
     // Over the base: the mover's centre on a footprint_grid x footprint_grid
-    // grid spanning 60 % of the base's half extents around its centre.
+    // grid over the room its footprint leaves on the base's (so that it
+    // stays wholly over the base); over its edges and corners, partly
+    // overhanging, at three depths.
     int footprint_grid = 3;
     // Beside and leaning: horizontal directions from the base, this many,
     // evenly spaced, starting at +x.
     int directions = 8;
     // Beside: gaps between the two objects (m); 0 is in contact.
     std::vector<double> distances{0.0, 0.02, 0.05, 0.10, 0.20};
-    // Leaning on the base: tilts of the mover (degrees).
-    std::vector<double> lean_deg{20.0, 35.0};
+    // Leaning on the base or inside it: tilts of the mover (degrees; the
+    // generator leans objects by 20-50, plates by 55-70).
+    std::vector<double> lean_deg{20.0, 35.0, 50.0, 65.0};
     // Placements drawn at random over all of the above (seeded by
     // ImitationOptions::seed) beside the structured first round.
     int random = 16;

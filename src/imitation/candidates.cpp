@@ -43,11 +43,11 @@ int degrees(double radians) { return static_cast<int>(std::lround(radians * 180 
 
 double lowest_z(const Scene& s, int i) { return s.world_points(i).row(2).minCoeff(); }
 
-// The values of a grid of n points over [-0.6, 0.6] (just 0 for n = 1).
+// The values of a grid of n points over [-1, 1] (just 0 for n = 1).
 std::vector<double> grid_values(int n) {
   if (n <= 1) return {0.0};
   std::vector<double> v;
-  for (int k = 0; k < n; ++k) v.push_back(-0.6 + 1.2 * k / (n - 1));
+  for (int k = 0; k < n; ++k) v.push_back(-1.0 + 2.0 * k / (n - 1));
   return v;
 }
 
@@ -74,6 +74,14 @@ std::string Placement::name(int yaw_steps) const {
       s << mover << " over " << base;
       if (u != 0 || v != 0) s << " at (" << u << ", " << v << ")";
       if (tilt_deg != 0) s << ", tilted " << std::lround(tilt_deg) << " deg";
+      break;
+    case Kind::kOverEdge:
+      s << mover << " over " << base << "'s " << (u != 0 && v != 0 ? "corner" : "edge") << " (" << std::lround(u)
+        << ", " << std::lround(v) << "), " << std::lround(100 * inward) << " % in";
+      break;
+    case Kind::kLeanIn:
+      s << mover << " leaning " << std::lround(tilt_deg) << " deg in " << base << " towards " << degrees(direction)
+        << " deg";
       break;
     case Kind::kBeside:
       s << mover << " beside " << base << " at " << degrees(direction) << " deg, " << 100 * distance << " cm";
@@ -140,14 +148,38 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
     return Eigen::Vector3d(((pm.rowwise().minCoeff() + pm.rowwise().maxCoeff()) / 2).cast<double>());
   };
   Pose& mover = s.poses[static_cast<std::size_t>(m)];
-  if (p.kind == Placement::Kind::kOver) {
-    const Eigen::Vector3d c = mover_box_centre();
-    mover.translation.x() += centre.x() + p.u * half.x() - c.x();
-    mover.translation.y() += centre.y() + p.v * half.y() - c.y();
+  const bool over = p.kind == Placement::Kind::kOver || p.kind == Placement::Kind::kOverEdge ||
+                    p.kind == Placement::Kind::kLeanIn;
+  if (over) {
+    const Eigen::Matrix3Xf pm = s.world_points(m);
+    const Eigen::Vector3d mlo = pm.rowwise().minCoeff().cast<double>(), mhi = pm.rowwise().maxCoeff().cast<double>();
+    const Eigen::Vector3d c = (mlo + mhi) / 2, mover_half = (mhi - mlo) / 2;
+    Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+    if (p.kind == Placement::Kind::kOver) {
+      // Within the room the mover's footprint leaves on the base's box.
+      const Eigen::Vector2d room = (half - mover_half).head<2>().cwiseMax(0.0);
+      offset = Eigen::Vector2d(p.u * room.x(), p.v * room.y());
+    } else if (p.kind == Placement::Kind::kOverEdge) {
+      // The mover's centre `inward` of its half extent inside the edge: it
+      // overhangs by about (1 - inward) / 2 of its footprint at an edge,
+      // more at a corner (the generator's on_top_corner, placement.cpp).
+      offset = Eigen::Vector2d(p.u * (half.x() - p.inward * mover_half.x()), p.v * (half.y() - p.inward * mover_half.y()));
+    }
+    mover.translation.x() += centre.x() + offset.x() - c.x();
+    mover.translation.y() += centre.y() + offset.y() - c.y();
     // Above the base's highest point; the contact stage lowers it onto the
     // base's top or into its cavity.
     mover.translation.z() += hi.z() + 4 * cell_ - lowest_z(s, m);
     settle(&s, table_z_, cell_, fixed);
+    if (p.kind == Placement::Kind::kLeanIn && fixed != m) {
+      // Slid towards the lean until it meets the wall, lifted two cells
+      // off the floor so that the floor does not stop it, then lowered.
+      Pose& mv = s.poses[static_cast<std::size_t>(m)];
+      mv.translation.z() += 2 * cell_;
+      const double g = gap_ahead(s.world_points(b), s.world_points(m), d, cell_);
+      if (std::isfinite(g) && g > 0) mv.translation += (g - 0.5 * cell_) * d;
+      settle(&s, table_z_, cell_, fixed);
+    }
   } else {
     // Beside or leaning: centred on the base, then moved along d until the
     // objects' extremes along d are `distance` apart, on the table.
@@ -187,23 +219,33 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const
   using Kind = Placement::Kind;
   const std::vector<int> ups = options_.flips ? std::vector<int>{0, 1, 2, 4} : std::vector<int>{0};
   for (int mover : {1, 0}) {
-    for (const auto& [u, v] : {std::pair{0.0, 0.0}, std::pair{0.6, 0.6}})
-      for (int up : ups) {
-        Placement p;
-        p.kind = Kind::kOver;
-        p.mover = mover;
-        p.up = up;
-        p.u = u;
-        p.v = v;
-        add(p, &out);
-      }
-    Placement tilted;
-    tilted.kind = Kind::kOver;
-    tilted.mover = mover;
-    tilted.tilt_deg = 20;
-    add(tilted, &out);
-    for (int k = 0; k < 4; ++k)
-      for (double tilt : options_.lean_deg) {
+    // Over the base's centre, upright, upside down and on two sides.
+    for (int up : ups) {
+      Placement p;
+      p.kind = Kind::kOver;
+      p.mover = mover;
+      p.up = up;
+      add(p, &out);
+    }
+    // Over an edge and over a corner.
+    for (const auto& [u, v] : {std::pair{1.0, 0.0}, std::pair{1.0, 1.0}}) {
+      Placement p;
+      p.kind = Kind::kOverEdge;
+      p.mover = mover;
+      p.u = u;
+      p.v = v;
+      add(p, &out);
+    }
+    // Leaning inside the base (where it has a cavity) and on it, in two
+    // directions (the metric does not see a common turn about the
+    // vertical; the second round tries the others).
+    for (double tilt : options_.lean_deg) {
+      Placement in;
+      in.kind = Kind::kLeanIn;
+      in.mover = mover;
+      in.tilt_deg = tilt;
+      add(in, &out);
+      for (int k = 0; k < 2; ++k) {
         Placement p;
         p.kind = Kind::kLean;
         p.mover = mover;
@@ -211,6 +253,7 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const
         p.tilt_deg = tilt;
         add(p, &out);
       }
+    }
   }
   // Beside is symmetric in the roles: object 1 moves.
   std::vector<double> distances;
@@ -231,18 +274,32 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const
   const double max_lean = options_.lean_deg.empty() ? 35.0 : *std::max_element(options_.lean_deg.begin(), options_.lean_deg.end());
   for (int k = 0; k < options_.random; ++k) {
     Placement p;
-    const int kind = static_cast<int>(rng.index(3));
-    p.kind = kind == 0 ? Kind::kOver : kind == 1 ? Kind::kBeside : Kind::kLean;
+    const int kind = static_cast<int>(rng.index(5));
+    const Kind kinds[] = {Kind::kOver, Kind::kOverEdge, Kind::kLeanIn, Kind::kBeside, Kind::kLean};
+    p.kind = kinds[kind];
     p.mover = static_cast<int>(rng.index(2));
     p.up = options_.flips ? static_cast<int>(rng.index(kUpStates)) : 0;
     p.yaw = static_cast<int>(rng.index(static_cast<std::uint64_t>(std::max(1, options_.yaw_steps))));
-    p.u = 1.2 * rng.uniform() - 0.6;
-    p.v = 1.2 * rng.uniform() - 0.6;
     p.direction = 2 * M_PI * rng.uniform();
-    if (p.kind == Kind::kBeside && !options_.distances.empty())
-      p.distance = options_.distances[rng.index(options_.distances.size())];
-    if (p.kind == Kind::kLean) p.tilt_deg = 10 + (max_lean - 10) * rng.uniform();
-    if (p.kind != Kind::kOver) p.u = p.v = 0;
+    switch (p.kind) {
+      case Kind::kOver:
+        p.u = 2 * rng.uniform() - 1;
+        p.v = 2 * rng.uniform() - 1;
+        break;
+      case Kind::kOverEdge: {
+        const int e = static_cast<int>(rng.index(8));  // 4 edges, 4 corners
+        const int ex[] = {1, -1, 0, 0, 1, 1, -1, -1}, ey[] = {0, 0, 1, -1, 1, -1, 1, -1};
+        p.u = ex[e], p.v = ey[e];
+        p.inward = 0.2 + 0.4 * rng.uniform();
+        break;
+      }
+      case Kind::kBeside:
+        if (!options_.distances.empty()) p.distance = options_.distances[rng.index(options_.distances.size())];
+        break;
+      case Kind::kLean:
+      case Kind::kLeanIn: p.tilt_deg = 10 + (max_lean - 10) * rng.uniform(); break;
+      case Kind::kGiven: break;
+    }
     add(p, &out);
   }
   return out;
@@ -271,12 +328,21 @@ std::vector<Candidate> CandidateGenerator::around(const Placement& p) const {
           if (u != p.u || v != p.v) vary([&](Placement& q) { q.u = u, q.v = v; });
       vary([&](Placement& q) { q.tilt_deg = p.tilt_deg == 0 ? 20 : 0; });
       break;
+    case Placement::Kind::kOverEdge: {
+      const int ex[] = {1, -1, 0, 0, 1, 1, -1, -1}, ey[] = {0, 0, 1, -1, 1, -1, 1, -1};
+      for (int e = 0; e < 8; ++e)
+        if (ex[e] != p.u || ey[e] != p.v) vary([&](Placement& q) { q.u = ex[e], q.v = ey[e]; });
+      for (double inward : {0.2, 0.4, 0.6})
+        if (inward != p.inward) vary([&](Placement& q) { q.inward = inward; });
+      break;
+    }
     case Placement::Kind::kBeside:
       for (double dir : directions)
         if (std::abs(dir - p.direction) > 1e-9) vary([&](Placement& q) { q.direction = dir; });
       for (double distance : options_.distances)
         if (distance != p.distance) vary([&](Placement& q) { q.distance = distance; });
       break;
+    case Placement::Kind::kLeanIn:
     case Placement::Kind::kLean:
       for (double dir : directions)
         if (std::abs(dir - p.direction) > 1e-9) vary([&](Placement& q) { q.direction = dir; });

@@ -2,8 +2,9 @@
 // the two test objects (ImitationOptions::Candidates; docs/method.md,
 // "Imitation"). A placement puts one object, the mover, relative to the
 // other, its base or neighbour, which keeps its pose (lowered onto the
-// table): over it (landing on its top or in its cavity), beside it, or
-// leaning on it; the mover turned first - upright, upside down or on one of
+// table): over it (landing on its top or in its cavity), over its edge or
+// corner, leaning inside it, beside it, or leaning on it; the mover turned
+// first - upright, upside down or on one of
 // its sides, then about the vertical.
 #pragma once
 
@@ -22,9 +23,11 @@ namespace spatialrel::imitation {
 struct Placement {
   enum class Kind {
     kGiven,   // the test scene as it is
-    kOver,    // the mover above the base, lowered onto it
-    kBeside,  // both on the table, `distance` apart along `direction`
-    kLean,    // the mover tilted towards the base and slid against it
+    kOver,      // the mover above the base, lowered onto it
+    kOverEdge,  // the same over an edge or a corner, part of it overhanging
+    kLeanIn,    // the mover tilted, lowered into the base, slid to its wall
+    kBeside,    // both on the table, `distance` apart along `direction`
+    kLean,      // the mover tilted towards the base and slid against it
   };
   Kind kind = Kind::kGiven;
   int mover = 1;
@@ -33,15 +36,20 @@ struct Placement {
   int up = 0;
   // Turn about the vertical: yaw * 360 / yaw_steps degrees.
   int yaw = 0;
-  // kOver: the mover's centre offset from the base's, in units of the
-  // base's horizontal half extents (x, y).
+  // kOver: the mover's centre offset from the base's, in units of the room
+  // its footprint leaves on the base's (the difference of their half
+  // extents along x, y): within [-1, 1] it stays wholly over the base.
+  // kOverEdge: the edge (u or v in {-1, 1}, the other 0) or corner (both)
+  // the mover's centre is put at, `inward` of its half extent inside it.
   double u = 0, v = 0;
-  // kBeside, kLean: direction from the base to the mover (radians from +x).
+  double inward = 0.4;
+  // kBeside, kLean: direction from the base to the mover; kLeanIn: the
+  // direction the mover leans in (radians from +x).
   double direction = 0;
   // kBeside: the gap between the objects (m).
   double distance = 0;
-  // kOver, kLean: the mover's tilt (degrees); kOver tilts about the
-  // horizontal axis normal to `direction`.
+  // kOver, kLean, kLeanIn: the mover's tilt (degrees); kOver and kLeanIn
+  // tilt its top towards `direction`, kLean towards the base.
   double tilt_deg = 0;
 
   // E.g. "1 over 0 at (0.6, 0.6), upside down, yaw 45".

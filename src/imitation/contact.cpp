@@ -124,4 +124,32 @@ double gap_along(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, c
   return gap;
 }
 
+double gap_ahead(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, const Eigen::Vector3d& direction,
+                 double cell) {
+  const Eigen::Vector3f d = direction.normalized().cast<float>();
+  const Eigen::Vector3f b = (std::abs(d.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX()).cross(d).normalized();
+  const Eigen::Vector3f c = d.cross(b);
+  auto key = [&](const Eigen::Vector3f& p) {
+    return cell_key(static_cast<long long>(std::floor(p.dot(b) / cell)),
+                    static_cast<long long>(std::floor(p.dot(c) / cell)));
+  };
+  // The mover's extreme along the direction, per column.
+  std::unordered_map<long long, float> front;
+  for (Eigen::Index i = 0; i < mover.cols(); ++i) {
+    const Eigen::Vector3f p = mover.col(i);
+    const float v = p.dot(d);
+    auto [it, fresh] = front.emplace(key(p), v);
+    if (!fresh) it->second = std::max(it->second, v);
+  }
+  double gap = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < still.cols(); ++i) {
+    const Eigen::Vector3f p = still.col(i);
+    const auto it = front.find(key(p));
+    if (it == front.end()) continue;
+    const double g = p.dot(d) - it->second;
+    if (g >= 0) gap = std::min(gap, g);
+  }
+  return gap;
+}
+
 }  // namespace spatialrel::imitation

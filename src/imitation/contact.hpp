@@ -34,6 +34,14 @@ void settle(Scene* scene, double table_z, double cell, int fixed_object = -1);
 double gap_along(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, const Eigen::Vector3d& direction,
                  double cell);
 
+// How far `mover` can slide along the horizontal unit direction `direction`
+// before it touches a part of `still` ahead of it (a container's far wall
+// for an object inside it): per column of the same grid, the gap between
+// the mover's farthest point along the direction and the nearest point of
+// `still` beyond it; infinite when nothing lies ahead.
+double gap_ahead(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, const Eigen::Vector3d& direction,
+                 double cell);
+
 // Turns object i about its own origin by `rotation` (a world-frame rotation,
 // applied after its current one).
 void rotate_object(Scene* scene, int i, const Eigen::Quaterniond& rotation);

@@ -85,9 +85,56 @@ TEST(Candidates, EachKindOfPlacementBuildsWhatItSays) {
   EXPECT_NEAR(lo(l, 1).z(), 0.0, 1e-5);
   EXPECT_LT(lo(l, 1).x() - hi(l, 0).x(), 0.005);
 
+  // Over the base's corner, 40 % of its half extent inside each edge: it
+  // overhangs on two sides, the oracle's on_top_corner; over the +x edge
+  // only on one.
+  Placement corner;
+  corner.kind = Placement::Kind::kOverEdge;
+  corner.u = 1, corner.v = 1;
+  const Scene c = with(test, g.realize(corner)->poses);
+  EXPECT_NEAR(lo(c, 1).z(), kBaseHi.z(), 1e-5);
+  EXPECT_NEAR(hi(c, 1).x() - kBaseHi.x(), 0.6 * 0.04, 1e-4);
+  EXPECT_NEAR(hi(c, 1).y() - kBaseHi.y(), 0.6 * 0.04, 1e-4);
+  EXPECT_EQ(judge_relation(c).relation, Relation::kOnTopCorner);
+  Placement edge = corner;
+  edge.v = 0;
+  const Scene e = with(test, g.realize(edge)->poses);
+  EXPECT_NEAR(hi(e, 1).x() - kBaseHi.x(), 0.6 * 0.04, 1e-4);
+  EXPECT_NEAR((lo(e, 1) + hi(e, 1)).y() / 2, (lo(e, 0) + hi(e, 0)).y() / 2, 1e-4);
+  // Over the base anywhere on the grid of its room: wholly over the top.
+  Placement off = over;
+  off.u = -1, off.v = 1;
+  const Scene o = with(test, g.realize(off)->poses);
+  EXPECT_NEAR(lo(o, 1).x(), lo(o, 0).x(), 1e-4);
+  EXPECT_NEAR(hi(o, 1).y(), hi(o, 0).y(), 1e-4);
+  EXPECT_EQ(judge_relation(o).relation, Relation::kOnTop);
+
   EXPECT_EQ(over.name(8), "1 over 0");
+  EXPECT_EQ(corner.name(8), "1 over 0's corner (1, 1), 40 % in");
   EXPECT_EQ(flipped.name(8), "1 over 0, upside down, yaw 45");
   EXPECT_EQ(beside.name(8), "1 beside 0 at -90 deg, 10.0 cm");
+}
+
+TEST(Candidates, LeaningInsideTiltsTheMoverInTheCavityAgainstTheWall) {
+  const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
+  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});
+  Placement in;
+  in.kind = Placement::Kind::kLeanIn;
+  in.tilt_deg = 35;
+  in.direction = M_PI / 2;  // towards +y
+  const Scene s = with(test, g.realize(in)->poses);
+  EXPECT_NEAR(std::acos(up(s, 1).z()) * 180 / M_PI, 35.0, 1e-6);
+  EXPECT_GT(up(s, 1).y(), 0.0);
+  // Slid from the centre towards +y, below the rim.
+  const double bowl_y = (lo(s, 0).y() + hi(s, 0).y()) / 2;
+  EXPECT_GT((lo(s, 1).y() + hi(s, 1).y()) / 2, bowl_y + 0.005);
+  EXPECT_LT(lo(s, 1).z(), hi(s, 0).z() - 0.01);
+  const RelationSummary r = judge_relation(s);
+  EXPECT_EQ(r.relation, Relation::kInsideInclined) << r.reason;
+  EXPECT_EQ(r.base, 0);
+  EXPECT_FALSE(r.plausibility.interpenetrating) << r.reason;
+  in.direction = 0;
+  EXPECT_EQ(in.name(8), "1 leaning 35 deg in 0 towards 0 deg");
 }
 
 TEST(Candidates, FirstRoundCoversTheRelations) {
