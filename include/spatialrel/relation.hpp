@@ -287,7 +287,7 @@ bool relation_matches(Relation wanted, int wanted_base, const RelationSummary& r
 
 // Why the objects of `scene`, in their poses, cannot show `relation` with
 // object `base` as the base - judged from their shapes by the rules the
-// generator places its scenes by (docs/method.md §1, "Roles"): the base
+// generator places its scenes by (docs/method.md §11, "Roles"): the base
 // needs a flat top to carry the other (and, for on_top, room for it), a
 // cavity at least 1 cm deep that the other fits through to contain it, the
 // height to be leaned on (9 cm; 4.5 cm inside); a leaning object needs a

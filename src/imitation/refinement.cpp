@@ -185,13 +185,21 @@ class MetricFunction final : public ceres::FirstOrderFunction {
 
 // ------------------------------------------------------------- optimisation
 
+// The metric distance d at `poses` from the solvers' objective d + E: the
+// trajectory and the callback report d (ImitationIteration::distance).
+double metric_part(const FeasibilityCost* feasibility, const std::array<Pose, 2>& poses, double objective) {
+  return feasibility != nullptr ? objective - feasibility->evaluate(poses, nullptr).total : objective;
+}
+
 class CeresRecorder final : public ceres::IterationCallback {
  public:
-  CeresRecorder(Recorder* recorder, const double* parameters, double unit, RunResult* run)
-      : recorder_(recorder), parameters_(parameters), unit_(unit), run_(run) {}
+  CeresRecorder(Recorder* recorder, const double* parameters, double unit, const FeasibilityCost* feasibility,
+                RunResult* run)
+      : recorder_(recorder), parameters_(parameters), unit_(unit), feasibility_(feasibility), run_(run) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     // update_state_every_iteration: `parameters_` holds the current iterate.
-    return recorder_->record(s.iteration, s.cost, poses_from(parameters_, unit_), run_)
+    const std::array<Pose, 2> poses = poses_from(parameters_, unit_);
+    return recorder_->record(s.iteration, metric_part(feasibility_, poses, s.cost), poses, run_)
                ? ceres::SOLVER_CONTINUE
                : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
   }
@@ -200,6 +208,7 @@ class CeresRecorder final : public ceres::IterationCallback {
   Recorder* recorder_;
   const double* parameters_;
   double unit_;
+  const FeasibilityCost* feasibility_;
   RunResult* run_;
 };
 
@@ -233,7 +242,7 @@ RunResult run_ceres_impl(MetricCost* cost, const FeasibilityCost* feasibility, c
   o.logging_type = ceres::SILENT;
   o.update_state_every_iteration = true;
   RunResult run;
-  CeresRecorder callback(recorder, x.data(), unit, &run);
+  CeresRecorder callback(recorder, x.data(), unit, feasibility, &run);
   o.callbacks.push_back(&callback);
   std::string invalid;
   SPATIALREL_CHECK(o.IsValid(&invalid), "Ceres options: " + invalid);
@@ -241,15 +250,16 @@ RunResult run_ceres_impl(MetricCost* cost, const FeasibilityCost* feasibility, c
   ceres::Solve(o, problem, x.data(), &summary);
   run.hit_iteration_limit = summary.termination_type == ceres::NO_CONVERGENCE &&
                             summary.iterations.size() > static_cast<std::size_t>(options.max_iterations);
-  if (run.distances.empty()) run.distances.push_back(summary.final_cost);
   // The returned iterate is the last accepted one: line searches only accept
   // decreases, so it is also the best.
   const std::array<Pose, 2> final_poses = poses_from(x.data(), unit);
+  const double final_distance = metric_part(feasibility, final_poses, summary.final_cost);
+  if (run.distances.empty()) run.distances.push_back(final_distance);
   if (run.trajectory.empty() || (run.trajectory.back()[0].translation != final_poses[0].translation ||
                                  run.trajectory.back()[1].translation != final_poses[1].translation ||
                                  run.trajectory.back()[0].rotation != final_poses[0].rotation ||
                                  run.trajectory.back()[1].rotation != final_poses[1].rotation)) {
-    run.distances.push_back(summary.final_cost);
+    run.distances.push_back(final_distance);
     run.trajectory.push_back(final_poses);
   }
   return run;
@@ -280,7 +290,8 @@ RunResult run_adam_impl(MetricCost* cost, const FeasibilityCost* feasibility, co
       best_distance = d;
       best = x;
     }
-    if (!recorder->record(step, d, poses_from(x.data(), unit), &run)) break;
+    const std::array<Pose, 2> poses = poses_from(x.data(), unit);
+    if (!recorder->record(step, metric_part(feasibility, poses, d), poses, &run)) break;
     if (step == options.max_iterations) {
       run.hit_iteration_limit = true;
       break;
@@ -300,9 +311,15 @@ RunResult run_adam_impl(MetricCost* cost, const FeasibilityCost* feasibility, co
     const double c1 = 1 - std::pow(beta1, step + 1), c2 = 1 - std::pow(beta2, step + 1);
     x -= (rate.array() * (m.array() / c1) / ((v.array() / c2).sqrt() + epsilon)).matrix();
   }
-  if (run.trajectory.empty() || best_distance < run.distances.back()) {
-    run.distances.push_back(best_distance);
-    run.trajectory.push_back(poses_from(best.data(), unit));
+  // The best iterate last, unless it is the last one recorded.
+  const std::array<Pose, 2> best_poses = poses_from(best.data(), unit);
+  const auto same = [](const std::array<Pose, 2>& a, const std::array<Pose, 2>& b) {
+    return a[0].translation == b[0].translation && a[1].translation == b[1].translation &&
+           a[0].rotation == b[0].rotation && a[1].rotation == b[1].rotation;
+  };
+  if (run.trajectory.empty() || !same(run.trajectory.back(), best_poses)) {
+    run.distances.push_back(metric_part(feasibility, best_poses, best_distance));
+    run.trajectory.push_back(best_poses);
   }
   return run;
 }

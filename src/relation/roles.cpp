@@ -1,5 +1,5 @@
 // What an object's shape lets it be in a relation (relation.hpp,
-// role_obstacle; docs/method.md §1, "Roles"): the facts the generator
+// role_obstacle; docs/method.md §11, "Roles"): the facts the generator
 // places its scenes by (src/synth/placement.cpp, SceneSampler::eligible),
 // read from a cloud instead of a mesh description.
 #include "relation/roles.hpp"

@@ -69,5 +69,22 @@ TEST(ContactStage, SlidesIntoContactAlongAnyHorizontalDirection) {
   EXPECT_NEAR(imitation::gap_along(base, beside, Eigen::Vector3d::UnitX(), 0.0025), 0.05, 1e-5);
 }
 
+TEST(ContactStage, GapAheadIsTheWayToAContainersFarWall) {
+  // A 4 cm cube inside a 20 x 20 x 10 cm open box, 1 cm above its floor, its
+  // +x face at x = 0.12: 8 cm to the wall at x = 0.2 along +x, 6 cm along -x
+  // (the near wall behind it does not count), nothing ahead upwards.
+  const Eigen::Matrix3Xf box = open_box(kBaseLo, kBaseHi, 0.004f);
+  const Eigen::Matrix3Xf cube = box_surface({0.08f, 0.08f, 0.01f}, {0.12f, 0.12f, 0.05f}, 0.004f);
+  EXPECT_NEAR(imitation::gap_ahead(box, cube, Eigen::Vector3d::UnitX(), 0.0025), 0.08, 1e-5);
+  EXPECT_NEAR(imitation::gap_ahead(box, cube, -Eigen::Vector3d::UnitX(), 0.0025), 0.08, 1e-5);
+  EXPECT_NEAR(imitation::gap_ahead(box, cube, Eigen::Vector3d::UnitY(), 0.0025), 0.08, 1e-5);
+  const Eigen::Matrix3Xf off = box_surface({0.04f, 0.08f, 0.01f}, {0.08f, 0.12f, 0.05f}, 0.004f);
+  EXPECT_NEAR(imitation::gap_ahead(box, off, Eigen::Vector3d::UnitX(), 0.0025), 0.12, 1e-5);
+  EXPECT_NEAR(imitation::gap_ahead(box, off, -Eigen::Vector3d::UnitX(), 0.0025), 0.04, 1e-5);
+  // Above the rim nothing lies ahead.
+  const Eigen::Matrix3Xf high = box_surface({0.08f, 0.08f, 0.15f}, {0.12f, 0.12f, 0.19f}, 0.004f);
+  EXPECT_TRUE(std::isinf(imitation::gap_ahead(box, high, Eigen::Vector3d::UnitX(), 0.0025)));
+}
+
 }  // namespace
 }  // namespace spatialrel
