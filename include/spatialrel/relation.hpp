@@ -289,8 +289,8 @@ bool relation_matches(Relation wanted, int wanted_base, const RelationSummary& r
 // object `base` as the base - judged from their shapes by the rules the
 // generator places its scenes by (docs/method.md §11, "Roles"): the base
 // needs a flat top to carry the other (and, for on_top, room for it), a
-// cavity at least 1 cm deep that the other fits through to contain it, the
-// height to be leaned on (9 cm; 4.5 cm inside); a leaning object needs a
+// cavity at least 1 cm deep that the other's two smaller sides pass, the
+// height to be leaned on (9 cm; 4.4 cm inside); a leaning object needs a
 // long axis. Empty when nothing stands in the way, and for the symmetric
 // relations (base -1). Throws OptionsError for a base other than -1, 0, 1.
 std::string role_obstacle(const Scene& scene, Relation relation, int base);

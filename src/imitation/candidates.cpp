@@ -164,6 +164,17 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
       // overhangs by about (1 - inward) / 2 of its footprint at an edge,
       // more at a corner (the generator's on_top_corner, placement.cpp).
       offset = Eigen::Vector2d(p.u * (half.x() - p.inward * mover_half.x()), p.v * (half.y() - p.inward * mover_half.y()));
+    } else {
+      // Leaning inside: the mover's foot (its lowest point) goes down a
+      // fifth of the base's half extent from its centre towards the lean,
+      // then slides on to the wall. (Of the catalogue's 83 pairs that can
+      // show inside_inclined, the oracle reads it in at least one of the
+      // four tilts for 68; 64 with the foot at the centre, 56 with the
+      // mover's box centred.)
+      Eigen::Index foot = 0;
+      pm.row(2).minCoeff(&foot);
+      const Eigen::Vector2d ahead = 0.2 * half.head<2>().cwiseProduct(d.head<2>());
+      offset = ahead - (pm.col(foot).head<2>().cast<double>() - c.head<2>());
     }
     mover.translation.x() += centre.x() + offset.x() - c.x();
     mover.translation.y() += centre.y() + offset.y() - c.y();
@@ -172,13 +183,11 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
     mover.translation.z() += hi.z() + 4 * cell_ - lowest_z(s, m);
     settle(&s, table_z_, cell_, fixed);
     if (p.kind == Placement::Kind::kLeanIn && fixed != m) {
-      // Slid towards the lean until it meets the wall, lifted two cells
-      // off the floor so that the floor does not stop it, then lowered.
-      Pose& mv = s.poses[static_cast<std::size_t>(m)];
-      mv.translation.z() += 2 * cell_;
-      const double g = gap_ahead(s.world_points(b), s.world_points(m), d, cell_);
-      if (std::isfinite(g) && g > 0) mv.translation += (g - 0.5 * cell_) * d;
-      settle(&s, table_z_, cell_, fixed);
+      // Slid along the floor towards the lean until it meets the wall or
+      // the rim (the floor under it, up to two cells above its lowest
+      // point, does not stop it).
+      const double g = gap_ahead(s.world_points(b), s.world_points(m), d, cell_, lowest_z(s, m) + 2 * cell_);
+      if (std::isfinite(g) && g > 0) s.poses[static_cast<std::size_t>(m)].translation += (g - 0.5 * cell_) * d;
     }
   } else {
     // Beside or leaning: centred on the base, then moved along d until the

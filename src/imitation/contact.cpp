@@ -125,7 +125,7 @@ double gap_along(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, c
 }
 
 double gap_ahead(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, const Eigen::Vector3d& direction,
-                 double cell) {
+                 double cell, double ignore_below_z) {
   const Eigen::Vector3f d = direction.normalized().cast<float>();
   const Eigen::Vector3f b = (std::abs(d.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX()).cross(d).normalized();
   const Eigen::Vector3f c = d.cross(b);
@@ -144,6 +144,7 @@ double gap_ahead(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, c
   double gap = std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < still.cols(); ++i) {
     const Eigen::Vector3f p = still.col(i);
+    if (p.z() < ignore_below_z) continue;
     const auto it = front.find(key(p));
     if (it == front.end()) continue;
     const double g = p.dot(d) - it->second;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -38,9 +39,11 @@ double gap_along(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, c
 // before it touches a part of `still` ahead of it (a container's far wall
 // for an object inside it): per column of the same grid, the gap between
 // the mover's farthest point along the direction and the nearest point of
-// `still` beyond it; infinite when nothing lies ahead.
+// `still` beyond it; infinite when nothing lies ahead. Points of `still`
+// below `ignore_below_z` do not count (the floor under an object that
+// slides along it).
 double gap_ahead(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, const Eigen::Vector3d& direction,
-                 double cell);
+                 double cell, double ignore_below_z = -std::numeric_limits<double>::infinity());
 
 // Turns object i about its own origin by `rotation` (a world-frame rotation,
 // applied after its current one).

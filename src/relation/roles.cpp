@@ -132,7 +132,9 @@ ShapeFacts measure_shape(const Eigen::Matrix3Xf& points) {
   }
   if (cx1 >= cx0) {
     f.cavity_depth = rim - floor_z;
-    f.cavity_opening = kCell * (std::min(cx1 - cx0, cy1 - cy0) + 1);
+    const double a = kCell * (cx1 - cx0 + 1), b = kCell * (cy1 - cy0 + 1);
+    f.cavity_opening = std::min(a, b);
+    f.cavity_length = std::max(a, b);
   }
   // Leaning needs a long axis to lean along: taller than wide (the
   // generator's boxes from 1.3, cans from 1.2 times their narrower side),
@@ -161,9 +163,11 @@ std::string role_obstacle(const ShapeFacts& base, const ShapeFacts& other, Relat
     case Relation::kInsideInclined: {
       if (base.cavity_depth < 0.01) return "the base has no cavity at least 1 cm deep";
       const Eigen::Vector3f o = sorted(other.extent);
-      if (base.cavity_opening <= o[0] + 0.002)
-        return "the base's opening (" + metres(base.cavity_opening) + ") is not wider than the other object (" +
-               metres(o[0]) + ")";
+      // The other goes in with its longest side up at most: its two
+      // smaller sides must pass the opening's two.
+      if (base.cavity_opening <= o[0] + 0.002 || base.cavity_length <= o[1] + 0.002)
+        return "the base's opening (" + metres(base.cavity_opening) + " x " + metres(base.cavity_length) +
+               ") is too small for the other object's smaller sides (" + metres(o[0]) + " x " + metres(o[1]) + ")";
       if (relation == Relation::kInsideInclined) {
         // Leaning in a container needs walls to lean on and a long axis.
         if (base.extent.z() < 0.044) return "the base is too shallow to lean in (" + metres(base.extent.z()) + ")";

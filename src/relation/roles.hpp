@@ -17,8 +17,9 @@ struct ShapeFacts {
   bool flat_top = false;
   Eigen::Vector2d top_sides = Eigen::Vector2d::Zero();
   // The region of the top at least 1 cm below the rim: how far its lowest
-  // cell lies below the rim, and the narrower side of its box (0 without).
-  double cavity_depth = 0, cavity_opening = 0;
+  // cell lies below the rim, and the narrower and the longer side of its
+  // box (0 without).
+  double cavity_depth = 0, cavity_opening = 0, cavity_length = 0;
   // A long axis to lean along: taller than 1.25 x the narrower width, or
   // at most 0.25 x as high as wide (a plate, a tray or a book leans on its
   // rim or edge).

@@ -3,7 +3,9 @@
 // the freedoms, and the seed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <set>
 #include <tuple>
 
@@ -13,6 +15,7 @@
 #include "imitation/bundled_scenes.hpp"
 #include "imitation/candidates.hpp"
 #include "spatialrel/relation.hpp"
+#include "spatialrel/synth.hpp"
 
 namespace spatialrel {
 namespace {
@@ -155,6 +158,43 @@ TEST(Candidates, FirstRoundCoversTheRelations) {
   EXPECT_EQ(seen.count({Relation::kOnTop, 1}), 1u) << "the bowl on the can (base 1)";
   for (Relation r : {Relation::kTouching, Relation::kNextTo}) EXPECT_EQ(seen.count({r, -1}), 1u) << relation_name(r);
   EXPECT_GT(first.size(), 40u);
+}
+
+// Over pairs of the generator's catalogue that can show a relation in the
+// roles asked (role_obstacle), the first round holds a placement the oracle
+// reads as that relation and base for nearly every pair: what is left to
+// the metric is the ranking.
+TEST(Candidates, FirstRoundHoldsEachRelationForCataloguePairsThatCanShowIt) {
+  const ObjectArranger arranger;
+  const int n = arranger.num_objects();
+  std::vector<std::pair<int, int>> pairs;
+  for (int b = 0; b < n; ++b)
+    for (int o = 0; o < n; ++o)
+      if (b != o) pairs.emplace_back(b, o);
+  std::mt19937 rng(7);
+  std::shuffle(pairs.begin(), pairs.end(), rng);
+  for (int r = 0; r < kNumRelations; ++r) {
+    const Relation relation = static_cast<Relation>(r);
+    const int base = relation_has_base(relation) ? 0 : -1;
+    int tried = 0, held = 0;
+    for (const auto& [b, o] : pairs) {
+      if (tried == 10) break;
+      Scene s;
+      s.objects = {arranger.cloud(b), arranger.cloud(o)};
+      s.poses[0].translation = {0, 0, -s.objects[0].points.row(2).minCoeff()};
+      s.poses[1].translation = {0.4, 0, -s.objects[1].points.row(2).minCoeff()};
+      if (!role_obstacle(s, relation, base).empty()) continue;
+      ++tried;
+      const CandidateGenerator g(s, 0.0, kCell * s.extent() / 0.3, ImitationOptions::Candidates(), {});
+      for (const Candidate& c : g.first_round(1))
+        if (relation_matches(relation, base, judge_relation(with(s, c.poses)))) {
+          ++held;
+          break;
+        }
+    }
+    EXPECT_EQ(tried, 10) << relation_name(relation);
+    EXPECT_GE(held, 8) << relation_name(relation);
+  }
 }
 
 // Relations no class names (upside down on, turned by 45 degrees on, 10 cm
