@@ -241,6 +241,7 @@ int main(int argc, char** argv) {
   bool oracle = false;
   std::string sets = "known,never-seen,beyond";
   ImitationOptions::Candidates candidates;
+  int reference_turns = ImitationOptions().reference_turns;
   std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
@@ -289,6 +290,10 @@ int main(int argc, char** argv) {
   app.add_option("--local-best", candidates.local_best,
                  "candidates: placements the second round varies (0: no second round)")
       ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  app.add_option("--reference-turns", reference_turns,
+                 "the distance is the mean over the reference turned this many times about the vertical")
+      ->check(CLI::Range(1, 36))
       ->capture_default_str();
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
   app.add_option("--starts", starts, "candidates refined (default: the library's)");
@@ -474,6 +479,7 @@ int main(int argc, char** argv) {
           o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
           o.feasibility.candidates = feasible_candidates;
           o.candidates = candidates;
+          o.reference_turns = reference_turns;
           o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;
           o.report_relations = false;  // judged below, once
           o.feasibility.fallback_to_feasible = fallback == "feasible";

@@ -177,6 +177,11 @@ void declare(spatialrel::cli::App& app, Flags& f) {
       ->type_name("N")
       ->check(kNonNegative);
   app.add_option("--seed", f.options.seed, "random seed")->type_name("S")->check(kNonNegative);
+  app.add_option("--reference-turns", f.options.reference_turns,
+                 "the distance is the mean over the reference turned this many times about the vertical")
+      ->type_name("N")
+      ->check(CLI::Range(1, 36))
+      ->capture_default_str();
   app.add_flag("--json", f.json, "the summary as JSON on stdout, nothing else");
 }
 

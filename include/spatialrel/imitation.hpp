@@ -154,6 +154,13 @@ struct ImitationOptions {
   // The network's arithmetic (network.hpp): bf16 on AMX where the CPU has
   // it (fp32 elsewhere).
   Precision precision = kDefaultPrecision;
+  // The reference turned about the vertical through its centre this many
+  // times, 360 / reference_turns degrees apart: d is the mean of the
+  // distances to the turned copies' embeddings. Training makes the metric
+  // invariant to such turns, which it is only approximately; the mean
+  // evens that out, but it imitates less well than the reference as it is
+  // (docs/results/imitation.md), hence 1.
+  int reference_turns = 1;
 
   // Physical feasibility (stages 2, 4 and 5).
   struct Feasibility {
@@ -302,9 +309,12 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
                          const ImitationOptions& options = {});
 
 // The normalised distance d(reference, scene) under `model` with its own
-// projection (what imitate() minimises).
+// projection; with reference_turns > 1 the mean over the reference turned
+// as ImitationOptions::reference_turns turns it - what imitate() minimises
+// with that setting (then d(s, s) > 0: a turned copy is not the scene).
+// Throws OptionsError for reference_turns outside [1, 36].
 double metric_distance(const ModelFile& model, const Scene& reference, const Scene& scene,
-                       Precision precision = kDefaultPrecision);
+                       Precision precision = kDefaultPrecision, int reference_turns = 1);
 
 // The rigid motion taking an object from pose `from` to pose `to`, in the
 // world frame (see ImitationSummary::motions).

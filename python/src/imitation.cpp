@@ -116,6 +116,7 @@ const std::map<std::string, Setter>& imitation_setters() {
       {"precision", [](ImitationOptions& o, const py::handle& v) {
          o.precision = precision_from(py::reinterpret_borrow<py::object>(v));
        }},
+      {"reference_turns", field(&ImitationOptions::reference_turns)},
       {"report_relations", field(&ImitationOptions::report_relations)},
       {"threads", field(&ImitationOptions::threads)},
       {"seed", field(&ImitationOptions::seed)},
@@ -331,18 +332,22 @@ void bind_imitation(py::module_& m) {
       "ceres_method, objects (two of 'free'|'yaw_only'|'fixed'|'pinned' or {'translate', 'rotation'}), "
       "candidates (a dict: enabled, yaw_steps, flips, footprint_grid, directions, distances, lean_deg, "
       "random, local_best), max_iterations, starts, max_seconds, gradient_kernel, gradient_kernel_size, "
-      "image_axis_gain, differentiate_normalization, settle, precision, report_relations, threads, seed, "
+      "image_axis_gain, differentiate_normalization, settle, precision, reference_turns, report_relations, "
+      "threads, seed, "
       "feasibility (a dict: enabled, candidates, drop, relation_check, fallback_to_feasible, the weights, "
       "check), callback(iteration) -> true to stop. Returns an ImitationSummary.");
   m.def(
       "metric_distance",
-      [](const Model& model, const Scene& reference, const Scene& scene, const py::object& precision) {
+      [](const Model& model, const Scene& reference, const Scene& scene, const py::object& precision,
+         int reference_turns) {
         const Precision p = precision_from(precision);
         py::gil_scoped_release release;
-        return metric_distance(*model.file, reference, scene, p);
+        return metric_distance(*model.file, reference, scene, p, reference_turns);
       },
       py::arg("model"), py::arg("reference"), py::arg("scene"), py::arg("precision") = py::none(),
-      "The normalised distance d(reference, scene) that imitate() minimises.");
+      py::arg("reference_turns") = 1,
+      "The normalised distance d(reference, scene); with reference_turns > 1 the mean over the reference "
+      "turned about the vertical, what imitate() minimises with that setting.");
 }
 
 }  // namespace spatialrel::python

@@ -73,6 +73,29 @@ Projector imitation_projector(const ModelFile& model, const ImitationOptions& op
 
 
 
+// The reference's embedding turned about the vertical through its centre
+// by 360 k / reference_turns degrees, k = 0 .. reference_turns - 1, one per
+// column (docs/method.md §10).
+Eigen::MatrixXf reference_embeddings(const ModelFile& model, const Projector& projector, const Scene& reference,
+                                     const ImitationOptions& options) {
+  const int turns = options.reference_turns;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix3Xf p = reference.world_points(i);
+    centre += ((p.rowwise().minCoeff() + p.rowwise().maxCoeff()) / 4).cast<double>();
+  }
+  std::vector<Scene> turned(static_cast<std::size_t>(turns), reference);
+  for (int k = 0; k < turns; ++k) {
+    const Eigen::Isometry3d about = Eigen::Translation3d(centre) *
+                                    Eigen::AngleAxisd(2 * M_PI * k / turns, Eigen::Vector3d::UnitZ()) *
+                                    Eigen::Translation3d(-centre);
+    for (Pose& pose : turned[static_cast<std::size_t>(k)].poses) pose = Pose::FromIsometry(about * pose.isometry());
+  }
+  Eigen::MatrixXf images(static_cast<Eigen::Index>(projector.image_size()), turns);
+  projector.project_batch(turned, images.data());
+  return model.network.embed(images, options.precision);
+}
+
 // One possible result: a ranked candidate or a refined start.
 struct PoolEntry {
   std::string name;
@@ -113,6 +136,7 @@ bool ImitationOptions::IsValid(std::string* why) const {
   if (!(image_axis_gain > 0) || !std::isfinite(image_axis_gain))
     return fail("image_axis_gain must be > 0");
   if (threads < 0) return fail("threads must be >= 0");
+  if (reference_turns < 1 || reference_turns > 36) return fail("reference_turns must be in [1, 36]");
   {
     const Candidates& c = candidates;
     if (c.yaw_steps < 1 || c.yaw_steps > 360) return fail("candidates.yaw_steps must be in [1, 360]");
@@ -152,12 +176,19 @@ Pose motion_between(const Pose& from, const Pose& to) {
   return Pose::FromQuaternion(r, to.translation - r.toRotationMatrix() * from.translation);
 }
 
-double metric_distance(const ModelFile& model, const Scene& reference, const Scene& scene,
-                       Precision precision) {
-  const Projector projector = imitation_projector(model, ImitationOptions());
-  const Eigen::VectorXf a = model.network.embed(projector.project(reference), nullptr, precision);
+double metric_distance(const ModelFile& model, const Scene& reference, const Scene& scene, Precision precision,
+                       int reference_turns) {
+  ImitationOptions o;
+  o.precision = precision;
+  o.reference_turns = reference_turns;
+  std::string why;
+  if (!o.IsValid(&why)) throw OptionsError("metric_distance: " + why);
+  const Projector projector = imitation_projector(model, o);
+  const Eigen::MatrixXf references = reference_embeddings(model, projector, reference, o);
   const Eigen::VectorXf b = model.network.embed(projector.project(scene), nullptr, precision);
-  return (a - b).cast<double>().norm() / model.network.distance_mean();
+  double sum = 0;
+  for (Eigen::Index k = 0; k < references.cols(); ++k) sum += (references.col(k) - b).cast<double>().norm();
+  return sum / static_cast<double>(references.cols()) / model.network.distance_mean();
 }
 
 ImitationSummary imitate(const ModelFile& model, const Scene& reference, const Scene& test,
@@ -172,8 +203,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   const ThreadScope threads(options.threads);
   const Projector projector = imitation_projector(model, options);
 
-  MetricCost cost(model.network, projector,
-                  model.network.embed(projector.project(reference), nullptr, options.precision), test,
+  MetricCost cost(model.network, projector, reference_embeddings(model, projector, reference, options), test,
                   options.precision);
   const int H = projector.resolution();
   const double span = test.extent();

@@ -8,33 +8,45 @@
 namespace spatialrel::imitation {
 
 MetricCost::MetricCost(const Network& network, const Projector& projector,
-                       Eigen::VectorXf reference, const Scene& scene, Precision precision)
+                       Eigen::MatrixXf references, const Scene& scene, Precision precision)
     : network_(network),
       projector_(projector),
-      reference_(std::move(reference)),
+      references_(std::move(references)),
       inverse_mean_(1.0 / network.distance_mean()),
       scene_(scene),
       precision_(precision) {}
+
+double MetricCost::distance(const Eigen::VectorXf& embedding, Eigen::VectorXf* d_embedding) const {
+  const Eigen::Index n = references_.cols();
+  double sum = 0;
+  if (d_embedding) d_embedding->setZero(embedding.size());
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::VectorXf diff = embedding - references_.col(k);
+    const double norm = diff.cast<double>().norm();
+    sum += norm;
+    // d|e - r| / de = (e - r) / |e - r|; at |e - r| = 0 the distance is at
+    // its minimum and the zero vector is a subgradient.
+    if (d_embedding && norm > 0) *d_embedding += diff * static_cast<float>(inverse_mean_ / (norm * n));
+  }
+  return sum / n * inverse_mean_;
+}
 
 double MetricCost::evaluate(const std::array<Pose, 2>& poses, PoseGradient* gradient) {
   scene_.poses = poses;
   const Projection projection = projector_.project(scene_);
   const Eigen::VectorXf embedding = network_.embed(projection, gradient ? &tape_ : nullptr, precision_);
   ++costs_;
-  const Eigen::VectorXf diff = embedding - reference_;
-  const double norm = diff.cast<double>().norm();
-  if (gradient == nullptr) return norm * inverse_mean_;
+  if (gradient == nullptr) return distance(embedding, nullptr);
   ++gradients_;
   *gradient = PoseGradient{};
-  // d|e - r| / de = (e - r) / |e - r|; at |e - r| = 0 the distance is at its
-  // minimum and the zero vector is a subgradient.
-  if (norm == 0.0) return 0.0;
-  const Eigen::VectorXf d_embedding = diff * static_cast<float>(inverse_mean_ / norm);
+  Eigen::VectorXf d_embedding;
+  const double d = distance(embedding, &d_embedding);
+  if (d_embedding.isZero(0)) return d;
   const Eigen::MatrixXf d_images = network_.input_gradient(tape_, d_embedding);
   const ProjectionGradient g = projector_.backward(scene_, projection, d_images.col(0));
   gradient->translation = g.translation;
   gradient->rotation = g.rotation;
-  return norm * inverse_mean_;
+  return d;
 }
 
 std::vector<double> MetricCost::evaluate_batch(const std::vector<std::array<Pose, 2>>& poses) {
@@ -74,7 +86,7 @@ std::vector<double> MetricCost::evaluate_batch(const std::vector<std::array<Pose
     const Eigen::MatrixXf embeddings = network_.embed(part, precision_);
     for (std::size_t j = 0; j < m; ++j)
       distance_of[static_cast<std::size_t>(unique[b + j])] =
-          (embeddings.col(static_cast<Eigen::Index>(j)) - reference_).cast<double>().norm() * inverse_mean_;
+          distance(embeddings.col(static_cast<Eigen::Index>(j)), nullptr);
   }
   costs_ += static_cast<int>(unique.size());
   unique_ += static_cast<int>(unique.size());

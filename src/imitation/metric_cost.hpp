@@ -1,7 +1,10 @@
 // The imitation cost d(s_ref, s) = |Gamma(s_ref) - Gamma(s)| / mean and its
 // analytic gradient with respect to both objects' poses (paper eq. 1-3,
 // Sec. IV-B): psi -> rho -> G_W forward, then G_W's input gradient ->
-// rho's backward pass -> psi's Jacobians.
+// rho's backward pass -> psi's Jacobians. With several reference
+// embeddings (the reference turned about the vertical,
+// ImitationOptions::reference_turns) d is the mean of the distances to
+// them, and its gradient the mean of theirs (docs/method.md §10).
 #pragma once
 
 #include <array>
@@ -25,7 +28,8 @@ struct PoseGradient {
 // shared read-only.
 class MetricCost {
  public:
-  MetricCost(const Network& network, const Projector& projector, Eigen::VectorXf reference,
+  // `references`: one embedding per column.
+  MetricCost(const Network& network, const Projector& projector, Eigen::MatrixXf references,
              const Scene& scene, Precision precision = kDefaultPrecision);
 
   // The distance with the test objects at `poses`; fills `gradient` when it
@@ -45,7 +49,11 @@ class MetricCost {
  private:
   const Network& network_;
   const Projector& projector_;
-  Eigen::VectorXf reference_;
+  // The mean distance of `embedding` to the references, normalised; with
+  // `d_embedding`, its gradient with respect to the embedding.
+  double distance(const Eigen::VectorXf& embedding, Eigen::VectorXf* d_embedding) const;
+
+  Eigen::MatrixXf references_;
   double inverse_mean_;
   Scene scene_;
   Precision precision_;

@@ -92,6 +92,61 @@ TEST(ImitationGradient, CostGradientAgreesWithCentralDifferences) {
       << "analytic " << g.translation[1].transpose() << " numeric " << numeric.transpose();
   EXPECT_EQ(cost.cost_evaluations(), 7);
   EXPECT_EQ(cost.gradient_evaluations(), 1);
+
+  // With three references the distance is the mean of the three, and its
+  // gradient the mean of theirs.
+  Eigen::MatrixXf three(model.network.architecture().embedding_size(), 3);
+  three.col(0) = model.network.embed(projector.project(reference));
+  three.col(1) = model.network.embed(projector.project(bundled_pair("bowl", "can", {0.01, 0, 0.006})));
+  three.col(2) = model.network.embed(projector.project(bundled_pair("bowl", "can", {0.16, 0.02, 0})));
+  imitation::MetricCost mean_cost(model.network, projector, three, test);
+  double mean = 0;
+  Eigen::Vector3d mean_gradient = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 3; ++k) {
+    imitation::MetricCost one(model.network, projector, three.col(k), test);
+    imitation::PoseGradient gk;
+    mean += one.evaluate(test.poses, &gk) / 3;
+    mean_gradient += gk.translation[1] / 3;
+  }
+  imitation::PoseGradient gm;
+  EXPECT_NEAR(mean_cost.evaluate(test.poses, &gm), mean, 1e-6 * mean);
+  EXPECT_LT((gm.translation[1] - mean_gradient).norm(), 1e-5 * mean_gradient.norm());
+  for (int a = 0; a < 3; ++a) {
+    std::array<Pose, 2> plus = test.poses, minus = test.poses;
+    plus[1].translation[a] += step;
+    minus[1].translation[a] -= step;
+    numeric[a] = (mean_cost.evaluate(plus, nullptr) - mean_cost.evaluate(minus, nullptr)) / (2 * step);
+  }
+  EXPECT_GT(cosine(gm.translation[1], numeric), 0.7)
+      << "analytic " << gm.translation[1].transpose() << " numeric " << numeric.transpose();
+}
+
+// With reference_turns = T the imitation's distance is the mean of the
+// plain distances to the reference turned about the vertical by 360 k / T
+// degrees (about any vertical axis: the projection does not see where the
+// scene lies).
+TEST(ImitationGradient, ReferenceTurnsAverageTheTurnedReferences) {
+  const ModelFile& model = bundled_model();
+  const Scene reference = bundled_pair("bowl", "can", {0.01, 0, 0.006});
+  const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
+  EXPECT_EQ(metric_distance(model, reference, reference, Precision::kFp32, 1), 0.0);
+  for (int turns : {2, 4}) {
+    double mean = 0;
+    for (int k = 0; k < turns; ++k) {
+      Scene turned = reference;
+      const Eigen::Isometry3d about(Eigen::AngleAxisd(2 * M_PI * k / turns, Eigen::Vector3d::UnitZ()));
+      for (Pose& p : turned.poses) p = Pose::FromIsometry(about * p.isometry());
+      mean += metric_distance(model, turned, test, Precision::kFp32, 1) / turns;
+    }
+    EXPECT_NEAR(metric_distance(model, reference, test, Precision::kFp32, turns), mean, 2e-3 * mean) << turns;
+  }
+  // A turned copy is not the scene.
+  EXPECT_GT(metric_distance(model, reference, reference, Precision::kFp32, 4), 0.0);
+  EXPECT_THROW(metric_distance(model, reference, test, Precision::kFp32, 0), OptionsError);
+  EXPECT_THROW(metric_distance(model, reference, test, Precision::kFp32, 37), OptionsError);
+  ImitationOptions o;
+  o.reference_turns = 0;
+  EXPECT_THROW(imitate(model, reference, test, o), OptionsError);
 }
 
 // The bundled objects (data/objects), each frame at its cloud's centroid.
@@ -118,7 +173,7 @@ TEST(Imitation, PutsTheCanIntoTheBowlLikeTheReference) {
   EXPECT_GT(calls, 0);
   EXPECT_GT(s.cost_evaluations, s.gradient_evaluations);
   EXPECT_EQ(s.distances.size(), s.trajectory.size());
-  EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result), 1e-6);
+  EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, kDefaultPrecision, o.reference_turns), 1e-6);
   // The motions take every initial pose to its final pose.
   for (int i = 0; i < 2; ++i) {
     const Eigen::Matrix3Xf before = test.world_points(i);
@@ -150,8 +205,8 @@ TEST(Imitation, PrecisionOptionReachesTheNetwork) {
     o.precision = p;
     o.candidates.enabled = false;  // one candidate: the given scene
     const ImitationSummary s = imitate(model, reference, test, o);
-    EXPECT_DOUBLE_EQ(s.initial_distance, metric_distance(model, reference, test, p));
-    EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, p), 1e-6);
+    EXPECT_DOUBLE_EQ(s.initial_distance, metric_distance(model, reference, test, p, o.reference_turns));
+    EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, p, o.reference_turns), 1e-6);
   }
 }
 

@@ -44,7 +44,7 @@ def test_motions_take_the_test_objects_to_the_result(summary, apart):
         assert q.shape == (4,) and t.shape == (3,) and np.linalg.norm(q) == pytest.approx(1.0)
 
 
-def test_reported_relations_and_distance_agree_with_the_library(summary, model, on_top):
+def test_reported_relations_and_distance_agree_with_the_library(summary, model, on_top, apart):
     result = spatialrel.judge_relation(summary.result)
     assert result.relation == summary.result_relation.relation and result.base == summary.result_relation.base
     reference = summary.reference_relation
@@ -52,6 +52,10 @@ def test_reported_relations_and_distance_agree_with_the_library(summary, model, 
         result.relation == reference.relation
         and (not spatialrel.relation_has_base(reference.relation) or result.base == reference.base))
     assert model.distance(on_top, summary.result) == pytest.approx(summary.final_distance, rel=1e-4, abs=1e-6)
+    # With the reference turned 4 times the distance is the mean over the turned copies.
+    four = spatialrel.imitate(model, on_top, apart, reference_turns=4, candidates={"enabled": False})
+    assert spatialrel.metric_distance(model, on_top, four.result, reference_turns=4) == pytest.approx(
+        four.final_distance, rel=1e-4, abs=1e-6)
 
 
 def test_options_are_mapped_and_validated(model, on_top, apart):
