@@ -13,7 +13,7 @@
 //      gravity moves neither object by more than `max_displacement` (1 cm)
 //      or `max_rotation_deg` (5 degrees).
 // Rules 1-3 are the relation oracle's plausibility report
-// (assess_plausibility in relation.hpp, docs/oracle.md) with this file's
+// (RelationSummary::plausibility in relation.hpp, docs/oracle.md) with this file's
 // thresholds, so the oracle, the imitator and the benchmark share one
 // definition; feasibility adds the table, the stack's combined centroid and
 // the simulation.

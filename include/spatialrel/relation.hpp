@@ -34,9 +34,10 @@
 //   * horizontal adjacency: both objects on the ground, not in contact, and
 //     their closest points at most `adjacency_distance` apart.
 //
-// assess_plausibility() reports what makes a scene physically implausible:
-// interpenetration, a floating object, an object balanced on an edge or a
-// corner. judge_relation() includes the same report.
+// judge_relation() also reports what makes a scene physically implausible
+// (RelationSummary::plausibility): interpenetration, a floating object, an
+// object balanced on an edge or a corner. The physical check for users is
+// assess_feasibility (feasibility.hpp), which is stricter.
 //
 // Relations are symmetric in the object order (training swaps the order at
 // random, docs/method.md §6); the report names which object is the base.
@@ -125,7 +126,7 @@ struct PlausibilityOptions {
   bool IsValid(std::string* why) const;
 };
 
-// How one object is held, for assess_plausibility.
+// How one object is held, for the plausibility report.
 struct SupportPredicates {
   bool on_ground = false;   // lowest point within the ground contact tolerance
   double ground_tolerance = 0.0;  // that tolerance for this object (m)
@@ -301,16 +302,6 @@ RelationSummary judge_relation(const Eigen::Matrix3Xf& object0, const Eigen::Mat
                               const RelationOptions& options = {});
 // Same for a scene's two objects in their poses.
 RelationSummary judge_relation(const Scene& scene, const RelationOptions& options = {});
-
-// Physical plausibility of two world-frame clouds (see PlausibilitySummary).
-// Throws DataError for an empty cloud or non-finite coordinates,
-// OptionsError for invalid options.
-PlausibilitySummary assess_plausibility(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,
-                                       const PlausibilityOptions& options = {},
-                                       const SamplingOptions& sampling = {});
-// Same for a scene's two objects in their poses.
-PlausibilitySummary assess_plausibility(const Scene& scene, const PlausibilityOptions& options = {},
-                                       const SamplingOptions& sampling = {});
 
 // ------------------------------------------------- relative poses
 

@@ -57,7 +57,6 @@ from ._core import (
     SynthSummary,
     UpAxis,
     assess_feasibility,
-    assess_plausibility,
     baseline_feature_names,
     baseline_features,
     effective_precision,

@@ -28,7 +28,7 @@ void bind_relation(py::module_& m) {
         .def_field("max_voxels_per_axis", &SamplingOptions::max_voxels_per_axis);
   }
   {
-    OptionsClass<PlausibilityOptions> o(m, "PlausibilityOptions", "Thresholds of assess_plausibility (m).");
+    OptionsClass<PlausibilityOptions> o(m, "PlausibilityOptions", "Thresholds of the oracle's plausibility report (m).");
     o.def_field("max_penetration", &PlausibilityOptions::max_penetration)
         .def_field("contact_tolerance", &PlausibilityOptions::contact_tolerance)
         .def_field("min_support_spread", &PlausibilityOptions::min_support_spread)
@@ -194,16 +194,6 @@ void bind_relation(py::module_& m) {
       "The relation the oracle sees in a Scene (or between two (N, 3) world-frame arrays): a "
       "RelationSummary with relation, base, reason, brief_report() and full_report(). Keyword "
       "arguments set RelationOptions fields.");
-  m.def(
-      "assess_plausibility",
-      [](const Scene& s, const py::object& options, const py::object& sampling) {
-        const PlausibilityOptions o = options_from<PlausibilityOptions>(options, py::dict(), "assess_plausibility");
-        const SamplingOptions so = options_from<SamplingOptions>(sampling, py::dict(), "assess_plausibility");
-        py::gil_scoped_release release;
-        return assess_plausibility(s, o, so);
-      },
-      py::arg("scene"), py::arg("options") = py::none(), py::arg("sampling") = py::none(),
-      "Interpenetration, floating objects, objects on an edge or a corner.");
   m.def(
       "assess_feasibility",
       [](const Scene& s, const py::object& options, const py::kwargs& kwargs) {

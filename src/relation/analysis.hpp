@@ -49,3 +49,17 @@ PlausibilitySummary assess_plausibility(const Backend& backend, const Eigen::Mat
                                        const SamplingOptions& sampling);
 
 }  // namespace spatialrel::relation
+
+namespace spatialrel {
+
+// The oracle's plausibility report alone (RelationSummary::plausibility;
+// the users' check is assess_feasibility): of two world-frame clouds, or of
+// a scene's two objects in their poses. Throws DataError for an empty cloud
+// or non-finite coordinates, OptionsError for invalid options.
+PlausibilitySummary assess_plausibility(const Eigen::Matrix3Xf& object0, const Eigen::Matrix3Xf& object1,
+                                       const PlausibilityOptions& options = {},
+                                       const SamplingOptions& sampling = {});
+PlausibilitySummary assess_plausibility(const Scene& scene, const PlausibilityOptions& options = {},
+                                       const SamplingOptions& sampling = {});
+
+}  // namespace spatialrel

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include "relation/analysis.hpp"
 #include "physics/simulation.hpp"
 #include "relation/scenes.hpp"
 #include "spatialrel/error.hpp"

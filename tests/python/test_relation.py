@@ -50,7 +50,7 @@ def test_relation_names():
 
 
 def test_plausibility_and_feasibility(on_top):
-    assert spatialrel.assess_plausibility(on_top).plausible
+    assert spatialrel.judge_relation(on_top).plausibility.plausible
     report = spatialrel.assess_feasibility(on_top)
     assert report.feasible and report.simulated and not report.reasons
     assert report.brief_report() == "feasible"

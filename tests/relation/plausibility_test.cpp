@@ -2,6 +2,7 @@
 // plausibility").
 #include <gtest/gtest.h>
 
+#include "relation/analysis.hpp"
 #include "relation/scenes.hpp"
 #include "spatialrel/dataset.hpp"
 #include "spatialrel/error.hpp"
