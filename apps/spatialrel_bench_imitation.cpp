@@ -242,6 +242,7 @@ int main(int argc, char** argv) {
   std::string sets = "known,never-seen,beyond";
   ImitationOptions::Candidates candidates;
   int reference_turns = ImitationOptions().reference_turns;
+  int threads = 1;
   std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
@@ -297,7 +298,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
   app.add_option("--starts", starts, "candidates refined (default: the library's)");
-  app.add_option("--jobs", jobs, "imitations in parallel (each single-threaded)")->check(cli::kPositive);
+  app.add_option("--jobs", jobs, "imitations in parallel")->check(cli::kPositive);
+  app.add_option("--threads", threads, "threads of each imitation (--jobs 1 --threads 2: one imitation on two cores)")
+      ->check(cli::kPositive)
+      ->capture_default_str();
   app.add_option("--limit", limit, "at most this many combinations per object set (0: all)")->check(cli::kNonNegative);
   app.add_option("--seed", seed, "seed of the pair sampling")->check(cli::kNonNegative);
   app.add_option("--csv", out_csv, "write every imitation's outcome to this CSV file");
@@ -475,7 +479,7 @@ int main(int argc, char** argv) {
           const std::string solver = variant.substr(0, variant.find('+'));
           ImitationOptions o;
           parse_precision(precision, &o.precision);  // checked by the parser
-          o.threads = 1;
+          o.threads = threads;
           o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
           o.feasibility.candidates = feasible_candidates;
           o.candidates = candidates;
@@ -546,7 +550,7 @@ int main(int argc, char** argv) {
 
     // ------------------------------------------------------------- report
     std::cout << cli::provenance(argc, argv) << "# model: " << fs::path(model_path).filename().string()
-              << ", precision " << precision << ", jobs " << jobs << "\n";
+              << ", precision " << precision << ", jobs " << jobs << ", threads " << threads << "\n";
     std::cout << std::fixed << std::setprecision(1);
     for (const std::string set : {"known", "never-seen"}) {
       bool any = false;

@@ -17,7 +17,7 @@
 //      it (the contact stage, contact.cpp);
 //   2. ranking (ranking.cpp): every candidate's distance, in batched forward
 //      passes (identical projections embedded once), plus the feasibility
-//      terms; a second round varies the best few one factor at a time;
+//      terms; a second round varies the best one factor at a time;
 //   3. refinement (refinement.cpp): optional gradient descent from the best
 //      candidates with Ceres (or the paper's Adam loop) on the analytic
 //      gradient psi -> rho -> G_W;
@@ -111,8 +111,11 @@ struct ImitationOptions {
     int random = 16;
     // The second round varies each of the best `local_best` placements of
     // the first one factor at a time (every yaw, up state, grid position,
-    // direction, distance, tilt and the swapped roles).
-    int local_best = 3;
+    // edge, direction, distance, tilt and the swapped roles). More than the
+    // best one imitated less well in the benchmark (more placements for the
+    // metric to misrank, docs/results/imitation.md); 0 leaves relations
+    // that need a variation (a yaw, an up state) out of reach.
+    int local_best = 1;
   };
   Candidates candidates;
 

@@ -167,10 +167,9 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
     } else {
       // Leaning inside: the mover's foot (its lowest point) goes down a
       // fifth of the base's half extent from its centre towards the lean,
-      // then slides on to the wall. (Of the catalogue's 83 pairs that can
-      // show inside_inclined, the oracle reads it in at least one of the
-      // four tilts for 68; 64 with the foot at the centre, 56 with the
-      // mover's box centred.)
+      // then slides on to the wall. Set down by its box centre instead, a
+      // tall tilted object meets the rim with its upper part and hangs
+      // there; set down further back, it lies flatter against the floor.
       Eigen::Index foot = 0;
       pm.row(2).minCoeff(&foot);
       const Eigen::Vector2d ahead = 0.2 * half.head<2>().cwiseProduct(d.head<2>());

@@ -65,12 +65,12 @@ ShapeFacts measure_shape(const Eigen::Matrix3Xf& points) {
   ShapeFacts f;
   const Eigen::Vector3f lo = points.rowwise().minCoeff(), hi = points.rowwise().maxCoeff();
   f.extent = hi - lo;
-  const double kCell = std::max(kMinCell, 4 * spacing(points));
+  const double cell = std::max(kMinCell, 4 * spacing(points));
   // The top's height field: the highest point per cell.
   std::map<std::pair<int, int>, float> top;
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    const auto k = std::make_pair(static_cast<int>(std::floor((points(0, i) - lo.x()) / kCell)),
-                                  static_cast<int>(std::floor((points(1, i) - lo.y()) / kCell)));
+    const auto k = std::make_pair(static_cast<int>(std::floor((points(0, i) - lo.x()) / cell)),
+                                  static_cast<int>(std::floor((points(1, i) - lo.y()) / cell)));
     auto [it, fresh] = top.emplace(k, points(2, i));
     if (!fresh) it->second = std::max(it->second, points(2, i));
   }
@@ -102,7 +102,7 @@ ShapeFacts measure_shape(const Eigen::Matrix3Xf& points) {
     const auto it = top.find({x, y});
     return it != top.end() && it->second <= rim - 0.01f;
   };
-  const int span = static_cast<int>(std::ceil(std::max(f.extent.x(), f.extent.y()) / kCell)) + 1;
+  const int span = static_cast<int>(std::ceil(std::max(f.extent.x(), f.extent.y()) / cell)) + 1;
   auto walled = [&](int x, int y, int dx, int dy) {
     for (int s = 1; s <= span; ++s) {
       const auto it = top.find({x + s * dx, y + s * dy});
@@ -126,13 +126,13 @@ ShapeFacts measure_shape(const Eigen::Matrix3Xf& points) {
   f.flat_top = interior > 0 && flat >= 0.6 * interior;
   if (f.flat_top) {
     // Grown by the border cell on each side the interior test took off.
-    const double a = std::min<double>(f.extent.x(), kCell * (fx1 - fx0 + 3));
-    const double b = std::min<double>(f.extent.y(), kCell * (fy1 - fy0 + 3));
+    const double a = std::min<double>(f.extent.x(), cell * (fx1 - fx0 + 3));
+    const double b = std::min<double>(f.extent.y(), cell * (fy1 - fy0 + 3));
     f.top_sides = Eigen::Vector2d(std::min(a, b), std::max(a, b));
   }
   if (cx1 >= cx0) {
     f.cavity_depth = rim - floor_z;
-    const double a = kCell * (cx1 - cx0 + 1), b = kCell * (cy1 - cy0 + 1);
+    const double a = cell * (cx1 - cx0 + 1), b = cell * (cy1 - cy0 + 1);
     f.cavity_opening = std::min(a, b);
     f.cavity_length = std::max(a, b);
   }

@@ -27,7 +27,9 @@ struct ShapeFacts {
 };
 
 // Points in the world frame (z up), in the pose the object is to take its
-// role in. Throws DataError for an empty cloud.
+// role in; the height field's cells and the boxes are aligned with the
+// world's x and y, so for an object turned about the vertical the boxes
+// are those of its turned footprint. Throws DataError for an empty cloud.
 ShapeFacts measure_shape(const Eigen::Matrix3Xf& points);
 
 // Why an object of facts `other` cannot be in `relation` to one of facts
