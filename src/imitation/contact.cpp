@@ -21,6 +21,33 @@ long long cell_key(long long cx, long long cy) {
          static_cast<long long>(static_cast<std::uint32_t>(cy));
 }
 
+// Columns along a direction d: an orthonormal frame (d, b, c), a column
+// being a cell (side `cell`) of the (b, c) plane (gap_along, gap_ahead).
+struct Columns {
+  Columns(const Eigen::Vector3d& direction, double cell_side)
+      : d(direction.normalized().cast<float>()),
+        b((std::abs(d.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX()).cross(d).normalized()),
+        c(d.cross(b)),
+        cell(cell_side) {}
+  long long key(const Eigen::Vector3f& p) const {
+    return cell_key(static_cast<long long>(std::floor(p.dot(b) / cell)),
+                    static_cast<long long>(std::floor(p.dot(c) / cell)));
+  }
+  // Per column, the largest p . d of the points in it.
+  std::unordered_map<long long, float> farthest(const Eigen::Matrix3Xf& points) const {
+    std::unordered_map<long long, float> out;
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+      const Eigen::Vector3f p = points.col(i);
+      const float v = p.dot(d);
+      auto [it, fresh] = out.emplace(key(p), v);
+      if (!fresh) it->second = std::max(it->second, v);
+    }
+    return out;
+  }
+  Eigen::Vector3f d, b, c;
+  double cell;
+};
+
 // The highest point of a cloud per grid cell, dilated by one cell.
 class HeightField {
  public:
@@ -98,56 +125,30 @@ void rotate_object(Scene* scene, int i, const Eigen::Quaterniond& rotation) {
 
 double gap_along(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, const Eigen::Vector3d& direction,
                  double cell) {
-  // An orthonormal frame (d, b, c) with d the direction; columns are cells
-  // of the (b, c) plane.
-  const Eigen::Vector3f d = direction.normalized().cast<float>();
-  const Eigen::Vector3f b = (std::abs(d.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX()).cross(d).normalized();
-  const Eigen::Vector3f c = d.cross(b);
-  auto key = [&](const Eigen::Vector3f& p) {
-    return cell_key(static_cast<long long>(std::floor(p.dot(b) / cell)),
-                    static_cast<long long>(std::floor(p.dot(c) / cell)));
-  };
+  const Columns columns(direction, cell);
   // The still object's extreme towards the mover, per column.
-  std::unordered_map<long long, float> front;
-  for (Eigen::Index i = 0; i < still.cols(); ++i) {
-    const Eigen::Vector3f p = still.col(i);
-    const float v = p.dot(d);
-    auto [it, fresh] = front.emplace(key(p), v);
-    if (!fresh) it->second = std::max(it->second, v);
-  }
+  const std::unordered_map<long long, float> front = columns.farthest(still);
   double gap = std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < mover.cols(); ++i) {
     const Eigen::Vector3f p = mover.col(i);
-    const auto it = front.find(key(p));
-    if (it != front.end()) gap = std::min(gap, static_cast<double>(p.dot(d) - it->second));
+    const auto it = front.find(columns.key(p));
+    if (it != front.end()) gap = std::min(gap, static_cast<double>(p.dot(columns.d) - it->second));
   }
   return gap;
 }
 
 double gap_ahead(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, const Eigen::Vector3d& direction,
                  double cell, double ignore_below_z) {
-  const Eigen::Vector3f d = direction.normalized().cast<float>();
-  const Eigen::Vector3f b = (std::abs(d.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX()).cross(d).normalized();
-  const Eigen::Vector3f c = d.cross(b);
-  auto key = [&](const Eigen::Vector3f& p) {
-    return cell_key(static_cast<long long>(std::floor(p.dot(b) / cell)),
-                    static_cast<long long>(std::floor(p.dot(c) / cell)));
-  };
+  const Columns columns(direction, cell);
   // The mover's extreme along the direction, per column.
-  std::unordered_map<long long, float> front;
-  for (Eigen::Index i = 0; i < mover.cols(); ++i) {
-    const Eigen::Vector3f p = mover.col(i);
-    const float v = p.dot(d);
-    auto [it, fresh] = front.emplace(key(p), v);
-    if (!fresh) it->second = std::max(it->second, v);
-  }
+  const std::unordered_map<long long, float> front = columns.farthest(mover);
   double gap = std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < still.cols(); ++i) {
     const Eigen::Vector3f p = still.col(i);
     if (p.z() < ignore_below_z) continue;
-    const auto it = front.find(key(p));
+    const auto it = front.find(columns.key(p));
     if (it == front.end()) continue;
-    const double g = p.dot(d) - it->second;
+    const double g = p.dot(columns.d) - it->second;
     if (g >= 0) gap = std::min(gap, g);
   }
   return gap;

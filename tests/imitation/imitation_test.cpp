@@ -81,13 +81,18 @@ TEST(ImitationGradient, CostGradientAgreesWithCentralDifferences) {
   const double d0 = cost.evaluate(test.poses, &g);
   EXPECT_GT(d0, 0.0);
   const double step = 3.0 / projector.project(test).scale();
-  Eigen::Vector3d numeric;
-  for (int a = 0; a < 3; ++a) {
-    std::array<Pose, 2> plus = test.poses, minus = test.poses;
-    plus[1].translation[a] += step;
-    minus[1].translation[a] -= step;
-    numeric[a] = (cost.evaluate(plus, nullptr) - cost.evaluate(minus, nullptr)) / (2 * step);
-  }
+  // Central differences of d in object 1's translation.
+  auto central = [&](imitation::MetricCost* c) {
+    Eigen::Vector3d numeric;
+    for (int a = 0; a < 3; ++a) {
+      std::array<Pose, 2> plus = test.poses, minus = test.poses;
+      plus[1].translation[a] += step;
+      minus[1].translation[a] -= step;
+      numeric[a] = (c->evaluate(plus, nullptr) - c->evaluate(minus, nullptr)) / (2 * step);
+    }
+    return numeric;
+  };
+  Eigen::Vector3d numeric = central(&cost);
   EXPECT_GT(cosine(g.translation[1], numeric), 0.7)
       << "analytic " << g.translation[1].transpose() << " numeric " << numeric.transpose();
   EXPECT_EQ(cost.cost_evaluations(), 7);
@@ -111,12 +116,7 @@ TEST(ImitationGradient, CostGradientAgreesWithCentralDifferences) {
   imitation::PoseGradient gm;
   EXPECT_NEAR(mean_cost.evaluate(test.poses, &gm), mean, 1e-6 * mean);
   EXPECT_LT((gm.translation[1] - mean_gradient).norm(), 1e-5 * mean_gradient.norm());
-  for (int a = 0; a < 3; ++a) {
-    std::array<Pose, 2> plus = test.poses, minus = test.poses;
-    plus[1].translation[a] += step;
-    minus[1].translation[a] -= step;
-    numeric[a] = (mean_cost.evaluate(plus, nullptr) - mean_cost.evaluate(minus, nullptr)) / (2 * step);
-  }
+  numeric = central(&mean_cost);
   EXPECT_GT(cosine(gm.translation[1], numeric), 0.7)
       << "analytic " << gm.translation[1].transpose() << " numeric " << numeric.transpose();
 }
