@@ -189,8 +189,8 @@ std::string role_obstacle(const ShapeFacts& base, const ShapeFacts& other, Relat
 }  // namespace relation
 
 std::string role_obstacle(const Scene& scene, Relation relation, int base) {
+  if (base < -1 || base > 1) throw OptionsError("role_obstacle: base must be 0, 1 or -1, not " + std::to_string(base));
   if (!relation_has_base(relation) || base < 0) return "";
-  if (base > 1) throw OptionsError("role_obstacle: base must be 0, 1 or -1, not " + std::to_string(base));
   const relation::ShapeFacts b = relation::measure_shape(scene.world_points(base));
   const relation::ShapeFacts o = relation::measure_shape(scene.world_points(1 - base));
   const std::string why = relation::role_obstacle(b, o, relation);

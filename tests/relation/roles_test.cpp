@@ -106,6 +106,7 @@ TEST(Roles, ObstaclesNameTheRoleAndWhatStandsInTheWay) {
   EXPECT_EQ(role_obstacle(pair(a, "smallbowl", "shoebox"), Relation::kTouching, -1), "");
   EXPECT_EQ(role_obstacle(pair(a, "smallbowl", "shoebox"), Relation::kNextTo, 0), "");
   EXPECT_THROW(role_obstacle(pair(a, "smallbowl", "shoebox"), Relation::kOnTop, 2), OptionsError);
+  EXPECT_THROW(role_obstacle(pair(a, "smallbowl", "shoebox"), Relation::kTouching, -2), OptionsError);
 }
 
 TEST(Roles, FactsFollowThePoseAndSurviveSparseClouds) {
