@@ -193,7 +193,7 @@ std::vector<BeyondRelation> beyond_relations() {
 Scene beyond_reference(const BeyondRelation& r, const TestObject& a, const TestObject& b) {
   Scene s;
   s.objects = {a.cloud, b.cloud};
-  s.poses[1].rotation << r.turn.w(), r.turn.x(), r.turn.y(), r.turn.z();
+  s.poses[1].rotation = r.turn;
   const Eigen::Matrix3Xf pa = s.world_points(0), pb = s.world_points(1);
   const Eigen::Vector3d lo = pb.rowwise().minCoeff().cast<double>(), hi = pb.rowwise().maxCoeff().cast<double>();
   Eigen::Vector3d t(-(lo.x() + hi.x()) / 2, -(lo.y() + hi.y()) / 2, -lo.z());

@@ -290,7 +290,7 @@ std::string distance_caption(double d) {
 bool same_poses(const std::array<spatialrel::Pose, 2>& a, const std::array<spatialrel::Pose, 2>& b) {
   for (std::size_t i = 0; i < 2; ++i) {
     if ((a[i].translation - b[i].translation).norm() > 1e-9 ||
-        (a[i].rotation.normalized() - b[i].rotation.normalized()).norm() > 1e-9)
+        (a[i].rotation.normalized().coeffs() - b[i].rotation.normalized().coeffs()).norm() > 1e-9)
       return false;
   }
   return true;

@@ -67,10 +67,10 @@ spatialrel::Pose parse_pose(const std::string& flag, const std::string& v) {
   spatialrel::Pose pose;
   pose.translation = Eigen::Vector3d(n[0], n[1], n[2]);
   if (n.size() == 7) {
-    pose.rotation = Eigen::Vector4d(n[3], n[4], n[5], n[6]);
+    pose.rotation = Eigen::Quaterniond(n[3], n[4], n[5], n[6]);
     if (!(pose.rotation.norm() > 0.0)) throw UsageError("--" + flag + ": the quaternion is zero");
   }
-  if (!pose.translation.allFinite() || !pose.rotation.allFinite()) {
+  if (!pose.translation.allFinite() || !pose.rotation.coeffs().allFinite()) {
     throw UsageError("--" + flag + ": numbers must be finite");
   }
   return pose;

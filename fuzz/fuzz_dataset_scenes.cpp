@@ -27,7 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (int j = 0; j < 2; ++j) {
       if (s.object_ids[j] < 0 || s.object_ids[j] >= static_cast<int>(fz::object_names().size()))
         __builtin_trap();
-      if (!s.poses[j].translation.allFinite() || !s.poses[j].rotation.allFinite()) __builtin_trap();
+      if (!s.poses[j].translation.allFinite() || !s.poses[j].rotation.coeffs().allFinite()) __builtin_trap();
       if (!(s.poses[j].rotation.norm() >= 1e-9)) __builtin_trap();
     }
   }

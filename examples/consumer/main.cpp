@@ -80,9 +80,8 @@ int main() {
   // Poses in Eigen's types: the motion applied to the initial pose gives the final one.
   const Eigen::Isometry3d motion = imitation.motions[1].isometry();
   const Eigen::Isometry3d initial = imitation.initial_poses[1].isometry();
-  const Eigen::Isometry3d final_pose = spatialrel::Pose::FromQuaternion(imitation.final_poses[1].quaternion(),
-                                                                        imitation.final_poses[1].translation)
-                                           .isometry();
+  const spatialrel::Pose& final_of_1 = imitation.final_poses[1];  // Eigen::Quaterniond + Eigen::Vector3d
+  const Eigen::Isometry3d final_pose(Eigen::Translation3d(final_of_1.translation) * final_of_1.rotation.normalized());
   if (!(motion * initial).matrix().isApprox(final_pose.matrix(), 1e-9)) {
     std::cerr << "motion * initial pose is not the final pose\n";
     return 1;

@@ -13,34 +13,45 @@
 
 namespace spatialrel {
 
-// A rigid pose: p_world = R(q / |q|) p_object + translation.
+// A rigid pose: p_world = R(q / |q|) p_object + translation, lengths in metres.
 //
-// The rotation is kept as a raw 4-vector in (w, x, y, z) order - the order of
-// the paper and of Ceres' rotation helpers, NOT Eigen::Quaternion's storage
-// order (x, y, z, w). It need not be unit length: the imitator optimises it
-// freely and every use normalises it (see transform.hpp for the Jacobians
-// through that normalisation). It must not be zero.
+// The rotation is an Eigen quaternion; it need not be unit length (the
+// imitator optimises its four coefficients freely and every use normalises
+// it, see transform.hpp for the Jacobians through that normalisation), but it
+// must not be zero. Gradients with respect to it (PoseGradient) and the
+// scalar-templated transforms of transform.hpp order the coefficients
+// (w, x, y, z), the order of the paper and of Ceres' rotation helpers; wxyz()
+// and FromWxyz() convert.
 struct Pose {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  Eigen::Vector4d rotation = Eigen::Vector4d(1.0, 0.0, 0.0, 0.0);  // (w, x, y, z)
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
 
   static Pose Identity() { return Pose{}; }
   // Rotation of `angle_rad` about `axis` (need not be unit), then translation.
   static Pose FromAxisAngle(const Eigen::Vector3d& axis, double angle_rad,
                             const Eigen::Vector3d& translation = Eigen::Vector3d::Zero());
-  // From Eigen's types (the robot-facing form): the rotation of `q` (need
-  // not be unit, must not be zero) and a translation; an isometry's linear
-  // part must be a rotation. Throws OptionsError for a zero or non-finite
-  // quaternion.
+  // The rotation of `q` (need not be unit, must not be zero) and a
+  // translation; an isometry's linear part must be a rotation. Throws
+  // OptionsError for a zero or non-finite quaternion.
   static Pose FromQuaternion(const Eigen::Quaterniond& q,
                              const Eigen::Vector3d& translation = Eigen::Vector3d::Zero());
   static Pose FromIsometry(const Eigen::Isometry3d& pose);
-  // The normalised rotation as a 3x3 matrix, as Eigen's quaternion (w >= 0
+  // The rotation's coefficients in (w, x, y, z) order, unnormalised, and the
+  // pose made from them (same errors as FromQuaternion).
+  static Pose FromWxyz(const Eigen::Vector4d& q_wxyz,
+                       const Eigen::Vector3d& translation = Eigen::Vector3d::Zero());
+  Eigen::Vector4d wxyz() const;
+  // The normalised rotation as a 3x3 matrix, as a unit quaternion (w >= 0
   // is not enforced: q and -q are the same rotation), and the whole pose as
   // an isometry: p_world = isometry() * p_object.
   Eigen::Matrix3d rotation_matrix() const;
   Eigen::Quaterniond quaternion() const;
   Eigen::Isometry3d isometry() const;
+  // Exactly the same coefficients (not merely the same rotation).
+  bool operator==(const Pose& other) const {
+    return translation == other.translation && rotation.coeffs() == other.rotation.coeffs();
+  }
+  bool operator!=(const Pose& other) const { return !(*this == other); }
 };
 
 // One object: its points in its own frame and a name for messages.

@@ -69,8 +69,8 @@ std::string pose_repr(const Pose& p) {
   std::ostringstream s;
   s.precision(6);
   s << "Pose(translation=[" << p.translation[0] << ", " << p.translation[1] << ", " << p.translation[2]
-    << "], rotation=[" << p.rotation[0] << ", " << p.rotation[1] << ", " << p.rotation[2] << ", "
-    << p.rotation[3] << "])";
+    << "], rotation=[" << p.rotation.w() << ", " << p.rotation.x() << ", " << p.rotation.y() << ", "
+    << p.rotation.z() << "])";
   return s.str();
 }
 
@@ -115,7 +115,7 @@ void bind_scene(py::module_& m) {
       .def(py::init([](const py::object& translation, const py::object& rotation) {
              Pose p;
              if (!translation.is_none()) p.translation = vector3(translation, "Pose: translation");
-             if (!rotation.is_none()) p.rotation = vector4(rotation, "Pose: rotation");
+             if (!rotation.is_none()) p = Pose::FromWxyz(vector4(rotation, "Pose: rotation"), p.translation);
              return p;
            }),
            py::arg("translation") = py::none(), py::arg("rotation") = py::none())
@@ -136,24 +136,20 @@ void bind_scene(py::module_& m) {
           [](Pose& p, const py::object& v) { p.translation = vector3(v, "Pose.translation"); },
           py::return_value_policy::reference_internal, "(3,) float64, a writable view into the pose")
       .def_property(
-          "rotation", [](Pose& p) -> Eigen::Vector4d& { return p.rotation; },
-          [](Pose& p, const py::object& v) { p.rotation = vector4(v, "Pose.rotation"); },
-          py::return_value_policy::reference_internal,
-          "(4,) float64: the raw quaternion (w, x, y, z), a writable view into the pose")
+          "rotation", [](const Pose& p) -> Eigen::Vector4d { return p.wxyz(); },
+          [](Pose& p, const py::object& v) { p = Pose::FromWxyz(vector4(v, "Pose.rotation"), p.translation); },
+          "(4,) float64: the raw quaternion (w, x, y, z), a new array; assign to change it")
       .def_property_readonly(
-          "quaternion", [](const Pose& p) -> Eigen::Vector4d { return p.rotation.normalized(); },
+          "quaternion", [](const Pose& p) -> Eigen::Vector4d { return p.wxyz().normalized(); },
           "The unit quaternion (w, x, y, z).")
       .def_property_readonly("matrix", &pose_matrix, "The 4 x 4 homogeneous transform (a new array).")
       .def("rotation_matrix", &Pose::rotation_matrix)
       .def("__repr__", &pose_repr)
       .def("__copy__", [](const Pose& p) { return p; })
       .def("__deepcopy__", [](const Pose& p, py::handle) { return p; })
-      .def(py::pickle([](const Pose& p) { return py::make_tuple(p.translation, p.rotation); },
+      .def(py::pickle([](const Pose& p) { return py::make_tuple(p.translation, p.wxyz()); },
                       [](const py::tuple& t) {
-                        Pose p;
-                        p.translation = t[0].cast<Eigen::Vector3d>();
-                        p.rotation = t[1].cast<Eigen::Vector4d>();
-                        return p;
+                        return Pose::FromWxyz(t[1].cast<Eigen::Vector4d>(), t[0].cast<Eigen::Vector3d>());
                       }));
   m.def("motion_between", &motion_between, py::arg("from_pose"), py::arg("to_pose"),
         "The rigid motion (world frame) taking an object from one pose to the other.");

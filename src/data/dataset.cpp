@@ -191,10 +191,10 @@ std::vector<DatasetScene> parse_scenes(const std::string& sp, const std::string&
     const auto t = parse_numbers(f[1], 3, sp, li, "translation");
     const auto q2 = parse_numbers(f[2], 4, sp, li, "rotation of object 2");
     s.poses[1].translation = Eigen::Vector3d(t[0], t[1], t[2]);
-    s.poses[1].rotation = Eigen::Vector4d(q2[0], q2[1], q2[2], q2[3]);
+    s.poses[1].rotation = Eigen::Quaterniond(q2[0], q2[1], q2[2], q2[3]);
     if (f.size() == 4 && !trim(f[3]).empty()) {
       const auto q1 = parse_numbers(f[3], 4, sp, li, "rotation of object 1");
-      s.poses[0].rotation = Eigen::Vector4d(q1[0], q1[1], q1[2], q1[3]);
+      s.poses[0].rotation = Eigen::Quaterniond(q1[0], q1[1], q1[2], q1[3]);
     }
     for (int j = 0; j < 2; ++j) {
       if (s.poses[j].rotation.norm() < 1e-9) throw DataError(where(sp, li), "zero rotation quaternion");

@@ -17,7 +17,7 @@ Pose Pose::FromAxisAngle(const Eigen::Vector3d& axis, double angle_rad,
   pose.translation = translation;
   const double n = axis.norm();
   if (n == 0.0 || !std::isfinite(n)) throw OptionsError("rotation axis must be non-zero and finite");
-  pose.rotation << std::cos(angle_rad / 2), (axis / n * std::sin(angle_rad / 2));
+  pose.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(angle_rad, axis / n));
   return pose;
 }
 
@@ -26,8 +26,16 @@ Pose Pose::FromQuaternion(const Eigen::Quaterniond& q, const Eigen::Vector3d& tr
   if (!(n > 0.0) || !std::isfinite(n)) throw OptionsError("quaternion must be non-zero and finite");
   Pose pose;
   pose.translation = translation;
-  pose.rotation = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+  pose.rotation = q;
   return pose;
+}
+
+Pose Pose::FromWxyz(const Eigen::Vector4d& q, const Eigen::Vector3d& translation) {
+  return FromQuaternion(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), translation);
+}
+
+Eigen::Vector4d Pose::wxyz() const {
+  return Eigen::Vector4d(rotation.w(), rotation.x(), rotation.y(), rotation.z());
 }
 
 Pose Pose::FromIsometry(const Eigen::Isometry3d& pose) {
@@ -35,8 +43,7 @@ Pose Pose::FromIsometry(const Eigen::Isometry3d& pose) {
 }
 
 Eigen::Quaterniond Pose::quaternion() const {
-  const Eigen::Vector4d q = rotation.normalized();
-  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+  return rotation.normalized();
 }
 
 Eigen::Isometry3d Pose::isometry() const {
@@ -49,7 +56,7 @@ Eigen::Isometry3d Pose::isometry() const {
 Eigen::Matrix3d Pose::rotation_matrix() const {
   Eigen::Matrix3d r;
   for (int k = 0; k < 3; ++k) {
-    r.col(k) = rotate_point<double>(rotation, Eigen::Vector3d::Unit(k));
+    r.col(k) = rotate_point<double>(wxyz(), Eigen::Vector3d::Unit(k));
   }
   return r;
 }
@@ -75,10 +82,10 @@ void check_objects_and_poses(const Scene& scene, const std::string& origin) {
       throw DataError(origin, describe_object(scene, i) + " has no points");
     }
     const Pose& p = scene.poses[i];
-    if (!p.translation.allFinite() || !p.rotation.allFinite()) {
+    if (!p.translation.allFinite() || !p.rotation.coeffs().allFinite()) {
       throw DataError(origin, describe_object(scene, i) + " has a non-finite pose");
     }
-    if (p.rotation.squaredNorm() < 1e-24) {
+    if (p.rotation.coeffs().squaredNorm() < 1e-24) {
       throw DataError(origin, describe_object(scene, i) + " has a zero rotation quaternion");
     }
   }

@@ -118,9 +118,7 @@ void settle(Scene* scene, double table_z, double cell, int fixed_object) {
 }
 
 void rotate_object(Scene* scene, int i, const Eigen::Quaterniond& rotation) {
-  const Eigen::Vector4d& q0 = scene->poses[i].rotation;
-  const Eigen::Quaterniond b = rotation * Eigen::Quaterniond(q0[0], q0[1], q0[2], q0[3]).normalized();
-  scene->poses[i].rotation << b.w(), b.x(), b.y(), b.z();
+  scene->poses[i].rotation = rotation * scene->poses[i].rotation.normalized();
 }
 
 double gap_along(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, const Eigen::Vector3d& direction,

@@ -151,11 +151,11 @@ FeasibilityTerms FeasibilityCost::evaluate(const std::array<Pose, 2>& poses, Pos
       if (gradient) {
         // Object i through w = R_i p + t_i; object j through
         // x = R(conj q_j) (w - t_j).
-        accumulate_pose_gradient(poses[i].rotation, p, g_world, &gradient->translation[i], &gradient->rotation[i]);
+        accumulate_pose_gradient(poses[i].wxyz(), p, g_world, &gradient->translation[i], &gradient->rotation[i]);
         gradient->translation[j] -= g_world.rowwise().sum();
         Eigen::Vector3d unused = Eigen::Vector3d::Zero();
         Eigen::Vector4d d_conj = Eigen::Vector4d::Zero();
-        accumulate_pose_gradient(conjugate(poses[j].rotation), local_offset, g_local, &unused, &d_conj);
+        accumulate_pose_gradient(conjugate(poses[j].wxyz()), local_offset, g_local, &unused, &d_conj);
         gradient->rotation[j] += conjugate(d_conj);  // d conj(q) / d q = diag(1, -1, -1, -1)
       }
     }
@@ -182,11 +182,11 @@ FeasibilityTerms FeasibilityCost::evaluate(const std::array<Pose, 2>& poses, Pos
         if (to_other == 0) dU.setZero();  // in the slack
         const Eigen::Vector3d dw = on_table ? Eigen::Vector3d(0, 0, c) : Eigen::Vector3d(R[j] * (c * dU));
         gradient->translation[i] += dw;
-        gradient->rotation[i] += Dpoint_Dq(poses[i].rotation, p).transpose() * dw;
+        gradient->rotation[i] += Dpoint_Dq(poses[i].wxyz(), p).transpose() * dw;
         if (!on_table) {
           gradient->translation[j] -= dw;
           gradient->rotation[j] +=
-              conjugate(Dpoint_Dq(conjugate(poses[j].rotation), y).transpose() * (c * dU));
+              conjugate(Dpoint_Dq(conjugate(poses[j].wxyz()), y).transpose() * (c * dU));
         }
       }
     }
@@ -196,7 +196,7 @@ FeasibilityTerms FeasibilityCost::evaluate(const std::array<Pose, 2>& poses, Pos
     for (int i = 0; i < 2; ++i) {
       e.upright += 1.0 - (R[i] * up_[i]).z();
       if (gradient)
-        gradient->rotation[i] -= w_up_ * Dpoint_Dq(poses[i].rotation, up_[i]).transpose() * Eigen::Vector3d::UnitZ();
+        gradient->rotation[i] -= w_up_ * Dpoint_Dq(poses[i].wxyz(), up_[i]).transpose() * Eigen::Vector3d::UnitZ();
     }
   }
   e.total = w_pen_ * e.penetration + w_sup_ * e.support + w_up_ * e.upright;

@@ -402,7 +402,7 @@ std::string ImitationSummary::FullReport() const {
   for (int i = 0; i < 2; ++i) {
     const Pose& m = motions[i];
     s << "object " << i << " motion: translate " << m.translation.transpose() << ", rotate (w x y z) "
-      << m.rotation.transpose() << "\n";
+      << m.wxyz().transpose() << "\n";
   }
   if (feasibility_checked) {
     s << "feasibility terms at the result " << feasibility_cost << "\n";

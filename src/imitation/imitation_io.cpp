@@ -82,11 +82,12 @@ ImitationRecord::Options record_options(const ImitationOptions& o, LengthUnit un
 // (Scene accepts any non-zero one) is normalised - the same rotation; one
 // that is already unit within rounding is written as it is, digit for digit.
 Json pose_json(const Pose& p, const std::string& where) {
-  const double norm = p.rotation.norm();
-  if (!p.translation.allFinite() || !p.rotation.allFinite() || !(norm > 0)) {
+  const Eigen::Vector4d raw = p.wxyz();
+  const double norm = raw.norm();
+  if (!p.translation.allFinite() || !raw.allFinite() || !(norm > 0)) {
     throw DataError("imitation record: " + where + " is not a finite pose with a non-zero quaternion");
   }
-  const Eigen::Vector4d q = std::abs(norm - 1.0) > 1e-12 ? Eigen::Vector4d(p.rotation / norm) : p.rotation;
+  const Eigen::Vector4d q = std::abs(norm - 1.0) > 1e-12 ? Eigen::Vector4d(raw / norm) : raw;
   return Json{{"translation", {p.translation.x(), p.translation.y(), p.translation.z()}},
               {"quaternion_wxyz", {q[0], q[1], q[2], q[3]}}};
 }
@@ -277,8 +278,10 @@ class Reader {
     if (t.size() != 3) format(child(w, "translation"), "expected 3 numbers, got " + std::to_string(t.size()));
     if (q.size() != 4) format(child(w, "quaternion_wxyz"), "expected 4 numbers, got " + std::to_string(q.size()));
     for (std::size_t a = 0; a < 3; ++a) pose.translation[static_cast<Eigen::Index>(a)] = finite(t[a], index(child(w, "translation"), a));
-    for (std::size_t a = 0; a < 4; ++a) pose.rotation[static_cast<Eigen::Index>(a)] = finite(q[a], index(child(w, "quaternion_wxyz"), a));
-    const double norm = pose.rotation.norm();
+    Eigen::Vector4d wxyz;
+    for (std::size_t a = 0; a < 4; ++a) wxyz[static_cast<Eigen::Index>(a)] = finite(q[a], index(child(w, "quaternion_wxyz"), a));
+    pose.rotation = Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+    const double norm = wxyz.norm();
     if (!(std::abs(norm - 1.0) <= kUnitTolerance)) {
       data(child(w, "quaternion_wxyz"), "not a unit quaternion (norm " + std::to_string(norm) + ")");
     }

@@ -30,7 +30,8 @@ std::array<Pose, 2> poses_from(const double* x, double unit) {
   std::array<Pose, 2> p;
   for (int i = 0; i < 2; ++i) {
     p[i].translation = Eigen::Map<const Eigen::Vector3d>(x + kTranslationAt[i]) * unit;
-    p[i].rotation = Eigen::Map<const Eigen::Vector4d>(x + kQuaternionAt[i]).normalized();
+    const double* q = x + kQuaternionAt[i];  // (w, x, y, z)
+    p[i].rotation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
   }
   return p;
 }
@@ -39,7 +40,7 @@ Eigen::Matrix<double, kAmbient, 1> parameters_from(const std::array<Pose, 2>& po
   Eigen::Matrix<double, kAmbient, 1> x;
   for (int i = 0; i < 2; ++i) {
     x.segment<3>(kTranslationAt[i]) = poses[i].translation / unit;
-    x.segment<4>(kQuaternionAt[i]) = poses[i].rotation.normalized();
+    x.segment<4>(kQuaternionAt[i]) = poses[i].wxyz().normalized();
   }
   return x;
 }
@@ -255,10 +256,7 @@ RunResult run_ceres_impl(MetricCost* cost, const FeasibilityCost* feasibility, c
   const std::array<Pose, 2> final_poses = poses_from(x.data(), unit);
   const double final_distance = metric_part(feasibility, final_poses, summary.final_cost);
   if (run.distances.empty()) run.distances.push_back(final_distance);
-  if (run.trajectory.empty() || (run.trajectory.back()[0].translation != final_poses[0].translation ||
-                                 run.trajectory.back()[1].translation != final_poses[1].translation ||
-                                 run.trajectory.back()[0].rotation != final_poses[0].rotation ||
-                                 run.trajectory.back()[1].rotation != final_poses[1].rotation)) {
+  if (run.trajectory.empty() || run.trajectory.back() != final_poses) {
     run.distances.push_back(final_distance);
     run.trajectory.push_back(final_poses);
   }
@@ -313,10 +311,7 @@ RunResult run_adam_impl(MetricCost* cost, const FeasibilityCost* feasibility, co
   }
   // The best iterate last, unless it is the last one recorded.
   const std::array<Pose, 2> best_poses = poses_from(best.data(), unit);
-  const auto same = [](const std::array<Pose, 2>& a, const std::array<Pose, 2>& b) {
-    return a[0].translation == b[0].translation && a[1].translation == b[1].translation &&
-           a[0].rotation == b[0].rotation && a[1].rotation == b[1].rotation;
-  };
+  const auto same = [](const std::array<Pose, 2>& a, const std::array<Pose, 2>& b) { return a == b; };
   if (run.trajectory.empty() || !same(run.trajectory.back(), best_poses)) {
     run.distances.push_back(metric_part(feasibility, best_poses, best_distance));
     run.trajectory.push_back(best_poses);

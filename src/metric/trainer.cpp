@@ -25,15 +25,7 @@ Random stream(std::uint64_t seed, std::uint64_t iteration, std::uint64_t purpose
 
 int pick(Random& rng, std::size_t n) { return static_cast<int>(rng.index(n)); }
 
-// Hamilton product a ⊗ b of (w, x, y, z) quaternions: rotate by b, then a.
-Eigen::Vector4d compose(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
-  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-}
-
-Eigen::Vector4d small_rotation(Random& rng, double sigma_rad) {
+Eigen::Quaterniond small_rotation(Random& rng, double sigma_rad) {
   Eigen::Vector3d axis(rng.gaussian(), rng.gaussian(), rng.gaussian());
   if (axis.norm() < 1e-12) axis = Eigen::Vector3d::UnitZ();
   return Pose::FromAxisAngle(axis, sigma_rad * rng.gaussian()).rotation;
@@ -52,13 +44,15 @@ bool augment(Scene* s, const AugmentationOptions& o, bool negative, Random& rng)
     const double span = s->extent();
     for (Pose& p : s->poses) {
       for (int a = 0; a < 3; ++a) p.translation[a] += span * o.random_negative_span * (2 * rng.uniform() - 1);
-      for (int a = 0; a < 4; ++a) p.rotation[a] += rng.uniform();
+      Eigen::Vector4d q = p.wxyz();
+      for (int a = 0; a < 4; ++a) q[a] += rng.uniform();
+      p.rotation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
     }
   }
   for (Pose& p : s->poses) {
     for (int a = 0; a < 3; ++a) p.translation[a] += o.translation_noise * rng.gaussian();
     if (o.rotation_noise_deg > 0) {
-      p.rotation = compose(small_rotation(rng, o.rotation_noise_deg * M_PI / 180.0), p.rotation);
+      p.rotation = small_rotation(rng, o.rotation_noise_deg * M_PI / 180.0) * p.rotation;
     }
   }
   if (o.rotate_about_z) {
@@ -66,7 +60,7 @@ bool augment(Scene* s, const AugmentationOptions& o, bool negative, Random& rng)
     const Eigen::Matrix3d r = z.rotation_matrix();
     for (Pose& p : s->poses) {
       p.translation = r * p.translation;
-      p.rotation = compose(z.rotation, p.rotation);
+      p.rotation = z.rotation * p.rotation;
     }
   }
   if (rng.uniform() < o.swap_probability) swap_objects(s);

@@ -62,10 +62,8 @@ bool drop_onto_table(const Scene& scene, double table_z, const FeasibilityOption
     if (freedom[i].rotation == ObjectFreedom::Rotation::kYawOnly) {
       const Eigen::Matrix3d turn = after.rotation_matrix() * before.rotation_matrix().transpose();
       const double yaw = std::atan2(turn(1, 0), turn(0, 0));
-      const Eigen::Vector4d q = before.rotation.normalized();
-      const Eigen::Quaterniond r = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) *
-                                   Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
-      after.rotation = Eigen::Vector4d(r.w(), r.x(), r.y(), r.z());
+      after.rotation =
+          Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * before.rotation.normalized();
     }
   }
   return true;

@@ -30,8 +30,8 @@ btVector3 to_bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()
 
 // A Pose as a btTransform in Bullet units.
 btTransform to_bt(const Pose& pose) {
-  const Eigen::Vector4d q = pose.rotation.normalized();  // (w, x, y, z)
-  return btTransform(btQuaternion(q[1], q[2], q[3], q[0]), to_bt(pose.translation * kScale));
+  const Eigen::Quaterniond q = pose.rotation.normalized();
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), to_bt(pose.translation * kScale));
 }
 
 // One physics world; bodies are removed before anything is destroyed.
@@ -268,7 +268,7 @@ SimulationResult simulate(const std::array<CompoundShape, 2>& shapes, const std:
     // Back from the centre-of-mass frame to the object's own frame.
     const btTransform object = end * start[i].inverse() * to_bt(poses[i]);
     const btQuaternion q = object.getRotation();
-    r.final_poses[i].rotation = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+    r.final_poses[i].rotation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
     const btVector3 t = object.getOrigin() / static_cast<btScalar>(kScale);
     r.final_poses[i].translation = Eigen::Vector3d(t.x(), t.y(), t.z());
   }

@@ -320,8 +320,7 @@ ProjectionGradient Projector::backward(const Scene& scene, const Projection& pro
     // The pose Jacobians are taken at scene.poses: they must be the poses the
     // tape's points were transformed with.
     if (scene.objects[i].points.cols() != projection.object_sizes_[i] ||
-        scene.poses[i].translation != projection.poses_[i].translation ||
-        scene.poses[i].rotation != projection.poses_[i].rotation) {
+        scene.poses[i] != projection.poses_[i]) {
       throw DataError("backward() needs the scene the projection was made from (object " +
                       std::to_string(i) + " differs)");
     }
@@ -390,7 +389,7 @@ ProjectionGradient Projector::backward(const Scene& scene, const Projection& pro
 
   for (int i = 0; i < 2; ++i) {
     const Eigen::Index begin = i == 0 ? 0 : n0;
-    accumulate_pose_gradient<double>(scene.poses[i].rotation, scene.objects[i].points,
+    accumulate_pose_gradient<double>(scene.poses[i].wxyz(), scene.objects[i].points,
                                      out.world_points.middleCols(begin, projection.object_sizes_[i]),
                                      &out.translation[i], &out.rotation[i]);
   }

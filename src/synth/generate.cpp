@@ -126,7 +126,7 @@ struct GeneratedScene {
 
 Pose pose_of(const Eigen::Isometry3d& iso) {
   Pose p;
-  p.rotation = wxyz(iso.linear());
+  p.rotation = Pose::FromWxyz(wxyz(iso.linear())).rotation;
   p.translation = iso.translation();
   return p;
 }
@@ -394,7 +394,7 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
         const bool base = (j == 0) == scenes[i].base_is_object1;
         const Eigen::Isometry3d& pose = base ? p.base_pose : p.other_pose;
         scene.poses[j].translation = pose.translation();
-        scene.poses[j].rotation = wxyz(pose.linear());
+        scene.poses[j].rotation = Pose::FromWxyz(wxyz(pose.linear())).rotation;
       }
       save_scene((dir / (std::string(label_names[l]) + ".pcd")).string(), scene, PcdEncoding::kBinary);
     }

@@ -39,12 +39,14 @@ using testing::slurp;
 Pose pose_from(const Json& j) {
   Pose p;
   for (int a = 0; a < 3; ++a) p.translation[a] = j.at("translation").at(a).get<double>();
-  for (int a = 0; a < 4; ++a) p.rotation[a] = j.at("quaternion_wxyz").at(a).get<double>();
+  Eigen::Vector4d q;
+  for (int a = 0; a < 4; ++a) q[a] = j.at("quaternion_wxyz").at(a).get<double>();
+  p.rotation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
   return p;
 }
 
 Eigen::Quaterniond quaternion(const Pose& p) {
-  return Eigen::Quaterniond(p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]).normalized();
+  return p.rotation.normalized();
 }
 
 class ImitateTool : public ::testing::Test {
@@ -127,7 +129,7 @@ TEST_F(ImitateTool, ShortRunWritesConsistentOutputs) {
   for (int i = 0; i < 2; ++i) {
     const Json& o = poses.at("objects").at(static_cast<std::size_t>(i));
     EXPECT_EQ(record.objects[static_cast<std::size_t>(i)].final_pose.translation, pose_from(o.at("final")).translation);
-    EXPECT_EQ(record.objects[static_cast<std::size_t>(i)].motion.rotation, pose_from(o.at("motion")).rotation);
+    EXPECT_EQ(record.objects[static_cast<std::size_t>(i)].motion.rotation.coeffs(), pose_from(o.at("motion")).rotation.coeffs());
   }
   EXPECT_EQ(record.distances.size(), poses.at("distances").size());
   EXPECT_EQ(record.relations.match, poses.at("relations").at("match").get<bool>());

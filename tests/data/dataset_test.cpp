@@ -69,10 +69,10 @@ TEST(Dataset, ReadsTheFreiburgLayout) {
   EXPECT_EQ(s.label, 3);
   EXPECT_EQ(s.poses[0].translation, Eigen::Vector3d::Zero());
   EXPECT_TRUE(s.poses[1].translation.isApprox(Eigen::Vector3d(0.2, 0, 0)));
-  EXPECT_NEAR(s.poses[1].rotation[3], 0.7071068, 1e-12);
+  EXPECT_NEAR(s.poses[1].rotation.z(), 0.7071068, 1e-12);
   // q1 empty or absent: identity.
-  EXPECT_EQ(ds.scenes[0].poses[0].rotation, Eigen::Vector4d(1, 0, 0, 0));
-  EXPECT_EQ(ds.scenes[2].poses[0].rotation, Eigen::Vector4d(1, 0, 0, 0));
+  EXPECT_EQ(ds.scenes[0].poses[0].wxyz(), Eigen::Vector4d(1, 0, 0, 0));
+  EXPECT_EQ(ds.scenes[2].poses[0].wxyz(), Eigen::Vector4d(1, 0, 0, 0));
   EXPECT_EQ(ds.num_labels(), 4);
   EXPECT_EQ(ds.label_names[3], "label 3");
   ASSERT_EQ(ds.splits.size(), 15u);

@@ -151,7 +151,7 @@ TEST_P(SceneEncodingTest, RoundTripKeepsWorldPointsAndCentresEachFrame) {
     // Frame at the centroid, identity rotation.
     const Eigen::Vector3d c = s.world_points(k).cast<double>().rowwise().mean();
     EXPECT_TRUE(back.poses[k].translation.isApprox(c, 1e-6));
-    EXPECT_EQ(back.poses[k].rotation, Eigen::Vector4d(1, 0, 0, 0));
+    EXPECT_EQ(back.poses[k].wxyz(), Eigen::Vector4d(1, 0, 0, 0));
     EXPECT_LT(back.objects[k].points.cast<double>().rowwise().mean().norm(), 1e-7);
   }
   // Only the final file is left: the temporary one was renamed.

@@ -44,7 +44,7 @@ TEST(Transform, AgreesWithEigenQuaternion) {
     const Eigen::Vector3d x(0.1 * k, -0.5, 1.0 - 0.05 * k);
     EXPECT_TRUE(rotate_point<double>(q, x).isApprox(e.normalized() * x, 1e-12));
     Pose p;
-    p.rotation = q;
+    p = Pose::FromWxyz(q);
     EXPECT_TRUE(p.rotation_matrix().isApprox(e.normalized().toRotationMatrix(), 1e-12));
   }
 }
@@ -62,12 +62,12 @@ TEST(Transform, PoseConvertsToAndFromEigenQuaternionAndIsometry) {
   // (sqrt(1/2), 0, 0, sqrt(1/2)), stored by Pose as (w, x, y, z).
   const double h = std::sqrt(0.5);
   const Pose z90 = Pose::FromQuaternion(Eigen::Quaterniond(h, 0, 0, h), {1, 2, 3});
-  EXPECT_TRUE(z90.rotation.isApprox(Eigen::Vector4d(h, 0, 0, h), 1e-15));
+  EXPECT_TRUE(z90.wxyz().isApprox(Eigen::Vector4d(h, 0, 0, h), 1e-15));
   EXPECT_TRUE((z90.isometry() * Eigen::Vector3d(1, 0, 0)).isApprox(Eigen::Vector3d(1, 3, 3), 1e-12));
   std::mt19937 rng(3);
   for (int k = 0; k < 10; ++k) {
     Pose p;
-    p.rotation = random_quaternion(rng, 0.4 + 0.3 * k);  // not unit
+    p.rotation = Pose::FromWxyz(random_quaternion(rng, 0.4 + 0.3 * k)).rotation;  // not unit
     p.translation = Eigen::Vector3d(0.1 * k, -0.2, 0.05 * k);
     // quaternion() is the normalised rotation; the isometry applies the pose
     // as Scene::world_points does.

@@ -207,7 +207,7 @@ TEST(Candidates, RelationsNoClassNamesAreWithinReach) {
   auto reference = [&](const Eigen::Vector3d& at, const Eigen::Quaterniond& turn) {
     Scene s = test;
     s.poses[1].translation = at;
-    s.poses[1].rotation << turn.w(), turn.x(), turn.y(), turn.z();
+    s.poses[1].rotation = turn;
     return s;
   };
   RelativePoseTolerances no_yaw;
@@ -271,7 +271,7 @@ TEST(Candidates, RespectTheFreedoms) {
   ASSERT_GT(all.size(), 5u);
   for (const Candidate& c : all) {
     EXPECT_EQ(c.poses[0].translation, test.poses[0].translation) << c.placement.name(8);
-    EXPECT_EQ(c.poses[0].rotation, test.poses[0].rotation) << c.placement.name(8);
+    EXPECT_EQ(c.poses[0].rotation.coeffs(), test.poses[0].rotation.coeffs()) << c.placement.name(8);
     EXPECT_NEAR(with(test, c.poses).poses[1].rotation_matrix()(2, 2), 1.0, 1e-9) << c.placement.name(8);
   }
 }

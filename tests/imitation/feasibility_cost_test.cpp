@@ -47,7 +47,7 @@ std::array<Pose, 2> poses_of(const Eigen::VectorXd& x) {
   std::array<Pose, 2> p;
   for (int i = 0; i < 2; ++i) {
     p[i].translation = x.segment<3>(7 * i);
-    p[i].rotation = x.segment<4>(7 * i + 3);
+    p[i] = Pose::FromWxyz(x.segment<4>(7 * i + 3), p[i].translation);
   }
   return p;
 }
@@ -55,7 +55,7 @@ Eigen::VectorXd vector_of(const std::array<Pose, 2>& p) {
   Eigen::VectorXd x(14);
   for (int i = 0; i < 2; ++i) {
     x.segment<3>(7 * i) = p[i].translation;
-    x.segment<4>(7 * i + 3) = p[i].rotation;
+    x.segment<4>(7 * i + 3) = p[i].wxyz();
   }
   return x;
 }
@@ -101,8 +101,8 @@ TEST(FeasibilityTerms, GradientsAgreeWithCentralDifferences) {
   Scene scene = given;
   scene.poses[0].translation.z() += 0.005;
   scene.poses[1].translation.z() += 0.005;
-  scene.poses[1].rotation = Eigen::Vector4d(0.97, 0.12, -0.08, 0.2);  // not unit on purpose
-  scene.poses[0].rotation = Eigen::Vector4d(1.0, 0.03, 0.02, -0.05);
+  scene.poses[1].rotation = Eigen::Quaterniond(0.97, 0.12, -0.08, 0.2);  // not unit on purpose
+  scene.poses[0].rotation = Eigen::Quaterniond(1.0, 0.03, 0.02, -0.05);
   const Eigen::VectorXd x = vector_of(scene.poses);
   for (const auto& w : {std::array<double, 3>{1, 0, 0}, std::array<double, 3>{0, 1, 0},
                         std::array<double, 3>{0, 0, 1}, std::array<double, 3>{1, 2, 0.5}}) {

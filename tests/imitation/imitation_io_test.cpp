@@ -101,7 +101,7 @@ ImitationRun made_up_run() {
 
 void expect_same_pose(const Pose& a, const Pose& b, const std::string& what) {
   EXPECT_LT((a.translation - b.translation).norm(), 1e-15) << what;
-  EXPECT_LT((a.rotation - b.rotation).norm(), 1e-15) << what;
+  EXPECT_LT((a.rotation.coeffs() - b.rotation.coeffs()).norm(), 1e-15) << what;
 }
 
 void expect_same_record(const ImitationRecord& a, const ImitationRecord& b) {
@@ -318,14 +318,14 @@ TEST_F(ImitationIo, RoundTripGivesTheSameRecord) {
 
 TEST_F(ImitationIo, QuaternionsAreWrittenOfUnitLength) {
   ImitationRecord r = imitation_record(made_up_summary(), made_up_run());
-  r.objects[0].initial.rotation = Eigen::Vector4d(2, 0, 0, 0);  // Scene accepts any non-zero length
+  r.objects[0].initial.rotation = Eigen::Quaterniond(2, 0, 0, 0);  // Scene accepts any non-zero length
   write_imitation_poses(path("poses.json"), r);
   const ImitationRecord read = read_imitation_poses(path("poses.json"));
-  EXPECT_LT((read.objects[0].initial.rotation - Eigen::Vector4d(1, 0, 0, 0)).norm(), 1e-15);
+  EXPECT_LT((read.objects[0].initial.wxyz() - Eigen::Vector4d(1, 0, 0, 0)).norm(), 1e-15);
   // A pose that is no rotation cannot be written.
-  r.objects[1].motion.rotation.setZero();
+  r.objects[1].motion.rotation.coeffs().setZero();
   EXPECT_THROW(write_imitation_poses(path("zero.json"), r), DataError);
-  r.objects[1].motion.rotation << 1, 0, 0, 0;
+  r.objects[1].motion.rotation = Eigen::Quaterniond::Identity();
   r.objects[1].motion.translation.x() = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(write_imitation_poses(path("nan.json"), r), DataError);
   EXPECT_FALSE(fs::exists(path("zero.json")));

@@ -221,7 +221,7 @@ TEST(Imitation, RespectsTheFreedoms) {
   const ImitationSummary s = imitate(model, stacked(), test, o);
   // Object 0 pinned: not moved at all; object 1 turned about z only.
   EXPECT_EQ(s.final_poses[0].translation, test.poses[0].translation);
-  EXPECT_EQ(s.final_poses[0].rotation, test.poses[0].rotation);
+  EXPECT_EQ(s.final_poses[0].rotation.coeffs(), test.poses[0].rotation.coeffs());
   const Eigen::Matrix3d R = s.motions[1].rotation_matrix();
   EXPECT_NEAR(R(2, 2), 1.0, 1e-9);
   EXPECT_NEAR(R(0, 2), 0.0, 1e-9);

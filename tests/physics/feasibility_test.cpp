@@ -38,7 +38,7 @@ Pose pose(const ObjectCloud& o, const Eigen::Vector2d& xy, double bottom, const 
   const Eigen::Vector3d lo = rotated.rowwise().minCoeff(), hi = rotated.rowwise().maxCoeff();
   Pose p;
   const Eigen::Quaterniond q(r);
-  p.rotation << q.w(), q.x(), q.y(), q.z();
+  p.rotation = q;
   p.translation = Eigen::Vector3d(xy.x() - 0.5 * (lo.x() + hi.x()), xy.y() - 0.5 * (lo.y() + hi.y()), bottom - lo.z());
   return p;
 }
@@ -317,7 +317,7 @@ TEST(Feasibility, BlockOnAnInclineFollowsCoulomb) {
       const double a = deg * M_PI / 180;
       const Eigen::Quaterniond q(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()));
       Pose slab, block;
-      slab.rotation << q.w(), q.x(), q.y(), q.z();
+      slab.rotation = q;
       slab.translation = Eigen::Vector3d(0, 0, 1.5);
       block.rotation = slab.rotation;
       block.translation = slab.translation + q * Eigen::Vector3d(0, 0, 0.01 + 0.025 + 0.0002);
@@ -358,9 +358,9 @@ TEST(Feasibility, PlankLeaningOnABlockStandsUpToTheLadderLimit) {
       front = std::max(front, corner.x());
     }
     Pose p, b;
-    p.rotation << q.w(), q.x(), q.y(), q.z();
+    p.rotation = q;
     p.translation = Eigen::Vector3d(0, 0, 0.0002 - lowest);
-    b.rotation << 1, 0, 0, 0;
+    b.rotation = Eigen::Quaterniond::Identity();
     b.translation = Eigen::Vector3d(front + 0.0005 + block.x(), 0, block.z() + 0.0002);
     const physics::SimulationResult r =
         physics::simulate({single_box(plank), single_box(block)}, {p, b}, {1.0, 20.0}, 0.0, o);

@@ -257,7 +257,7 @@ TEST(ProjectionGradient, PointGradientsChainToThePose) {
   // backward() must return the pose gradient implied by its own point
   // gradients through psi: dL/dt = sum g_i, dL/dq = sum (dp_i/dq)^T g_i.
   Scene s = box_in_frame(0);
-  s.poses[0].rotation = Eigen::Vector4d(0.9, 0.2, -0.3, 0.1);
+  s.poses[0].rotation = Eigen::Quaterniond(0.9, 0.2, -0.3, 0.1);
   const Projector projector;
   const Projection p = projector.project(s);
   Scene target = s;
@@ -269,7 +269,7 @@ TEST(ProjectionGradient, PointGradientsChainToThePose) {
   for (Eigen::Index i = 0; i < s.objects[0].size(); ++i) {
     const Eigen::Vector3d gi = grad.world_points.col(i).cast<double>();
     dt += gi;
-    dq += Dpoint_Dq<double>(s.poses[0].rotation, s.objects[0].points.col(i).cast<double>())
+    dq += Dpoint_Dq<double>(s.poses[0].wxyz(), s.objects[0].points.col(i).cast<double>())
               .transpose() * gi;
   }
   ASSERT_GT(dt.norm(), 0.0);

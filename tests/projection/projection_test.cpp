@@ -303,7 +303,7 @@ TEST(Projector, RejectsBadScenesWithDataError) {
   }
   {
     Scene s = ok;
-    s.poses[0].rotation.setZero();
+    s.poses[0].rotation.coeffs().setZero();
     EXPECT_THROW(projector.project(s), DataError);
   }
   {

@@ -24,7 +24,7 @@ Scene scene(const Eigen::Vector3d& at, const Eigen::Quaterniond& turn = Eigen::Q
   s.objects[1].points = box_surface({-0.05f, -0.03f, -0.02f}, {0.05f, 0.03f, 0.02f}, 0.01f);
   s.poses[0].translation = {0, 0, 0.05};
   s.poses[1].translation = at;
-  s.poses[1].rotation << turn.w(), turn.x(), turn.y(), turn.z();
+  s.poses[1].rotation = turn;
   return s;
 }
 

@@ -113,7 +113,7 @@ TEST(Roles, FactsFollowThePoseAndSurviveSparseClouds) {
   const ObjectArranger a;
   // A bowl upside down has a flat-ish top no longer, and no cavity.
   Scene s = pair(a, "saladbowl", "sodacan");
-  s.poses[0].rotation << 0, 1, 0, 0;  // half a turn about x
+  s.poses[0].rotation = Eigen::Quaterniond(0, 1, 0, 0);  // half a turn about x
   s.poses[0].translation.z() = s.objects[0].points.row(2).maxCoeff();
   EXPECT_NE(role_obstacle(s, Relation::kInside, 0).find("no cavity"), std::string::npos);
   // Every fourth point of a box: still a flat top, still no cavity.
