@@ -33,8 +33,17 @@ struct SynthOptions {
   // same kinds, for shape diversity or never-seen test objects.
   int random_objects = 0;
   std::uint64_t random_object_seed = 1;
-  // Scenes in total, spread evenly over the classes (the first
-  // num_scenes % classes classes get one more).
+  // Or the user's objects: the mesh files in these folders (recursive; one
+  // object per file stem and folder, .obj preferred), each scaled so that
+  // its largest side is object_fit metres and described by facts read from
+  // its geometry (docs/dataset.md, "Objects from files"). Point clouds are
+  // skipped with a warning (SynthSummary::warnings). Excludes
+  // random_objects.
+  std::vector<std::string> object_dirs;
+  double object_fit = 0.15;
+  // Scenes in total, spread evenly over the classes the objects can show
+  // (all seven for the catalogues; the first num_scenes % classes classes
+  // get one more).
   int num_scenes = 546;
   // Cross-validation splits of each kind.
   int num_splits = 15;
@@ -102,6 +111,14 @@ struct SynthSummary {
   // otherwise.
   std::vector<int> feasible_per_label;
   long long infeasible_placements = 0;
+  // Classes no pair of the objects could show, each with the reason
+  // (e.g. "inside_inclined: no object is a container at least 4.5 cm deep");
+  // they have no scenes. Always empty for the catalogues.
+  std::vector<std::string> impossible_classes;
+  // Files skipped or read with reservations (SynthOptions::object_dirs), and
+  // other notes on the output (e.g. no object-disjoint splits for fewer
+  // than four objects).
+  std::vector<std::string> warnings;
 
   std::string BriefReport() const;
 };
@@ -112,6 +129,10 @@ struct ArrangerOptions {
   // The objects, as SynthOptions::random_objects and random_object_seed.
   int random_objects = 0;
   std::uint64_t random_object_seed = 1;
+  // Or the mesh files of these folders, as SynthOptions::object_dirs and
+  // object_fit.
+  std::vector<std::string> object_dirs;
+  double object_fit = 0.15;
   // Their clouds, as SynthOptions::point_spacing and max_points_per_object
   // (a coarser default: arrangements are projected, not written).
   double point_spacing = 0.004;
@@ -163,7 +184,9 @@ class ObjectArranger {
 
 // Writes a dataset into `out_dir` (created if missing; existing dataset files
 // are overwritten). Throws OptionsError for invalid options, IoError when the
-// folder cannot be written, DataError if a class cannot be filled.
+// folder cannot be written, DataError if a class cannot be filled; with
+// object_dirs also the errors of load_user_objects (an object folder that
+// does not exist, a file that cannot be read, fewer than two objects).
 SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& options = {});
 
 }  // namespace spatialrel

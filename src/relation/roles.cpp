@@ -110,6 +110,7 @@ ShapeFacts measure_shape(const Eigen::Matrix3Xf& points) {
     }
     return false;
   };
+  std::vector<std::pair<std::pair<int, int>, float>> cavity;
   for (const auto& [k, z] : top) {
     if (!low(k.first, k.second) || !low(k.first + 1, k.second) || !low(k.first - 1, k.second) ||
         !low(k.first, k.second + 1) || !low(k.first, k.second - 1))
@@ -120,6 +121,22 @@ ShapeFacts measure_shape(const Eigen::Matrix3Xf& points) {
     cx0 = std::min(cx0, k.first - 1), cx1 = std::max(cx1, k.first + 1);
     cy0 = std::min(cy0, k.second - 1), cy1 = std::max(cy1, k.second + 1);
     floor_z = std::min(floor_z, z);
+    cavity.emplace_back(k, z);
+  }
+  // Cell (i, j) covers [lo + i * cell, lo + (i + 1) * cell) in x and y.
+  auto cell_box = [&](int x0, int x1, int y0, int y1) {
+    return Eigen::AlignedBox2d(Eigen::Vector2d(lo.x() + cell * x0, lo.y() + cell * y0),
+                               Eigen::Vector2d(lo.x() + cell * (x1 + 1), lo.y() + cell * (y1 + 1)));
+  };
+  if (!cavity.empty()) {
+    f.cavity_box = cell_box(cx0, cx1, cy0, cy1);
+    int gx0 = 1 << 30, gx1 = -(1 << 30), gy0 = gx0, gy1 = gx1;
+    for (const auto& [k, z] : cavity) {
+      if (z > floor_z + 0.001f) continue;
+      gx0 = std::min(gx0, k.first), gx1 = std::max(gx1, k.first);
+      gy0 = std::min(gy0, k.second), gy1 = std::max(gy1, k.second);
+    }
+    f.floor_box = cell_box(gx0, gx1, gy0, gy1);
   }
   // A flat top covers most of the footprint (a box, a can); a rim, a cap or
   // a handle does not.

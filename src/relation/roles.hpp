@@ -5,6 +5,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "spatialrel/relation.hpp"
 
@@ -20,6 +21,10 @@ struct ShapeFacts {
   // cell lies below the rim, and the narrower and the longer side of its
   // box (0 without).
   double cavity_depth = 0, cavity_opening = 0, cavity_length = 0;
+  // Where they lie (world x and y; empty without a cavity): the cavity's
+  // box as above, and the floor - the cavity's cells within 1 mm of its
+  // lowest, a box that stays inside the flat floor (no growth at its sides).
+  Eigen::AlignedBox2d cavity_box, floor_box;
   // A long axis to lean along: taller than 1.25 x the narrower width, or
   // at most 0.25 x as high as wide (a plate, a tray or a book leans on its
   // rim or edge).

@@ -7,15 +7,21 @@
 #include "synth/object_clouds.hpp"
 #include "synth/placement.hpp"
 #include "synth/rng.hpp"
+#include "synth/user_objects.hpp"
 
 namespace spatialrel {
 
 bool ArrangerOptions::IsValid(std::string* why) const {
-  auto fail = [&](const char* m) {
+  auto fail = [&](const std::string& m) {
     if (why) *why = m;
     return false;
   };
   if (random_objects < 0 || random_objects > 100'000) return fail("random_objects must be in [0, 100000]");
+  if (!object_dirs.empty() && random_objects != 0) return fail("object_dirs and random_objects exclude each other");
+  for (const auto& d : object_dirs) {
+    if (d.empty()) return fail("object_dirs holds an empty folder name");
+  }
+  if (!(object_fit >= 0.01 && object_fit <= 2.0)) return fail("object_fit must be in [0.01, 2] m");
   if (!(point_spacing >= 0.0005 && point_spacing <= 0.05)) return fail("point_spacing must be in [0.0005, 0.05] m");
   if (max_points_per_object < 100) return fail("max_points_per_object must be at least 100");
   return true;
@@ -31,9 +37,8 @@ struct ObjectArranger::Impl {
 ObjectArranger::ObjectArranger(const ArrangerOptions& options) : impl_(std::make_unique<Impl>()) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError(why);
-  impl_->catalog = options.random_objects > 0
-                       ? synth::build_random_catalog(options.random_object_seed, options.random_objects)
-                       : synth::build_catalog();
+  impl_->catalog = synth::build_objects(options.random_objects, options.random_object_seed, options.object_dirs,
+                                       options.object_fit);
   impl_->sampler = std::make_unique<synth::SceneSampler>(impl_->catalog, synth::PlacementOptions{});
   impl_->clouds.resize(impl_->catalog.size());
 #pragma omp parallel for schedule(dynamic, 1)

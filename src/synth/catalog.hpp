@@ -67,6 +67,12 @@ struct ObjectModel {
   Eigen::Vector2d floor_half = Eigen::Vector2d::Zero();
   // Containers: half sides (radius in x) of the opening inside the rim.
   Eigen::Vector2d opening_half = Eigen::Vector2d::Zero();
+  // Containers: the centres (object frame x and y) of the floor and the
+  // opening above. The catalogue's cavities are centred (zero); a mesh
+  // from a file may have its cavity off the box centre (a mug's handle
+  // widens its box on one side).
+  Eigen::Vector2d floor_centre = Eigen::Vector2d::Zero();
+  Eigen::Vector2d opening_centre = Eigen::Vector2d::Zero();
 };
 
 // The fixed catalogue (28 objects of 7 families, sizes in metres).

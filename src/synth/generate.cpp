@@ -21,6 +21,7 @@
 #include "synth/object_clouds.hpp"
 #include "synth/placement.hpp"
 #include "synth/rng.hpp"
+#include "synth/user_objects.hpp"
 
 namespace fs = std::filesystem;
 
@@ -50,6 +51,11 @@ bool SynthOptions::IsValid(std::string* why) const {
   if (random_objects != 0 && (random_objects < 2 * synth::kNumFamilies || random_objects > 100'000)) {
     return fail("random_objects must be 0 (the fixed catalogue) or in [14, 100000] (two of each family)");
   }
+  if (!object_dirs.empty() && random_objects != 0) return fail("object_dirs and random_objects exclude each other");
+  for (const auto& d : object_dirs) {
+    if (d.empty()) return fail("object_dirs holds an empty folder name");
+  }
+  if (!(object_fit >= 0.01 && object_fit <= 2.0)) return fail("object_fit must be in [0.01, 2] m");
   return true;
 }
 
@@ -60,6 +66,10 @@ std::string SynthSummary::BriefReport() const {
     s << (i ? ", " : "") << label_names[i] << " " << scenes_per_label[i];
   }
   s << ")";
+  if (!impossible_classes.empty()) {
+    s << "; impossible with these objects:";
+    for (std::size_t i = 0; i < impossible_classes.size(); ++i) s << (i ? ";" : "") << " " << impossible_classes[i];
+  }
   if (!feasible_per_label.empty()) {
     int feasible = 0;
     for (int f : feasible_per_label) feasible += f;
@@ -141,16 +151,59 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
   fs::create_directories(out_dir, ec);
   if (ec || !fs::is_directory(out_dir)) throw IoError(out_dir, "cannot create the output folder");
 
+  SynthSummary summary;
+  const bool user_objects = !options.object_dirs.empty();
   const std::vector<synth::ObjectModel> catalog =
-      options.random_objects > 0 ? synth::build_random_catalog(options.random_object_seed, options.random_objects)
-                                 : synth::build_catalog();
+      synth::build_objects(options.random_objects, options.random_object_seed, options.object_dirs,
+                           options.object_fit, &summary.warnings);
   const synth::PlacementOptions placement_options;
   const synth::SceneSampler sampler(catalog, placement_options);
+
+  // ---- the classes the objects can show: some pair has what the class
+  // needs (SceneSampler::can_place), and one placement of it succeeds within
+  // max_attempts_per_scene tries, drawn from a stream of its own so that the
+  // scenes do not depend on this probe. The scenes are spread over these.
+  std::vector<int> classes;
+  {
+    std::vector<std::string> impossible(kNumRelations);
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int l = 0; l < kNumRelations; ++l) {
+      const auto r = static_cast<Relation>(l);
+      impossible[l] = sampler.why_impossible(r);
+      // The catalogues show every class; a class they fail to fill is an
+      // error of the scene loop below, not a class to leave out.
+      if (!impossible[l].empty() || !user_objects) continue;
+      Rng rng(synth::mix_seed(options.seed, (5ull << 32) + static_cast<std::uint64_t>(l)));
+      synth::Placement probe;
+      std::string failure;
+      bool ok = false;
+      try {
+        for (int a = 0; a < options.max_attempts_per_scene && !ok; ++a) ok = sampler.try_sample(r, rng, &probe, &failure);
+      } catch (const std::exception& e) {
+        failure = e.what();
+      }
+      if (!ok) {
+        impossible[l] = "no plausible scene in " + std::to_string(options.max_attempts_per_scene) +
+                        " attempts (the last: " + failure + ")";
+      }
+    }
+    for (int l = 0; l < kNumRelations; ++l) {
+      if (impossible[l].empty()) {
+        classes.push_back(l);
+      } else {
+        summary.impossible_classes.push_back(std::string(relation_name(static_cast<Relation>(l))) + ": " +
+                                             impossible[l]);
+      }
+    }
+  }
+  if (classes.empty()) {
+    throw DataError(out_dir, "the objects cannot show any class; " + summary.impossible_classes.front());
+  }
+  const int num_classes = static_cast<int>(classes.size());
 
   // ---- object clouds, sampled first (the feasibility check judges the
   // clouds as written) and written once every scene has been placed, so that
   // a class that cannot be filled leaves the folder as it was.
-  SynthSummary summary;
   summary.min_points_per_object = -1;
   std::vector<ObjectCloud> clouds(catalog.size());
   std::vector<fs::path> cloud_files(catalog.size());  // below objects/
@@ -171,9 +224,10 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
         summary.min_points_per_object < 0 ? count : std::min(summary.min_points_per_object, count);
   }
 
-  // ---- same-object groups: block b of seven scenes draws, with
-  // probability group_share, the pair (of 20 random pairs) that can show the
-  // most classes in either role; {-1, -1} for an ungrouped block.
+  // ---- same-object groups: block b of consecutive scenes (one per class
+  // shown; seven for the catalogues) draws, with probability group_share,
+  // the pair (of 20 random pairs) that can show the most classes in either
+  // role; {-1, -1} for an ungrouped block.
   auto group_pair = [&](int block) -> std::array<int, 2> {
     if (options.group_share <= 0.0) return {-1, -1};
     Rng rng(synth::mix_seed(options.seed, (4ull << 32) + static_cast<std::uint64_t>(block)));
@@ -196,14 +250,14 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     return best;
   };
 
-  // ---- scenes: class i % 7, each from its own random stream, so the result
-  // does not depend on the number of threads.
+  // ---- scenes: class classes[i % classes], each from its own random
+  // stream, so the result does not depend on the number of threads.
   const int n = options.num_scenes;
   std::vector<GeneratedScene> scenes(n);
 #pragma omp parallel for schedule(dynamic, 1)
   for (int i = 0; i < n; ++i) {
     GeneratedScene& g = scenes[i];
-    g.label = i % kNumRelations;
+    g.label = classes[static_cast<std::size_t>(i % num_classes)];
     Rng rng(synth::mix_seed(options.seed, static_cast<std::uint64_t>(i)));
     bool ok = false;
     // The scene as written: the two clouds in their placement poses.
@@ -214,7 +268,7 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
       return assess_feasibility(sc).feasible;
     };
     // A same-object group's pair, in the roles it can show this class in.
-    const std::array<int, 2> group = group_pair(i / kNumRelations);
+    const std::array<int, 2> group = group_pair(i / num_classes);
     std::vector<std::array<int, 2>> roles;
     for (const auto& r : {group, std::array<int, 2>{group[1], group[0]}}) {
       if (group[0] >= 0 && sampler.can_place(static_cast<Relation>(g.label), r[0], r[1])) roles.push_back(r);
@@ -332,11 +386,24 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
   // objects may leave a class with one or two test scenes: draws are
   // repeated until every class has min_object_disjoint_test_scenes (see
   // SynthOptions), else the best draw is kept.
+  // The user's objects are one pool (their families are guesses, often of
+  // one object each, and a family held out whole would leave training
+  // without it): the share of all of them is held out, at least two (a test
+  // scene needs two held-out objects) and at most all but two (so does a
+  // training scene). Fewer than four objects cannot form such a split.
   std::map<synth::Family, std::vector<int>> families;
-  for (int k = 0; k < static_cast<int>(catalog.size()); ++k) families[catalog[k].family].push_back(k);
+  for (int k = 0; k < static_cast<int>(catalog.size()); ++k) {
+    families[user_objects ? synth::Family::kBox : catalog[k].family].push_back(k);
+  }
+  const int num_objects = static_cast<int>(catalog.size());
+  const bool object_disjoint = !user_objects || num_objects >= 4;
+  if (!object_disjoint && options.num_splits > 0) {
+    summary.warnings.push_back("no object-disjoint splits: " + std::to_string(num_objects) +
+                               " objects cannot form them (a split holds out two and trains on two others)");
+  }
   std::set<std::vector<bool>> used;  // held-out sets of the earlier splits
   summary.object_disjoint_min_class_test_scenes = std::numeric_limits<int>::max();
-  for (int k = 0; k < options.num_splits; ++k) {
+  for (int k = 0; k < (object_disjoint ? options.num_splits : 0); ++k) {
     Rng rng(synth::mix_seed(options.seed, (3ull << 32) + k));
     std::vector<int> train, test;
     std::vector<bool> chosen;
@@ -346,10 +413,13 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
       std::vector<bool> held_out(catalog.size(), false);
       for (auto [family, members] : families) {
         shuffle(&members, rng);
-        const int count = std::max(1, static_cast<int>(std::lround(options.held_out_object_share * members.size())));
+        int count = std::max(1, static_cast<int>(std::lround(options.held_out_object_share * members.size())));
+        if (user_objects) count = std::clamp(count, 2, num_objects - 2);
         for (int j = 0; j < count && j < static_cast<int>(members.size()); ++j) held_out[members[j]] = true;
       }
-      if (used.count(held_out) != 0) continue;
+      // A few objects have few held-out sets (four: six); once the first
+      // half of the draws found no new one, the user's objects may repeat one.
+      if (used.count(held_out) != 0 && !(user_objects && round >= kMaxDraws / 2)) continue;
       std::vector<int> draw_train, draw_test;
       std::vector<int> per_class(kNumRelations, 0);
       for (int i = 0; i < n; ++i) {
@@ -361,7 +431,8 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
         if (!h1 && !h2) draw_train.push_back(i);
       }
       if (draw_train.empty() || draw_test.empty()) continue;
-      const int smallest = *std::min_element(per_class.begin(), per_class.end());
+      int smallest = std::numeric_limits<int>::max();
+      for (int l : classes) smallest = std::min(smallest, per_class[static_cast<std::size_t>(l)]);
       if (smallest > best) {
         best = smallest;
         train = std::move(draw_train);
@@ -379,13 +450,14 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
         std::min(summary.object_disjoint_min_class_test_scenes, best);
     write_split(SplitKind::kObjectDisjoint, k, train, test);
   }
-  if (options.num_splits == 0) summary.object_disjoint_min_class_test_scenes = 0;
+  if (options.num_splits == 0 || !object_disjoint) summary.object_disjoint_min_class_test_scenes = 0;
 
   // ---- one example scene file per class
   if (options.write_examples) {
     const fs::path dir = fs::path(out_dir) / "examples";
     fs::create_directories(dir, ec);
     for (int l = 0; l < kNumRelations; ++l) {
+      if (by_label[l].empty()) continue;  // a class the objects cannot show
       const int i = by_label[l].front();
       Scene scene;
       for (int j = 0; j < 2; ++j) {

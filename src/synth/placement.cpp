@@ -290,6 +290,31 @@ bool SceneSampler::can_place(Relation relation, int base, int other) const {
          std::find(others->begin(), others->end(), other) != others->end();
 }
 
+std::string SceneSampler::why_impossible(Relation relation) const {
+  if (relation == Relation::kNone) return "not a class";
+  const auto [bases, others] = eligible(relation);
+  for (int b : *bases) {
+    for (int o : *others) {
+      if (b != o) return "";
+    }
+  }
+  const char* base_need = "";
+  switch (relation) {
+    case Relation::kOnTop:
+    case Relation::kOnTopCorner: base_need = "has a flat top"; break;
+    case Relation::kInside: base_need = "is a container"; break;
+    case Relation::kInsideInclined: base_need = "is a container at least 4.5 cm deep"; break;
+    case Relation::kInclined: base_need = "is at least 9 cm high"; break;
+    default: base_need = "exists"; break;
+  }
+  const bool leaning = relation == Relation::kInsideInclined || relation == Relation::kInclined;
+  if (bases->empty()) return std::string("no object ") + base_need;
+  if (others->empty()) return leaning ? "no object is elongated enough to lean" : "fewer than two objects";
+  // Both lists hold the same single object.
+  return "the only object that " + std::string(base_need) + " (" + objects_[bases->front()].model->name +
+         ") is also the only one that could " + (leaning ? "lean on it" : "go with it");
+}
+
 bool SceneSampler::try_place(Relation relation, int base, int other, Rng& rng, Placement* out,
                              std::string* failure) const {
   const PlacementOptions& o = options_;
@@ -426,6 +451,7 @@ bool SceneSampler::try_place(Relation relation, int base, int other, Rng& rng, P
         offset << play * rng.uniform(-1, 1) * room.x(), play * rng.uniform(-1, 1) * room.y();
       }
       offset -= centre_a;
+      offset += tilted ? am.opening_centre : am.floor_centre;
       const Eigen::Vector2d xy = Eigen::Rotation2Dd(yaw_a) * offset;
       pl.other_pose = standing_pose(b, r_b, xy, a_top + 0.02);
       const double drop = travel(a, pl.base_pose, b, pl.other_pose, -Eigen::Vector3d::UnitZ());

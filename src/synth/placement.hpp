@@ -92,6 +92,9 @@ class SceneSampler {
   // base (a flat top, a cavity, a deep cavity, height to lean on) and
   // `other` what it needs of the other object (elongated, to lean).
   bool can_place(Relation relation, int base, int other) const;
+  // Why no pair of the objects can show `relation` (no flat top, no
+  // container, ...); empty when some pair can.
+  std::string why_impossible(Relation relation) const;
 
   PlausibilitySummary check(const Placement& placement) const;
 
