@@ -1,6 +1,7 @@
 // spatialrel_synth: writes the procedural household-scene dataset.
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
 #include "spatialrel/error.hpp"
@@ -13,7 +14,13 @@ Spatial Relations dataset (objects/, labels.tsv, scenes.txt,
 cross_validation_splits/), plus cross_validation_splits_object_disjoint/
 (test scenes use only objects never seen in training), label_names.txt and
 examples/<class>.pcd (one scene file per class). The same options always
-give byte-identical files from the same build. See docs/dataset.md.)";
+give byte-identical files from the same build. See docs/dataset.md.
+
+The objects are a fixed catalogue of kitchen objects, --random-objects new
+ones of the same kinds, or --objects: your own mesh files, scaled to --fit
+and described by facts read from their geometry (container, flat top,
+round, elongated); the scenes are spread over the classes those objects can
+show, and the classes they cannot are listed.)";
 
 }  // namespace
 
@@ -46,6 +53,15 @@ int main(int argc, char** argv) {
                  "objects of the seven families with random parameters instead of the fixed "
                  "catalogue of 28 (0: the catalogue)")
       ->type_name("N");
+  std::vector<std::string> object_dirs;
+  app.add_option("--objects", object_dirs,
+                 "folder of mesh files (.obj .stl .ply .off .dae .gltf .glb; searched recursively) to "
+                 "use instead of the catalogue; repeatable. Point clouds are skipped with a warning")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->type_name("DIR");
+  app.add_option("--fit", o.object_fit, "--objects are scaled so that their largest side is this (m)")
+      ->check(cli::kPositive)
+      ->type_name("M");
   app.add_option("--object-seed", o.random_object_seed, "random seed of --random-objects")
       ->check(cli::kNonNegative)
       ->type_name("S");
@@ -65,9 +81,15 @@ int main(int argc, char** argv) {
     o.write_examples = !no_examples;
     using F = spatialrel::SynthOptions::FeasibilityCheck;
     o.feasibility = feasibility == "require" ? F::kRequire : feasibility == "report" ? F::kReport : F::kOff;
+    o.object_dirs = object_dirs;
+    if (!object_dirs.empty() && o.random_objects != 0) {
+      throw cli::UsageError("--objects and --random-objects exclude each other");
+    }
     std::string why;
     if (!o.IsValid(&why)) throw cli::UsageError(why);
+    if (!object_dirs.empty()) std::cout << "reading the objects and placing scenes...\n" << std::flush;
     const spatialrel::SynthSummary summary = spatialrel::generate_dataset(out, o);
+    for (const std::string& w : summary.warnings) std::cerr << "warning: " << w << "\n";
     std::cout << "wrote " << out << ": " << summary.BriefReport() << "\n";
     return 0;
   });

@@ -26,6 +26,8 @@ namespace {
 constexpr double kMinCell = 0.004;
 // A top point within this of the highest point belongs to the top face.
 constexpr double kTopBand = 0.003;
+// A cavity's cells within this height band of each other form its floor.
+constexpr float kFloorBand = 0.003f;
 
 std::string metres(double v) {
   std::ostringstream s;
@@ -130,11 +132,25 @@ ShapeFacts measure_shape(const Eigen::Matrix3Xf& points) {
   };
   if (!cavity.empty()) {
     f.cavity_box = cell_box(cx0, cx1, cy0, cy1);
+    // The floor's band [h, h + 3 mm]: h runs over the cell heights of the
+    // lower half, in increasing order, and `end` past the band's last cell.
+    std::vector<float> heights;
+    for (const auto& c : cavity) heights.push_back(c.second);
+    std::sort(heights.begin(), heights.end());
+    const float half = floor_z + (rim - floor_z) / 2;
+    float band_low = heights.front();
+    std::size_t best = 0, end = 0;
+    for (std::size_t i = 0; i < heights.size() && heights[i] <= half; ++i) {
+      while (end < heights.size() && heights[end] <= heights[i] + kFloorBand) ++end;
+      if (end - i > best) best = end - i, band_low = heights[i];
+    }
     int gx0 = 1 << 30, gx1 = -(1 << 30), gy0 = gx0, gy1 = gx1;
+    f.floor_z = band_low;
     for (const auto& [k, z] : cavity) {
-      if (z > floor_z + 0.001f) continue;
+      if (z < band_low || z > band_low + kFloorBand) continue;
       gx0 = std::min(gx0, k.first), gx1 = std::max(gx1, k.first);
       gy0 = std::min(gy0, k.second), gy1 = std::max(gy1, k.second);
+      f.floor_z = std::max<double>(f.floor_z, z);
     }
     f.floor_box = cell_box(gx0, gx1, gy0, gy1);
   }

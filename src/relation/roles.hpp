@@ -22,9 +22,13 @@ struct ShapeFacts {
   // box (0 without).
   double cavity_depth = 0, cavity_opening = 0, cavity_length = 0;
   // Where they lie (world x and y; empty without a cavity): the cavity's
-  // box as above, and the floor - the cavity's cells within 1 mm of its
-  // lowest, a box that stays inside the flat floor (no growth at its sides).
+  // box as above, and the floor's. The floor is the 3 mm band of heights
+  // in the cavity's lower half that holds the most of its cells (the lowest
+  // such band on a tie): a flat floor rather than a few low cells where a
+  // gap in the mesh shows the bottom through it. Its box is not grown at
+  // the sides, so it stays on the floor; floor_z is the band's highest cell.
   Eigen::AlignedBox2d cavity_box, floor_box;
+  double floor_z = 0;
   // A long axis to lean along: taller than 1.25 x the narrower width, or
   // at most 0.25 x as high as wide (a plate, a tray or a book leans on its
   // rim or edge).

@@ -136,12 +136,13 @@ ObjectModel object_from_mesh(const std::string& name, TriangleMesh mesh, double 
   // Round: the footprint's farthest point from the vertical axis is on the
   // circle of the footprint's half width (a square's corners: sqrt(2) out).
   const double farthest = mesh.vertices.topRows(2).colwise().norm().maxCoeff();
-  m.round = length - width <= 0.03 * length && farthest <= 1.03 * length / 2;
+  m.round = length - width <= 0.08 * length && farthest <= 1.08 * length / 2;
 
   const bool flat = size.z() <= 0.25 * width;
-  m.container = f.cavity_depth >= 0.01 && !f.floor_box.isEmpty() && f.floor_box.sizes().minCoeff() >= 0.01;
+  m.container = f.cavity_depth >= 0.01 && !f.floor_box.isEmpty() && f.floor_box.sizes().minCoeff() >= 0.01 &&
+                rim - f.floor_z >= 0.01;
   if (m.container) {
-    m.floor_z = rim - f.cavity_depth;
+    m.floor_z = f.floor_z;
     m.floor_centre = f.floor_box.center();
     m.floor_half = f.floor_box.sizes() / 2;
     m.opening_centre = f.cavity_box.center();
@@ -214,9 +215,9 @@ std::vector<ObjectModel> load_user_objects(const std::vector<std::string>& dirs,
       }
       continue;
     }
-    ObjectLoadSummary summary;
-    TriangleMesh mesh = load_mesh(chosen->string(), &summary);
-    if (warnings) warnings->insert(warnings->end(), summary.warnings.begin(), summary.warnings.end());
+    // The reader's own warnings (missing material files, skipped points
+    // and lines) do not concern the triangles used here.
+    TriangleMesh mesh = load_mesh(chosen->string());
     std::string name = object_name_of_stem(key.second);
     for (int k = 2; names.count(name) != 0; ++k) name = object_name_of_stem(key.second) + std::to_string(k);
     names.insert(name);

@@ -19,12 +19,12 @@ namespace spatialrel::synth {
 // merged. The facts (docs/dataset.md, "Objects from files"):
 //  * flat_top, elongated, and the cavity from relation::measure_shape on
 //    the surface sampled at 2 mm, upright;
-//  * container: a cavity at least 1 cm deep whose flat floor is at least
-//    1 cm across; floor_z, floor_half / floor_centre from the floor's box,
-//    opening_half / opening_centre from the cavity's;
-//  * round: a footprint as wide in x as in y whose farthest surface point
-//    from the vertical axis lies on the circle of that width (a square's
-//    corners lie sqrt(2) farther out);
+//  * container: a cavity whose floor is at least 1 cm below the rim and
+//    1 cm across; floor_z, floor_half / floor_centre from the floor's band
+//    and box, opening_half / opening_centre from the cavity's box;
+//  * round: a footprint as wide in x as in y (within 8 %) whose farthest
+//    vertex from the vertical axis lies on the circle of that width (within
+//    8 %; a square's corners lie sqrt(2) farther out);
 //  * can_lie: the mesh fills its box (a cuboid may rest on any face) and
 //    lying it is at least 4 cm high, as the catalogue's boxes;
 //  * flat containers (trays) do not lean, as in the catalogue;
