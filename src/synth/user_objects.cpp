@@ -193,7 +193,7 @@ std::vector<ObjectModel> load_user_objects(const std::vector<std::string>& dirs,
   }
   std::vector<ObjectModel> out;
   std::set<std::string> names;
-  std::string folders;
+  std::string folders, clouds;
   for (const std::string& d : dirs) folders += (folders.empty() ? "" : ", ") + d;
   for (auto& [key, files] : groups) {
     std::sort(files.begin(), files.end());
@@ -208,6 +208,7 @@ std::vector<ObjectModel> load_user_objects(const std::vector<std::string>& dirs,
       return rank(a) < rank(b);
     });
     if (rank(*chosen) == 2) {
+      clouds += (clouds.empty() ? "" : ", ") + chosen->filename().string();
       if (warnings) {
         warnings->push_back(chosen->string() +
                             ": a point cloud, skipped (the generator collides and samples surfaces; give a "
@@ -225,7 +226,8 @@ std::vector<ObjectModel> load_user_objects(const std::vector<std::string>& dirs,
   }
   if (out.empty()) {
     throw DataError(folders, "no usable object: no mesh files (.obj, .stl, .ply with faces, .off, .dae, .gltf, "
-                             ".glb) in the folder(s)");
+                             ".glb) in the folder(s)" +
+                                 (clouds.empty() ? std::string() : "; point clouds cannot be placed: " + clouds));
   }
   if (out.size() < 2) {
     throw DataError(folders, "only one usable object (" + out.front().name + "): a scene needs two");
