@@ -5,6 +5,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "spatialrel/relation.hpp"
 
@@ -20,6 +21,14 @@ struct ShapeFacts {
   // cell lies below the rim, and the narrower and the longer side of its
   // box (0 without).
   double cavity_depth = 0, cavity_opening = 0, cavity_length = 0;
+  // Where they lie (world x and y; empty without a cavity): the cavity's
+  // box as above, and the floor's. The floor is the 3 mm band of heights
+  // in the cavity's lower half that holds the most of its cells (the lowest
+  // such band on a tie): a flat floor rather than a few low cells where a
+  // gap in the mesh shows the bottom through it. Its box is not grown at
+  // the sides, so it stays on the floor; floor_z is the band's highest cell.
+  Eigen::AlignedBox2d cavity_box, floor_box;
+  double floor_z = 0;
   // A long axis to lean along: taller than 1.25 x the narrower width, or
   // at most 0.25 x as high as wide (a plate, a tray or a book leans on its
   // rim or edge).
