@@ -40,7 +40,7 @@ struct SynthOptions {
   // skipped with a warning (SynthSummary::warnings). Excludes
   // random_objects.
   std::vector<std::string> object_dirs;
-  double object_fit = 0.15;
+  double object_fit = 0.12;  // as spatialrel_bench_imitation --fit
   // Scenes in total, spread evenly over the classes the objects can show
   // (all seven for the catalogues; the first num_scenes % classes classes
   // get one more).
@@ -132,7 +132,7 @@ struct ArrangerOptions {
   // Or the mesh files of these folders, as SynthOptions::object_dirs and
   // object_fit.
   std::vector<std::string> object_dirs;
-  double object_fit = 0.15;
+  double object_fit = 0.12;  // as spatialrel_bench_imitation --fit
   // Their clouds, as SynthOptions::point_spacing and max_points_per_object
   // (a coarser default: arrangements are projected, not written).
   double point_spacing = 0.004;
