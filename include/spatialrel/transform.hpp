@@ -5,7 +5,9 @@
 // Everything here is templated on the scalar so the same code runs in float
 // (production), double (finite-difference tests) and ceres::Jet.
 //
-// Conventions: q = (w, x, y, z), not necessarily unit; q_hat = q / |q| = (w, v).
+// Conventions: q = (w, x, y, z) - Pose::wxyz() - not necessarily unit;
+// q_hat = q / |q| = (w, v). Points and translations in metres, as everywhere
+// in the library (the maps are linear in length, so any one unit works).
 // For a unit quaternion,
 //     R(q_hat) x = x + 2 w (v × x) + 2 v × (v × x).
 // Jacobians (x fixed):
