@@ -239,6 +239,7 @@ int main(int argc, char** argv) {
   std::string feasible_mode = "both";
   int feasible_candidates = ImitationOptions().feasibility.candidates;
   bool oracle = false;
+  bool settle_all = false;
   std::string sets = "known,never-seen,beyond";
   ImitationOptions::Candidates candidates;
   int reference_turns = ImitationOptions().reference_turns;
@@ -266,6 +267,9 @@ int main(int argc, char** argv) {
                  "with the feasibility terms: results dropped and checked in the final settling")
       ->check(cli::kPositive)
       ->capture_default_str();
+  app.add_flag("--settle-all", settle_all,
+               "settle all --feasible-candidates results, not only until a feasible one is the closest "
+               "(Feasibility::stop_early off)");
   app.add_flag("--oracle", oracle,
                "also run each feasible variant with the relation oracle filtering the settled results "
                "(Feasibility::relation_check; the oracle then takes part in the choice), in columns "
@@ -482,6 +486,7 @@ int main(int argc, char** argv) {
           o.threads = threads;
           o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
           o.feasibility.candidates = feasible_candidates;
+          o.feasibility.stop_early = !settle_all;
           o.candidates = candidates;
           o.reference_turns = reference_turns;
           o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;

@@ -103,6 +103,7 @@ struct Flags {
   bool no_settle = false;
   bool no_candidates = false;
   bool relation_check = false;
+  bool settle_all = false;
   std::string units = "m";
   bool constant_normalization = false;
   bool json = false;
@@ -151,6 +152,9 @@ void declare(spatialrel::cli::App& app, Flags& f) {
   app.add_flag("--pin-object0", f.pin_object0, "object 0 neither translates nor rotates");
   app.add_flag("--yaw-only", f.yaw_only, "rotations about the vertical only");
   app.add_flag("--no-settle", f.no_settle, "skip the contact stage");
+  app.add_flag("--settle-all", f.settle_all,
+               "with --feasible on: settle all the best results in the physics, not only until a "
+               "feasible one is the closest");
   app.add_option("--feasible", f.feasible,
                  "on: feasibility terms in the ranking and the cost, the best results settled in the "
                  "physics and the closest feasible one kept; off: the metric's best placement as it is")
@@ -197,6 +201,7 @@ spatialrel::ImitationOptions imitation_options(const Flags& f) {
                                                 : ImitationOptions::CeresMethod::kLbfgsWolfe;
   o.candidates.enabled = !f.no_candidates;
   o.feasibility.relation_check = f.relation_check;
+  o.feasibility.stop_early = !f.settle_all;
   spatialrel::parse_precision(f.precision, &o.precision);  // checked by the parser
   o.feasibility.enabled = f.feasible == "on";
   o.feasibility.fallback_to_feasible = f.fallback == "feasible";

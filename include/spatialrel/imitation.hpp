@@ -21,9 +21,10 @@
 //   3. refinement (refinement.cpp): optional gradient descent from the best
 //      candidates with Ceres (or the paper's Adam loop) on the analytic
 //      gradient psi -> rho -> G_W;
-//   4. settling (settling.cpp): the best results are checked for physical
-//      feasibility (feasibility.hpp) and, where they fail, dropped onto the
-//      table in a rigid-body simulation;
+//   4. settling (settling.cpp): the best results, in rank order until a
+//      feasible one is the closest, are checked for physical feasibility
+//      (feasibility.hpp) and, where they fail, dropped onto the table in a
+//      rigid-body simulation;
 //   5. selection (selection.cpp): of the settled results the one the metric
 //      finds closest to the reference among the feasible ones. The relation
 //      oracle (relation.hpp) does not take part unless
@@ -186,6 +187,12 @@ struct ImitationOptions {
     // rotation-restricted ones turn only as allowed).
     bool drop = true;
     int candidates = 8;
+    // Settle the best results in rank order, one per thread at a time, and
+    // stop once a feasible settled result is as close as every result not
+    // yet settled was before settling (a result found feasible as it is
+    // keeps its distance, so only a drop could bring a later one closer).
+    // false settles all `candidates`. Ignored with relation_check.
+    bool stop_early = true;
     // Selection: the feasible settled result with the smallest distance.
     // relation_check true also requires the relation oracle to name the
     // reference's relation and base in it - the oracle then takes part in

@@ -134,6 +134,7 @@ const std::map<std::string, Setter>& imitation_setters() {
       {"feasibility.enabled", feasibility_field(&ImitationOptions::Feasibility::enabled)},
       {"feasibility.candidates", feasibility_field(&ImitationOptions::Feasibility::candidates)},
       {"feasibility.drop", feasibility_field(&ImitationOptions::Feasibility::drop)},
+      {"feasibility.stop_early", feasibility_field(&ImitationOptions::Feasibility::stop_early)},
       {"feasibility.relation_check", feasibility_field(&ImitationOptions::Feasibility::relation_check)},
       {"feasibility.fallback_to_feasible", feasibility_field(&ImitationOptions::Feasibility::fallback_to_feasible)},
       {"feasibility.penetration_weight", feasibility_field(&ImitationOptions::Feasibility::penetration_weight)},

@@ -1,24 +1,29 @@
 #include "imitation/settling.hpp"
 
-#include <exception>
-#include <mutex>
+#include <omp.h>
 
+#include <algorithm>
+#include <exception>
+#include <limits>
+#include <mutex>
 
 namespace spatialrel::imitation {
 
-std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, const std::vector<ResultToSettle>& results,
-                                             const ImitationOptions& options, const FeasibilityOptions& check,
-                                             MetricCost* cost, std::vector<FeasibilitySummary>* reports) {
-  const int n = static_cast<int>(results.size());
-  std::vector<SettledCandidate> settled(results.size());
-  reports->assign(results.size(), FeasibilitySummary{});
+namespace {
+
+// Settles results [begin, end) in parallel on the OpenMP threads.
+void settle_range(const Scene& test, double table_z, const std::vector<ResultToSettle>& results, std::size_t begin,
+                  std::size_t end, const ImitationOptions& options, const FeasibilityOptions& check,
+                  std::vector<SettledCandidate>* settled, std::vector<FeasibilitySummary>* reports) {
   std::exception_ptr failure;
   std::mutex mutex;
+  const int n = static_cast<int>(end - begin);
 #pragma omp parallel for schedule(dynamic)
-  for (int k = 0; k < n; ++k) {
+  for (int i = 0; i < n; ++i) {
+    const std::size_t k = begin + static_cast<std::size_t>(i);
     try {
-      const ResultToSettle& r = results[static_cast<std::size_t>(k)];
-      SettledCandidate& out = settled[static_cast<std::size_t>(k)];
+      const ResultToSettle& r = results[k];
+      SettledCandidate& out = (*settled)[k];
       out.name = r.name;
       out.distance_before = r.distance;
       Scene s = test;
@@ -38,17 +43,44 @@ std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, 
       }
       out.feasible = report.feasible;
       out.poses = s.poses;
-      (*reports)[static_cast<std::size_t>(k)] = std::move(report);
+      (*reports)[k] = std::move(report);
     } catch (...) {
       const std::lock_guard<std::mutex> lock(mutex);
       if (!failure) failure = std::current_exception();
     }
   }
   if (failure) std::rethrow_exception(failure);
-  std::vector<std::array<Pose, 2>> poses;
-  for (const SettledCandidate& s : settled) poses.push_back(s.poses);
-  const std::vector<double> distance = cost->evaluate_batch(poses);
-  for (std::size_t k = 0; k < settled.size(); ++k) settled[k].distance = distance[k];
+}
+
+}  // namespace
+
+std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, const std::vector<ResultToSettle>& results,
+                                             const ImitationOptions& options, const FeasibilityOptions& check,
+                                             MetricCost* cost, std::vector<FeasibilitySummary>* reports) {
+  std::vector<SettledCandidate> settled(results.size());
+  reports->assign(results.size(), FeasibilitySummary{});
+  const bool stop_early = options.feasibility.stop_early && !options.feasibility.relation_check;
+  const std::size_t wave = stop_early ? static_cast<std::size_t>(std::max(1, omp_get_max_threads())) : results.size();
+  double best = std::numeric_limits<double>::infinity();  // closest feasible settled result
+  std::size_t done = 0;
+  while (done < results.size()) {
+    const std::size_t end = std::min(results.size(), done + wave);
+    settle_range(test, table_z, results, done, end, options, check, &settled, reports);
+    std::vector<std::array<Pose, 2>> poses;
+    for (std::size_t k = done; k < end; ++k) poses.push_back(settled[k].poses);
+    const std::vector<double> distance = cost->evaluate_batch(poses);
+    for (std::size_t k = done; k < end; ++k) {
+      settled[k].distance = distance[k - done];
+      if (settled[k].feasible) best = std::min(best, settled[k].distance);
+    }
+    done = end;
+    if (!stop_early) continue;
+    double rest = std::numeric_limits<double>::infinity();  // the closest not yet settled, as ranked
+    for (std::size_t k = done; k < results.size(); ++k) rest = std::min(rest, results[k].distance);
+    if (best <= rest) break;
+  }
+  settled.resize(done);
+  reports->resize(done);
   return settled;
 }
 

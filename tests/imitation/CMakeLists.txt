@@ -3,6 +3,7 @@ spatialrel_add_test(imitation_feasibility_test feasibility_cost_test.cpp)
 spatialrel_add_test(imitation_contact_test contact_test.cpp)
 spatialrel_add_test(imitation_candidates_test candidates_test.cpp)
 spatialrel_add_test(imitation_stages_test stages_test.cpp)
+target_link_libraries(imitation_stages_test PRIVATE OpenMP::OpenMP_CXX)  # waves of one result per thread
 # poses.json through the library; the test edits documents with nlohmann-json.
 spatialrel_add_test(imitation_io_test imitation_io_test.cpp)
 target_link_libraries(imitation_io_test PRIVATE nlohmann_json::nlohmann_json)

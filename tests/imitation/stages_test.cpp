@@ -1,9 +1,12 @@
 // The imitator's later stages, each alone: ranking (identical projections
 // embedded once, order by score), settling (the drop makes a floating
-// result feasible, a feasible one is kept as it is), selection (the metric
+// result feasible, a feasible one is kept as it is, and it stops once a
+// feasible one is the closest), selection (the metric
 // decides among the feasible results; the oracle only when asked) and the
 // gauge (one object stays, the other lies in the reference's direction).
 #include <gtest/gtest.h>
+
+#include <omp.h>
 
 #include <cmath>
 
@@ -64,6 +67,7 @@ TEST(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
   floating[1].translation.z() += 0.03;  // 3 cm above the base
   const std::vector<imitation::ResultToSettle> results = {{"floating", floating, 0.5}, {"stacked", stacked().poses, 0.4}};
   ImitationOptions o;
+  o.feasibility.stop_early = false;  // both, whatever their distances
   FeasibilityOptions check;
   check.fixed_table = true;
   check.table_z = 0.0;
@@ -84,6 +88,68 @@ TEST(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
   const std::vector<SettledCandidate> kept = imitation::settle_results(test, 0.0, results, o, check, &cost, &reports);
   EXPECT_FALSE(kept[0].dropped);
   EXPECT_FALSE(kept[0].feasible);
+}
+
+// Sets the OpenMP threads for one scope (settle_results works in waves of
+// one result per thread).
+class Threads {
+ public:
+  explicit Threads(int n) : previous_(omp_get_max_threads()) { omp_set_num_threads(n); }
+  ~Threads() { omp_set_num_threads(previous_); }
+
+ private:
+  int previous_;
+};
+
+TEST(Settling, StopsOnceAFeasibleResultIsAsCloseAsTheRestWereRanked) {
+  const ModelFile& model = bundled_model();
+  const Projector projector = imitation_projector(model);
+  const Scene test = side_by_side();
+  imitation::MetricCost cost(model.network, projector, model.network.embed(projector.project(stacked())), test,
+                             Precision::kFp32);
+  std::array<Pose, 2> floating = stacked().poses;
+  floating[1].translation.z() += 0.03;
+  const std::array<Pose, 2> apart = side_by_side().poses;
+  const double d_stacked = cost.evaluate(stacked().poses, nullptr);
+  const double d_floating = cost.evaluate(floating, nullptr);
+  ImitationOptions o;
+  o.feasibility.drop = false;  // the floating result stays infeasible
+  FeasibilityOptions check;
+  check.fixed_table = true;
+  check.table_z = 0.0;
+  std::vector<FeasibilitySummary> reports;
+  const Threads one(1);
+  // Ranked first and feasible: nothing after it can be closer.
+  const std::vector<imitation::ResultToSettle> first_feasible = {
+      {"stacked", stacked().poses, d_stacked}, {"floating", floating, d_stacked + 0.01}, {"apart", apart, d_stacked + 0.02}};
+  std::vector<SettledCandidate> s = imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_TRUE(s[0].feasible);
+  EXPECT_EQ(reports.size(), 1u);
+  // Ranked first but infeasible: the next one is settled too, and stops it.
+  const std::vector<imitation::ResultToSettle> first_infeasible = {
+      {"floating", floating, d_floating}, {"stacked", stacked().poses, d_floating + 0.01}, {"apart", apart, d_floating + 0.5}};
+  s = imitation::settle_results(test, 0.0, first_infeasible, o, check, &cost, &reports);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_FALSE(s[0].feasible);
+  EXPECT_TRUE(s[1].feasible);
+  EXPECT_NEAR(s[1].distance, d_stacked, 1e-6);
+  EXPECT_EQ(imitation::select_result(s, o, [](int) { return true; }).index, 1);
+  // A later result ranked closer than the feasible one (rank order by d + E
+  // need not be by d): settling goes on.
+  const std::vector<imitation::ResultToSettle> closer_later = {
+      {"stacked", stacked().poses, d_stacked}, {"apart", apart, d_stacked - 0.05}};
+  EXPECT_EQ(imitation::settle_results(test, 0.0, closer_later, o, check, &cost, &reports).size(), 2u);
+  // Off: all of them; with the oracle in the choice: all of them.
+  o.feasibility.stop_early = false;
+  EXPECT_EQ(imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports).size(), 3u);
+  o.feasibility.stop_early = true;
+  o.feasibility.relation_check = true;
+  EXPECT_EQ(imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports).size(), 3u);
+  // Two threads settle two at a time.
+  o.feasibility.relation_check = false;
+  const Threads two(2);
+  EXPECT_EQ(imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports).size(), 2u);
 }
 
 SettledCandidate settled(const std::string& name, double distance, bool feasible) {
