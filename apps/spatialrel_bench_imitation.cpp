@@ -79,6 +79,7 @@ struct Outcome {
   double seconds = 0;
   double initial_distance = 0, final_distance = 0;
   int evaluations = 0;
+  int settled = 0;  // results settled in the physics
   std::string pose_match;  // the "beyond" set: RelativePoseMatch::BriefReport
 };
 
@@ -535,6 +536,7 @@ int main(int argc, char** argv) {
           out.initial_distance = r.initial_distance;
           out.final_distance = r.final_distance;
           out.evaluations = r.cost_evaluations;
+          out.settled = static_cast<int>(r.settled.size());
           successes += out.success;
         } catch (...) {
           std::lock_guard<std::mutex> l(print);
@@ -677,14 +679,14 @@ int main(int argc, char** argv) {
     if (!out_csv.empty()) {
       std::ostringstream f;
       f << "set,reference,label,base,test,solver,relation,success,roles_swapped,plausible,feasible,reasons,seconds,"
-           "initial_distance,final_distance,evaluations\n";
+           "initial_distance,final_distance,evaluations,settled\n";
       for (std::size_t c = 0; c < combos.size(); ++c)
         for (const Outcome& o : outcomes[c])
           f << combos[c].set << "," << combos[c].reference << "," << combos[c].label << "," << combos[c].base << ","
             << combos[c].test_name << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << ","
             << o.roles_swapped << "," << o.plausible << ","
             << o.feasible << ",\"" << (o.pose_match.empty() ? o.reasons : o.pose_match) << "\"," << o.seconds << ","
-            << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "\n";
+            << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "," << o.settled << "\n";
       cli::write_text_file(out_csv, f.str());
     }
     return 0;
