@@ -36,6 +36,32 @@ TriangleMesh make_swept(const std::vector<Eigen::Vector2d>& profile,
 TriangleMesh make_handle(const Eigen::Vector3d& centre, double arc_radius, double tube_radius,
                          int arc_segments, int tube_segments);
 
+// The closed surface ((x/a)^(2/e2) + (y/b)^(2/e2))^(e2/e1) + (z/c)^(2/e1) = 1
+// with semi-axes `half` = (a, b, c), centred at the origin: e1 shapes the
+// vertical profile and e2 the horizontal section (near 0 square, 1 round or
+// elliptic, 2 diamond). Vertices on a grid of `rings` latitudes (even) and
+// `segments` longitudes (a multiple of four), plus the two poles.
+TriangleMesh make_superquadric(const Eigen::Vector3d& half, double e1, double e2, int rings, int segments);
+
+// The outline (counter-clockwise, star-shaped about the origin:
+// star_shaped_about_origin) extruded from z = 0 to `height`.
+TriangleMesh make_prism(const std::vector<Eigen::Vector2d>& outline, double height);
+// The same, open at the top: walls between `outline` and `inner` (as
+// inset_outline gives it, vertex for vertex), a floor at floor_z.
+TriangleMesh make_hollow_prism(const std::vector<Eigen::Vector2d>& outline, const std::vector<Eigen::Vector2d>& inner,
+                               double height, double floor_z);
+// Whether the polygon's vertices run counter-clockwise in strictly
+// increasing angle about the origin, once around (then it is simple and
+// star-shaped about the origin).
+bool star_shaped_about_origin(const std::vector<Eigen::Vector2d>& outline);
+// The outline with every edge moved inwards by `wall` (mitred corners);
+// false when that does not give a clean inner outline (not star-shaped
+// about the origin, a folded rim, a wall pinched below 0.9 `wall`).
+bool inset_outline(const std::vector<Eigen::Vector2d>& outline, double wall, std::vector<Eigen::Vector2d>* inner);
+// A large axis-aligned rectangle within the simple polygon (a grid search
+// over centres and aspect ratios, not the optimum): centre and half sides.
+void inscribed_rectangle(const std::vector<Eigen::Vector2d>& polygon, Eigen::Vector2d* centre, Eigen::Vector2d* half);
+
 // Number of faces whose edges are not shared by exactly two faces with
 // opposite directions (0 for a closed, consistently oriented mesh).
 int count_open_or_misoriented_edges(const TriangleMesh& mesh);
@@ -52,6 +78,10 @@ const char* family_name(Family family);
 struct ObjectModel {
   std::string name;  // no '_' (the Freiburg scene names split on it)
   Family family = Family::kBox;
+  // The random catalogue's other shapes of a family: "superquadric",
+  // "prism" (solid star-shaped extrusion) or "dish" (open one); empty for
+  // the family's own shape.
+  std::string shape;
   // Closed meshes in the object frame (origin at the centre of the bounding
   // box). A mug is a body and a handle that overlap inside the wall.
   std::vector<TriangleMesh> parts;
@@ -68,9 +98,9 @@ struct ObjectModel {
   // Containers: half sides (radius in x) of the opening inside the rim.
   Eigen::Vector2d opening_half = Eigen::Vector2d::Zero();
   // Containers: the centres (object frame x and y) of the floor and the
-  // opening above. The catalogue's cavities are centred (zero); a mesh
-  // from a file may have its cavity off the box centre (a mug's handle
-  // widens its box on one side).
+  // opening above. The fixed catalogue's cavities are centred (zero); a
+  // random star-shaped dish's rectangle, or a mesh from a file, may lie off
+  // the box centre (a mug's handle widens its box on one side).
   Eigen::Vector2d floor_centre = Eigen::Vector2d::Zero();
   Eigen::Vector2d opening_centre = Eigen::Vector2d::Zero();
 };
@@ -81,8 +111,16 @@ std::vector<ObjectModel> build_catalog();
 // `count` objects of the seven families in turn (box, can, bottle, bowl,
 // plate, mug, tray, box, ...), each with parameters drawn uniformly from
 // ranges around the fixed catalogue's (docs/dataset.md: boxes of any aspect,
-// vessels of random depth, wall and curvature): the same seed gives the same
-// objects. Names are the family's and a number ("randbowl12").
+// vessels of random depth, wall and curvature). A third of the boxes are
+// superquadrics (rounded boxes to pillows) and a third star-shaped prisms;
+// a third of the cans and bottles are round superquadrics; a third of the
+// trays star-shaped open dishes. The same seed gives the same objects.
+// Names are the family's and a number ("randbowl12").
 std::vector<ObjectModel> build_random_catalog(std::uint64_t seed, int count);
+
+// One object of build_random_catalog's kind of `family`, drawn from the
+// random stream `stream` (build_random_catalog's object i is
+// build_random_object(mix_seed(seed, i), family of i, its name)).
+ObjectModel build_random_object(std::uint64_t stream, Family family, const std::string& name);
 
 }  // namespace spatialrel::synth

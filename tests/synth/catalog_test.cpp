@@ -75,8 +75,9 @@ TEST(RandomCatalog, FamiliesInTurnClosedMeshesAndReproducible) {
     if (m.container) {
       EXPECT_GT(m.floor_half.minCoeff(), 0.005) << m.name;
       const Collider collider(m.parts);
-      EXPECT_FALSE(collider.contains({0, 0, m.floor_z + 0.002})) << m.name;
-      EXPECT_TRUE(collider.contains({0, 0, m.floor_z - 0.002})) << m.name;
+      const Eigen::Vector2d c = m.floor_centre;
+      EXPECT_FALSE(collider.contains({c.x(), c.y(), m.floor_z + 0.002})) << m.name;
+      EXPECT_TRUE(collider.contains({c.x(), c.y(), m.floor_z - 0.002})) << m.name;
     }
     EXPECT_EQ(m.half_extent, b[i].half_extent) << m.name;
     if (!m.half_extent.isApprox(c[i].half_extent)) ++differs;
