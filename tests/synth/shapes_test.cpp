@@ -87,10 +87,13 @@ TEST(Shapes, RandomCatalogueMeshesClosedOutwardOverManySeeds) {
       if (m.container) {
         // The floor rectangle lies in the cavity: empty just above the
         // floor at its corners, material just below.
+        // (Round ones: floor_half.x() is the floor's radius.)
         const Collider c(m.parts);
-        for (int k = 0; k < 4; ++k) {
+        for (int k = 0; k < (m.round ? 1 : 4); ++k) {
           const Eigen::Vector2d corner =
-              m.floor_centre + 0.98 * Eigen::Vector2d(k & 1 ? 1 : -1, k & 2 ? 1 : -1).cwiseProduct(m.floor_half);
+              m.floor_centre +
+              (m.round ? Eigen::Vector2d::Zero()
+                       : Eigen::Vector2d(0.98 * Eigen::Vector2d(k & 1 ? 1 : -1, k & 2 ? 1 : -1).cwiseProduct(m.floor_half)));
           EXPECT_FALSE(c.contains({corner.x(), corner.y(), m.floor_z + 0.002})) << m.name;
           EXPECT_TRUE(c.contains({corner.x(), corner.y(), m.floor_z - 0.002})) << m.name;
         }
@@ -126,7 +129,7 @@ TEST(Shapes, SameSeedSameObjectsOtherSeedOtherObjects) {
 // roles_test does for the fixed catalogue.
 TEST(Shapes, FactsAgreeWithTheMeasuredShape) {
   int checked = 0, flat = 0, rounded = 0;
-  for (const ObjectModel& m : build_random_catalog(31, 105)) {
+  for (const ObjectModel& m : build_random_catalog(31, 140)) {
     if (m.shape.empty()) continue;
     SCOPED_TRACE(m.name + " (" + m.shape + ")");
     ++checked;
@@ -144,9 +147,11 @@ TEST(Shapes, FactsAgreeWithTheMeasuredShape) {
       EXPECT_NEAR(f.extent.x(), f.extent.y(), 0.005);
     }
     if (m.container) {
-      // As deep as the floor lies below the rim, and the floor rectangle
-      // within the measured cavity.
-      EXPECT_NEAR(f.cavity_depth, m.half_extent.z() - m.floor_z, 0.005);
+      // At least as deep as the generator's floor lies below the rim (its
+      // lowest cells reach past the floor by up to its thickness), and the
+      // floor rectangle within the measured cavity.
+      EXPECT_GE(f.cavity_depth, m.half_extent.z() - m.floor_z - 0.005);
+      EXPECT_GE(f.cavity_depth, 0.01);
       const Eigen::Vector2d lo = m.floor_centre - m.floor_half, hi = m.floor_centre + m.floor_half;
       EXPECT_TRUE(f.cavity_box.min().x() <= lo.x() + 0.005 && f.cavity_box.min().y() <= lo.y() + 0.005 &&
                   f.cavity_box.max().x() >= hi.x() - 0.005 && f.cavity_box.max().y() >= hi.y() - 0.005);
