@@ -30,7 +30,8 @@ struct SynthOptions {
   // The objects: 0 the fixed catalogue of 28 objects (7 families); n > 0
   // n objects of the seven families in turn with random parameters
   // (docs/dataset.md), drawn from random_object_seed - new shapes of the
-  // same kinds, for shape diversity or never-seen test objects.
+  // same kinds (superquadrics, star-shaped prisms and dishes among them),
+  // for shape diversity or never-seen test objects.
   int random_objects = 0;
   std::uint64_t random_object_seed = 1;
   // Or the user's objects: the mesh files in these folders (recursive; one
