@@ -62,7 +62,10 @@ int main(int argc, char** argv) {
   app.add_option("--fit", o.object_fit, "--objects are scaled so that their largest side is this (m)")
       ->check(cli::kPositive)
       ->type_name("M");
-  app.add_option("--object-seed", o.random_object_seed, "random seed of --random-objects")
+  app.add_flag("--fresh-objects", o.fresh_objects,
+               "every scene draws two new random objects (of --random-objects' kinds, from "
+               "--object-seed): two objects per scene, every split object-disjoint");
+  app.add_option("--object-seed", o.random_object_seed, "random seed of --random-objects and --fresh-objects")
       ->check(cli::kNonNegative)
       ->type_name("S");
   app.add_option("--groups", o.group_share,

@@ -34,6 +34,15 @@ struct SynthOptions {
   // for shape diversity or never-seen test objects.
   int random_objects = 0;
   std::uint64_t random_object_seed = 1;
+  // Or fresh objects: every scene draws its own two random objects of the
+  // random catalogue's kinds from random_object_seed (scene i's objects
+  // depend on that seed, i and the class of scene i only), so the dataset
+  // holds two objects per scene, none shared. Every scene split is then
+  // object-disjoint: the object-disjoint splits are drawn as the random
+  // ones (stratified by class, test_share in test), from their own seeds
+  // (docs/dataset.md). Excludes random_objects, object_dirs and
+  // group_share > 0 (a group shares one pair between scenes).
+  bool fresh_objects = false;
   // Or the user's objects: the mesh files in these folders (recursive; one
   // object per file stem and folder, .obj preferred), each scaled so that
   // its largest side is object_fit metres and described by facts read from

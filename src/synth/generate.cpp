@@ -52,6 +52,11 @@ bool SynthOptions::IsValid(std::string* why) const {
     return fail("random_objects must be 0 (the fixed catalogue) or in [14, 100000] (two of each family)");
   }
   if (!object_dirs.empty() && random_objects != 0) return fail("object_dirs and random_objects exclude each other");
+  if (fresh_objects) {
+    if (random_objects != 0) return fail("fresh_objects draws two objects per scene: random_objects must be 0");
+    if (!object_dirs.empty()) return fail("fresh_objects and object_dirs exclude each other");
+    if (group_share > 0.0) return fail("fresh_objects gives every scene its own objects: group_share must be 0");
+  }
   for (const auto& d : object_dirs) {
     if (d.empty()) return fail("object_dirs holds an empty folder name");
   }
@@ -126,6 +131,10 @@ std::string join_lines(const std::vector<std::string>& lines) {
 
 struct GeneratedScene {
   synth::Placement placement;
+  // With fresh objects: the scene's own two objects (placement.base and
+  // .other index them) and their clouds.
+  std::vector<synth::ObjectModel> objects;
+  std::vector<synth::SampledCloud> clouds;
   bool base_is_object1 = true;
   int label = 0;
   int attempts = 0;
@@ -153,9 +162,14 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
 
   SynthSummary summary;
   const bool user_objects = !options.object_dirs.empty();
-  const std::vector<synth::ObjectModel> catalog =
-      synth::build_objects(options.random_objects, options.random_object_seed, options.object_dirs,
-                           options.object_fit, &summary.warnings);
+  // With fresh objects the catalogue is empty until the scenes have drawn
+  // theirs (two per scene, appended in scene order below).
+  const bool fresh = options.fresh_objects;
+  std::vector<synth::ObjectModel> catalog;
+  if (!fresh) {
+    catalog = synth::build_objects(options.random_objects, options.random_object_seed, options.object_dirs,
+                                   options.object_fit, &summary.warnings);
+  }
   const synth::PlacementOptions placement_options;
   const synth::SceneSampler sampler(catalog, placement_options);
 
@@ -169,7 +183,8 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
 #pragma omp parallel for schedule(dynamic, 1)
     for (int l = 0; l < kNumRelations; ++l) {
       const auto r = static_cast<Relation>(l);
-      impossible[l] = sampler.why_impossible(r);
+      // Fresh objects are drawn per scene until a pair can show its class.
+      impossible[l] = fresh ? "" : sampler.why_impossible(r);
       // The catalogues show every class; a class they fail to fill is an
       // error of the scene loop below, not a class to leave out.
       if (!impossible[l].empty() || !user_objects) continue;
@@ -207,13 +222,10 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
   summary.min_points_per_object = -1;
   std::vector<ObjectCloud> clouds(catalog.size());
   std::vector<fs::path> cloud_files(catalog.size());  // below objects/
-  for (std::size_t k = 0; k < catalog.size(); ++k) {
+  // Object k's cloud file name and its share of the summary's counts.
+  auto record_cloud = [&](std::size_t k, double spacing) {
     const synth::ObjectModel& m = catalog[k];
-    const synth::SampledCloud sampled = synth::sample_object_cloud(
-        sampler, static_cast<int>(k), options.point_spacing, options.max_points_per_object, options.seed);
-    const double spacing = sampled.spacing;
-    ObjectCloud& cloud = clouds[k];
-    cloud = sampled.cloud;
+    const ObjectCloud& cloud = clouds[k];
     char file[128];
     std::snprintf(file, sizeof(file), "%s_uniform_leafzise_%.3f.pcd", m.name.c_str(), spacing);
     cloud_files[k] = fs::path(synth::family_name(m.family)) / file;
@@ -222,6 +234,12 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     summary.max_points_per_object = std::max(summary.max_points_per_object, count);
     summary.min_points_per_object =
         summary.min_points_per_object < 0 ? count : std::min(summary.min_points_per_object, count);
+  };
+  for (std::size_t k = 0; k < catalog.size(); ++k) {
+    const synth::SampledCloud sampled = synth::sample_object_cloud(
+        sampler, static_cast<int>(k), options.point_spacing, options.max_points_per_object, options.seed);
+    clouds[k] = sampled.cloud;
+    record_cloud(k, sampled.spacing);
   }
 
   // ---- same-object groups: block b of consecutive scenes (one per class
@@ -250,6 +268,74 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     return best;
   };
 
+  // ---- fresh objects: scene i draws pairs of random objects (families
+  // uniform, from the stream of (random_object_seed, i, draw)) until a pair
+  // can show its class in some roles (can_be_base, can_be_other); each
+  // such pair gets a fiftieth of the scene's placement attempts (a pair may
+  // never fit: a tray on a can's top) before the next is drawn. The clouds
+  // are sampled per scene from (seed, i).
+  auto place_fresh = [&](int i, Rng& rng, GeneratedScene* g) {
+    const auto relation = static_cast<Relation>(g->label);
+    const int budget = std::max(1, options.max_attempts_per_scene / 50);
+    bool ok = false;
+    try {
+      for (int draw = 0; draw < 1000 && !ok && g->attempts < options.max_attempts_per_scene; ++draw) {
+        const std::uint64_t stream =
+            synth::mix_seed(options.random_object_seed, (7ull << 32) + 1000ull * static_cast<std::uint64_t>(i) +
+                                                            static_cast<std::uint64_t>(draw));
+        Rng pick(stream);
+        std::vector<synth::ObjectModel> pair;
+        for (int j = 0; j < 2; ++j) {
+          const auto family = static_cast<synth::Family>(pick.index(synth::kNumFamilies));
+          pair.push_back(synth::build_random_object(synth::mix_seed(stream, static_cast<std::uint64_t>(j) + 1), family,
+                                                    std::string("rand") + synth::family_name(family) +
+                                                        std::to_string(2 * i + j)));
+        }
+        std::vector<std::array<int, 2>> roles;
+        for (const auto& r : {std::array<int, 2>{0, 1}, std::array<int, 2>{1, 0}}) {
+          if (synth::can_be_base(relation, pair[r[0]]) && synth::can_be_other(relation, pair[r[1]])) roles.push_back(r);
+        }
+        if (roles.empty()) continue;
+        const synth::SceneSampler local(pair, placement_options);
+        std::vector<synth::SampledCloud> sampled;
+        auto sample = [&] {
+          for (int k = 0; k < 2 && sampled.size() < 2; ++k) {
+            sampled.push_back(synth::sample_object_cloud(local, k, options.point_spacing, options.max_points_per_object,
+                                                         synth::mix_seed(options.seed, (6ull << 32) + i)));
+          }
+        };
+        for (int a = 0; a < budget && !ok && g->attempts < options.max_attempts_per_scene; ++a) {
+          ++g->attempts;
+          const auto& r = roles[static_cast<std::size_t>(rng.index(static_cast<int>(roles.size())))];
+          ok = local.try_place(relation, r[0], r[1], rng, &g->placement);
+          if (ok && options.feasibility != SynthOptions::FeasibilityCheck::kOff) {
+            sample();
+            Scene sc;
+            sc.objects = {sampled[static_cast<std::size_t>(g->placement.base)].cloud,
+                          sampled[static_cast<std::size_t>(g->placement.other)].cloud};
+            sc.poses = {pose_of(g->placement.base_pose), pose_of(g->placement.other_pose)};
+            g->feasible = assess_feasibility(sc).feasible ? 1 : 0;
+            if (g->feasible == 0 && options.feasibility == SynthOptions::FeasibilityCheck::kRequire) {
+              ok = false;
+              ++g->infeasible;
+            }
+          }
+        }
+        if (ok) {
+          sample();
+          g->objects = pair;
+          g->clouds = sampled;
+        }
+      }
+    } catch (const std::exception& e) {
+      g->error = e.what();
+    }
+    if (!ok && g->error.empty()) {
+      g->error = std::string("no plausible '") + relation_name(relation) + "' scene of fresh objects in " +
+                 std::to_string(g->attempts) + " attempts";
+    }
+  };
+
   // ---- scenes: class classes[i % classes], each from its own random
   // stream, so the result does not depend on the number of threads.
   const int n = options.num_scenes;
@@ -267,6 +353,11 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
       sc.poses = {pose_of(pl.base_pose), pose_of(pl.other_pose)};
       return assess_feasibility(sc).feasible;
     };
+    if (fresh) {
+      place_fresh(i, rng, &g);
+      g.base_is_object1 = rng.chance(0.5);
+      continue;
+    }
     // A same-object group's pair, in the roles it can show this class in.
     const std::array<int, 2> group = group_pair(i / num_classes);
     std::vector<std::array<int, 2>> roles;
@@ -307,6 +398,22 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     summary.placement_attempts += g.attempts;
     summary.infeasible_placements += g.infeasible;
     if (g.feasible == 1) ++summary.feasible_per_label[static_cast<std::size_t>(g.label)];
+  }
+  if (fresh) {
+    // Scene i's objects become objects 2i and 2i + 1.
+    for (auto& g : scenes) {
+      const int first = static_cast<int>(catalog.size());
+      for (int j = 0; j < 2; ++j) {
+        catalog.push_back(std::move(g.objects[static_cast<std::size_t>(j)]));
+        clouds.push_back(std::move(g.clouds[static_cast<std::size_t>(j)].cloud));
+        cloud_files.emplace_back();
+        record_cloud(catalog.size() - 1, g.clouds[static_cast<std::size_t>(j)].spacing);
+      }
+      g.placement.base += first;
+      g.placement.other += first;
+      g.objects.clear();
+      g.clouds.clear();
+    }
   }
   fs::create_directories(fs::path(out_dir) / "objects", ec);
   for (const auto& entry : fs::recursive_directory_iterator(fs::path(out_dir) / "objects", ec)) {
@@ -366,18 +473,24 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     core::write_file_atomically((dir / (base + "_train.txt")).string(), join_lines(tr));
     core::write_file_atomically((dir / (base + "_test.txt")).string(), join_lines(te));
   };
-  for (int k = 0; k < options.num_splits; ++k) {
-    Rng rng(synth::mix_seed(options.seed, (2ull << 32) + k));
+  // A split stratified by class from stream `tag`: test_share of every
+  // class in test. Returns the smallest class count in test.
+  auto stratified_split = [&](SplitKind kind, std::uint64_t tag, int k) {
+    Rng rng(synth::mix_seed(options.seed, (tag << 32) + k));
     std::vector<int> train, test;
+    int smallest = std::numeric_limits<int>::max();
     for (auto members : by_label) {
       shuffle(&members, rng);
       const int num_test = std::max(1, static_cast<int>(std::lround(options.test_share * members.size())));
       for (int j = 0; j < static_cast<int>(members.size()); ++j) {
         (j < num_test ? test : train).push_back(members[j]);
       }
+      if (!members.empty()) smallest = std::min(smallest, std::min(num_test, static_cast<int>(members.size())));
     }
-    write_split(SplitKind::kRandom, k, train, test);
-  }
+    write_split(kind, k, train, test);
+    return smallest;
+  };
+  for (int k = 0; k < options.num_splits; ++k) stratified_split(SplitKind::kRandom, 2, k);
 
   // ---- object-disjoint splits: hold out part of every family; test scenes
   // use held-out objects only, training scenes none (mixed scenes are in
@@ -391,18 +504,28 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
   // without it): the share of all of them is held out, at least two (a test
   // scene needs two held-out objects) and at most all but two (so does a
   // training scene). Fewer than four objects cannot form such a split.
+  // Fresh objects: every object is in one scene, so every split of the
+  // scenes is object-disjoint; these splits are drawn as the random ones
+  // (stratified by class) from streams of their own.
+  if (fresh) {
+    summary.object_disjoint_min_class_test_scenes = options.num_splits > 0 ? std::numeric_limits<int>::max() : 0;
+    for (int k = 0; k < options.num_splits; ++k) {
+      summary.object_disjoint_min_class_test_scenes =
+          std::min(summary.object_disjoint_min_class_test_scenes, stratified_split(SplitKind::kObjectDisjoint, 3, k));
+    }
+  }
   std::map<synth::Family, std::vector<int>> families;
-  for (int k = 0; k < static_cast<int>(catalog.size()); ++k) {
+  for (int k = 0; k < static_cast<int>(catalog.size()) && !fresh; ++k) {
     families[user_objects ? synth::Family::kBox : catalog[k].family].push_back(k);
   }
   const int num_objects = static_cast<int>(catalog.size());
-  const bool object_disjoint = !user_objects || num_objects >= 4;
-  if (!object_disjoint && options.num_splits > 0) {
+  const bool object_disjoint = !fresh && (!user_objects || num_objects >= 4);
+  if (!fresh && !object_disjoint && options.num_splits > 0) {
     summary.warnings.push_back("no object-disjoint splits: " + std::to_string(num_objects) +
                                " objects cannot form them (a split holds out two and trains on two others)");
   }
   std::set<std::vector<bool>> used;  // held-out sets of the earlier splits
-  summary.object_disjoint_min_class_test_scenes = std::numeric_limits<int>::max();
+  if (!fresh) summary.object_disjoint_min_class_test_scenes = std::numeric_limits<int>::max();
   for (int k = 0; k < (object_disjoint ? options.num_splits : 0); ++k) {
     Rng rng(synth::mix_seed(options.seed, (3ull << 32) + k));
     std::vector<int> train, test;
@@ -450,7 +573,7 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
         std::min(summary.object_disjoint_min_class_test_scenes, best);
     write_split(SplitKind::kObjectDisjoint, k, train, test);
   }
-  if (options.num_splits == 0 || !object_disjoint) summary.object_disjoint_min_class_test_scenes = 0;
+  if (!fresh && (options.num_splits == 0 || !object_disjoint)) summary.object_disjoint_min_class_test_scenes = 0;
 
   // ---- one example scene file per class
   if (options.write_examples) {

@@ -55,6 +55,27 @@ double xy_radius(const PreparedObject& o) { return o.model->half_extent.norm(); 
 
 }  // namespace
 
+bool can_be_base(Relation relation, const ObjectModel& m) {
+  switch (relation) {
+    case Relation::kOnTop:
+    case Relation::kOnTopCorner: return m.flat_top;
+    case Relation::kInside: return m.container;
+    case Relation::kInsideInclined: return m.container && 2 * m.half_extent.z() >= 0.045;
+    case Relation::kInclined: return 2 * m.half_extent.z() >= 0.09;
+    case Relation::kNone: return false;
+    default: return true;
+  }
+}
+
+bool can_be_other(Relation relation, const ObjectModel& m) {
+  switch (relation) {
+    case Relation::kInsideInclined:
+    case Relation::kInclined: return m.elongated;
+    case Relation::kNone: return false;
+    default: return true;
+  }
+}
+
 PreparedObject::PreparedObject(const ObjectModel& m, double spacing)
     : model(&m), collider(m.parts) {
   std::vector<Eigen::Vector3d> points;
@@ -126,11 +147,11 @@ SceneSampler::SceneSampler(const std::vector<ObjectModel>& catalog, const Placem
     const ObjectModel& m = catalog[i];
     objects_.emplace_back(m, options.check_spacing);
     all_.push_back(i);
-    if (m.flat_top) flat_tops_.push_back(i);
-    if (m.container) containers_.push_back(i);
-    if (m.container && 2 * m.half_extent.z() >= 0.045) deep_containers_.push_back(i);
-    if (m.elongated) leaners_.push_back(i);
-    if (2 * m.half_extent.z() >= 0.09) tall_.push_back(i);
+    if (can_be_base(Relation::kOnTop, m)) flat_tops_.push_back(i);
+    if (can_be_base(Relation::kInside, m)) containers_.push_back(i);
+    if (can_be_base(Relation::kInsideInclined, m)) deep_containers_.push_back(i);
+    if (can_be_other(Relation::kInclined, m)) leaners_.push_back(i);
+    if (can_be_base(Relation::kInclined, m)) tall_.push_back(i);
   }
 }
 

@@ -56,6 +56,13 @@ struct PreparedObject {
   PreparedObject(const ObjectModel& model, double check_spacing);
 };
 
+// Whether an object of these facts can take the base's role in `relation`
+// (a flat top, a cavity, a cavity at least 4.5 cm deep, 9 cm of height to
+// lean on) and the other object's (elongated, to lean). SceneSampler's
+// eligible objects are exactly these.
+bool can_be_base(Relation relation, const ObjectModel& m);
+bool can_be_other(Relation relation, const ObjectModel& m);
+
 // Two objects in world poses: `base` holds, contains or neighbours `other`.
 struct Placement {
   int base = -1, other = -1;  // catalogue indices

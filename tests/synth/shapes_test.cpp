@@ -210,5 +210,59 @@ TEST(Shapes, OracleReadsEverySceneOfRandomObjectsAsItsLabel) {
   }
 }
 
+// SynthOptions::fresh_objects: two objects of their own per scene, every
+// split object-disjoint, every scene read as its label, reproducible.
+TEST(Shapes, FreshObjectsGiveEverySceneItsOwnPair) {
+  SynthOptions o;
+  o.seed = 8;
+  o.num_scenes = 28;
+  o.num_splits = 2;
+  o.fresh_objects = true;
+  o.random_object_seed = 6;
+  o.point_spacing = 0.003;
+  o.write_examples = false;
+  const TempDir dir("synth_fresh");
+  const SynthSummary s = generate_dataset(dir.path(), o);
+  EXPECT_EQ(s.num_objects, 56);
+  std::cout << s.BriefReport() << "\n";
+  for (const auto kind : {SplitKind::kRandom, SplitKind::kObjectDisjoint}) {
+    DatasetLoadOptions lo;
+    lo.num_splits = 2;
+    lo.splits = kind;
+    const Dataset d = load_dataset(dir.path(), lo);
+    ASSERT_EQ(d.scenes.size(), 28u);
+    ASSERT_EQ(d.objects.size(), 56u);
+    std::vector<int> uses(d.objects.size(), 0);
+    for (const auto& sc : d.scenes) {
+      for (int id : sc.object_ids) ++uses[static_cast<std::size_t>(id)];
+    }
+    for (int u : uses) EXPECT_EQ(u, 1);
+    ASSERT_EQ(d.splits.size(), 2u);
+    for (const auto& split : d.splits) {
+      EXPECT_EQ(split.train.size() + split.test.size(), 28u);
+      std::vector<int> per_class(kNumRelations, 0);
+      for (int i : split.test) ++per_class[static_cast<std::size_t>(d.scenes[static_cast<std::size_t>(i)].label)];
+      for (int l = 0; l < kNumRelations; ++l) EXPECT_GE(per_class[static_cast<std::size_t>(l)], 1);
+    }
+    if (kind == SplitKind::kRandom) EXPECT_EQ(oracle_misses(d, "fresh objects"), 0);
+  }
+  EXPECT_EQ(s.object_disjoint_min_class_test_scenes, 1);
+  SynthOptions bad = o;
+  bad.random_objects = 14;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  bad = o;
+  bad.group_share = 0.5;
+  EXPECT_FALSE(bad.IsValid(&why));
+  // Same options, same files.
+  o.num_scenes = 14;
+  o.num_splits = 1;
+  const TempDir a("synth_fresh_a"), b("synth_fresh_b");
+  generate_dataset(a.path(), o);
+  generate_dataset(b.path(), o);
+  EXPECT_EQ(testing::read_text(a / "scenes.txt"), testing::read_text(b / "scenes.txt"));
+  EXPECT_EQ(testing::read_text(a / "labels.tsv"), testing::read_text(b / "labels.tsv"));
+}
+
 }  // namespace
 }  // namespace spatialrel::synth
