@@ -231,8 +231,8 @@ int main(int argc, char** argv) {
   int iterations = -1, starts = -1;
   double fit = 0.12;
   std::uint64_t seed = 1;
-  // default: the library's defaults (ranked start arrangements and the
-  // contact stage); ceres: the same with 10 L-BFGS iterations refining the
+  // default: the library's defaults (ranked candidates, settling and
+  // selection); ceres: the same with 10 L-BFGS iterations refining the
   // best start; adam: the paper's loop from the test scene as given.
   std::string solvers = "default,ceres,adam";
   std::string method = "lbfgs";
@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
   app.add_option("--fit", fit, "never-seen objects are scaled so their largest side is this (m)")->check(cli::kPositive);
   app.add_option("--unseen-tests", unseen_per_reference, "test pairs per reference (never-seen objects)")->check(cli::kPositive);
   app.add_option("--solvers", solvers,
-                 "comma-separated: default (ranked arrangements, no refinement), ceres (10 L-BFGS "
+                 "comma-separated: default (ranked candidates, no refinement), ceres (10 L-BFGS "
                  "iterations on the best start), adam (the paper's loop)");
   app.add_option("--ceres-method", method, "lbfgs (Wolfe), steepest or ncg (Armijo)");
   app.add_option("--feasible", feasible_mode,

@@ -187,11 +187,12 @@ struct ImitationOptions {
     // rotation-restricted ones turn only as allowed).
     bool drop = true;
     int candidates = 8;
-    // Settle the best results in rank order, one per thread at a time, and
-    // stop once a feasible settled result is as close as every result not
-    // yet settled was before settling (a result found feasible as it is
-    // keeps its distance, so only a drop could bring a later one closer).
-    // false settles all `candidates`. Ignored with relation_check.
+    // Settle the best results in rank order, two at a time (on two
+    // threads; the same results on any number), and stop once a feasible
+    // settled result is as close as every result not yet settled was
+    // before settling (a result found feasible as it is keeps its
+    // distance, so only a drop could bring a later one closer). false
+    // settles all `candidates`. Ignored with relation_check.
     bool stop_early = true;
     // Selection: the feasible settled result with the smallest distance.
     // relation_check true also requires the relation oracle to name the

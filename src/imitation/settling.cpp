@@ -1,7 +1,5 @@
 #include "imitation/settling.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <exception>
 #include <limits>
@@ -10,6 +8,11 @@
 namespace spatialrel::imitation {
 
 namespace {
+
+// Results settled at a time with stop_early: a fixed number, not the thread
+// count, so that the result does not depend on the machine; two keeps both
+// cores of a small machine busy.
+constexpr std::size_t kWave = 2;
 
 // Settles results [begin, end) in parallel on the OpenMP threads.
 void settle_range(const Scene& test, double table_z, const std::vector<ResultToSettle>& results, std::size_t begin,
@@ -60,7 +63,7 @@ std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, 
   std::vector<SettledCandidate> settled(results.size());
   reports->assign(results.size(), FeasibilitySummary{});
   const bool stop_early = options.feasibility.stop_early && !options.feasibility.relation_check;
-  const std::size_t wave = stop_early ? static_cast<std::size_t>(std::max(1, omp_get_max_threads())) : results.size();
+  const std::size_t wave = stop_early ? kWave : results.size();
   double best = std::numeric_limits<double>::infinity();  // closest feasible settled result
   std::size_t done = 0;
   while (done < results.size()) {

@@ -1,6 +1,7 @@
 // psi: conventions of the quaternion (w, x, y, z) and the analytic Jacobians
 // dp/dt and dp/dq (through the normalisation of q), checked against central
 // finite differences in double precision and against ceres::Jet autodiff.
+#include <cmath>
 #include <random>
 
 #include <ceres/jet.h>
@@ -55,6 +56,26 @@ TEST(Transform, FromAxisAngleMatchesEigen) {
   EXPECT_TRUE(p.rotation_matrix().isApprox(aa.toRotationMatrix(), 1e-12));
   EXPECT_EQ(p.translation, Eigen::Vector3d(1, 2, 3));
   EXPECT_THROW(Pose::FromAxisAngle({0, 0, 0}, 1.0), Error);
+}
+
+// Files, gradients and transform.hpp order a quaternion (w, x, y, z);
+// Eigen stores (x, y, z, w). FromWxyz and wxyz() are the one crossing.
+TEST(Transform, WxyzIsReadAndWrittenWFirst) {
+  const Pose p = Pose::FromWxyz(Eigen::Vector4d(0.5, 0.1, 0.2, 0.3), {1, 2, 3});
+  EXPECT_EQ(p.rotation.w(), 0.5);
+  EXPECT_EQ(p.rotation.x(), 0.1);
+  EXPECT_EQ(p.rotation.y(), 0.2);
+  EXPECT_EQ(p.rotation.z(), 0.3);
+  EXPECT_EQ(p.wxyz(), Eigen::Vector4d(0.5, 0.1, 0.2, 0.3));
+  EXPECT_EQ(p.translation, Eigen::Vector3d(1, 2, 3));
+  // Half a turn about z, w first: (0, 0, 0, 1).
+  EXPECT_TRUE((Pose::FromWxyz(Eigen::Vector4d(0, 0, 0, 1)).isometry() * Eigen::Vector3d(1, 0, 0))
+                  .isApprox(Eigen::Vector3d(-1, 0, 0), 1e-12));
+  EXPECT_THROW(Pose::FromWxyz(Eigen::Vector4d::Zero()), OptionsError);
+  EXPECT_THROW(Pose::FromWxyz(Eigen::Vector4d(1, 0, NAN, 0)), OptionsError);
+  // Equality is of the coefficients, not the rotation.
+  EXPECT_EQ(p, p);
+  EXPECT_NE(Pose::FromWxyz(Eigen::Vector4d(1, 0, 0, 0)), Pose::FromWxyz(Eigen::Vector4d(-1, 0, 0, 0)));
 }
 
 TEST(Transform, PoseConvertsToAndFromEigenQuaternionAndIsometry) {

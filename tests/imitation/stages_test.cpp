@@ -1,7 +1,7 @@
 // The imitator's later stages, each alone: ranking (identical projections
 // embedded once, order by score), settling (the drop makes a floating
-// result feasible, a feasible one is kept as it is, and it stops once a
-// feasible one is the closest), selection (the metric
+// result feasible, a feasible one is kept as it is, and it stops, two at a
+// time, once a feasible one is the closest), selection (the metric
 // decides among the feasible results; the oracle only when asked) and the
 // gauge (one object stays, the other lies in the reference's direction).
 #include <gtest/gtest.h>
@@ -90,8 +90,7 @@ TEST(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
   EXPECT_FALSE(kept[0].feasible);
 }
 
-// Sets the OpenMP threads for one scope (settle_results works in waves of
-// one result per thread).
+// Sets the OpenMP threads for one scope.
 class Threads {
  public:
   explicit Threads(int n) : previous_(omp_get_max_threads()) { omp_set_num_threads(n); }
@@ -111,45 +110,48 @@ TEST(Settling, StopsOnceAFeasibleResultIsAsCloseAsTheRestWereRanked) {
   floating[1].translation.z() += 0.03;
   const std::array<Pose, 2> apart = side_by_side().poses;
   const double d_stacked = cost.evaluate(stacked().poses, nullptr);
-  const double d_floating = cost.evaluate(floating, nullptr);
   ImitationOptions o;
   o.feasibility.drop = false;  // the floating result stays infeasible
   FeasibilityOptions check;
   check.fixed_table = true;
   check.table_z = 0.0;
   std::vector<FeasibilitySummary> reports;
-  const Threads one(1);
-  // Ranked first and feasible: nothing after it can be closer.
-  const std::vector<imitation::ResultToSettle> first_feasible = {
-      {"stacked", stacked().poses, d_stacked}, {"floating", floating, d_stacked + 0.01}, {"apart", apart, d_stacked + 0.02}};
-  std::vector<SettledCandidate> s = imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports);
-  ASSERT_EQ(s.size(), 1u);
-  EXPECT_TRUE(s[0].feasible);
-  EXPECT_EQ(reports.size(), 1u);
-  // Ranked first but infeasible: the next one is settled too, and stops it.
-  const std::vector<imitation::ResultToSettle> first_infeasible = {
-      {"floating", floating, d_floating}, {"stacked", stacked().poses, d_floating + 0.01}, {"apart", apart, d_floating + 0.5}};
-  s = imitation::settle_results(test, 0.0, first_infeasible, o, check, &cost, &reports);
-  ASSERT_EQ(s.size(), 2u);
-  EXPECT_FALSE(s[0].feasible);
-  EXPECT_TRUE(s[1].feasible);
-  EXPECT_NEAR(s[1].distance, d_stacked, 1e-6);
-  EXPECT_EQ(imitation::select_result(s, o, [](int) { return true; }).index, 1);
-  // A later result ranked closer than the feasible one (rank order by d + E
-  // need not be by d): settling goes on.
+  // Ranked first and feasible: the first two (settled two at a time) and
+  // no more - nothing after them was ranked closer.
+  const std::vector<imitation::ResultToSettle> first_feasible = {{"stacked", stacked().poses, d_stacked},
+                                                                 {"floating", floating, d_stacked + 0.01},
+                                                                 {"apart", apart, d_stacked + 0.02},
+                                                                 {"apart too", apart, d_stacked + 0.03}};
+  for (const int threads : {1, 2, 3}) {
+    const Threads scope(threads);  // the same results on any number of threads
+    std::vector<SettledCandidate> s = imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports);
+    ASSERT_EQ(s.size(), 2u) << threads << " threads";
+    EXPECT_EQ(reports.size(), 2u);
+    EXPECT_TRUE(s[0].feasible);
+    EXPECT_FALSE(s[1].feasible);
+  }
+  // Nothing feasible among the first two: the next two are settled too.
+  const std::vector<imitation::ResultToSettle> first_infeasible = {{"floating", floating, d_stacked + 0.01},
+                                                                   {"floating too", floating, d_stacked + 0.02},
+                                                                   {"stacked", stacked().poses, d_stacked + 0.03},
+                                                                   {"apart", apart, d_stacked + 0.04},
+                                                                   {"apart too", apart, d_stacked + 0.05}};
+  std::vector<SettledCandidate> s = imitation::settle_results(test, 0.0, first_infeasible, o, check, &cost, &reports);
+  ASSERT_EQ(s.size(), 4u);
+  EXPECT_TRUE(s[2].feasible);
+  EXPECT_NEAR(s[2].distance, d_stacked, 1e-6);
+  EXPECT_EQ(imitation::select_result(s, o, [](int) { return true; }).index, 2);
+  // A later result ranked closer than the feasible one (the rank is by
+  // d + E, not d alone): settling goes on.
   const std::vector<imitation::ResultToSettle> closer_later = {
-      {"stacked", stacked().poses, d_stacked}, {"apart", apart, d_stacked - 0.05}};
-  EXPECT_EQ(imitation::settle_results(test, 0.0, closer_later, o, check, &cost, &reports).size(), 2u);
+      {"stacked", stacked().poses, d_stacked}, {"floating", floating, d_stacked}, {"apart", apart, d_stacked - 0.05}};
+  EXPECT_EQ(imitation::settle_results(test, 0.0, closer_later, o, check, &cost, &reports).size(), 3u);
   // Off: all of them; with the oracle in the choice: all of them.
   o.feasibility.stop_early = false;
-  EXPECT_EQ(imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports).size(), 3u);
+  EXPECT_EQ(imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports).size(), 4u);
   o.feasibility.stop_early = true;
   o.feasibility.relation_check = true;
-  EXPECT_EQ(imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports).size(), 3u);
-  // Two threads settle two at a time.
-  o.feasibility.relation_check = false;
-  const Threads two(2);
-  EXPECT_EQ(imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports).size(), 2u);
+  EXPECT_EQ(imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports).size(), 4u);
 }
 
 SettledCandidate settled(const std::string& name, double distance, bool feasible) {
