@@ -104,6 +104,7 @@ struct ImitationRecord {
     bool yaw_only = false;               // no object rotates freely, some turn about z
     bool settle = true;
     bool feasible = true;                // Feasibility::enabled
+    bool settle_all = false;             // Feasibility::stop_early off (optional in a file: false)
     std::string fallback = "feasible";   // "feasible" or "best" (fallback_to_feasible)
     double gain = 10;                    // image_axis_gain
     std::string kernel = "5";            // the kernel size, or "sobel"

@@ -335,7 +335,7 @@ void bind_imitation(py::module_& m) {
       "random, local_best), max_iterations, starts, max_seconds, gradient_kernel, gradient_kernel_size, "
       "image_axis_gain, differentiate_normalization, settle, precision, reference_turns, report_relations, "
       "threads, seed, "
-      "feasibility (a dict: enabled, candidates, drop, relation_check, fallback_to_feasible, the weights, "
+      "feasibility (a dict: enabled, candidates, drop, stop_early, relation_check, fallback_to_feasible, the weights, "
       "check), callback(iteration) -> true to stop. Returns an ImitationSummary.");
   m.def(
       "metric_distance",

@@ -66,6 +66,7 @@ ImitationRecord::Options record_options(const ImitationOptions& o, LengthUnit un
   r.yaw_only = any_yaw && !any_free;
   r.settle = o.settle;
   r.feasible = o.feasibility.enabled;
+  r.settle_all = !o.feasibility.stop_early;
   r.fallback = o.feasibility.fallback_to_feasible ? "feasible" : "best";
   r.gain = o.image_axis_gain;
   r.kernel = o.gradient_kernel == GradientKernel::kSobel ? "sobel" : std::to_string(o.gradient_kernel_size);
@@ -166,6 +167,7 @@ Json record_json(const ImitationRecord& r) {
                   {"yaw_only", o.yaw_only},
                   {"settle", o.settle},
                   {"feasible", o.feasible},
+                  {"settle_all", o.settle_all},
                   {"fallback", o.fallback},
                   {"gain", o.gain},
                   {"kernel", o.kernel},
@@ -435,6 +437,7 @@ ImitationRecord parse_record(const std::string& path, const std::string& text) {
   opt.yaw_only = in.boolean(o, "yaw_only", w);
   opt.settle = in.boolean(o, "settle", w);
   opt.feasible = in.boolean(o, "feasible", w);
+  opt.settle_all = o.contains("settle_all") && in.boolean(o, "settle_all", w);  // absent in older records
   opt.fallback = in.name_of(o, "fallback", w, {"feasible", "best"});
   opt.gain = in.number(o, "gain", w);
   opt.kernel = in.string(o, "kernel", w);

@@ -88,6 +88,7 @@ ImitationRun made_up_run() {
   o.objects[0] = {false, ObjectFreedom::Rotation::kFixed};  // --pin-object0
   o.objects[1].rotation = ObjectFreedom::Rotation::kYawOnly;  // --yaw-only
   o.settle = false;
+  o.feasibility.stop_early = false;  // --settle-all
   o.feasibility.fallback_to_feasible = false;
   o.image_axis_gain = 7.5f;
   o.gradient_kernel = GradientKernel::kSobel;
@@ -169,6 +170,7 @@ void expect_same_record(const ImitationRecord& a, const ImitationRecord& b) {
   EXPECT_EQ(x.yaw_only, y.yaw_only);
   EXPECT_EQ(x.settle, y.settle);
   EXPECT_EQ(x.feasible, y.feasible);
+  EXPECT_EQ(x.settle_all, y.settle_all);
   EXPECT_EQ(x.fallback, y.fallback);
   EXPECT_DOUBLE_EQ(x.gain, y.gain);
   EXPECT_EQ(x.kernel, y.kernel);
@@ -218,6 +220,7 @@ TEST_F(ImitationIo, RecordTakesTheSummaryAndTheRun) {
   EXPECT_TRUE(r.options.pin_object0);
   EXPECT_TRUE(r.options.yaw_only);
   EXPECT_EQ(r.options.fallback, "best");
+  EXPECT_TRUE(r.options.settle_all);
   EXPECT_EQ(r.options.kernel, "sobel");
   EXPECT_EQ(r.options.precision, "fp32");
   EXPECT_EQ(r.options.seed, (std::uint64_t{1} << 63) + 5);
@@ -233,6 +236,7 @@ TEST_F(ImitationIo, RecordTakesTheSummaryAndTheRun) {
   EXPECT_FALSE(d.options.yaw_only);
   EXPECT_EQ(d.options.kernel, "5");
   EXPECT_EQ(d.options.fallback, "feasible");
+  EXPECT_FALSE(d.options.settle_all);
 }
 
 TEST_F(ImitationIo, RecordJudgesWhatTheSummaryLacks) {
@@ -285,7 +289,7 @@ TEST_F(ImitationIo, DocumentHasTheToolsKeysInTheToolsOrder) {
   EXPECT_EQ(options, (std::vector<std::string>{
                          "solver", "ceres_method", "iterations", "starts", "candidates", "relation_check",
                          "units", "time_limit", "pin_object0", "yaw_only", "settle", "feasible",
-                         "fallback", "gain", "kernel", "differentiate_normalization", "precision",
+                         "settle_all", "fallback", "gain", "kernel", "differentiate_normalization", "precision",
                          "threads", "seed"}));
   const Json& object = j.at("objects").at(1);
   EXPECT_EQ(object.at("final").at("quaternion_wxyz").size(), 4u);
@@ -447,6 +451,16 @@ TEST_F(ImitationIo, DamagedFilesAreRefusedNamingTheFileAndTheKey) {
   const std::string file = path("null_distance.json");
   std::ofstream(file) << edit([](Json& j) { j["distances"][0] = nullptr; })();
   EXPECT_TRUE(std::isnan(read_imitation_poses(file).distances[0]));
+  // settle_all may be absent (a record that does not name it): false. The
+  // made-up run settles all, so the good record says true. A value that is
+  // not a boolean is refused.
+  ASSERT_TRUE(Json::parse(good).at("options").at("settle_all").get<bool>());
+  const std::string without = path("without_settle_all.json");
+  std::ofstream(without) << edit([](Json& j) { j["options"].erase("settle_all"); })();
+  EXPECT_FALSE(read_imitation_poses(without).options.settle_all);
+  const std::string wrong = path("wrong_settle_all.json");
+  std::ofstream(wrong) << edit([](Json& j) { j["options"]["settle_all"] = "yes"; })();
+  EXPECT_THROW(read_imitation_poses(wrong), FormatError);
 }
 
 }  // namespace
