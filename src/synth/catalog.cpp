@@ -22,6 +22,53 @@ void append(TriangleMesh* mesh, const std::vector<Eigen::Vector3d>& vertices,
   for (std::size_t i = 0; i < faces.size(); ++i) mesh->faces.col(i) = faces[i];
 }
 
+// Closes a stack of rings into a mesh: ring i is either one point (a pole)
+// or n points running counter-clockwise around +z (tangent e_phi), all rings
+// of n points corresponding vertex by vertex, and the stack running
+// counter-clockwise around the solid's cross-section in the (outward, up)
+// plane. Quad (a, b, c, d) = ((i,k), (i,k+1), (i+1,k+1), (i+1,k)) then has
+// (b - a) x (c - b) pointing away from the solid, so (a, b, c) and (a, c, d)
+// face outwards. At a pole one of the two triangles collapses and is skipped.
+TriangleMesh stack_rings(const std::vector<std::vector<Eigen::Vector3d>>& rings) {
+  SPATIALREL_CHECK(rings.size() >= 3, "a ring stack needs at least three rings");
+  SPATIALREL_CHECK(rings.front().size() == 1 && rings.back().size() == 1,
+                   "a ring stack must start and end at a pole");
+  int n = 0;
+  for (const auto& r : rings) {
+    if (r.size() == 1) continue;
+    SPATIALREL_CHECK(n == 0 || static_cast<int>(r.size()) == n, "the rings of a stack differ in size");
+    n = static_cast<int>(r.size());
+  }
+  SPATIALREL_CHECK(n >= 3, "a ring stack needs rings of at least three points");
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::vector<int>> ids(rings.size());
+  for (std::size_t i = 0; i < rings.size(); ++i) {
+    if (rings[i].size() == 1) {
+      ids[i].assign(n, static_cast<int>(vertices.size()));
+      vertices.push_back(rings[i][0]);
+    } else {
+      for (const auto& p : rings[i]) {
+        ids[i].push_back(static_cast<int>(vertices.size()));
+        vertices.push_back(p);
+      }
+    }
+  }
+  std::vector<Eigen::Vector3i> faces;
+  for (std::size_t i = 0; i + 1 < rings.size(); ++i) {
+    const bool pole_i = rings[i].size() == 1, pole_j = rings[i + 1].size() == 1;
+    SPATIALREL_CHECK(!(pole_i && pole_j), "two consecutive poles in a ring stack");
+    for (int k = 0; k < n; ++k) {
+      const int k1 = (k + 1) % n;
+      const int a = ids[i][k], b = ids[i][k1], c = ids[i + 1][k1], d = ids[i + 1][k];
+      if (!pole_j) faces.emplace_back(a, c, d);
+      if (!pole_i) faces.emplace_back(a, b, c);
+    }
+  }
+  TriangleMesh mesh;
+  append(&mesh, vertices, faces);
+  return mesh;
+}
+
 }  // namespace
 
 TriangleMesh make_box(const Eigen::Vector3d& size) {
@@ -50,40 +97,19 @@ TriangleMesh make_swept(const std::vector<Eigen::Vector2d>& profile,
     static const int sy[4] = {-1, 1, 1, -1};
     return {sx[k] * (half_size.x() - inset), sy[k] * (half_size.y() - inset), z};
   };
-  std::vector<Eigen::Vector3d> vertices;
-  std::vector<std::vector<int>> ids(profile.size());
+  // Each profile point becomes a ring (a pole on the axis), so the sweep is a
+  // ring stack; the profile's orientation gives the stack's.
+  std::vector<std::vector<Eigen::Vector3d>> rings(profile.size());
   for (std::size_t i = 0; i < profile.size(); ++i) {
     const double inset = profile[i].x(), z = profile[i].y();
-    if (inset < 0) {  // a pole on the axis
-      ids[i].assign(ring, static_cast<int>(vertices.size()));
-      vertices.emplace_back(0.0, 0.0, z);
+    if (inset < 0) {
+      rings[i].emplace_back(0.0, 0.0, z);
     } else {
       SPATIALREL_CHECK(inset < half_size.minCoeff(), "profile inset beyond the axis");
-      for (int k = 0; k < ring; ++k) {
-        ids[i].push_back(static_cast<int>(vertices.size()));
-        vertices.push_back(ring_point(k, inset, z));
-      }
+      for (int k = 0; k < ring; ++k) rings[i].push_back(ring_point(k, inset, z));
     }
   }
-  // Quad (a, b, c, d) = ((i,k), (i,k+1), (i+1,k+1), (i+1,k)). With k running
-  // counter-clockwise (tangent e_phi) and the profile running
-  // counter-clockwise in the (outward, up) plane, (b - a) x (c - b) points
-  // away from the solid, so (a, b, c) and (a, c, d) face outwards. At a pole
-  // one of the two triangles collapses and is skipped.
-  std::vector<Eigen::Vector3i> faces;
-  for (std::size_t i = 0; i + 1 < profile.size(); ++i) {
-    const bool pole_i = profile[i].x() < 0, pole_j = profile[i + 1].x() < 0;
-    SPATIALREL_CHECK(!(pole_i && pole_j), "two consecutive axis points in a profile");
-    for (int k = 0; k < ring; ++k) {
-      const int k1 = (k + 1) % ring;
-      const int a = ids[i][k], b = ids[i][k1], c = ids[i + 1][k1], d = ids[i + 1][k];
-      if (!pole_j) faces.emplace_back(a, c, d);
-      if (!pole_i) faces.emplace_back(a, b, c);
-    }
-  }
-  TriangleMesh mesh;
-  append(&mesh, vertices, faces);
-  return mesh;
+  return stack_rings(rings);
 }
 
 TriangleMesh make_handle(const Eigen::Vector3d& centre, double arc_radius, double tube_radius,
@@ -126,53 +152,6 @@ TriangleMesh make_handle(const Eigen::Vector3d& centre, double arc_radius, doubl
 }
 
 namespace {
-
-// Closes a stack of rings into a mesh: ring i is either one point (a pole)
-// or n points running counter-clockwise around +z, all rings of n points
-// corresponding vertex by vertex, and the stack runs counter-clockwise
-// around the solid's cross-section in the (outward, up) sense of
-// make_swept. The faces are those of make_swept: quad (i,k), (i,k+1),
-// (i+1,k+1), (i+1,k) split into (a, b, c) and (a, c, d), the triangle that
-// collapses at a pole skipped.
-TriangleMesh stack_rings(const std::vector<std::vector<Eigen::Vector3d>>& rings) {
-  SPATIALREL_CHECK(rings.size() >= 3, "a ring stack needs at least three rings");
-  SPATIALREL_CHECK(rings.front().size() == 1 && rings.back().size() == 1,
-                   "a ring stack must start and end at a pole");
-  int n = 0;
-  for (const auto& r : rings) {
-    if (r.size() == 1) continue;
-    SPATIALREL_CHECK(n == 0 || static_cast<int>(r.size()) == n, "the rings of a stack differ in size");
-    n = static_cast<int>(r.size());
-  }
-  SPATIALREL_CHECK(n >= 3, "a ring stack needs rings of at least three points");
-  std::vector<Eigen::Vector3d> vertices;
-  std::vector<std::vector<int>> ids(rings.size());
-  for (std::size_t i = 0; i < rings.size(); ++i) {
-    if (rings[i].size() == 1) {
-      ids[i].assign(n, static_cast<int>(vertices.size()));
-      vertices.push_back(rings[i][0]);
-    } else {
-      for (const auto& p : rings[i]) {
-        ids[i].push_back(static_cast<int>(vertices.size()));
-        vertices.push_back(p);
-      }
-    }
-  }
-  std::vector<Eigen::Vector3i> faces;
-  for (std::size_t i = 0; i + 1 < rings.size(); ++i) {
-    const bool pole_i = rings[i].size() == 1, pole_j = rings[i + 1].size() == 1;
-    SPATIALREL_CHECK(!(pole_i && pole_j), "two consecutive poles in a ring stack");
-    for (int k = 0; k < n; ++k) {
-      const int k1 = (k + 1) % n;
-      const int a = ids[i][k], b = ids[i][k1], c = ids[i + 1][k1], d = ids[i + 1][k];
-      if (!pole_j) faces.emplace_back(a, c, d);
-      if (!pole_i) faces.emplace_back(a, b, c);
-    }
-  }
-  TriangleMesh mesh;
-  append(&mesh, vertices, faces);
-  return mesh;
-}
 
 // sign(c) |c|^e, the signed power of the superquadric parametrisation.
 double signed_power(double c, double e) { return std::copysign(std::pow(std::abs(c), e), c); }
