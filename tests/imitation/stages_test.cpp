@@ -30,13 +30,36 @@ using testing::stacked;
 
 Eigen::Vector3d centroid(const Scene& s, int i) { return s.world_points(i).rowwise().mean().cast<double>(); }
 
-TEST(Ranking, IdenticalProjectionsAreEmbeddedOnceAndTheOrderIsByScore) {
-  const ModelFile& model = bundled_model();
-  const Projector projector = imitation_projector(model);
-  const Scene test = side_by_side();
-  imitation::MetricCost cost(model.network, projector, model.network.embed(projector.project(stacked())), test,
-                             Precision::kFp32);
-  const imitation::CandidateGenerator g(test, 0.0, 0.0025, ImitationOptions::Candidates(), {});
+// The ranking and settling tests' scene: the test objects side by side, the
+// reference stacked, a result floating 3 cm above the base, the table at
+// z = 0 held fixed.
+class StackedReference : public ::testing::Test {
+ protected:
+  StackedReference()
+      : model_(bundled_model()),
+        projector_(imitation_projector(model_)),
+        test_(side_by_side()),
+        cost_(model_.network, projector_, model_.network.embed(projector_.project(stacked())), test_,
+              Precision::kFp32),
+        floating_(stacked().poses) {
+    floating_[1].translation.z() += 0.03;
+    check_.fixed_table = true;
+    check_.table_z = 0.0;
+  }
+
+  const ModelFile& model_;
+  const Projector projector_;
+  const Scene test_;
+  imitation::MetricCost cost_;
+  std::array<Pose, 2> floating_;
+  FeasibilityOptions check_;
+};
+
+using Ranking = StackedReference;
+using Settling = StackedReference;
+
+TEST_F(Ranking, IdenticalProjectionsAreEmbeddedOnceAndTheOrderIsByScore) {
+  const imitation::CandidateGenerator g(test_, 0.0, 0.0025, ImitationOptions::Candidates(), {});
   std::vector<imitation::Candidate> candidates = g.first_round(1);
   const std::size_t n = candidates.size();
   // The same placement twice, and one moved by far less than a pixel.
@@ -44,35 +67,25 @@ TEST(Ranking, IdenticalProjectionsAreEmbeddedOnceAndTheOrderIsByScore) {
   candidates.push_back(candidates[3]);
   candidates.back().poses[0].translation.x() += 1e-7;
   candidates.back().poses[1].translation.x() += 1e-7;
-  const std::vector<imitation::RankedCandidate> ranked = imitation::rank_candidates(&cost, nullptr, candidates);
+  const std::vector<imitation::RankedCandidate> ranked = imitation::rank_candidates(&cost_, nullptr, candidates);
   ASSERT_EQ(ranked.size(), n + 2);
-  EXPECT_EQ(cost.batch_requests(), static_cast<int>(n + 2));
-  EXPECT_LE(cost.batch_unique(), static_cast<int>(n));
+  EXPECT_EQ(cost_.batch_requests(), static_cast<int>(n + 2));
+  EXPECT_LE(cost_.batch_unique(), static_cast<int>(n));
   for (std::size_t k = 1; k < ranked.size(); ++k) EXPECT_LE(ranked[k - 1].score, ranked[k].score);
   for (const auto& r : ranked) {
     EXPECT_DOUBLE_EQ(r.score, r.distance);  // no feasibility terms
-    Scene s = test;
+    Scene s = test_;
     s.poses = r.candidate.poses;
-    EXPECT_NEAR(r.distance, metric_distance(model, stacked(), s, Precision::kFp32), 1e-5);
+    EXPECT_NEAR(r.distance, metric_distance(model_, stacked(), s, Precision::kFp32), 1e-5);
   }
 }
 
-TEST(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
-  const ModelFile& model = bundled_model();
-  const Projector projector = imitation_projector(model);
-  const Scene test = side_by_side();
-  imitation::MetricCost cost(model.network, projector, model.network.embed(projector.project(stacked())), test,
-                             Precision::kFp32);
-  std::array<Pose, 2> floating = stacked().poses;
-  floating[1].translation.z() += 0.03;  // 3 cm above the base
-  const std::vector<imitation::ResultToSettle> results = {{"floating", floating, 0.5}, {"stacked", stacked().poses, 0.4}};
+TEST_F(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
+  const std::vector<imitation::ResultToSettle> results = {{"floating", floating_, 0.5}, {"stacked", stacked().poses, 0.4}};
   ImitationOptions o;
   o.feasibility.stop_early = false;  // both, whatever their distances
-  FeasibilityOptions check;
-  check.fixed_table = true;
-  check.table_z = 0.0;
   std::vector<FeasibilitySummary> reports;
-  const std::vector<SettledCandidate> s = imitation::settle_results(test, 0.0, results, o, check, &cost, &reports);
+  const std::vector<SettledCandidate> s = imitation::settle_results(test_, 0.0, results, o, check_, &cost_, &reports);
   ASSERT_EQ(s.size(), 2u);
   EXPECT_TRUE(s[0].dropped);
   EXPECT_TRUE(s[0].feasible) << reports[0].FullReport();
@@ -80,12 +93,12 @@ TEST(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
   EXPECT_FALSE(s[1].dropped);
   EXPECT_TRUE(s[1].feasible);
   EXPECT_EQ(s[1].poses[1].translation, stacked().poses[1].translation);
-  Scene settled = test;
+  Scene settled = test_;
   settled.poses = s[0].poses;
-  EXPECT_NEAR(s[0].distance, metric_distance(model, stacked(), settled, Precision::kFp32), 1e-5);
+  EXPECT_NEAR(s[0].distance, metric_distance(model_, stacked(), settled, Precision::kFp32), 1e-5);
   EXPECT_DOUBLE_EQ(s[0].distance_before, 0.5);
   o.feasibility.drop = false;
-  const std::vector<SettledCandidate> kept = imitation::settle_results(test, 0.0, results, o, check, &cost, &reports);
+  const std::vector<SettledCandidate> kept = imitation::settle_results(test_, 0.0, results, o, check_, &cost_, &reports);
   EXPECT_FALSE(kept[0].dropped);
   EXPECT_FALSE(kept[0].feasible);
 }
@@ -100,43 +113,33 @@ class Threads {
   int previous_;
 };
 
-TEST(Settling, StopsOnceAFeasibleResultIsAsCloseAsTheRestWereRanked) {
-  const ModelFile& model = bundled_model();
-  const Projector projector = imitation_projector(model);
-  const Scene test = side_by_side();
-  imitation::MetricCost cost(model.network, projector, model.network.embed(projector.project(stacked())), test,
-                             Precision::kFp32);
-  std::array<Pose, 2> floating = stacked().poses;
-  floating[1].translation.z() += 0.03;
+TEST_F(Settling, StopsOnceAFeasibleResultIsAsCloseAsTheRestWereRanked) {
   const std::array<Pose, 2> apart = side_by_side().poses;
-  const double d_stacked = cost.evaluate(stacked().poses, nullptr);
+  const double d_stacked = cost_.evaluate(stacked().poses, nullptr);
   ImitationOptions o;
   o.feasibility.drop = false;  // the floating result stays infeasible
-  FeasibilityOptions check;
-  check.fixed_table = true;
-  check.table_z = 0.0;
   std::vector<FeasibilitySummary> reports;
   // Ranked first and feasible: the first two (settled two at a time) and
   // no more - nothing after them was ranked closer.
   const std::vector<imitation::ResultToSettle> first_feasible = {{"stacked", stacked().poses, d_stacked},
-                                                                 {"floating", floating, d_stacked + 0.01},
+                                                                 {"floating", floating_, d_stacked + 0.01},
                                                                  {"apart", apart, d_stacked + 0.02},
                                                                  {"apart too", apart, d_stacked + 0.03}};
   for (const int threads : {1, 2, 3}) {
     const Threads scope(threads);  // the same results on any number of threads
-    std::vector<SettledCandidate> s = imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports);
+    std::vector<SettledCandidate> s = imitation::settle_results(test_, 0.0, first_feasible, o, check_, &cost_, &reports);
     ASSERT_EQ(s.size(), 2u) << threads << " threads";
     EXPECT_EQ(reports.size(), 2u);
     EXPECT_TRUE(s[0].feasible);
     EXPECT_FALSE(s[1].feasible);
   }
   // Nothing feasible among the first two: the next two are settled too.
-  const std::vector<imitation::ResultToSettle> first_infeasible = {{"floating", floating, d_stacked + 0.01},
-                                                                   {"floating too", floating, d_stacked + 0.02},
+  const std::vector<imitation::ResultToSettle> first_infeasible = {{"floating", floating_, d_stacked + 0.01},
+                                                                   {"floating too", floating_, d_stacked + 0.02},
                                                                    {"stacked", stacked().poses, d_stacked + 0.03},
                                                                    {"apart", apart, d_stacked + 0.04},
                                                                    {"apart too", apart, d_stacked + 0.05}};
-  std::vector<SettledCandidate> s = imitation::settle_results(test, 0.0, first_infeasible, o, check, &cost, &reports);
+  std::vector<SettledCandidate> s = imitation::settle_results(test_, 0.0, first_infeasible, o, check_, &cost_, &reports);
   ASSERT_EQ(s.size(), 4u);
   EXPECT_TRUE(s[2].feasible);
   EXPECT_NEAR(s[2].distance, d_stacked, 1e-6);
@@ -144,14 +147,14 @@ TEST(Settling, StopsOnceAFeasibleResultIsAsCloseAsTheRestWereRanked) {
   // A later result ranked closer than the feasible one (the rank is by
   // d + E, not d alone): settling goes on.
   const std::vector<imitation::ResultToSettle> closer_later = {
-      {"stacked", stacked().poses, d_stacked}, {"floating", floating, d_stacked}, {"apart", apart, d_stacked - 0.05}};
-  EXPECT_EQ(imitation::settle_results(test, 0.0, closer_later, o, check, &cost, &reports).size(), 3u);
+      {"stacked", stacked().poses, d_stacked}, {"floating", floating_, d_stacked}, {"apart", apart, d_stacked - 0.05}};
+  EXPECT_EQ(imitation::settle_results(test_, 0.0, closer_later, o, check_, &cost_, &reports).size(), 3u);
   // Off: all of them; with the oracle in the choice: all of them.
   o.feasibility.stop_early = false;
-  EXPECT_EQ(imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports).size(), 4u);
+  EXPECT_EQ(imitation::settle_results(test_, 0.0, first_feasible, o, check_, &cost_, &reports).size(), 4u);
   o.feasibility.stop_early = true;
   o.feasibility.relation_check = true;
-  EXPECT_EQ(imitation::settle_results(test, 0.0, first_feasible, o, check, &cost, &reports).size(), 4u);
+  EXPECT_EQ(imitation::settle_results(test_, 0.0, first_feasible, o, check_, &cost_, &reports).size(), 4u);
 }
 
 SettledCandidate settled(const std::string& name, double distance, bool feasible) {

@@ -14,32 +14,15 @@
 #include "spatialrel/relation.hpp"
 #include "spatialrel/synth.hpp"
 #include "synth/placement.hpp"
+#include "synth/oracle_util.hpp"
 #include "synth/test_util.hpp"
 
 namespace spatialrel {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::oracle_agreement;
 using testing::TempDir;
-
-// Share of scenes whose oracle relation equals the label; prints the misses.
-double oracle_agreement(const Dataset& d, const std::string& tag) {
-  int agree = 0;
-  for (std::size_t i = 0; i < d.scenes.size(); ++i) {
-    const RelationSummary r = judge_relation(d.make_scene(i));
-    if (static_cast<int>(r.relation) == d.scenes[i].label) {
-      ++agree;
-    } else {
-      std::cout << tag << ": " << d.scenes[i].name << " labelled "
-                << relation_name(static_cast<Relation>(d.scenes[i].label)) << ", oracle: " << r.BriefReport()
-                << "\n";
-    }
-  }
-  const double share = static_cast<double>(agree) / d.scenes.size();
-  std::cout << tag << ": oracle agrees on " << agree << " of " << d.scenes.size() << " scenes (" << 100 * share
-            << " %)\n";
-  return share;
-}
 
 // The full-size default dataset (546 scenes). CTest runs every test in its
 // own process, so the checks of this one generation share one test.

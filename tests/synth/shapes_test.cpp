@@ -14,11 +14,13 @@
 #include "spatialrel/synth.hpp"
 #include "synth/catalog.hpp"
 #include "synth/collider.hpp"
+#include "synth/oracle_util.hpp"
 #include "synth/test_util.hpp"
 
 namespace spatialrel::synth {
 namespace {
 
+using spatialrel::testing::oracle_misses;
 using spatialrel::testing::TempDir;
 
 TEST(Shapes, SuperquadricMeshReachesItsBoxAndEncloses) {
@@ -164,21 +166,6 @@ TEST(Shapes, FactsAgreeWithTheMeasuredShape) {
   EXPECT_GE(rounded, 5);
 }
 
-// Share of scenes whose oracle relation is the label; prints the misses.
-int oracle_misses(const Dataset& d, const std::string& tag) {
-  int misses = 0;
-  for (std::size_t i = 0; i < d.scenes.size(); ++i) {
-    const RelationSummary r = judge_relation(d.make_scene(i));
-    if (static_cast<int>(r.relation) != d.scenes[i].label) {
-      ++misses;
-      std::cout << tag << ": " << d.scenes[i].name << " labelled "
-                << relation_name(static_cast<Relation>(d.scenes[i].label)) << ", oracle: " << r.BriefReport() << "\n";
-    }
-  }
-  std::cout << tag << ": oracle agrees on " << d.scenes.size() - misses << " of " << d.scenes.size() << "\n";
-  return misses;
-}
-
 // The test that matters: every scene of a dataset of random objects, the
 // new shapes among them, reads as its label.
 TEST(Shapes, OracleReadsEverySceneOfRandomObjectsAsItsLabel) {
@@ -244,7 +231,9 @@ TEST(Shapes, FreshObjectsGiveEverySceneItsOwnPair) {
       for (int i : split.test) ++per_class[static_cast<std::size_t>(d.scenes[static_cast<std::size_t>(i)].label)];
       for (int l = 0; l < kNumRelations; ++l) EXPECT_GE(per_class[static_cast<std::size_t>(l)], 1);
     }
-    if (kind == SplitKind::kRandom) EXPECT_EQ(oracle_misses(d, "fresh objects"), 0);
+    if (kind == SplitKind::kRandom) {
+      EXPECT_EQ(oracle_misses(d, "fresh objects"), 0);
+    }
   }
   EXPECT_EQ(s.object_disjoint_min_class_test_scenes, 1);
   SynthOptions bad = o;

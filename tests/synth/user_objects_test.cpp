@@ -16,6 +16,7 @@
 #include "spatialrel/synth.hpp"
 #include "support/fixtures.hpp"
 #include "synth/catalog.hpp"
+#include "synth/oracle_util.hpp"
 #include "synth/test_util.hpp"
 #include "synth/user_objects.hpp"
 
@@ -151,18 +152,7 @@ TEST(UserObjects, ADatasetOfTheRealMeshesLoadsAndAgreesWithTheOracle) {
     EXPECT_EQ(fs::exists(dir / ("examples/" + name + ".pcd")), s.scenes_per_label[static_cast<std::size_t>(l)] > 0)
         << name;
   }
-  int agree = 0;
-  for (std::size_t i = 0; i < d.scenes.size(); ++i) {
-    const RelationSummary r = judge_relation(d.make_scene(i));
-    if (static_cast<int>(r.relation) == d.scenes[i].label) {
-      ++agree;
-    } else {
-      std::cout << d.scenes[i].name << " labelled " << relation_name(static_cast<Relation>(d.scenes[i].label))
-                << ", oracle: " << r.BriefReport() << "\n";
-    }
-  }
-  std::cout << "oracle agrees on " << agree << " of " << d.scenes.size() << " scenes\n";
-  EXPECT_GE(agree, 25);
+  EXPECT_LE(testing::oracle_misses(d, "real meshes"), 3);
 }
 
 TEST(UserObjects, TheArrangerTakesTheSameFolders) {
