@@ -6,18 +6,21 @@
 #
 #   scripts/train_default_model.sh [WORK_DIR]   (default: build/default-model)
 #
-# Four stages (data/models/README.md): the split-1 model (model-random.srm),
+# Five stages (data/models/README.md): the split-1 model (model-random.srm),
 # that model fine-tuned on every scene of the dataset (model-all.srm), both
 # role-blind as in the paper; then fine-tuned on every scene keeping the
 # roles (default.srm); then with same-object contrasts on a dataset with
-# same-object groups (default-contrasts.srm, the bundled model: its test is
-# other seeds' scenes).
+# same-object groups (default-contrasts.srm); then on the catalogue and 200
+# random objects of the seven families together, with same-object groups
+# (default-shapes.srm, the bundled model: its test is other seeds' scenes
+# and other random shapes).
 #
 # Environment: ITERATIONS (default 4500), SPLIT (default 1; 0 = all scenes),
 # SPLITS (random or object, default random), THREADS (default 2; the weights
 # do not depend on it), FINETUNE_ITERATIONS (default 600; 0 skips the second
 # and later stages), ROLES_ITERATIONS (default 600; 0 skips the third and
-# fourth), CONTRAST_ITERATIONS (default 600; 0 skips the fourth).
+# fourth), CONTRAST_ITERATIONS (default 600; 0 skips the fourth and fifth),
+# SHAPES_ITERATIONS (default 900; 0 skips the fifth).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SPATIALREL_BUILD_DIR:-$root/build}"
@@ -28,6 +31,25 @@ kind="${SPLITS:-random}"
 threads="${THREADS:-2}"
 bin="$build/apps"
 bash "$root/scripts/build.sh"
+
+# Writes dataset OUT holding the scenes of datasets A and B (A's first) and
+# the objects of both; their object names must differ (a catalogue's and
+# random objects' do). Written to a temporary folder and renamed, so an
+# interrupted merge leaves no dataset behind.
+merge_datasets() {
+  local out="$1" a="$2" b="$3" tmp="$1.partial"
+  cmp -s "$a/label_names.txt" "$b/label_names.txt" ||
+      { echo "merge_datasets: $a and $b name other labels" >&2; return 1; }
+  local clash
+  clash="$(comm -12 <(cd "$a/objects" && find . -type f | sort) <(cd "$b/objects" && find . -type f | sort))"
+  [ -z "$clash" ] || { echo "merge_datasets: $a and $b both hold ${clash%%$'\n'*}" >&2; return 1; }
+  rm -rf "$tmp" && mkdir -p "$tmp/objects"
+  cp -r "$a/objects/." "$b/objects/." "$tmp/objects/"
+  cp "$a/label_names.txt" "$tmp/"
+  { cat "$a/labels.tsv"; tail -n +2 "$b/labels.tsv"; } > "$tmp/labels.tsv"
+  { cat "$a/scenes.txt"; tail -n +2 "$b/scenes.txt"; } > "$tmp/scenes.txt"
+  rm -rf "$out" && mv "$tmp" "$out"
+}
 mkdir -p "$work"
 
 # A dataset without labels.tsv's base column (written by an older generator)
@@ -90,6 +112,32 @@ if [ "$finetune" != 0 ]; then
           --same-objects 0.3 --near-miss 0.5 --threads "$threads" --checkpoint-every 50 --precision fp32 \
           "${resume[@]}"
       model="$stage4"
+      # Stage 5: shape diversity (docs/dataset.md). The catalogue's scenes of
+      # seed 11 and 200 random objects' scenes of seed 12 (object seed 7),
+      # both with same-object groups, in one dataset of 1,092 scenes; 900
+      # steps of one cosine period from lr 0.0015, sampling seed 5, two
+      # fifths of the negatives the anchor's objects in another relation.
+      shapes="${SHAPES_ITERATIONS:-900}"
+      if [ "$shapes" != 0 ]; then
+        mixed="$work/synth-mixed-groups"
+        if [ ! -f "$mixed/labels.tsv" ]; then
+          [ -f "$work/synth-seed11-groups/labels.tsv" ] ||
+              "$bin/spatialrel_synth" --out "$work/synth-seed11-groups" --seed 11 --groups 0.5 --no-examples
+          [ -f "$work/synth-seed12-random-groups/labels.tsv" ] ||
+              "$bin/spatialrel_synth" --out "$work/synth-seed12-random-groups" --seed 12 --random-objects 200 \
+                  --object-seed 7 --groups 0.5 --no-examples
+          merge_datasets "$mixed" "$work/synth-seed11-groups" "$work/synth-seed12-random-groups"
+        fi
+        stage5="$work/default-shapes.srm"
+        resume=()
+        [ -f "$stage5" ] && resume=(--resume)
+        "$bin/spatialrel_train" --dataset "$mixed" --all --out "$stage5" --init "$model" \
+            --iterations "$shapes" --batch 32 --resolution 64 --loss softmax \
+            --triplets batch-all --optimizer sgd --lr 0.0015 --sgdr-period "$shapes" --seed 5 --roles keep \
+            --same-objects 0.4 --near-miss 0.5 --threads "$threads" --checkpoint-every 50 --precision fp32 \
+            "${resume[@]}"
+        model="$stage5"
+      fi
     fi
   fi
 fi

@@ -130,15 +130,25 @@ TEST(ImitationGradient, ReferenceTurnsAverageTheTurnedReferences) {
   const Scene reference = bundled_pair("bowl", "can", {0.01, 0, 0.006});
   const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
   EXPECT_EQ(metric_distance(model, reference, reference, Precision::kFp32, 1), 0.0);
+  // Turned about the vertical through the centre of the two objects'
+  // boxes, as the imitator turns it (a turn about another axis differs by
+  // a shift, which moves the points by fractions of a pixel).
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix3Xf p = reference.world_points(i);
+    centre += ((p.rowwise().minCoeff() + p.rowwise().maxCoeff()) / 4).cast<double>();
+  }
   for (int turns : {2, 4}) {
     double mean = 0;
     for (int k = 0; k < turns; ++k) {
       Scene turned = reference;
-      const Eigen::Isometry3d about(Eigen::AngleAxisd(2 * M_PI * k / turns, Eigen::Vector3d::UnitZ()));
+      const Eigen::Isometry3d about = Eigen::Translation3d(centre) *
+                                      Eigen::AngleAxisd(2 * M_PI * k / turns, Eigen::Vector3d::UnitZ()) *
+                                      Eigen::Translation3d(-centre);
       for (Pose& p : turned.poses) p = Pose::FromIsometry(about * p.isometry());
       mean += metric_distance(model, turned, test, Precision::kFp32, 1) / turns;
     }
-    EXPECT_NEAR(metric_distance(model, reference, test, Precision::kFp32, turns), mean, 2e-3 * mean) << turns;
+    EXPECT_NEAR(metric_distance(model, reference, test, Precision::kFp32, turns), mean, 1e-5 * mean) << turns;
   }
   // A turned copy is not the scene.
   EXPECT_GT(metric_distance(model, reference, reference, Precision::kFp32, 4), 0.0);

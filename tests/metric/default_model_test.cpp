@@ -55,7 +55,7 @@ TEST(DefaultModel, RetrievesRelationsOnScenesItNeverSaw) {
       << "untrained " << chance.learned.three_of_five;
   EXPECT_GT(learned.mean_dissimilar, 2 * learned.mean_similar);
   // Trained keeping the roles, with same-object contrasts
-  // (data/models/README.md, stages 3 and 4): by relation and base object it
+  // (data/models/README.md, stages 3 to 5): by relation and base object it
   // retrieves far more than the hand-made baseline, which is blind to the
   // object order, and the file says how it was trained.
   ASSERT_TRUE(learned.has_roles);
@@ -68,7 +68,7 @@ TEST(DefaultModel, RetrievesRelationsOnScenesItNeverSaw) {
   }
   EXPECT_EQ(model.settings.count("training.same_objects"), 1u);
   if (model.settings.count("training.same_objects")) {
-    EXPECT_EQ(model.settings.at("training.same_objects"), "0.3/0.5");
+    EXPECT_EQ(model.settings.at("training.same_objects"), "0.4/0.5");
   }
   fs::remove_all(dir);
 }
