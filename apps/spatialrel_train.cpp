@@ -13,6 +13,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <vector>
 
 #include "cli.hpp"
 #include "processes.hpp"
@@ -37,7 +38,7 @@ std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted.store(true); }
 
 struct Flags {
-  std::string dataset_dir;
+  std::vector<std::string> dataset_dirs;
   std::string out;
   bool all = false;
   long split = 0;
@@ -58,13 +59,16 @@ struct Flags {
 int run(Flags& flags) {
   using namespace spatialrel;
   TrainingOptions& o = flags.o;
-  const std::string& dataset_dir = flags.dataset_dir;
+  const std::vector<std::string>& dataset_dirs = flags.dataset_dirs;
   const std::string& out = flags.out;
   const bool all = flags.all, resume = flags.resume;
   const long split = flags.split, threads = flags.threads;
   const std::string &kind = flags.kind, &loss = flags.loss, &optimizer = flags.optimizer,
                     &triplets = flags.triplets;
   if (all && split != 0) throw cli::UsageError("give either --split K or --all");
+  if (split != 0 && dataset_dirs.size() > 1) {
+    throw cli::UsageError("--split K needs one --dataset: a split belongs to its dataset");
+  }
   // The choices were checked by the parser (CLI::IsMember).
   o.step.loss.type =
       loss == "paper" ? LossOptions::Type::kPaperHinge : LossOptions::Type::kSoftmaxRatio;
@@ -88,15 +92,21 @@ int run(Flags& flags) {
   lo.splits = kind == "object" ? SplitKind::kObjectDisjoint : SplitKind::kRandom;
   if (split == 0) lo.num_splits = 0;
   if (split > 0) lo.num_splits = static_cast<int>(split);
-  const Dataset dataset = load_dataset(dataset_dir, lo);
+  std::vector<Dataset> parts;
+  for (const std::string& dir : dataset_dirs) parts.push_back(load_dataset(dir, lo));
+  const Dataset dataset = parts.size() == 1 ? std::move(parts[0]) : merge_datasets(std::move(parts));
+  std::string dataset_name;  // the datasets' folder names, for the model file
+  for (const std::string& dir : dataset_dirs) {
+    dataset_name += (dataset_name.empty() ? "" : "+") + std::filesystem::path(dir).filename().string();
+  }
   if (lead) {
     for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << "\n";
   }
   const std::vector<int> scenes = training_scenes(dataset, static_cast<int>(split));
   if (lead && o.keep_roles &&
       std::none_of(dataset.scenes.begin(), dataset.scenes.end(), [](const DatasetScene& s) { return s.base >= 0; })) {
-    std::cerr << "warning: " << dataset_dir
-              << "/labels.tsv names no base object (no BASE column): every scene is swapped at random, so the "
+    std::cerr << "warning: " << dataset.root
+              << ": labels.tsv names no base object (no BASE column): every scene is swapped at random, so the "
                  "metric will not tell the roles apart\n";
   }
 
@@ -164,7 +174,7 @@ int run(Flags& flags) {
     return m;
   }();
   for (const auto& [key, value] : shaping) model.settings[key] = value;
-  model.training.dataset = std::filesystem::path(dataset_dir).filename().string() +
+  model.training.dataset = dataset_name +
                            (split ? " split " + std::to_string(split) + " (" + kind + ")" : " all");
   model.settings["training.threads"] = std::to_string(omp_get_max_threads());
   model.settings["training.processes"] = std::to_string(processes.size());
@@ -233,7 +243,9 @@ int main(int argc, char** argv) {
   f.o.projection.resolution = 100;
   f.o.seed = 1;
   f.o.checkpoint_every = 500;
-  app.add_option("--dataset", f.dataset_dir, "dataset root (objects/, labels.tsv, scenes.txt, ...)")
+  app.add_option("--dataset", f.dataset_dirs,
+                 "dataset root (objects/, labels.tsv, scenes.txt, ...); repeatable: the scenes of all, in the "
+                 "order given, as one dataset (their object names must differ; --all only)")
       ->required()
       ->type_name("DIR");
   app.add_option("-o,--out,--output", f.out, "model file to write")->required()->type_name("FILE");

@@ -32,24 +32,6 @@ threads="${THREADS:-2}"
 bin="$build/apps"
 bash "$root/scripts/build.sh"
 
-# Writes dataset OUT holding the scenes of datasets A and B (A's first) and
-# the objects of both; their object names must differ (a catalogue's and
-# random objects' do). Written to a temporary folder and renamed, so an
-# interrupted merge leaves no dataset behind.
-merge_datasets() {
-  local out="$1" a="$2" b="$3" tmp="$1.partial"
-  cmp -s "$a/label_names.txt" "$b/label_names.txt" ||
-      { echo "merge_datasets: $a and $b name other labels" >&2; return 1; }
-  local clash
-  clash="$(comm -12 <(cd "$a/objects" && find . -type f | sort) <(cd "$b/objects" && find . -type f | sort))"
-  [ -z "$clash" ] || { echo "merge_datasets: $a and $b both hold ${clash%%$'\n'*}" >&2; return 1; }
-  rm -rf "$tmp" && mkdir -p "$tmp/objects"
-  cp -r "$a/objects/." "$b/objects/." "$tmp/objects/"
-  cp "$a/label_names.txt" "$tmp/"
-  { cat "$a/labels.tsv"; tail -n +2 "$b/labels.tsv"; } > "$tmp/labels.tsv"
-  { cat "$a/scenes.txt"; tail -n +2 "$b/scenes.txt"; } > "$tmp/scenes.txt"
-  rm -rf "$out" && mv "$tmp" "$out"
-}
 mkdir -p "$work"
 
 # A dataset without labels.tsv's base column (written by an older generator)
@@ -114,24 +96,21 @@ if [ "$finetune" != 0 ]; then
       model="$stage4"
       # Stage 5: shape diversity (docs/dataset.md). The catalogue's scenes of
       # seed 11 and 200 random objects' scenes of seed 12 (object seed 7),
-      # both with same-object groups, in one dataset of 1,092 scenes; 900
+      # both with same-object groups, as one dataset of 1,092 scenes; 900
       # steps of one cosine period from lr 0.0015, sampling seed 5, two
       # fifths of the negatives the anchor's objects in another relation.
       shapes="${SHAPES_ITERATIONS:-900}"
       if [ "$shapes" != 0 ]; then
-        mixed="$work/synth-mixed-groups"
-        if [ ! -f "$mixed/labels.tsv" ]; then
-          [ -f "$work/synth-seed11-groups/labels.tsv" ] ||
-              "$bin/spatialrel_synth" --out "$work/synth-seed11-groups" --seed 11 --groups 0.5 --no-examples
-          [ -f "$work/synth-seed12-random-groups/labels.tsv" ] ||
-              "$bin/spatialrel_synth" --out "$work/synth-seed12-random-groups" --seed 12 --random-objects 200 \
-                  --object-seed 7 --groups 0.5 --no-examples
-          merge_datasets "$mixed" "$work/synth-seed11-groups" "$work/synth-seed12-random-groups"
-        fi
+        [ -f "$work/synth-seed11-groups/labels.tsv" ] ||
+            "$bin/spatialrel_synth" --out "$work/synth-seed11-groups" --seed 11 --groups 0.5 --no-examples
+        [ -f "$work/synth-seed12-random-groups/labels.tsv" ] ||
+            "$bin/spatialrel_synth" --out "$work/synth-seed12-random-groups" --seed 12 --random-objects 200 \
+                --object-seed 7 --groups 0.5 --no-examples
         stage5="$work/default-shapes.srm"
         resume=()
         [ -f "$stage5" ] && resume=(--resume)
-        "$bin/spatialrel_train" --dataset "$mixed" --all --out "$stage5" --init "$model" \
+        "$bin/spatialrel_train" --dataset "$work/synth-seed11-groups" --dataset "$work/synth-seed12-random-groups" \
+            --all --out "$stage5" --init "$model" \
             --iterations "$shapes" --batch 32 --resolution 64 --loss softmax \
             --triplets batch-all --optimizer sgd --lr 0.0015 --sgdr-period "$shapes" --seed 5 --roles keep \
             --same-objects 0.4 --near-miss 0.5 --threads "$threads" --checkpoint-every 50 --precision fp32 \

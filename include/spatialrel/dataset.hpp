@@ -89,6 +89,7 @@ struct Dataset {
 
  private:
   friend Dataset load_dataset(const std::string&, const DatasetLoadOptions&);
+  friend Dataset merge_datasets(std::vector<Dataset>);
   std::map<std::string, int> object_by_name_;
   std::map<std::string, int> scene_by_name_;
 };
@@ -99,6 +100,16 @@ struct Dataset {
 // a split naming an unknown scene, or an empty split. A label for a scene
 // that scenes.txt does not list is ignored with a warning.
 Dataset load_dataset(const std::string& root, const DatasetLoadOptions& options = {});
+
+// Joins datasets into one, as if their folders were one (e.g. the
+// generator's catalogue and the user's objects, to train on both): the
+// objects of all, sorted by name as load_dataset sorts them, the scenes of
+// each in the order given, their warnings, and no splits (a split belongs
+// to its dataset). `root` is the roots joined by " + ". Throws DataError
+// naming a dataset's root for an object name an earlier one has too (scene
+// names hold object names), or for label names other than the first one's;
+// OptionsError for an empty list.
+Dataset merge_datasets(std::vector<Dataset> parts);
 
 // Parses an object cloud's file name: "NAME_uniform_leafzise_SPACING.pcd" ->
 // true with name and spacing; false for any other name.

@@ -69,6 +69,7 @@ from ._core import (
     load_mesh,
     load_object,
     load_scene,
+    merge_datasets,
     metric_distance,
     motion_between,
     neighbour_stats,

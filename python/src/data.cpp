@@ -139,6 +139,25 @@ void bind_data(py::module_& m) {
       py::arg("root"), py::arg("options") = py::none(),
       "Reads a dataset (objects, labels.tsv, scenes.txt, splits). Keyword arguments set "
       "DatasetLoadOptions fields (splits='random'|'object_disjoint', num_splits, load_clouds, ...).");
+  m.def(
+      "merge_datasets",
+      [](const std::vector<std::shared_ptr<Dataset>>& parts) {
+        std::vector<Dataset> copies;
+        for (const auto& p : parts) {
+          if (!p) throw OptionsError("merge_datasets: None among the datasets");
+          copies.push_back(*p);
+        }
+        std::shared_ptr<Dataset> d;
+        {
+          py::gil_scoped_release release;
+          d = std::make_shared<Dataset>(merge_datasets(std::move(copies)));
+        }
+        return d;
+      },
+      py::arg("datasets"),
+      "One dataset of the given ones' scenes, in their order, and all their objects (sorted by name); no "
+      "splits. The datasets are left as they are. DataError names a dataset whose object names or label "
+      "names clash with an earlier one's.");
 
   // ------------------------------------------------------------ evaluation
   py::class_<NeighbourStats>(m, "NeighbourStats", "kNN statistics (k = 5) of Table I.")

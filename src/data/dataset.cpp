@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "core/atomic_file.hpp"
 #include "data/dataset_files.hpp"
@@ -260,6 +261,54 @@ std::vector<int> parse_split_list(const std::string& path, const std::string& te
 }
 
 }  // namespace data
+
+Dataset merge_datasets(std::vector<Dataset> parts) {
+  if (parts.empty()) throw OptionsError("merge_datasets: no datasets");
+  if (parts.size() == 1) {
+    parts[0].splits.clear();
+    return std::move(parts[0]);
+  }
+  Dataset d;
+  d.label_names = parts[0].label_names;
+  // Objects of all parts sorted by name: (name, part, index in the part).
+  std::vector<std::tuple<std::string, std::size_t, std::size_t>> order;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const Dataset& p = parts[k];
+    if (p.label_names != d.label_names) {
+      throw DataError(p.root, "its labels are named otherwise than those of " + parts[0].root);
+    }
+    for (std::size_t i = 0; i < p.objects.size(); ++i) {
+      if (d.object_by_name_.count(p.objects[i].name)) {
+        throw DataError(p.root, "object '" + p.objects[i].name + "' is in an earlier dataset too");
+      }
+      d.object_by_name_[p.objects[i].name] = 0;
+      order.emplace_back(p.objects[i].name, k, i);
+    }
+    d.root += (k == 0 ? "" : " + ") + p.root;
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<std::vector<int>> new_id(parts.size());
+  for (std::size_t k = 0; k < parts.size(); ++k) new_id[k].assign(parts[k].objects.size(), -1);
+  for (const auto& [name, k, i] : order) {
+    const int id = static_cast<int>(d.objects.size());
+    d.object_by_name_[name] = id;
+    new_id[k][i] = id;
+    d.objects.push_back(std::move(parts[k].objects[i]));
+    d.object_paths.push_back(parts[k].object_paths[i]);
+    d.object_spacings.push_back(parts[k].object_spacings[i]);
+  }
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    // A scene's name holds its objects' names, so distinct objects make
+    // distinct scene names.
+    for (DatasetScene& s : parts[k].scenes) {
+      for (int& id : s.object_ids) id = new_id[k][static_cast<std::size_t>(id)];
+      d.scene_by_name_[s.name] = static_cast<int>(d.scenes.size());
+      d.scenes.push_back(std::move(s));
+    }
+    for (std::string& w : parts[k].warnings) d.warnings.push_back(std::move(w));
+  }
+  return d;
+}
 
 Dataset load_dataset(const std::string& root, const DatasetLoadOptions& options) {
   std::string why;

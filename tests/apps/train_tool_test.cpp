@@ -296,6 +296,54 @@ TEST_F(TrainTool, InitFineTunesFromAnotherModel) {
   EXPECT_FALSE(fs::exists(dir_ / "init_bad.srm"));
 }
 
+// Several --dataset train on their scenes as one dataset: the same weights
+// as training on a folder holding both.
+TEST_F(TrainTool, SeveralDatasetsTrainAsTheirJoinedFolder) {
+  const fs::path other = dir_ / "random", joined = dir_ / "joined";
+  auto r = testing::run_tool(SPATIALREL_SYNTH_APP,
+                             {"--out", other.string(), "--seed", "4", "--scenes", "14", "--random-objects", "14",
+                              "--splits", "1", "--spacing", "0.004", "--no-examples"},
+                             dir_.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  fs::create_directories(joined);
+  fs::copy(dir_ / "ds/objects", joined / "objects", fs::copy_options::recursive);
+  fs::copy(other / "objects", joined / "objects", fs::copy_options::recursive);
+  fs::copy_file(dir_ / "ds/label_names.txt", joined / "label_names.txt");
+  for (const char* table : {"labels.tsv", "scenes.txt"}) {
+    const std::string rows = slurp((other / table).string());
+    std::ofstream((joined / table).string()) << slurp((dir_ / "ds" / table).string())
+                                             << rows.substr(rows.find('\n') + 1);
+  }
+  auto args = [&](const std::vector<std::string>& datasets, const std::string& model) {
+    std::vector<std::string> a;
+    for (const auto& d : datasets) a.insert(a.end(), {"--dataset", d});
+    a.insert(a.end(), {"--all", "--out", model, "--iterations", "3", "--batch", "2", "--resolution", "32",
+                       "--optimizer", "adam", "--threads", "1", "--same-objects", "0.5"});
+    return a;
+  };
+  const std::string two = (dir_ / "two.srm").string(), one = (dir_ / "one.srm").string();
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, args({(dir_ / "ds").string(), other.string()}, two), dir_.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("training on 42 scenes"));
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, args({joined.string()}, one), dir_.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ModelFile a = load_model(two), b = load_model(one);
+  EXPECT_TRUE((a.network.parameters().array() == b.network.parameters().array()).all());
+  EXPECT_EQ(a.training.dataset, "ds+random all");
+  // A split belongs to one dataset; an object in two is refused by name.
+  std::vector<std::string> split = args({(dir_ / "ds").string(), other.string()}, (dir_ / "x.srm").string());
+  split[4] = "--split=1";
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, split, dir_.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--split K needs one --dataset"));
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, args({(dir_ / "ds").string(), joined.string()}, (dir_ / "x.srm").string()),
+                        dir_.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr(joined.string()));
+  EXPECT_THAT(r.err, HasSubstr("is in an earlier dataset too"));
+  EXPECT_FALSE(fs::exists(dir_ / "x.srm"));
+}
+
 TEST_F(TrainTool, BadInputFailsWithOneLine) {
   const std::string model = (dir_ / "bad.srm").string();
   std::vector<std::string> args = train_args(model, 3);

@@ -191,6 +191,89 @@ TEST(Dataset, NoCloudsOrDuplicateCloudsAreDataErrors) {
   EXPECT_THAT(error_of<DataError>(d.path()), HasSubstr("no object clouds"));
 }
 
+// A second dataset whose objects sort around the first one's: ant before
+// box, zebra after can.
+void write_other_dataset(const TempDir& d) {
+  write_text(d / "objects/a/ant_uniform_leafzise_0.002.pcd", pcd({{0, 0, 0}, {0.01f, 0, 0}, {0, 0.01f, 0}}));
+  write_text(d / "objects/z/zebra_uniform_leafzise_0.004.pcd", pcd({{0, 0, 0}, {0, 0, 0.2f}}));
+  write_text(d / "labels.tsv", "scene\tlabel\tbase\nant_zebra_1\t3\t1\nzebra_ant_2\t0\t0\n");
+  write_text(d / "scenes.txt", "scene;t;q2;q1\nant_zebra_1;0,0,0.2;1,0,0,0;\nzebra_ant_2;0.1,0,0;0,1,0,0;1,0,0,0\n");
+}
+
+TEST(Dataset, MergedDatasetsAreTheDatasetOfTheirJoinedFolders) {
+  const TempDir a("ds_merge_a"), b("ds_merge_b"), joined("ds_merge_ab");
+  write_dataset(a);
+  write_other_dataset(b);
+  // The joined folder: both object trees, the tables' rows a's first.
+  write_dataset(joined, 0);
+  write_text(joined / "objects/a/ant_uniform_leafzise_0.002.pcd", testing::read_text(b / "objects/a/ant_uniform_leafzise_0.002.pcd"));
+  write_text(joined / "objects/z/zebra_uniform_leafzise_0.004.pcd", testing::read_text(b / "objects/z/zebra_uniform_leafzise_0.004.pcd"));
+  write_text(joined / "labels.tsv", testing::read_text(a / "labels.tsv") + "ant_zebra_1\t3\nzebra_ant_2\t0\n");
+  write_text(joined / "scenes.txt", testing::read_text(a / "scenes.txt") + "ant_zebra_1;0,0,0.2;1,0,0,0;\nzebra_ant_2;0.1,0,0;0,1,0,0;1,0,0,0\n");
+  DatasetLoadOptions lo;
+  lo.num_splits = 0;
+  const Dataset expected = load_dataset(joined.path(), lo);
+  const Dataset merged = merge_datasets({load_dataset(a.path()), load_dataset(b.path(), lo)});
+  EXPECT_EQ(merged.root, a.path() + " + " + b.path());
+  EXPECT_TRUE(merged.splits.empty());
+  ASSERT_EQ(merged.objects.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(merged.objects[i].name, expected.objects[i].name);
+    EXPECT_EQ(merged.objects[i].points, expected.objects[i].points);
+    EXPECT_EQ(merged.object_spacings[i], expected.object_spacings[i]);
+    EXPECT_EQ(merged.object_index(merged.objects[i].name), static_cast<int>(i));
+  }
+  EXPECT_EQ(merged.objects[0].name, "ant");
+  EXPECT_EQ(merged.objects[3].name, "zebra");
+  EXPECT_EQ(merged.object_paths[0], b / "objects/a/ant_uniform_leafzise_0.002.pcd");
+  ASSERT_EQ(merged.scenes.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    const DatasetScene &m = merged.scenes[i], &e = expected.scenes[i];
+    EXPECT_EQ(m.name, e.name);
+    EXPECT_EQ(m.object_ids, e.object_ids) << m.name;
+    EXPECT_EQ(m.label, e.label);
+    EXPECT_EQ(m.poses, e.poses);
+    EXPECT_EQ(merged.scene_index(m.name), static_cast<int>(i));
+  }
+  // The base column is each dataset's own (the joined folder's labels.tsv
+  // has a's header, without it).
+  EXPECT_EQ(merged.scenes[3].base, 1);
+  EXPECT_EQ(merged.scenes[4].base, 0);
+  EXPECT_EQ(merged.label_names, expected.label_names);
+  const Scene s = merged.make_scene(4);
+  EXPECT_EQ(s.objects[0].name, "zebra");
+  EXPECT_EQ(s.objects[1].name, "ant");
+}
+
+TEST(Dataset, MergingRefusesSharedObjectsAndOtherLabels) {
+  const TempDir a("ds_merge_same"), b("ds_merge_named");
+  write_dataset(a);
+  write_other_dataset(b);
+  DatasetLoadOptions lo;
+  lo.num_splits = 0;  // b has none
+  try {
+    merge_datasets({load_dataset(a.path()), load_dataset(b.path(), lo), load_dataset(a.path())});
+    ADD_FAILURE() << "no exception";
+  } catch (const DataError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(a.path()));
+    EXPECT_THAT(e.what(), HasSubstr("object 'box' is in an earlier dataset too"));
+  }
+  write_text(b / "label_names.txt", "on\nin\nby\nat\n");
+  try {
+    merge_datasets({load_dataset(a.path()), load_dataset(b.path(), lo)});
+    ADD_FAILURE() << "no exception";
+  } catch (const DataError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(b.path()));
+    EXPECT_THAT(e.what(), HasSubstr("labels are named otherwise"));
+  }
+  EXPECT_THROW(merge_datasets({}), OptionsError);
+  // One dataset: itself, without its splits.
+  const Dataset one = merge_datasets({load_dataset(a.path())});
+  EXPECT_EQ(one.scenes.size(), 3u);
+  EXPECT_TRUE(one.splits.empty());
+  EXPECT_EQ(one.scene_index("can_box_3"), 2);
+}
+
 TEST(Dataset, ObjectFileNames) {
   std::string name;
   double spacing = 0;

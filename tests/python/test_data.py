@@ -32,6 +32,36 @@ def test_generated_dataset_loads(dataset_dir):
     assert not disjoint.objects or len(disjoint.objects[0]) == 0
 
 
+def test_merge_datasets(dataset_dir, tmp_path):
+    # A second dataset of two objects, "aaa" sorting before and "zzz" after the catalogue's.
+    other_dir = tmp_path / "other"
+    for name, z in (("aaa", 0.05), ("zzz", 0.2)):
+        points = np.array([[0, 0, 0], [0.03, 0, 0], [0, 0.03, 0], [0, 0, z]])
+        (other_dir / "objects" / name).mkdir(parents=True)
+        with open(other_dir / "objects" / name / f"{name}_uniform_leafzise_0.003.pcd", "w") as f:
+            f.write("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4\nHEIGHT 1\n"
+                    "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n")
+            f.writelines(" ".join(str(c) for c in p) + "\n" for p in points)
+    (other_dir / "scenes.txt").write_text("scene;t;q2;q1\naaa_zzz_1;0,0,0.05;1,0,0,0;\nzzz_aaa_2;0.1,0,0;1,0,0,0;\n")
+    (other_dir / "labels.tsv").write_text("scene\tlabel\tbase\naaa_zzz_1\t0\t0\nzzz_aaa_2\t6\t-1\n")
+    (other_dir / "label_names.txt").write_text((dataset_dir / "label_names.txt").read_text())
+    first = spatialrel.load_dataset(dataset_dir, num_splits=1)
+    other = spatialrel.load_dataset(other_dir, num_splits=0)
+    merged = spatialrel.merge_datasets([first, other])
+    assert len(merged) == 16 and not merged.splits and len(first) == 14 and len(first.splits) == 1
+    names = [o.name for o in merged.objects]
+    assert names == sorted(names) and names[0] == "aaa" and names[-1] == "zzz"
+    assert len(names) == len(first.objects) + 2
+    assert [s.name for s in merged.scenes] == [s.name for s in first.scenes] + ["aaa_zzz_1", "zzz_aaa_2"]
+    assert merged.scenes[14].base == 0 and merged.scenes[15].label == 6
+    scene = merged.make_scene(15)
+    assert scene.objects[0].name == "zzz"
+    np.testing.assert_array_equal(scene.objects[0].points, other.make_scene(1).objects[0].points)
+    np.testing.assert_array_equal(merged.make_scene(3).objects[1].points, first.make_scene(3).objects[1].points)
+    with pytest.raises(spatialrel.DataError, match="is in an earlier dataset too"):
+        spatialrel.merge_datasets([first, other, first])
+
+
 def test_evaluate_scenes(dataset_dir, model):
     dataset = spatialrel.load_dataset(dataset_dir, num_splits=1)
     everything = list(range(len(dataset)))
