@@ -32,6 +32,7 @@ struct PlyInfo {
   std::uint64_t vertices = 0;
   std::uint64_t faces = 0;
   bool vertex_lists = false;  // the vertex element has a list property
+  std::vector<std::string> vertex_properties;  // their names, in order
 };
 // Parses and checks a PLY header. Throws IoError / FormatError.
 PlyInfo inspect_ply(const std::string& path);

@@ -606,6 +606,7 @@ PlyInfo inspect_ply(const std::string& path) {
     // bytes, and whether the list's count is a signed type.
     std::vector<std::uint64_t> value_sizes;
     std::vector<bool> signed_counts;
+    std::vector<std::string> property_names;
   };
   std::vector<Element> elements;
   std::string format;
@@ -652,12 +653,14 @@ PlyInfo inspect_ply(const std::string& path) {
         e.value_sizes.push_back(ply_type_size(w[3]));
         e.signed_counts.push_back(w[2] == "char" || w[2] == "int8" || w[2] == "short" ||
                                   w[2] == "int16" || w[2] == "int" || w[2] == "int32");
+        e.property_names.push_back(w[4]);
       } else if (w.size() == 3 && ply_type_size(w[1]) != 0) {
         e.fixed_bytes += ply_type_size(w[1]);
         e.values += 1;
         e.list_count_sizes.push_back(0);
         e.value_sizes.push_back(ply_type_size(w[1]));
         e.signed_counts.push_back(false);
+        e.property_names.push_back(w[2]);
       } else {
         throw FormatError(path, "PLY header: cannot parse " + quote(lines[i]));
       }
@@ -692,6 +695,7 @@ PlyInfo inspect_ply(const std::string& path) {
     if (e.name == "vertex") {
       info.vertices = e.count;
       info.vertex_lists = e.lists;
+      info.vertex_properties = e.property_names;
     }
     if (e.name == "face") info.faces = e.count;
   }
@@ -817,6 +821,18 @@ CloudData read_ply_cloud(const std::string& path) {
   // them.
   if (info.vertex_lists) {
     throw FormatError(path, "PLY cloud: list properties in the vertex element are not supported");
+  }
+  // PCL packs red, green and blue (or diffuse_red, ...) into one field that
+  // a red property opens; a green or blue before any red made it write past
+  // the point and abort on an assertion (found by fuzz/fuzz_load_object_ply.cpp).
+  bool red = false;
+  for (const std::string& name : info.vertex_properties) {
+    const std::string colour = name.rfind("diffuse_", 0) == 0 ? name.substr(8) : name;
+    red = red || colour == "red";
+    if ((colour == "green" || colour == "blue") && !red) {
+      throw FormatError(path, "PLY cloud: vertex property '" + name +
+                                  "' comes before any red one (colours are read as red, green, blue)");
+    }
   }
   if (info.vertices == 0) return CloudData{};
   pcl::PCLPointCloud2 cloud;

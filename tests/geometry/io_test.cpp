@@ -1001,6 +1001,27 @@ TEST_F(IoTest, PlyCloudWithAVertexListIsAFormatError) {
   EXPECT_THAT(expect_error<FormatError>([&] { load_object(p); }, p), HasSubstr("list"));
 }
 
+// Found by fuzz/fuzz_load_object_ply.cpp: a blue (or green) colour
+// property before any red one made PCL's reader write past the point and
+// abort. It is refused naming the property; colours in the usual order load.
+TEST_F(IoTest, PlyCloudColoursMustStartWithRed) {
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                           "property float z\n";
+  for (const char* props : {"blue\nproperty uchar other", "green\nproperty uchar blue\nproperty uchar other",
+                            "diffuse_blue\nproperty uchar other"}) {
+    const std::string body = std::string(props).find("green") != std::string::npos ? "0 0 0 1 2 3\n1 1 1 3 4 5\n"
+                                                                                    : "0 0 0 1 2\n1 1 1 3 4\n";
+    const std::string p = write("colour.ply", head + "property uchar " + props + "\nend_header\n" + body);
+    EXPECT_THAT(expect_error<FormatError>([&] { load_object(p); }, p), HasSubstr("comes before any red one"))
+        << props;
+  }
+  const std::string rgb = write("rgb.ply", head + "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+                                                  "property uchar other\nend_header\n0 0 0 1 2 3 4\n1 1 1 5 6 7 8\n");
+  const ObjectCloud c = load_object(rgb);
+  ASSERT_EQ(c.size(), 2);
+  EXPECT_EQ(c.points.col(1), Eigen::Vector3f(1, 1, 1));
+}
+
 // Found by fuzz/fuzz_load_object_ply.cpp: an ASCII face whose vertex count
 // read as a huge number made assimp try to allocate gigabytes. List counts
 // must fit their type and the body.
