@@ -208,6 +208,13 @@ Scene beyond_reference(const BeyondRelation& r, const TestObject& a, const TestO
   return s;
 }
 
+// The --scenes file of combination `c`: NNN-what.ext.
+std::string scene_file(const std::string& dir, std::size_t c, const std::string& what, const std::string& ext) {
+  std::ostringstream name;
+  name << std::setw(3) << std::setfill('0') << c << "-" << what << ext;
+  return (fs::path(dir) / name.str()).string();
+}
+
 // ---------------------------------------------------------------- statistics
 
 double percentile(std::vector<double> v, double q) {
@@ -239,6 +246,7 @@ int main(int argc, char** argv) {
   std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
   std::string feasible_mode = "both";
   int feasible_candidates = ImitationOptions().feasibility.candidates;
+  int per_family = ImitationOptions().feasibility.per_family;
   bool oracle = false;
   bool settle_all = false;
   std::string sets = "known,never-seen,beyond";
@@ -246,6 +254,7 @@ int main(int argc, char** argv) {
   int reference_turns = ImitationOptions().reference_turns;
   int threads = 1;
   std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
+  std::string only, scenes_dir;
   app.add_option("--model", model_path, "model file (default: the bundled model)");
   app.add_option("--dataset", dataset_dir,
                  "generated dataset for the known objects (default: generated with seed 2 into a "
@@ -267,6 +276,11 @@ int main(int argc, char** argv) {
   app.add_option("--feasible-candidates", feasible_candidates,
                  "with the feasibility terms: results dropped and checked in the final settling")
       ->check(cli::kPositive)
+      ->capture_default_str();
+  app.add_option("--per-family", per_family,
+                 "with the feasibility terms: of the results settled, at most this many of one placement "
+                 "family while others remain (0: no limit)")
+      ->check(cli::kNonNegative)
       ->capture_default_str();
   app.add_flag("--settle-all", settle_all,
                "settle all --feasible-candidates results, not only until a feasible one is the closest "
@@ -310,6 +324,13 @@ int main(int argc, char** argv) {
   app.add_option("--limit", limit, "at most this many combinations per object set (0: all)")->check(cli::kNonNegative);
   app.add_option("--seed", seed, "seed of the pair sampling")->check(cli::kNonNegative);
   app.add_option("--csv", out_csv, "write every imitation's outcome to this CSV file");
+  app.add_option("--only", only,
+                 "run only the combinations whose 'set/reference/test' name contains this text "
+                 "(e.g. 'known/' or '/cereal+mug')");
+  app.add_option("--scenes", scenes_dir,
+                 "write each combination's reference and test scene, and each variant's result scene "
+                 "and full report, into this folder (NNN-reference.pcd, NNN-test.pcd, NNN-VARIANT.pcd, "
+                 "NNN-VARIANT.txt)");
   app.add_option("--precision", precision, "arithmetic of the network: fp32, or bf16 on AMX tiles")
       ->check(CLI::IsMember({"fp32", "bf16"}).description(""))
       ->type_name("fp32|bf16");
@@ -457,6 +478,25 @@ int main(int argc, char** argv) {
         }
       }
     }
+    if (!only.empty()) {
+      std::vector<Combination> kept;
+      for (Combination& c : combos)
+        if ((c.set + "/" + c.reference + "/" + c.test_name).find(only) != std::string::npos) kept.push_back(std::move(c));
+      if (kept.empty()) throw cli::UsageError("--only '" + only + "' matches no combination");
+      combos = std::move(kept);
+      beyond = static_cast<int>(std::count_if(combos.begin(), combos.end(),
+                                              [](const Combination& c) { return c.set == "beyond"; }));
+    }
+    if (!scenes_dir.empty()) {
+      std::error_code ec;
+      fs::create_directories(scenes_dir, ec);
+      if (!fs::is_directory(scenes_dir, ec) || ::access(scenes_dir.c_str(), W_OK) != 0)
+        throw IoError(scenes_dir, "cannot be made or is not a writable folder");
+      for (std::size_t c = 0; c < combos.size(); ++c) {
+        save_scene(scene_file(scenes_dir, c, "reference", ".pcd"), combos[c].reference_scene);
+        save_scene(scene_file(scenes_dir, c, "test", ".pcd"), combos[c].test_scene);
+      }
+    }
     std::cerr << beyond << " combinations of relations no class names; ";
     auto total_of = [](const std::map<std::string, int>& m) {
       int n = 0;
@@ -487,6 +527,7 @@ int main(int argc, char** argv) {
           o.threads = threads;
           o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
           o.feasibility.candidates = feasible_candidates;
+          o.feasibility.per_family = per_family;
           o.feasibility.stop_early = !settle_all;
           o.candidates = candidates;
           o.reference_turns = reference_turns;
@@ -537,6 +578,18 @@ int main(int argc, char** argv) {
           out.final_distance = r.final_distance;
           out.evaluations = r.cost_evaluations;
           out.settled = static_cast<int>(r.settled.size());
+          if (!scenes_dir.empty()) {
+            std::string file_variant = variant;
+            std::replace(file_variant.begin(), file_variant.end(), '+', '-');
+            save_scene(scene_file(scenes_dir, c, file_variant, ".pcd"), r.result);
+            std::ofstream report(scene_file(scenes_dir, c, file_variant, ".txt"));
+            report << combos[c].set << " '" << combos[c].reference << "' with " << combos[c].test_name << ", "
+                   << variant << ": " << (out.success ? "success" : "failure") << ", result "
+                   << relation_name(out.relation) << (out.feasible ? ", feasible" : ", infeasible")
+                   << (out.pose_match.empty() ? "" : ", " + out.pose_match) << "\n"
+                   << r.FullReport();
+            if (!report) throw IoError(scene_file(scenes_dir, c, file_variant, ".txt"), "could not be written");
+          }
           successes += out.success;
         } catch (...) {
           std::lock_guard<std::mutex> l(print);

@@ -94,6 +94,8 @@ int run(Flags& flags) {
   if (split > 0) lo.num_splits = static_cast<int>(split);
   std::vector<Dataset> parts;
   for (const std::string& dir : dataset_dirs) parts.push_back(load_dataset(dir, lo));
+  // One dataset keeps its splits for --split; merge_datasets has none to
+  // give (the parts' splits would not partition the joined scenes).
   const Dataset dataset = parts.size() == 1 ? std::move(parts[0]) : merge_datasets(std::move(parts));
   std::string dataset_name;  // the datasets' folder names, for the model file
   for (const std::string& dir : dataset_dirs) {

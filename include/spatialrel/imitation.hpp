@@ -187,6 +187,12 @@ struct ImitationOptions {
     // rotation-restricted ones turn only as allowed).
     bool drop = true;
     int candidates = 8;
+    // Of the `candidates`, at most this many of one placement family (the
+    // same placement but for the placed object's turn and direction), while
+    // results of other families remain: a family the physics refuses - a
+    // corner too narrow to carry the object - then does not fill the
+    // settling. 0: the best `candidates` whatever their family.
+    int per_family = 2;
     // Settle the best results in rank order, two at a time (on two
     // threads; the same results on any number), and stop once a feasible
     // settled result is as close as every result not yet settled was

@@ -134,6 +134,7 @@ const std::map<std::string, Setter>& imitation_setters() {
       {"feasibility.enabled", feasibility_field(&ImitationOptions::Feasibility::enabled)},
       {"feasibility.candidates", feasibility_field(&ImitationOptions::Feasibility::candidates)},
       {"feasibility.drop", feasibility_field(&ImitationOptions::Feasibility::drop)},
+      {"feasibility.per_family", feasibility_field(&ImitationOptions::Feasibility::per_family)},
       {"feasibility.stop_early", feasibility_field(&ImitationOptions::Feasibility::stop_early)},
       {"feasibility.relation_check", feasibility_field(&ImitationOptions::Feasibility::relation_check)},
       {"feasibility.fallback_to_feasible", feasibility_field(&ImitationOptions::Feasibility::fallback_to_feasible)},
@@ -335,7 +336,7 @@ void bind_imitation(py::module_& m) {
       "random, local_best), max_iterations, starts, max_seconds, gradient_kernel, gradient_kernel_size, "
       "image_axis_gain, differentiate_normalization, settle, precision, reference_turns, report_relations, "
       "threads, seed, "
-      "feasibility (a dict: enabled, candidates, drop, stop_early, relation_check, fallback_to_feasible, the weights, "
+      "feasibility (a dict: enabled, candidates, per_family, drop, stop_early, relation_check, fallback_to_feasible, the weights, "
       "check), callback(iteration) -> true to stop. Returns an ImitationSummary.");
   m.def(
       "metric_distance",

@@ -96,6 +96,15 @@ std::string Placement::name(int yaw_steps) const {
   return s.str();
 }
 
+std::string Placement::family() const {
+  Placement p = *this;
+  p.up = 0;
+  p.yaw = 0;
+  if (kind == Kind::kBeside || kind == Kind::kLean || kind == Kind::kLeanIn) p.direction = 0;
+  if (kind == Kind::kLean || kind == Kind::kLeanIn) p.tilt_deg = 0;  // one support, whatever the tilt
+  return p.name(1);
+}
+
 CandidateGenerator::CandidateGenerator(const Scene& test, double table_z, double cell,
                                        const ImitationOptions::Candidates& options,
                                        const std::array<ObjectFreedom, 2>& freedom)

@@ -54,6 +54,11 @@ struct Placement {
 
   // E.g. "1 over 0 at (0.6, 0.6), upside down, yaw 45".
   std::string name(int yaw_steps) const;
+  // The placement but for the mover's turn (up, yaw), for leaning its tilt,
+  // and, where the gauge turns the result into the reference's direction
+  // anyway, its direction (docs/method.md §10): results of one family that
+  // the physics refuses mostly fail alike, so the settling takes few of each.
+  std::string family() const;
 };
 
 struct Candidate {

@@ -99,6 +99,7 @@ Eigen::MatrixXf reference_embeddings(const ModelFile& model, const Projector& pr
 // One possible result: a ranked candidate or a refined start.
 struct PoolEntry {
   std::string name;
+  std::string family;  // Placement::family
   std::array<Pose, 2> poses;
   double distance = 0, score = 0;
   int start = -1;  // the refined start it came from, or -1
@@ -156,6 +157,7 @@ bool ImitationOptions::IsValid(std::string* why) const {
       return fail("feasibility weights must be finite and >= 0");
     if (!(f.length_scale > 0) || !std::isfinite(f.length_scale)) return fail("feasibility length_scale must be > 0");
     if (f.candidates < 1) return fail("feasibility candidates must be >= 1");
+    if (f.per_family < 0) return fail("feasibility per_family must be >= 0");
     std::string inner;
     if (!f.check.IsValid(&inner)) return fail("feasibility check: " + inner);
   }
@@ -251,8 +253,8 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
 
   std::vector<PoolEntry> pool;
   for (const auto& r : ranked)
-    pool.push_back({r.candidate.placement.name(yaw_steps), r.candidate.poses, r.distance, r.score, -1, {r.distance},
-                    {r.candidate.poses}});
+    pool.push_back({r.candidate.placement.name(yaw_steps), r.candidate.placement.family(), r.candidate.poses,
+                    r.distance, r.score, -1, {r.distance}, {r.candidate.poses}});
 
   // ---- 3: refinement of the best `starts` candidates
   bool any_limit = false, user_stop = false, out_of_time = false;
@@ -282,7 +284,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
       if (pinned < 0) imitation::anchor(&candidate, test, 0, table_z);
       if (options.settle) imitation::settle(&candidate, table_z, cell, pinned);
       s.settled_distance = cost.evaluate(candidate.poses, nullptr);
-      PoolEntry e{s.name + " (refined)", candidate.poses, s.settled_distance,
+      PoolEntry e{s.name + " (refined)", pool[k].family + " (refined)", candidate.poses, s.settled_distance,
                   s.settled_distance + penalty(candidate.poses), static_cast<int>(k), run.distances, run.trajectory};
       e.distances.push_back(s.settled_distance);
       e.trajectory.push_back(candidate.poses);
@@ -304,9 +306,12 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   const bool judge_reference = options.report_relations || summary.oracle_assisted;
   if (judge_reference) wanted = judge_relation(reference);
   if (feasibility && !user_stop) {
+    std::vector<std::string> families;
+    for (const PoolEntry& e : pool) families.push_back(e.family);
+    const std::vector<std::size_t> picked =
+        imitation::pick_to_settle(families, options.feasibility.candidates, options.feasibility.per_family);
     std::vector<imitation::ResultToSettle> to_settle;
-    const std::size_t n = std::min<std::size_t>(pool.size(), static_cast<std::size_t>(options.feasibility.candidates));
-    for (std::size_t k = 0; k < n; ++k) to_settle.push_back({pool[k].name, pool[k].poses, pool[k].distance});
+    for (std::size_t k : picked) to_settle.push_back({pool[k].name, pool[k].poses, pool[k].distance});
     std::vector<FeasibilitySummary> reports;
     summary.settled = imitation::settle_results(test, table_z, to_settle, options, check, &cost, &reports);
     const imitation::Selection sel = imitation::select_result(summary.settled, options, [&](int k) {
@@ -315,7 +320,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
       return relation_matches(wanted.relation, wanted.base, judge_relation(s));
     });
     summary.selection = sel.log;
-    chosen = pool[static_cast<std::size_t>(sel.index)];
+    chosen = pool[picked[static_cast<std::size_t>(sel.index)]];
     result_poses = sel.settled ? summary.settled[static_cast<std::size_t>(sel.index)].poses : chosen.poses;
     if (sel.settled && summary.settled[static_cast<std::size_t>(sel.index)].dropped) {
       chosen.distances.push_back(summary.settled[static_cast<std::size_t>(sel.index)].distance);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <exception>
 #include <limits>
+#include <map>
 #include <mutex>
 
 namespace spatialrel::imitation {
@@ -56,6 +57,26 @@ void settle_range(const Scene& test, double table_z, const std::vector<ResultToS
 }
 
 }  // namespace
+
+std::vector<std::size_t> pick_to_settle(const std::vector<std::string>& families, int count, int per_family) {
+  const std::size_t n = std::min(families.size(), static_cast<std::size_t>(std::max(count, 0)));
+  std::vector<std::size_t> picked, skipped;
+  std::map<std::string, int> taken;
+  for (std::size_t k = 0; k < families.size() && picked.size() < n; ++k) {
+    if (per_family > 0 && taken[families[k]] >= per_family) {
+      skipped.push_back(k);
+      continue;
+    }
+    ++taken[families[k]];
+    picked.push_back(k);
+  }
+  for (std::size_t k : skipped) {
+    if (picked.size() == n) break;
+    picked.push_back(k);
+  }
+  std::sort(picked.begin(), picked.end());
+  return picked;
+}
 
 std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, const std::vector<ResultToSettle>& results,
                                              const ImitationOptions& options, const FeasibilityOptions& check,

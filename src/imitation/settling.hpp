@@ -25,6 +25,13 @@ struct ResultToSettle {
   double distance = 0;
 };
 
+// The results to settle, as indices in rank order: the first `count` of
+// `families` (one per ranked result, best first) taking at most
+// `per_family` of one family while results of other families remain, then
+// the best skipped ones if fewer than `count` are left (per_family 0: the
+// first `count`).
+std::vector<std::size_t> pick_to_settle(const std::vector<std::string>& families, int count, int per_family);
+
 // `check` is the feasibility check with the test scene's table; `reports`
 // receives each settled scene's feasibility report.
 std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, const std::vector<ResultToSettle>& results,

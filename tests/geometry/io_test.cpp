@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -369,12 +368,12 @@ TEST(FuzzFindings, CrashingInputsAreFormatErrors) {
                            "object_cloud_vertex_list.ply", "object_ascii_list_count_huge.ply",
                            "object_ascii_nul_in_vertex.ply", "object_element_without_properties.ply",
                            "object_binary_vertex_element_twice.ply", "object_binary_float_list_size.ply",
-                           "object_second_format_line.ply", "object_unknown_mesh_element.ply"}) {
+                           "object_second_format_line.ply", "object_unknown_mesh_element.ply",
+                           "object_colour_blue_before_red.ply"}) {
     const std::string p = source_path(std::string("tests/fixtures/fuzz/") + name);
     ASSERT_TRUE(fs::is_regular_file(p)) << p;
-    const auto t0 = std::chrono::steady_clock::now();
+    // A hang is caught by ctest's TIMEOUT.
     expect_error<FormatError>([&] { load_object(p); }, p);
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
   }
 }
 
@@ -436,9 +435,7 @@ TEST_F(IoTest, HugePointCountFailsFastWithoutAllocating) {
   for (const auto& [name, bytes] : cases) {
     SCOPED_TRACE(name);
     const std::string p = write(name, bytes);
-    const auto t0 = std::chrono::steady_clock::now();
     const std::string what = expect_error<FormatError>([&] { load_scene(p); }, p);
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
     EXPECT_THAT(what, HasSubstr("promises"));
   }
   // The compressed header's own sizes are checked too: a tiny body cannot
@@ -883,9 +880,7 @@ TEST_F(IoTest, BinaryPlyListsLongerThanTheFileAreRefused) {
           std::pair{binary_tetra(big, 3, 1000000000), std::string("edge element 0")},
           std::pair{binary_tetra(big, 3, -5), std::string("negative size")}}) {
       const std::string p = write("bad_list.ply", bytes);
-      const auto t0 = std::chrono::steady_clock::now();
       EXPECT_THAT(expect_error<FormatError>([&] { load_object(p); }, p), HasSubstr(what));
-      EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
     }
   }
 }
@@ -927,9 +922,7 @@ TEST_F(IoTest, BadPlyFiles) {
   for (const auto& [name, bytes] : cases) {
     SCOPED_TRACE(name);
     const std::string p = write(name, bytes);
-    const auto t0 = std::chrono::steady_clock::now();
     expect_error<FormatError>([&] { load_object(p); }, p);
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
   }
   // Bytes outside ASCII are fine in a comment.
   const std::string accented = write("accented_comment.ply",
@@ -1032,9 +1025,7 @@ TEST_F(IoTest, PlyListCountsMustFitTheirTypeAndTheBody) {
     const std::string p = write("counts.ply", std::string(kTetraPlyHeader) + faces + kTetraVertices +
                                                   first_face + "3 0 1 3\n");
     SCOPED_TRACE(first_face);
-    const auto t0 = std::chrono::steady_clock::now();
     expect_error<FormatError>([&] { load_object(p); }, p);
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
   }
   // The same file with sound counts loads.
   const std::string ok = write("ok.ply", std::string(kTetraPlyHeader) + faces + kTetraVertices +

@@ -260,6 +260,47 @@ TEST(Candidates, TheSecondRoundVariesOneFactorAtATime) {
   EXPECT_EQ(swapped, 1);
 }
 
+TEST(Candidates, AFamilyIsThePlacementButForTheTurnAndTheDirection) {
+  Placement corner;
+  corner.kind = Placement::Kind::kOverEdge;
+  corner.u = corner.v = 1;
+  Placement turned = corner;
+  turned.up = 1;
+  turned.yaw = 3;
+  EXPECT_EQ(corner.family(), turned.family());
+  EXPECT_NE(corner.name(8), turned.name(8));
+  Placement edge = corner;
+  edge.v = 0;  // another support: an edge, not the corner
+  EXPECT_NE(corner.family(), edge.family());
+  Placement centred;
+  centred.kind = Placement::Kind::kOver;
+  EXPECT_NE(corner.family(), centred.family());
+  Placement swapped = corner;
+  swapped.mover = 0;
+  EXPECT_NE(corner.family(), swapped.family());
+
+  Placement lean_in;
+  lean_in.kind = Placement::Kind::kLeanIn;
+  lean_in.tilt_deg = 20;
+  Placement steeper = lean_in;
+  steeper.tilt_deg = 65;
+  steeper.direction = M_PI / 2;
+  EXPECT_EQ(lean_in.family(), steeper.family());
+  Placement lean_on = lean_in;
+  lean_on.kind = Placement::Kind::kLean;
+  EXPECT_NE(lean_in.family(), lean_on.family());
+
+  Placement near;
+  near.kind = Placement::Kind::kBeside;
+  near.distance = 0.02;
+  Placement near_other_way = near;
+  near_other_way.direction = M_PI;
+  Placement far = near;
+  far.distance = 0.10;
+  EXPECT_EQ(near.family(), near_other_way.family());
+  EXPECT_NE(near.family(), far.family());
+}
+
 TEST(Candidates, RespectTheFreedoms) {
   const Scene test = side_by_side();
   std::array<ObjectFreedom, 2> freedom;

@@ -193,6 +193,10 @@ TEST(FeasibleImitation, BadOptionsAreRefused) {
   o.feasibility.candidates = 0;
   EXPECT_FALSE(o.IsValid(&why));
   o = ImitationOptions();
+  o.feasibility.per_family = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("per_family"), std::string::npos) << why;
+  o = ImitationOptions();
   o.feasibility.check.max_displacement = 0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("feasibility"), std::string::npos) << why;

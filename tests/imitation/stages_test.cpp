@@ -165,6 +165,20 @@ SettledCandidate settled(const std::string& name, double distance, bool feasible
   return c;
 }
 
+TEST(SettlingPick, TakesFewOfOneFamilyWhileOthersRemain) {
+  // Ranked best first: four corner placements, then two others.
+  const std::vector<std::string> families = {"corner", "corner", "corner", "corner", "centre", "beside", "corner"};
+  EXPECT_EQ(imitation::pick_to_settle(families, 4, 2), (std::vector<std::size_t>{0, 1, 4, 5}));
+  EXPECT_EQ(imitation::pick_to_settle(families, 4, 0), (std::vector<std::size_t>{0, 1, 2, 3}));
+  // One of each of the three families, then the best skipped one.
+  EXPECT_EQ(imitation::pick_to_settle(families, 4, 1), (std::vector<std::size_t>{0, 1, 4, 5}));
+  EXPECT_EQ(imitation::pick_to_settle(families, 3, 1), (std::vector<std::size_t>{0, 4, 5}));
+  // Too few other families: the best skipped ones fill the rest, in rank order.
+  EXPECT_EQ(imitation::pick_to_settle(families, 6, 2), (std::vector<std::size_t>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(imitation::pick_to_settle(families, 20, 1).size(), families.size());
+  EXPECT_TRUE(imitation::pick_to_settle(families, 0, 2).empty());
+}
+
 TEST(Selection, TheMetricDecidesAmongTheFeasibleResults) {
   const std::vector<SettledCandidate> s = {settled("a", 0.30, false), settled("b", 0.50, true),
                                            settled("c", 0.20, false), settled("d", 0.40, true)};
