@@ -77,6 +77,7 @@ struct Outcome {
   bool interpenetrating = false, floating = false, unstable = false, moved = false, no_shape = false;
   std::string reasons;
   double seconds = 0;
+  double ranking_seconds = 0, settling_seconds = 0;  // ImitationSummary's stages
   double initial_distance = 0, final_distance = 0;
   int evaluations = 0;
   int settled = 0;  // results settled in the physics
@@ -574,6 +575,8 @@ int main(int argc, char** argv) {
           out.no_shape = !fr.shape_problem[0].empty() || !fr.shape_problem[1].empty();
           for (std::size_t k = 0; k < fr.reasons.size(); ++k) out.reasons += (k ? "; " : "") + fr.reasons[k];
           out.seconds = r.seconds;
+          out.ranking_seconds = r.ranking_seconds;
+          out.settling_seconds = r.settling_seconds;
           out.initial_distance = r.initial_distance;
           out.final_distance = r.final_distance;
           out.evaluations = r.cost_evaluations;
@@ -732,14 +735,15 @@ int main(int argc, char** argv) {
     if (!out_csv.empty()) {
       std::ostringstream f;
       f << "set,reference,label,base,test,solver,relation,success,roles_swapped,plausible,feasible,reasons,seconds,"
-           "initial_distance,final_distance,evaluations,settled\n";
+           "initial_distance,final_distance,evaluations,settled,ranking_seconds,settling_seconds\n";
       for (std::size_t c = 0; c < combos.size(); ++c)
         for (const Outcome& o : outcomes[c])
           f << combos[c].set << "," << combos[c].reference << "," << combos[c].label << "," << combos[c].base << ","
             << combos[c].test_name << "," << o.solver << "," << relation_name(o.relation) << "," << o.success << ","
             << o.roles_swapped << "," << o.plausible << ","
             << o.feasible << ",\"" << (o.pose_match.empty() ? o.reasons : o.pose_match) << "\"," << o.seconds << ","
-            << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "," << o.settled << "\n";
+            << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "," << o.settled << ","
+            << o.ranking_seconds << "," << o.settling_seconds << "\n";
       cli::write_text_file(out_csv, f.str());
     }
     return 0;

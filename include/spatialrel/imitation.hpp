@@ -310,6 +310,10 @@ struct ImitationSummary {
   int cost_evaluations = 0;      // forward passes psi -> rho -> G_W
   int gradient_evaluations = 0;  // of those, with the backward pass
   double seconds = 0;
+  // Wall time of the stages (docs/method.md §11): candidates and ranking
+  // (both rounds), refinement, settling and selection; the rest of
+  // `seconds` is the set-up, the gauge and the final report.
+  double ranking_seconds = 0, refinement_seconds = 0, settling_seconds = 0;
   Termination termination = Termination::kConverged;
   std::string message;
 

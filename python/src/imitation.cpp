@@ -266,6 +266,9 @@ void bind_imitation(py::module_& m) {
       .def_readonly("cost_evaluations", &ImitationSummary::cost_evaluations)
       .def_readonly("gradient_evaluations", &ImitationSummary::gradient_evaluations)
       .def_readonly("seconds", &ImitationSummary::seconds)
+      .def_readonly("ranking_seconds", &ImitationSummary::ranking_seconds)
+      .def_readonly("refinement_seconds", &ImitationSummary::refinement_seconds)
+      .def_readonly("settling_seconds", &ImitationSummary::settling_seconds)
       .def_property_readonly("termination",
                              [](const ImitationSummary& s) {
                                switch (s.termination) {

@@ -230,6 +230,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   };
 
   // ---- 1, 2: candidates, ranked by the metric; a second round around the best
+  Clock::time_point stage_began = Clock::now();
   const imitation::CandidateGenerator generator(test, table_z, cell, options.candidates, options.objects);
   std::vector<imitation::RankedCandidate> ranked =
       imitation::rank_candidates(&cost, feasibility.get(), generator.first_round(options.seed));
@@ -247,6 +248,8 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     }
     ranked = imitation::merge_ranked(std::move(ranked), imitation::rank_candidates(&cost, feasibility.get(), more));
   }
+  summary.ranking_seconds = std::chrono::duration<double>(Clock::now() - stage_began).count();
+  stage_began = Clock::now();
   summary.candidates = cost.batch_requests();
   summary.unique_candidates = cost.batch_unique();
   const int yaw_steps = options.candidates.yaw_steps;
@@ -295,6 +298,8 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     summary.starts.push_back(s);
   }
   std::stable_sort(pool.begin(), pool.end(), [](const PoolEntry& a, const PoolEntry& b) { return a.score < b.score; });
+  summary.refinement_seconds = std::chrono::duration<double>(Clock::now() - stage_began).count();
+  stage_began = Clock::now();
 
   // ---- 4, 5: settling and selection
   FeasibilityOptions check = options.feasibility.check;
@@ -329,6 +334,8 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   } else {
     summary.selection = "the best ranked result" + std::string(feasibility ? " (stopped before the settling)" : "");
   }
+
+  summary.settling_seconds = std::chrono::duration<double>(Clock::now() - stage_began).count();
 
   // ---- the gauge: one object stays, the other lies in the reference's direction
   Scene result = test;
@@ -392,6 +399,9 @@ std::string ImitationSummary::FullReport() const {
   std::ostringstream s;
   s << BriefReport() << "\n";
   s.setf(std::ios::fixed);
+  s.precision(3);
+  s << "stages: ranking " << ranking_seconds << " s, refinement " << refinement_seconds << " s, settling "
+    << settling_seconds << " s\n";
   s.precision(4);
   for (std::size_t k = 0; k < starts.size(); ++k) {
     const ImitationStartSummary& st = starts[k];

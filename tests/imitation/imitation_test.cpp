@@ -183,6 +183,13 @@ TEST(Imitation, PutsTheCanIntoTheBowlLikeTheReference) {
   EXPECT_GT(calls, 0);
   EXPECT_GT(s.cost_evaluations, s.gradient_evaluations);
   EXPECT_EQ(s.distances.size(), s.trajectory.size());
+  // The stages' times are parts of the whole; with no refinement (the
+  // default) its stage is only the bookkeeping of the start.
+  EXPECT_GT(s.ranking_seconds, 0);
+  EXPECT_GT(s.settling_seconds, 0);
+  EXPECT_GE(s.refinement_seconds, 0);
+  EXPECT_LE(s.ranking_seconds + s.refinement_seconds + s.settling_seconds, s.seconds);
+  EXPECT_NE(s.FullReport().find("stages: ranking"), std::string::npos);
   EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, kDefaultPrecision, o.reference_turns), 1e-6);
   // The motions take every initial pose to its final pose.
   for (int i = 0; i < 2; ++i) {
