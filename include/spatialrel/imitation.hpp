@@ -243,6 +243,14 @@ struct ImitationStartSummary {
   int iterations = 0;
 };
 
+// One of the best ranked placements (ImitationSummary::ranked).
+struct RankedPlacement {
+  std::string name;
+  std::string family;   // the placement but for the turn (Feasibility::per_family)
+  double distance = 0;  // d to the reference
+  double score = 0;     // d plus the feasibility terms, by which it was ranked
+};
+
 // One result of the settling stage.
 struct SettledCandidate {
   std::string name;
@@ -285,6 +293,8 @@ struct ImitationSummary {
 
   int candidates = 0;        // placements ranked in both rounds
   int unique_candidates = 0; // of those, with distinct projections
+  // The best 10 of them by score, best first: what the settling chose from.
+  std::vector<RankedPlacement> ranked;
   // The settling stage's results in the order they were ranked, and how the
   // selection chose among them.
   std::vector<SettledCandidate> settled;

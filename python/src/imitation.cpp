@@ -212,6 +212,15 @@ void bind_imitation(py::module_& m) {
         return "<ImitationStartSummary '" + s.name + "' settled_distance=" + std::to_string(s.settled_distance) + ">";
       });
 
+  py::class_<RankedPlacement>(m, "RankedPlacement", "One of the best ranked placements.")
+      .def_readonly("name", &RankedPlacement::name)
+      .def_readonly("family", &RankedPlacement::family)
+      .def_readonly("distance", &RankedPlacement::distance)
+      .def_readonly("score", &RankedPlacement::score)
+      .def("__repr__", [](const RankedPlacement& r) {
+        return "<RankedPlacement '" + r.name + "' distance=" + std::to_string(r.distance) + ">";
+      });
+
   py::class_<SettledCandidate>(m, "SettledCandidate", "One result of the settling stage.")
       .def_readonly("name", &SettledCandidate::name)
       .def_readonly("distance_before", &SettledCandidate::distance_before)
@@ -255,6 +264,7 @@ void bind_imitation(py::module_& m) {
       .def_readonly("feasibility_cost", &ImitationSummary::feasibility_cost)
       .def_readonly("candidates", &ImitationSummary::candidates)
       .def_readonly("unique_candidates", &ImitationSummary::unique_candidates)
+      .def_readonly("ranked", &ImitationSummary::ranked)
       .def_readonly("settled", &ImitationSummary::settled)
       .def_readonly("selection", &ImitationSummary::selection)
       .def_readonly("oracle_assisted", &ImitationSummary::oracle_assisted)

@@ -298,6 +298,8 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     summary.starts.push_back(s);
   }
   std::stable_sort(pool.begin(), pool.end(), [](const PoolEntry& a, const PoolEntry& b) { return a.score < b.score; });
+  for (std::size_t k = 0; k < std::min<std::size_t>(pool.size(), 10); ++k)
+    summary.ranked.push_back({pool[k].name, pool[k].family, pool[k].distance, pool[k].score});
   summary.refinement_seconds = std::chrono::duration<double>(Clock::now() - stage_began).count();
   stage_began = Clock::now();
 
@@ -408,6 +410,10 @@ std::string ImitationSummary::FullReport() const {
     s << (static_cast<int>(k) == best_start ? "* " : "  ") << "start " << k << " '" << st.name
       << "': " << st.initial_distance << " -> " << st.optimized_distance << " (settled " << st.settled_distance
       << ") in " << st.iterations << " iterations\n";
+  }
+  for (std::size_t k = 0; k < ranked.size(); ++k) {
+    s << "ranked " << k + 1 << " '" << ranked[k].name << "': distance " << ranked[k].distance << ", score "
+      << ranked[k].score << "\n";
   }
   for (const SettledCandidate& c : settled) {
     s << (c.name == chosen ? "* " : "  ") << "settled '" << c.name << "': " << c.distance_before << " -> "

@@ -190,6 +190,14 @@ TEST(Imitation, PutsTheCanIntoTheBowlLikeTheReference) {
   EXPECT_GE(s.refinement_seconds, 0);
   EXPECT_LE(s.ranking_seconds + s.refinement_seconds + s.settling_seconds, s.seconds);
   EXPECT_NE(s.FullReport().find("stages: ranking"), std::string::npos);
+  // The best placements by score, best first; the settling starts with the best.
+  ASSERT_FALSE(s.ranked.empty());
+  EXPECT_LE(s.ranked.size(), 10u);
+  for (std::size_t k = 1; k < s.ranked.size(); ++k) EXPECT_LE(s.ranked[k - 1].score, s.ranked[k].score);
+  ASSERT_FALSE(s.settled.empty());
+  EXPECT_EQ(s.settled[0].name, s.ranked[0].name);
+  EXPECT_FALSE(s.ranked[0].family.empty());
+  EXPECT_NE(s.FullReport().find("ranked 1 '" + s.ranked[0].name + "'"), std::string::npos) << s.FullReport();
   EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, kDefaultPrecision, o.reference_turns), 1e-6);
   // The motions take every initial pose to its final pose.
   for (int i = 0; i < 2; ++i) {

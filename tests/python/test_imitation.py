@@ -24,6 +24,11 @@ def test_summary_has_the_cpp_names(summary, apart):
     assert summary.cost_evaluations > 0 and summary.seconds > 0
     assert summary.chosen and summary.candidates >= summary.unique_candidates > 0
     assert summary.settled and all(isinstance(c.feasible, bool) for c in summary.settled)
+    # the best placements by score, best first; the settling took from them
+    scores = [r.score for r in summary.ranked]
+    assert 0 < len(summary.ranked) <= 10 and scores == sorted(scores)
+    assert summary.settled[0].name == summary.ranked[0].name and summary.ranked[0].family
+    assert summary.ranking_seconds > 0 and summary.ranking_seconds + summary.settling_seconds <= summary.seconds
     assert summary.selection and isinstance(summary.notes, list)
     assert summary.feasibility_checked and isinstance(summary.feasibility.feasible, bool)
     assert summary.relations_reported and summary.reference_relation.relation == "on_top"
