@@ -188,10 +188,11 @@ struct ImitationOptions {
     bool drop = true;
     int candidates = 8;
     // Of the `candidates`, at most this many of one placement family (the
-    // same placement but for the placed object's turn and direction), while
-    // results of other families remain: a family the physics refuses - a
-    // corner too narrow to carry the object - then does not fill the
-    // settling. 0: the best `candidates` whatever their family.
+    // same placement but for the placed object's turn, its direction and,
+    // for leaning, its tilt), while results of other families remain: a
+    // family the physics refuses - a corner too narrow to carry the object -
+    // then does not fill the settling. 0: the best `candidates` whatever
+    // their family.
     int per_family = 2;
     // Settle the best results in rank order, two at a time (on two
     // threads; the same results on any number), and stop once a feasible
@@ -246,7 +247,7 @@ struct ImitationStartSummary {
 // One of the best ranked placements (ImitationSummary::ranked).
 struct RankedPlacement {
   std::string name;
-  std::string family;   // the placement but for the turn (Feasibility::per_family)
+  std::string family;   // Feasibility::per_family's placement family
   double distance = 0;  // d to the reference
   double score = 0;     // d plus the feasibility terms, by which it was ranked
 };
