@@ -46,3 +46,10 @@ add_dependencies(cross_validate_test spatialrel_train spatialrel_eval spatialrel
 if(SPATIALREL_MPI)
   target_compile_definitions(cross_validate_test PRIVATE SPATIALREL_TEST_MPI)
 endif()
+
+# spatialrel_bench_imitation's --only and --scenes.
+spatialrel_add_test(bench_imitation_tool_test bench_imitation_tool_test.cpp)
+add_dependencies(bench_imitation_tool_test spatialrel_bench_imitation spatialrel_synth)
+target_compile_definitions(bench_imitation_tool_test PRIVATE
+  SPATIALREL_BENCH_IMITATION_APP="$<TARGET_FILE:spatialrel_bench_imitation>"
+  SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>")

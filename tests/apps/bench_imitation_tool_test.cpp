@@ -1,0 +1,85 @@
+// spatialrel_bench_imitation as a user runs it to look into one case:
+// --only picks the combinations by name and --scenes writes their scenes
+// and each result's full report; --only that matches nothing is a usage
+// error. The dataset is a small generated one; one imitation runs.
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "spatialrel/io.hpp"
+#include "support/fixtures.hpp"
+#include "support/run_tool.hpp"
+
+namespace spatialrel {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+using testing::slurp;
+
+class BenchImitationTool : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::path(::testing::TempDir()) / ("bench_imitation_tool_" + std::to_string(::getpid())));
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    const auto made = testing::run_tool(SPATIALREL_SYNTH_APP,
+                                        {"--out", (*dir_ / "data").string(), "--seed", "3", "--scenes", "70",
+                                         "--no-examples"},
+                                        dir_->string());
+    ASSERT_EQ(made.exit_code, 0) << made.err;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    dir_ = nullptr;
+  }
+  std::vector<std::string> args(const std::string& only) const {
+    return {"--dataset", (*dir_ / "data").string(), "--objects", testing::source_path("data/objects"),
+            "--sets", "beyond", "--solvers", "default", "--feasible", "on", "--precision", "fp32",
+            "--jobs", "1", "--only", only};
+  }
+  static fs::path* dir_;
+};
+
+fs::path* BenchImitationTool::dir_ = nullptr;
+
+TEST_F(BenchImitationTool, OnlyRunsTheNamedCaseAndScenesWritesItsFiles) {
+  const fs::path scenes = *dir_ / "scenes";
+  std::vector<std::string> a = args("beyond/upside down on/cereal+mug");
+  a.insert(a.end(), {"--scenes", scenes.string(), "--csv", (*dir_ / "one.csv").string()});
+  const auto r = testing::run_tool(SPATIALREL_BENCH_IMITATION_APP, a, dir_->string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 combinations"));
+  // The CSV: its header and one imitation.
+  const std::string csv = slurp((*dir_ / "one.csv").string());
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2) << csv;
+  EXPECT_THAT(csv, HasSubstr("beyond,upside down on,-1,-1,cereal+mug,default+feasible,"));
+  for (const char* name : {"000-reference.pcd", "000-test.pcd", "000-default-feasible.pcd"}) {
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(fs::is_regular_file(scenes / name));
+    EXPECT_EQ(load_scene((scenes / name).string()).objects.size(), 2u);
+  }
+  const std::string report = slurp((scenes / "000-default-feasible.txt").string());
+  EXPECT_THAT(report, StartsWith("beyond 'upside down on' with cereal+mug, default+feasible: "));
+  EXPECT_THAT(report, HasSubstr("ranked 1 '"));
+  EXPECT_THAT(report, HasSubstr("stages: ranking"));
+  // Nothing else was run.
+  EXPECT_FALSE(fs::exists(scenes / "001-reference.pcd"));
+}
+
+TEST_F(BenchImitationTool, OnlyThatMatchesNothingIsAUsageError) {
+  const auto r = testing::run_tool(SPATIALREL_BENCH_IMITATION_APP, args("no such case"), dir_->string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("--only 'no such case' matches no combination"));
+}
+
+}  // namespace
+}  // namespace spatialrel
