@@ -24,7 +24,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -585,13 +584,13 @@ int main(int argc, char** argv) {
             std::string file_variant = variant;
             std::replace(file_variant.begin(), file_variant.end(), '+', '-');
             save_scene(scene_file(scenes_dir, c, file_variant, ".pcd"), r.result);
-            std::ofstream report(scene_file(scenes_dir, c, file_variant, ".txt"));
+            std::ostringstream report;
             report << combos[c].set << " '" << combos[c].reference << "' with " << combos[c].test_name << ", "
                    << variant << ": " << (out.success ? "success" : "failure") << ", result "
                    << relation_name(out.relation) << (out.feasible ? ", feasible" : ", infeasible")
                    << (out.pose_match.empty() ? "" : ", " + out.pose_match) << "\n"
                    << r.FullReport();
-            if (!report) throw IoError(scene_file(scenes_dir, c, file_variant, ".txt"), "could not be written");
+            cli::write_text_file(scene_file(scenes_dir, c, file_variant, ".txt"), report.str());
           }
           successes += out.success;
         } catch (...) {

@@ -141,6 +141,11 @@ int run(Flags& flags) {
          v << o.same_objects_negative_probability << "/" << o.near_miss_share;
          return v.str();
        }()},
+      {"training.pose_contrasts", [&] {
+         std::ostringstream v;
+         v << o.pose_contrast_probability;
+         return v.str();
+       }()},
       // What runs, not what was asked for: bf16 is fp32 without AMX.
       {"training.precision", to_string(Network::effective_precision(o.step.precision))}};
   ModelFile model = [&] {
@@ -287,6 +292,12 @@ int main(int argc, char** argv) {
                  "share of those negatives from the class across the anchor's class boundary")
       ->check(CLI::Range(0.0, 1.0))
       ->type_name("F");
+  app.add_option("--pose-contrasts", f.o.pose_contrast_probability,
+                 "probability that a triplet contrasts a pose within a class instead of a relation: "
+                 "the placed object upside down, on a side, turned 45 degrees or (next to) farther "
+                 "away (docs/method.md §6)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->type_name("P");
   app.add_option("--optimizer", f.optimizer, "SGD with momentum and warm restarts, or Adam")
       ->check(CLI::IsMember({"sgd", "adam"}).description(""))
       ->type_name("sgd|adam");

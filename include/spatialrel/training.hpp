@@ -73,6 +73,22 @@ struct TrainingOptions {
   // by the dataset's label names). 0: the paper's random negatives only.
   double same_objects_negative_probability = 0.0;
   double near_miss_share = 0.5;
+  // Pose contrasts within a class (docs/method.md §6): with this
+  // probability a triplet whose anchor class is on_top, on_top_corner,
+  // next_to or touching (by the dataset's label names) contrasts a pose of
+  // the placed object - the non-base object, or the smaller one where the
+  // relation has no base - instead of a relation. One change is drawn:
+  // turned upside down, laid on a side, turned 45 degrees about the
+  // vertical against the other object (both objects upright and not round;
+  // the unchanged scenes then square to it), or (next_to) moved 5-10 cm
+  // farther away; the object is turned about its centre and set back on
+  // its support at its gap. The triplet is (A', P', P) or (A, P, P'): the
+  // anchor and positive scenes of the class, changed alike or not at all,
+  // and the positive's scene in the other pose, so that the metric learns
+  // the pose across objects. The changed scenes form classes of their own
+  // in the batch-all loss. 0: no pose contrasts (the bundled model's
+  // stages).
+  double pose_contrast_probability = 0.0;
   // Every random choice of step k derives from (seed, k) alone, so a run
   // that is stopped and resumed gives the same weights as one that is not
   // (with any thread count, see gradient_blocks).

@@ -238,6 +238,35 @@ TEST_F(TrainTool, KillNineAtRandomMomentsLosesAtMostOneIntervalAndResumesBitIden
   EXPECT_GE(killed_with_checkpoint, 3);
 }
 
+// --pose-contrasts: the run's weights differ from one without, the model
+// records the probability, and --resume with another one is refused.
+TEST_F(TrainTool, PoseContrastsShapeTheWeightsAndAreRecorded) {
+  const std::string with = (dir_ / "pose.srm").string(), without = (dir_ / "no_pose.srm").string();
+  std::vector<std::string> args = train_args(with, 2);
+  args[9] = "8";  // --batch 8: a few triplets of classes with pose changes
+  args.insert(args.end(), {"--pose-contrasts", "1"});
+  auto r = testing::run_tool(SPATIALREL_TRAIN_APP, args, dir_.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<std::string> plain = train_args(without, 2);
+  plain[9] = "8";
+  ASSERT_EQ(testing::run_tool(SPATIALREL_TRAIN_APP, plain, dir_.string()).exit_code, 0);
+  const ModelFile a = load_model(with), b = load_model(without);
+  EXPECT_EQ(a.settings.at("training.pose_contrasts"), "1");
+  EXPECT_EQ(b.settings.at("training.pose_contrasts"), "0");
+  EXPECT_FALSE((a.network.parameters().array() == b.network.parameters().array()).all());
+
+  std::vector<std::string> resume = train_args(with, 3);
+  resume[9] = "8";
+  resume.insert(resume.end(), {"--pose-contrasts", "0.5", "--resume"});
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, resume, dir_.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("training.pose_contrasts = 1, not 0.5"));
+  args[args.size() - 1] = "1.5";
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, args, dir_.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--pose-contrasts"));
+}
+
 // --init (fine-tuning): the run starts from the given model's weights and
 // distance mean with a fresh optimiser at step 0. Zero steps copy the
 // weights; steps move them away from both the source and a run from the

@@ -209,6 +209,104 @@ TEST(Training, SameObjectNegativesHoldTheAnchorsObjectsInTheSameChannels) {
   EXPECT_FALSE(bad.IsValid(&why));
 }
 
+// The horizontal gap between the objects of s along their centroids' offset.
+double horizontal_gap(const Scene& s, int moved) {
+  const Eigen::Matrix3Xf a = s.world_points(1 - moved), b = s.world_points(moved);
+  Eigen::Vector3f u = b.rowwise().mean() - a.rowwise().mean();
+  u.z() = 0;
+  u.normalize();
+  return (u.transpose() * b).minCoeff() - (u.transpose() * a).maxCoeff();
+}
+
+double relative_yaw_deg(const Scene& s, int moved) {
+  auto heading = [&](int i) {
+    const Eigen::Matrix3d r = s.poses[static_cast<std::size_t>(i)].rotation_matrix();
+    return std::atan2(r(1, 0), r(0, 0));
+  };
+  double d = std::fmod((heading(moved) - heading(1 - moved)) * 180 / M_PI + 720.0, 180.0);
+  return d;
+}
+
+TEST(Training, PoseContrastsChangeThePlacedObjectOfOneSideOfTheTriplet) {
+  const Dataset d = tiny_dataset_with_bases();
+  for (bool roles : {true, false}) {
+    SCOPED_TRACE(roles ? "roles kept" : "roles ignored");
+    TrainingOptions o = small_options(1);
+    o.keep_roles = roles;
+    o.batch_triplets = 96;
+    o.pose_contrast_probability = 1.0;
+    o.augmentation.translation_noise = 0;
+    o.augmentation.rotation_noise_deg = 0;
+    o.augmentation.rotate_about_z = false;
+    o.augmentation.swap_probability = 0;
+    std::vector<int> labels;
+    const std::vector<Scene> a = sample_triplets(d, d.splits[0].train, o, 4, &labels);
+    ASSERT_EQ(labels.size(), a.size());
+    std::array<int, 4> seen{};
+    int anchors_changed = 0;
+    for (int t = 0; t < o.batch_triplets; ++t) {
+      SCOPED_TRACE("triplet " + std::to_string(t));
+      const int la = labels[3 * t], lp = labels[3 * t + 1], ln = labels[3 * t + 2];
+      constexpr int kOffset = 1 << 20;
+      ASSERT_EQ(la, lp);  // anchor and positive changed alike or not at all
+      ASSERT_NE(la >= kOffset, ln >= kOffset);  // exactly one side changed
+      const bool anchor_changed = la >= kOffset;
+      anchors_changed += anchor_changed;
+      const int change = (anchor_changed ? la - kOffset : ln - kOffset) % 4;
+      ++seen[static_cast<std::size_t>(change)];
+      // The positive's scene unchanged and changed: the same objects in the
+      // same channels, the other object where it was.
+      const Scene& plain = anchor_changed ? a[3 * t + 2] : a[3 * t + 1];
+      const Scene& changed = anchor_changed ? a[3 * t + 1] : a[3 * t + 2];
+      ASSERT_EQ(plain.objects[0].name, changed.objects[0].name);
+      ASSERT_EQ(plain.objects[1].name, changed.objects[1].name);
+      // The class: 3 * label + base + 1 with roles, the label without.
+      const int cls = (anchor_changed ? la - kOffset : ln - kOffset) / 4;
+      const bool on_top = roles ? cls < 3 : cls == 0;
+      // With roles the placed object of "next to" (no base) is in channel 1;
+      // role-blind, in either.
+      const int moved = on_top ? 1 - lower_object(plain) : roles || changed.poses[0] == plain.poses[0] ? 1 : 0;
+      if (on_top && roles) {
+        EXPECT_EQ(lower_object(changed), lower_object(plain));
+      }
+      EXPECT_TRUE(changed.poses[static_cast<std::size_t>(1 - moved)] == plain.poses[static_cast<std::size_t>(1 - moved)]);
+      const Eigen::Matrix3d r0 = plain.poses[static_cast<std::size_t>(moved)].rotation_matrix();
+      const Eigen::Matrix3d r1 = changed.poses[static_cast<std::size_t>(moved)].rotation_matrix();
+      // Set back on its support.
+      EXPECT_NEAR(changed.world_points(moved).row(2).minCoeff(), plain.world_points(moved).row(2).minCoeff(), 1e-5);
+      switch (change) {
+        case 0: EXPECT_NEAR(r0.col(2).dot(r1.col(2)), -1.0, 1e-9); break;
+        case 1: EXPECT_NEAR(r0.col(2).dot(r1.col(2)), 0.0, 1e-9); break;
+        case 2:
+          EXPECT_NEAR(r0.col(2).dot(r1.col(2)), 1.0, 1e-9);
+          EXPECT_NEAR(std::min(relative_yaw_deg(plain, moved), 180 - relative_yaw_deg(plain, moved)), 0.0, 1e-6);
+          EXPECT_NEAR(relative_yaw_deg(changed, moved), 45.0, 1e-6);
+          break;
+        case 3: {
+          EXPECT_FALSE(on_top);
+          EXPECT_TRUE(r0.isApprox(r1));
+          const double farther = horizontal_gap(changed, moved) - horizontal_gap(plain, moved);
+          EXPECT_GE(farther, 0.05 - 1e-5);
+          EXPECT_LE(farther, 0.10 + 1e-5);
+          break;
+        }
+      }
+      // Beside the other object, a turned object keeps its gap.
+      if (!on_top && change != 3) {
+        EXPECT_NEAR(horizontal_gap(changed, moved), horizontal_gap(plain, moved), 1e-5);
+      }
+    }
+    for (int c = 0; c < 4; ++c) EXPECT_GT(seen[static_cast<std::size_t>(c)], 3) << "change " << c;
+    EXPECT_GT(anchors_changed, 20);
+    EXPECT_LT(anchors_changed, 76);
+  }
+  TrainingOptions bad = small_options(1);
+  bad.pose_contrast_probability = -0.1;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("pose_contrast"), std::string::npos);
+}
+
 TEST(Training, KeptRolesTellASceneFromItsMirror) {
   const Dataset d = tiny_dataset_with_bases();
   TrainingOptions o = small_options(150);
