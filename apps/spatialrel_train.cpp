@@ -138,7 +138,7 @@ int run(Flags& flags) {
       {"training.roles", flags.roles},
       {"training.same_objects", [&] {
          std::ostringstream v;
-         v << o.same_objects_negative_probability << "/" << o.near_miss_share;
+         v << o.same_objects_negative_probability << "/" << o.near_miss_share << (o.lean_near_miss ? "/lean" : "");
          return v.str();
        }()},
       {"training.pose_contrasts", [&] {
@@ -292,6 +292,8 @@ int main(int argc, char** argv) {
                  "share of those negatives from the class across the anchor's class boundary")
       ->check(CLI::Range(0.0, 1.0))
       ->type_name("F");
+  app.add_flag("--lean-near-miss", f.o.lean_near_miss,
+               "also draw those negatives across the inclined / touching boundary");
   app.add_option("--pose-contrasts", f.o.pose_contrast_probability,
                  "probability that a triplet contrasts a pose within a class instead of a relation: "
                  "the placed object upside down, on a side, turned 45 degrees or (next to) farther "

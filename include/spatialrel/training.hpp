@@ -73,6 +73,10 @@ struct TrainingOptions {
   // by the dataset's label names). 0: the paper's random negatives only.
   double same_objects_negative_probability = 0.0;
   double near_miss_share = 0.5;
+  // Also inclined / touching as near misses of each other (leaning against
+  // the other object against standing upright touching it): touching then
+  // has two partners. false: the three pairs above (the bundled model).
+  bool lean_near_miss = false;
   // Pose contrasts within a class (docs/method.md §6): with this
   // probability a triplet whose anchor class is on_top, on_top_corner,
   // next_to or touching (by the dataset's label names) contrasts a pose of

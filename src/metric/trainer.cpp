@@ -76,10 +76,10 @@ struct LabelIndex {
   std::vector<int> anchor_labels;  // labels with at least two scenes
   std::vector<int> all_labels;
   // The training scenes of each unordered pair of objects (dataset object
-  // indices, smaller first), and the label across each label's class
-  // boundary (-1: none).
+  // indices, smaller first), and the labels across each label's class
+  // boundaries.
   std::map<std::pair<int, int>, std::vector<int>> by_pair;
-  std::vector<int> near_miss;
+  std::vector<std::vector<int>> near_miss;
   // The pose changes each label allows (pose_changes_of_labels).
   std::vector<unsigned> pose_changes;
 };
@@ -88,12 +88,13 @@ std::pair<int, int> object_pair(const DatasetScene& d) {
   return {std::min(d.object_ids[0], d.object_ids[1]), std::max(d.object_ids[0], d.object_ids[1])};
 }
 
-// The label across the class boundary of each label, by the dataset's label
-// names (the near misses of docs/method.md §6).
-std::vector<int> near_miss_labels(const Dataset& dataset) {
+// The labels across the class boundaries of each label, by the dataset's
+// label names (the near misses of docs/method.md §6); `lean` adds inclined /
+// touching.
+std::vector<std::vector<int>> near_miss_labels(const Dataset& dataset, bool lean) {
   static const std::pair<const char*, const char*> kPartners[] = {
-      {"on_top", "on_top_corner"}, {"inside", "inside_inclined"}, {"next_to", "touching"}};
-  std::vector<int> out(dataset.label_names.size(), -1);
+      {"on_top", "on_top_corner"}, {"inside", "inside_inclined"}, {"next_to", "touching"}, {"inclined", "touching"}};
+  std::vector<std::vector<int>> out(dataset.label_names.size());
   auto find = [&](const char* name) {
     for (std::size_t l = 0; l < dataset.label_names.size(); ++l) {
       if (dataset.label_names[l] == name) return static_cast<int>(l);
@@ -101,10 +102,11 @@ std::vector<int> near_miss_labels(const Dataset& dataset) {
     return -1;
   };
   for (const auto& [a, b] : kPartners) {
+    if (!lean && std::string(a) == "inclined") continue;
     const int la = find(a), lb = find(b);
     if (la >= 0 && lb >= 0) {
-      out[static_cast<std::size_t>(la)] = lb;
-      out[static_cast<std::size_t>(lb)] = la;
+      out[static_cast<std::size_t>(la)].push_back(lb);
+      out[static_cast<std::size_t>(lb)].push_back(la);
     }
   }
   return out;
@@ -131,7 +133,7 @@ std::vector<unsigned> pose_changes_of_labels(const Dataset& dataset) {
   return out;
 }
 
-LabelIndex index_labels(const Dataset& dataset, const std::vector<int>& scenes) {
+LabelIndex index_labels(const Dataset& dataset, const std::vector<int>& scenes, bool lean_near_miss) {
   LabelIndex idx;
   for (int i : scenes) {
     if (i < 0 || static_cast<std::size_t>(i) >= dataset.scenes.size()) {
@@ -140,7 +142,7 @@ LabelIndex index_labels(const Dataset& dataset, const std::vector<int>& scenes) 
     idx.by_label[dataset.scenes[static_cast<std::size_t>(i)].label].push_back(i);
     idx.by_pair[object_pair(dataset.scenes[static_cast<std::size_t>(i)])].push_back(i);
   }
-  idx.near_miss = near_miss_labels(dataset);
+  idx.near_miss = near_miss_labels(dataset, lean_near_miss);
   idx.pose_changes = pose_changes_of_labels(dataset);
   for (const auto& [label, members] : idx.by_label) {
     idx.all_labels.push_back(label);
@@ -493,7 +495,7 @@ bool sample_pose_contrast(const Dataset& dataset, const TrainingOptions& options
 std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int>& scenes,
                                    const TrainingOptions& options, std::uint64_t iteration,
                                    std::vector<int>* labels) {
-  const LabelIndex idx = index_labels(dataset, scenes);
+  const LabelIndex idx = index_labels(dataset, scenes, options.lean_near_miss);
   Random rng = stream(options.seed, iteration, 1);
   std::vector<Scene> out;
   out.reserve(3 * static_cast<std::size_t>(options.batch_triplets));
@@ -529,7 +531,9 @@ std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int
         if (l == la) continue;
         others.push_back(j);
         const std::size_t at = static_cast<std::size_t>(la);
-        if (at < idx.near_miss.size() && l == idx.near_miss[at]) near.push_back(j);
+        if (at < idx.near_miss.size() &&
+            std::find(idx.near_miss[at].begin(), idx.near_miss[at].end(), l) != idx.near_miss[at].end())
+          near.push_back(j);
       }
       const bool use_near = !near.empty() && rng.uniform() < options.near_miss_share;
       const std::vector<int>& from = use_near ? near : others;
@@ -582,7 +586,7 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
                        ", the options project with " + std::to_string(options.projection.depth_bias) +
                        " and " + std::to_string(options.projection.extent_quantum));
   }
-  index_labels(dataset, scenes);  // fails early when no triplet can be formed
+  index_labels(dataset, scenes, options.lean_near_miss);  // fails early when no triplet can be formed
   if (!model->optimizer) model->optimizer.emplace(options.optimizer, model->network.parameter_count());
   SingleProcess single;
   Communicator& comm = communicator != nullptr ? *communicator : single;

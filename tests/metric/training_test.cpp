@@ -3,6 +3,7 @@
 // two classes, bit-exact resume and the stop/checkpoint path.
 #include <array>
 #include <filesystem>
+#include <map>
 
 #include <set>
 
@@ -207,6 +208,50 @@ TEST(Training, SameObjectNegativesHoldTheAnchorsObjectsInTheSameChannels) {
   bad.same_objects_negative_probability = 1.5;
   std::string why;
   EXPECT_FALSE(bad.IsValid(&why));
+}
+
+// --lean-near-miss: an inclined anchor's same-object near miss is its pair
+// touching, and a touching anchor's comes from next_to and inclined; without
+// it inclined has no partner across a boundary.
+TEST(Training, LeanNearMissesPairInclinedWithTouching) {
+  Dataset d = tiny_dataset();
+  d.label_names = {"inclined", "touching", "next_to"};
+  const std::size_t n = d.scenes.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (d.scenes[i].label != 1) continue;
+    DatasetScene copy = d.scenes[i];
+    copy.label = 2;
+    copy.name += "_far";
+    d.scenes.push_back(copy);
+  }
+  // The scenes of two different objects: each such pair shows every
+  // relation here, so each anchor has same-object scenes of both others.
+  std::vector<int> all;
+  for (std::size_t i = 0; i < d.scenes.size(); ++i) {
+    if (d.scenes[i].object_ids[0] != d.scenes[i].object_ids[1]) all.push_back(static_cast<int>(i));
+  }
+  for (bool lean : {true, false}) {
+    SCOPED_TRACE(lean ? "lean near misses" : "the three pairs");
+    TrainingOptions o = small_options(1);
+    o.keep_roles = false;
+    o.batch_triplets = 200;
+    o.same_objects_negative_probability = 1.0;
+    o.near_miss_share = 1.0;
+    o.lean_near_miss = lean;
+    o.augmentation.random_negative_probability = 0;
+    std::vector<int> labels;
+    sample_triplets(d, all, o, 9, &labels);
+    std::map<int, std::set<int>> negative_labels;
+    for (int t = 0; t < o.batch_triplets; ++t) negative_labels[labels[3 * t]].insert(labels[3 * t + 2]);
+    if (lean) {
+      EXPECT_EQ(negative_labels[0], std::set<int>({1}));     // inclined: touching only
+      EXPECT_EQ(negative_labels[1], std::set<int>({0, 2}));  // touching: both partners
+    } else {
+      EXPECT_EQ(negative_labels[1], std::set<int>({2}));     // touching: next_to only
+      EXPECT_EQ(negative_labels[0], std::set<int>({1, 2}));  // inclined: any other
+    }
+    EXPECT_EQ(negative_labels[2], std::set<int>({1}));  // next_to: touching
+  }
 }
 
 // The horizontal gap between the objects of s along their centroids' offset.
