@@ -29,7 +29,10 @@ with the reference's base object. Prints top-1 per class for known objects
 (the generator's catalogue) and never-seen objects (random shapes of the
 same families), the top-1 relation of the wrong cases, and the turn check:
 a placement and its copy turned about the vertical nearer to each other
-than to any placement of another relation of the same objects.)";
+than to any placement of another relation of the same objects; and the
+pose check: the reference and a right placement with the placed object
+changed alike (upside down, on a side, turned 45 degrees, farther away),
+the changed reference nearer the changed placement than the unchanged.)";
 
 std::string percent(int k, int n) {
   if (n == 0) return "-";
@@ -135,6 +138,10 @@ int main(int argc, char** argv) {
     for (const auto& r : results) std::cout << " " << r.second.roles_swapped << " |";
     std::cout << "\n| turn check holds |";
     for (const auto& r : results) std::cout << " " << percent(r.second.turn_holds, r.second.turn_checks) << " |";
+    for (std::size_t k = 0; k < kPoseChangeNames.size(); ++k) {
+      std::cout << "\n| pose check, " << kPoseChangeNames[k] << " |";
+      for (const auto& r : results) std::cout << " " << percent(r.second.pose_holds[k], r.second.pose_checks[k]) << " |";
+    }
     std::cout << "\n| seconds (the set, all models) |";
     for (const auto& r : results) std::cout << " " << std::fixed << std::setprecision(0) << r.second.seconds << " |";
     std::cout << "\n";

@@ -7,9 +7,16 @@
 // checks invariance to turning the scene about the vertical: a placement
 // and its copy turned by 90 or 180 degrees about the vertical through the
 // centre of its bounding box should be nearer to each other than either is
-// to any placement of another relation (or role) of the same objects.
+// to any placement of another relation (or role) of the same objects. And
+// the pose check: for references of on_top, on_top_corner, next_to and
+// touching, the reference and the test pair's first placement of its class
+// with the placed object changed alike (upside down, on a side, turned 45
+// degrees against the other object, farther away; docs/method.md §6, "Pose
+// contrasts"): the changed reference must be nearer the changed placement
+// than the unchanged one, and the unchanged reference the unchanged one.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -38,6 +45,8 @@ struct RankingBenchmarkOptions {
   // Turned copies of the first placement of every relation and role of a
   // test pair, each turn checked (empty: no turn check). Degrees.
   std::vector<double> turn_degrees = {90.0, 180.0};
+  // The pose check (above).
+  bool pose_check = true;
   std::uint64_t seed = 1;
   Precision precision = kDefaultPrecision;
 
@@ -69,12 +78,19 @@ struct RankingSummary {
   std::vector<std::vector<int>> confusion;
   // The turn check: (placement, turn) pairs checked and holding.
   int turn_checks = 0, turn_holds = 0;
+  // The pose check per change, in the order of kPoseChangeNames: cases
+  // checked and holding.
+  std::array<int, 4> pose_checks{}, pose_holds{};
   double seconds = 0;  // of the whole run (all models)
 
   int total_cases() const;
   int total_correct() const;
   double top1() const;  // share of total_correct, 0 without cases
 };
+
+// The pose check's changes, in the order of RankingSummary::pose_checks.
+inline constexpr std::array<const char*, 4> kPoseChangeNames = {"upside down", "on a side", "turned 45 deg",
+                                                                "farther"};
 
 struct RankingProgress {
   int done = 0, total = 0;

@@ -11,6 +11,7 @@
 
 #include "core/random.hpp"
 #include "metric/embed_scenes.hpp"
+#include "metric/pose_changes.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/projection.hpp"
 
@@ -207,6 +208,39 @@ std::vector<RankingSummary> run_ranking_benchmark(const std::vector<const ModelF
         for (std::size_t i : first_of_class) {
           for (double deg : options.turn_degrees) scenes.push_back(turned(placed[i].scene, deg));
         }
+        // The pose check's scenes: per change the reference and the first
+        // right placement, both unchanged (squared for kTurned) and changed.
+        std::vector<int> pose_changes;  // the changes checked, in order
+        const std::size_t pose_first = scenes.size();
+        if (options.pose_check) {
+          const auto right = std::find_if(placed.begin(), placed.end(), [&](const Placed& p) {
+            return p.relation == relation && p.base == ref_base;
+          });
+          const int moved_ref = metric::placed_object(ref_base, reference);
+          const int moved_test = metric::placed_object(ref_base, right->scene);
+          const bool beside = metric::stands_beside(relation);
+          for (int k = 0; k < metric::kNumPoseChanges; ++k) {
+            const auto change = static_cast<metric::PoseChange>(k);
+            if (!(metric::pose_changes_of(relation) & (1u << k))) continue;
+            if (change == metric::PoseChange::kTurned &&
+                !(metric::can_turn(reference, moved_ref) && metric::can_turn(right->scene, moved_test))) {
+              continue;
+            }
+            // Its own stream, so that the cases are those of a run without it.
+            core::Random prng(core::mix_seed(
+                core::mix_seed(core::mix_seed(options.seed, 0x706f7365ULL), static_cast<std::uint64_t>(c * 100'003 + r)),
+                static_cast<std::uint64_t>(t * metric::kNumPoseChanges + k)));
+            Scene pair[2] = {reference, right->scene};
+            const int moved[2] = {moved_ref, moved_test};
+            for (int s = 0; s < 2; ++s) {
+              if (change == metric::PoseChange::kTurned) metric::square_yaw(&pair[s], moved[s], beside, prng);
+              scenes.push_back(pair[s]);
+              metric::change_pose(&pair[s], moved[s], change, beside, prng);
+              scenes.push_back(pair[s]);
+            }
+            pose_changes.push_back(k);
+          }
+        }
         bool first_correct = false;
         for (std::size_t mi = 0; mi < models.size(); ++mi) {
           RankingSummary& summary = summaries[mi];
@@ -255,6 +289,15 @@ std::vector<RankingSummary> run_ranking_benchmark(const std::vector<const ModelF
               ++summary.turn_checks;
               if ((turn - own).norm() < nearest_other) ++summary.turn_holds;
             }
+          }
+          // The pose check: columns (reference, reference', test, test').
+          for (std::size_t k = 0; k < pose_changes.size(); ++k) {
+            const Eigen::Index at = static_cast<Eigen::Index>(pose_first + 4 * k);
+            auto d = [&](Eigen::Index a, Eigen::Index b) { return (e.col(at + a) - e.col(at + b)).norm(); };
+            const bool holds = d(1, 3) < d(1, 2) && d(0, 2) < d(0, 3);
+            const std::size_t c = static_cast<std::size_t>(pose_changes[k]);
+            ++summary.pose_checks[c];
+            if (holds) ++summary.pose_holds[c];
           }
           if (mi == 0) first_correct = rc.correct;
         }

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/random.hpp"
+#include "metric/pose_changes.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/training.hpp"
 
@@ -16,6 +17,7 @@ namespace spatialrel {
 namespace {
 
 using core::Random;
+using metric::PoseChange;
 
 // A generator for one purpose of one step: every random choice of step k is
 // a function of (seed, k, purpose), which is what makes resuming exact.
@@ -112,23 +114,18 @@ std::vector<std::vector<int>> near_miss_labels(const Dataset& dataset, bool lean
   return out;
 }
 
-enum PoseChange { kUpsideDown = 0, kOnSide = 1, kTurned = 2, kFarther = 3, kNumPoseChanges = 4 };
-
-// A changed scene's class in the batch-all loss: apart from every dataset
-// class (role classes are 3 * label + 2 at most) and per (class, change).
-constexpr int kPoseClassOffset = 1 << 20;
-
-// The changes each label allows, one bit per PoseChange, by the label names:
-// the classes whose placed object stands on a flat top or on the table;
-// kBeside marks those where it stands beside the other object.
-constexpr unsigned kBeside = 1u << 4;
+// The pose changes each label allows (metric::pose_changes_of, by the
+// label's relation name), and kBesideBit where its placed object stands
+// beside the other.
+constexpr unsigned kBesideBit = 1u << 8;
 std::vector<unsigned> pose_changes_of_labels(const Dataset& dataset) {
   std::vector<unsigned> out(dataset.label_names.size(), 0u);
   for (std::size_t l = 0; l < out.size(); ++l) {
-    const std::string& n = dataset.label_names[l];
-    if (n == "on_top" || n == "on_top_corner") out[l] = 0b0111u;
-    if (n == "touching") out[l] = 0b0111u | kBeside;
-    if (n == "next_to") out[l] = 0b1111u | kBeside;
+    for (int r = 0; r < kNumRelations; ++r) {
+      const auto relation = static_cast<Relation>(r);
+      if (dataset.label_names[l] != relation_name(relation)) continue;
+      out[l] = metric::pose_changes_of(relation) | (metric::stands_beside(relation) ? kBesideBit : 0u);
+    }
   }
   return out;
 }
@@ -348,78 +345,9 @@ void sample_with_roles(const Dataset& dataset, const TrainingOptions& options, c
 // ------------------------------------------------ pose contrasts
 // (TrainingOptions::pose_contrast_probability, docs/method.md §6)
 
-// The object whose pose a contrast changes: the non-base one, or where the
-// relation has no base the one with the smaller bounding box.
-int placed_object(const DatasetScene& d, const Scene& s) {
-  if (d.base >= 0) return 1 - d.base;
-  auto volume = [&](int i) {
-    const Eigen::Matrix3Xf& p = s.objects[static_cast<std::size_t>(i)].points;
-    return (p.rowwise().maxCoeff() - p.rowwise().minCoeff()).prod();
-  };
-  return volume(1) <= volume(0) ? 1 : 0;
-}
-
-bool upright(const Pose& p) { return p.rotation_matrix()(2, 2) > std::cos(10.0 * M_PI / 180.0); }
-
-// Whether an object's footprint changes when it turns about its vertical
-// axis: its bounding rectangle in its own frame against that of the object
-// turned by 45 degrees (equal for a round object, double for a square).
-bool not_round(const ObjectCloud& o) {
-  const Eigen::Matrix2Xf xy = o.points.topRows<2>();
-  const Eigen::Matrix2Xf turned = Eigen::Rotation2Df(static_cast<float>(M_PI / 4)) * xy;
-  auto area = [](const Eigen::Matrix2Xf& p) { return (p.rowwise().maxCoeff() - p.rowwise().minCoeff()).prod(); };
-  const float a = area(xy), b = area(turned);
-  return a > 0 && std::abs(b / a - 1.0f) > 0.1f;
-}
-
-// The heading of object i's frame x axis about the vertical (radians).
-double heading(const Scene& s, int i) {
-  const Eigen::Matrix3d r = s.poses[static_cast<std::size_t>(i)].rotation_matrix();
-  return std::atan2(r(1, 0), r(0, 0));
-}
-
-// Turns object i by q about its centroid, sets it back on its support (its
-// lowest point at the same height) and, `beside`, back at its gap from the
-// other object along their horizontal offset, `farther` beyond it.
-void repose(Scene* s, int i, const Eigen::Quaterniond& q, bool beside, double farther) {
-  const Eigen::Matrix3Xf before = s->world_points(i), other = s->world_points(1 - i);
-  const Eigen::Vector3d c = before.rowwise().mean().cast<double>();
-  Eigen::Vector3d u = c - other.rowwise().mean().cast<double>();
-  u.z() = 0;
-  const bool along = beside && u.norm() > 1e-6;
-  if (along) u.normalize();
-  auto gap = [&](const Eigen::Matrix3Xf& p) {
-    const Eigen::RowVector3f d = u.transpose().cast<float>();
-    return static_cast<double>((d * p).minCoeff() - (d * other).maxCoeff());
-  };
-  const double gap_before = along ? gap(before) : 0.0;
-  Pose& p = s->poses[static_cast<std::size_t>(i)];
-  p.rotation = (q * p.rotation.normalized()).normalized();
-  p.translation = q * (p.translation - c) + c;
-  const Eigen::Matrix3Xf after = s->world_points(i);
-  p.translation.z() += static_cast<double>(before.row(2).minCoeff() - after.row(2).minCoeff());
-  if (along) p.translation += (gap_before + farther - gap(after)) * u;
-}
-
-// Applies `change` to the placed object `i` of s; kTurned sets the relative
-// yaw (heading of i minus the other's) to 45 degrees, plus a half turn at
-// random (a rectangle looks the same).
-void change_pose(Scene* s, int i, int change, bool beside, Random& rng) {
-  const double axis_angle = 2 * M_PI * rng.uniform();
-  const Eigen::Vector3d horizontal(std::cos(axis_angle), std::sin(axis_angle), 0.0);
-  switch (change) {
-    case kUpsideDown: repose(s, i, Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, horizontal)), beside, 0); break;
-    case kOnSide: repose(s, i, Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, horizontal)), beside, 0); break;
-    case kTurned: {
-      const double target = M_PI / 4 + M_PI * static_cast<double>(rng.index(2));
-      const double turn = target - (heading(*s, i) - heading(*s, 1 - i));
-      repose(s, i, Eigen::Quaterniond(Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ())), beside, 0);
-      break;
-    }
-    case kFarther: repose(s, i, Eigen::Quaterniond::Identity(), true, 0.05 + 0.05 * rng.uniform()); break;
-    default: break;
-  }
-}
+// A changed scene's class in the batch-all loss: apart from every dataset
+// class (role classes are 3 * label + 3 at most) and per (class, change).
+constexpr int kPoseClassOffset = 1 << 20;
 
 // A pose-contrast triplet of anchor chosen[0] and positive chosen[1] (one
 // class): (A', P', P) or (A, P, P'), X' the scene with the change applied.
@@ -432,26 +360,21 @@ bool sample_pose_contrast(const Dataset& dataset, const TrainingOptions& options
   const DatasetScene& anchor = dataset.scenes[static_cast<std::size_t>(chosen[0])];
   const std::size_t label = static_cast<std::size_t>(anchor.label);
   const unsigned bits = label < idx.pose_changes.size() ? idx.pose_changes[label] : 0u;
-  unsigned allowed = bits & ((1u << kNumPoseChanges) - 1);
+  unsigned allowed = bits & ((1u << metric::kNumPoseChanges) - 1);
   if (allowed == 0) return false;
   Scene scenes[2] = {dataset.make_scene(static_cast<std::size_t>(chosen[0])),
                      dataset.make_scene(static_cast<std::size_t>(chosen[1]))};
   int moved[2];
   for (int k = 0; k < 2; ++k) {
-    const DatasetScene& d = dataset.scenes[static_cast<std::size_t>(chosen[k])];
-    moved[k] = placed_object(d, scenes[k]);
-    const Scene& s = scenes[k];
-    const bool turnable = upright(s.poses[0]) && upright(s.poses[1]) &&
-                          not_round(s.objects[static_cast<std::size_t>(moved[k])]) &&
-                          not_round(s.objects[static_cast<std::size_t>(1 - moved[k])]);
-    if (!turnable) allowed &= ~(1u << kTurned);
+    moved[k] = metric::placed_object(dataset.scenes[static_cast<std::size_t>(chosen[k])].base, scenes[k]);
+    if (!metric::can_turn(scenes[k], moved[k])) allowed &= ~(1u << static_cast<int>(PoseChange::kTurned));
   }
   std::vector<int> changes;
-  for (int c = 0; c < kNumPoseChanges; ++c)
+  for (int c = 0; c < metric::kNumPoseChanges; ++c)
     if (allowed & (1u << c)) changes.push_back(c);
   if (changes.empty()) return false;
-  const int change = changes[static_cast<std::size_t>(pick(rng, changes.size()))];
-  const bool beside = (bits & kBeside) != 0;
+  const auto change = static_cast<PoseChange>(changes[static_cast<std::size_t>(pick(rng, changes.size()))]);
+  const bool beside = (bits & kBesideBit) != 0;
   const bool changed_anchor = rng.uniform() < 0.5;
   const int base_channel = rng.uniform() < 0.5 ? 0 : 1;
   AugmentationOptions no_swap = options.augmentation;
@@ -462,11 +385,8 @@ bool sample_pose_contrast(const Dataset& dataset, const TrainingOptions& options
     Scene s = scenes[which];
     const int i = moved[which];
     const bool changed = k == 2 ? !changed_anchor : changed_anchor;
-    if (change == kTurned) {
-      const double square = M_PI * static_cast<double>(rng.index(2)) - (heading(s, i) - heading(s, 1 - i));
-      repose(&s, i, Eigen::Quaterniond(Eigen::AngleAxisd(square, Eigen::Vector3d::UnitZ())), beside, 0);
-    }
-    if (changed) change_pose(&s, i, change, beside, rng);
+    if (change == PoseChange::kTurned) metric::square_yaw(&s, i, beside, rng);
+    if (changed) metric::change_pose(&s, i, change, beside, rng);
     // Channels: with roles the base in one channel for all three, the placed
     // object of a relation without a base in channel 1.
     int base = d.base;
@@ -484,7 +404,9 @@ bool sample_pose_contrast(const Dataset& dataset, const TrainingOptions& options
     if (swapped) swap_objects(&s);
     augment(&s, no_swap, false, rng);
     const int cls = options.keep_roles ? role_class(d.label, base) : d.label;
-    if (labels) labels->push_back(changed ? kPoseClassOffset + kNumPoseChanges * cls + change : cls);
+    if (labels) {
+      labels->push_back(changed ? kPoseClassOffset + metric::kNumPoseChanges * cls + static_cast<int>(change) : cls);
+    }
     out->push_back(std::move(s));
   }
   return true;

@@ -61,8 +61,44 @@ TEST(RankingBenchmark, BundledModelRanksTheReferencesRelationFirstFarAboveChance
   EXPECT_EQ(s.turn_checks % 2, 0);
   EXPECT_GE(s.turn_holds, 0);
   EXPECT_LE(s.turn_holds, s.turn_checks);
+  // The pose check: for each reference of on_top, on_top_corner, next_to
+  // and touching, upside down and on a side; farther for next_to; turned
+  // where both scenes' objects are upright and not round.
+  EXPECT_EQ(s.pose_checks[0], 2 * 4);
+  EXPECT_EQ(s.pose_checks[1], 2 * 4);
+  EXPECT_LE(s.pose_checks[2], 2 * 4);
+  EXPECT_EQ(s.pose_checks[3], 2);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_GE(s.pose_holds[k], 0);
+    EXPECT_LE(s.pose_holds[k], s.pose_checks[k]);
+    EXPECT_EQ(both[1].pose_holds[k], s.pose_holds[k]);
+  }
   // Chance is about one in six; the bundled model does much better.
   EXPECT_GE(s.total_correct(), std::max(7.0, 3 * chance)) << "chance " << chance;
+
+}
+
+// The pose check draws its changes from a stream of its own: without it the
+// cases are the same, and it checks nothing.
+TEST(RankingBenchmark, ThePoseCheckLeavesTheCasesAsTheyAre) {
+  const ModelFile model = load_model(testing::source_path("data/models/default.srm"));
+  const ObjectArranger objects;
+  RankingBenchmarkOptions o;
+  o.references_per_class = 1;
+  o.pairs_per_reference = 1;
+  o.placements_per_class = 1;
+  o.turn_degrees.clear();
+  o.precision = Precision::kFp32;
+  const RankingSummary with = run_ranking_benchmark(model, objects, objects, o);
+  o.pose_check = false;
+  const RankingSummary without = run_ranking_benchmark(model, objects, objects, o);
+  ASSERT_EQ(without.cases.size(), with.cases.size());
+  for (std::size_t i = 0; i < with.cases.size(); ++i) {
+    EXPECT_EQ(without.cases[i].test, with.cases[i].test);
+    EXPECT_EQ(without.cases[i].rank_of_right, with.cases[i].rank_of_right);
+  }
+  EXPECT_EQ(with.pose_checks[0], 4);
+  for (int k : without.pose_checks) EXPECT_EQ(k, 0);
 }
 
 TEST(RankingBenchmark, RejectsInvalidOptions) {
