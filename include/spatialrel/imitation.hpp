@@ -107,6 +107,12 @@ struct ImitationOptions {
     // Leaning on the base or inside it: tilts of the mover (degrees; the
     // generator leans objects by 20-50, plates by 55-70).
     std::vector<double> lean_deg{20.0, 35.0, 50.0, 65.0};
+    // Leaning inside only a base that can take the mover so
+    // (role_obstacle for inside_inclined: a cavity at least 1 cm deep whose
+    // opening the mover passes, 4.4 cm of height inside, a long axis to
+    // lean along). false: inside any base - on a flat top the mover is then
+    // left tilted on its edge, which the physics mostly sees fall.
+    bool lean_in_needs_room = true;
     // Placements drawn at random over all of the above (seeded by
     // ImitationOptions::seed) beside the structured first round.
     int random = 16;

@@ -9,6 +9,7 @@
 
 #include "core/random.hpp"
 #include "imitation/contact.hpp"
+#include "spatialrel/relation.hpp"
 
 namespace spatialrel::imitation {
 
@@ -108,7 +109,11 @@ std::string Placement::family() const {
 CandidateGenerator::CandidateGenerator(const Scene& test, double table_z, double cell,
                                        const ImitationOptions::Candidates& options,
                                        const std::array<ObjectFreedom, 2>& freedom)
-    : test_(test), table_z_(table_z), cell_(cell), options_(options), freedom_(freedom) {}
+    : test_(test), table_z_(table_z), cell_(cell), options_(options), freedom_(freedom) {
+  if (options_.lean_in_needs_room) {
+    for (int b = 0; b < 2; ++b) lean_in_base_[static_cast<std::size_t>(b)] = role_obstacle(test_, Relation::kInsideInclined, b).empty();
+  }
+}
 
 bool CandidateGenerator::allowed(const std::array<Pose, 2>& poses) const {
   for (int i = 0; i < 2; ++i) {
@@ -134,6 +139,7 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
   Scene s = test_;
   if (p.kind == Placement::Kind::kGiven) return Candidate{p, s.poses};
   const int m = p.mover, b = 1 - p.mover;
+  if (p.kind == Placement::Kind::kLeanIn && !lean_in_base_[static_cast<std::size_t>(b)]) return std::nullopt;
   // A pinned object keeps its place in the contact stage.
   const int fixed = !freedom_[static_cast<std::size_t>(b)].translate ? b
                     : !freedom_[static_cast<std::size_t>(m)].translate ? m

@@ -82,7 +82,8 @@ class CandidateGenerator {
   std::vector<Candidate> around(const Placement& p) const;
   // The placement's poses, set onto their support; nullopt when the
   // freedoms forbid it (a pinned object would move, an object that may only
-  // turn about the vertical would tilt).
+  // turn about the vertical would tilt) and for a lean inside a base that
+  // cannot take it (Candidates::lean_in_needs_room).
   std::optional<Candidate> realize(const Placement& p) const;
 
   const ImitationOptions::Candidates& options() const { return options_; }
@@ -92,6 +93,8 @@ class CandidateGenerator {
   void add(const Placement& p, std::vector<Candidate>* out) const;
 
   Scene test_;
+  // Whether object b may be leaned into (Candidates::lean_in_needs_room).
+  std::array<bool, 2> lean_in_base_{{true, true}};
   double table_z_, cell_;
   ImitationOptions::Candidates options_;
   std::array<ObjectFreedom, 2> freedom_;

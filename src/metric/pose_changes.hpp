@@ -33,6 +33,16 @@ int placed_object(int base, const Scene& scene);
 // footprint changes by more than 10 % when turned by 45 degrees).
 bool can_turn(const Scene& scene, int placed);
 
+// Whether `change` makes object `placed` look different at all: its
+// own-frame points turned by pi (kUpsideDown) or pi/2 (kOnSide) about its x
+// axis must differ from themselves, under every turn about its z axis by a
+// multiple of 15 degrees, by a mean nearest-point distance (both ways, of
+// 128 points to 1,536, to spare time in training) above
+// 3 % of its largest side. A box or a can upside down, a cube on a side are
+// the same shape: a contrast of them would ask the metric to tell a scene
+// from itself. kTurned (can_turn) and kFarther always do.
+bool change_is_visible(const Scene& scene, int placed, PoseChange change);
+
 // Sets the relative yaw (heading of `placed` minus the other's, frames' x
 // axes) to 0 or 180 degrees at random: the unchanged scene of a kTurned
 // contrast.

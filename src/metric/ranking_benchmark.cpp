@@ -226,6 +226,10 @@ std::vector<RankingSummary> run_ranking_benchmark(const std::vector<const ModelF
                 !(metric::can_turn(reference, moved_ref) && metric::can_turn(right->scene, moved_test))) {
               continue;
             }
+            if (!metric::change_is_visible(reference, moved_ref, change) ||
+                !metric::change_is_visible(right->scene, moved_test, change)) {
+              continue;
+            }
             // Its own stream, so that the cases are those of a run without it.
             core::Random prng(core::mix_seed(
                 core::mix_seed(core::mix_seed(options.seed, 0x706f7365ULL), static_cast<std::uint64_t>(c * 100'003 + r)),

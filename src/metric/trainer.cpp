@@ -368,6 +368,11 @@ bool sample_pose_contrast(const Dataset& dataset, const TrainingOptions& options
   for (int k = 0; k < 2; ++k) {
     moved[k] = metric::placed_object(dataset.scenes[static_cast<std::size_t>(chosen[k])].base, scenes[k]);
     if (!metric::can_turn(scenes[k], moved[k])) allowed &= ~(1u << static_cast<int>(PoseChange::kTurned));
+    for (const PoseChange c : {PoseChange::kUpsideDown, PoseChange::kOnSide}) {
+      if ((allowed & (1u << static_cast<int>(c))) && !metric::change_is_visible(scenes[k], moved[k], c)) {
+        allowed &= ~(1u << static_cast<int>(c));
+      }
+    }
   }
   std::vector<int> changes;
   for (int c = 0; c < metric::kNumPoseChanges; ++c)

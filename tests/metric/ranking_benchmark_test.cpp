@@ -62,10 +62,12 @@ TEST(RankingBenchmark, BundledModelRanksTheReferencesRelationFirstFarAboveChance
   EXPECT_GE(s.turn_holds, 0);
   EXPECT_LE(s.turn_holds, s.turn_checks);
   // The pose check: for each reference of on_top, on_top_corner, next_to
-  // and touching, upside down and on a side; farther for next_to; turned
-  // where both scenes' objects are upright and not round.
-  EXPECT_EQ(s.pose_checks[0], 2 * 4);
-  EXPECT_EQ(s.pose_checks[1], 2 * 4);
+  // and touching, upside down and on a side where the placed objects look
+  // different so (change_is_visible); farther for next_to; turned where
+  // both scenes' objects are upright and not round.
+  EXPECT_LE(s.pose_checks[0], 2 * 4);
+  EXPECT_GE(s.pose_checks[1], 1);
+  EXPECT_LE(s.pose_checks[1], 2 * 4);
   EXPECT_LE(s.pose_checks[2], 2 * 4);
   EXPECT_EQ(s.pose_checks[3], 2);
   for (std::size_t k = 0; k < 4; ++k) {
@@ -97,7 +99,7 @@ TEST(RankingBenchmark, ThePoseCheckLeavesTheCasesAsTheyAre) {
     EXPECT_EQ(without.cases[i].test, with.cases[i].test);
     EXPECT_EQ(without.cases[i].rank_of_right, with.cases[i].rank_of_right);
   }
-  EXPECT_EQ(with.pose_checks[0], 4);
+  EXPECT_EQ(with.pose_checks[3], 1);  // next_to, farther
   for (int k : without.pose_checks) EXPECT_EQ(k, 0);
 }
 

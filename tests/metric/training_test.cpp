@@ -14,6 +14,7 @@
 #include "spatialrel/error.hpp"
 #include "spatialrel/evaluation.hpp"
 #include "spatialrel/training.hpp"
+#include "metric/pose_changes.hpp"
 #include "metric/tiny_dataset.hpp"
 
 namespace spatialrel {
@@ -272,6 +273,32 @@ double relative_yaw_deg(const Scene& s, int moved) {
   return d;
 }
 
+// A change must make the object look different: a box upside down does
+// not, an open box (a cup) does; on a side, a flat box does and a cube not.
+TEST(PoseChanges, OnlyChangesThatShowAreVisible) {
+  auto scene_of = [](const Eigen::Matrix3Xf& points) {
+    Scene s;
+    s.objects[0].points = points;
+    s.objects[1].points = points;
+    return s;
+  };
+  const Eigen::Matrix3Xf box = box_surface({-0.04f, -0.03f, 0.0f}, {0.04f, 0.03f, 0.02f}, 0.003f);
+  const Eigen::Matrix3Xf cube = box_surface({-0.03f, -0.03f, 0.0f}, {0.03f, 0.03f, 0.06f}, 0.003f);
+  // The cup: the box without its top face.
+  std::vector<int> kept;
+  for (Eigen::Index i = 0; i < box.cols(); ++i)
+    if (box(2, i) < 0.02f - 1e-4f) kept.push_back(static_cast<int>(i));
+  Eigen::Matrix3Xf cup(3, static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t k = 0; k < kept.size(); ++k) cup.col(static_cast<Eigen::Index>(k)) = box.col(kept[k]);
+  using metric::PoseChange;
+  EXPECT_FALSE(metric::change_is_visible(scene_of(box), 1, PoseChange::kUpsideDown));
+  EXPECT_TRUE(metric::change_is_visible(scene_of(cup), 1, PoseChange::kUpsideDown));
+  EXPECT_TRUE(metric::change_is_visible(scene_of(box), 1, PoseChange::kOnSide));
+  EXPECT_FALSE(metric::change_is_visible(scene_of(cube), 1, PoseChange::kOnSide));
+  EXPECT_TRUE(metric::change_is_visible(scene_of(cube), 1, PoseChange::kTurned));
+  EXPECT_TRUE(metric::change_is_visible(scene_of(cube), 1, PoseChange::kFarther));
+}
+
 TEST(Training, PoseContrastsChangeThePlacedObjectOfOneSideOfTheTriplet) {
   const Dataset d = tiny_dataset_with_bases();
   for (bool roles : {true, false}) {
@@ -319,6 +346,9 @@ TEST(Training, PoseContrastsChangeThePlacedObjectOfOneSideOfTheTriplet) {
       const Eigen::Matrix3d r1 = changed.poses[static_cast<std::size_t>(moved)].rotation_matrix();
       // Set back on its support.
       EXPECT_NEAR(changed.world_points(moved).row(2).minCoeff(), plain.world_points(moved).row(2).minCoeff(), 1e-5);
+      if (change < 2) {
+        EXPECT_TRUE(metric::change_is_visible(plain, moved, static_cast<metric::PoseChange>(change)));
+      }
       switch (change) {
         case 0: EXPECT_NEAR(r0.col(2).dot(r1.col(2)), -1.0, 1e-9); break;
         case 1: EXPECT_NEAR(r0.col(2).dot(r1.col(2)), 0.0, 1e-9); break;
@@ -341,7 +371,9 @@ TEST(Training, PoseContrastsChangeThePlacedObjectOfOneSideOfTheTriplet) {
         EXPECT_NEAR(horizontal_gap(changed, moved), horizontal_gap(plain, moved), 1e-5);
       }
     }
-    for (int c = 0; c < 4; ++c) EXPECT_GT(seen[static_cast<std::size_t>(c)], 3) << "change " << c;
+    // The tiny dataset's boxes mostly look the same upside down: that change
+    // is drawn only where change_is_visible says otherwise (checked above).
+    for (int c = 1; c < 4; ++c) EXPECT_GT(seen[static_cast<std::size_t>(c)], 3) << "change " << c;
     EXPECT_GT(anchors_changed, 20);
     EXPECT_LT(anchors_changed, 76);
   }
