@@ -140,6 +140,28 @@ TEST(Candidates, LeaningInsideTiltsTheMoverInTheCavityAgainstTheWall) {
   EXPECT_EQ(in.name(8), "1 leaning 35 deg in 0 towards 0 deg");
 }
 
+// Leaning inside only where the base has room for it: none into a box
+// (lean_in_needs_room), some when asked for anyway; into the bowl, yes.
+TEST(Candidates, LeanInsideOnlyABaseWithRoomForIt) {
+  auto lean_ins = [](const Scene& test, bool needs_room, int base) {
+    ImitationOptions::Candidates o;
+    o.lean_in_needs_room = needs_room;
+    const CandidateGenerator g(test, 0.0, kCell, o, {});
+    int n = 0;
+    for (const Candidate& c : g.first_round(1))
+      n += c.placement.kind == Placement::Kind::kLeanIn && c.placement.mover == 1 - base;
+    return n;
+  };
+  const Scene boxes = side_by_side();
+  ASSERT_FALSE(role_obstacle(boxes, Relation::kInsideInclined, 0).empty());
+  EXPECT_EQ(lean_ins(boxes, true, 0), 0);
+  EXPECT_GT(lean_ins(boxes, false, 0), 0);
+  const Scene bowl_and_can = bundled_pair("bowl", "can", {0.16, 0.02, 0});
+  ASSERT_TRUE(role_obstacle(bowl_and_can, Relation::kInsideInclined, 0).empty());
+  EXPECT_GT(lean_ins(bowl_and_can, true, 0), 0);
+  EXPECT_EQ(lean_ins(bowl_and_can, true, 1), 0);  // the can has no cavity
+}
+
 TEST(Candidates, FirstRoundCoversTheRelations) {
   // The bundled bowl and can side by side: the placements include ones the
   // oracle reads as each of the seven relations, in both roles where the
