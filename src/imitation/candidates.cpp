@@ -111,7 +111,9 @@ CandidateGenerator::CandidateGenerator(const Scene& test, double table_z, double
                                        const std::array<ObjectFreedom, 2>& freedom)
     : test_(test), table_z_(table_z), cell_(cell), options_(options), freedom_(freedom) {
   if (options_.lean_in_needs_room) {
-    for (int b = 0; b < 2; ++b) lean_in_base_[static_cast<std::size_t>(b)] = role_obstacle(test_, Relation::kInsideInclined, b).empty();
+    for (int b = 0; b < 2; ++b) {
+      lean_in_base_[static_cast<std::size_t>(b)] = role_obstacle(test_, Relation::kInsideInclined, b).empty();
+    }
   }
 }
 

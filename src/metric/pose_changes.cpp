@@ -56,7 +56,9 @@ void set_relative_yaw(Scene* s, int i, double target, bool beside) {
 // Mean distance from each column of a to its nearest column of b.
 float mean_nearest(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b) {
   double sum = 0;
-  for (Eigen::Index i = 0; i < a.cols(); ++i) sum += std::sqrt((b.colwise() - a.col(i)).colwise().squaredNorm().minCoeff());
+  for (Eigen::Index i = 0; i < a.cols(); ++i) {
+    sum += std::sqrt((b.colwise() - a.col(i)).colwise().squaredNorm().minCoeff());
+  }
   return static_cast<float>(sum / static_cast<double>(a.cols()));
 }
 
@@ -148,7 +150,9 @@ void change_pose(Scene* s, int placed, PoseChange change, bool beside, core::Ran
     case PoseChange::kTurned:
       set_relative_yaw(s, placed, M_PI / 4 + M_PI * static_cast<double>(rng.index(2)), beside);
       break;
-    case PoseChange::kFarther: repose(s, placed, Eigen::Quaterniond::Identity(), true, 0.05 + 0.05 * rng.uniform()); break;
+    case PoseChange::kFarther:
+      repose(s, placed, Eigen::Quaterniond::Identity(), true, 0.05 + 0.05 * rng.uniform());
+      break;
   }
 }
 

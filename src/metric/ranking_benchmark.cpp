@@ -231,9 +231,9 @@ std::vector<RankingSummary> run_ranking_benchmark(const std::vector<const ModelF
               continue;
             }
             // Its own stream, so that the cases are those of a run without it.
-            core::Random prng(core::mix_seed(
-                core::mix_seed(core::mix_seed(options.seed, 0x706f7365ULL), static_cast<std::uint64_t>(c * 100'003 + r)),
-                static_cast<std::uint64_t>(t * metric::kNumPoseChanges + k)));
+            const std::uint64_t pose_seed = core::mix_seed(core::mix_seed(options.seed, 0x706f7365ULL),
+                                                           static_cast<std::uint64_t>(c * 100'003 + r));
+            core::Random prng(core::mix_seed(pose_seed, static_cast<std::uint64_t>(t * metric::kNumPoseChanges + k)));
             Scene pair[2] = {reference, right->scene};
             const int moved[2] = {moved_ref, moved_test};
             for (int s = 0; s < 2; ++s) {
@@ -299,9 +299,9 @@ std::vector<RankingSummary> run_ranking_benchmark(const std::vector<const ModelF
             const Eigen::Index at = static_cast<Eigen::Index>(pose_first + 4 * k);
             auto d = [&](Eigen::Index a, Eigen::Index b) { return (e.col(at + a) - e.col(at + b)).norm(); };
             const bool holds = d(1, 3) < d(1, 2) && d(0, 2) < d(0, 3);
-            const std::size_t c = static_cast<std::size_t>(pose_changes[k]);
-            ++summary.pose_checks[c];
-            if (holds) ++summary.pose_holds[c];
+            const std::size_t slot = static_cast<std::size_t>(pose_changes[k]);
+            ++summary.pose_checks[slot];
+            if (holds) ++summary.pose_holds[slot];
           }
           if (mi == 0) first_correct = rc.correct;
         }

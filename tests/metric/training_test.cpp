@@ -341,7 +341,8 @@ TEST(Training, PoseContrastsChangeThePlacedObjectOfOneSideOfTheTriplet) {
       if (on_top && roles) {
         EXPECT_EQ(lower_object(changed), lower_object(plain));
       }
-      EXPECT_TRUE(changed.poses[static_cast<std::size_t>(1 - moved)] == plain.poses[static_cast<std::size_t>(1 - moved)]);
+      const std::size_t other = static_cast<std::size_t>(1 - moved);
+      EXPECT_TRUE(changed.poses[other] == plain.poses[other]);
       const Eigen::Matrix3d r0 = plain.poses[static_cast<std::size_t>(moved)].rotation_matrix();
       const Eigen::Matrix3d r1 = changed.poses[static_cast<std::size_t>(moved)].rotation_matrix();
       // Set back on its support.
