@@ -252,8 +252,6 @@ int main(int argc, char** argv) {
   std::string sets = "known,never-seen,beyond";
   ImitationOptions::Candidates candidates;
   int reference_turns = ImitationOptions().reference_turns;
-  bool pair_centring = ImitationOptions().pair_centring;
-  int pair_contrast = ImitationOptions().pair_contrast;
   int threads = 1;
   std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   std::string only, scenes_dir;
@@ -318,13 +316,6 @@ int main(int argc, char** argv) {
   app.add_option("--reference-turns", reference_turns,
                  "the distance is the mean over the reference turned this many times about the vertical")
       ->check(CLI::Range(1, 36))
-      ->capture_default_str();
-  app.add_flag("--pair-centring,!--no-pair-centring", pair_centring,
-               "compare each arrangement with its own pair's mean arrangement (ImitationOptions::pair_centring)")
-      ->capture_default_str();
-  app.add_option("--pair-contrast", pair_contrast,
-                 "d minus half the mean distance to this many nearest arrangements of the reference's objects (0: off)")
-      ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   app.add_option("--iterations", iterations, "solver iterations per start (default: the library's)");
   app.add_option("--starts", starts, "candidates refined (default: the library's)");
@@ -542,8 +533,6 @@ int main(int argc, char** argv) {
           o.feasibility.stop_early = !settle_all;
           o.candidates = candidates;
           o.reference_turns = reference_turns;
-          o.pair_centring = pair_centring;
-          o.pair_contrast = pair_contrast;
           o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;
           o.report_relations = false;  // judged below, once
           o.feasibility.fallback_to_feasible = fallback == "feasible";

@@ -186,9 +186,6 @@ void declare(spatialrel::cli::App& app, Flags& f) {
       ->type_name("N")
       ->check(CLI::Range(1, 36))
       ->capture_default_str();
-  app.add_flag("--pair-centring,!--no-pair-centring", f.options.pair_centring,
-               "compare each arrangement with its own pair's mean arrangement (docs/method.md §10)")
-      ->capture_default_str();
   app.add_flag("--json", f.json, "the summary as JSON on stdout, nothing else");
 }
 

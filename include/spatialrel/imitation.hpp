@@ -171,22 +171,6 @@ struct ImitationOptions {
   // evens that out, but it imitates less well than the reference as it is
   // (docs/results/imitation.md), hence 1.
   int reference_turns = 1;
-  // Pair centring: the reference's embedding is moved by the difference of
-  // the mean embeddings of the two pairs' first-round candidates (the test
-  // objects', and the reference objects' placed by the same generator), so
-  // that d compares each arrangement with its own pair's mean: what the
-  // two pairs look like in any arrangement drops out of the distance
-  // (docs/method.md §10). It costs the reference pair's candidates' forward
-  // passes.
-  bool pair_centring = false;
-  // Pair contrast: d minus half the mean distance to the pair_contrast
-  // nearest of the reference objects' first-round arrangements (the same
-  // generator and options as the test objects'), so that a placement that
-  // looks more like another arrangement of the reference's objects than
-  // like the reference scores worse - the hubness correction of
-  // cross-domain retrieval (docs/method.md §10). 0: off. It costs the
-  // reference pair's candidates' forward passes.
-  int pair_contrast = 0;
 
   // Physical feasibility (stages 2, 4 and 5).
   struct Feasibility {

@@ -117,7 +117,6 @@ const std::map<std::string, Setter>& imitation_setters() {
          o.precision = precision_from(py::reinterpret_borrow<py::object>(v));
        }},
       {"reference_turns", field(&ImitationOptions::reference_turns)},
-      {"pair_centring", field(&ImitationOptions::pair_centring)},
       {"report_relations", field(&ImitationOptions::report_relations)},
       {"threads", field(&ImitationOptions::threads)},
       {"seed", field(&ImitationOptions::seed)},
@@ -349,7 +348,7 @@ void bind_imitation(py::module_& m) {
       "ceres_method, objects (two of 'free'|'yaw_only'|'fixed'|'pinned' or {'translate', 'rotation'}), "
       "candidates (a dict: enabled, yaw_steps, flips, footprint_grid, directions, distances, lean_deg, "
       "lean_in_needs_room, random, local_best), max_iterations, starts, max_seconds, gradient_kernel, gradient_kernel_size, "
-      "image_axis_gain, differentiate_normalization, settle, precision, reference_turns, pair_centring, report_relations, "
+      "image_axis_gain, differentiate_normalization, settle, precision, reference_turns, report_relations, "
       "threads, seed, "
       "feasibility (a dict: enabled, candidates, per_family, drop, stop_early, relation_check, fallback_to_feasible, the weights, "
       "check), callback(iteration) -> true to stop. Returns an ImitationSummary.");

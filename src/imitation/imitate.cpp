@@ -71,6 +71,8 @@ Projector imitation_projector(const ModelFile& model, const ImitationOptions& op
   return Projector(p);
 }
 
+
+
 // The reference's embedding turned about the vertical through its centre
 // by 360 k / reference_turns degrees, k = 0 .. reference_turns - 1, one per
 // column (docs/method.md §10).
@@ -92,24 +94,6 @@ Eigen::MatrixXf reference_embeddings(const ModelFile& model, const Projector& pr
   Eigen::MatrixXf images(static_cast<Eigen::Index>(projector.image_size()), turns);
   projector.project_batch(turned, images.data());
   return model.network.embed(images, options.precision);
-}
-
-// The embeddings of the reference's objects in the first-round candidates
-// that the test objects get (the same generator and options, every object
-// free), one per column: the reference pair's side of the pair centring
-// and the pair contrast (docs/method.md §10).
-Eigen::MatrixXf reference_pair_embeddings(const ModelFile& model, const Projector& projector, const Scene& reference,
-                                          const ImitationOptions& options, int* evaluations) {
-  const double table_z = imitation::lowest_point(reference);
-  const double cell = 0.0025 * reference.extent() / 0.3;
-  const imitation::CandidateGenerator generator(reference, table_z, cell, options.candidates,
-                                                std::array<ObjectFreedom, 2>{});
-  const std::vector<imitation::Candidate> candidates = generator.first_round(options.seed);
-  MetricCost embedder(model.network, projector, Eigen::MatrixXf::Zero(model.network.architecture().embedding_size(), 1),
-                      reference, options.precision);
-  Eigen::MatrixXf embeddings = embedder.embed_batch(imitation::poses_of(candidates));
-  *evaluations = embedder.cost_evaluations();
-  return embeddings;
 }
 
 // One possible result: a ranked candidate or a refined start.
@@ -154,7 +138,6 @@ bool ImitationOptions::IsValid(std::string* why) const {
     return fail("image_axis_gain must be > 0");
   if (threads < 0) return fail("threads must be >= 0");
   if (reference_turns < 1 || reference_turns > 36) return fail("reference_turns must be in [1, 36]");
-  if (pair_contrast < 0) return fail("pair_contrast must be >= 0");
   {
     const Candidates& c = candidates;
     if (c.yaw_steps < 1 || c.yaw_steps > 360) return fail("candidates.yaw_steps must be in [1, 360]");
@@ -249,19 +232,8 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   // ---- 1, 2: candidates, ranked by the metric; a second round around the best
   Clock::time_point stage_began = Clock::now();
   const imitation::CandidateGenerator generator(test, table_z, cell, options.candidates, options.objects);
-  const std::vector<imitation::Candidate> first = generator.first_round(options.seed);
-  std::vector<imitation::RankedCandidate> ranked;
-  int centring_evaluations = 0;
-  if ((options.pair_centring || options.pair_contrast > 0) && options.candidates.enabled) {
-    const Eigen::MatrixXf embeddings = cost.embed_batch(imitation::poses_of(first));
-    const Eigen::MatrixXf arrangements = reference_pair_embeddings(model, projector, reference, options,
-                                                                   &centring_evaluations);
-    if (options.pair_centring) cost.shift_references(embeddings.rowwise().mean() - arrangements.rowwise().mean());
-    if (options.pair_contrast > 0) cost.contrast_with(arrangements, options.pair_contrast);
-    ranked = imitation::rank_candidates(cost, feasibility.get(), first, embeddings);
-  } else {
-    ranked = imitation::rank_candidates(&cost, feasibility.get(), first);
-  }
+  std::vector<imitation::RankedCandidate> ranked =
+      imitation::rank_candidates(&cost, feasibility.get(), generator.first_round(options.seed));
   for (const auto& r : ranked)
     if (r.candidate.placement.kind == imitation::Placement::Kind::kGiven) summary.initial_distance = r.distance;
   if (options.candidates.enabled && options.candidates.local_best > 0) {
@@ -400,7 +372,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     summary.roles_kept = relation_matches(wanted.relation, wanted.base, summary.result_relation);
     summary.notes = role_notes(wanted, summary.result_relation, test);
   }
-  summary.cost_evaluations = cost.cost_evaluations() + centring_evaluations;
+  summary.cost_evaluations = cost.cost_evaluations();
   summary.gradient_evaluations = cost.gradient_evaluations();
   summary.termination = user_stop     ? ImitationSummary::Termination::kUserStop
                         : out_of_time ? ImitationSummary::Termination::kTimeLimit

@@ -38,19 +38,6 @@ class MetricCost {
   // Distances of many pose pairs in batched forward passes; pose pairs
   // whose projections are identical are embedded once.
   std::vector<double> evaluate_batch(const std::vector<std::array<Pose, 2>>& poses);
-  // The embeddings of many pose pairs, one per column, as evaluate_batch
-  // computes them (counted alike).
-  Eigen::MatrixXf embed_batch(const std::vector<std::array<Pose, 2>>& poses);
-  // The distance of each column of `embeddings` to the references.
-  std::vector<double> distances(const Eigen::MatrixXf& embeddings) const;
-  // Moves every reference embedding by `by` (the pair centring,
-  // ImitationOptions::pair_centring).
-  void shift_references(const Eigen::VectorXf& by);
-  // The pair contrast (ImitationOptions::pair_contrast): from now on d is
-  // the distance to the references minus half the mean distance to the
-  // `k` nearest columns of `arrangements` (the reference objects' other
-  // arrangements, one embedding per column).
-  void contrast_with(Eigen::MatrixXf arrangements, int k);
 
   const Scene& scene() const { return scene_; }
   int cost_evaluations() const { return costs_; }
@@ -67,8 +54,6 @@ class MetricCost {
   double distance(const Eigen::VectorXf& embedding, Eigen::VectorXf* d_embedding) const;
 
   Eigen::MatrixXf references_;
-  Eigen::MatrixXf arrangements_;
-  int contrast_k_ = 0;
   double inverse_mean_;
   Scene scene_;
   Precision precision_;

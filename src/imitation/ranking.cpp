@@ -4,39 +4,21 @@
 
 namespace spatialrel::imitation {
 
-namespace {
-
-std::vector<RankedCandidate> ranked_by(const FeasibilityCost* feasibility, const std::vector<Candidate>& candidates,
-                                       const std::vector<double>& distance) {
+std::vector<RankedCandidate> rank_candidates(MetricCost* cost, const FeasibilityCost* feasibility,
+                                             const std::vector<Candidate>& candidates) {
+  std::vector<std::array<Pose, 2>> poses;
+  poses.reserve(candidates.size());
+  for (const Candidate& c : candidates) poses.push_back(c.poses);
+  const std::vector<double> distance = cost->evaluate_batch(poses);
   std::vector<RankedCandidate> out;
   out.reserve(candidates.size());
   for (std::size_t k = 0; k < candidates.size(); ++k) {
-    const double terms = feasibility != nullptr ? feasibility->evaluate(candidates[k].poses, nullptr).total : 0.0;
+    const double terms = feasibility != nullptr ? feasibility->evaluate(poses[k], nullptr).total : 0.0;
     out.push_back({candidates[k], distance[k], distance[k] + terms});
   }
   std::stable_sort(out.begin(), out.end(),
                    [](const RankedCandidate& a, const RankedCandidate& b) { return a.score < b.score; });
   return out;
-}
-
-}  // namespace
-
-std::vector<std::array<Pose, 2>> poses_of(const std::vector<Candidate>& candidates) {
-  std::vector<std::array<Pose, 2>> poses;
-  poses.reserve(candidates.size());
-  for (const Candidate& c : candidates) poses.push_back(c.poses);
-  return poses;
-}
-
-std::vector<RankedCandidate> rank_candidates(MetricCost* cost, const FeasibilityCost* feasibility,
-                                             const std::vector<Candidate>& candidates) {
-  return ranked_by(feasibility, candidates, cost->evaluate_batch(poses_of(candidates)));
-}
-
-std::vector<RankedCandidate> rank_candidates(const MetricCost& cost, const FeasibilityCost* feasibility,
-                                             const std::vector<Candidate>& candidates,
-                                             const Eigen::MatrixXf& embeddings) {
-  return ranked_by(feasibility, candidates, cost.distances(embeddings));
 }
 
 std::vector<RankedCandidate> merge_ranked(std::vector<RankedCandidate> ranked, std::vector<RankedCandidate> more) {

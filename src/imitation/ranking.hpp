@@ -4,10 +4,7 @@
 // feasibility terms when they are on; lower is better.
 #pragma once
 
-#include <array>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "imitation/candidates.hpp"
 #include "imitation/feasibility_cost.hpp"
@@ -25,14 +22,6 @@ struct RankedCandidate {
 // keep the candidates' order). `feasibility` may be null (no terms).
 std::vector<RankedCandidate> rank_candidates(MetricCost* cost, const FeasibilityCost* feasibility,
                                              const std::vector<Candidate>& candidates);
-// The same with the candidates' embeddings already computed (one column
-// each, MetricCost::embed_batch).
-std::vector<RankedCandidate> rank_candidates(const MetricCost& cost, const FeasibilityCost* feasibility,
-                                             const std::vector<Candidate>& candidates,
-                                             const Eigen::MatrixXf& embeddings);
-
-// The poses of each candidate.
-std::vector<std::array<Pose, 2>> poses_of(const std::vector<Candidate>& candidates);
 
 // `ranked` and `more` merged, best score first; a candidate of `more` whose
 // poses are already in `ranked` is dropped.

@@ -80,44 +80,6 @@ TEST_F(Ranking, IdenticalProjectionsAreEmbeddedOnceAndTheOrderIsByScore) {
   }
 }
 
-// embed_batch gives each placement's embedding (a repeated placement's
-// too) and distances() the ranking's distances from them; a shift of the
-// references moves every distance as the shifted reference would.
-TEST_F(Ranking, EmbeddingsOfABatchGiveItsDistancesAndAShiftMovesTheReferences) {
-  const imitation::CandidateGenerator g(test_, 0.0, 0.0025, ImitationOptions::Candidates(), {});
-  std::vector<imitation::Candidate> candidates = g.first_round(1);
-  candidates.resize(6);
-  candidates.push_back(candidates[2]);
-  const std::vector<std::array<Pose, 2>> poses = imitation::poses_of(candidates);
-  const Eigen::MatrixXf embeddings = cost_.embed_batch(poses);
-  ASSERT_EQ(embeddings.cols(), 7);
-  EXPECT_EQ(cost_.batch_requests(), 7);
-  EXPECT_LE(cost_.batch_unique(), 6);
-  for (int k = 0; k < 7; ++k) {
-    Scene s = test_;
-    s.poses = poses[static_cast<std::size_t>(k)];
-    const Eigen::VectorXf e = model_.network.embed(projector_.project(s), nullptr, Precision::kFp32);
-    EXPECT_LT((embeddings.col(k) - e).norm(), 1e-4f * e.norm()) << k;
-  }
-  const std::vector<double> d = cost_.distances(embeddings);
-  const std::vector<imitation::RankedCandidate> ranked = imitation::rank_candidates(cost_, nullptr, candidates, embeddings);
-  const std::vector<imitation::RankedCandidate> again = imitation::rank_candidates(&cost_, nullptr, candidates);
-  ASSERT_EQ(ranked.size(), again.size());
-  for (std::size_t k = 0; k < ranked.size(); ++k) EXPECT_NEAR(ranked[k].distance, again[k].distance, 1e-6);
-  // Shifted onto the first placement's embedding, the reference is that
-  // placement: its distance is 0 and every other one is to it.
-  const Eigen::VectorXf reference = model_.network.embed(projector_.project(stacked()), nullptr, Precision::kFp32);
-  cost_.shift_references(embeddings.col(0) - reference);
-  const std::vector<double> shifted = cost_.distances(embeddings);
-  EXPECT_NEAR(shifted[0], 0.0, 1e-5);
-  for (int k = 1; k < 7; ++k) {
-    EXPECT_NEAR(shifted[static_cast<std::size_t>(k)],
-                (embeddings.col(k) - embeddings.col(0)).cast<double>().norm() / model_.network.distance_mean(), 1e-4)
-        << k;
-    EXPECT_NE(shifted[static_cast<std::size_t>(k)], d[static_cast<std::size_t>(k)]) << k;
-  }
-}
-
 TEST_F(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
   const std::vector<imitation::ResultToSettle> results = {{"floating", floating_, 0.5}, {"stacked", stacked().poses, 0.4}};
   ImitationOptions o;
