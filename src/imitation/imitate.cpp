@@ -71,8 +71,6 @@ Projector imitation_projector(const ModelFile& model, const ImitationOptions& op
   return Projector(p);
 }
 
-
-
 // The reference's embedding turned about the vertical through its centre
 // by 360 k / reference_turns degrees, k = 0 .. reference_turns - 1, one per
 // column (docs/method.md §10).
