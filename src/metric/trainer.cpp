@@ -345,6 +345,22 @@ void sample_with_roles(const Dataset& dataset, const TrainingOptions& options, c
 // ------------------------------------------------ pose contrasts
 // (TrainingOptions::pose_contrast_probability, docs/method.md §6)
 
+// Whether a change shows on a dataset object (metric::change_is_visible),
+// by (object index, change): the answer depends on the object's own points
+// alone, and computing it is a large share of a step, so the training loop
+// keeps it across steps.
+using VisibilityCache = std::map<std::pair<int, int>, bool>;
+
+bool change_shows(const Scene& scene, int placed, int object_id, PoseChange change, VisibilityCache* cache) {
+  if (object_id < 0) return metric::change_is_visible(scene, placed, change);
+  const std::pair<int, int> key{object_id, static_cast<int>(change)};
+  const auto known = cache->find(key);
+  if (known != cache->end()) return known->second;
+  const bool shows = metric::change_is_visible(scene, placed, change);
+  cache->emplace(key, shows);
+  return shows;
+}
+
 // A changed scene's class in the batch-all loss: apart from every dataset
 // class (role classes are 3 * label + 3 at most) and per (class, change).
 constexpr int kPoseClassOffset = 1 << 20;
@@ -356,7 +372,8 @@ constexpr int kPoseClassOffset = 1 << 20;
 // Returns false, drawing no scene, when the class allows no change for
 // these two scenes.
 bool sample_pose_contrast(const Dataset& dataset, const TrainingOptions& options, const LabelIndex& idx,
-                          const int chosen[3], Random& rng, std::vector<Scene>* out, std::vector<int>* labels) {
+                          const int chosen[3], Random& rng, VisibilityCache* visibility, std::vector<Scene>* out,
+                          std::vector<int>* labels) {
   const DatasetScene& anchor = dataset.scenes[static_cast<std::size_t>(chosen[0])];
   const std::size_t label = static_cast<std::size_t>(anchor.label);
   const unsigned bits = label < idx.pose_changes.size() ? idx.pose_changes[label] : 0u;
@@ -369,7 +386,9 @@ bool sample_pose_contrast(const Dataset& dataset, const TrainingOptions& options
     moved[k] = metric::placed_object(dataset.scenes[static_cast<std::size_t>(chosen[k])].base, scenes[k]);
     if (!metric::can_turn(scenes[k], moved[k])) allowed &= ~(1u << static_cast<int>(PoseChange::kTurned));
     for (const PoseChange c : {PoseChange::kUpsideDown, PoseChange::kOnSide}) {
-      if ((allowed & (1u << static_cast<int>(c))) && !metric::change_is_visible(scenes[k], moved[k], c)) {
+      const DatasetScene& d = dataset.scenes[static_cast<std::size_t>(chosen[k])];
+      if ((allowed & (1u << static_cast<int>(c))) &&
+          !change_shows(scenes[k], moved[k], d.object_ids[static_cast<std::size_t>(moved[k])], c, visibility)) {
         allowed &= ~(1u << static_cast<int>(c));
       }
     }
@@ -417,11 +436,9 @@ bool sample_pose_contrast(const Dataset& dataset, const TrainingOptions& options
   return true;
 }
 
-}  // namespace
-
-std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int>& scenes,
-                                   const TrainingOptions& options, std::uint64_t iteration,
-                                   std::vector<int>* labels) {
+// sample_triplets with the training loop's visibility cache.
+std::vector<Scene> sample_step(const Dataset& dataset, const std::vector<int>& scenes, const TrainingOptions& options,
+                               std::uint64_t iteration, std::vector<int>* labels, VisibilityCache* visibility) {
   const LabelIndex idx = index_labels(dataset, scenes, options.lean_near_miss);
   Random rng = stream(options.seed, iteration, 1);
   std::vector<Scene> out;
@@ -444,7 +461,7 @@ std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int
     // A pose contrast (drawn only when asked for, as the same-object
     // negatives below).
     if (options.pose_contrast_probability > 0 && rng.uniform() < options.pose_contrast_probability &&
-        sample_pose_contrast(dataset, options, idx, chosen, rng, &out, labels)) {
+        sample_pose_contrast(dataset, options, idx, chosen, rng, visibility, &out, labels)) {
       continue;
     }
     // A same-object negative (drawn only when asked for, so that runs
@@ -490,6 +507,15 @@ std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int
     }
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int>& scenes,
+                                   const TrainingOptions& options, std::uint64_t iteration,
+                                   std::vector<int>* labels) {
+  VisibilityCache visibility;
+  return sample_step(dataset, scenes, options, iteration, labels, &visibility);
 }
 
 TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
@@ -567,6 +593,7 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
   };
   Network& network = model->network;
   const Precision precision = options.step.precision;
+  VisibilityCache visibility;
   while (model->training.iterations < options.iterations) {
     if (any_rank(callbacks.should_stop && callbacks.should_stop())) {
       summary.stopped = true;
@@ -574,7 +601,7 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
     }
     const std::uint64_t k = model->training.iterations;
     std::vector<int> labels;
-    std::vector<Scene> triplets = sample_triplets(dataset, scenes, options, k, &labels);
+    std::vector<Scene> triplets = sample_step(dataset, scenes, options, k, &labels, &visibility);
     const std::vector<Scene> mine(std::make_move_iterator(triplets.begin() + first_column),
                                   std::make_move_iterator(triplets.begin() + end_column));
     triplets.clear();
