@@ -385,10 +385,10 @@ bool sample_pose_contrast(const Dataset& dataset, const TrainingOptions& options
   for (int k = 0; k < 2; ++k) {
     moved[k] = metric::placed_object(dataset.scenes[static_cast<std::size_t>(chosen[k])].base, scenes[k]);
     if (!metric::can_turn(scenes[k], moved[k])) allowed &= ~(1u << static_cast<int>(PoseChange::kTurned));
+    const DatasetScene& d = dataset.scenes[static_cast<std::size_t>(chosen[k])];
+    const int object_id = d.object_ids[static_cast<std::size_t>(moved[k])];
     for (const PoseChange c : {PoseChange::kUpsideDown, PoseChange::kOnSide}) {
-      const DatasetScene& d = dataset.scenes[static_cast<std::size_t>(chosen[k])];
-      if ((allowed & (1u << static_cast<int>(c))) &&
-          !change_shows(scenes[k], moved[k], d.object_ids[static_cast<std::size_t>(moved[k])], c, visibility)) {
+      if ((allowed & (1u << static_cast<int>(c))) && !change_shows(scenes[k], moved[k], object_id, c, visibility)) {
         allowed &= ~(1u << static_cast<int>(c));
       }
     }

@@ -463,39 +463,45 @@ INSTANTIATE_TEST_SUITE_P(Triplets, ShortRun,
                                                                               : "BatchAll";
                          });
 
+// Also with pose contrasts, whose visibility of a change the training loop
+// keeps per object across steps: the resumed run starts without it.
 TEST(Training, ResumeIsBitExact) {
-  const Dataset d = tiny_dataset();
-  const fs::path dir = fs::path(::testing::TempDir()) / "resume_test";
-  fs::create_directories(dir);
-  TrainingOptions o = small_options(6);
-  o.optimizer.type = OptimizerOptions::Type::kSgdMomentum;
-  o.optimizer.sgdr_period = 4;  // cross a warm restart
-  o.checkpoint_path = (dir / "model.srm").string();
-  o.checkpoint_every = 3;
+  for (const double pose_contrasts : {0.0, 1.0}) {
+    SCOPED_TRACE(pose_contrasts > 0 ? "pose contrasts" : "relations only");
+    const Dataset d = pose_contrasts > 0 ? tiny_dataset_with_bases() : tiny_dataset();
+    const fs::path dir = fs::path(::testing::TempDir()) / "resume_test";
+    fs::create_directories(dir);
+    TrainingOptions o = small_options(6);
+    o.optimizer.type = OptimizerOptions::Type::kSgdMomentum;
+    o.optimizer.sgdr_period = 4;  // cross a warm restart
+    o.checkpoint_path = (dir / "model.srm").string();
+    o.checkpoint_every = 3;
+    o.pose_contrast_probability = pose_contrasts;
 
-  ModelFile straight = make_training_model(o, small_architecture());
-  train(d, d.splits[0].train, o, &straight);
+    ModelFile straight = make_training_model(o, small_architecture());
+    train(d, d.splits[0].train, o, &straight);
 
-  // Stop after 3 steps (as Ctrl-C does), reload the checkpoint, finish.
-  ModelFile first = make_training_model(o, small_architecture());
-  int polls = 0;
-  TrainingCallbacks stop_after_three;
-  stop_after_three.should_stop = [&] { return ++polls > 3; };
-  const TrainingSummary part = train(d, d.splits[0].train, o, &first, stop_after_three);
-  EXPECT_TRUE(part.stopped);
-  EXPECT_EQ(part.iterations, 3u);
-  ASSERT_FALSE(part.checkpoints.empty());
-  ModelFile resumed = load_model(o.checkpoint_path, small_architecture());
-  EXPECT_EQ(resumed.training.iterations, 3u);
-  const TrainingSummary rest = train(d, d.splits[0].train, o, &resumed);
-  EXPECT_EQ(rest.first_iteration, 3u);
-  EXPECT_EQ(rest.iterations, 6u);
-  // The same weights, optimiser state and moving mean, bit for bit.
-  EXPECT_TRUE((resumed.network.parameters().array() == straight.network.parameters().array()).all());
-  EXPECT_TRUE((resumed.optimizer->first_moment().array() ==
-               straight.optimizer->first_moment().array()).all());
-  EXPECT_EQ(resumed.network.distance_mean(), straight.network.distance_mean());
-  fs::remove_all(dir);
+    // Stop after 3 steps (as Ctrl-C does), reload the checkpoint, finish.
+    ModelFile first = make_training_model(o, small_architecture());
+    int polls = 0;
+    TrainingCallbacks stop_after_three;
+    stop_after_three.should_stop = [&] { return ++polls > 3; };
+    const TrainingSummary part = train(d, d.splits[0].train, o, &first, stop_after_three);
+    EXPECT_TRUE(part.stopped);
+    EXPECT_EQ(part.iterations, 3u);
+    ASSERT_FALSE(part.checkpoints.empty());
+    ModelFile resumed = load_model(o.checkpoint_path, small_architecture());
+    EXPECT_EQ(resumed.training.iterations, 3u);
+    const TrainingSummary rest = train(d, d.splits[0].train, o, &resumed);
+    EXPECT_EQ(rest.first_iteration, 3u);
+    EXPECT_EQ(rest.iterations, 6u);
+    // The same weights, optimiser state and moving mean, bit for bit.
+    EXPECT_TRUE((resumed.network.parameters().array() == straight.network.parameters().array()).all());
+    EXPECT_TRUE((resumed.optimizer->first_moment().array() ==
+                 straight.optimizer->first_moment().array()).all());
+    EXPECT_EQ(resumed.network.distance_mean(), straight.network.distance_mean());
+    fs::remove_all(dir);
+  }
 }
 
 TEST(Evaluation, BaselineSeparatesOnTopFromNextTo) {
