@@ -6,21 +6,23 @@
 #
 #   scripts/train_default_model.sh [WORK_DIR]   (default: build/default-model)
 #
-# Five stages (data/models/README.md): the split-1 model (model-random.srm),
+# Six stages (data/models/README.md): the split-1 model (model-random.srm),
 # that model fine-tuned on every scene of the dataset (model-all.srm), both
 # role-blind as in the paper; then fine-tuned on every scene keeping the
 # roles (default.srm); then with same-object contrasts on a dataset with
 # same-object groups (default-contrasts.srm); then on the catalogue and 200
 # random objects of the seven families together, with same-object groups
-# (default-shapes.srm, the bundled model: its test is other seeds' scenes
-# and other random shapes).
+# (default-shapes.srm); then on the same scenes with lean near misses and
+# pose contrasts (default-poses.srm, the bundled model: its test is other
+# seeds' scenes and other random shapes).
 #
 # Environment: ITERATIONS (default 4500), SPLIT (default 1; 0 = all scenes),
 # SPLITS (random or object, default random), THREADS (default 2; the weights
 # do not depend on it), FINETUNE_ITERATIONS (default 600; 0 skips the second
 # and later stages), ROLES_ITERATIONS (default 600; 0 skips the third and
 # fourth), CONTRAST_ITERATIONS (default 600; 0 skips the fourth and fifth),
-# SHAPES_ITERATIONS (default 900; 0 skips the fifth).
+# SHAPES_ITERATIONS (default 900; 0 skips the fifth and sixth),
+# POSE_ITERATIONS (default 600; 0 skips the sixth).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SPATIALREL_BUILD_DIR:-$root/build}"
@@ -116,6 +118,25 @@ if [ "$finetune" != 0 ]; then
             --same-objects 0.4 --near-miss 0.5 --threads "$threads" --checkpoint-every 50 --precision fp32 \
             "${resume[@]}"
         model="$stage5"
+        # Stage 6: pose contrasts (docs/method.md §6) on the same scenes: four
+        # fifths of the triplets whose anchor is on top, at the corner, next
+        # to or touching contrast the placed object's pose instead (upside
+        # down, on a side, turned 45 degrees, moved farther), and leaning
+        # gets its near misses; 600 steps of one cosine period from lr 0.005,
+        # sampling seed 10.
+        poses="${POSE_ITERATIONS:-600}"
+        if [ "$poses" != 0 ]; then
+          stage6="$work/default-poses.srm"
+          resume=()
+          [ -f "$stage6" ] && resume=(--resume)
+          "$bin/spatialrel_train" --dataset "$work/synth-seed11-groups" --dataset "$work/synth-seed12-random-groups" \
+              --all --out "$stage6" --init "$model" \
+              --iterations "$poses" --batch 32 --resolution 64 --loss softmax \
+              --triplets batch-all --optimizer sgd --lr 0.005 --sgdr-period "$poses" --seed 10 --roles keep \
+              --same-objects 0.4 --near-miss 0.5 --lean-near-miss --pose-contrasts 0.8 --threads "$threads" \
+              --checkpoint-every 50 --precision fp32 "${resume[@]}"
+          model="$stage6"
+        fi
       fi
     fi
   fi

@@ -54,10 +54,11 @@ TEST(DefaultModel, RetrievesRelationsOnScenesItNeverSaw) {
   EXPECT_GT(learned.learned.three_of_five, chance.learned.three_of_five + 0.3)
       << "untrained " << chance.learned.three_of_five;
   EXPECT_GT(learned.mean_dissimilar, 2 * learned.mean_similar);
-  // Trained keeping the roles, with same-object contrasts
-  // (data/models/README.md, stages 3 to 5): by relation and base object it
-  // retrieves far more than the hand-made baseline, which is blind to the
-  // object order, and the file says how it was trained.
+  // Trained keeping the roles, with same-object contrasts, lean near misses
+  // and pose contrasts (data/models/README.md, stages 3 to 6): by relation
+  // and base object it retrieves far more than the hand-made baseline,
+  // which is blind to the object order, and the file says how it was
+  // trained.
   ASSERT_TRUE(learned.has_roles);
   EXPECT_GT(learned.learned_roles.three_of_five, 0.75);
   EXPECT_GT(learned.learned_roles.three_of_five, learned.baseline_roles.three_of_five + 0.15)
@@ -68,7 +69,11 @@ TEST(DefaultModel, RetrievesRelationsOnScenesItNeverSaw) {
   }
   EXPECT_EQ(model.settings.count("training.same_objects"), 1u);
   if (model.settings.count("training.same_objects")) {
-    EXPECT_EQ(model.settings.at("training.same_objects"), "0.4/0.5");
+    EXPECT_EQ(model.settings.at("training.same_objects"), "0.4/0.5/lean");
+  }
+  EXPECT_EQ(model.settings.count("training.pose_contrasts"), 1u);
+  if (model.settings.count("training.pose_contrasts")) {
+    EXPECT_EQ(model.settings.at("training.pose_contrasts"), "0.8");
   }
   fs::remove_all(dir);
 }
