@@ -247,6 +247,9 @@ int main(int argc, char** argv) {
   std::string feasible_mode = "both";
   int feasible_candidates = ImitationOptions().feasibility.candidates;
   int per_family = ImitationOptions().feasibility.per_family;
+  double upright_weight = ImitationOptions().feasibility.upright_weight;
+  std::string local_factors =
+      ImitationOptions().candidates.local_factors == ImitationOptions::Candidates::Factors::kAll ? "all" : "pose";
   bool oracle = false;
   bool settle_all = false;
   std::string sets = "known,never-seen,beyond";
@@ -282,6 +285,11 @@ int main(int argc, char** argv) {
                  "family while others remain (0: no limit)")
       ->check(cli::kNonNegative)
       ->capture_default_str();
+  app.add_option("--upright-weight", upright_weight,
+                 "with the feasibility terms: weight of the upright prior in the ranking "
+                 "(Feasibility::upright_weight; 0: none)")
+      ->check(cli::kNonNegative)
+      ->capture_default_str();
   app.add_flag("--settle-all", settle_all,
                "settle all --feasible-candidates results, not only until a feasible one is the closest "
                "(Feasibility::stop_early off)");
@@ -312,6 +320,15 @@ int main(int argc, char** argv) {
   app.add_option("--local-best", candidates.local_best,
                  "candidates: placements the second round varies (0: no second round)")
       ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  app.add_option("--first-lean-deg", candidates.first_lean_deg,
+                 "candidates: tilts of the first round's leans, degrees, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--local-factors", local_factors,
+                 "candidates: what the second round varies: all (every factor) or pose (the placed "
+                 "object's yaw, up state, tilt and gap)")
+      ->check(CLI::IsMember({"all", "pose"}))
       ->capture_default_str();
   app.add_option("--reference-turns", reference_turns,
                  "the distance is the mean over the reference turned this many times about the vertical")
@@ -530,8 +547,11 @@ int main(int argc, char** argv) {
           o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
           o.feasibility.candidates = feasible_candidates;
           o.feasibility.per_family = per_family;
+          o.feasibility.upright_weight = upright_weight;
           o.feasibility.stop_early = !settle_all;
           o.candidates = candidates;
+          o.candidates.local_factors = local_factors == "pose" ? ImitationOptions::Candidates::Factors::kPose
+                                                               : ImitationOptions::Candidates::Factors::kAll;
           o.reference_turns = reference_turns;
           o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;
           o.report_relations = false;  // judged below, once

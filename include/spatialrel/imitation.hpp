@@ -107,6 +107,11 @@ struct ImitationOptions {
     // Leaning on the base or inside it: tilts of the mover (degrees; the
     // generator leans objects by 20-50, plates by 55-70).
     std::vector<double> lean_deg{20.0, 35.0, 50.0, 65.0};
+    // The tilts of the first round's leans (degrees); the second round
+    // varies a lean's tilt over all of lean_deg. One tilt there imitated as
+    // well as all four in the benchmark, with fewer placements to rank
+    // (docs/results/imitation.md).
+    std::vector<double> first_lean_deg{40.0};
     // Leaning inside only a base that can take the mover so
     // (role_obstacle for inside_inclined: a cavity at least 1 cm deep whose
     // opening the mover passes, 4.4 cm of height inside, a long axis to
@@ -114,15 +119,24 @@ struct ImitationOptions {
     // left tilted on its edge, which the physics mostly sees fall.
     bool lean_in_needs_room = true;
     // Placements drawn at random over all of the above (seeded by
-    // ImitationOptions::seed) beside the structured first round.
-    int random = 16;
+    // ImitationOptions::seed) beside the structured first round; none
+    // imitated less well in the benchmark, 16 a little less well than 8.
+    int random = 8;
     // The second round varies each of the best `local_best` placements of
-    // the first one factor at a time (every yaw, up state, grid position,
-    // edge, direction, distance, tilt and the swapped roles). More than the
+    // the first one factor at a time (local_factors). More than the
     // best one imitated less well in the benchmark (more placements for the
     // metric to misrank, docs/results/imitation.md); 0 leaves relations
     // that need a variation (a yaw, an up state) out of reach.
     int local_best = 1;
+    // What the second round varies: kAll every factor (every yaw, up
+    // state, grid position, edge, direction, gap, tilt and the swapped
+    // roles); kPose only the mover's turn (yaw, up state), tilt and gap -
+    // what a relation beyond the seven classes is made of, while the first
+    // round spreads the placements over positions, directions and roles.
+    // kPose ranks about 9 fewer placements a case in the benchmark and
+    // imitated as well (docs/results/imitation.md).
+    enum class Factors { kAll, kPose };
+    Factors local_factors = Factors::kPose;
   };
   Candidates candidates;
 
@@ -181,10 +195,14 @@ struct ImitationOptions {
     // (src/imitation/feasibility_cost.hpp): penetration (depth of each
     // object's points inside the other), support (each object's lowest point
     // to the table or to the other) and an upright prior; a zero weight
-    // switches a term off.
+    // switches a term off. The upright prior, 1 - cos of each object's
+    // tilt from its up as given, is kept small: 0.01 for an object on its
+    // side is of the order of the differences between the metric's best
+    // placements, so it breaks near ties towards the objects' own up and a
+    // clear preference of the metric still wins.
     double penetration_weight = 1.0;
     double support_weight = 1.0;
-    double upright_weight = 0.0;
+    double upright_weight = 0.01;
     // The terms' length scale in a 30 cm scene, scaled with the scene (m).
     double length_scale = 0.01;
     // Settling: the best `candidates` results by d + E are checked with

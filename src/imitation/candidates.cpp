@@ -264,7 +264,7 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const
     // Leaning inside the base (where it has a cavity) and on it, in two
     // directions (the metric does not see a common turn about the
     // vertical; the second round tries the others).
-    for (double tilt : options_.lean_deg) {
+    for (double tilt : options_.first_lean_deg) {
       Placement in;
       in.kind = Kind::kLeanIn;
       in.mover = mover;
@@ -343,17 +343,21 @@ std::vector<Candidate> CandidateGenerator::around(const Placement& p) const {
   if (options_.flips)
     for (int up = 0; up < kUpStates; ++up)
       if (up != p.up) vary([&](Placement& q) { q.up = up; });
-  vary([&](Placement& q) { q.mover = 1 - q.mover; });
+  const bool all = options_.local_factors == ImitationOptions::Candidates::Factors::kAll;
+  if (all) vary([&](Placement& q) { q.mover = 1 - q.mover; });
   std::vector<double> directions;
-  for (int k = 0; k < options_.directions; ++k) directions.push_back(2 * M_PI * k / options_.directions);
+  if (all)
+    for (int k = 0; k < options_.directions; ++k) directions.push_back(2 * M_PI * k / options_.directions);
   switch (p.kind) {
     case Placement::Kind::kOver:
-      for (double u : grid_values(options_.footprint_grid))
-        for (double v : grid_values(options_.footprint_grid))
-          if (u != p.u || v != p.v) vary([&](Placement& q) { q.u = u, q.v = v; });
+      if (all)
+        for (double u : grid_values(options_.footprint_grid))
+          for (double v : grid_values(options_.footprint_grid))
+            if (u != p.u || v != p.v) vary([&](Placement& q) { q.u = u, q.v = v; });
       vary([&](Placement& q) { q.tilt_deg = p.tilt_deg == 0 ? 20 : 0; });
       break;
     case Placement::Kind::kOverEdge: {
+      if (!all) break;
       const int ex[] = {1, -1, 0, 0, 1, 1, -1, -1}, ey[] = {0, 0, 1, -1, 1, -1, 1, -1};
       for (int e = 0; e < 8; ++e)
         if (ex[e] != p.u || ey[e] != p.v) vary([&](Placement& q) { q.u = ex[e], q.v = ey[e]; });

@@ -78,7 +78,8 @@ class CandidateGenerator {
   // forbid are left out.
   std::vector<Candidate> first_round(std::uint64_t seed) const;
   // The second round around `p`: each factor varied alone over all its
-  // values, and the roles swapped.
+  // values, and the roles swapped (Candidates::local_factors kAll); or
+  // only the mover's yaw, up state, tilt and gap (kPose).
   std::vector<Candidate> around(const Placement& p) const;
   // The placement's poses, set onto their support; nullopt when the
   // freedoms forbid it (a pinned object would move, an object that may only

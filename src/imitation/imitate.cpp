@@ -145,6 +145,8 @@ bool ImitationOptions::IsValid(std::string* why) const {
       if (!(d >= 0 && d <= 1)) return fail("candidates.distances must be in [0, 1] m");
     for (double t : c.lean_deg)
       if (!(t > 0 && t < 90)) return fail("candidates.lean_deg must be in (0, 90) degrees");
+    for (double t : c.first_lean_deg)
+      if (!(t > 0 && t < 90)) return fail("candidates.first_lean_deg must be in (0, 90) degrees");
     if (c.random < 0 || c.random > 10000) return fail("candidates.random must be in [0, 10000]");
     if (c.local_best < 0 || c.local_best > 100) return fail("candidates.local_best must be in [0, 100]");
   }

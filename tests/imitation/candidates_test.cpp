@@ -257,7 +257,9 @@ TEST(Candidates, RelationsNoClassNamesAreWithinReach) {
 
 TEST(Candidates, TheSecondRoundVariesOneFactorAtATime) {
   const Scene test = side_by_side();
-  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});
+  ImitationOptions::Candidates options;
+  options.local_factors = ImitationOptions::Candidates::Factors::kAll;
+  const CandidateGenerator g(test, 0.0, kCell, options, {});
   Placement p;
   p.kind = Placement::Kind::kBeside;
   p.distance = 0.05;
@@ -280,6 +282,74 @@ TEST(Candidates, TheSecondRoundVariesOneFactorAtATime) {
   EXPECT_EQ(directions, 7);
   EXPECT_EQ(distances, 4);
   EXPECT_EQ(swapped, 1);
+}
+
+TEST(Candidates, TheFirstRoundLeansAtItsOwnTilts) {
+  const Scene test = side_by_side();
+  ImitationOptions::Candidates options;
+  options.random = 0;
+  options.first_lean_deg = {35.0, 50.0};
+  const CandidateGenerator g(test, 0.0, kCell, options, {});
+  std::set<double> tilts;
+  int leans = 0;
+  for (const Candidate& c : g.first_round(1)) {
+    if (c.placement.kind != Placement::Kind::kLean) continue;
+    ++leans;
+    tilts.insert(c.placement.tilt_deg);
+    // The second round still tries every tilt of lean_deg.
+    std::set<double> around{c.placement.tilt_deg};
+    for (const Candidate& d : g.around(c.placement))
+      if (d.placement.kind == Placement::Kind::kLean) around.insert(d.placement.tilt_deg);
+    EXPECT_EQ(around, std::set<double>(options.lean_deg.begin(), options.lean_deg.end()));
+  }
+  EXPECT_EQ(tilts, std::set<double>({35.0, 50.0}));
+  EXPECT_EQ(leans, 2 * 2 * 2);  // both roles, two directions, two tilts
+}
+
+TEST(Candidates, APoseOnlySecondRoundVariesTheTurnTiltAndGap) {
+  const Scene test = side_by_side();
+  ImitationOptions::Candidates options;
+  options.local_factors = ImitationOptions::Candidates::Factors::kPose;
+  const CandidateGenerator g(test, 0.0, kCell, options, {});
+  Placement beside;
+  beside.kind = Placement::Kind::kBeside;
+  beside.distance = 0.05;
+  Placement over;
+  over.kind = Placement::Kind::kOver;
+  Placement lean;
+  lean.kind = Placement::Kind::kLean;
+  lean.tilt_deg = 35;
+  Placement corner;
+  corner.kind = Placement::Kind::kOverEdge;
+  corner.u = corner.v = 1;
+  for (const Placement& p : {beside, over, lean, corner}) {
+    int yaws = 0, ups = 0, tilts = 0, distances = 0;
+    for (const Candidate& c : g.around(p)) {
+      const Placement& q = c.placement;
+      // Neither the roles, nor the direction, nor the place on the base.
+      EXPECT_EQ(q.mover, p.mover) << q.name(8);
+      EXPECT_EQ(q.direction, p.direction) << q.name(8);
+      EXPECT_EQ(q.u, p.u) << q.name(8);
+      EXPECT_EQ(q.v, p.v) << q.name(8);
+      EXPECT_EQ(q.inward, p.inward) << q.name(8);
+      const int changed = (q.yaw != p.yaw) + (q.up != p.up) + (q.tilt_deg != p.tilt_deg) + (q.distance != p.distance);
+      EXPECT_EQ(changed, 1) << q.name(8);
+      yaws += q.yaw != p.yaw;
+      ups += q.up != p.up;
+      tilts += q.tilt_deg != p.tilt_deg;
+      distances += q.distance != p.distance;
+    }
+    EXPECT_EQ(yaws, 7) << p.name(8);
+    EXPECT_EQ(ups, 5) << p.name(8);
+    EXPECT_EQ(distances, p.kind == Placement::Kind::kBeside ? 4 : 0) << p.name(8);
+    EXPECT_EQ(tilts, p.kind == Placement::Kind::kLean ? 3 : p.kind == Placement::Kind::kOver ? 1 : 0) << p.name(8);
+  }
+  // Each pose-only round is a subset of the full one.
+  ImitationOptions::Candidates every_factor;
+  every_factor.local_factors = ImitationOptions::Candidates::Factors::kAll;
+  const CandidateGenerator full(test, 0.0, kCell, every_factor, {});
+  EXPECT_LT(g.around(beside).size(), full.around(beside).size());
+  EXPECT_LT(g.around(over).size(), full.around(over).size());
 }
 
 TEST(Candidates, AFamilyIsThePlacementButForTheTurnAndTheDirection) {

@@ -296,6 +296,10 @@ TEST(Imitation, BadInputIsRefused) {
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("nothing to optimise"), std::string::npos);
   EXPECT_THROW(imitate(bundled_model(), stacked(), side_by_side(), o), OptionsError);
+  ImitationOptions tilt;
+  tilt.candidates.first_lean_deg = {35.0, 90.0};
+  EXPECT_FALSE(tilt.IsValid(&why));
+  EXPECT_NE(why.find("first_lean_deg"), std::string::npos);
   Scene empty = side_by_side();
   empty.objects[1].points.resize(3, 0);
   EXPECT_THROW(imitate(bundled_model(), stacked(), empty, ImitationOptions()), DataError);

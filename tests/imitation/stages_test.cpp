@@ -13,6 +13,7 @@
 #include "imitation/box_scenes.hpp"
 #include "imitation/bundled_scenes.hpp"
 #include "imitation/candidates.hpp"
+#include "imitation/feasibility_cost.hpp"
 #include "imitation/gauge.hpp"
 #include "imitation/metric_cost.hpp"
 #include "imitation/ranking.hpp"
@@ -78,6 +79,30 @@ TEST_F(Ranking, IdenticalProjectionsAreEmbeddedOnceAndTheOrderIsByScore) {
     s.poses = r.candidate.poses;
     EXPECT_NEAR(r.distance, metric_distance(model_, stacked(), s, Precision::kFp32), 1e-5);
   }
+}
+
+TEST_F(Ranking, TheUprightPriorAddsToTheScoreOfATurnedMover) {
+  const ImitationOptions options;  // the defaults
+  ASSERT_GT(options.feasibility.upright_weight, 0.0);
+  const imitation::FeasibilityCost terms(test_, 0.0, options.feasibility.length_scale * test_.extent() / 0.3, options);
+  ImitationOptions::Candidates structured;
+  structured.random = 0;
+  const imitation::CandidateGenerator g(test_, 0.0, 0.0025, structured, {});
+  const std::vector<imitation::RankedCandidate> ranked = imitation::rank_candidates(&cost_, &terms, g.first_round(1));
+  int upside_down = 0, on_a_side = 0;
+  for (const auto& r : ranked) {
+    const imitation::FeasibilityTerms e = terms.evaluate(r.candidate.poses, nullptr);
+    EXPECT_NEAR(r.score - r.distance, e.total, 1e-9);
+    if (r.candidate.placement.kind != imitation::Placement::Kind::kOver) continue;
+    // 1 - cos of the mover's tilt: 2 upside down, 1 on a side, 0 upright.
+    const double expected = r.candidate.placement.up == 1 ? 2.0 : r.candidate.placement.up > 1 ? 1.0 : 0.0;
+    EXPECT_NEAR(e.upright, expected, 1e-6) << r.candidate.placement.name(8);
+    EXPECT_GE(r.score - r.distance, options.feasibility.upright_weight * expected - 1e-9);
+    upside_down += r.candidate.placement.up == 1;
+    on_a_side += r.candidate.placement.up > 1;
+  }
+  EXPECT_EQ(upside_down, 2);  // both roles
+  EXPECT_EQ(on_a_side, 4);
 }
 
 TEST_F(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {

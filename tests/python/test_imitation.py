@@ -77,6 +77,10 @@ def test_options_are_mapped_and_validated(model, on_top, apart):
         spatialrel.imitate(model, on_top, apart, candidates={"grid": 3})
     with pytest.raises(spatialrel.OptionsError, match="yaw_steps"):
         spatialrel.imitate(model, on_top, apart, candidates={"yaw_steps": 0})
+    with pytest.raises(spatialrel.OptionsError, match="'some' is not one of all, pose"):
+        spatialrel.imitate(model, on_top, apart, candidates={"local_factors": "some"})
+    with pytest.raises(spatialrel.OptionsError, match="first_lean_deg"):
+        spatialrel.imitate(model, on_top, apart, candidates={"first_lean_deg": [35.0, 95.0]})
     for name in ("max_iterations", "feasibility.relation_check", "candidates.yaw_steps", "callback"):
         assert name in spatialrel.IMITATION_OPTIONS
 
