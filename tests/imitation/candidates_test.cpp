@@ -179,7 +179,11 @@ TEST(Candidates, FirstRoundCoversTheRelations) {
     EXPECT_EQ(seen.count({r, 0}), 1u) << relation_name(r) << " in the bowl (base 0)";
   EXPECT_EQ(seen.count({Relation::kOnTop, 1}), 1u) << "the bowl on the can (base 1)";
   for (Relation r : {Relation::kTouching, Relation::kNextTo}) EXPECT_EQ(seen.count({r, -1}), 1u) << relation_name(r);
-  EXPECT_GT(first.size(), 40u);
+  // The given scene, 9 structured placements in each role (4 up states
+  // over the other, its edge and corner, one lean inside, two leans on
+  // it), 8 beside and 8 at random, less the few that coincide.
+  EXPECT_GT(first.size(), 30u);
+  EXPECT_LE(first.size(), 35u);
 }
 
 // Over pairs of the generator's catalogue that can show a relation in the
@@ -255,11 +259,16 @@ TEST(Candidates, RelationsNoClassNamesAreWithinReach) {
   }
 }
 
+// The generator over `test` whose second round varies `factors`.
+CandidateGenerator varying(const Scene& test, ImitationOptions::Candidates::Factors factors) {
+  ImitationOptions::Candidates options;
+  options.local_factors = factors;
+  return CandidateGenerator(test, 0.0, kCell, options, {});
+}
+
 TEST(Candidates, TheSecondRoundVariesOneFactorAtATime) {
   const Scene test = side_by_side();
-  ImitationOptions::Candidates options;
-  options.local_factors = ImitationOptions::Candidates::Factors::kAll;
-  const CandidateGenerator g(test, 0.0, kCell, options, {});
+  const CandidateGenerator g = varying(test, ImitationOptions::Candidates::Factors::kAll);
   Placement p;
   p.kind = Placement::Kind::kBeside;
   p.distance = 0.05;
@@ -308,9 +317,7 @@ TEST(Candidates, TheFirstRoundLeansAtItsOwnTilts) {
 
 TEST(Candidates, APoseOnlySecondRoundVariesTheTurnTiltAndGap) {
   const Scene test = side_by_side();
-  ImitationOptions::Candidates options;
-  options.local_factors = ImitationOptions::Candidates::Factors::kPose;
-  const CandidateGenerator g(test, 0.0, kCell, options, {});
+  const CandidateGenerator g = varying(test, ImitationOptions::Candidates::Factors::kPose);
   Placement beside;
   beside.kind = Placement::Kind::kBeside;
   beside.distance = 0.05;
@@ -345,9 +352,7 @@ TEST(Candidates, APoseOnlySecondRoundVariesTheTurnTiltAndGap) {
     EXPECT_EQ(tilts, p.kind == Placement::Kind::kLean ? 3 : p.kind == Placement::Kind::kOver ? 1 : 0) << p.name(8);
   }
   // Each pose-only round is a subset of the full one.
-  ImitationOptions::Candidates every_factor;
-  every_factor.local_factors = ImitationOptions::Candidates::Factors::kAll;
-  const CandidateGenerator full(test, 0.0, kCell, every_factor, {});
+  const CandidateGenerator full = varying(test, ImitationOptions::Candidates::Factors::kAll);
   EXPECT_LT(g.around(beside).size(), full.around(beside).size());
   EXPECT_LT(g.around(over).size(), full.around(over).size());
 }
