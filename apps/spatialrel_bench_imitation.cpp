@@ -81,6 +81,7 @@ struct Outcome {
   int evaluations = 0;
   int settled = 0;  // results settled in the physics
   std::string pose_match;  // the "beyond" set: RelativePoseMatch::BriefReport
+  bool by_frames = false;  // the "beyond" set: matches without the objects' symmetries
 };
 
 // ------------------------------------------------------------ test objects
@@ -255,6 +256,7 @@ int main(int argc, char** argv) {
   std::string sets = "known,never-seen,beyond";
   ImitationOptions::Candidates candidates;
   int reference_turns = ImitationOptions().reference_turns;
+  std::string keep_supports = ImitationOptions().keep_supports ? "on" : "off";
   int threads = 1;
   std::string fallback = ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
   std::string only, scenes_dir;
@@ -329,6 +331,10 @@ int main(int argc, char** argv) {
                  "candidates: what the second round varies: all (every factor) or pose (the placed "
                  "object's yaw, up state, tilt and gap)")
       ->check(CLI::IsMember({"all", "pose"}))
+      ->capture_default_str();
+  app.add_option("--keep-supports", keep_supports,
+                 "the result keeps the reference's supports (what rests on what): on or off")
+      ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   app.add_option("--reference-turns", reference_turns,
                  "the distance is the mean over the reference turned this many times about the vertical")
@@ -553,6 +559,7 @@ int main(int argc, char** argv) {
           o.candidates.local_factors = local_factors == "pose" ? ImitationOptions::Candidates::Factors::kPose
                                                                : ImitationOptions::Candidates::Factors::kAll;
           o.reference_turns = reference_turns;
+          o.keep_supports = keep_supports == "on";
           o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;
           o.report_relations = false;  // judged below, once
           o.feasibility.fallback_to_feasible = fallback == "feasible";
@@ -577,6 +584,9 @@ int main(int argc, char** argv) {
             const RelativePoseMatch m = compare_relative_poses(combos[c].reference_scene, r.result, combos[c].tolerances);
             out.success = m.matches;
             out.pose_match = m.BriefReport();
+            RelativePoseTolerances frames = combos[c].tolerances;
+            frames.symmetries = false;
+            out.by_frames = compare_relative_poses(combos[c].reference_scene, r.result, frames).matches;
           } else {
             out.success = relation_matches(static_cast<Relation>(combos[c].label), combos[c].base, judged);
             out.roles_swapped = !out.success && static_cast<int>(out.relation) == combos[c].label;
@@ -724,21 +734,24 @@ int main(int argc, char** argv) {
     // tolerances (relative yaw 15 deg where it matters, up vectors 20 deg,
     // direction 20 deg, gap 2 cm).
     if (beyond > 0) {
-      std::cout << "\nrelations no class names (judged by the relative pose, not by the oracle)\n";
+      std::cout << "\nrelations no class names (judged by the relative pose, not by the oracle; 'frames': "
+                   "by the objects' frames alone, an object's symmetries not counted)\n";
       std::cout << std::left << std::setw(20) << "relation" << std::right << std::setw(6) << "n";
-      for (const auto& sn : solver_names) std::cout << "  | " << std::setw(16) << sn << std::setw(7) << "med s";
+      for (const auto& sn : solver_names)
+        std::cout << "  | " << std::setw(16) << sn << std::setw(8) << "frames" << std::setw(7) << "med s";
       std::cout << "\n";
       std::vector<std::string> names = {"all"};
       for (const BeyondRelation& r : beyond_relations()) names.push_back(r.name);
       for (const std::string& name : names) {
         int n = 0;
-        std::vector<int> ok(solver_names.size(), 0);
+        std::vector<int> ok(solver_names.size(), 0), frames(solver_names.size(), 0);
         std::vector<std::vector<double>> times(solver_names.size());
         for (std::size_t c = 0; c < combos.size(); ++c) {
           if (combos[c].set != "beyond" || (name != "all" && combos[c].reference != name)) continue;
           ++n;
           for (std::size_t s = 0; s < solver_names.size(); ++s) {
             ok[s] += outcomes[c][s].success;
+            frames[s] += outcomes[c][s].by_frames;
             times[s].push_back(outcomes[c][s].seconds);
           }
         }
@@ -747,8 +760,8 @@ int main(int argc, char** argv) {
         for (std::size_t s = 0; s < solver_names.size(); ++s) {
           std::ostringstream cell;
           cell << ok[s] << " (" << std::fixed << std::setprecision(0) << 100.0 * ok[s] / n << "%)";
-          std::cout << "  | " << std::setw(16) << cell.str() << std::setw(7) << std::setprecision(2)
-                    << percentile(times[s], 0.5) << std::setprecision(1);
+          std::cout << "  | " << std::setw(16) << cell.str() << std::setw(8) << frames[s] << std::setw(7)
+                    << std::setprecision(2) << percentile(times[s], 0.5) << std::setprecision(1);
         }
         std::cout << "\n";
       }

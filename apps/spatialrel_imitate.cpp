@@ -101,6 +101,7 @@ struct Flags {
   bool pin_object0 = false;
   bool yaw_only = false;
   bool no_settle = false;
+  bool any_supports = false;
   bool no_candidates = false;
   bool relation_check = false;
   bool settle_all = false;
@@ -151,6 +152,10 @@ void declare(spatialrel::cli::App& app, Flags& f) {
                "reference's relation (the oracle then takes part in the choice; off by default)");
   app.add_flag("--pin-object0", f.pin_object0, "object 0 neither translates nor rotates");
   app.add_flag("--yaw-only", f.yaw_only, "rotations about the vertical only");
+  app.add_flag("--any-supports", f.any_supports,
+               "try every kind of placement, not only those that keep what rests on what in the "
+               "reference (object i over the other where it rests on it there; beside or leaning "
+               "where both stand on the table)");
   app.add_flag("--no-settle", f.no_settle, "skip the contact stage");
   app.add_flag("--settle-all", f.settle_all,
                "with --feasible on: settle all the best results in the physics, not only until a "
@@ -226,6 +231,7 @@ spatialrel::ImitationOptions imitation_options(const Flags& f) {
   }
   if (f.pin_object0) o.objects[0] = {false, ObjectFreedom::Rotation::kFixed};
   o.settle = !f.no_settle;
+  o.keep_supports = !f.any_supports;
   o.differentiate_normalization = !f.constant_normalization;
   std::string why;
   if (!o.IsValid(&why)) throw spatialrel::cli::UsageError(why);

@@ -14,7 +14,8 @@
 //      several directions and at several distances, leaning on it or inside
 //      it at several angles; each with several
 //      yaws, upright, upside down or on a side - each set onto what supports
-//      it (the contact stage, contact.cpp);
+//      it (the contact stage, contact.cpp); of them those that keep the
+//      reference's supports (keep_supports: what rests on what, supports.cpp);
 //   2. ranking (ranking.cpp): every candidate's distance, in batched forward
 //      passes (identical projections embedded once), plus the feasibility
 //      terms; a second round varies the best one factor at a time;
@@ -26,7 +27,8 @@
 //      (feasibility.hpp) and, where they fail, dropped onto the table in a
 //      rigid-body simulation;
 //   5. selection (selection.cpp): of the settled results the one the metric
-//      finds closest to the reference among the feasible ones. The relation
+//      finds closest to the reference among the feasible ones that keep the
+//      reference's supports. The relation
 //      oracle (relation.hpp) does not take part unless
 //      Feasibility::relation_check asks for it.
 // The result is then put in its gauge (gauge.cpp): the metric sees neither a
@@ -186,6 +188,18 @@ struct ImitationOptions {
   // (docs/results/imitation.md), hence 1.
   int reference_turns = 1;
 
+  // The result keeps the reference's supports (docs/method.md §11,
+  // "Roles"): where object i of the reference rests on the other object,
+  // the candidates put object i over the other (on its top, at an edge or a
+  // corner, into its cavity, leaning inside it) and the selection takes a
+  // settled result in which it still rests on it; where both stand on the
+  // table, the candidates put them beside each other or one leaning on the
+  // other. That keeps object i in the role of reference object i (the
+  // metric sees the roles weakly) and is the reference's geometry, not the
+  // relation oracle. When no placement of that kind is possible (the
+  // freedoms) or none settles so and is feasible, the summary says so.
+  bool keep_supports = true;
+
   // Physical feasibility (stages 2, 4 and 5).
   struct Feasibility {
     // false: no feasibility terms and no settling; the result is the
@@ -284,6 +298,8 @@ struct SettledCandidate {
   bool dropped = false;        // it had to be dropped in the simulation
   bool feasible = false;       // assess_feasibility of the settled scene
   std::array<Pose, 2> poses;   // the settled scene's
+  // What rests on what is as in the reference (ImitationOptions::keep_supports).
+  bool keeps_supports = true;
 };
 
 struct ImitationSummary {

@@ -321,6 +321,12 @@ struct RelativePoseTolerances {
   // Below this horizontal offset between the centroids (m) a scene has no
   // direction, and the gap is the vertical one.
   double min_offset = 0.03;
+  // Compare each result object also at every pose that looks the same as
+  // its own (a turn under which its cloud matches itself, by the mean
+  // nearest-point distance, within 2 % of its largest side: a box or a can
+  // upside down, a cube on a side), since no one can tell those apart; the
+  // best fitting poses count.
+  bool symmetries = true;
   bool IsValid(std::string* why) const;
 };
 
@@ -331,6 +337,9 @@ struct RelativePoseMatch {
   double distance_error = 0;       // m
   bool has_direction = false;      // the reference's offset is at least min_offset
   bool matches = false;            // every error within its tolerance
+  // Whether the angles are those of result object i turned by one of its
+  // symmetries (RelativePoseTolerances::symmetries).
+  std::array<bool, 2> by_symmetry{{false, false}};
   std::string BriefReport() const;
 };
 

@@ -117,6 +117,7 @@ const std::map<std::string, Setter>& imitation_setters() {
          o.precision = precision_from(py::reinterpret_borrow<py::object>(v));
        }},
       {"reference_turns", field(&ImitationOptions::reference_turns)},
+      {"keep_supports", field(&ImitationOptions::keep_supports)},
       {"report_relations", field(&ImitationOptions::report_relations)},
       {"threads", field(&ImitationOptions::threads)},
       {"seed", field(&ImitationOptions::seed)},
@@ -236,6 +237,7 @@ void bind_imitation(py::module_& m) {
       .def_readonly("distance", &SettledCandidate::distance)
       .def_readonly("dropped", &SettledCandidate::dropped)
       .def_readonly("feasible", &SettledCandidate::feasible)
+      .def_readonly("keeps_supports", &SettledCandidate::keeps_supports)
       .def_property_readonly("poses", [](const SettledCandidate& c) { return poses_to_python(c.poses); })
       .def("__repr__", [](const SettledCandidate& c) {
         return "<SettledCandidate '" + c.name + "' distance=" + std::to_string(c.distance) +
@@ -356,7 +358,7 @@ void bind_imitation(py::module_& m) {
       "ceres_method, objects (two of 'free'|'yaw_only'|'fixed'|'pinned' or {'translate', 'rotation'}), "
       "candidates (a dict: enabled, yaw_steps, flips, footprint_grid, directions, distances, lean_deg, "
       "lean_in_needs_room, random, local_best, first_lean_deg, local_factors), max_iterations, starts, max_seconds, gradient_kernel, gradient_kernel_size, "
-      "image_axis_gain, differentiate_normalization, settle, precision, reference_turns, report_relations, "
+      "image_axis_gain, differentiate_normalization, settle, precision, reference_turns, keep_supports, report_relations, "
       "threads, seed, "
       "feasibility (a dict: enabled, candidates, per_family, drop, stop_early, relation_check, fallback_to_feasible, the weights, "
       "check), callback(iteration) -> true to stop. Returns an ImitationSummary.");

@@ -108,13 +108,26 @@ std::string Placement::family() const {
 
 CandidateGenerator::CandidateGenerator(const Scene& test, double table_z, double cell,
                                        const ImitationOptions::Candidates& options,
-                                       const std::array<ObjectFreedom, 2>& freedom)
-    : test_(test), table_z_(table_z), cell_(cell), options_(options), freedom_(freedom) {
+                                       const std::array<ObjectFreedom, 2>& freedom, int resting)
+    : test_(test),
+      table_z_(table_z),
+      cell_(cell),
+      options_(options),
+      freedom_(freedom),
+      resting_(resting) {
   if (options_.lean_in_needs_room) {
     for (int b = 0; b < 2; ++b) {
       lean_in_base_[static_cast<std::size_t>(b)] = role_obstacle(test_, Relation::kInsideInclined, b).empty();
     }
   }
+}
+
+bool CandidateGenerator::keeps_supports(const Placement& p) const {
+  if (resting_ == kAnySupport || p.kind == Placement::Kind::kGiven) return true;
+  const bool over = p.kind == Placement::Kind::kOver || p.kind == Placement::Kind::kOverEdge ||
+                    p.kind == Placement::Kind::kLeanIn;
+  if (resting_ >= 0) return over && p.mover == resting_;
+  return !over;
 }
 
 bool CandidateGenerator::allowed(const std::array<Pose, 2>& poses) const {
@@ -230,6 +243,7 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
 }
 
 void CandidateGenerator::add(const Placement& p, std::vector<Candidate>* out) const {
+  if (!keeps_supports(p)) return;
   std::optional<Candidate> c = realize(p);
   if (!c) return;
   for (const Candidate& o : *out)

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "imitation/supports.hpp"
 #include "spatialrel/imitation.hpp"
 #include "spatialrel/scene.hpp"
 
@@ -69,13 +70,18 @@ struct Candidate {
 class CandidateGenerator {
  public:
   // `table_z`: the test scene's table; `cell`: the contact stage's grid.
+  // `resting`: the object that rests on the other in the reference
+  // (resting_object, supports.hpp): only placements of it over the other
+  // are made; -1: only placements beside or leaning on the other;
+  // kAnySupport: all.
   CandidateGenerator(const Scene& test, double table_z, double cell, const ImitationOptions::Candidates& options,
-                     const std::array<ObjectFreedom, 2>& freedom);
+                     const std::array<ObjectFreedom, 2>& freedom, int resting = kAnySupport);
 
   // The first round: the given scene first, then the structured placements
   // (both roles over and leaning, beside with object 1 as the mover) and
-  // `options.random` random ones drawn with `seed`. Placements the freedoms
-  // forbid are left out.
+  // `options.random` random ones drawn with `seed` (of the kinds and mover
+  // `resting` allows). Placements the freedoms or `resting` forbid are left
+  // out.
   std::vector<Candidate> first_round(std::uint64_t seed) const;
   // The second round around `p`: each factor varied alone over all its
   // values, and the roles swapped (Candidates::local_factors kAll); or
@@ -91,6 +97,8 @@ class CandidateGenerator {
 
  private:
   bool allowed(const std::array<Pose, 2>& poses) const;
+  // Whether `p` keeps the reference's supports (`resting`).
+  bool keeps_supports(const Placement& p) const;
   void add(const Placement& p, std::vector<Candidate>* out) const;
 
   Scene test_;
@@ -99,6 +107,7 @@ class CandidateGenerator {
   double table_z_, cell_;
   ImitationOptions::Candidates options_;
   std::array<ObjectFreedom, 2> freedom_;
+  int resting_;
 };
 
 }  // namespace spatialrel::imitation

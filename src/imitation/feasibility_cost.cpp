@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "relation/cloud_model.hpp"
 #include "relation/search.hpp"
@@ -160,25 +161,43 @@ FeasibilityTerms FeasibilityCost::evaluate(const std::array<Pose, 2>& poses, Pos
       }
     }
   }
-  // E_sup: each object's lowest point on the table or on the other.
+  // E_sup: each object rests on the table or on the other. Of the points
+  // within one cell of the object's lowest (its bottom: on a flat face which
+  // point is lowest is arbitrary), the one nearest to a support; where the
+  // lowest point is below the table, that point, which is to come up.
   if (w_sup_ > 0) {
     for (int i = 0; i < 2; ++i) {
       const int j = 1 - i;
+      const Eigen::RowVectorXd z = R[i].row(2) * points_[i];
       Eigen::Index lowest = 0;
-      (R[i].row(2) * points_[i]).minCoeff(&lowest);
-      const Eigen::Vector3d p = points_[i].col(lowest);
-      const Eigen::Vector3d w = R[i] * p + poses[i].translation;
-      const double to_table = w.z() - table_z_;
-      const Eigen::Vector3d y = w - poses[j].translation;
-      const Eigen::Vector3d x = R[j].transpose() * y;
-      Eigen::Vector3d dU;
-      const double to_other = std::max(0.0, distance_[j].value(x, &dU) - slack_[j]);
-      const bool on_table = to_table <= to_other;
-      const double g = on_table ? to_table : to_other;
+      const double z_min = z.minCoeff(&lowest) + poses[i].translation.z();
+      const double slab = 2 * slack_[i];
+      Eigen::Index best = -1;
+      bool on_table = false;
+      double g = std::numeric_limits<double>::infinity(), to_other = 0;
+      Eigen::Vector3d dU = Eigen::Vector3d::Zero(), y = Eigen::Vector3d::Zero();
+      for (Eigen::Index k = 0; k < points_[i].cols(); ++k) {
+        if (z_min < table_z_ ? k != lowest : z[k] + poses[i].translation.z() > z_min + slab) continue;
+        const Eigen::Vector3d w = R[i] * points_[i].col(k) + poses[i].translation;
+        const double table = w.z() - table_z_;
+        const Eigen::Vector3d yk = w - poses[j].translation;
+        Eigen::Vector3d dUk;
+        const double other = std::max(0.0, distance_[j].value(R[j].transpose() * yk, &dUk) - slack_[j]);
+        const bool table_k = table <= other;
+        const double gk = table_k ? table : other;
+        if (best >= 0 && std::abs(gk) >= std::abs(g)) continue;
+        best = k;
+        on_table = table_k;
+        g = gk;
+        to_other = other;
+        dU = dUk;
+        y = yk;
+      }
+      const Eigen::Vector3d p = points_[i].col(best);
       e.support += g * g / s2;
       if (gradient) {
         const double c = w_sup_ * 2 * g / s2;
-        // dE/dw at the lowest point, then through w = R_i p + t_i.
+        // dE/dw at that point, then through w = R_i p + t_i.
         if (to_other == 0) dU.setZero();  // in the slack
         const Eigen::Vector3d dw = on_table ? Eigen::Vector3d(0, 0, c) : Eigen::Vector3d(R[j] * (c * dU));
         gradient->translation[i] += dw;

@@ -10,11 +10,15 @@
 //           material (0 outside), a grid precomputed once per object in its
 //           own frame and interpolated trilinearly, so psi's Jacobians
 //           (transform.hpp) carry its gradient to both poses;
-//   E_sup = sum over objects of (g_i / s)^2, g_i = min(z_i - z_table,
-//           U_j(y_i)): z_i the height of object i's lowest point y_i (in the
-//           world) and U_j the distance to object j's nearest sample, another
-//           grid in j's frame - the lowest point rests on the table or on the
-//           other object;
+//   E_sup = sum over objects of (g_i / s)^2, g_i = min over y in B_i of
+//           min(z(y) - z_table, U_j(y)): B_i object i's bottom, its points
+//           (in the world) within one cell of its lowest, z their height and
+//           U_j the distance to object j's nearest sample, another grid in
+//           j's frame - some point of the bottom rests on the table or on the
+//           other object (which point of a flat bottom is the lowest is
+//           arbitrary, and an object overhanging a narrow base rests on a few
+//           of them); where the lowest point is below the table, g_i is its
+//           height;
 //   E_up  = sum over objects of 1 - z . R_i u_i, u_i the object-frame
 //           direction that is up in the test scene as given (an optional
 //           prior: the inclined relations need tilts).

@@ -19,6 +19,7 @@
 #include "imitation/refinement.hpp"
 #include "imitation/selection.hpp"
 #include "imitation/settling.hpp"
+#include "imitation/supports.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/relation.hpp"
 
@@ -231,9 +232,21 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
 
   // ---- 1, 2: candidates, ranked by the metric; a second round around the best
   Clock::time_point stage_began = Clock::now();
-  const imitation::CandidateGenerator generator(test, table_z, cell, options.candidates, options.objects);
-  std::vector<imitation::RankedCandidate> ranked =
-      imitation::rank_candidates(&cost, feasibility.get(), generator.first_round(options.seed));
+  // The reference's supports (supports.hpp): what the candidates keep.
+  int resting = options.keep_supports ? imitation::resting_object(reference) : imitation::kAnySupport;
+  std::vector<std::string> notes;
+  std::vector<imitation::Candidate> first;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const imitation::CandidateGenerator g(test, table_z, cell, options.candidates, options.objects, resting);
+    first = g.first_round(options.seed);
+    // Only the given scene: the freedoms allow no placement that keeps the supports.
+    if (first.size() > 1 || resting == imitation::kAnySupport || !options.candidates.enabled) break;
+    notes.push_back("no placement the freedoms allow keeps the reference's supports; every kind was tried");
+    resting = imitation::kAnySupport;
+  }
+  const imitation::CandidateGenerator generator(test, table_z, cell, options.candidates, options.objects,
+                                                resting);
+  std::vector<imitation::RankedCandidate> ranked = imitation::rank_candidates(&cost, feasibility.get(), first);
   for (const auto& r : ranked)
     if (r.candidate.placement.kind == imitation::Placement::Kind::kGiven) summary.initial_distance = r.distance;
   if (options.candidates.enabled && options.candidates.local_best > 0) {
@@ -320,13 +333,18 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     std::vector<imitation::ResultToSettle> to_settle;
     for (std::size_t k : picked) to_settle.push_back({pool[k].name, pool[k].poses, pool[k].distance});
     std::vector<FeasibilitySummary> reports;
-    summary.settled = imitation::settle_results(test, table_z, to_settle, options, check, &cost, &reports);
+    summary.settled = imitation::settle_results(test, table_z, to_settle, options, check, &cost, &reports,
+                                                resting);
     const imitation::Selection sel = imitation::select_result(summary.settled, options, [&](int k) {
       Scene s = test;
       s.poses = summary.settled[static_cast<std::size_t>(k)].poses;
       return relation_matches(wanted.relation, wanted.base, judge_relation(s));
     });
     summary.selection = sel.log;
+    if (sel.supports_given_up)
+      notes.push_back(resting >= 0 ? "no feasible settled result has object " + std::to_string(resting) +
+                                         " resting on the other, as in the reference"
+                                   : "no feasible settled result has both objects on the table, as in the reference");
     chosen = pool[picked[static_cast<std::size_t>(sel.index)]];
     result_poses = sel.settled ? summary.settled[static_cast<std::size_t>(sel.index)].poses : chosen.poses;
     if (sel.settled && summary.settled[static_cast<std::size_t>(sel.index)].dropped) {
@@ -370,8 +388,10 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     summary.reference_relation = wanted;
     summary.result_relation = judge_relation(result);
     summary.roles_kept = relation_matches(wanted.relation, wanted.base, summary.result_relation);
-    summary.notes = role_notes(wanted, summary.result_relation, test);
+    const std::vector<std::string> roles = role_notes(wanted, summary.result_relation, test);
+    notes.insert(notes.end(), roles.begin(), roles.end());
   }
+  summary.notes = notes;
   summary.cost_evaluations = cost.cost_evaluations();
   summary.gradient_evaluations = cost.gradient_evaluations();
   summary.termination = user_stop     ? ImitationSummary::Termination::kUserStop

@@ -24,9 +24,14 @@ Selection select_result(const std::vector<SettledCandidate>& settled, const Imit
   for (const SettledCandidate& s : settled) feasible += s.feasible;
   std::ostringstream log;
   log << feasible << " of " << settled.size() << " settled results feasible; ";
-  out.index = closest([&](int k) { return settled[static_cast<std::size_t>(k)].feasible && (!oracle || shows_relation(k)); });
+  auto at = [&](int k) -> const SettledCandidate& { return settled[static_cast<std::size_t>(k)]; };
+  out.index = closest([&](int k) { return at(k).feasible && at(k).keeps_supports && (!oracle || shows_relation(k)); });
   if (out.index >= 0) {
     log << "kept the closest feasible one" << (oracle ? " the oracle names the reference's relation in" : "");
+  } else if (!oracle && feasible > 0) {
+    out.index = closest([&](int k) { return at(k).feasible; });
+    out.supports_given_up = true;
+    log << "none keeps the reference's supports; kept the closest feasible one";
   } else if (oracle && options.feasibility.fallback_to_feasible && feasible > 0) {
     out.index = closest([&](int k) { return settled[static_cast<std::size_t>(k)].feasible; });
     log << "none shows the reference's relation to the oracle; kept the closest feasible one (the relation given up)";

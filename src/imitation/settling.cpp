@@ -6,6 +6,8 @@
 #include <map>
 #include <mutex>
 
+#include "imitation/supports.hpp"
+
 namespace spatialrel::imitation {
 
 namespace {
@@ -18,7 +20,7 @@ constexpr std::size_t kWave = 2;
 // Settles results [begin, end) in parallel on the OpenMP threads.
 void settle_range(const Scene& test, double table_z, const std::vector<ResultToSettle>& results, std::size_t begin,
                   std::size_t end, const ImitationOptions& options, const FeasibilityOptions& check,
-                  std::vector<SettledCandidate>* settled, std::vector<FeasibilitySummary>* reports) {
+                  std::vector<SettledCandidate>* settled, std::vector<FeasibilitySummary>* reports, int resting) {
   std::exception_ptr failure;
   std::mutex mutex;
   const int n = static_cast<int>(end - begin);
@@ -46,6 +48,7 @@ void settle_range(const Scene& test, double table_z, const std::vector<ResultToS
         }
       }
       out.feasible = report.feasible;
+      out.keeps_supports = resting == kAnySupport || resting_object(s) == resting;
       out.poses = s.poses;
       (*reports)[k] = std::move(report);
     } catch (...) {
@@ -80,7 +83,8 @@ std::vector<std::size_t> pick_to_settle(const std::vector<std::string>& families
 
 std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, const std::vector<ResultToSettle>& results,
                                              const ImitationOptions& options, const FeasibilityOptions& check,
-                                             MetricCost* cost, std::vector<FeasibilitySummary>* reports) {
+                                             MetricCost* cost, std::vector<FeasibilitySummary>* reports,
+                                             int resting) {
   std::vector<SettledCandidate> settled(results.size());
   reports->assign(results.size(), FeasibilitySummary{});
   const bool stop_early = options.feasibility.stop_early && !options.feasibility.relation_check;
@@ -89,13 +93,13 @@ std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, 
   std::size_t done = 0;
   while (done < results.size()) {
     const std::size_t end = std::min(results.size(), done + wave);
-    settle_range(test, table_z, results, done, end, options, check, &settled, reports);
+    settle_range(test, table_z, results, done, end, options, check, &settled, reports, resting);
     std::vector<std::array<Pose, 2>> poses;
     for (std::size_t k = done; k < end; ++k) poses.push_back(settled[k].poses);
     const std::vector<double> distance = cost->evaluate_batch(poses);
     for (std::size_t k = done; k < end; ++k) {
       settled[k].distance = distance[k - done];
-      if (settled[k].feasible) best = std::min(best, settled[k].distance);
+      if (settled[k].feasible && settled[k].keeps_supports) best = std::min(best, settled[k].distance);
     }
     done = end;
     if (!stop_early) continue;

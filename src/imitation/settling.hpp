@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "imitation/metric_cost.hpp"
+#include "imitation/supports.hpp"
 #include "spatialrel/feasibility.hpp"
 #include "spatialrel/imitation.hpp"
 
@@ -33,9 +34,14 @@ struct ResultToSettle {
 std::vector<std::size_t> pick_to_settle(const std::vector<std::string>& families, int count, int per_family);
 
 // `check` is the feasibility check with the test scene's table; `reports`
-// receives each settled scene's feasibility report.
+// receives each settled scene's feasibility report. `resting`: the
+// reference's resting object (supports.hpp; kAnySupport: not asked); a
+// settled scene keeps the supports (SettledCandidate::keeps_supports) when
+// the same object rests on the other, or again neither; with stop_early
+// only a feasible result that keeps the supports ends the settling.
 std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, const std::vector<ResultToSettle>& results,
                                              const ImitationOptions& options, const FeasibilityOptions& check,
-                                             MetricCost* cost, std::vector<FeasibilitySummary>* reports);
+                                             MetricCost* cost, std::vector<FeasibilitySummary>* reports,
+                                             int resting = kAnySupport);
 
 }  // namespace spatialrel::imitation

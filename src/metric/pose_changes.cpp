@@ -7,6 +7,8 @@
 
 #include <Eigen/Geometry>
 
+#include "core/self_match.hpp"
+
 namespace spatialrel::metric {
 namespace {
 
@@ -53,15 +55,6 @@ void set_relative_yaw(Scene* s, int i, double target, bool beside) {
   repose(s, i, Eigen::Quaterniond(Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ())), beside, 0);
 }
 
-// Mean distance from each column of a to its nearest column of b.
-float mean_nearest(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b) {
-  double sum = 0;
-  for (Eigen::Index i = 0; i < a.cols(); ++i) {
-    sum += std::sqrt((b.colwise() - a.col(i)).colwise().squaredNorm().minCoeff());
-  }
-  return static_cast<float>(sum / static_cast<double>(a.cols()));
-}
-
 }  // namespace
 
 bool change_is_visible(const Scene& s, int placed, PoseChange change) {
@@ -69,31 +62,16 @@ bool change_is_visible(const Scene& s, int placed, PoseChange change) {
   // In the object's own frame: the change turns it about a horizontal axis,
   // and the scene may turn about the vertical, so the shape is compared with
   // itself turned about its x axis, under turns about its z axis.
-  const Eigen::Matrix3Xf& all = s.objects[static_cast<std::size_t>(placed)].points;
-  // 128 points (the probes) and 1,536 (the surface), evenly through the
-  // cloud: the surface sample's spacing stays well below the threshold.
-  auto sample = [&](Eigen::Index n) {
-    const Eigen::Index step = std::max<Eigen::Index>(1, all.cols() / n);
-    Eigen::Matrix3Xf p(3, (all.cols() + step - 1) / step);
-    for (Eigen::Index i = 0; i < p.cols(); ++i) p.col(i) = all.col(i * step);
-    return p;
-  };
-  const Eigen::Vector3f centroid = all.rowwise().mean();
-  Eigen::Matrix3Xf probes = sample(128), surface = sample(1536);
-  probes.colwise() -= centroid;
-  surface.colwise() -= centroid;
-  const float side = (surface.rowwise().maxCoeff() - surface.rowwise().minCoeff()).maxCoeff();
+  const core::SelfMatch shape(s.objects[static_cast<std::size_t>(placed)].points);
   const float angle = change == PoseChange::kUpsideDown ? static_cast<float>(M_PI) : static_cast<float>(M_PI / 2);
   const Eigen::Matrix3f flip = Eigen::AngleAxisf(angle, Eigen::Vector3f::UnitX()).toRotationMatrix();
   float best = std::numeric_limits<float>::infinity();
   for (int k = 0; k < 24; ++k) {
     const Eigen::Matrix3f turn =
         Eigen::AngleAxisf(static_cast<float>(k * M_PI / 12), Eigen::Vector3f::UnitZ()).toRotationMatrix() * flip;
-    // The turned probes against the surface, and the probes against the
-    // turned surface.
-    const Eigen::Matrix3Xf turned_probes = turn * probes, turned_surface = turn * surface;
-    best = std::min(best, 0.5f * (mean_nearest(turned_probes, surface) + mean_nearest(probes, turned_surface)));
+    best = std::min(best, shape.mismatch(turn));
   }
+  const float side = shape.side();
   return best > 0.03f * side;
 }
 

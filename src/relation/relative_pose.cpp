@@ -1,7 +1,12 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
+#include "core/self_match.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/relation.hpp"
 
@@ -13,10 +18,37 @@ constexpr double kDegrees = 180.0 / M_PI;
 
 Eigen::Vector3d centroid(const Scene& s, int i) { return s.world_points(i).rowwise().mean().cast<double>(); }
 
-// The horizontal heading of object i's frame x axis (radians).
-double heading(const Scene& s, int i) {
-  const Eigen::Vector3d x = s.poses[i].rotation_matrix().col(0);
-  return std::atan2(x.y(), x.x());
+// The horizontal heading of an orientation's x axis (radians).
+double heading(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
+
+// The own-frame turns S, other than the identity, under which the cloud
+// looks the same (core::SelfMatch of 256 points to 6,144 within 2 % of its
+// largest side; a cube turned onto another face: about 1 %, a box open at
+// the top turned onto a side: about 3.5 %): each of the six faces of the
+// frame's box turned down, under turns about the frame's z axis by
+// multiples of 15 degrees. An object at R S is the object at R.
+std::vector<Eigen::Matrix3d> symmetries(const Eigen::Matrix3Xf& points) {
+  const core::SelfMatch shape(points, 256, 6144);
+  // A first look with a tenth of the samples drops most turns of a shape
+  // that is not symmetric (its coarser surface sample makes the distances
+  // larger, hence the wider bound).
+  const core::SelfMatch glance(points, 32, 512);
+  const Eigen::Matrix3d faces[] = {
+      Eigen::Matrix3d::Identity(),
+      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+      Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+      Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix()};
+  std::vector<Eigen::Matrix3d> out;
+  for (const Eigen::Matrix3d& face : faces)
+    for (int k = 0; k < 24; ++k) {
+      if (k == 0 && face.isIdentity()) continue;
+      const Eigen::Matrix3d s = Eigen::AngleAxisd(k * M_PI / 12, Eigen::Vector3d::UnitZ()).toRotationMatrix() * face;
+      if (glance.mismatch(s.cast<float>()) > 0.08f * shape.side()) continue;
+      if (shape.mismatch(s.cast<float>()) <= 0.02f * shape.side()) out.push_back(s);
+    }
+  return out;
 }
 
 // |a - b| folded into [0, period / 2] (degrees).
@@ -74,11 +106,8 @@ RelativePoseMatch compare_relative_poses(const Scene& reference, const Scene& re
   reference.validate("reference scene");
   result.validate("result scene");
   RelativePoseMatch m;
-  const double yaw_ref = (heading(reference, 1) - heading(reference, 0)) * kDegrees;
-  const double yaw_res = (heading(result, 1) - heading(result, 0)) * kDegrees;
-  m.yaw_error_deg = folded(yaw_ref, yaw_res, t.yaw_period_deg);
-  for (int i = 0; i < 2; ++i)
-    m.up_error_deg[i] = angle_deg(reference.poses[i].rotation_matrix().col(2), result.poses[i].rotation_matrix().col(2));
+  const double yaw_ref = (heading(reference.poses[1].rotation_matrix()) - heading(reference.poses[0].rotation_matrix())) * kDegrees;
+  const Eigen::Vector3d up_ref[2] = {reference.poses[0].rotation_matrix().col(2), reference.poses[1].rotation_matrix().col(2)};
   const Offset ref = offset_of(reference, t.min_offset);
   m.has_direction = ref.has_direction;
   Offset res_offset = offset_of(result, 0.0);
@@ -88,6 +117,31 @@ RelativePoseMatch compare_relative_poses(const Scene& reference, const Scene& re
     m.distance_error = std::abs(gap(reference, ref) - gap(result, res_offset));
   } else {
     m.distance_error = std::abs(gap(reference, ref) - gap(result, Offset{}));
+  }
+  // The angles: each result object at its pose and, with t.symmetries,
+  // at every pose that looks the same; the pair of poses that fits best.
+  // The symmetries are looked for only where they can decide.
+  std::array<std::vector<Eigen::Matrix3d>, 2> turns;
+  for (int i = 0; i < 2; ++i) turns[i].push_back(result.poses[i].rotation_matrix());
+  double best_excess = std::numeric_limits<double>::infinity();
+  auto fit = [&] {
+    for (std::size_t a = 0; a < turns[0].size(); ++a)
+      for (std::size_t b = 0; b < turns[1].size(); ++b) {
+        const double yaw = folded(yaw_ref, (heading(turns[1][b]) - heading(turns[0][a])) * kDegrees, t.yaw_period_deg);
+        const double up0 = angle_deg(up_ref[0], turns[0][a].col(2)), up1 = angle_deg(up_ref[1], turns[1][b].col(2));
+        const double excess = std::max({yaw - t.yaw_deg, up0 - t.up_deg, up1 - t.up_deg});
+        if (excess >= best_excess) continue;  // ties keep the poses as they are
+        best_excess = excess;
+        m.yaw_error_deg = yaw;
+        m.up_error_deg = {up0, up1};
+        m.by_symmetry = {a > 0, b > 0};
+      }
+  };
+  fit();
+  if (t.symmetries && best_excess > 0 && m.direction_error_deg <= t.direction_deg && m.distance_error <= t.distance) {
+    for (int i = 0; i < 2; ++i)
+      for (const Eigen::Matrix3d& s : symmetries(result.objects[i].points)) turns[i].push_back(turns[i].front() * s);
+    fit();
   }
   m.matches = m.yaw_error_deg <= t.yaw_deg && m.up_error_deg[0] <= t.up_deg && m.up_error_deg[1] <= t.up_deg &&
               m.direction_error_deg <= t.direction_deg && m.distance_error <= t.distance;
@@ -101,6 +155,8 @@ std::string RelativePoseMatch::BriefReport() const {
   s << (matches ? "matches" : "differs") << ": yaw " << yaw_error_deg << " deg, up " << up_error_deg[0] << " / "
     << up_error_deg[1] << " deg, direction " << (has_direction ? direction_error_deg : 0.0) << " deg, gap "
     << 100 * distance_error << " cm";
+  for (int i = 0; i < 2; ++i)
+    if (by_symmetry[static_cast<std::size_t>(i)]) s << ", object " << i << " by a turn that looks the same";
   return s.str();
 }
 

@@ -58,6 +58,10 @@ TEST_F(BenchImitationTool, OnlyRunsTheNamedCaseAndScenesWritesItsFiles) {
   const auto r = testing::run_tool(SPATIALREL_BENCH_IMITATION_APP, a, dir_->string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("1 combinations"));
+  // The table of relations no class names counts the matches by the frames
+  // alone beside those that count the objects' symmetries.
+  EXPECT_THAT(r.out, HasSubstr("upside down on"));
+  EXPECT_THAT(r.out, HasSubstr("frames"));
   // The CSV: its header and one imitation.
   const std::string csv = slurp((*dir_ / "one.csv").string());
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2) << csv;

@@ -166,7 +166,7 @@ TEST_F(ImitateTool, ShortRunWritesConsistentOutputs) {
   EXPECT_DOUBLE_EQ(distances.back().get<double>(), poses.at("final_distance").get<double>());
   EXPECT_FALSE(poses.at("chosen").get<std::string>().empty());
   EXPECT_FALSE(poses.at("oracle_assisted").get<bool>());
-  EXPECT_GT(poses.at("candidates").get<int>(), 40);
+  EXPECT_GT(poses.at("candidates").get<int>(), 15);  // both rounds, placements that keep the supports
   const int best_start = poses.at("best_start").get<int>();
   if (best_start >= 0) {
     const Json& kept = poses.at("starts").at(static_cast<std::size_t>(best_start));
@@ -369,7 +369,7 @@ TEST_F(ImitateTool, UsageErrorsExitWithTwoAndHelpWithZero) {
   EXPECT_THAT(help.out, HasSubstr("usage: spatialrel_imitate REF.pcd TEST.pcd"));
   for (const char* flag :
        {"--model", "--output", "--solver", "--ceres-method", "--iterations", "--starts",
-        "--no-candidates", "--units", "--relation-check", "--time-limit", "--pin-object0", "--yaw-only", "--no-settle", "--gain",
+        "--no-candidates", "--units", "--relation-check", "--time-limit", "--pin-object0", "--yaw-only", "--any-supports", "--no-settle", "--gain",
         "--kernel", "--constant-normalization", "--threads", "--seed", "--json"}) {
     EXPECT_THAT(help.out, HasSubstr(flag));
   }

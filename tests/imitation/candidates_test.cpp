@@ -118,6 +118,45 @@ TEST(Candidates, EachKindOfPlacementBuildsWhatItSays) {
   EXPECT_EQ(beside.name(8), "1 beside 0 at -90 deg, 10.0 cm");
 }
 
+// The reference's supports (supports.hpp) decide the kinds of placement:
+// object 1 resting on object 0 - only object 1 over object 0; both on the
+// table - only beside or leaning, in either role; not asked - all of them.
+TEST(Candidates, TheFirstRoundKeepsTheReferencesSupports) {
+  const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
+  using Kind = Placement::Kind;
+  auto over = [](Kind k) { return k == Kind::kOver || k == Kind::kOverEdge || k == Kind::kLeanIn; };
+  for (int resting : {1, 0, -1, imitation::kAnySupport}) {
+    SCOPED_TRACE(resting);
+    const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {}, resting);
+    const std::vector<Candidate> first = g.first_round(3);
+    ASSERT_GT(first.size(), 5u);
+    EXPECT_EQ(first.front().placement.kind, Kind::kGiven);  // the test scene as given, always
+    std::set<int> movers_over, movers_beside;
+    for (const Candidate& c : first) {
+      const Placement& p = c.placement;
+      if (p.kind == Kind::kGiven) continue;
+      (over(p.kind) ? movers_over : movers_beside).insert(p.mover);
+      // The second round stays within the kinds too.
+      for (const Candidate& a : g.around(p)) {
+        EXPECT_EQ(over(a.placement.kind), over(p.kind));
+        if (resting >= 0) {
+          EXPECT_EQ(a.placement.mover, resting);
+        }
+      }
+    }
+    if (resting >= 0) {
+      EXPECT_EQ(movers_over, std::set<int>{resting});
+      EXPECT_TRUE(movers_beside.empty());
+    } else if (resting == -1) {
+      EXPECT_TRUE(movers_over.empty());
+      EXPECT_EQ(movers_beside, (std::set<int>{0, 1}));
+    } else {
+      EXPECT_EQ(movers_over, (std::set<int>{0, 1}));
+      EXPECT_EQ(movers_beside, (std::set<int>{0, 1}));
+    }
+  }
+}
+
 TEST(Candidates, LeaningInsideTiltsTheMoverInTheCavityAgainstTheWall) {
   const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
   const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});

@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "imitation/feasibility_cost.hpp"
 #include "imitation/bundled_scenes.hpp"
 #include "projection/projection_test_util.hpp"
@@ -91,6 +93,33 @@ TEST(FeasibilityTerms, EachTermSeesItsProblem) {
   // A zero weight switches a term off.
   EXPECT_NEAR(FeasibilityCost(sunk, 0.0, s, weights(0, 1, 1)).evaluate(sunk.poses, nullptr).total,
               sunk_cost.evaluate(sunk.poses, nullptr).total - p3, 1e-9);
+}
+
+// A wide object resting on a narrow one overhangs it on every side: most of
+// its bottom is over the table, not over the base, yet it rests. The support
+// term measures the bottom point nearest to a support, not whichever bottom
+// point happens to be lowest.
+TEST(FeasibilityTerms, AnOverhangingObjectRestsOnANarrowBase) {
+  const double s = 0.01;
+  // A 2 x 2 cm bar 10 cm high and a 12 cm cube on it, in several yaws.
+  for (double yaw_deg : {0.0, 20.0, 45.0, 70.0}) {
+    Scene scene = scene_from_world(box_surface({-0.01f, -0.01f, 0}, {0.01f, 0.01f, 0.1f}, 0.004f),
+                                   box_surface({-0.06f, -0.06f, 0.1f}, {0.06f, 0.06f, 0.22f}, 0.004f));
+    const Eigen::Vector3d centre(0, 0, 0.16);
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()));
+    scene.poses[1].rotation = q * scene.poses[1].rotation;
+    scene.poses[1].translation = q * (scene.poses[1].translation - centre) + centre;
+    const FeasibilityCost cost(scene, 0.0, s, weights(1, 1, 0));
+    EXPECT_LT(cost.evaluate(scene.poses, nullptr).support, 1e-3) << "yaw " << yaw_deg;
+    // Lifted 2 cm off the bar it floats: about ((2 cm - slack) / s)^2, less
+    // the fields' interpolation error out there, and no point of its bottom
+    // is nearer to the table.
+    std::array<Pose, 2> lifted = scene.poses;
+    lifted[1].translation.z() += 0.02;
+    const double floating = cost.evaluate(lifted, nullptr).support;
+    EXPECT_GT(floating, std::pow(0.015 / s, 2)) << "yaw " << yaw_deg;
+    EXPECT_LT(floating, std::pow(0.02 / s, 2)) << "yaw " << yaw_deg;
+  }
 }
 
 // Each term's gradient, and their sum, against central differences at a

@@ -253,6 +253,24 @@ TEST(Imitation, RespectsTheFreedoms) {
   EXPECT_NEAR(R(1, 2), 0.0, 1e-9);
 }
 
+// Object 1 rests on object 0 in the reference, but object 1 is pinned: no
+// placement of it over object 0 is possible, so every kind is tried (object
+// 0 moves) and the summary says so.
+TEST(Imitation, SaysSoWhenNoPlacementCanKeepTheSupports) {
+  ImitationOptions o;
+  o.objects[1].translate = false;
+  o.objects[1].rotation = ObjectFreedom::Rotation::kFixed;
+  const Scene test = side_by_side();
+  const ImitationSummary s = imitate(bundled_model(), stacked(), test, o);
+  EXPECT_GT(s.candidates, 10);
+  EXPECT_EQ(s.final_poses[1].translation, test.poses[1].translation);
+  ASSERT_FALSE(s.notes.empty());
+  EXPECT_NE(s.notes.front().find("keeps the reference's supports"), std::string::npos) << s.notes.front();
+  // Free to move, no such note.
+  const ImitationSummary free = imitate(bundled_model(), stacked(), test);
+  for (const std::string& n : free.notes) EXPECT_EQ(n.find("supports"), std::string::npos) << n;
+}
+
 TEST(Imitation, CallbackStopsEarly) {
   ImitationOptions o;
   o.callback = [](const ImitationIteration&) { return CallbackResult::kStop; };

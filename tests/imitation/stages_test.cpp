@@ -240,6 +240,24 @@ TEST(Selection, TheMetricDecidesAmongTheFeasibleResults) {
   EXPECT_NE(none.log.find("none feasible"), std::string::npos) << none.log;
 }
 
+// A feasible result in which what rests on what differs from the reference
+// (a stack that fell apart in the drop) is taken only when no feasible one
+// keeps the supports, and the log says so.
+TEST(Selection, PrefersTheResultsThatKeepTheReferencesSupports) {
+  std::vector<SettledCandidate> s = {settled("fell", 0.20, true), settled("stacked", 0.35, true),
+                                     settled("closer", 0.10, false)};
+  s[0].keeps_supports = false;
+  const auto unused = [](int) { return true; };
+  imitation::Selection sel = imitation::select_result(s, ImitationOptions(), unused);
+  EXPECT_EQ(sel.index, 1);
+  EXPECT_FALSE(sel.supports_given_up);
+  s[1].keeps_supports = false;
+  sel = imitation::select_result(s, ImitationOptions(), unused);
+  EXPECT_EQ(sel.index, 0);  // the closest feasible one
+  EXPECT_TRUE(sel.supports_given_up);
+  EXPECT_NE(sel.log.find("none keeps the reference's supports"), std::string::npos) << sel.log;
+}
+
 TEST(Gauge, TurnsTheSceneSoTheOtherObjectLiesInTheReferencesDirection) {
   // The reference: object 1 in front of object 0 (along -y); the result:
   // object 1 beside object 0 along +x.

@@ -85,6 +85,18 @@ def test_options_are_mapped_and_validated(model, on_top, apart):
         assert name in spatialrel.IMITATION_OPTIONS
 
 
+def test_keep_supports(model, on_top, apart, summary):
+    # object 1 rests on object 0 in the reference: every placement ranked
+    # puts it over object 0, and the result keeps it there
+    assert "keep_supports" in spatialrel.IMITATION_OPTIONS
+    assert all(r.name == "given" or r.name.startswith("1 over 0") for r in summary.ranked)
+    assert all(isinstance(c.keeps_supports, bool) for c in summary.settled)
+    assert any(c.keeps_supports and c.feasible for c in summary.settled)
+    free = spatialrel.imitate(model, on_top, apart, keep_supports=False, threads=2)
+    assert all(c.keeps_supports for c in free.settled)  # not asked: every result keeps them
+    assert free.candidates > summary.candidates
+
+
 def test_pinned_object_and_paper_loop(model, on_top, apart):
     s = spatialrel.imitate(
         model, on_top, apart, objects=["pinned", {"translate": True, "rotation": "yaw_only"}],

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -77,6 +78,66 @@ TEST(RelativePose, BesideComparesTheDirectionAndTheGapAlongIt) {
   m = compare_relative_poses(reference, scene({0, -0.28, 0.02}));
   EXPECT_NEAR(m.distance_error, 0.05, 1e-5);
   EXPECT_FALSE(m.matches);
+}
+
+// Object 0 the block of scene(); object 1 `points` (own frame, centred)
+// turned by `turn`, centred 12 cm up.
+Scene with_object1(const Eigen::Matrix3Xf& points, const Eigen::Quaterniond& turn) {
+  Scene s = scene({0, 0, 0.12}, turn);
+  s.objects[1].points = points;
+  return s;
+}
+
+// No one can tell a cube upside down or on a side from the cube upright:
+// with symmetries (the default) the result object is also compared at the
+// poses that look the same as its own. A shape that is not symmetric so is
+// still told apart.
+TEST(RelativePose, AResultObjectCountsAtEveryPoseThatLooksTheSame) {
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
+  const Eigen::Matrix3Xf cube = box_surface({-0.03f, -0.03f, -0.03f}, {0.03f, 0.03f, 0.03f}, 0.005f);
+  const Scene upright = with_object1(cube, Eigen::Quaterniond::Identity());
+  RelativePoseTolerances no_yaw;  // an x axis turned vertical has no heading
+  no_yaw.yaw_deg = 180;
+  for (const Eigen::Quaterniond& turn : {about(x, 180), about(y, 90), about(x, -90) * about(z, 90)}) {
+    const Scene reference = with_object1(cube, turn);
+    RelativePoseMatch m = compare_relative_poses(reference, upright, no_yaw);
+    EXPECT_TRUE(m.matches) << m.BriefReport();
+    EXPECT_TRUE(m.by_symmetry[1]);
+    EXPECT_FALSE(m.by_symmetry[0]);  // the block as it is fits already
+    EXPECT_LT(m.up_error_deg[1], 1.0);
+    RelativePoseTolerances frames = no_yaw;
+    frames.symmetries = false;
+    m = compare_relative_poses(reference, upright, frames);
+    EXPECT_GE(m.up_error_deg[1], 89.0);
+    EXPECT_FALSE(m.matches);
+  }
+  // The 10 x 6 x 4 cm box is the same upside down, not on a side.
+  const Scene flat = scene({0, 0, 0.12});
+  EXPECT_TRUE(compare_relative_poses(scene({0, 0, 0.12}, about(x, 180)), flat).matches);
+  EXPECT_FALSE(compare_relative_poses(scene({0, 0, 0.12}, about(x, 90)), flat).matches);
+  // A cup (a 10 x 6 x 6 cm box open at the top) upside down is another
+  // shape; turned by half a turn about its z axis the same.
+  const Eigen::Matrix3Xf box = box_surface({-0.05f, -0.03f, -0.03f}, {0.05f, 0.03f, 0.03f}, 0.005f);
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index k = 0; k < box.cols(); ++k)
+    if (box(2, k) < 0.03f - 1e-6f) kept.push_back(k);
+  Eigen::Matrix3Xf cup(3, static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t k = 0; k < kept.size(); ++k) cup.col(static_cast<Eigen::Index>(k)) = box.col(kept[k]);
+  cup.colwise() -= Eigen::Vector3f(cup.rowwise().mean());
+  const Scene cup_upright = with_object1(cup, Eigen::Quaterniond::Identity());
+  RelativePoseMatch m = compare_relative_poses(with_object1(cup, about(x, 180)), cup_upright, no_yaw);
+  EXPECT_FALSE(m.matches) << m.BriefReport();
+  EXPECT_GE(m.up_error_deg[1], 150.0);
+  RelativePoseTolerances yaw;
+  yaw.yaw_deg = 15;
+  EXPECT_TRUE(compare_relative_poses(with_object1(cup, about(z, 180)), cup_upright, yaw).matches);
+  // A quarter turn against the square block: the block turned by a quarter
+  // looks the same, so the relative yaw is that modulo 90 degrees.
+  m = compare_relative_poses(with_object1(cup, about(z, 90)), cup_upright, yaw);
+  EXPECT_TRUE(m.matches) << m.BriefReport();
+  EXPECT_TRUE(m.by_symmetry[0]);
+  EXPECT_FALSE(compare_relative_poses(with_object1(cup, about(z, 45)), cup_upright, yaw).matches);
+  EXPECT_TRUE(compare_relative_poses(with_object1(cup, about(z, 10)), cup_upright, yaw).matches);
 }
 
 TEST(RelativePose, BadTolerancesAreRefused) {
