@@ -314,6 +314,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--no-flips", [&](std::int64_t) { candidates.flips = false; },
                "candidates: upright only (not upside down or on a side)");
+  app.add_flag("--lean-on-anything", [&](std::int64_t) { candidates.lean_on_needs_room = false; },
+               "candidates: lean on any base, not only one the generator leans objects on (9 cm high, "
+               "the leaning object elongated)");
   app.add_flag("--lean-in-anywhere", [&](std::int64_t) { candidates.lean_in_needs_room = false; },
                "candidates: lean the placed object inside any base, also one without the room for it");
   app.add_option("--random-candidates", candidates.random, "candidates: random placements")

@@ -120,6 +120,11 @@ struct ImitationOptions {
     // lean along). false: inside any base - on a flat top the mover is then
     // left tilted on its edge, which the physics mostly sees fall.
     bool lean_in_needs_room = true;
+    // Leaning on only a base that can be leaned on so (role_obstacle for
+    // inclined: a base 9 cm high, a mover with a long axis to lean along).
+    // false: on any base - a bottle leaning on a low tray, which the metric
+    // may prefer to the tray leaning on the bottle.
+    bool lean_on_needs_room = true;
     // Placements drawn at random over all of the above (seeded by
     // ImitationOptions::seed) beside the structured first round; none
     // imitated less well in the benchmark, 16 a little less well than 8.

@@ -130,6 +130,7 @@ const std::map<std::string, Setter>& imitation_setters() {
       {"candidates.distances", candidates_field(&ImitationOptions::Candidates::distances)},
       {"candidates.lean_deg", candidates_field(&ImitationOptions::Candidates::lean_deg)},
       {"candidates.lean_in_needs_room", candidates_field(&ImitationOptions::Candidates::lean_in_needs_room)},
+      {"candidates.lean_on_needs_room", candidates_field(&ImitationOptions::Candidates::lean_on_needs_room)},
       {"candidates.random", candidates_field(&ImitationOptions::Candidates::random)},
       {"candidates.local_best", candidates_field(&ImitationOptions::Candidates::local_best)},
       {"candidates.first_lean_deg", candidates_field(&ImitationOptions::Candidates::first_lean_deg)},
@@ -357,7 +358,7 @@ void bind_imitation(py::module_& m) {
       "as the ImitationOptions fields (IMITATION_OPTIONS lists them): solver ('ceres'|'adam'), "
       "ceres_method, objects (two of 'free'|'yaw_only'|'fixed'|'pinned' or {'translate', 'rotation'}), "
       "candidates (a dict: enabled, yaw_steps, flips, footprint_grid, directions, distances, lean_deg, "
-      "lean_in_needs_room, random, local_best, first_lean_deg, local_factors), max_iterations, starts, max_seconds, gradient_kernel, gradient_kernel_size, "
+      "lean_in_needs_room, lean_on_needs_room, random, local_best, first_lean_deg, local_factors), max_iterations, starts, max_seconds, gradient_kernel, gradient_kernel_size, "
       "image_axis_gain, differentiate_normalization, settle, precision, reference_turns, keep_supports, report_relations, "
       "threads, seed, "
       "feasibility (a dict: enabled, candidates, per_family, drop, stop_early, relation_check, fallback_to_feasible, the weights, "

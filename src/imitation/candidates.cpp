@@ -115,10 +115,11 @@ CandidateGenerator::CandidateGenerator(const Scene& test, double table_z, double
       options_(options),
       freedom_(freedom),
       resting_(resting) {
-  if (options_.lean_in_needs_room) {
-    for (int b = 0; b < 2; ++b) {
+  for (int b = 0; b < 2; ++b) {
+    if (options_.lean_in_needs_room)
       lean_in_base_[static_cast<std::size_t>(b)] = role_obstacle(test_, Relation::kInsideInclined, b).empty();
-    }
+    if (options_.lean_on_needs_room)
+      lean_on_base_[static_cast<std::size_t>(b)] = role_obstacle(test_, Relation::kInclined, b).empty();
   }
 }
 
@@ -155,6 +156,7 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
   if (p.kind == Placement::Kind::kGiven) return Candidate{p, s.poses};
   const int m = p.mover, b = 1 - p.mover;
   if (p.kind == Placement::Kind::kLeanIn && !lean_in_base_[static_cast<std::size_t>(b)]) return std::nullopt;
+  if (p.kind == Placement::Kind::kLean && !lean_on_base_[static_cast<std::size_t>(b)]) return std::nullopt;
   // A pinned object keeps its place in the contact stage.
   const int fixed = !freedom_[static_cast<std::size_t>(b)].translate ? b
                     : !freedom_[static_cast<std::size_t>(m)].translate ? m

@@ -102,8 +102,9 @@ class CandidateGenerator {
   void add(const Placement& p, std::vector<Candidate>* out) const;
 
   Scene test_;
-  // Whether object b may be leaned into (Candidates::lean_in_needs_room).
-  std::array<bool, 2> lean_in_base_{{true, true}};
+  // Whether object b may be leaned into (Candidates::lean_in_needs_room)
+  // and leaned on (lean_on_needs_room).
+  std::array<bool, 2> lean_in_base_{{true, true}}, lean_on_base_{{true, true}};
   double table_z_, cell_;
   ImitationOptions::Candidates options_;
   std::array<ObjectFreedom, 2> freedom_;

@@ -25,9 +25,19 @@ using imitation::CandidateGenerator;
 using imitation::Placement;
 using testing::bundled_pair;
 using testing::kBaseHi;
+using testing::box_surface;
+using testing::scene_from_world;
 using testing::side_by_side;
 
 constexpr double kCell = 0.0025;
+
+// The default candidates but leaning on any base: the box scenes' bases are
+// too low for the generator to lean on (lean_on_needs_room, tested alone).
+ImitationOptions::Candidates lean_anywhere() {
+  ImitationOptions::Candidates o;
+  o.lean_on_needs_room = false;
+  return o;
+}
 
 Scene with(const Scene& s, const std::array<Pose, 2>& poses) {
   Scene out = s;
@@ -43,7 +53,7 @@ Eigen::Vector3d up(const Scene& s, int i) { return s.poses[i].rotation_matrix().
 
 TEST(Candidates, EachKindOfPlacementBuildsWhatItSays) {
   const Scene test = side_by_side();
-  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});
+  const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), {});
 
   Placement over;
   over.kind = Placement::Kind::kOver;
@@ -127,7 +137,7 @@ TEST(Candidates, TheFirstRoundKeepsTheReferencesSupports) {
   auto over = [](Kind k) { return k == Kind::kOver || k == Kind::kOverEdge || k == Kind::kLeanIn; };
   for (int resting : {1, 0, -1, imitation::kAnySupport}) {
     SCOPED_TRACE(resting);
-    const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {}, resting);
+    const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), {}, resting);
     const std::vector<Candidate> first = g.first_round(3);
     ASSERT_GT(first.size(), 5u);
     EXPECT_EQ(first.front().placement.kind, Kind::kGiven);  // the test scene as given, always
@@ -159,7 +169,7 @@ TEST(Candidates, TheFirstRoundKeepsTheReferencesSupports) {
 
 TEST(Candidates, LeaningInsideTiltsTheMoverInTheCavityAgainstTheWall) {
   const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
-  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});
+  const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), {});
   Placement in;
   in.kind = Placement::Kind::kLeanIn;
   in.tilt_deg = 35;
@@ -183,7 +193,7 @@ TEST(Candidates, LeaningInsideTiltsTheMoverInTheCavityAgainstTheWall) {
 // (lean_in_needs_room), some when asked for anyway; into the bowl, yes.
 TEST(Candidates, LeanInsideOnlyABaseWithRoomForIt) {
   auto lean_ins = [](const Scene& test, bool needs_room, int base) {
-    ImitationOptions::Candidates o;
+    ImitationOptions::Candidates o = lean_anywhere();
     o.lean_in_needs_room = needs_room;
     const CandidateGenerator g(test, 0.0, kCell, o, {});
     int n = 0;
@@ -201,12 +211,44 @@ TEST(Candidates, LeanInsideOnlyABaseWithRoomForIt) {
   EXPECT_EQ(lean_ins(bowl_and_can, true, 1), 0);  // the can has no cavity
 }
 
+// Leaning on only a base that can be leaned on (lean_on_needs_room): a lean
+// of object 1 - b on object b is made exactly where role_obstacle finds
+// nothing against inclined with base b; with the rule off, in every case.
+TEST(Candidates, LeanOnOnlyABaseThatCanBeLeanedOn) {
+  auto leans = [](const Scene& test, bool needs_room, int base) {
+    ImitationOptions::Candidates o;
+    o.lean_on_needs_room = needs_room;
+    const CandidateGenerator g(test, 0.0, kCell, o, {});
+    int n = 0;
+    for (const Candidate& c : g.first_round(1))
+      n += c.placement.kind == Placement::Kind::kLean && c.placement.mover == 1 - base;
+    return n;
+  };
+  int allowed = 0, refused = 0;
+  // A 20 cm block and a 3 x 3 x 15 cm stick beside it: the stick may lean
+  // on the block, not the block on the stick.
+  const Scene block_and_stick = scene_from_world(box_surface({0, 0, 0}, {0.2f, 0.2f, 0.2f}, 0.005f),
+                                                 box_surface({0.3f, 0, 0}, {0.33f, 0.03f, 0.15f}, 0.005f));
+  for (const Scene& test : {side_by_side(), bundled_pair("bowl", "can", {0.16, 0.02, 0}), block_and_stick})
+    for (int base = 0; base < 2; ++base) {
+      const bool can = role_obstacle(test, Relation::kInclined, base).empty();
+      (can ? allowed : refused) += 1;
+      EXPECT_EQ(leans(test, true, base) > 0, can) << role_obstacle(test, Relation::kInclined, base);
+      EXPECT_GT(leans(test, false, base), 0);
+    }
+  EXPECT_GT(allowed, 0);
+  EXPECT_GT(refused, 0);
+}
+
 TEST(Candidates, FirstRoundCoversTheRelations) {
   // The bundled bowl and can side by side: the placements include ones the
   // oracle reads as each of the seven relations, in both roles where the
   // relation has a base - the metric only has to rank them.
+  // Leaning on any base: the bowl is too low for the generator to lean on.
   const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
-  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});
+  ImitationOptions::Candidates anywhere;
+  anywhere.lean_on_needs_room = false;
+  const CandidateGenerator g(test, 0.0, kCell, anywhere, {});
   const std::vector<Candidate> first = g.first_round(1);
   EXPECT_EQ(first.front().placement.kind, Placement::Kind::kGiven);
   std::set<std::pair<Relation, int>> seen;
@@ -250,7 +292,7 @@ TEST(Candidates, FirstRoundHoldsEachRelationForCataloguePairsThatCanShowIt) {
       s.poses[1].translation = {0.4, 0, -s.objects[1].points.row(2).minCoeff()};
       if (!role_obstacle(s, relation, base).empty()) continue;
       ++tried;
-      const CandidateGenerator g(s, 0.0, kCell * s.extent() / 0.3, ImitationOptions::Candidates(), {});
+      const CandidateGenerator g(s, 0.0, kCell * s.extent() / 0.3, lean_anywhere(), {});
       for (const Candidate& c : g.first_round(1))
         if (relation_matches(relation, base, judge_relation(with(s, c.poses)))) {
           ++held;
@@ -286,7 +328,7 @@ TEST(Candidates, RelationsNoClassNamesAreWithinReach) {
       {"10 cm in front of", reference({0.1, -0.14, 0.04}, none), no_yaw},
       {"on its side on", reference(on_top, Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()))), no_yaw},
   };
-  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), {});
+  const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), {});
   std::vector<Candidate> all = g.first_round(1);
   const std::size_t first = all.size();
   for (std::size_t k = 1; k < first; ++k)
@@ -300,7 +342,7 @@ TEST(Candidates, RelationsNoClassNamesAreWithinReach) {
 
 // The generator over `test` whose second round varies `factors`.
 CandidateGenerator varying(const Scene& test, ImitationOptions::Candidates::Factors factors) {
-  ImitationOptions::Candidates options;
+  ImitationOptions::Candidates options = lean_anywhere();
   options.local_factors = factors;
   return CandidateGenerator(test, 0.0, kCell, options, {});
 }
@@ -334,7 +376,7 @@ TEST(Candidates, TheSecondRoundVariesOneFactorAtATime) {
 
 TEST(Candidates, TheFirstRoundLeansAtItsOwnTilts) {
   const Scene test = side_by_side();
-  ImitationOptions::Candidates options;
+  ImitationOptions::Candidates options = lean_anywhere();
   options.random = 0;
   options.first_lean_deg = {35.0, 50.0};
   const CandidateGenerator g(test, 0.0, kCell, options, {});
@@ -442,7 +484,7 @@ TEST(Candidates, RespectTheFreedoms) {
   std::array<ObjectFreedom, 2> freedom;
   freedom[0] = {false, ObjectFreedom::Rotation::kFixed};
   freedom[1].rotation = ObjectFreedom::Rotation::kYawOnly;
-  const CandidateGenerator g(test, 0.0, kCell, ImitationOptions::Candidates(), freedom);
+  const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), freedom);
   std::vector<Candidate> all = g.first_round(3);
   for (const Candidate& c : g.around(all.back().placement)) all.push_back(c);
   ASSERT_GT(all.size(), 5u);
@@ -455,7 +497,7 @@ TEST(Candidates, RespectTheFreedoms) {
 
 TEST(Candidates, TheSeedDrawsTheRandomPlacements) {
   const Scene test = side_by_side();
-  ImitationOptions::Candidates o;
+  ImitationOptions::Candidates o = lean_anywhere();
   const CandidateGenerator g(test, 0.0, kCell, o, {});
   const std::vector<Candidate> a = g.first_round(1), b = g.first_round(1), c = g.first_round(2);
   ASSERT_EQ(a.size(), b.size());
