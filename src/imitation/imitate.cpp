@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <Eigen/Geometry>
@@ -235,17 +236,16 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   // The reference's supports (supports.hpp): what the candidates keep.
   int resting = options.keep_supports ? imitation::resting_object(reference) : imitation::kAnySupport;
   std::vector<std::string> notes;
-  std::vector<imitation::Candidate> first;
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const imitation::CandidateGenerator g(test, table_z, cell, options.candidates, options.objects, resting);
-    first = g.first_round(options.seed);
+  std::optional<imitation::CandidateGenerator> generator;
+  generator.emplace(test, table_z, cell, options.candidates, options.objects, resting);
+  std::vector<imitation::Candidate> first = generator->first_round(options.seed);
+  if (first.size() <= 1 && resting != imitation::kAnySupport && options.candidates.enabled) {
     // Only the given scene: the freedoms allow no placement that keeps the supports.
-    if (first.size() > 1 || resting == imitation::kAnySupport || !options.candidates.enabled) break;
     notes.push_back("no placement the freedoms allow keeps the reference's supports; every kind was tried");
     resting = imitation::kAnySupport;
+    generator.emplace(test, table_z, cell, options.candidates, options.objects, resting);
+    first = generator->first_round(options.seed);
   }
-  const imitation::CandidateGenerator generator(test, table_z, cell, options.candidates, options.objects,
-                                                resting);
   std::vector<imitation::RankedCandidate> ranked = imitation::rank_candidates(&cost, feasibility.get(), first);
   for (const auto& r : ranked)
     if (r.candidate.placement.kind == imitation::Placement::Kind::kGiven) summary.initial_distance = r.distance;
@@ -255,7 +255,7 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
     for (const auto& r : ranked) {
       if (seeds == options.candidates.local_best) break;
       if (r.candidate.placement.kind == imitation::Placement::Kind::kGiven) continue;
-      const std::vector<imitation::Candidate> around = generator.around(r.candidate.placement);
+      const std::vector<imitation::Candidate> around = generator->around(r.candidate.placement);
       more.insert(more.end(), around.begin(), around.end());
       ++seeds;
     }
