@@ -189,17 +189,21 @@ TEST(Candidates, LeaningInsideTiltsTheMoverInTheCavityAgainstTheWall) {
   EXPECT_EQ(in.name(8), "1 leaning 35 deg in 0 towards 0 deg");
 }
 
+// The first round's placements of `kind` with object 1 - base moving.
+int first_round_count(const Scene& test, const ImitationOptions::Candidates& o, Placement::Kind kind, int base) {
+  const CandidateGenerator g(test, 0.0, kCell, o, {});
+  int n = 0;
+  for (const Candidate& c : g.first_round(1)) n += c.placement.kind == kind && c.placement.mover == 1 - base;
+  return n;
+}
+
 // Leaning inside only where the base has room for it: none into a box
 // (lean_in_needs_room), some when asked for anyway; into the bowl, yes.
 TEST(Candidates, LeanInsideOnlyABaseWithRoomForIt) {
   auto lean_ins = [](const Scene& test, bool needs_room, int base) {
     ImitationOptions::Candidates o = lean_anywhere();
     o.lean_in_needs_room = needs_room;
-    const CandidateGenerator g(test, 0.0, kCell, o, {});
-    int n = 0;
-    for (const Candidate& c : g.first_round(1))
-      n += c.placement.kind == Placement::Kind::kLeanIn && c.placement.mover == 1 - base;
-    return n;
+    return first_round_count(test, o, Placement::Kind::kLeanIn, base);
   };
   const Scene boxes = side_by_side();
   ASSERT_FALSE(role_obstacle(boxes, Relation::kInsideInclined, 0).empty());
@@ -218,11 +222,7 @@ TEST(Candidates, LeanOnOnlyABaseThatCanBeLeanedOn) {
   auto leans = [](const Scene& test, bool needs_room, int base) {
     ImitationOptions::Candidates o;
     o.lean_on_needs_room = needs_room;
-    const CandidateGenerator g(test, 0.0, kCell, o, {});
-    int n = 0;
-    for (const Candidate& c : g.first_round(1))
-      n += c.placement.kind == Placement::Kind::kLean && c.placement.mover == 1 - base;
-    return n;
+    return first_round_count(test, o, Placement::Kind::kLean, base);
   };
   int allowed = 0, refused = 0;
   // A 20 cm block and a 3 x 3 x 15 cm stick beside it: the stick may lean
