@@ -123,10 +123,19 @@ CandidateGenerator::CandidateGenerator(const Scene& test, double table_z, double
   }
 }
 
+namespace {
+
+// The kinds that put the mover over the other object: on it, at its edge or
+// corner, or leaning inside it.
+bool placed_over(Placement::Kind kind) {
+  return kind == Placement::Kind::kOver || kind == Placement::Kind::kOverEdge || kind == Placement::Kind::kLeanIn;
+}
+
+}  // namespace
+
 bool CandidateGenerator::keeps_supports(const Placement& p) const {
   if (resting_ == kAnySupport || p.kind == Placement::Kind::kGiven) return true;
-  const bool over = p.kind == Placement::Kind::kOver || p.kind == Placement::Kind::kOverEdge ||
-                    p.kind == Placement::Kind::kLeanIn;
+  const bool over = placed_over(p.kind);
   if (resting_ >= 0) return over && p.mover == resting_;
   return !over;
 }
@@ -180,8 +189,7 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
     return Eigen::Vector3d(((pm.rowwise().minCoeff() + pm.rowwise().maxCoeff()) / 2).cast<double>());
   };
   Pose& mover = s.poses[static_cast<std::size_t>(m)];
-  const bool over = p.kind == Placement::Kind::kOver || p.kind == Placement::Kind::kOverEdge ||
-                    p.kind == Placement::Kind::kLeanIn;
+  const bool over = placed_over(p.kind);
   if (over) {
     const Eigen::Matrix3Xf pm = s.world_points(m);
     const Eigen::Vector3d mlo = pm.rowwise().minCoeff().cast<double>(), mhi = pm.rowwise().maxCoeff().cast<double>();
