@@ -363,6 +363,60 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fp32", "bf16"}).description(""))
       ->type_name("fp32|bf16");
   return cli::run(app, argc, argv, [&] {
+    // Variants: each solver without ("default") and with ("default+feasible")
+    // the feasibility terms.
+    std::vector<std::string> solver_names;
+    {
+      std::stringstream ss(solvers);
+      std::string s;
+      while (std::getline(ss, s, ',')) {
+        if (s != "default" && s != "ceres" && s != "adam")
+          throw cli::UsageError("--solvers takes default, ceres and adam, not '" + s + "'");
+        if (feasible_mode != "on") solver_names.push_back(s);
+        if (feasible_mode != "off") solver_names.push_back(s + "+feasible");
+        if (feasible_mode != "off" && oracle) solver_names.push_back(s + "+feasible+oracle");
+      }
+    }
+
+    // The imitator's options of a variant, from the flags; every variant's
+    // are checked before the first imitation, so that a bad flag is a usage
+    // error, not a failure after the benchmark has started.
+    auto options_for = [&](const std::string& variant) {
+      const std::string solver = variant.substr(0, variant.find('+'));
+      ImitationOptions o;
+      parse_precision(precision, &o.precision);  // checked by the parser
+      o.threads = threads;
+      o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
+      o.feasibility.candidates = feasible_candidates;
+      o.feasibility.per_family = per_family;
+      o.feasibility.upright_weight = upright_weight;
+      o.feasibility.stop_early = !settle_all;
+      o.candidates = candidates;
+      o.candidates.local_factors = local_factors == "pose" ? ImitationOptions::Candidates::Factors::kPose
+                                                           : ImitationOptions::Candidates::Factors::kAll;
+      o.reference_turns = reference_turns;
+      o.keep_supports = keep_supports == "on";
+      o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;
+      o.report_relations = false;  // judged below, once
+      o.feasibility.fallback_to_feasible = fallback == "feasible";
+      o.solver = solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
+      if (solver == "ceres") o.max_iterations = 10;
+      if (o.solver == ImitationOptions::Solver::kAdam) {
+        // The paper's loop: the test scene as given, 300 Adam steps.
+        o.max_iterations = 300;
+        o.candidates.enabled = false;
+      }
+      if (iterations >= 0) o.max_iterations = iterations;
+      if (method == "steepest") o.ceres_method = ImitationOptions::CeresMethod::kSteepestDescentArmijo;
+      if (method == "ncg") o.ceres_method = ImitationOptions::CeresMethod::kConjugateGradientArmijo;
+      if (starts > 0) o.starts = starts;
+      return o;
+    };
+    for (const std::string& variant : solver_names) {
+      std::string why;
+      if (!options_for(variant).IsValid(&why)) throw cli::UsageError(why);
+    }
+
     // -------------------------------------------------------------- inputs
     if (model_path.empty()) model_path = cli::bundled_model_path();
     const ModelFile model = load_model(model_path);
@@ -388,21 +442,6 @@ int main(int argc, char** argv) {
     DatasetLoadOptions lo;
     lo.num_splits = split;
     const Dataset dataset = load_dataset(dataset_dir, lo);
-    // Variants: each solver without ("default") and with ("default+feasible")
-    // the feasibility terms.
-    std::vector<std::string> solver_names;
-    {
-      std::stringstream ss(solvers);
-      std::string s;
-      while (std::getline(ss, s, ',')) {
-        if (s != "default" && s != "ceres" && s != "adam")
-          throw cli::UsageError("--solvers takes default, ceres and adam, not '" + s + "'");
-        if (feasible_mode != "on") solver_names.push_back(s);
-        if (feasible_mode != "off") solver_names.push_back(s + "+feasible");
-        if (feasible_mode != "off" && oracle) solver_names.push_back(s + "+feasible+oracle");
-      }
-    }
-
     std::mt19937_64 rng(seed);
     std::vector<Combination> combos;
     const std::vector<TestObject> known = objects_of_dataset(dataset);
@@ -549,34 +588,7 @@ int main(int argc, char** argv) {
         const std::size_t c = job / solver_names.size(), s = job % solver_names.size();
         try {
           const std::string& variant = solver_names[s];
-          const std::string solver = variant.substr(0, variant.find('+'));
-          ImitationOptions o;
-          parse_precision(precision, &o.precision);  // checked by the parser
-          o.threads = threads;
-          o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
-          o.feasibility.candidates = feasible_candidates;
-          o.feasibility.per_family = per_family;
-          o.feasibility.upright_weight = upright_weight;
-          o.feasibility.stop_early = !settle_all;
-          o.candidates = candidates;
-          o.candidates.local_factors = local_factors == "pose" ? ImitationOptions::Candidates::Factors::kPose
-                                                               : ImitationOptions::Candidates::Factors::kAll;
-          o.reference_turns = reference_turns;
-          o.keep_supports = keep_supports == "on";
-          o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;
-          o.report_relations = false;  // judged below, once
-          o.feasibility.fallback_to_feasible = fallback == "feasible";
-          o.solver = solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
-          if (solver == "ceres") o.max_iterations = 10;
-          if (o.solver == ImitationOptions::Solver::kAdam) {
-            // The paper's loop: the test scene as given, 300 Adam steps.
-            o.max_iterations = 300;
-            o.candidates.enabled = false;
-          }
-          if (iterations >= 0) o.max_iterations = iterations;
-          if (method == "steepest") o.ceres_method = ImitationOptions::CeresMethod::kSteepestDescentArmijo;
-          if (method == "ncg") o.ceres_method = ImitationOptions::CeresMethod::kConjugateGradientArmijo;
-          if (starts > 0) o.starts = starts;
+          const ImitationOptions o = options_for(variant);
           const ImitationSummary r = imitate(model, combos[c].reference_scene, combos[c].test_scene, o);
           Outcome& out = outcomes[c][s];
           out.solver = solver_names[s];

@@ -1,7 +1,8 @@
 // spatialrel_bench_imitation as a user runs it to look into one case:
 // --only picks the combinations by name and --scenes writes their scenes
 // and each result's full report; --only that matches nothing is a usage
-// error. The dataset is a small generated one; one imitation runs.
+// error, and so is an option the imitator refuses. The dataset is a small
+// generated one; one imitation runs.
 #include <unistd.h>
 
 #include <algorithm>
@@ -83,6 +84,18 @@ TEST_F(BenchImitationTool, OnlyThatMatchesNothingIsAUsageError) {
   const auto r = testing::run_tool(SPATIALREL_BENCH_IMITATION_APP, args("no such case"), dir_->string());
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_THAT(r.err, HasSubstr("--only 'no such case' matches no combination"));
+}
+
+// An option the imitator refuses is a usage error before any case runs (and
+// before a dataset is generated): exit 2, the option named, no CSV written.
+TEST_F(BenchImitationTool, AnOptionTheImitatorRefusesIsAUsageError) {
+  const fs::path csv = *dir_ / "refused.csv";
+  std::vector<std::string> a = args("beyond/");
+  a.insert(a.end(), {"--first-lean-deg", "95", "--csv", csv.string()});
+  const auto r = testing::run_tool(SPATIALREL_BENCH_IMITATION_APP, a, dir_->string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("first_lean_deg must be in (0, 90)"));
+  EXPECT_FALSE(fs::exists(csv));
 }
 
 }  // namespace
