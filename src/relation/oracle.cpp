@@ -229,8 +229,14 @@ RelationSummary judge_relation(const Backend& backend, const Eigen::Matrix3Xf& c
     q.supported_share = supported / band;
     q.footprint_share = in_footprint / band;
     q.depth_below_top = r.objects[j].highest_z - r.objects[i].lowest_z;
+    // Inside rests on the container's floor, which is not below the
+    // container's own bottom: an object whose lowest point lies below the
+    // other's bottom band (a bowl under a can standing in it, the can's
+    // bottom on the bowl's floor) is not inside it, however its footprint
+    // and support read.
+    const bool above_bottom = r.objects[i].lowest_z >= r.objects[j].lowest_z - options.bottom_band;
     q.inside = q.depth_below_top >= options.inside_depth && q.footprint_share >= options.inside_footprint &&
-               q.supported_share >= options.inside_support && !r.plausibility.interpenetrating;
+               q.supported_share >= options.inside_support && above_bottom && !r.plausibility.interpenetrating;
     q.rests_on = !r.objects[i].on_ground && q.supported_share > 0.0 &&
                  q.depth_below_top <= options.inside_depth;
   }

@@ -95,6 +95,34 @@ TEST(Interpenetration, CanInBowlIsInside) {
   }
 }
 
+// A can (the scanned one) taller than the bowl it stands in, both 12 cm at
+// their largest side (as the imitation benchmark fits never-seen objects): the bowl's
+// narrow foot lies nearly all in the can's footprint, 5.5 mm below the can's
+// bottom on the bowl's thin floor, and far below the can's top - every
+// footprint, depth and support figure of the bowl "in" the can. But the
+// bowl's bottom is below the can's: the can is inside the bowl.
+TEST(Interpenetration, ACanTallerThanTheBowlItStandsInIsInsideTheBowl) {
+  auto fitted = [](TriangleMesh m) {
+    const Eigen::Vector3d size = m.vertices.rowwise().maxCoeff() - m.vertices.rowwise().minCoeff();
+    m.vertices *= 0.12 / size.maxCoeff();
+    return m;
+  };
+  const TriangleMesh bowl = fitted(bundled("bowl.obj")), can = fitted(bundled("real/mesh/can.obj"));
+  for (double s : {0.002, 0.003}) {
+    const Eigen::Matrix3Xf b = place(bowl, s, {0, 0}, 0), c = place(can, s, {0, 0}, 0.0055);
+    const RelationSummary r = judge_relation(b, c);
+    EXPECT_EQ(r.relation, Relation::kInside) << s << "\n" << r.FullReport();
+    EXPECT_EQ(r.base, 0) << s << "\n" << r.FullReport();
+    EXPECT_FALSE(r.pair[0].inside);
+    EXPECT_GE(r.pair[0].footprint_share, r.options.inside_footprint) << s;
+    EXPECT_GE(r.pair[0].supported_share, r.options.inside_support) << s;
+    EXPECT_GT(r.pair[0].depth_below_top, r.pair[1].depth_below_top) << s;
+    const RelationSummary swapped = judge_relation(c, b);
+    EXPECT_EQ(swapped.relation, Relation::kInside);
+    EXPECT_EQ(swapped.base, 1);
+  }
+}
+
 // Depths near the surface come from the tangent planes, so they do not
 // depend on the voxel size: a post sunk 3 mm into the block is below the
 // 5 mm threshold, one sunk 9 mm above it, and two blocks overlapping by 2 cm
