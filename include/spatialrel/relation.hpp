@@ -27,7 +27,8 @@
 //   * containment: an object's bottom band lies inside the other's convex
 //     footprint (xy), below the other's top by at least `inside_depth`, rests
 //     on the other (the container's floor, so its lowest point is not below
-//     the other's bottom band), and neither object reaches into
+//     the other's bottom band; supported by it, or carried by it alone, as a
+//     flat bottom on a curved floor is), and neither object reaches into
 //     the other's material (a can sunk into a closed box is not inside it).
 //   * tilt w.r.t. gravity: the smallest angle between z and the object's
 //     principal axes (PCA of its points; symmetric axis pairs count as a

@@ -235,8 +235,15 @@ RelationSummary judge_relation(const Backend& backend, const Eigen::Matrix3Xf& c
     // bottom on the bowl's floor) is not inside it, however its footprint
     // and support read.
     const bool above_bottom = r.objects[i].lowest_z >= r.objects[j].lowest_z - options.bottom_band;
+    // Carried by the other alone: off the ground, held by carrying contacts
+    // (all on the other object), stable on them or leaning. A flat bottom on
+    // a curved floor touches it near its edges only, so its support share
+    // stays low although the container carries it.
+    const SupportPredicates& held = r.plausibility.support[i];
+    const bool carried = !held.on_ground && held.carrying_contacts > 0 && (held.stable || held.leaning);
     q.inside = q.depth_below_top >= options.inside_depth && q.footprint_share >= options.inside_footprint &&
-               q.supported_share >= options.inside_support && above_bottom && !r.plausibility.interpenetrating;
+               (q.supported_share >= options.inside_support || carried) && above_bottom &&
+               !r.plausibility.interpenetrating;
     q.rests_on = !r.objects[i].on_ground && q.supported_share > 0.0 &&
                  q.depth_below_top <= options.inside_depth;
   }

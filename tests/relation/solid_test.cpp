@@ -123,6 +123,29 @@ TEST(Interpenetration, ACanTallerThanTheBowlItStandsInIsInsideTheBowl) {
   }
 }
 
+// A box standing on its end in the bowl (both fitted to 12 cm): its flat
+// bottom meets the bowl's curved floor near its edges only, so little of
+// its bottom band lies within the support radius of the bowl - yet the
+// bowl alone carries it, stably, below its rim: it is inside.
+TEST(Interpenetration, ABoxCarriedByABowlsCurvedFloorIsInsideIt) {
+  auto fitted = [](TriangleMesh m) {
+    const Eigen::Vector3d size = m.vertices.rowwise().maxCoeff() - m.vertices.rowwise().minCoeff();
+    m.vertices *= 0.12 / size.maxCoeff();
+    return m;
+  };
+  const TriangleMesh bowl = fitted(bundled("bowl.obj")), box = fitted(bundled("box.obj"));
+  for (double s : {0.002, 0.003}) {
+    const Eigen::Matrix3Xf b = place(bowl, s, {0, 0}, 0), x = place(box, s, {0, 0}, 0.0106, testing::about_y(90));
+    const RelationSummary r = judge_relation(b, x);
+    EXPECT_EQ(r.relation, Relation::kInside) << s << "\n" << r.FullReport();
+    EXPECT_EQ(r.base, 0);
+    EXPECT_LT(r.pair[1].supported_share, r.options.inside_support) << s;
+    EXPECT_FALSE(r.plausibility.support[1].on_ground);
+    EXPECT_TRUE(r.plausibility.support[1].stable) << r.plausibility.FullReport();
+    EXPECT_EQ(judge_relation(x, b).relation, Relation::kInside);
+  }
+}
+
 // Depths near the surface come from the tangent planes, so they do not
 // depend on the voxel size: a post sunk 3 mm into the block is below the
 // 5 mm threshold, one sunk 9 mm above it, and two blocks overlapping by 2 cm
