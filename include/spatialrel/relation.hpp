@@ -32,7 +32,9 @@
 //     the other's material (a can sunk into a closed box is not inside it).
 //   * tilt w.r.t. gravity: the smallest angle between z and the object's
 //     principal axes (PCA of its points; symmetric axis pairs count as a
-//     plane), and whether the object rests on a flat horizontal face.
+//     plane), and whether the object rests on a flat horizontal face; for
+//     leaning on the other, an object tilted that far which the
+//     plausibility check finds held up by the other counts as tilted too.
 //   * horizontal adjacency: both objects on the ground, not in contact, and
 //     their closest points at most `adjacency_distance` apart.
 //

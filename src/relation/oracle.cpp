@@ -271,13 +271,22 @@ RelationSummary judge_relation(const Backend& backend, const Eigen::Matrix3Xf& c
           << (over >= options.corner_overhang ? " >= " : " < ") << options.corner_overhang;
   } else if (r.objects[0].on_ground && r.objects[1].on_ground) {
     if (r.contact) {
-      const bool t0 = r.objects[0].tilted, t1 = r.objects[1].tilted;
+      // Tilted, or held up by the other while its axes are tilted: a plate
+      // leaning on its rim has a foot arc wide enough to read as a flat
+      // bottom, but it would fall without the other object (plausibility's
+      // `leaning`).
+      auto leans = [&](int i) {
+        const ObjectPredicates& o = r.objects[i];
+        return o.tilted || (r.plausibility.support[i].leaning && o.tilt_deg >= options.tilt_threshold_deg);
+      };
+      const bool t0 = leans(0), t1 = leans(1);
       if (t0 || t1) {
         // The tilted one leans on the other; if both are, the more tilted.
         const int leaner = t0 && t1 ? (r.objects[0].tilt_deg >= r.objects[1].tilt_deg ? 0 : 1) : (t0 ? 0 : 1);
         set(Relation::kInclined, 1 - leaner);
         why_s << "both on the ground in contact; object " << leaner << " is tilted ("
-              << r.objects[leaner].tilt_deg << " deg, no flat bottom)";
+              << r.objects[leaner].tilt_deg << " deg, "
+              << (r.objects[leaner].tilted ? "no flat bottom)" : "held up by the other)");
       } else {
         set(Relation::kTouching, -1);
         why_s << "both upright on the ground, in contact (gap " << r.surface_gap << " m)";

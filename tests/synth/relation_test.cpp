@@ -1,4 +1,7 @@
 // The relation oracle on simple sampled shapes with known relations.
+#include <algorithm>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -88,6 +91,40 @@ TEST(RelationOracle, InclinedAgainstTheOther) {
   int base = -1;
   EXPECT_EQ(judge(box({0.2, 0.14, 0.25}, {0, 0, 0.125}), box(size, centre, r), &base), Relation::kInclined);
   EXPECT_EQ(base, 0);
+}
+
+// The catalogue's saucer leaning against a tall box, its face tilted by
+// 30-38 degrees from the horizontal, so that it stands on a strip of its
+// outer wall: that strip spreads far enough to read as a flat bottom, but
+// the saucer stands only because the box holds it (plausibility's
+// `leaning`) - inclined.
+TEST(RelationOracle, APlateHeldUpByTheOtherLeansOnIt) {
+  const std::vector<synth::ObjectModel> catalogue = synth::build_catalog();
+  const auto saucer = std::find_if(catalogue.begin(), catalogue.end(),
+                                   [](const synth::ObjectModel& m) { return m.name == "saucer"; });
+  ASSERT_NE(saucer, catalogue.end());
+  Eigen::Matrix3Xf local(3, 0);
+  for (const TriangleMesh& part : saucer->parts) {
+    const Eigen::Matrix3Xf p = sample_surface(part, 0.002, 1);
+    local.conservativeResize(3, local.cols() + p.cols());
+    local.rightCols(p.cols()) = p;
+  }
+  for (double deg : {30.0, 37.6}) {
+    SCOPED_TRACE(deg);
+    const Eigen::Matrix3f tilt = Eigen::AngleAxisf(static_cast<float>(deg * M_PI / 180), Eigen::Vector3f::UnitX()).matrix();
+    Eigen::Matrix3Xf plate = tilt * local;
+    plate.row(2).array() -= plate.row(2).minCoeff();
+    // The raised rim (+y) against the box's -y face.
+    const double rim_y = plate.row(1).maxCoeff();
+    const Eigen::Matrix3Xf tall = box({0.16, 0.06, 0.21}, {0, rim_y + 0.0005 + 0.03, 0.105});
+    int base = -1;
+    const RelationSummary r = judge_relation(plate, tall);
+    EXPECT_EQ(judge(plate, tall, &base), Relation::kInclined) << r.FullReport() << r.plausibility.FullReport();
+    EXPECT_EQ(base, 1);
+    EXPECT_TRUE(r.plausibility.support[0].leaning);
+    // Its bottom reads as flat, so the tilt alone does not make it lean.
+    EXPECT_TRUE(r.objects[0].flat_bottom) << r.objects[0].bottom_spread;
+  }
 }
 
 TEST(RelationOracle, ReportsPredicatesAndThresholds) {
