@@ -95,6 +95,14 @@ TEST(Interpenetration, CanInBowlIsInside) {
   }
 }
 
+// A bundled mesh scaled so that its largest side is 12 cm, as the imitation
+// benchmark fits never-seen objects (--fit).
+TriangleMesh fitted_to_12cm(TriangleMesh m) {
+  const Eigen::Vector3d size = m.vertices.rowwise().maxCoeff() - m.vertices.rowwise().minCoeff();
+  m.vertices *= 0.12 / size.maxCoeff();
+  return m;
+}
+
 // A can (the scanned one) taller than the bowl it stands in, both 12 cm at
 // their largest side (as the imitation benchmark fits never-seen objects): the bowl's
 // narrow foot lies nearly all in the can's footprint, 5.5 mm below the can's
@@ -102,12 +110,7 @@ TEST(Interpenetration, CanInBowlIsInside) {
 // footprint, depth and support figure of the bowl "in" the can. But the
 // bowl's bottom is below the can's: the can is inside the bowl.
 TEST(Interpenetration, ACanTallerThanTheBowlItStandsInIsInsideTheBowl) {
-  auto fitted = [](TriangleMesh m) {
-    const Eigen::Vector3d size = m.vertices.rowwise().maxCoeff() - m.vertices.rowwise().minCoeff();
-    m.vertices *= 0.12 / size.maxCoeff();
-    return m;
-  };
-  const TriangleMesh bowl = fitted(bundled("bowl.obj")), can = fitted(bundled("real/mesh/can.obj"));
+  const TriangleMesh bowl = fitted_to_12cm(bundled("bowl.obj")), can = fitted_to_12cm(bundled("real/mesh/can.obj"));
   for (double s : {0.002, 0.003}) {
     const Eigen::Matrix3Xf b = place(bowl, s, {0, 0}, 0), c = place(can, s, {0, 0}, 0.0055);
     const RelationSummary r = judge_relation(b, c);
@@ -128,12 +131,7 @@ TEST(Interpenetration, ACanTallerThanTheBowlItStandsInIsInsideTheBowl) {
 // its bottom band lies within the support radius of the bowl - yet the
 // bowl alone carries it, stably, below its rim: it is inside.
 TEST(Interpenetration, ABoxCarriedByABowlsCurvedFloorIsInsideIt) {
-  auto fitted = [](TriangleMesh m) {
-    const Eigen::Vector3d size = m.vertices.rowwise().maxCoeff() - m.vertices.rowwise().minCoeff();
-    m.vertices *= 0.12 / size.maxCoeff();
-    return m;
-  };
-  const TriangleMesh bowl = fitted(bundled("bowl.obj")), box = fitted(bundled("box.obj"));
+  const TriangleMesh bowl = fitted_to_12cm(bundled("bowl.obj")), box = fitted_to_12cm(bundled("box.obj"));
   for (double s : {0.002, 0.003}) {
     const Eigen::Matrix3Xf b = place(bowl, s, {0, 0}, 0), x = place(box, s, {0, 0}, 0.0106, testing::about_y(90));
     const RelationSummary r = judge_relation(b, x);

@@ -111,7 +111,8 @@ TEST(RelationOracle, APlateHeldUpByTheOtherLeansOnIt) {
   }
   for (double deg : {30.0, 37.6}) {
     SCOPED_TRACE(deg);
-    const Eigen::Matrix3f tilt = Eigen::AngleAxisf(static_cast<float>(deg * M_PI / 180), Eigen::Vector3f::UnitX()).matrix();
+    const float angle = static_cast<float>(deg * M_PI / 180);
+    const Eigen::Matrix3f tilt = Eigen::AngleAxisf(angle, Eigen::Vector3f::UnitX()).matrix();
     Eigen::Matrix3Xf plate = tilt * local;
     plate.row(2).array() -= plate.row(2).minCoeff();
     // The raised rim (+y) against the box's -y face.
