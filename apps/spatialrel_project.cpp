@@ -21,6 +21,7 @@ struct Flags {
   std::string output;
   std::string target;  // --gradient
   std::string kernel = "5";
+  std::string units = "m";
   spatialrel::ProjectionOptions po;
   spatialrel::FigureOptions fo;
 };
@@ -47,7 +48,8 @@ int project(Flags& flags) {
   if (!fo.IsValid(&why)) throw cli::UsageError(why);
 
   const Projector projector(po);
-  const Scene scene = load_scene(flags.scene);
+  const LengthUnit unit = length_unit_from_name(flags.units);  // checked by the parser
+  const Scene scene = load_scene(flags.scene, unit);
   const Projection projection = projector.project(scene);
   if (flags.target.empty()) {
     write_projection_png(output, projection, fo);
@@ -56,7 +58,7 @@ int project(Flags& flags) {
     return 0;
   }
 
-  const Scene target = load_scene(flags.target);
+  const Scene target = load_scene(flags.target, unit);
   const Projection goal = projector.project(target);
   Eigen::VectorXf dL_dU(static_cast<Eigen::Index>(projector.image_size()));
   double loss = 0;
@@ -105,5 +107,8 @@ int main(int argc, char** argv) {
   app.add_flag("--differentiate-normalization", f.po.differentiate_normalization,
                "include the scene scale and centring in the gradient (default: constants, as "
                "the reference)");
+  app.add_option("--units", f.units, "unit of the scene files' coordinates (converted to metres)")
+      ->check(CLI::IsMember({"m", "cm", "mm"}))
+      ->capture_default_str();
   return cli::run(app, argc, argv, [&] { return project(f); });
 }

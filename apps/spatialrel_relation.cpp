@@ -48,10 +48,15 @@ int main(int argc, char** argv) {
   app.add_option("--adjacency", o.adjacency_distance, "largest gap of \"next to\", m")->type_name("D");
   app.add_option("--max-penetration", o.plausibility.max_penetration,
                  "deeper is interpenetration (and never \"inside\"), m")->type_name("D");
+  std::string units = "m";
+  app.add_option("--units", units, "unit of the scene file's coordinates (converted to metres)")
+      ->check(CLI::IsMember({"m", "cm", "mm"}))
+      ->capture_default_str();
   return cli::run(app, argc, argv, [&] {
     std::string why;
     if (!o.IsValid(&why)) throw cli::UsageError(why);
-    const spatialrel::Scene scene = spatialrel::load_scene(scene_path);
+    const spatialrel::LengthUnit unit = spatialrel::length_unit_from_name(units);  // checked by the parser
+    const spatialrel::Scene scene = spatialrel::load_scene(scene_path, unit);
     const spatialrel::RelationSummary report = spatialrel::judge_relation(scene, o);
     if (brief) {
       std::cout << report.BriefReport() << "\n" << report.plausibility.BriefReport() << "\n";

@@ -90,6 +90,27 @@ TEST_F(ProjectTool, BadInputFailsWithOneLineAndNoOutput) {
   EXPECT_EQ(files, 3);
 }
 
+// A scene in millimetres read as metres is refused, naming the file; with
+// --units mm it is converted on load and projects as the scene in metres.
+TEST_F(ProjectTool, MillimetreScenesNeedTheirUnit) {
+  Scene s = load_scene(path("on_top.pcd"));
+  for (Pose& p : s.poses) p.translation *= 1000;
+  for (ObjectCloud& o : s.objects) o.points *= 1000;
+  save_scene(path("on_top_mm.pcd"), s);
+  const auto refused = run({path("on_top_mm.pcd"), "-o", path("mm.png")});
+  EXPECT_EQ(refused.exit_code, 1) << refused.err;
+  EXPECT_THAT(refused.err, HasSubstr(path("on_top_mm.pcd")));
+  EXPECT_THAT(refused.err, HasSubstr("--units mm"));
+  EXPECT_FALSE(fs::exists(path("mm.png")));
+  const auto metres = run({path("on_top.pcd"), "-o", path("m.png")});
+  const auto converted = run({path("on_top_mm.pcd"), "-o", path("mm.png"), "--units", "mm"});
+  ASSERT_EQ(metres.exit_code, 0) << metres.err;
+  ASSERT_EQ(converted.exit_code, 0) << converted.err;
+  // "wrote FILE (N + M points, scale S px/unit)": the same counts and scale.
+  const auto tail = [](const std::string& out) { return out.substr(out.find(" (")); };
+  EXPECT_EQ(tail(converted.out), tail(metres.out));
+}
+
 TEST_F(ProjectTool, UsageErrorsExitWithTwo) {
   EXPECT_EQ(run({path("on_top.pcd")}).exit_code, 2);  // no -o
   EXPECT_EQ(run({path("on_top.pcd"), "-o", path("o.png"), "--kernel", "4"}).exit_code, 2);

@@ -95,6 +95,28 @@ TEST_F(RelationTool, BriefReportWithAndWithoutFeasibility) {
   EXPECT_NE(full.out.find("simulated "), std::string::npos) << full.out;
 }
 
+// A scene in millimetres read as metres is refused, naming the file; with
+// --units mm it is converted on load and judged as the scene in metres.
+TEST_F(RelationTool, MillimetreScenesNeedTheirUnit) {
+  Scene s = cube_over_block(0.0005);
+  const std::string metres = scene_file("stack.pcd", s);
+  for (Pose& p : s.poses) p.translation *= 1000;
+  for (ObjectCloud& o : s.objects) o.points *= 1000;
+  const std::string mm = scene_file("stack_mm.pcd", s);
+  const auto refused = run({mm, "--brief"});
+  EXPECT_EQ(refused.exit_code, 1) << refused.err;
+  EXPECT_NE(refused.err.find(mm), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("--units mm"), std::string::npos) << refused.err;
+  EXPECT_TRUE(refused.out.empty()) << refused.out;
+  const auto converted = run({mm, "--brief", "--units", "mm"});
+  ASSERT_EQ(converted.exit_code, 0) << converted.err;
+  const auto expected = run({metres, "--brief"});
+  ASSERT_EQ(expected.exit_code, 0) << expected.err;
+  EXPECT_EQ(lines(converted.out)[0].rfind("on_top (base: object 0): ", 0), 0u) << converted.out;
+  EXPECT_EQ(lines(expected.out)[0].rfind("on_top (base: object 0): ", 0), 0u) << expected.out;
+  EXPECT_EQ(lines(converted.out)[1], lines(expected.out)[1]);
+}
+
 TEST_F(RelationTool, MissingSceneFailsWithOneLine) {
   const auto r = run({(dir_ / "nope.pcd").string(), "--feasibility"});
   EXPECT_EQ(r.exit_code, 1) << r.err;
