@@ -272,9 +272,9 @@ RelationSummary judge_relation(const Backend& backend, const Eigen::Matrix3Xf& c
   } else if (r.objects[0].on_ground && r.objects[1].on_ground) {
     if (r.contact) {
       // Tilted, or held up by the other while its axes are tilted: a plate
-      // leaning on its rim has a foot arc wide enough to read as a flat
-      // bottom, but it would fall without the other object (plausibility's
-      // `leaning`).
+      // leaning on a strip of its outer wall has a bottom band wide enough
+      // to read as a flat face, but it would fall without the other object
+      // (plausibility's `leaning`).
       auto leans = [&](int i) {
         const ObjectPredicates& o = r.objects[i];
         return o.tilted || (r.plausibility.support[i].leaning && o.tilt_deg >= options.tilt_threshold_deg);
