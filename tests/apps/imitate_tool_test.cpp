@@ -26,6 +26,7 @@
 #include "spatialrel/relation.hpp"
 #include "support/fixtures.hpp"
 #include "support/run_tool.hpp"
+#include "support/scaled_scene.hpp"
 
 namespace spatialrel {
 namespace {
@@ -312,10 +313,8 @@ TEST_F(ImitateTool, BadInputFailsWithOneLineNamingTheFileAndNoOutput) {
 // and the result is written in metres.
 TEST_F(ImitateTool, MillimetreScenesAreRefusedUnlessTheUnitIsGiven) {
   for (const char* name : {"on_top", "apart"}) {
-    Scene s = load_scene(path(std::string(name) + ".pcd"));
-    for (Pose& p : s.poses) p.translation *= 1000;
-    for (ObjectCloud& o : s.objects) o.points *= 1000;
-    save_scene(path(std::string(name) + "_mm.pcd"), s);
+    const Scene metres = load_scene(path(std::string(name) + ".pcd"));
+    save_scene(path(std::string(name) + "_mm.pcd"), testing::scaled(metres, 1000));
   }
   const std::string out = path("out");
   const auto refused = run({path("on_top_mm.pcd"), path("apart_mm.pcd"), "--model", model(), "-o", out});

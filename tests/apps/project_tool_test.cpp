@@ -10,6 +10,7 @@
 #include "projection/projection_test_util.hpp"
 #include "spatialrel/io.hpp"
 #include "support/run_tool.hpp"
+#include "support/scaled_scene.hpp"
 
 namespace spatialrel {
 namespace {
@@ -93,10 +94,7 @@ TEST_F(ProjectTool, BadInputFailsWithOneLineAndNoOutput) {
 // A scene in millimetres read as metres is refused, naming the file; with
 // --units mm it is converted on load and projects as the scene in metres.
 TEST_F(ProjectTool, MillimetreScenesNeedTheirUnit) {
-  Scene s = load_scene(path("on_top.pcd"));
-  for (Pose& p : s.poses) p.translation *= 1000;
-  for (ObjectCloud& o : s.objects) o.points *= 1000;
-  save_scene(path("on_top_mm.pcd"), s);
+  save_scene(path("on_top_mm.pcd"), testing::scaled(load_scene(path("on_top.pcd")), 1000));
   const auto refused = run({path("on_top_mm.pcd"), "-o", path("mm.png")});
   EXPECT_EQ(refused.exit_code, 1) << refused.err;
   EXPECT_THAT(refused.err, HasSubstr(path("on_top_mm.pcd")));

@@ -6,6 +6,7 @@
 
 #include "spatialrel/io.hpp"
 #include "support/run_tool.hpp"
+#include "support/scaled_scene.hpp"
 #include "synth/catalog.hpp"
 
 namespace spatialrel {
@@ -98,11 +99,9 @@ TEST_F(RelationTool, BriefReportWithAndWithoutFeasibility) {
 // A scene in millimetres read as metres is refused, naming the file; with
 // --units mm it is converted on load and judged as the scene in metres.
 TEST_F(RelationTool, MillimetreScenesNeedTheirUnit) {
-  Scene s = cube_over_block(0.0005);
+  const Scene s = cube_over_block(0.0005);
   const std::string metres = scene_file("stack.pcd", s);
-  for (Pose& p : s.poses) p.translation *= 1000;
-  for (ObjectCloud& o : s.objects) o.points *= 1000;
-  const std::string mm = scene_file("stack_mm.pcd", s);
+  const std::string mm = scene_file("stack_mm.pcd", testing::scaled(s, 1000));
   const auto refused = run({mm, "--brief"});
   EXPECT_EQ(refused.exit_code, 1) << refused.err;
   EXPECT_NE(refused.err.find(mm), std::string::npos) << refused.err;

@@ -27,6 +27,7 @@
 #include "spatialrel/scene.hpp"
 #include "support/fixtures.hpp"
 #include "support/run_tool.hpp"
+#include "support/scaled_scene.hpp"
 
 namespace spatialrel {
 namespace {
@@ -168,13 +169,7 @@ TEST_F(IoTest, SceneUnitsAreCheckedAndConverted) {
   const Scene s = two_cubes();
   ASSERT_GE(s.extent(), kMinSceneExtent);
   ASSERT_LE(s.extent(), kMaxSceneExtent);
-  Scene mm = s, tiny = s;
-  for (int k = 0; k < 2; ++k) {
-    mm.poses[k].translation *= 1000;
-    mm.objects[k].points *= 1000;
-    tiny.poses[k].translation *= 0.01;
-    tiny.objects[k].points *= 0.01;
-  }
+  const Scene mm = testing::scaled(s, 1000), tiny = testing::scaled(s, 0.01);
   save_scene(path("mm.pcd"), mm);
   save_scene(path("tiny.pcd"), tiny);
   try {

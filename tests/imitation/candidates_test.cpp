@@ -246,9 +246,7 @@ TEST(Candidates, FirstRoundCoversTheRelations) {
   // relation has a base - the metric only has to rank them.
   // Leaning on any base: the bowl is too low for the generator to lean on.
   const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
-  ImitationOptions::Candidates anywhere;
-  anywhere.lean_on_needs_room = false;
-  const CandidateGenerator g(test, 0.0, kCell, anywhere, {});
+  const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), {});
   const std::vector<Candidate> first = g.first_round(1);
   EXPECT_EQ(first.front().placement.kind, Placement::Kind::kGiven);
   std::set<std::pair<Relation, int>> seen;
