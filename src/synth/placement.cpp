@@ -336,9 +336,237 @@ std::string SceneSampler::why_impossible(Relation relation) const {
          ") is also the only one that could " + (leaning ? "lean on it" : "go with it");
 }
 
+namespace {
+
+bool fail_with(std::string* why, const char* reason) {
+  *why = reason;
+  return false;
+}
+
+// One placement attempt of `other` in `relation` to `base`, in the making:
+// the base standing at the origin (stand_base), the other object's rotation
+// and its extent in the base's yaw frame (orient_other), then its position
+// as the relation needs (place_on_top, place_inside, slide_in).
+struct Draft {
+  Relation relation = Relation::kNone;
+  Placement pl;
+  const PreparedObject* a = nullptr;  // the base
+  const PreparedObject* b = nullptr;  // the other object
+  double yaw_a = 0.0;                 // the base's yaw
+  Eigen::Matrix3d rest_a = Eigen::Matrix3d::Identity();  // its resting rotation, before the yaw
+  double a_top = 0.0;                 // the base's highest point (m)
+  bool tilted = false;                // a leaning class
+  Eigen::Matrix3d r_b = Eigen::Matrix3d::Identity();  // the other object's rotation
+  Eigen::Vector3d out_dir = Eigen::Vector3d::Zero();   // horizontal: where a sliding object starts
+  Eigen::Vector3d lean_dir = Eigen::Vector3d::Zero();  // horizontal: where a tilted object leans
+  // The other object in the base's yaw frame: its vertices, the half sides
+  // and centre of their horizontal box around its origin, and their largest
+  // horizontal distance from its origin.
+  Eigen::Matrix3Xd in_a;
+  Eigen::Vector2d half_a = Eigen::Vector2d::Zero(), centre_a = Eigen::Vector2d::Zero();
+  double radius_b = 0.0;
+};
+
+// The base stands on the ground (z = 0) at the origin with a random yaw,
+// upright or - where it carries or neighbours the other object - possibly
+// lying.
+void stand_base(Draft* d, Rng& rng) {
+  const Relation relation = d->relation;
+  const bool base_may_lie = relation == Relation::kOnTop || relation == Relation::kOnTopCorner ||
+                            relation == Relation::kNextTo || relation == Relation::kTouching;
+  d->yaw_a = rng.angle();
+  d->rest_a = resting_rotation(*d->a->model, base_may_lie, rng);
+  const Eigen::Matrix3d r_a = rot_z(d->yaw_a) * d->rest_a;
+  d->pl.base_pose = standing_pose(*d->a, r_a, Eigen::Vector2d::Zero(), 0.0);
+  d->a_top = world_max_z(*d->a, d->pl.base_pose);
+}
+
+// The other object's rotation: resting (upright or lying) with a random
+// yaw, and for the leaning classes tipped by the tilt angle towards the
+// lean direction. Next to, touching and inclined start out in `out_dir` and
+// slide in; an inclined object leans back towards the base. Inside a
+// rectangular container, half of the objects are turned square to it (so
+// that boxes fit), with a little play. Then its extent in the base's yaw
+// frame (Draft::in_a).
+void orient_other(const PlacementOptions& o, Draft* d, Rng& rng) {
+  const ObjectModel& am = *d->a->model;
+  const ObjectModel& bm = *d->b->model;
+  const double yaw_a = d->yaw_a;
+  const bool square = d->relation == Relation::kInside && !am.round && rng.chance(0.5);
+  const double yaw_b = square ? yaw_a + M_PI / 2 * rng.index(4) + rng.uniform(-0.15, 0.15) : rng.angle();
+  const bool tilted = d->relation == Relation::kInsideInclined || d->relation == Relation::kInclined;
+  const Eigen::Matrix3d rest_b = resting_rotation(bm, !tilted, rng);
+  Eigen::Matrix3d r_b = rot_z(yaw_b) * rest_b;
+  const Eigen::Vector3d out_dir = horizontal(rng.angle());
+  const Eigen::Vector3d lean_dir = d->relation == Relation::kInclined ? Eigen::Vector3d(-out_dir)
+                                                                      : horizontal(rng.angle());
+  if (tilted) {
+    const bool plate = bm.family == Family::kPlate;
+    const double tilt = plate ? rng.uniform(o.plate_tilt_min_deg, o.plate_tilt_max_deg)
+                              : rng.uniform(o.tilt_min_deg, o.tilt_max_deg);
+    r_b = tilt_towards(lean_dir, tilt * kDeg) * r_b;
+  }
+  Eigen::Matrix3Xd in_a = rot_z(-yaw_a) * r_b * d->b->vertices;
+  const Eigen::Vector2d lo_a = in_a.topRows(2).rowwise().minCoeff(), hi_a = in_a.topRows(2).rowwise().maxCoeff();
+  d->tilted = tilted;
+  d->r_b = r_b;
+  d->out_dir = out_dir;
+  d->lean_dir = lean_dir;
+  d->half_a = (hi_a - lo_a) / 2;
+  d->centre_a = (hi_a + lo_a) / 2;
+  d->radius_b = in_a.topRows(2).colwise().norm().maxCoeff();
+  d->in_a = std::move(in_a);
+}
+
+// Puts the other object 2 cm above the base's top with its origin at `xy`
+// and drops it until it touches the base, stopping `gap` short.
+bool drop_onto_base(const SceneSampler& s, const Eigen::Vector2d& xy, Draft* d, std::string* why) {
+  Placement& pl = d->pl;
+  pl.other_pose = standing_pose(*d->b, d->r_b, xy, d->a_top + 0.02);
+  const double drop = s.travel(*d->a, pl.base_pose, *d->b, pl.other_pose, -Eigen::Vector3d::UnitZ());
+  if (!std::isfinite(drop)) return fail_with(why, "dropped past the base");
+  pl.other_pose.translation().z() -= drop - s.options().gap;
+  return true;
+}
+
+// "On top": the other object's origin in the base's yaw frame, anywhere
+// its whole footprint stays on the top face (half sides `top_half`).
+bool on_top_offset(const Draft& d, const Eigen::Vector3d& top_half, Rng& rng, Eigen::Vector2d* offset,
+                   std::string* why) {
+  if (d.a->model->round) {
+    const double room = top_half.x() - d.radius_b;
+    if (room < 0) return fail_with(why, "too wide for the top");
+    const double r = room * std::sqrt(rng.uniform()), t = rng.angle();
+    *offset << r * std::cos(t), r * std::sin(t);
+  } else {
+    const Eigen::Vector2d room = top_half.head<2>() - d.half_a;
+    if (room.minCoeff() < 0) return fail_with(why, "too wide for the top");
+    *offset << rng.uniform(-1, 1) * room.x(), rng.uniform(-1, 1) * room.y();
+    *offset -= d.centre_a;
+  }
+  return true;
+}
+
+// "On top at the corner": the other object's origin in the base's yaw
+// frame, towards an edge or (half of the time) a corner of the top face,
+// then inwards by part of the other object's half width, so that part of it
+// overhangs.
+Eigen::Vector2d corner_offset(const Draft& d, const Eigen::Vector3d& top_half, Rng& rng) {
+  const bool round = d.a->model->round;
+  double psi = rng.angle();
+  if (!round && rng.chance(0.5)) {
+    psi = std::atan2((rng.chance(0.5) ? 1 : -1) * top_half.y(),
+                     (rng.chance(0.5) ? 1 : -1) * top_half.x()) + rng.uniform(-0.15, 0.15);
+  }
+  // rho: distance from the centre to the edge of the top face along psi.
+  const double c = std::cos(psi), s = std::sin(psi);
+  const double rho = round ? top_half.x()
+                           : std::min(top_half.x() / std::max(std::abs(c), 1e-9),
+                                      top_half.y() / std::max(std::abs(s), 1e-9));
+  // Overhang of a footprint of half width w along psi whose centre is
+  // `inward` inside the edge: about (w - inward) / 2w along one axis,
+  // more at a corner; stable while the centre of mass is supported.
+  const double w = (Eigen::RowVector2d(c, s) * d.in_a.topRows(2)).maxCoeff();
+  const double inward = rng.uniform(0.0, 0.55) * w;
+  Eigen::Vector2d offset;
+  offset << (rho - inward) * c, (rho - inward) * s;
+  return offset;
+}
+
+// "On top" and "on top at the corner": dropped onto the top face, which it
+// must land on (not on something lower), with no overhang or an overhang
+// share within [corner_overhang_min, corner_overhang_max].
+bool place_on_top(const SceneSampler& s, Draft* d, Rng& rng, std::string* why) {
+  const PlacementOptions& o = s.options();
+  // The base's top face in its yaw frame: the bounding box of its resting
+  // pose (boxes, cans - both have flat tops filling the box).
+  const Eigen::Vector3d top_half = (d->rest_a * d->a->model->half_extent).cwiseAbs();
+  Eigen::Vector2d offset;
+  if (d->relation == Relation::kOnTop) {
+    if (!on_top_offset(*d, top_half, rng, &offset, why)) return false;
+  } else {
+    offset = corner_offset(*d, top_half, rng);
+  }
+  const Eigen::Vector2d xy = Eigen::Rotation2Dd(d->yaw_a) * offset;
+  if (!drop_onto_base(s, xy, d, why)) return false;
+  const Placement& pl = d->pl;
+  if (world_min_z(*d->b, pl.other_pose) > d->a_top + o.gap + 0.001) {
+    return fail_with(why, "did not land on the top face");
+  }
+  const double over = s.overhang(*d->a, pl.base_pose, *d->b, pl.other_pose);
+  if (d->relation == Relation::kOnTop && over > 0.0) return fail_with(why, "overhangs");
+  if (d->relation == Relation::kOnTopCorner && (over < o.corner_overhang_min || over > o.corner_overhang_max)) {
+    return fail_with(why, "overhang out of range");
+  }
+  return true;
+}
+
+// "Inside" and "inside inclined": dropped onto the container's floor,
+// somewhere it fits - upright: the footprint within the flat floor; tilted:
+// the footprint within the opening, near its centre, then slid along the
+// lean until its top meets the wall.
+bool place_inside(const SceneSampler& s, Draft* d, Rng& rng, std::string* why) {
+  const PlacementOptions& o = s.options();
+  const ObjectModel& am = *d->a->model;
+  Placement& pl = d->pl;
+  const bool tilted = d->tilted;
+  const double floor = pl.base_pose.translation().z() + am.floor_z;
+  const Eigen::Vector2d bound = tilted ? am.opening_half : am.floor_half;
+  const double play = tilted ? 0.3 : 1.0;
+  Eigen::Vector2d offset;
+  if (am.round) {
+    const double room = bound.x() - (tilted ? d->half_a.maxCoeff() : d->radius_b);
+    if (room < 0) return fail_with(why, "does not fit the container");
+    const double r = play * room * std::sqrt(rng.uniform()), t = rng.angle();
+    offset << r * std::cos(t), r * std::sin(t);
+  } else {
+    const Eigen::Vector2d room = bound - d->half_a;
+    if (room.minCoeff() < 0) return fail_with(why, "does not fit the container");
+    offset << play * rng.uniform(-1, 1) * room.x(), play * rng.uniform(-1, 1) * room.y();
+  }
+  offset -= d->centre_a;
+  offset += tilted ? am.opening_centre : am.floor_centre;
+  const Eigen::Vector2d xy = Eigen::Rotation2Dd(d->yaw_a) * offset;
+  if (!drop_onto_base(s, xy, d, why)) return false;
+  if (world_min_z(*d->b, pl.other_pose) > floor + o.gap + 0.001) return fail_with(why, "caught above the floor");
+  if (tilted) {
+    const double slide = s.travel(*d->a, pl.base_pose, *d->b, pl.other_pose, d->lean_dir);
+    if (!std::isfinite(slide)) return fail_with(why, "slid past");
+    pl.other_pose.translation() += (slide - o.gap) * d->lean_dir;
+  }
+  return true;
+}
+
+// "Next to", "touching" and "inclined": the other object starts far out
+// along `out_dir` on the ground and slides in until it touches the base,
+// then backs off to `gap` (next to: a random gap in
+// [next_to_gap_min, next_to_gap_max], and no point of either object nearer
+// the other than next_to_gap_min).
+bool slide_in(const SceneSampler& s, Draft* d, Rng& rng, std::string* why) {
+  const PlacementOptions& o = s.options();
+  Placement& pl = d->pl;
+  const double far = xy_radius(*d->a) + xy_radius(*d->b) + o.next_to_gap_max + 0.05;
+  // Slide 0.1 mm above the ground: rays along the ground plane would
+  // graze both bottom faces, where intersection points are ill-conditioned.
+  pl.other_pose = standing_pose(*d->b, d->r_b, (far * d->out_dir).head<2>(), 1e-4);
+  const double slide = s.travel(*d->a, pl.base_pose, *d->b, pl.other_pose, -d->out_dir);
+  pl.other_pose.translation().z() -= 1e-4;
+  if (!std::isfinite(slide)) return fail_with(why, "slid past");
+  double stop = o.gap;
+  if (d->relation == Relation::kNextTo) stop = rng.uniform(o.next_to_gap_min, o.next_to_gap_max);
+  if (slide < stop) return fail_with(why, "too close at the start");
+  pl.other_pose.translation() -= (slide - stop) * d->out_dir;
+  if (d->relation == Relation::kNextTo) {
+    const double g = s.min_gap(pl, o.next_to_gap_max + 0.05);
+    if (g < o.next_to_gap_min) return fail_with(why, "gap below the minimum");
+  }
+  return true;
+}
+
+}  // namespace
+
 bool SceneSampler::try_place(Relation relation, int base, int other, Rng& rng, Placement* out,
                              std::string* failure) const {
-  const PlacementOptions& o = options_;
   auto fail = [&](const std::string& why) {
     if (failure) *failure = why;
     return false;
@@ -351,166 +579,30 @@ bool SceneSampler::try_place(Relation relation, int base, int other, Rng& rng, P
                 objects_[static_cast<std::size_t>(other)].model->name + "' cannot show '" +
                 relation_name(relation) + "' in these roles");
   }
-  Placement pl;
-  pl.base = base;
-  pl.other = other;
-  const PreparedObject& a = objects_[pl.base];
-  const PreparedObject& b = objects_[pl.other];
-  const ObjectModel& am = *a.model;
-  const ObjectModel& bm = *b.model;
-
-  // The base stands on the ground (z = 0) at the origin, upright or - where
-  // it carries or neighbours the other object - possibly lying.
-  const bool base_may_lie = relation == Relation::kOnTop || relation == Relation::kOnTopCorner ||
-                            relation == Relation::kNextTo || relation == Relation::kTouching;
-  const double yaw_a = rng.angle();
-  const Eigen::Matrix3d rest_a = resting_rotation(am, base_may_lie, rng);
-  const Eigen::Matrix3d r_a = rot_z(yaw_a) * rest_a;
-  pl.base_pose = standing_pose(a, r_a, Eigen::Vector2d::Zero(), 0.0);
-  const double a_top = world_max_z(a, pl.base_pose);
-
-  // The other object: resting (upright or lying) with a random yaw, and for
-  // the leaning classes tipped by the tilt angle towards the lean direction.
-  // Next to, touching and inclined start out in `out_dir` and slide in; an
-  // inclined object leans back towards the base.
-  // Inside a rectangular container, half of the objects are turned square
-  // to it (so that boxes fit), with a little play.
-  const bool square = relation == Relation::kInside && !am.round && rng.chance(0.5);
-  const double yaw_b = square ? yaw_a + M_PI / 2 * rng.index(4) + rng.uniform(-0.15, 0.15) : rng.angle();
-  const bool tilted = relation == Relation::kInsideInclined || relation == Relation::kInclined;
-  const Eigen::Matrix3d rest_b = resting_rotation(bm, !tilted, rng);
-  Eigen::Matrix3d r_b = rot_z(yaw_b) * rest_b;
-  const Eigen::Vector3d out_dir = horizontal(rng.angle());
-  const Eigen::Vector3d lean_dir = relation == Relation::kInclined ? Eigen::Vector3d(-out_dir)
-                                                                   : horizontal(rng.angle());
-  if (tilted) {
-    const bool plate = bm.family == Family::kPlate;
-    const double tilt = plate ? rng.uniform(o.plate_tilt_min_deg, o.plate_tilt_max_deg)
-                              : rng.uniform(o.tilt_min_deg, o.tilt_max_deg);
-    r_b = tilt_towards(lean_dir, tilt * kDeg) * r_b;
-  }
-  // The other object's extent in the base's yaw frame: half sides of its
-  // box around its origin, the centre of that box, and its largest
-  // horizontal distance from its origin.
-  const Eigen::Matrix3Xd in_a = rot_z(-yaw_a) * r_b * b.vertices;
-  const Eigen::Vector2d lo_a = in_a.topRows(2).rowwise().minCoeff(), hi_a = in_a.topRows(2).rowwise().maxCoeff();
-  const Eigen::Vector2d half_a = (hi_a - lo_a) / 2, centre_a = (hi_a + lo_a) / 2;
-  const double radius_b = in_a.topRows(2).colwise().norm().maxCoeff();
-
+  Draft d;
+  d.relation = relation;
+  d.pl.base = base;
+  d.pl.other = other;
+  d.a = &objects_[d.pl.base];
+  d.b = &objects_[d.pl.other];
+  stand_base(&d, rng);
+  orient_other(options_, &d, rng);
+  std::string why;
+  bool placed = false;
   switch (relation) {
     case Relation::kOnTop:
-    case Relation::kOnTopCorner: {
-      // The base's top face in its yaw frame: the bounding box of its resting
-      // pose (boxes, cans - both have flat tops filling the box).
-      const Eigen::Vector3d top_half = (rest_a * am.half_extent).cwiseAbs();
-      const bool round = am.round;
-      Eigen::Vector2d offset;
-      if (relation == Relation::kOnTop) {
-        // Anywhere the whole footprint stays on the top face.
-        if (round) {
-          const double room = top_half.x() - radius_b;
-          if (room < 0) return fail("too wide for the top");
-          const double r = room * std::sqrt(rng.uniform()), t = rng.angle();
-          offset << r * std::cos(t), r * std::sin(t);
-        } else {
-          const Eigen::Vector2d room = top_half.head<2>() - half_a;
-          if (room.minCoeff() < 0) return fail("too wide for the top");
-          offset << rng.uniform(-1, 1) * room.x(), rng.uniform(-1, 1) * room.y();
-          offset -= centre_a;
-        }
-      } else {
-        // Towards an edge or (half of the time) a corner, then inwards by
-        // part of the other object's half width: part of it overhangs.
-        double psi = rng.angle();
-        if (!round && rng.chance(0.5)) {
-          psi = std::atan2((rng.chance(0.5) ? 1 : -1) * top_half.y(),
-                           (rng.chance(0.5) ? 1 : -1) * top_half.x()) + rng.uniform(-0.15, 0.15);
-        }
-        const double c = std::cos(psi), s = std::sin(psi);
-        const double rho = round ? top_half.x()
-                                 : std::min(top_half.x() / std::max(std::abs(c), 1e-9),
-                                            top_half.y() / std::max(std::abs(s), 1e-9));
-        // Overhang of a footprint of half width w along psi whose centre is
-        // `inward` inside the edge: about (w - inward) / 2w along one axis,
-        // more at a corner; stable while the centre of mass is supported.
-        const double w = (Eigen::RowVector2d(c, s) * in_a.topRows(2)).maxCoeff();
-        const double inward = rng.uniform(0.0, 0.55) * w;
-        offset << (rho - inward) * c, (rho - inward) * s;
-      }
-      const Eigen::Vector2d xy = Eigen::Rotation2Dd(yaw_a) * offset;
-      pl.other_pose = standing_pose(b, r_b, xy, a_top + 0.02);
-      const double drop = travel(a, pl.base_pose, b, pl.other_pose, -Eigen::Vector3d::UnitZ());
-      if (!std::isfinite(drop)) return fail("dropped past the base");
-      pl.other_pose.translation().z() -= drop - o.gap;
-      // It must rest on the top face, not on something lower.
-      if (world_min_z(b, pl.other_pose) > a_top + o.gap + 0.001) return fail("did not land on the top face");
-      const double over = overhang(a, pl.base_pose, b, pl.other_pose);
-      if (relation == Relation::kOnTop && over > 0.0) return fail("overhangs");
-      if (relation == Relation::kOnTopCorner &&
-          (over < o.corner_overhang_min || over > o.corner_overhang_max)) {
-        return fail("overhang out of range");
-      }
-      break;
-    }
+    case Relation::kOnTopCorner: placed = place_on_top(*this, &d, rng, &why); break;
     case Relation::kInside:
-    case Relation::kInsideInclined: {
-      // Drop the object onto the container's floor, somewhere it fits.
-      const double floor = pl.base_pose.translation().z() + am.floor_z;
-      // Upright: the footprint within the flat floor. Tilted: the
-      // footprint within the opening, centred, then slid to the wall.
-      const Eigen::Vector2d bound = tilted ? am.opening_half : am.floor_half;
-      const double play = tilted ? 0.3 : 1.0;
-      Eigen::Vector2d offset;
-      if (am.round) {
-        const double room = bound.x() - (tilted ? half_a.maxCoeff() : radius_b);
-        if (room < 0) return fail("does not fit the container");
-        const double r = play * room * std::sqrt(rng.uniform()), t = rng.angle();
-        offset << r * std::cos(t), r * std::sin(t);
-      } else {
-        const Eigen::Vector2d room = bound - half_a;
-        if (room.minCoeff() < 0) return fail("does not fit the container");
-        offset << play * rng.uniform(-1, 1) * room.x(), play * rng.uniform(-1, 1) * room.y();
-      }
-      offset -= centre_a;
-      offset += tilted ? am.opening_centre : am.floor_centre;
-      const Eigen::Vector2d xy = Eigen::Rotation2Dd(yaw_a) * offset;
-      pl.other_pose = standing_pose(b, r_b, xy, a_top + 0.02);
-      const double drop = travel(a, pl.base_pose, b, pl.other_pose, -Eigen::Vector3d::UnitZ());
-      if (!std::isfinite(drop)) return fail("dropped past the base");
-      pl.other_pose.translation().z() -= drop - o.gap;
-      if (world_min_z(b, pl.other_pose) > floor + o.gap + 0.001) return fail("caught above the floor");
-      if (tilted) {
-        // Slide towards the lean until the top meets the wall.
-        const double slide = travel(a, pl.base_pose, b, pl.other_pose, lean_dir);
-        if (!std::isfinite(slide)) return fail("slid past");
-        pl.other_pose.translation() += (slide - o.gap) * lean_dir;
-      }
-      break;
-    }
+    case Relation::kInsideInclined: placed = place_inside(*this, &d, rng, &why); break;
     case Relation::kNextTo:
     case Relation::kTouching:
-    case Relation::kInclined: {
-      // Start far out on the ground and slide in.
-      const double far = xy_radius(a) + xy_radius(b) + o.next_to_gap_max + 0.05;
-      // Slide 0.1 mm above the ground: rays along the ground plane would
-      // graze both bottom faces, where intersection points are ill-conditioned.
-      pl.other_pose = standing_pose(b, r_b, (far * out_dir).head<2>(), 1e-4);
-      const double slide = travel(a, pl.base_pose, b, pl.other_pose, -out_dir);
-      pl.other_pose.translation().z() -= 1e-4;
-      if (!std::isfinite(slide)) return fail("slid past");
-      double stop = o.gap;
-      if (relation == Relation::kNextTo) stop = rng.uniform(o.next_to_gap_min, o.next_to_gap_max);
-      if (slide < stop) return fail("too close at the start");
-      pl.other_pose.translation() -= (slide - stop) * out_dir;
-      if (relation == Relation::kNextTo) {
-        const double g = min_gap(pl, o.next_to_gap_max + 0.05);
-        if (g < o.next_to_gap_min) return fail("gap below the minimum");
-      }
-      break;
-    }
+    case Relation::kInclined: placed = slide_in(*this, &d, rng, &why); break;
     case Relation::kNone: return fail("no relation");
   }
-  // The base at the origin and write-precision poses, then the physics.
+  if (!placed) return fail(why);
+  // The base at the origin and write-precision poses (quantize_pose), so
+  // that the physics is checked on exactly what a reader gets back.
+  Placement& pl = d.pl;
   pl.other_pose.translation() -= pl.base_pose.translation();
   pl.base_pose.translation().setZero();
   pl.base_pose = quantize_pose(pl.base_pose);
