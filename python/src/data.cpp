@@ -1,7 +1,9 @@
 // Datasets: the synthetic generator (synth.hpp), the Freiburg-layout reader
 // (dataset.hpp) and the kNN evaluation of Table I (evaluation.hpp).
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <system_error>
 
 #include "common.hpp"
 #include "model.hpp"
@@ -21,6 +23,25 @@ std::vector<int> int_list(const py::handle& v, const char* what) {
     if (!a || a.ndim() != 1) throw DataError(std::string(what) + ": expected a sequence of integers");
     return std::vector<int>(a.data(), a.data() + a.size());
   }
+}
+
+// The splits a dataset has of one kind: k for split1 .. splitk, each with
+// its _train.txt and _test.txt (load_dataset reads split1 .. splitN, so the
+// count stops at the first missing one); 0 without the kind's folder.
+int splits_present(const std::string& root, SplitKind kind) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::path(root) / split_folder(kind);
+  std::error_code ec;
+  int k = 0;
+  while (k < 1000) {
+    const std::string stem = "split" + std::to_string(k + 1) + "_";
+    if (!fs::is_regular_file(folder / (stem + "train.txt"), ec) ||
+        !fs::is_regular_file(folder / (stem + "test.txt"), ec)) {
+      break;
+    }
+    ++k;
+  }
+  return k;
 }
 
 }  // namespace
@@ -127,18 +148,24 @@ void bind_data(py::module_& m) {
   m.def(
       "load_dataset",
       [](const py::object& root, const py::object& options, const py::kwargs& kwargs) {
-        const DatasetLoadOptions o = options_from<DatasetLoadOptions>(options, kwargs, "load_dataset");
+        DatasetLoadOptions o = options_from<DatasetLoadOptions>(options, kwargs, "load_dataset");
         const std::string r = path_from(root);
+        // Not told how many: the splits the dataset has (spatialrel_synth
+        // --splits K writes K; the Freiburg set has 15).
+        const bool count_splits = options.is_none() && !kwargs.contains("num_splits");
         std::shared_ptr<Dataset> d;
         {
           py::gil_scoped_release release;
+          if (count_splits) o.num_splits = splits_present(r, o.splits);
           d = std::make_shared<Dataset>(load_dataset(r, o));
         }
         return d;
       },
       py::arg("root"), py::arg("options") = py::none(),
       "Reads a dataset (objects, labels.tsv, scenes.txt, splits). Keyword arguments set "
-      "DatasetLoadOptions fields (splits='random'|'object_disjoint', num_splits, load_clouds, ...).");
+      "DatasetLoadOptions fields (splits='random'|'object_disjoint', num_splits, load_clouds, ...). "
+      "Without num_splits (and without options) it reads the splits the dataset has: split1 .. splitK "
+      "of the kind asked for, each with its train and test list (none without the kind's folder).");
   m.def(
       "merge_datasets",
       [](const std::vector<std::shared_ptr<Dataset>>& parts) {

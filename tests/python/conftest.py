@@ -9,6 +9,8 @@ A missing module is an error of the run, never a skip.
 import os
 import shutil
 import subprocess
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -90,3 +92,35 @@ def run_tool(name: str, *args, cwd=None) -> subprocess.CompletedProcess:
     result = subprocess.run([tool(name), *map(str, args)], capture_output=True, text=True, cwd=cwd)
     assert result.returncode == 0, f"{name} {args} failed ({result.returncode}): {result.stderr}"
     return result
+
+
+def calls_while_ticking(*calls):
+    """Runs each call in a thread of its own while this thread ticks: it
+    raises a count once per turn and sleeps 1 ms between turns, so each tick
+    needs the GIL anew. Returns, per call, its result and the ticks this
+    thread made while the call ran. A call that holds the GIL from start to
+    end leaves this thread only the switches into and out of it (a tick or
+    two each); one that releases it leaves a tick per turn throughout."""
+    ticks = [0]
+    out = [None] * len(calls)
+    errors = []
+
+    def work(k):
+        try:
+            before = ticks[0]
+            result = calls[k]()
+            out[k] = (result, ticks[0] - before)
+        except BaseException as error:  # raised again in the calling thread
+            errors.append(error)
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(len(calls))]
+    for t in threads:
+        t.start()
+    while any(t.is_alive() for t in threads):
+        ticks[0] += 1
+        time.sleep(0.001)
+    for t in threads:
+        t.join()
+    if errors:
+        raise errors[0]
+    return out

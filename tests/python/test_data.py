@@ -1,5 +1,7 @@
 """The synthetic dataset generator, the dataset reader and the kNN evaluation."""
 
+import shutil
+
 import numpy as np
 import pytest
 
@@ -30,6 +32,30 @@ def test_generated_dataset_loads(dataset_dir):
     np.testing.assert_array_equal(dataset.objects[ids[0]].points, scene.objects[0].points)
     disjoint = spatialrel.load_dataset(dataset_dir, num_splits=1, splits="object_disjoint", load_clouds=False)
     assert not disjoint.objects or len(disjoint.objects[0]) == 0
+
+
+def test_load_dataset_reads_the_splits_the_dataset_has(dataset_dir, tmp_path):
+    # made with one split (as spatialrel_synth --splits 1 makes it): the defaults read that one
+    dataset = spatialrel.load_dataset(dataset_dir)
+    told = spatialrel.load_dataset(dataset_dir, num_splits=1)
+    assert len(dataset.splits) == 1
+    assert dataset.splits[0].train == told.splits[0].train and dataset.splits[0].test == told.splits[0].test
+    assert len(spatialrel.load_dataset(dataset_dir, splits="object_disjoint", load_clouds=False).splits) == 1
+    # asked for more than it has: the reader names the missing file
+    with pytest.raises(spatialrel.IoError, match="split2_train.txt"):
+        spatialrel.load_dataset(dataset_dir, num_splits=2, load_clouds=False)
+    # a second complete split is read; a third without its test list is not a split
+    copy = tmp_path / "copy"
+    shutil.copytree(dataset_dir, copy)
+    folder = copy / "cross_validation_splits"
+    shutil.copy(folder / "split1_test.txt", folder / "split2_train.txt")
+    shutil.copy(folder / "split1_train.txt", folder / "split2_test.txt")
+    shutil.copy(folder / "split1_train.txt", folder / "split3_train.txt")
+    two = spatialrel.load_dataset(copy, load_clouds=False)
+    assert len(two.splits) == 2 and two.splits[1].train == dataset.splits[0].test
+    # no folder of splits: none
+    shutil.rmtree(folder)
+    assert spatialrel.load_dataset(copy, load_clouds=False).splits == []
 
 
 def test_merge_datasets(dataset_dir, tmp_path):

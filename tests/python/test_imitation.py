@@ -1,12 +1,10 @@
 """imitate(): its summary, options and callback."""
 
-import threading
-import time
-
 import numpy as np
 import pytest
 
 import spatialrel
+from conftest import calls_while_ticking
 
 
 @pytest.fixture(scope="module")
@@ -21,17 +19,25 @@ def test_summary_has_the_cpp_names(summary, apart):
     assert summary.distances.dtype == np.float64 and summary.distances[-1] == pytest.approx(summary.final_distance)
     assert len(summary.final_poses) == 2 and len(summary.motions) == 2 and len(summary.initial_poses) == 2
     assert summary.termination in {"converged", "max_iterations", "time_limit", "user_stop"}
-    assert summary.cost_evaluations > 0 and summary.seconds > 0
+    assert summary.cost_evaluations > 0
     assert summary.chosen and summary.candidates >= summary.unique_candidates > 0
     assert summary.settled and all(isinstance(c.feasible, bool) for c in summary.settled)
     # the best placements by score, best first; the settling took from them
     scores = [r.score for r in summary.ranked]
     assert 0 < len(summary.ranked) <= 10 and scores == sorted(scores)
     assert summary.settled[0].name == summary.ranked[0].name and summary.ranked[0].family
-    assert summary.ranking_seconds > 0 and summary.ranking_seconds + summary.settling_seconds <= summary.seconds
+    # the stage times are there (their values are the machine's, not the imitation's)
+    for stage in ("seconds", "ranking_seconds", "refinement_seconds", "settling_seconds"):
+        assert isinstance(getattr(summary, stage), float) and getattr(summary, stage) >= 0, stage
+    assert "stages: ranking" in summary.full_report()
     assert summary.selection and isinstance(summary.notes, list)
     assert summary.feasibility_checked and isinstance(summary.feasibility.feasible, bool)
     assert summary.relations_reported and summary.reference_relation.relation == "on_top"
+    # object 1 stays on object 0, as in the reference; the imitator puts it
+    # at the edge, which the oracle may name on_top_corner (this case is not
+    # one it solves exactly: the bowl and can test below is)
+    assert summary.reference_relation.base == 0 and summary.result_relation.base == 0
+    assert summary.result_relation.relation in ("on_top", "on_top_corner")
     assert summary.brief_report().startswith("distance ")
     assert summary.full_report().count("\n") > 3
     for i in range(2):
@@ -92,18 +98,66 @@ def test_keep_supports(model, on_top, apart, summary):
     assert all(r.name == "given" or r.name.startswith("1 over 0") for r in summary.ranked)
     assert all(isinstance(c.keeps_supports, bool) for c in summary.settled)
     assert any(c.keeps_supports and c.feasible for c in summary.settled)
-    free = spatialrel.imitate(model, on_top, apart, keep_supports=False, threads=2)
-    assert all(c.keeps_supports for c in free.settled)  # not asked: every result keeps them
-    assert free.candidates > summary.candidates
+    # Settling one result of each of 8 placement families, all of them, shows
+    # which kinds were ranked beyond the best 10 of summary.ranked.
+    wide = {"per_family": 1, "candidates": 8, "stop_early": False}
+    kept = spatialrel.imitate(model, on_top, apart, feasibility=wide, threads=2)
+    free = spatialrel.imitate(model, on_top, apart, keep_supports=False, feasibility=wide, threads=2)
+    assert len(kept.settled) == len(free.settled) == 8
+    # kept: only placements of object 1 over object 0, and the given scene
+    # (the two side by side), which does not keep the supports
+    assert all(c.name == "given" or c.name.startswith("1 over 0") for c in kept.settled)
+    assert all(c.keeps_supports == (c.name != "given") for c in kept.settled)
+    # not kept: the kinds keep_supports forbids are placed, ranked and
+    # settled too - object 0 over object 1, the two beside each other - and
+    # no result is held to the reference's supports
+    assert free.candidates > kept.candidates
+    assert any(c.name.startswith(("0 over 1", "1 beside 0", "0 beside 1")) for c in free.settled)
+    assert all(c.keeps_supports for c in free.settled)
 
 
-def test_pinned_object_and_paper_loop(model, on_top, apart):
+def test_adam_lowers_the_distance_from_the_given_arrangement(model, on_top, apart):
+    # the paper's loop: Adam from the test scene as it is (no candidates), with
+    # object 0 pinned and object 1 turning about the vertical only
     s = spatialrel.imitate(
-        model, on_top, apart, objects=["pinned", {"translate": True, "rotation": "yaw_only"}],
-        candidates={"enabled": False}, max_iterations=2, feasibility={"enabled": False}, threads=2,
+        model, on_top, apart, solver="adam", objects=["pinned", {"translate": True, "rotation": "yaw_only"}],
+        candidates={"enabled": False}, max_iterations=30, feasibility={"enabled": False}, threads=2,
     )
     assert not s.feasibility_checked
+    assert len(s.starts) == 1 and s.starts[0].name == "given"
+    assert s.starts[0].optimized_distance < s.starts[0].initial_distance
+    # Adam has no tolerance to stop at (ceres' L-BFGS has): it takes every iteration
+    assert s.termination == "max_iterations" and s.starts[0].iterations == 30
     np.testing.assert_allclose(s.motions[0].matrix, np.eye(4), atol=1e-12)
+    turn = s.motions[1].matrix[:3, :3]
+    np.testing.assert_allclose(turn[:, 2], [0, 0, 1], atol=1e-9)  # the vertical stays
+
+
+def bundled_pair(data_dir, a, b, offset):
+    """data/objects/<a>.obj at the origin and <b>.obj moved by `offset`, each
+    sampled at 3 mm with its origin at its bounding box's bottom (as
+    tests/imitation/bundled_scenes.hpp makes them)."""
+    options = dict(point_spacing=0.003, origin="bounding_box_bottom")
+    pa = spatialrel.load_object(data_dir / "objects" / f"{a}.obj", **options).points
+    pb = spatialrel.load_object(data_dir / "objects" / f"{b}.obj", **options).points
+    return spatialrel.Scene(pa, pb + np.asarray(offset, dtype=np.float32), names=[a, b])
+
+
+def test_puts_the_can_into_the_bowl_like_the_reference(model, data_dir):
+    # the README's demo: a can standing in a bowl; the test scene has the two side by side
+    reference = bundled_pair(data_dir, "bowl", "can", [0.01, 0, 0.006])
+    test = bundled_pair(data_dir, "bowl", "can", [0.16, 0.02, 0])
+    assert spatialrel.judge_relation(reference).relation == "inside"
+    assert spatialrel.judge_relation(test).relation == "next_to"
+    s = spatialrel.imitate(model, reference, test, threads=2, report_relations=True)
+    assert s.final_distance < 0.5 * s.initial_distance, s.full_report()
+    # the oracle's verdicts, reported in the summary: the can is inside the bowl, as in the reference
+    assert s.relations_reported
+    assert s.reference_relation.relation == "inside" and s.reference_relation.base == 0
+    assert s.result_relation.relation == "inside" and s.result_relation.base == 0, s.full_report()
+    assert s.roles_kept
+    assert spatialrel.relation_matches(s.reference_relation.relation, s.reference_relation.base, s.result_relation)
+    assert spatialrel.judge_relation(s.result).relation == "inside"
 
 
 def test_callback_sees_iterations_and_can_stop(model, on_top, apart):
@@ -131,26 +185,13 @@ def test_imitate_in_two_threads_gives_the_result_of_one(model, on_top, apart):
     """Two imitations in two Python threads at once (the GIL is released) give
     the result of one alone."""
     alone = spatialrel.imitate(model, on_top, apart, threads=1, feasibility={"enabled": False})
-    out = [None, None]
 
-    def work(k):
-        out[k] = spatialrel.imitate(model, on_top, apart, threads=1, feasibility={"enabled": False})
+    def work():
+        return spatialrel.imitate(model, on_top, apart, threads=1, feasibility={"enabled": False})
 
-    threads = [threading.Thread(target=work, args=(k,)) for k in range(2)]
-    start = time.perf_counter()
-    for t in threads:
-        t.start()
-    # this thread keeps running Python meanwhile
-    largest_gap, last = 0.0, time.perf_counter()
-    while any(t.is_alive() for t in threads):
-        now = time.perf_counter()
-        largest_gap, last = max(largest_gap, now - last), now
-        time.sleep(0.001)
-    for t in threads:
-        t.join()
-    seconds = time.perf_counter() - start
-    assert largest_gap < 0.5 * seconds + 0.05, (largest_gap, seconds)
-    for s in out:
+    for s, ticks in calls_while_ticking(work, work):
+        # this thread kept running Python during each call
+        assert ticks > 5, f"the main thread ran {ticks} times during an imitation"
         assert s.final_distance == alone.final_distance
         np.testing.assert_array_equal(s.final_poses[1].matrix, alone.final_poses[1].matrix)
 

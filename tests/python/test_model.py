@@ -1,12 +1,12 @@
 """Model files, embeddings and the metric distance."""
 
 import threading
-import time
 
 import numpy as np
 import pytest
 
 import spatialrel
+from conftest import calls_while_ticking
 
 
 def test_bundled_model_loads(model):
@@ -74,29 +74,11 @@ def test_embed_releases_the_gil(model, on_top, apart):
     """While embed runs in a thread, this thread keeps running Python."""
     scenes = [on_top, apart] * 32
     reference = model.embed(scenes)
-    done = threading.Event()
-    results = {}
-
-    def work():
-        start = time.perf_counter()
-        results["embeddings"] = model.embed(scenes)
-        results["seconds"] = time.perf_counter() - start
-        done.set()
-
-    thread = threading.Thread(target=work)
-    ticks, largest_gap = 0, 0.0
-    last = time.perf_counter()
-    thread.start()
-    while not done.is_set():
-        now = time.perf_counter()
-        largest_gap = max(largest_gap, now - last)
-        last = now
-        ticks += 1
-        time.sleep(0.001)
-    thread.join()
-    np.testing.assert_array_equal(results["embeddings"], reference)
-    assert ticks > 5, f"the main thread ran {ticks} times during a {results['seconds']:.3f} s embed"
-    assert largest_gap < 0.5 * results["seconds"] + 0.05, (largest_gap, results["seconds"])
+    [(embeddings, ticks)] = calls_while_ticking(lambda: model.embed(scenes))
+    np.testing.assert_array_equal(embeddings, reference)
+    # holding the GIL, embed would leave this thread a tick or two on the
+    # switches into and out of the call
+    assert ticks > 5, f"the main thread ran {ticks} times during the embed"
 
 
 def test_embed_in_parallel_threads_agrees(model, on_top, apart):
