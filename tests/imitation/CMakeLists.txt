@@ -8,3 +8,4 @@ target_link_libraries(imitation_stages_test PRIVATE OpenMP::OpenMP_CXX)  # waves
 spatialrel_add_test(imitation_io_test imitation_io_test.cpp)
 target_link_libraries(imitation_io_test PRIVATE nlohmann_json::nlohmann_json)
 spatialrel_add_test(imitation_supports_test supports_test.cpp)
+spatialrel_add_test(imitation_matrix_test matrix_test.cpp)
