@@ -5,7 +5,7 @@
 // arrangement (apps/spatialrel_bench_imitation.cpp) in small. The imitator
 // runs with its default options; the relation oracle only judges the
 // results (relation_matches: the reference's relation with the reference's
-// base), and the share of successes must stay above a floor.
+// base), and the number of successes must reach a floor.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -82,7 +82,7 @@ const std::vector<Reference>& references() {
 // object of a reference; object 0 takes the reference base's role. Deep
 // containers with a can or a bottle, tall and low boxes and tins with
 // something to carry or lean: each class finds kPairsPerClass of them that
-// can show it, and every pair but the last is left out of some class.
+// can show it; once it has, the later pairs are not tried.
 const std::vector<std::pair<std::string, std::string>>& test_pairs() {
   static const std::vector<std::pair<std::string, std::string>> p = {
       {"storagebox", "soupcan"}, {"crackerbox", "waterbottle"}, {"cerealbowl", "saucebottle"},
@@ -179,7 +179,7 @@ TEST(ImitationMatrix, ImitatesEveryClassWithOtherCataloguePairs) {
     successes += ok;
     table << std::left << std::setw(16) << relation_name(ref.relation) << std::right << std::setw(4) << n
           << std::setw(5) << ok << "\n";
-    ::testing::Test::RecordProperty(std::string(relation_name(ref.relation)), std::to_string(ok) + "/" + std::to_string(n));
+    ::testing::Test::RecordProperty(relation_name(ref.relation), std::to_string(ok) + "/" + std::to_string(n));
   }
   const int total = static_cast<int>(cases.size());
   table << std::left << std::setw(16) << "all" << std::right << std::setw(4) << total << std::setw(5) << successes
@@ -193,7 +193,8 @@ TEST(ImitationMatrix, ImitatesEveryClassWithOtherCataloguePairs) {
     if (c.result_base >= 0) std::cout << " (base " << c.result_base << ")";
     std::cout << std::fixed << std::setprecision(2) << "  " << c.seconds << " s\n";
   }
-  if (!left_out.str().empty()) std::cout << "pairs left out:\n" << left_out.str();
+  if (!left_out.str().empty())
+    std::cout << "pairs left out, their shapes cannot show the class in the reference's roles:\n" << left_out.str();
 
   // The bundled model imitates 20 of these 21 cases (the one failure: the
   // sugar box leaning inside the salad bowl comes out standing in it). The
