@@ -1,0 +1,225 @@
+// The imitation benchmark (paper Sec. V-B, V-C), judged by the relation
+// oracle instead of by eye (spatialrel_bench_imitation prints its tables).
+//
+// Known objects: reference scenes from the test set of one split of a
+// generated dataset, every class, each imitated with pairs of other objects
+// of the dataset placed side by side. Never-seen objects: the reference
+// scenes of one scene per class, imitated with ordered pairs of the objects
+// in the object folders (side by side, as the paper placed its five models).
+// Only pairs whose shapes can show the reference's relation in its roles are
+// asked (role_obstacle in relation.hpp); the others are counted by reason.
+// Beyond the classes: references of relations the generator's seven classes
+// do not produce ("upside down on", "turned 45 deg on", ...), composed from
+// objects of the folders and judged by the relative pose
+// (compare_relative_poses) instead of the oracle.
+//
+// Success (relation_matches in relation.hpp): the oracle names the
+// reference's label as the result's relation, with the reference's base
+// object where the relation has one; the oracle judges only - unless a
+// variant's ImitationOptions ask it to take part in the choice. Every
+// variant runs on the same combinations, and every result is judged by
+// assess_feasibility (feasibility.hpp) on the imitator's table (the test
+// scene's lowest point).
+//
+// Thread safety: run_imitation_benchmark runs `jobs` imitations at a time on
+// threads of its own; the model is only read.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "spatialrel/imitation.hpp"
+#include "spatialrel/model_file.hpp"
+#include "spatialrel/relation.hpp"
+#include "spatialrel/scene.hpp"
+
+namespace spatialrel {
+
+// One imitator configuration of the benchmark: a column of the tables.
+struct ImitationBenchmarkVariant {
+  std::string name;  // e.g. "default+feasible"; '+' becomes '-' in file names
+  ImitationOptions options;
+};
+
+struct ImitationBenchmarkOptions {
+  // A generated dataset (load_dataset) whose split `split` (1-based) gives
+  // the known objects' references: its test scenes, the first
+  // `references_per_class` of each class, each with `known_tests` pairs of
+  // other objects of the dataset.
+  std::string dataset;
+  int split = 1;
+  int references_per_class = 3;
+  int known_tests = 7;
+  // Folders of never-seen objects (meshes and clouds, searched recursively;
+  // one object per file stem), scaled so that their largest side is `fit`
+  // (m). Never-seen references: the first reference of each class, each
+  // with `unseen_tests` ordered pairs of these objects.
+  std::vector<std::string> object_folders;
+  double fit = 0.12;
+  int unseen_tests = 24;
+  // The object sets run ("known", "never-seen", "beyond"); the last two need
+  // object_folders.
+  bool known = true;
+  bool never_seen = true;
+  bool beyond = true;
+  // At most this many combinations per object set (0: all).
+  int limit = 0;
+  // Seeds the sampling of the test pairs.
+  std::uint64_t seed = 1;
+  // Only the combinations whose name ("set/reference/test") contains this.
+  std::string only;
+  // The columns; each variant imitates every combination.
+  std::vector<ImitationBenchmarkVariant> variants;
+  // Imitations run at the same time.
+  int jobs = 2;
+  // A folder (made if missing) for each combination's reference and test
+  // scene and each variant's result scene and full report:
+  // NNN-reference.pcd, NNN-test.pcd, NNN-VARIANT.pcd, NNN-VARIANT.txt.
+  // Empty: none written.
+  std::string scenes;
+
+  // Ranges, and every variant's ImitationOptions::IsValid (whose reason is
+  // passed on as it is).
+  bool IsValid(std::string* why) const;
+};
+
+// A reference scene and a test pair to imitate it with.
+struct ImitationCombination {
+  std::string set;        // "known", "never-seen" or "beyond"
+  std::string reference;  // the reference scene's name, or the relation's
+  int label = -1;         // the reference's class (-1: beyond the classes)
+  int base = -1;          // the reference's base object (-1: none, or symmetric)
+  Scene reference_scene;
+  Scene test_scene;
+  std::string test_name;  // "object0+object1"
+  // Judged by the relative pose (the "beyond" set), with these tolerances.
+  bool by_pose = false;
+  RelativePoseTolerances tolerances;
+
+  // "set/reference/test", what ImitationBenchmarkOptions::only matches.
+  std::string name() const;
+};
+
+// What a run imitates, before it runs.
+struct ImitationBenchmarkCases {
+  std::vector<ImitationCombination> combinations;
+  // Pairs left out because their shapes cannot show the reference's
+  // relation in its roles, by what stands in the way (role_obstacle's
+  // reason without its sizes), per set.
+  std::map<std::string, int> left_out_known, left_out_unseen;
+  // The dataset's class names (label i -> name).
+  std::vector<std::string> label_names;
+  // The relations beyond the classes, in the order of their table.
+  std::vector<std::string> beyond_relations;
+
+  int count(const std::string& set) const;  // combinations of one set
+  int left_out_total(const std::string& set) const;
+};
+
+// One variant's imitation of one combination, as judged.
+struct ImitationOutcome {
+  std::string variant;
+  Relation relation = Relation::kNone;  // the oracle's verdict on the result
+  bool success = false;                 // the relation and the base (or the relative pose)
+  bool roles_swapped = false;           // the relation, but the other object as the base
+  bool plausible = false;               // the oracle's plausibility report on the result
+  // assess_feasibility on the result, and its reasons.
+  bool feasible = false;
+  bool interpenetrating = false, floating = false, unstable = false, moved = false, no_shape = false;
+  std::string reasons;
+  double seconds = 0;
+  double ranking_seconds = 0, settling_seconds = 0;  // ImitationSummary's stages
+  double initial_distance = 0, final_distance = 0;
+  int evaluations = 0;
+  int settled = 0;         // results settled in the physics
+  std::string pose_match;  // by pose: RelativePoseMatch::BriefReport
+  bool by_frames = false;  // by pose: matches without the objects' symmetries
+};
+
+// The figures of the tables, per set of known or never-seen objects.
+struct ImitationSetTable {
+  struct Cell {
+    int ok = 0, ok_feasible = 0, implausible = 0;  // implausible: of the successes
+    double median_seconds = 0, p90_seconds = 0;
+  };
+  struct Row {
+    std::string name;  // the class, or "all"
+    int n = 0;
+    std::vector<Cell> cells;  // per variant
+  };
+  // Per variant: successes, and of them the infeasible ones and their
+  // reasons (a result may have several; "no shape" is not a reason alone).
+  struct Reasons {
+    int ok = 0, infeasible = 0, interpenetrating = 0, floating = 0, unstable = 0, moved = 0, no_shape = 0;
+  };
+  std::string set;
+  std::map<std::string, int> left_out;
+  std::vector<Row> rows;         // "all" first, then the classes with combinations
+  std::vector<int> roles_swapped;  // per variant
+  std::vector<Reasons> reasons;  // per variant
+};
+
+// The relations beyond the classes, per relation.
+struct ImitationBeyondTable {
+  struct Cell {
+    int ok = 0;
+    int by_frames = 0;  // matches by the objects' frames alone
+    double median_seconds = 0;
+  };
+  struct Row {
+    std::string name;  // the relation, or "all"
+    int n = 0;
+    std::vector<Cell> cells;  // per variant
+  };
+  std::vector<Row> rows;  // empty without combinations of the set
+};
+
+struct ImitationBenchmarkSummary {
+  ImitationBenchmarkCases cases;
+  std::vector<std::string> variants;
+  // outcomes[combination][variant].
+  std::vector<std::vector<ImitationOutcome>> outcomes;
+  std::vector<ImitationSetTable> sets;  // the known and never-seen sets that ran
+  ImitationBeyondTable beyond;
+
+  // The tables as spatialrel_bench_imitation prints them.
+  std::string Tables() const;
+  // One line per imitation, with a header line.
+  std::string Csv() const;
+};
+
+// The figures of the tables from the outcomes (summary.cases, .variants and
+// .outcomes); run_imitation_benchmark fills them in.
+void tabulate_imitation_benchmark(ImitationBenchmarkSummary* summary);
+
+struct ImitationBenchmarkProgress {
+  std::size_t done = 0, total = 0;  // imitations
+  int successes = 0;
+};
+
+// The combinations of a run: loads the dataset and the object folders,
+// samples the test pairs (deterministic for a seed) and keeps those that
+// `options.only` matches - possibly none. Throws IoError, FormatError or
+// DataError for the files, OptionsError for invalid options.
+ImitationBenchmarkCases make_imitation_benchmark_cases(const ImitationBenchmarkOptions& options);
+
+// Imitates every combination with every variant and judges the results;
+// writes the scenes when options.scenes is set (IoError when the folder
+// cannot be made or written). `on_progress` is called once before the
+// first imitation (done 0, from the calling thread) and after each one
+// (from the worker threads, one call at a time). The first failing
+// imitation's exception is rethrown once the running ones have ended.
+ImitationBenchmarkSummary run_imitation_benchmark(
+    const ImitationBenchmarkOptions& options, const ModelFile& model, ImitationBenchmarkCases cases,
+    const std::function<void(const ImitationBenchmarkProgress&)>& on_progress = {});
+// The same on make_imitation_benchmark_cases(options); OptionsError when
+// `options.only` matches no combination.
+ImitationBenchmarkSummary run_imitation_benchmark(
+    const ImitationBenchmarkOptions& options, const ModelFile& model,
+    const std::function<void(const ImitationBenchmarkProgress&)>& on_progress = {});
+
+}  // namespace spatialrel

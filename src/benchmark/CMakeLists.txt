@@ -1,0 +1,1 @@
+target_sources(spatialrel PRIVATE test_objects.cpp combinations.cpp judging.cpp runs.cpp tables.cpp)

@@ -1,0 +1,174 @@
+// The combinations of the imitation benchmark (imitation_benchmark.hpp):
+// references of the dataset's classes with pairs of known and never-seen
+// objects, and references beyond the classes with pairs of the folders'
+// objects.
+#include <algorithm>
+#include <map>
+#include <random>
+#include <utility>
+
+#include "benchmark/test_objects.hpp"
+#include "spatialrel/dataset.hpp"
+#include "spatialrel/error.hpp"
+#include "spatialrel/imitation_benchmark.hpp"
+
+namespace spatialrel {
+
+std::string ImitationCombination::name() const { return set + "/" + reference + "/" + test_name; }
+
+int ImitationBenchmarkCases::count(const std::string& set) const {
+  return static_cast<int>(std::count_if(combinations.begin(), combinations.end(),
+                                        [&](const ImitationCombination& c) { return c.set == set; }));
+}
+
+int ImitationBenchmarkCases::left_out_total(const std::string& set) const {
+  int n = 0;
+  for (const auto& [why, k] : set == "known" ? left_out_known : left_out_unseen) n += k;
+  return n;
+}
+
+namespace {
+
+using benchmark::TestObject;
+
+// What the pair sampling of every set shares: the dataset, one random
+// stream over the sets in their order, the per-set limit and the output.
+struct Sampler {
+  const Dataset& dataset;
+  std::mt19937_64 rng;
+  int limit = 0;
+  std::vector<ImitationCombination>* out;
+};
+
+// The ordered pairs of distinct objects, shuffled; for known objects only
+// pairs of other objects than the reference's.
+std::vector<std::pair<int, int>> shuffled_pairs(Sampler* s, const std::string& set,
+                                                const std::vector<TestObject>& objects, const DatasetScene& ds) {
+  auto in_reference = [&](const TestObject& o) { return o.name == ds.object_names[0] || o.name == ds.object_names[1]; };
+  std::vector<std::pair<int, int>> pairs;
+  for (int a = 0; a < static_cast<int>(objects.size()); ++a)
+    for (int b = 0; b < static_cast<int>(objects.size()); ++b) {
+      if (a == b) continue;
+      if (set == "known" && (in_reference(objects[a]) || in_reference(objects[b]))) continue;
+      pairs.emplace_back(a, b);
+    }
+  std::shuffle(pairs.begin(), pairs.end(), s->rng);
+  return pairs;
+}
+
+// Adds up to `tests_per_reference` pairs of `objects` to each reference
+// (dataset scene indices), at most Sampler::limit in all. Only pairs whose
+// shapes can show the relation in the reference's roles (role_obstacle: a
+// flat top to carry, a cavity to contain, the height to be leaned on, a long
+// axis to lean); the others are counted in `excluded` by what stands in the
+// way (role_obstacle's reason without its sizes).
+void add_set(Sampler* s, const std::string& set, const std::vector<TestObject>& objects,
+             const std::vector<int>& references, int tests_per_reference, std::map<std::string, int>* excluded) {
+  int added = 0;
+  for (int r : references) {
+    const DatasetScene& ds = s->dataset.scenes[static_cast<std::size_t>(r)];
+    const Scene ref = s->dataset.make_scene(static_cast<std::size_t>(r));
+    const RelationSummary rr = judge_relation(ref);
+    const Relation label = static_cast<Relation>(ds.label);
+    const int base = relation_has_base(label) ? (ds.base >= 0 ? ds.base : rr.base) : -1;
+    int taken = 0;
+    for (const auto& [a, b] : shuffled_pairs(s, set, objects, ds)) {
+      if (taken == tests_per_reference) break;
+      const Scene test = benchmark::side_by_side(objects[a], objects[b]);
+      const std::string obstacle = role_obstacle(test, label, base);
+      if (!obstacle.empty()) {
+        const std::string why = obstacle.substr(obstacle.find(": ") + 2);
+        ++(*excluded)[why.substr(0, why.find(" ("))];
+        continue;
+      }
+      if (s->limit > 0 && added >= s->limit) return;
+      ImitationCombination c;
+      c.set = set;
+      c.reference = ds.name;
+      c.label = ds.label;
+      c.base = base;
+      c.reference_scene = ref;
+      c.test_scene = test;
+      c.test_name = objects[a].name + "+" + objects[b].name;
+      s->out->push_back(std::move(c));
+      ++taken;
+      ++added;
+    }
+  }
+}
+
+// Relations no class names: references of the bundled objects (box, bowl,
+// can), test pairs of four other objects of the folders.
+void add_beyond(const std::vector<TestObject>& objects, std::vector<ImitationCombination>* out) {
+  std::map<std::string, TestObject> by_name;
+  for (const TestObject& o : objects) by_name.emplace(o.name, o);
+  const std::vector<std::pair<std::string, std::string>> pairs = {
+      {"cereal", "mug"}, {"jenga", "milk"}, {"cereal", "jenga"}, {"jenga", "mug"}};
+  for (const benchmark::BeyondRelation& r : benchmark::beyond_relations()) {
+    if (!by_name.count(r.object0) || !by_name.count(r.object1)) continue;
+    const Scene ref = benchmark::beyond_reference(r, by_name.at(r.object0), by_name.at(r.object1));
+    for (const auto& [a, b] : pairs) {
+      if (!by_name.count(a) || !by_name.count(b)) continue;
+      ImitationCombination c;
+      c.set = "beyond";
+      c.reference = r.name;
+      c.by_pose = true;
+      c.tolerances = r.tolerances;
+      c.reference_scene = ref;
+      c.test_scene = benchmark::side_by_side(by_name.at(a), by_name.at(b));
+      c.test_name = a + "+" + b;
+      out->push_back(std::move(c));
+    }
+  }
+}
+
+// References: per class the first `per_class` test scenes of the split, all
+// of them for the known objects and the first of each class for the
+// never-seen ones.
+void pick_references(const Dataset& dataset, int split, int per_class, std::vector<int>* known,
+                     std::vector<int>* unseen) {
+  std::map<int, std::vector<int>> by_label;
+  for (int i : dataset.splits[static_cast<std::size_t>(split - 1)].test) {
+    auto& v = by_label[dataset.scenes[static_cast<std::size_t>(i)].label];
+    if (static_cast<int>(v.size()) < per_class) v.push_back(i);
+  }
+  for (const auto& [label, v] : by_label) {
+    known->insert(known->end(), v.begin(), v.end());
+    unseen->push_back(v.front());
+  }
+}
+
+}  // namespace
+
+ImitationBenchmarkCases make_imitation_benchmark_cases(const ImitationBenchmarkOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw OptionsError(why);
+  DatasetLoadOptions lo;
+  lo.num_splits = options.split;
+  const Dataset dataset = load_dataset(options.dataset, lo);
+  ImitationBenchmarkCases cases;
+  cases.label_names = dataset.label_names;
+  for (const benchmark::BeyondRelation& r : benchmark::beyond_relations()) cases.beyond_relations.push_back(r.name);
+  std::vector<int> known_refs, unseen_refs;
+  pick_references(dataset, options.split, options.references_per_class, &known_refs, &unseen_refs);
+  Sampler sampler{dataset, std::mt19937_64(options.seed), options.limit, &cases.combinations};
+  if (options.known) {
+    add_set(&sampler, "known", benchmark::objects_of_dataset(dataset), known_refs, options.known_tests,
+            &cases.left_out_known);
+  }
+  const bool folders = !options.object_folders.empty() && (options.never_seen || options.beyond);
+  const std::vector<TestObject> unseen =
+      folders ? benchmark::objects_of_folders(options.object_folders, options.fit) : std::vector<TestObject>();
+  if (folders && options.never_seen)
+    add_set(&sampler, "never-seen", unseen, unseen_refs, options.unseen_tests, &cases.left_out_unseen);
+  if (folders && options.beyond) add_beyond(unseen, &cases.combinations);
+  if (!options.only.empty()) {
+    std::vector<ImitationCombination> kept;
+    for (ImitationCombination& c : cases.combinations)
+      if (c.name().find(options.only) != std::string::npos) kept.push_back(std::move(c));
+    cases.combinations = std::move(kept);
+  }
+  return cases;
+}
+
+}  // namespace spatialrel

@@ -1,0 +1,18 @@
+// Judging one imitation of the benchmark (imitation_benchmark.hpp).
+#pragma once
+
+#include <string>
+
+#include "spatialrel/imitation.hpp"
+#include "spatialrel/imitation_benchmark.hpp"
+
+namespace spatialrel::benchmark {
+
+// The outcome of `variant`'s imitation `result` of `combination`: by the
+// oracle (relation_matches) or, for a combination by pose, by the relative
+// pose; and by assess_feasibility on the imitator's table (the test scene's
+// lowest point), one definition for every variant.
+ImitationOutcome judge_imitation(const ImitationCombination& combination, const std::string& variant,
+                                 const ImitationSummary& result);
+
+}  // namespace spatialrel::benchmark

@@ -1,0 +1,147 @@
+// Running the imitation benchmark (imitation_benchmark.hpp): every variant
+// on every combination, `jobs` imitations at a time, each judged and, with
+// ImitationBenchmarkOptions::scenes, written with its full report.
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <iomanip>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "benchmark/judging.hpp"
+#include "core/atomic_file.hpp"
+#include "spatialrel/error.hpp"
+#include "spatialrel/imitation_benchmark.hpp"
+#include "spatialrel/io.hpp"
+
+namespace spatialrel {
+
+namespace fs = std::filesystem;
+
+bool ImitationBenchmarkOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (split < 1 || split > 15) return fail("split must be in [1, 15]");
+  if (references_per_class < 1) return fail("references_per_class must be positive");
+  if (known_tests < 1) return fail("known_tests must be positive");
+  if (unseen_tests < 1) return fail("unseen_tests must be positive");
+  if (!(fit > 0) || !std::isfinite(fit)) return fail("fit must be positive and finite");
+  if (limit < 0) return fail("limit must not be negative");
+  if (jobs < 1) return fail("jobs must be positive");
+  for (const ImitationBenchmarkVariant& v : variants) {
+    if (v.name.empty()) return fail("every variant needs a name");
+    if (!v.options.IsValid(why)) return false;
+  }
+  return true;
+}
+
+namespace {
+
+// The scenes file of combination `c`: NNN-what.ext.
+std::string scene_file(const std::string& dir, std::size_t c, const std::string& what, const std::string& ext) {
+  std::ostringstream name;
+  name << std::setw(3) << std::setfill('0') << c << "-" << what << ext;
+  return (fs::path(dir) / name.str()).string();
+}
+
+// Makes the scenes folder and writes every combination's reference and test.
+void write_cases(const std::string& dir, const ImitationBenchmarkCases& cases) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0)
+    throw IoError(dir, "cannot be made or is not a writable folder");
+  for (std::size_t c = 0; c < cases.combinations.size(); ++c) {
+    save_scene(scene_file(dir, c, "reference", ".pcd"), cases.combinations[c].reference_scene);
+    save_scene(scene_file(dir, c, "test", ".pcd"), cases.combinations[c].test_scene);
+  }
+}
+
+// A variant's result of combination `c` and its full report, headed by the
+// outcome.
+void write_result(const std::string& dir, std::size_t c, const ImitationCombination& combination,
+                  const ImitationOutcome& out, const ImitationSummary& r) {
+  std::string file_variant = out.variant;
+  std::replace(file_variant.begin(), file_variant.end(), '+', '-');
+  save_scene(scene_file(dir, c, file_variant, ".pcd"), r.result);
+  std::ostringstream report;
+  report << combination.set << " '" << combination.reference << "' with " << combination.test_name << ", "
+         << out.variant << ": " << (out.success ? "success" : "failure") << ", result "
+         << relation_name(out.relation) << (out.feasible ? ", feasible" : ", infeasible")
+         << (out.pose_match.empty() ? "" : ", " + out.pose_match) << "\n"
+         << r.FullReport();
+  core::write_file_atomically(scene_file(dir, c, file_variant, ".txt"), report.str());
+}
+
+// Runs the (combination, variant) jobs on `options.jobs` threads, each
+// taking the next job; the first failure stops the others from taking more
+// and is rethrown once they have ended.
+void run_jobs(const ImitationBenchmarkOptions& options, const ModelFile& model, ImitationBenchmarkSummary* summary,
+              const std::function<void(const ImitationBenchmarkProgress&)>& on_progress) {
+  const std::vector<ImitationCombination>& combos = summary->cases.combinations;
+  const std::size_t variants = options.variants.size(), total = combos.size() * variants;
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<int> successes{0};
+  std::mutex lock;
+  std::exception_ptr failure;
+  auto worker = [&] {
+    for (std::size_t job; (job = next++) < total;) {
+      const std::size_t c = job / variants, s = job % variants;
+      try {
+        const ImitationBenchmarkVariant& variant = options.variants[s];
+        const ImitationSummary r = imitate(model, combos[c].reference_scene, combos[c].test_scene, variant.options);
+        ImitationOutcome& out = summary->outcomes[c][s];
+        out = benchmark::judge_imitation(combos[c], variant.name, r);
+        if (!options.scenes.empty()) write_result(options.scenes, c, combos[c], out, r);
+        successes += out.success;
+      } catch (...) {
+        std::lock_guard<std::mutex> l(lock);
+        if (!failure) failure = std::current_exception();
+        next = total;
+      }
+      const std::size_t n = ++done;
+      std::lock_guard<std::mutex> l(lock);
+      if (on_progress) on_progress({n, total, successes.load()});
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < options.jobs; ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+}  // namespace
+
+ImitationBenchmarkSummary run_imitation_benchmark(
+    const ImitationBenchmarkOptions& options, const ModelFile& model, ImitationBenchmarkCases cases,
+    const std::function<void(const ImitationBenchmarkProgress&)>& on_progress) {
+  std::string why;
+  if (!options.IsValid(&why)) throw OptionsError(why);
+  ImitationBenchmarkSummary summary;
+  summary.cases = std::move(cases);
+  for (const ImitationBenchmarkVariant& v : options.variants) summary.variants.push_back(v.name);
+  const std::size_t n = summary.cases.combinations.size();
+  summary.outcomes.assign(n, std::vector<ImitationOutcome>(options.variants.size()));
+  if (!options.scenes.empty()) write_cases(options.scenes, summary.cases);
+  if (on_progress) on_progress({0, n * options.variants.size(), 0});
+  run_jobs(options, model, &summary, on_progress);
+  tabulate_imitation_benchmark(&summary);
+  return summary;
+}
+
+ImitationBenchmarkSummary run_imitation_benchmark(
+    const ImitationBenchmarkOptions& options, const ModelFile& model,
+    const std::function<void(const ImitationBenchmarkProgress&)>& on_progress) {
+  ImitationBenchmarkCases cases = make_imitation_benchmark_cases(options);
+  if (cases.combinations.empty() && !options.only.empty())
+    throw OptionsError("only '" + options.only + "' matches no combination");
+  return run_imitation_benchmark(options, model, std::move(cases), on_progress);
+}
+
+}  // namespace spatialrel

@@ -1,0 +1,212 @@
+// The tables of the imitation benchmark (imitation_benchmark.hpp): their
+// figures from the outcomes, the tables as text and the CSV.
+#include <algorithm>
+#include <iomanip>
+#include <sstream>
+
+#include "spatialrel/imitation_benchmark.hpp"
+
+namespace spatialrel {
+
+namespace {
+
+// The q-quantile, linear between the order statistics; 0 for none.
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+// The row of the combinations of `set` for which `in_row` holds.
+template <typename InRow>
+ImitationSetTable::Row set_row(const ImitationBenchmarkSummary& s, const std::string& set, const std::string& name,
+                               InRow in_row) {
+  ImitationSetTable::Row row;
+  row.name = name;
+  row.cells.resize(s.variants.size());
+  std::vector<std::vector<double>> times(s.variants.size());
+  for (std::size_t c = 0; c < s.outcomes.size(); ++c) {
+    if (s.cases.combinations[c].set != set || !in_row(s.cases.combinations[c])) continue;
+    ++row.n;
+    for (std::size_t v = 0; v < s.variants.size(); ++v) {
+      const ImitationOutcome& o = s.outcomes[c][v];
+      row.cells[v].ok += o.success;
+      row.cells[v].ok_feasible += o.success && o.feasible;
+      row.cells[v].implausible += o.success && !o.plausible;
+      times[v].push_back(o.seconds);
+    }
+  }
+  for (std::size_t v = 0; v < s.variants.size(); ++v) {
+    row.cells[v].median_seconds = percentile(times[v], 0.5);
+    row.cells[v].p90_seconds = percentile(times[v], 0.9);
+  }
+  return row;
+}
+
+ImitationSetTable tabulate_set(const ImitationBenchmarkSummary& s, const std::string& set) {
+  ImitationSetTable t;
+  t.set = set;
+  t.left_out = set == "known" ? s.cases.left_out_known : s.cases.left_out_unseen;
+  for (int label = -1; label < static_cast<int>(s.cases.label_names.size()); ++label) {
+    const std::string name = label < 0 ? "all" : s.cases.label_names[static_cast<std::size_t>(label)];
+    ImitationSetTable::Row row =
+        set_row(s, set, name, [&](const ImitationCombination& c) { return label < 0 || c.label == label; });
+    if (row.n > 0) t.rows.push_back(std::move(row));
+  }
+  t.roles_swapped.assign(s.variants.size(), 0);
+  t.reasons.resize(s.variants.size());
+  for (std::size_t c = 0; c < s.outcomes.size(); ++c) {
+    if (s.cases.combinations[c].set != set) continue;
+    for (std::size_t v = 0; v < s.variants.size(); ++v) {
+      const ImitationOutcome& o = s.outcomes[c][v];
+      t.roles_swapped[v] += o.roles_swapped;
+      if (!o.success) continue;
+      ImitationSetTable::Reasons& r = t.reasons[v];
+      ++r.ok;
+      r.infeasible += !o.feasible;
+      r.interpenetrating += o.interpenetrating;
+      r.floating += o.floating;
+      r.unstable += o.unstable;
+      r.moved += o.moved;
+      r.no_shape += o.no_shape;
+    }
+  }
+  return t;
+}
+
+ImitationBeyondTable tabulate_beyond(const ImitationBenchmarkSummary& s) {
+  ImitationBeyondTable t;
+  std::vector<std::string> names = {"all"};
+  names.insert(names.end(), s.cases.beyond_relations.begin(), s.cases.beyond_relations.end());
+  for (const std::string& name : names) {
+    ImitationBeyondTable::Row row;
+    row.name = name;
+    row.cells.resize(s.variants.size());
+    std::vector<std::vector<double>> times(s.variants.size());
+    for (std::size_t c = 0; c < s.outcomes.size(); ++c) {
+      const ImitationCombination& combination = s.cases.combinations[c];
+      if (combination.set != "beyond" || (name != "all" && combination.reference != name)) continue;
+      ++row.n;
+      for (std::size_t v = 0; v < s.variants.size(); ++v) {
+        row.cells[v].ok += s.outcomes[c][v].success;
+        row.cells[v].by_frames += s.outcomes[c][v].by_frames;
+        times[v].push_back(s.outcomes[c][v].seconds);
+      }
+    }
+    for (std::size_t v = 0; v < s.variants.size(); ++v) row.cells[v].median_seconds = percentile(times[v], 0.5);
+    if (row.n > 0) t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+// "k (p%)".
+std::string share(int k, int n) {
+  std::ostringstream cell;
+  cell << k << " (" << std::fixed << std::setprecision(0) << 100.0 * k / n << "%)";
+  return cell.str();
+}
+
+// Per variant: successes, successes that are also feasible (by
+// assess_feasibility), successes the oracle's plausibility report rejects,
+// and the median and 90th percentile of the time.
+void print_classes(std::ostream& out, const ImitationSetTable& t, const std::vector<std::string>& variants) {
+  out << std::left << std::setw(18) << "class" << std::right << std::setw(6) << "n";
+  for (const auto& v : variants)
+    out << "  | " << std::setw(16) << v << std::setw(11) << "ok+feas" << std::setw(12) << "implausible"
+        << std::setw(7) << "med s" << std::setw(7) << "p90 s";
+  out << "\n";
+  for (const ImitationSetTable::Row& row : t.rows) {
+    out << std::left << std::setw(18) << row.name << std::right << std::setw(6) << row.n;
+    for (const ImitationSetTable::Cell& cell : row.cells) {
+      const std::string bad = std::to_string(cell.implausible) + " of " + std::to_string(cell.ok);
+      out << "  | " << std::setw(16) << share(cell.ok, row.n) << std::setw(11) << share(cell.ok_feasible, row.n)
+          << std::setw(12) << bad << std::setw(7) << std::setprecision(2) << cell.median_seconds << std::setw(7)
+          << cell.p90_seconds << std::setprecision(1);
+    }
+    out << "\n";
+  }
+}
+
+void print_set(std::ostream& out, const ImitationSetTable& t, const std::vector<std::string>& variants) {
+  out << "\n" << t.set << " objects\n";
+  if (!t.left_out.empty()) {
+    out << "pairs left out, their shapes cannot show the relation in the reference's roles:";
+    const char* sep = " ";
+    for (const auto& [why, n] : t.left_out) out << sep << why << " " << n, sep = "; ";
+    out << "\n";
+  }
+  print_classes(out, t, variants);
+  // The relation right but the roles swapped (counted as failures).
+  out << "\n" << t.set << " objects, the reference's relation with the other object as the base:";
+  for (std::size_t v = 0; v < variants.size(); ++v) out << (v ? ", " : " ") << variants[v] << " " << t.roles_swapped[v];
+  out << "\n";
+  // Why successful imitations are infeasible (a result may have several
+  // reasons); "no shape": an object without a collision shape, checked
+  // statically only (not a reason by itself).
+  out << "\n" << t.set << " objects, successful imitations: reasons of infeasibility\n";
+  out << std::left << std::setw(18) << "variant" << std::right << std::setw(6) << "ok" << std::setw(12) << "infeasible"
+      << std::setw(10) << "penetr." << std::setw(10) << "floating" << std::setw(10) << "unstable" << std::setw(10)
+      << "moved" << std::setw(10) << "no shape" << "\n";
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    const ImitationSetTable::Reasons& r = t.reasons[v];
+    out << std::left << std::setw(18) << variants[v] << std::right << std::setw(6) << r.ok << std::setw(12)
+        << r.infeasible << std::setw(10) << r.interpenetrating << std::setw(10) << r.floating << std::setw(10)
+        << r.unstable << std::setw(10) << r.moved << std::setw(10) << r.no_shape << "\n";
+  }
+}
+
+// Relations no class names, per relation: matched within the pose
+// tolerances (relative yaw 15 deg where it matters, up vectors 20 deg,
+// direction 20 deg, gap 2 cm).
+void print_beyond(std::ostream& out, const ImitationBeyondTable& t, const std::vector<std::string>& variants) {
+  out << "\nrelations no class names (judged by the relative pose, not by the oracle; 'frames': "
+         "by the objects' frames alone, an object's symmetries not counted)\n";
+  out << std::left << std::setw(20) << "relation" << std::right << std::setw(6) << "n";
+  for (const auto& v : variants) out << "  | " << std::setw(16) << v << std::setw(8) << "frames" << std::setw(7) << "med s";
+  out << "\n";
+  for (const ImitationBeyondTable::Row& row : t.rows) {
+    out << std::left << std::setw(20) << row.name << std::right << std::setw(6) << row.n;
+    for (const ImitationBeyondTable::Cell& cell : row.cells)
+      out << "  | " << std::setw(16) << share(cell.ok, row.n) << std::setw(8) << cell.by_frames << std::setw(7)
+          << std::setprecision(2) << cell.median_seconds << std::setprecision(1);
+    out << "\n";
+  }
+}
+
+}  // namespace
+
+void tabulate_imitation_benchmark(ImitationBenchmarkSummary* summary) {
+  summary->sets.clear();
+  for (const std::string set : {"known", "never-seen"})
+    if (summary->cases.count(set) > 0) summary->sets.push_back(tabulate_set(*summary, set));
+  summary->beyond = tabulate_beyond(*summary);
+}
+
+std::string ImitationBenchmarkSummary::Tables() const {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(1);
+  for (const ImitationSetTable& t : sets) print_set(out, t, variants);
+  if (!beyond.rows.empty()) print_beyond(out, beyond, variants);
+  return out.str();
+}
+
+std::string ImitationBenchmarkSummary::Csv() const {
+  std::ostringstream f;
+  f << "set,reference,label,base,test,solver,relation,success,roles_swapped,plausible,feasible,reasons,seconds,"
+       "initial_distance,final_distance,evaluations,settled,ranking_seconds,settling_seconds\n";
+  for (std::size_t c = 0; c < outcomes.size(); ++c) {
+    const ImitationCombination& k = cases.combinations[c];
+    for (const ImitationOutcome& o : outcomes[c])
+      f << k.set << "," << k.reference << "," << k.label << "," << k.base << "," << k.test_name << "," << o.variant
+        << "," << relation_name(o.relation) << "," << o.success << "," << o.roles_swapped << "," << o.plausible << ","
+        << o.feasible << ",\"" << (o.pose_match.empty() ? o.reasons : o.pose_match) << "\"," << o.seconds << ","
+        << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "," << o.settled << ","
+        << o.ranking_seconds << "," << o.settling_seconds << "\n";
+  }
+  return f.str();
+}
+
+}  // namespace spatialrel

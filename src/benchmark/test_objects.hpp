@@ -1,0 +1,60 @@
+// The imitation benchmark's test objects and the scenes made of them
+// (imitation_benchmark.hpp): objects upright in their own frames, the
+// paper's side-by-side test arrangement, and the references of relations
+// the generator's classes do not name.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "spatialrel/dataset.hpp"
+#include "spatialrel/relation.hpp"
+#include "spatialrel/scene.hpp"
+
+namespace spatialrel::benchmark {
+
+// A test object upright as loaded, in its own frame with the bounding-box
+// bottom centre at the origin.
+struct TestObject {
+  std::string name;
+  ObjectCloud cloud;
+};
+
+TestObject make_test_object(const std::string& name, const Eigen::Matrix3Xf& points);
+
+// The paper's test arrangement: side by side along x, just touching
+// (object 1 shifted by object 0's max x plus object 1's |min x|), both on the
+// table; each object's frame at its cloud's centroid so it turns about it.
+Scene side_by_side(const TestObject& a, const TestObject& b);
+
+std::vector<TestObject> objects_of_dataset(const Dataset& dataset);
+// Every mesh or cloud under `folders` (one object per file stem, the .obj
+// preferred), scaled so that its largest side is `fit`. Throws IoError for
+// a path that is not a folder.
+std::vector<TestObject> objects_of_folders(const std::vector<std::string>& folders, double fit);
+
+// A reference of a relation the generator's seven classes do not produce,
+// composed from two upright objects as the scene tool does (object 0 at the
+// origin, object 1 turned by `turn`, then set on object 0's top, centred, or
+// beside it along `direction` with a gap of `gap`); judged by the relative
+// pose (compare_relative_poses) with `tolerances`.
+struct BeyondRelation {
+  std::string name;
+  std::string object0, object1;  // the reference's objects (file stems)
+  Eigen::Quaterniond turn;
+  bool beside = false;
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+  double gap = 0;
+  RelativePoseTolerances tolerances;
+};
+
+std::vector<BeyondRelation> beyond_relations();
+
+// The reference scene of `r` with objects a (object 0) and b (object 1), each
+// frame at its bounding box's bottom centre before the turn.
+Scene beyond_reference(const BeyondRelation& r, const TestObject& a, const TestObject& b);
+
+}  // namespace spatialrel::benchmark
