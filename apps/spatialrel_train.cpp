@@ -56,136 +56,159 @@ struct Flags {
   spatialrel::TrainingOptions o;
 };
 
-int run(Flags& flags) {
+// The choices of the command line in flags.o, the combinations the parser
+// cannot check refused as usage errors, and the threads of this process.
+void apply_flags(Flags& flags) {
   using namespace spatialrel;
   TrainingOptions& o = flags.o;
-  const std::vector<std::string>& dataset_dirs = flags.dataset_dirs;
-  const std::string& out = flags.out;
-  const bool all = flags.all, resume = flags.resume;
-  const long split = flags.split, threads = flags.threads;
-  const std::string &kind = flags.kind, &loss = flags.loss, &optimizer = flags.optimizer,
-                    &triplets = flags.triplets;
-  if (all && split != 0) throw cli::UsageError("give either --split K or --all");
-  if (split != 0 && dataset_dirs.size() > 1) {
+  if (flags.all && flags.split != 0) throw cli::UsageError("give either --split K or --all");
+  if (flags.split != 0 && flags.dataset_dirs.size() > 1) {
     throw cli::UsageError("--split K needs one --dataset: a split belongs to its dataset");
   }
   // The choices were checked by the parser (CLI::IsMember).
   o.step.loss.type =
-      loss == "paper" ? LossOptions::Type::kPaperHinge : LossOptions::Type::kSoftmaxRatio;
-  if (triplets == "batch-all") o.step.loss.triplets = LossOptions::Triplets::kAllInBatch;
-  if (optimizer == "adam") o.optimizer.type = OptimizerOptions::Type::kAdam;
+      flags.loss == "paper" ? LossOptions::Type::kPaperHinge : LossOptions::Type::kSoftmaxRatio;
+  if (flags.triplets == "batch-all") o.step.loss.triplets = LossOptions::Triplets::kAllInBatch;
+  if (flags.optimizer == "adam") o.optimizer.type = OptimizerOptions::Type::kAdam;
   o.keep_roles = flags.roles == "keep";
   parse_precision(flags.precision, &o.step.precision);
-  cli::Processes& processes = *flags.processes;
-  const bool lead = processes.rank() == 0;
-  if (threads > 0) {
-    omp_set_num_threads(static_cast<int>(threads));
+  const cli::Processes& processes = *flags.processes;
+  if (flags.threads > 0) {
+    omp_set_num_threads(static_cast<int>(flags.threads));
   } else if (processes.local_size() > 1 && std::getenv("OMP_NUM_THREADS") == nullptr) {
     // The cores of this machine shared among its ranks.
     omp_set_num_threads(std::max(1, omp_get_max_threads() / processes.local_size()));
   }
-  o.checkpoint_path = out;
+  o.checkpoint_path = flags.out;
   std::string why;
   if (!o.IsValid(&why)) throw cli::UsageError(why);
+}
 
+// The scenes to train on: the datasets given, as one, and split K's
+// training scenes of it (every scene without --split).
+struct TrainingData {
+  spatialrel::Dataset dataset;
+  std::string name;  // the datasets' folder names, for the model file
+  std::vector<int> scenes;
+};
+
+// Loads the training data; the lead rank prints the datasets' warnings.
+TrainingData load_training_data(const Flags& flags, bool lead) {
+  using namespace spatialrel;
   DatasetLoadOptions lo;
-  lo.splits = kind == "object" ? SplitKind::kObjectDisjoint : SplitKind::kRandom;
-  if (split == 0) lo.num_splits = 0;
-  if (split > 0) lo.num_splits = static_cast<int>(split);
+  lo.splits = flags.kind == "object" ? SplitKind::kObjectDisjoint : SplitKind::kRandom;
+  if (flags.split == 0) lo.num_splits = 0;
+  if (flags.split > 0) lo.num_splits = static_cast<int>(flags.split);
   std::vector<Dataset> parts;
-  for (const std::string& dir : dataset_dirs) parts.push_back(load_dataset(dir, lo));
+  for (const std::string& dir : flags.dataset_dirs) parts.push_back(load_dataset(dir, lo));
   // One dataset keeps its splits for --split; merge_datasets has none to
   // give (the parts' splits would not partition the joined scenes).
-  const Dataset dataset = parts.size() == 1 ? std::move(parts[0]) : merge_datasets(std::move(parts));
-  std::string dataset_name;  // the datasets' folder names, for the model file
-  for (const std::string& dir : dataset_dirs) {
-    dataset_name += (dataset_name.empty() ? "" : "+") + std::filesystem::path(dir).filename().string();
+  TrainingData data{parts.size() == 1 ? std::move(parts[0]) : merge_datasets(std::move(parts)), {}, {}};
+  const Dataset& dataset = data.dataset;
+  for (const std::string& dir : flags.dataset_dirs) {
+    data.name += (data.name.empty() ? "" : "+") + std::filesystem::path(dir).filename().string();
   }
   if (lead) {
     for (const auto& w : dataset.warnings) std::cerr << "warning: " << w << "\n";
   }
-  const std::vector<int> scenes = training_scenes(dataset, static_cast<int>(split));
-  if (lead && o.keep_roles &&
+  data.scenes = training_scenes(dataset, static_cast<int>(flags.split));
+  if (lead && flags.o.keep_roles &&
       std::none_of(dataset.scenes.begin(), dataset.scenes.end(), [](const DatasetScene& s) { return s.base >= 0; })) {
     std::cerr << "warning: " << dataset.root
               << ": labels.tsv names no base object (no BASE column): every scene is swapped at random, so the "
                  "metric will not tell the roles apart\n";
   }
+  return data;
+}
 
-  // --init: fine-tuning. The weights and the moving distance mean come from
-  // the given model, with its projection (the one those weights were
-  // trained for); the optimiser and the schedule start afresh at step 0.
-  const NetworkArchitecture architecture = NetworkArchitecture::Paper(o.projection.resolution);
-  std::optional<ModelFile> init;
-  if (!flags.init.empty()) {
-    init = load_model(flags.init, architecture);  // names the file and what differs
-    o.projection = init->projection;
-  }
-  const std::string init_name =
-      init ? std::filesystem::path(flags.init).filename().string() : std::string("none");
-
-  // The options that shape the weights, kept in the model so that --resume
-  // can refuse a command that would not continue the same run.
+// The options that shape the weights, kept in the model so that --resume
+// can refuse a command that would not continue the same run.
+std::map<std::string, std::string> shaping_settings(const Flags& flags, const std::string& init_name) {
+  using namespace spatialrel;
+  const TrainingOptions& o = flags.o;
   std::ostringstream lr;
   lr << std::setprecision(17) << o.optimizer.learning_rate;
-  const std::map<std::string, std::string> shaping = {
-      {"training.loss", loss},           {"training.triplets", triplets},
-      {"training.optimizer", optimizer}, {"training.lr", lr.str()},
-      {"training.batch", std::to_string(o.batch_triplets)},
-      {"training.sgdr_period", std::to_string(o.optimizer.sgdr_period)},
-      {"training.gradient_blocks", std::to_string(o.gradient_blocks)},
-      {"training.init", init_name},
-      {"training.roles", flags.roles},
-      {"training.same_objects", [&] {
-         std::ostringstream v;
-         v << o.same_objects_negative_probability << "/" << o.near_miss_share << (o.lean_near_miss ? "/lean" : "");
-         return v.str();
-       }()},
-      {"training.pose_contrasts", [&] {
-         std::ostringstream v;
-         v << o.pose_contrast_probability;
-         return v.str();
-       }()},
-      // What runs, not what was asked for: bf16 is fp32 without AMX.
-      {"training.precision", to_string(Network::effective_precision(o.step.precision))}};
+  std::ostringstream same_objects;
+  same_objects << o.same_objects_negative_probability << "/" << o.near_miss_share
+               << (o.lean_near_miss ? "/lean" : "");
+  std::ostringstream pose_contrasts;
+  pose_contrasts << o.pose_contrast_probability;
+  return {{"training.loss", flags.loss},
+          {"training.triplets", flags.triplets},
+          {"training.optimizer", flags.optimizer},
+          {"training.lr", lr.str()},
+          {"training.batch", std::to_string(o.batch_triplets)},
+          {"training.sgdr_period", std::to_string(o.optimizer.sgdr_period)},
+          {"training.gradient_blocks", std::to_string(o.gradient_blocks)},
+          {"training.init", init_name},
+          {"training.roles", flags.roles},
+          {"training.same_objects", same_objects.str()},
+          {"training.pose_contrasts", pose_contrasts.str()},
+          // What runs, not what was asked for: bf16 is fp32 without AMX.
+          {"training.precision", to_string(Network::effective_precision(o.step.precision))}};
+}
+
+// --resume: the model in --out, refused when it was started with another
+// seed or other shaping options.
+spatialrel::ModelFile resumed_model(const Flags& flags, const spatialrel::NetworkArchitecture& architecture,
+                                    const std::map<std::string, std::string>& shaping) {
+  using namespace spatialrel;
+  const std::string& out = flags.out;
+  ModelFile m = load_model(out, architecture);
+  if (m.training.seed != flags.o.seed) {
+    throw cli::UsageError("--resume: " + out + " was trained with --seed " + std::to_string(m.training.seed) +
+                          ", not " + std::to_string(flags.o.seed));
+  }
+  for (const auto& [key, value] : shaping) {
+    const auto it = m.settings.find(key);
+    // Models from before these keys were recorded resume on trust.
+    if (it != m.settings.end() && it->second != value) {
+      std::string why = "--resume: " + out + " was trained with " + key + " = " + it->second + ", not " + value;
+      // A bf16 run moved to a CPU without AMX-BF16 would continue in fp32:
+      // say so rather than leave "not fp32" unexplained after --precision bf16.
+      if (key == "training.precision" && flags.o.step.precision == Precision::kBf16 &&
+          Network::effective_precision(Precision::kBf16) == Precision::kFp32) {
+        why += " (--precision bf16 runs as fp32 here: this CPU or kernel has no AMX-BF16, or SPATIALREL_ISA is "
+               "below amx; a bf16 run resumes bit-exactly only on a CPU with AMX)";
+      }
+      throw cli::UsageError(why);
+    }
+  }
+  return m;
+}
+
+// The model to train: resumed, or fresh with --init's weights when given;
+// with the run's settings recorded.
+spatialrel::ModelFile start_model(const Flags& flags, const TrainingData& data,
+                                  const spatialrel::NetworkArchitecture& architecture,
+                                  const std::optional<spatialrel::ModelFile>& init,
+                                  const std::map<std::string, std::string>& shaping) {
+  using namespace spatialrel;
   ModelFile model = [&] {
-    if (!resume) {
-      ModelFile m = make_training_model(o, architecture);
-      if (init) {
-        m.network = init->network;
-        m.settings["training.init_from"] = init->training.dataset + ", " +
-                                           std::to_string(init->training.iterations) + " steps";
-      }
-      return m;
-    }
-    ModelFile m = load_model(out, architecture);
-    if (m.training.seed != o.seed) {
-      throw cli::UsageError("--resume: " + out + " was trained with --seed " +
-                            std::to_string(m.training.seed) + ", not " + std::to_string(o.seed));
-    }
-    for (const auto& [key, value] : shaping) {
-      const auto it = m.settings.find(key);
-      // Models from before these keys were recorded resume on trust.
-      if (it != m.settings.end() && it->second != value) {
-        std::string why = "--resume: " + out + " was trained with " + key + " = " + it->second + ", not " + value;
-        // A bf16 run moved to a CPU without AMX-BF16 would continue in fp32:
-        // say so rather than leave "not fp32" unexplained after --precision bf16.
-        if (key == "training.precision" && o.step.precision == Precision::kBf16 &&
-            Network::effective_precision(Precision::kBf16) == Precision::kFp32) {
-          why += " (--precision bf16 runs as fp32 here: this CPU or kernel has no AMX-BF16, or SPATIALREL_ISA is "
-                 "below amx; a bf16 run resumes bit-exactly only on a CPU with AMX)";
-        }
-        throw cli::UsageError(why);
-      }
+    if (flags.resume) return resumed_model(flags, architecture, shaping);
+    ModelFile m = make_training_model(flags.o, architecture);
+    if (init) {
+      m.network = init->network;
+      m.settings["training.init_from"] =
+          init->training.dataset + ", " + std::to_string(init->training.iterations) + " steps";
     }
     return m;
   }();
   for (const auto& [key, value] : shaping) model.settings[key] = value;
-  model.training.dataset = dataset_name +
-                           (split ? " split " + std::to_string(split) + " (" + kind + ")" : " all");
+  const long split = flags.split;
+  model.training.dataset =
+      data.name + (split ? " split " + std::to_string(split) + " (" + flags.kind + ")" : " all");
   model.settings["training.threads"] = std::to_string(omp_get_max_threads());
-  model.settings["training.processes"] = std::to_string(processes.size());
-  // The first line of a run that starts (bad input fails with one line).
+  model.settings["training.processes"] = std::to_string(flags.processes->size());
+  return model;
+}
+
+// The first lines of a run that starts (bad input fails with one line), and
+// a warning on every rank bound to fewer cores than it has threads.
+void announce(const Flags& flags, const TrainingData& data, const spatialrel::ModelFile& model) {
+  using namespace spatialrel;
+  const cli::Processes& processes = *flags.processes;
+  const bool lead = processes.rank() == 0;
   if (lead) {
     std::cerr << processes.size() << (processes.size() == 1 ? " process" : " processes") << " ("
               << processes.backend() << "), " << omp_get_max_threads()
@@ -194,20 +217,28 @@ int run(Flags& flags) {
   // mpirun binds each rank to a core by default (up to two ranks): more
   // threads than the cores a process may use only take turns.
   cpu_set_t allowed;
-  if (sched_getaffinity(0, sizeof(allowed), &allowed) == 0 &&
-      CPU_COUNT(&allowed) < omp_get_max_threads()) {
+  if (sched_getaffinity(0, sizeof(allowed), &allowed) == 0 && CPU_COUNT(&allowed) < omp_get_max_threads()) {
     std::cerr << "warning: rank " << processes.rank() << " may run on " << CPU_COUNT(&allowed)
               << " core(s) only but has " << omp_get_max_threads()
               << " threads (mpirun --bind-to none lifts the binding)\n";
   }
-  if (lead) std::cerr << "training on " << scenes.size() << " scenes, " << dataset.num_labels()
-            << " labels, from step " << model.training.iterations << " to " << o.iterations
-            << ", " << o.batch_triplets << " triplets per step, " << omp_get_max_threads()
-            << " threads, kernels " << Network::kernel_isa(o.step.precision) << "\n";
+  const TrainingOptions& o = flags.o;
+  if (lead) {
+    std::cerr << "training on " << data.scenes.size() << " scenes, " << data.dataset.num_labels()
+              << " labels, from step " << model.training.iterations << " to " << o.iterations << ", "
+              << o.batch_triplets << " triplets per step, " << omp_get_max_threads() << " threads, kernels "
+              << Network::kernel_isa(o.step.precision) << "\n";
+  }
+}
 
+// Trains with a progress bar until done or interrupted (Ctrl-C, or SIGUSR1
+// forwarded by mpirun); returns the exit status: 0, or 130 when stopped.
+int train_and_report(Flags& flags, const TrainingData& data, spatialrel::ModelFile* model) {
+  using namespace spatialrel;
+  cli::Processes& processes = *flags.processes;
   std::signal(SIGINT, on_sigint);
   std::signal(SIGUSR1, on_sigint);  // what mpirun forwards to the ranks
-  cli::ProgressBar bar("train", static_cast<long>(o.iterations), flags.log_seconds);
+  cli::ProgressBar bar("train", static_cast<long>(flags.o.iterations), flags.log_seconds);
   TrainingCallbacks callbacks;
   callbacks.should_stop = [] { return g_interrupted.load(); };
   callbacks.on_progress = [&](const TrainingProgress& p) {
@@ -219,22 +250,42 @@ int run(Flags& flags) {
   };
   TrainingSummary summary;
   try {
-    summary = train(dataset, scenes, o, &model, callbacks, processes.communicator());
+    summary = train(data.dataset, data.scenes, flags.o, model, callbacks, processes.communicator());
   } catch (const std::exception& e) {
     if (processes.size() == 1) throw;
     // The other ranks may be waiting for this one in a collective call.
     std::cerr << "error: rank " << processes.rank() << ": " << e.what() << "\n";
     processes.abort(1);
   }
-  if (!lead) return summary.stopped ? 130 : 0;
+  if (processes.rank() != 0) return summary.stopped ? 130 : 0;
   bar.finish(summary.BriefReport());
   if (summary.stopped) {
-    std::cerr << "interrupted at step " << summary.iterations << "; checkpoint saved to " << out
+    std::cerr << "interrupted at step " << summary.iterations << "; checkpoint saved to " << flags.out
               << "; continue with the same command and --resume\n";
     return 130;
   }
-  std::cout << "wrote " << out << " (" << summary.iterations << " steps)\n";
+  std::cout << "wrote " << flags.out << " (" << summary.iterations << " steps)\n";
   return 0;
+}
+
+int run(Flags& flags) {
+  using namespace spatialrel;
+  apply_flags(flags);
+  const TrainingData data = load_training_data(flags, flags.processes->rank() == 0);
+  // --init: fine-tuning. The weights and the moving distance mean come from
+  // the given model, with its projection (the one those weights were
+  // trained for); the optimiser and the schedule start afresh at step 0.
+  const NetworkArchitecture architecture = NetworkArchitecture::Paper(flags.o.projection.resolution);
+  std::optional<ModelFile> init;
+  if (!flags.init.empty()) {
+    init = load_model(flags.init, architecture);  // names the file and what differs
+    flags.o.projection = init->projection;
+  }
+  const std::string init_name =
+      init ? std::filesystem::path(flags.init).filename().string() : std::string("none");
+  ModelFile model = start_model(flags, data, architecture, init, shaping_settings(flags, init_name));
+  announce(flags, data, model);
+  return train_and_report(flags, data, &model);
 }
 
 }  // namespace

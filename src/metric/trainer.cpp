@@ -509,18 +509,183 @@ std::vector<Scene> sample_step(const Dataset& dataset, const std::vector<int>& s
   return out;
 }
 
-}  // namespace
+// ------------------------------------------------ the data-parallel step
 
-std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int>& scenes,
-                                   const TrainingOptions& options, std::uint64_t iteration,
-                                   std::vector<int>* labels) {
-  VisibilityCache visibility;
-  return sample_step(dataset, scenes, options, iteration, labels, &visibility);
+// This rank's share of every step: blocks [first_block, end_block) of B,
+// columns [first_column, end_column) of C (TrainingOptions::gradient_blocks).
+struct StepShare {
+  std::ptrdiff_t columns = 0;  // C, the step's 3 * T scenes
+  int blocks = 0;              // B
+  int first_block = 0, end_block = 0;
+  std::ptrdiff_t first_column = 0, end_column = 0;
+  std::vector<int> gather_counts;  // embedding values of each rank's columns
+  // Whether the ranks' block ranges are nodes of the tree over all blocks
+  // (tree_sum), so that recursive doubling sums in the single-process order.
+  bool fixed_order = false;
+
+  std::ptrdiff_t begin(int b) const { return block_begin(b, blocks, columns); }
+  std::ptrdiff_t local_columns() const { return end_column - first_column; }
+};
+
+StepShare share_of_rank(const TrainingOptions& options, int embedding_size, int ranks, int rank) {
+  StepShare share;
+  share.columns = 3 * static_cast<std::ptrdiff_t>(options.batch_triplets);
+  share.blocks = static_cast<int>(std::min<std::ptrdiff_t>(options.gradient_blocks, share.columns));
+  auto first_block_of = [&](int r) { return share.blocks * r / ranks; };
+  share.first_block = first_block_of(rank);
+  share.end_block = first_block_of(rank + 1);
+  share.first_column = share.begin(share.first_block);
+  share.end_column = share.begin(share.end_block);
+  share.gather_counts.resize(static_cast<std::size_t>(ranks));
+  for (int r = 0; r < ranks; ++r) {
+    share.gather_counts[static_cast<std::size_t>(r)] =
+        static_cast<int>(embedding_size * (share.begin(first_block_of(r + 1)) - share.begin(first_block_of(r))));
+  }
+  share.fixed_order = power_of_two(ranks) && share.blocks % ranks == 0;
+  return share;
 }
 
-TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
-                      const TrainingOptions& options, ModelFile* model,
-                      const TrainingCallbacks& callbacks, Communicator* communicator) {
+// Whether `mine` holds on any rank (every rank gets the same answer).
+bool any_rank(Communicator& comm, bool mine) {
+  const int ranks = comm.size();
+  if (ranks == 1) return mine;
+  const float flag = mine ? 1.f : 0.f;
+  std::vector<float> all(static_cast<std::size_t>(ranks));
+  comm.all_gather(&flag, std::vector<int>(static_cast<std::size_t>(ranks), 1), all.data());
+  return std::any_of(all.begin(), all.end(), [](float f) { return f != 0; });
+}
+
+// The message of a step that failed: the checkpoint on disk still holds
+// weights from before it, and the remedies that usually help.
+std::string diverged(std::uint64_t step, const std::string& why) {
+  return "training diverged at step " + std::to_string(step) + " (" + why +
+         "); the last checkpoint is intact - lower the learning rate or use Adam";
+}
+
+// One training step of this rank, leaving the same weights on every rank:
+// forward passes of its blocks, every column's embedding gathered so that
+// the loss (also batch-all) and dL/de are the single-process ones on every
+// rank, backward passes of its blocks, the gradient summed over all blocks
+// and the optimiser's update. The buffers are kept from step to step.
+class DataParallelStep {
+ public:
+  DataParallelStep(ModelFile* model, const TrainingOptions& options, Communicator& comm)
+      : model_(*model),
+        options_(options),
+        comm_(comm),
+        projector_(options.projection),
+        share_(share_of_rank(options, model->network.architecture().embedding_size(), comm.size(), comm.rank())),
+        batch_(model->network.architecture().input_size(), share_.local_columns()),
+        tapes_(static_cast<std::size_t>(share_.end_block - share_.first_block)),
+        gradients_(tapes_.size()) {}
+
+  const StepShare& share() const { return share_; }
+
+  // Step k on all ranks' scenes of the step and their labels. A step that
+  // would make the weights non-finite is refused by the network and leaves
+  // them as they were; it throws DataError (about `dataset_root`) naming
+  // the step.
+  TripletStats run(std::vector<Scene> triplets, const std::vector<int>& labels, std::uint64_t k,
+                   const std::string& dataset_root) {
+    const std::vector<Scene> mine(std::make_move_iterator(triplets.begin() + share_.first_column),
+                                  std::make_move_iterator(triplets.begin() + share_.end_column));
+    triplets.clear();
+    if (!mine.empty()) projector_.project_batch(mine, batch_.data());
+    const std::uint64_t dropout_seed = stream(options_.seed, k, 2).next();
+    Network& network = model_.network;
+    const Eigen::VectorXf before = network.parameters();
+    TripletStats stats;
+    try {
+      const Eigen::MatrixXf embeddings = gathered_embeddings(dropout_seed);
+      Eigen::MatrixXf dembeddings;
+      stats = triplet_loss(options_.step.loss, embeddings, labels, &dembeddings);
+      const Eigen::VectorXf gradient = summed_gradient(dembeddings);
+      // The update of train_step (optimizer.hpp), the same on every rank.
+      Eigen::VectorXf w = network.parameters();
+      model_.optimizer->step(&w, gradient);
+      network.set_parameters(w);
+      network.update_distance_mean(0.5 * (stats.mean_positive_distance + stats.mean_negative_distance),
+                                   options_.step.distance_mean_momentum);
+    } catch (const Error& e) {
+      throw DataError(dataset_root, diverged(k + 1, e.problem()));
+    }
+    if (!std::isfinite(stats.loss)) {
+      network.set_parameters(before);
+      throw DataError(dataset_root, diverged(k + 1, "non-finite loss"));
+    }
+    return stats;
+  }
+
+ private:
+  // The forward passes of this rank's blocks (keeping their activations in
+  // the tapes), then every column's embedding (E x C) from all ranks.
+  Eigen::MatrixXf gathered_embeddings(std::uint64_t dropout_seed) {
+    const Network& network = model_.network;
+    Eigen::MatrixXf local(network.architecture().embedding_size(), share_.local_columns());
+    for_blocks(share_.first_block, share_.end_block, [&](int b) {
+      const std::ptrdiff_t c0 = share_.begin(b), n = share_.begin(b + 1) - c0;
+      local.middleCols(c0 - share_.first_column, n) =
+          network.forward_train(batch_.middleCols(c0 - share_.first_column, n), dropout_seed, c0,
+                                &tapes_[static_cast<std::size_t>(b - share_.first_block)],
+                                options_.step.precision);
+    });
+    Eigen::MatrixXf embeddings(network.architecture().embedding_size(), share_.columns);
+    comm_.all_gather(local.data(), share_.gather_counts, embeddings.data());
+    return embeddings;
+  }
+
+  // dL/dparameters over all blocks: the backward passes of this rank's
+  // blocks summed as this rank's node of the tree, then the nodes above it
+  // by recursive doubling (both partners add the same two sums), or all_sum
+  // when the ranks' ranges are not nodes of the tree.
+  Eigen::VectorXf summed_gradient(const Eigen::MatrixXf& dembeddings) {
+    const Network& network = model_.network;
+    const std::ptrdiff_t P = network.parameter_count();
+    for_blocks(share_.first_block, share_.end_block, [&](int b) {
+      const std::ptrdiff_t c0 = share_.begin(b), n = share_.begin(b + 1) - c0;
+      Eigen::VectorXf& g = gradients_[static_cast<std::size_t>(b - share_.first_block)];
+      g.setZero(P);
+      network.parameter_gradient(tapes_[static_cast<std::size_t>(b - share_.first_block)],
+                                 dembeddings.middleCols(c0, n), &g);
+    });
+    Eigen::VectorXf gradient;
+    if (gradients_.empty()) {
+      gradient.setZero(P);
+    } else {
+      tree_sum(&gradients_, 0, static_cast<int>(gradients_.size()));
+      gradient = std::move(gradients_[0]);
+    }
+    if (share_.fixed_order) {
+      received_.resize(P);
+      const int rank = comm_.rank();
+      for (int d = 1; d < comm_.size(); d <<= 1) {
+        comm_.exchange(rank ^ d, gradient.data(), received_.data(), P);
+        gradient += received_;
+      }
+    } else {
+      comm_.all_sum(gradient.data(), P);
+    }
+    return gradient;
+  }
+
+  ModelFile& model_;
+  const TrainingOptions& options_;
+  Communicator& comm_;
+  const Projector projector_;
+  const StepShare share_;
+  Eigen::MatrixXf batch_;  // this rank's projected scenes
+  // Per block of this rank: the activations' memory and the gradient.
+  std::vector<ForwardTape> tapes_;
+  std::vector<Eigen::VectorXf> gradients_;
+  Eigen::VectorXf received_;  // a partner's sum in recursive doubling
+};
+
+// ------------------------------------------------ the training loop
+
+// Refuses a model that does not fit the options, and scenes that form no
+// triplet, before any step.
+void check_training_inputs(const Dataset& dataset, const std::vector<int>& scenes, const TrainingOptions& options,
+                           const ModelFile* model) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError("training options: " + why);
   SPATIALREL_CHECK(model != nullptr, "train() needs a model");
@@ -540,149 +705,78 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
                        " and " + std::to_string(options.projection.extent_quantum));
   }
   index_labels(dataset, scenes, options.lean_near_miss);  // fails early when no triplet can be formed
+}
+
+// The progress after step k; `steps_run` steps took `seconds` in this call.
+TrainingProgress progress_after(const TrainingOptions& options, const ModelFile& model, const TripletStats& stats,
+                                std::uint64_t k, double seconds, std::size_t steps_run) {
+  TrainingProgress p;
+  p.iteration = k + 1;
+  p.total = options.iterations;
+  p.stats = stats;
+  p.learning_rate = Optimizer::LearningRate(model.optimizer->options(), k);
+  p.seconds = seconds;
+  const double per_step = p.seconds / static_cast<double>(steps_run);
+  p.seconds_left = per_step * static_cast<double>(options.iterations - (k + 1));
+  return p;
+}
+
+// The means of the first and the last tenth of the steps run.
+void summarise(const std::vector<TripletStats>& history, TrainingSummary* summary) {
+  if (history.empty()) return;
+  const std::size_t tenth = std::max<std::size_t>(1, history.size() / 10);
+  summary->first = mean_of(history, 0, tenth);
+  summary->last = mean_of(history, history.size() - tenth, history.size());
+}
+
+}  // namespace
+
+std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int>& scenes,
+                                   const TrainingOptions& options, std::uint64_t iteration,
+                                   std::vector<int>* labels) {
+  VisibilityCache visibility;
+  return sample_step(dataset, scenes, options, iteration, labels, &visibility);
+}
+
+TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
+                      const TrainingOptions& options, ModelFile* model,
+                      const TrainingCallbacks& callbacks, Communicator* communicator) {
+  check_training_inputs(dataset, scenes, options, model);
   if (!model->optimizer) model->optimizer.emplace(options.optimizer, model->network.parameter_count());
   SingleProcess single;
   Communicator& comm = communicator != nullptr ? *communicator : single;
   const int ranks = comm.size(), rank = comm.rank();
   SPATIALREL_CHECK(ranks >= 1 && rank >= 0 && rank < ranks, "communicator rank and size");
-  const Projector projector(options.projection);
+  DataParallelStep step(model, options, comm);
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
 
-  // This rank's share of every step: blocks [first_block, end_block) of B,
-  // columns [first_column, end_column) of C (TrainingOptions::gradient_blocks).
-  const std::ptrdiff_t C = 3 * static_cast<std::ptrdiff_t>(options.batch_triplets);
-  const int B = static_cast<int>(std::min<std::ptrdiff_t>(options.gradient_blocks, C));
-  auto first_block_of = [&](int r) { return B * r / ranks; };
-  const int first_block = first_block_of(rank), end_block = first_block_of(rank + 1);
-  const std::ptrdiff_t first_column = block_begin(first_block, B, C);
-  const std::ptrdiff_t end_column = block_begin(end_block, B, C);
-  const int E = model->network.architecture().embedding_size();
-  std::vector<int> gather_counts(static_cast<std::size_t>(ranks));
-  for (int r = 0; r < ranks; ++r) {
-    gather_counts[static_cast<std::size_t>(r)] = static_cast<int>(
-        E * (block_begin(first_block_of(r + 1), B, C) - block_begin(first_block_of(r), B, C)));
-  }
-  const bool fixed_order = power_of_two(ranks) && B % ranks == 0;
-  const std::ptrdiff_t P = model->network.parameter_count();
-
   TrainingSummary summary;
   summary.first_iteration = model->training.iterations;
   summary.processes = ranks;
-  summary.fixed_sum_order = fixed_order;
+  summary.fixed_sum_order = step.share().fixed_order;
   std::vector<TripletStats> history;
-  Eigen::MatrixXf batch(model->network.architecture().input_size(), end_column - first_column);
-  // Per block of this rank: the activations' memory (reused from step to
-  // step) and the gradient.
-  std::vector<ForwardTape> tapes(static_cast<std::size_t>(end_block - first_block));
-  std::vector<Eigen::VectorXf> gradients(tapes.size());
-  Eigen::VectorXf received;
   auto checkpoint = [&] {
     if (options.checkpoint_path.empty() || rank != 0) return;
     save_model(options.checkpoint_path, *model);
     summary.checkpoints.push_back(options.checkpoint_path);
   };
-  auto any_rank = [&](bool mine) {
-    if (ranks == 1) return mine;
-    const float flag = mine ? 1.f : 0.f;
-    std::vector<float> all(static_cast<std::size_t>(ranks));
-    comm.all_gather(&flag, std::vector<int>(static_cast<std::size_t>(ranks), 1), all.data());
-    return std::any_of(all.begin(), all.end(), [](float f) { return f != 0; });
-  };
-  Network& network = model->network;
-  const Precision precision = options.step.precision;
   VisibilityCache visibility;
   while (model->training.iterations < options.iterations) {
-    if (any_rank(callbacks.should_stop && callbacks.should_stop())) {
+    if (any_rank(comm, callbacks.should_stop && callbacks.should_stop())) {
       summary.stopped = true;
       break;
     }
     const std::uint64_t k = model->training.iterations;
     std::vector<int> labels;
     std::vector<Scene> triplets = sample_step(dataset, scenes, options, k, &labels, &visibility);
-    const std::vector<Scene> mine(std::make_move_iterator(triplets.begin() + first_column),
-                                  std::make_move_iterator(triplets.begin() + end_column));
-    triplets.clear();
-    if (!mine.empty()) projector.project_batch(mine, batch.data());
-    const std::uint64_t dropout_seed = stream(options.seed, k, 2).next();
-    // A step that would make the weights non-finite is refused by the network
-    // and leaves them as they were; report it as divergence with the step.
-    const Eigen::VectorXf before = network.parameters();
-    TripletStats stats;
-    try {
-      // Forward passes of this rank's blocks, then every rank gets every
-      // column's embedding, so the loss (also batch-all) and dL/de are the
-      // single-process ones on every rank.
-      Eigen::MatrixXf local_embeddings(E, end_column - first_column);
-      for_blocks(first_block, end_block, [&](int b) {
-        const std::ptrdiff_t c0 = block_begin(b, B, C), n = block_begin(b + 1, B, C) - c0;
-        local_embeddings.middleCols(c0 - first_column, n) =
-            network.forward_train(batch.middleCols(c0 - first_column, n), dropout_seed, c0,
-                                  &tapes[static_cast<std::size_t>(b - first_block)], precision);
-      });
-      Eigen::MatrixXf embeddings(E, C);
-      comm.all_gather(local_embeddings.data(), gather_counts, embeddings.data());
-      Eigen::MatrixXf dembeddings;
-      stats = triplet_loss(options.step.loss, embeddings, labels, &dembeddings);
-      for_blocks(first_block, end_block, [&](int b) {
-        const std::ptrdiff_t c0 = block_begin(b, B, C), n = block_begin(b + 1, B, C) - c0;
-        Eigen::VectorXf& g = gradients[static_cast<std::size_t>(b - first_block)];
-        g.setZero(P);
-        network.parameter_gradient(tapes[static_cast<std::size_t>(b - first_block)],
-                                   dembeddings.middleCols(c0, n), &g);
-      });
-      // The sum over blocks: this rank's node of the tree, then the nodes
-      // above it by recursive doubling (both partners add the same two
-      // sums), or all_sum when the ranks' ranges are not nodes of the tree.
-      Eigen::VectorXf gradient;
-      if (gradients.empty()) {
-        gradient.setZero(P);
-      } else {
-        tree_sum(&gradients, 0, static_cast<int>(gradients.size()));
-        gradient = std::move(gradients[0]);
-      }
-      if (fixed_order) {
-        received.resize(P);
-        for (int d = 1; d < ranks; d <<= 1) {
-          comm.exchange(rank ^ d, gradient.data(), received.data(), P);
-          gradient += received;
-        }
-      } else {
-        comm.all_sum(gradient.data(), P);
-      }
-      // The update of train_step (optimizer.hpp), the same on every rank.
-      Eigen::VectorXf w = network.parameters();
-      model->optimizer->step(&w, gradient);
-      network.set_parameters(w);
-      network.update_distance_mean(
-          0.5 * (stats.mean_positive_distance + stats.mean_negative_distance),
-          options.step.distance_mean_momentum);
-    } catch (const Error& e) {
-      throw DataError(dataset.root, "training diverged at step " + std::to_string(k + 1) + " (" +
-                                        e.problem() +
-                                        "); the last checkpoint is intact - lower the learning "
-                                        "rate or use Adam");
-    }
-    if (!std::isfinite(stats.loss)) {
-      network.set_parameters(before);
-      throw DataError(dataset.root, "training diverged at step " + std::to_string(k + 1) +
-                                        " (non-finite loss); the last checkpoint is intact - "
-                                        "lower the learning rate or use Adam");
-    }
+    const TripletStats stats = step.run(std::move(triplets), labels, k, dataset.root);
     history.push_back(stats);
     model->training.iterations = k + 1;
     if (callbacks.on_progress && rank == 0) {
-      TrainingProgress p;
-      p.iteration = k + 1;
-      p.total = options.iterations;
-      p.stats = stats;
-      p.learning_rate = Optimizer::LearningRate(model->optimizer->options(), k);
-      p.seconds = elapsed();
-      const double per_step = p.seconds / static_cast<double>(history.size());
-      p.seconds_left = per_step * static_cast<double>(options.iterations - (k + 1));
-      callbacks.on_progress(p);
+      callbacks.on_progress(progress_after(options, *model, stats, k, elapsed(), history.size()));
     }
     if (options.checkpoint_every > 0 && (k + 1) % options.checkpoint_every == 0 &&
         model->training.iterations < options.iterations) {
@@ -692,11 +786,7 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
   checkpoint();
   summary.iterations = model->training.iterations;
   summary.seconds = elapsed();
-  if (!history.empty()) {
-    const std::size_t tenth = std::max<std::size_t>(1, history.size() / 10);
-    summary.first = mean_of(history, 0, tenth);
-    summary.last = mean_of(history, history.size() - tenth, history.size());
-  }
+  summarise(history, &summary);
   return summary;
 }
 
