@@ -63,6 +63,8 @@ else()
   target_sources(spatialrel_train PRIVATE processes_single.cpp)
 endif()
 spatialrel_add_app(spatialrel_eval)
+# A depth scan of a tabletop to a scene file (perception.hpp).
+spatialrel_add_app(spatialrel_segment)
 
 # The imitation benchmark (a separate command, not a test); it defaults to
 # the bundled model, as spatialrel_imitate does.

@@ -41,6 +41,7 @@ add_subdirectory(data)
 add_subdirectory(synth)
 add_subdirectory(relation)
 add_subdirectory(physics)
+add_subdirectory(perception)
 
 # The Python package's tests (tests/python/, pytest), against the package the
 # build puts together in <build>/python; a module that does not import fails

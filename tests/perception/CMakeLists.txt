@@ -1,0 +1,8 @@
+spatialrel_add_test(perception_test camera_test.cpp segment_test.cpp)
+# The segmentation tool as a user runs it.
+if(TARGET spatialrel_segment)
+  spatialrel_add_test(segment_tool_test segment_tool_test.cpp)
+  add_dependencies(segment_tool_test spatialrel_segment)
+  target_compile_definitions(segment_tool_test PRIVATE
+    SPATIALREL_SEGMENT_APP="$<TARGET_FILE:spatialrel_segment>")
+endif()
