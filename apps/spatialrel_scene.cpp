@@ -1,5 +1,6 @@
 // spatialrel_scene: composes a scene file (PCD with x y z label) from two
 // object files and a pose for each.
+#include <cstdint>
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -9,6 +10,7 @@
 #include "cli.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/io.hpp"
+#include "spatialrel/perception.hpp"
 #include "spatialrel/scene.hpp"
 
 namespace {
@@ -23,7 +25,13 @@ sampled uniformly over their surface.
 
 Each object is first brought into its own frame: its up axis is turned to +z,
 it is scaled, and its origin is put at --origin; then it is placed in the
-world at its pose.)";
+world at its pose.
+
+With --view, a depth camera (perception.hpp, render_view) also takes a scan
+of the scene standing on a table at its lowest point - visibility by a
+z-buffer, Kinect-like noise - and writes it as an organised PCD (x y z label
+[rgb], label 2 for the table, VIEWPOINT the camera's pose), the input of
+spatialrel_segment.)";
 
 const char* const kExample = R"(Example:
   # a small can standing inside the bowl (whose inner bottom is at 4 mm)
@@ -86,6 +94,10 @@ struct Flags {
   double scale[2] = {1.0, 1.0};
   double fit[2] = {0.0, 0.0};
   bool ascii = false, compressed = false;
+  // --view: the scan file, the camera's seed and pose, colour.
+  std::string view, view_pose;
+  std::uint64_t view_seed = 1;
+  bool view_colour = false;
 };
 
 int compose(const Flags& flags) {
@@ -120,9 +132,25 @@ int compose(const Flags& flags) {
   const auto encoding = ascii        ? spatialrel::PcdEncoding::kAscii
                         : compressed ? spatialrel::PcdEncoding::kBinaryCompressed
                                      : spatialrel::PcdEncoding::kBinary;
+  spatialrel::CameraOptions camera;
+  if (!flags.view.empty()) {
+    camera.colour = flags.view_colour;
+    if (!flags.view_pose.empty()) {
+      camera.use_pose = true;
+      camera.world_T_camera = parse_pose("view-pose", flags.view_pose);
+    }
+  }
   spatialrel::save_scene(flags.output, scene, encoding);
   std::cout << "wrote " << flags.output << " (" << scene.objects[0].size() + scene.objects[1].size()
             << " points)\n";
+  if (!flags.view.empty()) {
+    const spatialrel::Scan scan = spatialrel::render_view(scene, camera, flags.view_seed);
+    spatialrel::save_scan(flags.view, scan);
+    const Eigen::Vector3d eye = scan.world_T_camera.translation;
+    std::cout << "wrote " << flags.view << " (" << scan.size() << " points of a " << scan.width << "x"
+              << scan.height << " depth image; camera at " << eye.x() << "," << eye.y() << "," << eye.z()
+              << ")\n";
+  }
   return 0;
 }
 
@@ -168,6 +196,16 @@ int main(int argc, char** argv) {
   app.add_option("--max-points", f.common.max_points, "refuse a mesh that would give more points")
       ->check(spatialrel::cli::kPositive)
       ->type_name("N");
+  app.add_option("--view", f.view, "also write a depth camera's scan of the scene on a table (organised PCD)")
+      ->type_name("SCAN.pcd");
+  app.add_option("--view-seed", f.view_seed, "seed of the camera's pose and noise")
+      ->check(spatialrel::cli::kNonNegative)
+      ->type_name("N");
+  app.add_option("--view-pose", f.view_pose,
+                 "the camera's pose (camera frame: x right, y down, z forward; default: drawn over the table, "
+                 "looking at the scene)")
+      ->type_name("x,y,z,qw,qx,qy,qz");
+  app.add_flag("--view-colour", f.view_colour, "give the scan colours (one per object, a grey table)");
   auto* ascii = app.add_flag("--ascii", f.ascii, "write ASCII PCD (default binary)");
   app.add_flag("--compressed", f.compressed, "write binary_compressed PCD")->excludes(ascii);
   return spatialrel::cli::run(app, argc, argv, [&] { return compose(f); });

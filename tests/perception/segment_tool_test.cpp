@@ -2,6 +2,7 @@
 // that load_scene reads; errors name the file and set the exit status.
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -10,6 +11,7 @@
 #include "perception/scans.hpp"
 #include "spatialrel/io.hpp"
 #include "spatialrel/perception.hpp"
+#include "support/fixtures.hpp"
 #include "support/run_tool.hpp"
 
 namespace spatialrel {
@@ -56,6 +58,28 @@ TEST_F(SegmentTool, WritesTheSceneTheOtherToolsRead) {
                             "0", "0.7071068", "-0.7071068"});
   ASSERT_EQ(flipped.exit_code, 0) << flipped.err;
   EXPECT_NEAR(load_scene(scene).poses[0].translation.x(), 0.1, 0.02);
+}
+
+TEST_F(SegmentTool, SegmentsTheScanThatSpatialrelSceneRenders) {
+  // The bundled bowl and a 6 cm can 15 cm beside it (+x), the camera on -y.
+  const std::string scene = path("scene.pcd"), scan = path("view.pcd"), found = path("found.pcd");
+  const auto made = testing::run_tool(SPATIALREL_SCENE_APP,
+                                      {testing::source_path("data/objects/bowl.obj"),
+                                       testing::source_path("data/objects/can.obj"), "-o", scene, "--fit1", "0.06",
+                                       "--pose1", "0.15,0,0", "--view", scan, "--view-colour", "--view-pose",
+                                       "0.07,-0.7,0.6,0.3826834,-0.9238795,0,0"},
+                                      dir_.string());
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  EXPECT_NE(made.out.find("wrote " + scan), std::string::npos) << made.out;
+  const Scan view = read_scan(scan);
+  EXPECT_EQ(view.width, 320);
+  EXPECT_EQ(std::count(view.labels.begin(), view.labels.end(), 1) > 100, true);
+  const auto r = run({scan, "-o", found, "--order", "left-to-right"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The bowl is on the left, and object 0.
+  const Scene s = load_scene(found);
+  EXPECT_LT(s.poses[0].translation.x(), s.poses[1].translation.x());
+  EXPECT_GT(s.objects[0].size(), s.objects[1].size());
 }
 
 TEST_F(SegmentTool, ErrorsNameTheFileAndLeaveNoOutput) {
