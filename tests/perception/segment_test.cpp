@@ -2,6 +2,7 @@
 // into their two objects (IoU against the camera's ground truth), the table
 // frame, the orders, and the errors.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <regex>
@@ -49,7 +50,7 @@ std::vector<Scene> generated(Relation relation, int count, std::uint64_t seed) {
 
 struct Rates {
   int scans = 0, passed = 0, errors = 0;
-  double iou_sum = 0.0, worst = 1.0, seconds = 0.0;
+  double iou_sum = 0.0, worst = 1.0, seconds = 0.0, render_seconds = 0.0;
 };
 
 // Renders two views of every scene and segments them; a scan passes when
@@ -60,7 +61,9 @@ Rates measure(const std::vector<Scene>& scenes, double threshold, bool colour, c
   camera.colour = colour;
   for (std::size_t i = 0; i < scenes.size(); ++i) {
     for (std::uint64_t view = 0; view < 2; ++view) {
+      const auto start = std::chrono::steady_clock::now();
       const Scan scan = render_view(scenes[i], camera, 100 * i + view);
+      r.render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       ++r.scans;
       double iou = 0.0;
       std::string note;
@@ -81,9 +84,10 @@ Rates measure(const std::vector<Scene>& scenes, double threshold, bool colour, c
       }
     }
   }
-  std::printf("[%s] %d scans: %d with IoU >= %.1f, mean IoU %.3f, worst %.3f, %d errors, %.3f s per segmentation\n",
+  std::printf("[%s] %d scans: %d with IoU >= %.1f, mean IoU %.3f, worst %.3f, %d errors, %.3f s per "
+              "segmentation, %.3f s per render\n",
               what, r.scans, r.passed, threshold, r.iou_sum / r.scans, r.worst, r.errors,
-              r.seconds / std::max(1, r.scans - r.errors));
+              r.seconds / std::max(1, r.scans - r.errors), r.render_seconds / r.scans);
   return r;
 }
 
