@@ -175,7 +175,7 @@ struct SegmentationOptions {
   double colour_separation = 40.0;
   double supervoxel_resolution = 0.006;
   double supervoxel_seed = 0.025;
-  double concavity_tolerance_deg = 10.0;
+  double concavity_tolerance_deg = 5.0;
   double min_split_share = 0.08;
 
   // An object is cut by the scan's border when one of its points lies
