@@ -267,8 +267,8 @@ SegmentationResult segment_tabletop(const Scan& scan, const SegmentationOptions&
   // Thinning: the voxel grid (it bounds the cost of what follows); the
   // statistical outlier removal acts on what stands on the plane, where the
   // sensor's flying pixels between an object and the table would bridge
-  // clusters (on the whole cloud it cost ten times as much and found the
-  // same outliers).
+  // clusters (the table's own outliers need no filter: RANSAC ignores
+  // them, and on the whole cloud the filter costs about ten times as much).
   Cloud::Ptr input = to_cloud(scan.points);
   Cloud::Ptr thin(new Cloud);
   if (o.voxel_size > 0.0) {
