@@ -41,6 +41,7 @@ add_subdirectory(data)
 add_subdirectory(synth)
 add_subdirectory(relation)
 add_subdirectory(physics)
+add_subdirectory(perception)
 add_subdirectory(benchmark)
 
 # The Python package's tests (tests/python/, pytest), against the package the
