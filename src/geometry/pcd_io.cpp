@@ -231,6 +231,200 @@ std::size_t pcl_body_offset(const std::string& prefix, std::uint64_t file_size,
   return body == data_offset ? body : std::string::npos;
 }
 
+// The keyword values of a PCD header as written, before they are checked
+// against each other and against the file's size.
+struct PcdKeywords {
+  std::vector<std::string> fields;
+  std::vector<std::uint64_t> sizes, counts;
+  std::vector<char> types;
+  std::uint64_t width = 0, height = 1, points = 0;
+  bool has_width = false, has_points = false, has_data = false;
+  PcdData data = PcdData::kAscii;
+};
+
+// The bytes of one point and its number of values, from SIZE and COUNT.
+struct PcdPointLayout {
+  std::uint64_t bytes = 0;
+  std::uint64_t values = 0;
+};
+
+PcdData parse_pcd_encoding(const std::string& path, const std::string& word) {
+  if (word == "ascii") return PcdData::kAscii;
+  if (word == "binary") return PcdData::kBinary;
+  if (word == "binary_compressed") return PcdData::kCompressed;
+  throw FormatError(path, "PCD header: unknown DATA encoding " + quote(word));
+}
+
+// FIELDS (or COLUMNS), SIZE, TYPE and COUNT: one entry per field. A second
+// FIELDS line replaces the first; the entries of every SIZE, TYPE and COUNT
+// line are collected, and check_pcd_fields compares the lengths.
+void parse_pcd_field_line(const std::string& path, const std::string& key,
+                          const std::vector<std::string>& args, PcdKeywords* kw) {
+  if (key == "FIELDS" || key == "COLUMNS") {
+    kw->fields = args;
+  } else if (key == "SIZE") {
+    for (const auto& a : args) kw->sizes.push_back(parse_count(path, "SIZE", a));
+  } else if (key == "TYPE") {
+    for (const auto& a : args) {
+      if (a.size() != 1) throw FormatError(path, "PCD header: TYPE " + quote(a) + " is not I, U or F");
+      kw->types.push_back(a[0]);
+    }
+  } else {  // COUNT
+    for (const auto& a : args) kw->counts.push_back(parse_count(path, "COUNT", a));
+  }
+}
+
+// The keywords of every header line, in order; a line that is no keyword PCL
+// knows, or a one-value keyword with another number of values, is refused.
+PcdKeywords parse_pcd_keywords(const std::string& path, const std::vector<std::string>& lines) {
+  PcdKeywords kw;
+  for (const std::string& line : lines) {
+    const auto words = split_words(line);
+    if (words.empty() || words[0][0] == '#') continue;
+    const std::string& key = words[0];
+    const std::vector<std::string> args(words.begin() + 1, words.end());
+    const bool one_value = args.size() == 1;
+    if (key == "VERSION" || key == "VIEWPOINT") {
+      // Not needed here; PCL interprets them.
+    } else if (key == "FIELDS" || key == "COLUMNS" || key == "SIZE" || key == "TYPE" || key == "COUNT") {
+      parse_pcd_field_line(path, key, args, &kw);
+    } else if (key == "WIDTH" && one_value) {
+      kw.width = parse_count(path, "WIDTH", args[0]);
+      kw.has_width = true;
+    } else if (key == "HEIGHT" && one_value) {
+      kw.height = parse_count(path, "HEIGHT", args[0]);
+    } else if (key == "POINTS" && one_value) {
+      kw.points = parse_count(path, "POINTS", args[0]);
+      kw.has_points = true;
+    } else if (key == "DATA" && one_value) {
+      kw.has_data = true;
+      kw.data = parse_pcd_encoding(path, args[0]);
+    } else {
+      throw FormatError(path, "not a PCD file: unexpected header line " + quote(line));
+    }
+  }
+  return kw;
+}
+
+// Every field has a type PCL reads and a COUNT in range, and the lists agree
+// in length (a missing COUNT line means one value per field, as in PCL).
+PcdPointLayout check_pcd_fields(const std::string& path, PcdKeywords* kw) {
+  if (kw->fields.empty()) throw FormatError(path, "PCD header has no FIELDS line");
+  const std::size_t nf = kw->fields.size();
+  if (kw->counts.empty()) kw->counts.assign(nf, 1);
+  if (kw->sizes.size() != nf || kw->types.size() != nf || kw->counts.size() != nf) {
+    throw FormatError(path, "PCD header: FIELDS, SIZE, TYPE and COUNT list different numbers of "
+                            "entries");
+  }
+  PcdPointLayout layout;
+  for (std::size_t i = 0; i < nf; ++i) {
+    const std::uint64_t s = kw->sizes[i];
+    const std::uint64_t count = kw->counts[i];
+    const char t = kw->types[i];
+    const bool ok = (s == 1 || s == 2 || s == 4 || s == 8) &&
+                    (t == 'I' || t == 'U' || (t == 'F' && (s == 4 || s == 8)));
+    if (!ok) {
+      throw FormatError(path, "PCD header: field '" + kw->fields[i] + "' has unsupported type " +
+                                  std::string(1, t) + std::to_string(s));
+    }
+    if (count == 0 || count > kMaxValuesPerPoint) {
+      throw FormatError(path, "PCD header: field '" + kw->fields[i] + "' has COUNT " +
+                                  std::to_string(count));
+    }
+    layout.bytes += s * count;
+    layout.values += count;
+    // Bounds every product of the body checks (points < 2^32, point size
+    // < 2^20).
+    if (layout.values > kMaxValuesPerPoint) {
+      throw FormatError(path, "PCD header: more than " + std::to_string(kMaxValuesPerPoint) +
+                                  " values per point");
+    }
+  }
+  return layout;
+}
+
+// WIDTH x HEIGHT, the number of points PCL reads: below 2^32 (PCL stores it
+// in 32 bits) and equal to POINTS when the header has that line.
+std::uint64_t check_pcd_point_count(const std::string& path, const PcdKeywords& kw) {
+  if (!kw.has_width) throw FormatError(path, "PCD header has no WIDTH line");
+  constexpr std::uint64_t kU32 = std::numeric_limits<std::uint32_t>::max();
+  const std::uint64_t width = kw.width, height = kw.height;
+  if (width > kU32 || height > kU32 || (height != 0 && width > kU32 / height)) {
+    throw FormatError(path, "PCD header promises WIDTH " + std::to_string(width) +
+                                " x HEIGHT " + std::to_string(height) +
+                                " points, more than a PCD file can hold (2^32 - 1)");
+  }
+  const std::uint64_t wh = width * height;
+  if (kw.has_points && kw.points != wh) {
+    throw FormatError(path, "PCD header: POINTS " + std::to_string(kw.points) +
+                                " differs from WIDTH x HEIGHT = " + std::to_string(wh));
+  }
+  return wh;
+}
+
+// A binary_compressed body starts with two 32-bit sizes, compressed and
+// uncompressed; PCL allocates and reads by them, so both must match the
+// header and the file.
+void check_compressed_sizes(const std::string& path, const std::string& prefix,
+                            std::size_t data_offset, std::uint64_t body, std::uint64_t points,
+                            std::uint64_t point_size, const std::string& promise) {
+  if (points == 0) return;
+  if (body < 8) {
+    throw FormatError(path, "truncated binary_compressed PCD: the body is " +
+                                std::to_string(body) + " bytes, too short for its sizes");
+  }
+  std::uint32_t packed = 0, unpacked = 0;
+  if (data_offset + 8 > prefix.size()) throw FormatError(path, "PCD header too long");
+  std::memcpy(&packed, prefix.data() + data_offset, 4);
+  std::memcpy(&unpacked, prefix.data() + data_offset + 4, 4);
+  if (static_cast<std::uint64_t>(unpacked) != points * point_size) {
+    throw FormatError(path, "corrupt binary_compressed PCD: " + promise +
+                                " but the body unpacks to " + std::to_string(unpacked) +
+                                " bytes");
+  }
+  if (packed > body - 8) {
+    throw FormatError(path, "truncated binary_compressed PCD: the body claims " +
+                                std::to_string(packed) + " compressed bytes but holds " +
+                                std::to_string(body - 8));
+  }
+  // LZF expands one 3-byte back-reference to at most 264 bytes.
+  if (static_cast<std::uint64_t>(unpacked) > 100ull * packed + 1024) {
+    throw FormatError(path, "corrupt binary_compressed PCD: " + std::to_string(packed) +
+                                " compressed bytes cannot hold " + std::to_string(unpacked));
+  }
+}
+
+// Does the body hold what the header promises? (Checked with divisions so
+// that no product can overflow.)
+void check_pcd_body(const std::string& path, const std::string& prefix, std::uint64_t file_size,
+                    std::size_t data_offset, const PcdKeywords& kw, std::uint64_t points,
+                    const PcdPointLayout& layout) {
+  const std::uint64_t body = file_size - data_offset;
+  const std::string promise = "header promises " + std::to_string(points) + " points of " +
+                              std::to_string(layout.bytes) + " bytes";
+  switch (kw.data) {
+    case PcdData::kBinary:
+      if (points > body / layout.bytes) {
+        throw FormatError(path, "truncated binary PCD: " + promise + " but the body has only " +
+                                    std::to_string(body) + " bytes");
+      }
+      break;
+    case PcdData::kCompressed:
+      check_compressed_sizes(path, prefix, data_offset, body, points, layout.bytes, promise);
+      break;
+    case PcdData::kAscii:
+      // Every value takes at least one character and one separator.
+      if (points > 0 && points > (body + 1) / (2 * layout.values)) {
+        throw FormatError(path, "truncated ASCII PCD: header promises " +
+                                    std::to_string(points) + " points of " +
+                                    std::to_string(layout.values) + " values but the body has only " +
+                                    std::to_string(body) + " bytes");
+      }
+      check_ascii_body(path, data_offset, points, kw.fields, kw.sizes, kw.types, kw.counts);
+      break;
+  }
+}
+
 // Parses and checks a PCD header (v0.5 to v0.7) against the size of the file.
 PcdHeader check_pcd_header(const std::string& path) {
   const std::uint64_t size = file_size_of(path);
@@ -239,53 +433,8 @@ PcdHeader check_pcd_header(const std::string& path) {
   std::vector<std::string> lines;
   const std::size_t data_offset = header_lines(prefix, "DATA", &lines);
 
-  PcdHeader h;
-  std::vector<std::uint64_t> sizes, counts;
-  std::vector<char> types;
-  std::uint64_t width = 0, height = 1, points = 0;
-  bool has_width = false, has_points = false, has_data = false;
-  for (const std::string& line : lines) {
-    const auto words = split_words(line);
-    if (words.empty() || words[0][0] == '#') continue;
-    const std::string& key = words[0];
-    const std::vector<std::string> args(words.begin() + 1, words.end());
-    if (key == "VERSION" || key == "VIEWPOINT") {
-      // Not needed here; PCL interprets them.
-    } else if (key == "FIELDS" || key == "COLUMNS") {
-      h.fields = args;
-    } else if (key == "SIZE") {
-      for (const auto& a : args) sizes.push_back(parse_count(path, "SIZE", a));
-    } else if (key == "TYPE") {
-      for (const auto& a : args) {
-        if (a.size() != 1) throw FormatError(path, "PCD header: TYPE " + quote(a) + " is not I, U or F");
-        types.push_back(a[0]);
-      }
-    } else if (key == "COUNT") {
-      for (const auto& a : args) counts.push_back(parse_count(path, "COUNT", a));
-    } else if (key == "WIDTH" && args.size() == 1) {
-      width = parse_count(path, "WIDTH", args[0]);
-      has_width = true;
-    } else if (key == "HEIGHT" && args.size() == 1) {
-      height = parse_count(path, "HEIGHT", args[0]);
-    } else if (key == "POINTS" && args.size() == 1) {
-      points = parse_count(path, "POINTS", args[0]);
-      has_points = true;
-    } else if (key == "DATA" && args.size() == 1) {
-      has_data = true;
-      if (args[0] == "ascii") {
-        h.data = PcdData::kAscii;
-      } else if (args[0] == "binary") {
-        h.data = PcdData::kBinary;
-      } else if (args[0] == "binary_compressed") {
-        h.data = PcdData::kCompressed;
-      } else {
-        throw FormatError(path, "PCD header: unknown DATA encoding " + quote(args[0]));
-      }
-    } else {
-      throw FormatError(path, "not a PCD file: unexpected header line " + quote(line));
-    }
-  }
-  if (!has_data || data_offset == std::string::npos) {
+  PcdKeywords kw = parse_pcd_keywords(path, lines);
+  if (!kw.has_data || data_offset == std::string::npos) {
     throw FormatError(path, "not a PCD file: no DATA line in the header");
   }
   if (pcl_body_offset(prefix, size, data_offset) != data_offset) {
@@ -293,99 +442,12 @@ PcdHeader check_pcd_header(const std::string& path) {
                             "DATA line that read as another header line (PCL would read the file "
                             "differently)");
   }
-  if (h.fields.empty()) throw FormatError(path, "PCD header has no FIELDS line");
-  const std::size_t nf = h.fields.size();
-  if (counts.empty()) counts.assign(nf, 1);
-  if (sizes.size() != nf || types.size() != nf || counts.size() != nf) {
-    throw FormatError(path, "PCD header: FIELDS, SIZE, TYPE and COUNT list different numbers of "
-                            "entries");
-  }
-  std::uint64_t point_size = 0, values = 0;
-  for (std::size_t i = 0; i < nf; ++i) {
-    const std::uint64_t s = sizes[i];
-    const char t = types[i];
-    const bool ok = (s == 1 || s == 2 || s == 4 || s == 8) &&
-                    (t == 'I' || t == 'U' || (t == 'F' && (s == 4 || s == 8)));
-    if (!ok) {
-      throw FormatError(path, "PCD header: field '" + h.fields[i] + "' has unsupported type " +
-                                  std::string(1, t) + std::to_string(s));
-    }
-    if (counts[i] == 0 || counts[i] > kMaxValuesPerPoint) {
-      throw FormatError(path, "PCD header: field '" + h.fields[i] + "' has COUNT " +
-                                  std::to_string(counts[i]));
-    }
-    point_size += s * counts[i];
-    values += counts[i];
-    // Bounds every product below (points < 2^32, point_size < 2^20).
-    if (values > kMaxValuesPerPoint) {
-      throw FormatError(path, "PCD header: more than " + std::to_string(kMaxValuesPerPoint) +
-                                  " values per point");
-    }
-  }
-  if (!has_width) throw FormatError(path, "PCD header has no WIDTH line");
-  constexpr std::uint64_t kU32 = std::numeric_limits<std::uint32_t>::max();
-  if (width > kU32 || height > kU32 || (height != 0 && width > kU32 / height)) {
-    throw FormatError(path, "PCD header promises WIDTH " + std::to_string(width) +
-                                " x HEIGHT " + std::to_string(height) +
-                                " points, more than a PCD file can hold (2^32 - 1)");
-  }
-  const std::uint64_t wh = width * height;
-  if (has_points && points != wh) {
-    throw FormatError(path, "PCD header: POINTS " + std::to_string(points) +
-                                " differs from WIDTH x HEIGHT = " + std::to_string(wh));
-  }
-  h.points = wh;
-
-  // Does the body hold what the header promises? (Checked with divisions so
-  // that no product can overflow.)
-  const std::uint64_t body = size - data_offset;
-  const std::string promise = "header promises " + std::to_string(h.points) + " points of " +
-                              std::to_string(point_size) + " bytes";
-  switch (h.data) {
-    case PcdData::kBinary:
-      if (h.points > body / point_size) {
-        throw FormatError(path, "truncated binary PCD: " + promise + " but the body has only " +
-                                    std::to_string(body) + " bytes");
-      }
-      break;
-    case PcdData::kCompressed: {
-      if (h.points == 0) break;
-      if (body < 8) {
-        throw FormatError(path, "truncated binary_compressed PCD: the body is " +
-                                    std::to_string(body) + " bytes, too short for its sizes");
-      }
-      std::uint32_t packed = 0, unpacked = 0;
-      if (data_offset + 8 > prefix.size()) throw FormatError(path, "PCD header too long");
-      std::memcpy(&packed, prefix.data() + data_offset, 4);
-      std::memcpy(&unpacked, prefix.data() + data_offset + 4, 4);
-      if (static_cast<std::uint64_t>(unpacked) != h.points * point_size) {
-        throw FormatError(path, "corrupt binary_compressed PCD: " + promise +
-                                    " but the body unpacks to " + std::to_string(unpacked) +
-                                    " bytes");
-      }
-      if (packed > body - 8) {
-        throw FormatError(path, "truncated binary_compressed PCD: the body claims " +
-                                    std::to_string(packed) + " compressed bytes but holds " +
-                                    std::to_string(body - 8));
-      }
-      // LZF expands one 3-byte back-reference to at most 264 bytes.
-      if (static_cast<std::uint64_t>(unpacked) > 100ull * packed + 1024) {
-        throw FormatError(path, "corrupt binary_compressed PCD: " + std::to_string(packed) +
-                                    " compressed bytes cannot hold " + std::to_string(unpacked));
-      }
-      break;
-    }
-    case PcdData::kAscii:
-      // Every value takes at least one character and one separator.
-      if (h.points > 0 && h.points > (body + 1) / (2 * values)) {
-        throw FormatError(path, "truncated ASCII PCD: header promises " +
-                                    std::to_string(h.points) + " points of " +
-                                    std::to_string(values) + " values but the body has only " +
-                                    std::to_string(body) + " bytes");
-      }
-      check_ascii_body(path, data_offset, h.points, h.fields, sizes, types, counts);
-      break;
-  }
+  const PcdPointLayout layout = check_pcd_fields(path, &kw);
+  PcdHeader h;
+  h.points = check_pcd_point_count(path, kw);
+  check_pcd_body(path, prefix, size, data_offset, kw, h.points, layout);
+  h.fields = kw.fields;
+  h.data = kw.data;
   return h;
 }
 
@@ -515,6 +577,297 @@ std::uint64_t ply_type_size(const std::string& t) {
   return 0;
 }
 
+bool ply_float_type(const std::string& t) {
+  return t == "float" || t == "float32" || t == "double" || t == "float64";
+}
+
+bool ply_signed_integer_type(const std::string& t) {
+  return t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
+}
+
+// One element of a PLY header and what its properties take in the body.
+struct PlyElement {
+  std::string name;
+  std::uint64_t count = 0;
+  std::uint64_t fixed_bytes = 0;  // scalar properties, plus the count of each list
+  std::uint64_t values = 0;       // minimum number of ASCII values per element
+  bool lists = false;
+  std::vector<std::uint64_t> list_count_sizes;  // per property: 0 scalar, else the count's bytes
+  // Per property, for the binary walk: the scalar's (or the list items')
+  // bytes, and whether the list's count is a signed type.
+  std::vector<std::uint64_t> value_sizes;
+  std::vector<bool> signed_counts;
+  std::vector<std::string> property_names;
+};
+
+struct PlyHeader {
+  std::string format;  // ascii, binary_little_endian or binary_big_endian
+  std::vector<PlyElement> elements;
+};
+
+// The header is text, and its last line is "end_header" alone: assimp's PLY
+// reader (5.2.5) never returns from a file whose "end_header" is followed by
+// a vertical tab (found by fuzz/fuzz_load_object_ply.cpp). Control characters
+// are refused, and bytes outside ASCII are allowed in comments only: a format
+// line with 0xff bytes in it and a second format line after it was read as
+// ASCII by assimp and as binary here, and assimp then allocated 7.5 GB for a
+// 500-byte file (found by fuzz/fuzz_load_object_ply.cpp).
+void check_ply_header_text(const std::string& path, const std::vector<std::string>& lines) {
+  if (lines.back() != "end_header") {
+    throw FormatError(path, "PLY header: the last line is " + quote(lines.back()) +
+                                ", not 'end_header'");
+  }
+  for (const std::string& line : lines) {
+    const bool comment = line.rfind("comment", 0) == 0 || line.rfind("obj_info", 0) == 0;
+    for (char c : line) {
+      const auto u = static_cast<unsigned char>(c);
+      if (u < 32 && c != '\t') throw FormatError(path, "PLY header: control character in " + quote(line));
+      if (u >= 127 && !comment) throw FormatError(path, "PLY header: a byte outside ASCII in " + quote(line));
+    }
+  }
+}
+
+// The format line comes right after the magic, once, and the readers behind
+// this check must agree on it.
+void check_ply_format_line(const std::string& path, const std::vector<std::string>& lines) {
+  const auto w = lines.size() > 1 ? split_words(lines[1]) : std::vector<std::string>{};
+  if (w.size() != 3 || w[0] != "format" ||
+      (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian") ||
+      w[2].find_first_not_of("0123456789.") != std::string::npos) {
+    throw FormatError(path, "PLY header: the second line must be 'format ascii|binary_little_endian|"
+                            "binary_big_endian <version>', not " +
+                                quote(lines.size() > 1 ? lines[1] : std::string()));
+  }
+}
+
+// "element NAME COUNT", a name not declared before: two elements of one name
+// (two "vertex" lists) corrupted assimp's heap (a bad free in ~Importer;
+// found by fuzz/fuzz_load_object_ply.cpp).
+PlyElement parse_ply_element(const std::string& path, const std::vector<std::string>& w,
+                             const std::vector<PlyElement>& elements) {
+  PlyElement e;
+  e.name = w[1];
+  std::uint64_t count = 0;
+  if (!parse_u64(w[2], &count)) {
+    throw FormatError(path, "PLY header: element count " + quote(w[2]) + " is not an integer");
+  }
+  e.count = count;
+  for (const PlyElement& other : elements) {
+    if (other.name == e.name) {
+      throw FormatError(path, "PLY header: element '" + e.name + "' is declared twice");
+    }
+  }
+  return e;
+}
+
+// "property list COUNT_TYPE ITEM_TYPE NAME" or "property TYPE NAME", added
+// to the element `e` it follows.
+void parse_ply_property(const std::string& path, const std::string& line,
+                        const std::vector<std::string>& w, PlyElement* e) {
+  if (w.size() == 5 && w[1] == "list") {
+    const std::uint64_t cs = ply_type_size(w[2]);
+    if (cs == 0 || ply_type_size(w[3]) == 0) {
+      throw FormatError(path, "PLY header: unknown list type in " + quote(line));
+    }
+    // A list's size is a count: a floating-point size type made assimp read
+    // float bits as a count and allocate 32 GB (found by
+    // fuzz/fuzz_load_object_ply.cpp).
+    if (ply_float_type(w[2])) {
+      throw FormatError(path, "PLY header: the size of a list must be an integer type in " +
+                                  quote(line));
+    }
+    e->fixed_bytes += cs;
+    e->values += 1;
+    e->lists = true;
+    e->list_count_sizes.push_back(cs);
+    e->value_sizes.push_back(ply_type_size(w[3]));
+    e->signed_counts.push_back(ply_signed_integer_type(w[2]));
+    e->property_names.push_back(w[4]);
+  } else if (w.size() == 3 && ply_type_size(w[1]) != 0) {
+    e->fixed_bytes += ply_type_size(w[1]);
+    e->values += 1;
+    e->list_count_sizes.push_back(0);
+    e->value_sizes.push_back(ply_type_size(w[1]));
+    e->signed_counts.push_back(false);
+    e->property_names.push_back(w[2]);
+  } else {
+    throw FormatError(path, "PLY header: cannot parse " + quote(line));
+  }
+}
+
+// The format, the elements and their properties, in the header's order. A
+// property belongs to the element before it; any other line is refused.
+PlyHeader parse_ply_header(const std::string& path, const std::vector<std::string>& lines) {
+  PlyHeader h;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto w = split_words(lines[i]);
+    if (w.empty() || w[0] == "comment" || w[0] == "obj_info" || w[0] == "end_header") continue;
+    if (w[0] == "format") {
+      if (i != 1) throw FormatError(path, "PLY header: a second format line " + quote(lines[i]));
+      h.format = w[1];
+    } else if (w[0] == "element" && w.size() == 3) {
+      h.elements.push_back(parse_ply_element(path, w, h.elements));
+    } else if (w[0] == "property" && !h.elements.empty()) {
+      parse_ply_property(path, lines[i], w, &h.elements.back());
+    } else {
+      throw FormatError(path, "PLY header: unexpected line " + quote(lines[i]));
+    }
+  }
+  return h;
+}
+
+// The smallest body that can hold every element the header announces, and
+// the counts of the vertex and face elements.
+PlyInfo check_ply_element_sizes(const std::string& path, const std::vector<PlyElement>& elements,
+                                bool ascii, std::uint64_t body) {
+  std::uint64_t need = 0;
+  PlyInfo info;
+  for (const PlyElement& e : elements) {
+    // An element without properties takes no bytes, so no file size bounds
+    // its count; PCL's reader loops over all of them (a 200-byte file with
+    // 10^16 such elements never finished; found by fuzz/fuzz_load_object_ply.cpp).
+    if (e.values == 0 && e.count > 0) {
+      throw FormatError(path, "PLY header: element '" + e.name + "' has no properties");
+    }
+    const std::uint64_t per = ascii ? 2 * std::max<std::uint64_t>(e.values, 1) : e.fixed_bytes;
+    if (per > 0 && e.count > (body + 1) / per) {
+      throw FormatError(path, "truncated PLY: header promises " + std::to_string(e.count) + " " +
+                                  e.name + " elements but the body has only " +
+                                  std::to_string(body) + " bytes");
+    }
+    need += e.count * per;
+    if (need > body + 1) {
+      throw FormatError(path, "truncated PLY: the body (" + std::to_string(body) +
+                                  " bytes) cannot hold the elements the header promises");
+    }
+    if (e.name == "vertex") {
+      info.vertices = e.count;
+      info.vertex_lists = e.lists;
+      info.vertex_properties = e.property_names;
+    }
+    if (e.name == "face") info.faces = e.count;
+  }
+  return info;
+}
+
+// A mesh goes to assimp, whose reader knows the elements "vertex" and "face"
+// and reads an ASCII body of any other element out of step: with "vertez" in
+// place of "vertex" it read a coordinate as a face's vertex count and
+// allocated 10 GB (found by fuzz/fuzz_load_object_ply.cpp). An ASCII mesh
+// holds exactly these two elements; a binary body is read in step whatever
+// its elements (IoTest.BinaryPlyMeshesInBothByteOrders has an "edge" element).
+void check_ply_mesh_elements(const std::string& path, const std::vector<PlyElement>& elements,
+                             bool ascii, const PlyInfo& info) {
+  if (info.faces == 0) return;
+  for (const PlyElement& e : elements) {
+    if (ascii && e.name != "vertex" && e.name != "face") {
+      throw FormatError(path, "PLY mesh: element '" + e.name +
+                                  "' is not read (an ASCII mesh holds the elements 'vertex' and 'face' only)");
+    }
+  }
+  if (info.vertices == 0) throw FormatError(path, "PLY mesh: faces but no vertex element");
+}
+
+// An ASCII list whose count is a huge number made assimp's reader try to
+// allocate gigabytes for a 300-byte file (found by
+// fuzz/fuzz_load_object_ply.cpp). assimp reads one element per line, so the
+// body is checked the same way: each line holds exactly the numbers its
+// element announces, and every list count fits its type.
+void check_ply_ascii_body(const std::string& path, std::size_t body_offset,
+                          const std::vector<PlyElement>& elements) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(body_offset));
+  // `word` lives across lines: a failed read leaves it as it was, and the
+  // error message quotes it.
+  std::string line, word;
+  // The whole word must be the number: an embedded NUL ends strtod's view
+  // of it, not assimp's.
+  const auto is_number = [](const std::string& w) {
+    char* end = nullptr;
+    std::strtod(w.c_str(), &end);
+    return !w.empty() && end == w.c_str() + w.size();
+  };
+  for (const PlyElement& e : elements) {
+    for (std::uint64_t k = 0; k < e.count; ++k) {
+      const std::string where = e.name + " element " + std::to_string(k);
+      if (!std::getline(in, line)) throw FormatError(path, "truncated PLY: the body ends before " + where);
+      std::istringstream words(line);
+      for (const std::uint64_t count_size : e.list_count_sizes) {
+        if (!(words >> word) || !is_number(word)) {
+          throw FormatError(path, "PLY: " + where + " has too few values or " + quote(word) +
+                                      " is not a number");
+        }
+        if (count_size == 0) continue;
+        std::uint64_t n = 0;
+        const std::uint64_t limit = count_size >= 4 ? 0xffffffffu : (1ull << (8 * count_size)) - 1;
+        if (!parse_u64(word, &n) || n > limit) {
+          throw FormatError(path, "PLY: list size " + quote(word) + " in " + where +
+                                      " does not fit its type");
+        }
+        for (std::uint64_t j = 0; j < n; ++j) {
+          if (!(words >> word) || !is_number(word)) {
+            throw FormatError(path, "PLY: the list of " + where + " is shorter than its size " +
+                                        std::to_string(n) + " or holds a non-number");
+          }
+        }
+      }
+      if (words >> word) throw FormatError(path, "PLY: " + where + " has more values than announced");
+    }
+  }
+}
+
+// The same for a binary body: a list count is read from the file, and a
+// count of 10^9 in a 400-byte file made assimp's reader allocate for it
+// (found by fuzz/fuzz_load_object_ply.cpp). The body is walked element by
+// element; every list must fit in the bytes that remain, and a signed count
+// must not be negative. The walk is linear in the body's size.
+void check_ply_binary_lists(const std::string& path, std::size_t body_offset, std::uint64_t body,
+                            const std::vector<PlyElement>& elements, bool big_endian) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(body_offset));
+  std::uint64_t left = body;
+  unsigned char bytes[8];
+  const auto skip = [&](std::uint64_t n, const std::string& where) {
+    if (n > left) throw FormatError(path, "truncated PLY: the body ends inside " + where);
+    in.seekg(static_cast<std::streamoff>(n), std::ios::cur);
+    left -= n;
+  };
+  for (const PlyElement& e : elements) {
+    if (!e.lists) {  // fixed size: checked by check_ply_element_sizes
+      skip(e.count * e.fixed_bytes, "the " + e.name + " elements");
+      continue;
+    }
+    for (std::uint64_t k = 0; k < e.count; ++k) {
+      for (std::size_t p = 0; p < e.list_count_sizes.size(); ++p) {
+        const std::uint64_t cs = e.list_count_sizes[p];
+        if (cs == 0) {
+          skip(e.value_sizes[p], e.name + " element " + std::to_string(k));
+          continue;
+        }
+        const std::string where = "the list of " + e.name + " element " + std::to_string(k);
+        if (cs > left || !in.read(reinterpret_cast<char*>(bytes), static_cast<std::streamsize>(cs))) {
+          throw FormatError(path, "truncated PLY: the body ends inside " + where);
+        }
+        left -= cs;
+        std::uint64_t n = 0;
+        for (std::uint64_t b = 0; b < cs; ++b) {
+          const unsigned char byte = bytes[big_endian ? b : cs - 1 - b];
+          n = (n << 8) | byte;
+        }
+        if (e.signed_counts[p] && (n >> (8 * cs - 1)) != 0) {
+          throw FormatError(path, "PLY: " + where + " has a negative size");
+        }
+        if (e.value_sizes[p] != 0 && n > left / e.value_sizes[p]) {
+          throw FormatError(path, "PLY: " + where + " announces " + std::to_string(n) +
+                                      " values, more than the " + std::to_string(left) +
+                                      " bytes left in the file hold");
+        }
+        skip(n * e.value_sizes[p], where);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 CloudData read_pcd_cloud(const std::string& path, bool with_label) {
@@ -563,252 +916,20 @@ PlyInfo inspect_ply(const std::string& path) {
   if (body_offset == std::string::npos) {
     throw FormatError(path, "PLY header has no end_header line");
   }
-  // The header is text. Control characters in it are refused, and the last
-  // line must be "end_header" alone: assimp's PLY reader (5.2.5) never
-  // returns from a file whose "end_header" is followed by a vertical tab
-  // (found by fuzz/fuzz_load_object_ply.cpp).
-  if (lines.back() != "end_header") {
-    throw FormatError(path, "PLY header: the last line is " + quote(lines.back()) +
-                                ", not 'end_header'");
-  }
-  // Bytes outside ASCII are allowed in comments only: a format line with
-  // 0xff bytes in it and a second format line after it was read as ASCII by
-  // assimp and as binary here, and assimp then allocated 7.5 GB for a
-  // 500-byte file (found by fuzz/fuzz_load_object_ply.cpp).
-  for (const std::string& line : lines) {
-    const bool comment = line.rfind("comment", 0) == 0 || line.rfind("obj_info", 0) == 0;
-    for (char c : line) {
-      const auto u = static_cast<unsigned char>(c);
-      if (u < 32 && c != '\t') throw FormatError(path, "PLY header: control character in " + quote(line));
-      if (u >= 127 && !comment) throw FormatError(path, "PLY header: a byte outside ASCII in " + quote(line));
-    }
-  }
-  // The format line comes right after the magic, once, and the readers
-  // behind this check must agree on it.
-  {
-    const auto w = lines.size() > 1 ? split_words(lines[1]) : std::vector<std::string>{};
-    if (w.size() != 3 || w[0] != "format" ||
-        (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian") ||
-        w[2].find_first_not_of("0123456789.") != std::string::npos) {
-      throw FormatError(path, "PLY header: the second line must be 'format ascii|binary_little_endian|"
-                              "binary_big_endian <version>', not " +
-                                  quote(lines.size() > 1 ? lines[1] : std::string()));
-    }
-  }
-  struct Element {
-    std::string name;
-    std::uint64_t count = 0;
-    std::uint64_t fixed_bytes = 0;  // scalar properties, plus the count of each list
-    std::uint64_t values = 0;       // minimum number of ASCII values per element
-    bool lists = false;
-    std::vector<std::uint64_t> list_count_sizes;  // per property: 0 scalar, else the count's bytes
-    // Per property, for the binary walk: the scalar's (or the list items')
-    // bytes, and whether the list's count is a signed type.
-    std::vector<std::uint64_t> value_sizes;
-    std::vector<bool> signed_counts;
-    std::vector<std::string> property_names;
-  };
-  std::vector<Element> elements;
-  std::string format;
-  for (std::size_t i = 1; i < lines.size(); ++i) {
-    const auto w = split_words(lines[i]);
-    if (w.empty() || w[0] == "comment" || w[0] == "obj_info" || w[0] == "end_header") continue;
-    if (w[0] == "format") {
-      if (i != 1) throw FormatError(path, "PLY header: a second format line " + quote(lines[i]));
-      format = w[1];
-    } else if (w[0] == "element" && w.size() == 3) {
-      Element e;
-      e.name = w[1];
-      std::uint64_t count = 0;
-      if (!parse_u64(w[2], &count)) {
-        throw FormatError(path, "PLY header: element count " + quote(w[2]) + " is not an integer");
-      }
-      e.count = count;
-      // Two elements of one name (two "vertex" lists) corrupted assimp's
-      // heap (a bad free in ~Importer; found by fuzz/fuzz_load_object_ply.cpp).
-      for (const Element& other : elements) {
-        if (other.name == e.name) {
-          throw FormatError(path, "PLY header: element '" + e.name + "' is declared twice");
-        }
-      }
-      elements.push_back(e);
-    } else if (w[0] == "property" && !elements.empty()) {
-      Element& e = elements.back();
-      if (w.size() == 5 && w[1] == "list") {
-        const std::uint64_t cs = ply_type_size(w[2]);
-        if (cs == 0 || ply_type_size(w[3]) == 0) {
-          throw FormatError(path, "PLY header: unknown list type in " + quote(lines[i]));
-        }
-        // A list's size is a count: a floating-point size type made assimp
-        // read float bits as a count and allocate 32 GB (found by
-        // fuzz/fuzz_load_object_ply.cpp).
-        if (w[2] == "float" || w[2] == "float32" || w[2] == "double" || w[2] == "float64") {
-          throw FormatError(path, "PLY header: the size of a list must be an integer type in " +
-                                      quote(lines[i]));
-        }
-        e.fixed_bytes += cs;
-        e.values += 1;
-        e.lists = true;
-        e.list_count_sizes.push_back(cs);
-        e.value_sizes.push_back(ply_type_size(w[3]));
-        e.signed_counts.push_back(w[2] == "char" || w[2] == "int8" || w[2] == "short" ||
-                                  w[2] == "int16" || w[2] == "int" || w[2] == "int32");
-        e.property_names.push_back(w[4]);
-      } else if (w.size() == 3 && ply_type_size(w[1]) != 0) {
-        e.fixed_bytes += ply_type_size(w[1]);
-        e.values += 1;
-        e.list_count_sizes.push_back(0);
-        e.value_sizes.push_back(ply_type_size(w[1]));
-        e.signed_counts.push_back(false);
-        e.property_names.push_back(w[2]);
-      } else {
-        throw FormatError(path, "PLY header: cannot parse " + quote(lines[i]));
-      }
-    } else {
-      throw FormatError(path, "PLY header: unexpected line " + quote(lines[i]));
-    }
-  }
-  // A known format: the second-line check above.
-  const bool ascii = format == "ascii";
-  // The smallest body that can hold every element the header announces.
+  check_ply_header_text(path, lines);
+  check_ply_format_line(path, lines);
+  const PlyHeader header = parse_ply_header(path, lines);
+  // A known format: check_ply_format_line.
+  const bool ascii = header.format == "ascii";
   const std::uint64_t body = size - body_offset;
-  std::uint64_t need = 0;
-  PlyInfo info;
-  for (const Element& e : elements) {
-    // An element without properties takes no bytes, so no file size bounds
-    // its count; PCL's reader loops over all of them (a 200-byte file with
-    // 10^16 such elements never finished; found by fuzz/fuzz_load_object_ply.cpp).
-    if (e.values == 0 && e.count > 0) {
-      throw FormatError(path, "PLY header: element '" + e.name + "' has no properties");
-    }
-    const std::uint64_t per = ascii ? 2 * std::max<std::uint64_t>(e.values, 1) : e.fixed_bytes;
-    if (per > 0 && e.count > (body + 1) / per) {
-      throw FormatError(path, "truncated PLY: header promises " + std::to_string(e.count) + " " +
-                                  e.name + " elements but the body has only " +
-                                  std::to_string(body) + " bytes");
-    }
-    need += e.count * per;
-    if (need > body + 1) {
-      throw FormatError(path, "truncated PLY: the body (" + std::to_string(body) +
-                                  " bytes) cannot hold the elements the header promises");
-    }
-    if (e.name == "vertex") {
-      info.vertices = e.count;
-      info.vertex_lists = e.lists;
-      info.vertex_properties = e.property_names;
-    }
-    if (e.name == "face") info.faces = e.count;
-  }
-  // A mesh goes to assimp, whose reader knows the elements "vertex" and
-  // "face" and reads an ASCII body of any other element out of step: with
-  // "vertez" in place of "vertex" it read a coordinate as a face's vertex
-  // count and allocated 10 GB (found by fuzz/fuzz_load_object_ply.cpp). An
-  // ASCII mesh holds exactly these two elements; a binary body is read in
-  // step whatever its elements (IoTest.BinaryPlyMeshesInBothByteOrders has
-  // an "edge" element).
-  if (info.faces > 0) {
-    for (const Element& e : elements) {
-      if (ascii && e.name != "vertex" && e.name != "face") {
-        throw FormatError(path, "PLY mesh: element '" + e.name +
-                                    "' is not read (an ASCII mesh holds the elements 'vertex' and 'face' only)");
-      }
-    }
-    if (info.vertices == 0) throw FormatError(path, "PLY mesh: faces but no vertex element");
-  }
-  // An ASCII list whose count is a huge number made assimp's reader try to
-  // allocate gigabytes for a 300-byte file (found by
-  // fuzz/fuzz_load_object_ply.cpp). assimp reads one element per line, so
-  // the body is checked the same way: each line holds exactly the numbers
-  // its element announces, and every list count fits its type.
+  const PlyInfo info = check_ply_element_sizes(path, header.elements, ascii, body);
+  check_ply_mesh_elements(path, header.elements, ascii, info);
   if (ascii) {
-    std::ifstream in(path, std::ios::binary);
-    in.seekg(static_cast<std::streamoff>(body_offset));
-    std::string line, word;
-    // The whole word must be the number: an embedded NUL ends strtod's view
-    // of it, not assimp's.
-    const auto is_number = [](const std::string& w) {
-      char* end = nullptr;
-      std::strtod(w.c_str(), &end);
-      return !w.empty() && end == w.c_str() + w.size();
-    };
-    for (const Element& e : elements) {
-      for (std::uint64_t k = 0; k < e.count; ++k) {
-        const std::string where = e.name + " element " + std::to_string(k);
-        if (!std::getline(in, line)) throw FormatError(path, "truncated PLY: the body ends before " + where);
-        std::istringstream words(line);
-        for (const std::uint64_t count_size : e.list_count_sizes) {
-          if (!(words >> word) || !is_number(word)) {
-            throw FormatError(path, "PLY: " + where + " has too few values or " + quote(word) +
-                                        " is not a number");
-          }
-          if (count_size == 0) continue;
-          std::uint64_t n = 0;
-          const std::uint64_t limit = count_size >= 4 ? 0xffffffffu : (1ull << (8 * count_size)) - 1;
-          if (!parse_u64(word, &n) || n > limit) {
-            throw FormatError(path, "PLY: list size " + quote(word) + " in " + where +
-                                        " does not fit its type");
-          }
-          for (std::uint64_t j = 0; j < n; ++j) {
-            if (!(words >> word) || !is_number(word)) {
-              throw FormatError(path, "PLY: the list of " + where + " is shorter than its size " +
-                                          std::to_string(n) + " or holds a non-number");
-            }
-          }
-        }
-        if (words >> word) throw FormatError(path, "PLY: " + where + " has more values than announced");
-      }
-    }
-  }
-  // The same for a binary body: a list count is read from the file, and a
-  // count of 10^9 in a 400-byte file made assimp's reader allocate for it
-  // (found by fuzz/fuzz_load_object_ply.cpp). The body is walked element by
-  // element; every list must fit in the bytes that remain, and a signed
-  // count must not be negative. The walk is linear in the body's size.
-  if (!ascii && std::any_of(elements.begin(), elements.end(), [](const Element& e) { return e.lists; })) {
-    const bool big_endian = format == "binary_big_endian";
-    std::ifstream in(path, std::ios::binary);
-    in.seekg(static_cast<std::streamoff>(body_offset));
-    std::uint64_t left = body;
-    unsigned char bytes[8];
-    const auto skip = [&](std::uint64_t n, const std::string& where) {
-      if (n > left) throw FormatError(path, "truncated PLY: the body ends inside " + where);
-      in.seekg(static_cast<std::streamoff>(n), std::ios::cur);
-      left -= n;
-    };
-    for (const Element& e : elements) {
-      if (!e.lists) {  // fixed size: checked above
-        skip(e.count * e.fixed_bytes, "the " + e.name + " elements");
-        continue;
-      }
-      for (std::uint64_t k = 0; k < e.count; ++k) {
-        for (std::size_t p = 0; p < e.list_count_sizes.size(); ++p) {
-          const std::uint64_t cs = e.list_count_sizes[p];
-          if (cs == 0) {
-            skip(e.value_sizes[p], e.name + " element " + std::to_string(k));
-            continue;
-          }
-          const std::string where = "the list of " + e.name + " element " + std::to_string(k);
-          if (cs > left || !in.read(reinterpret_cast<char*>(bytes), static_cast<std::streamsize>(cs))) {
-            throw FormatError(path, "truncated PLY: the body ends inside " + where);
-          }
-          left -= cs;
-          std::uint64_t n = 0;
-          for (std::uint64_t b = 0; b < cs; ++b) {
-            const unsigned char byte = bytes[big_endian ? b : cs - 1 - b];
-            n = (n << 8) | byte;
-          }
-          if (e.signed_counts[p] && (n >> (8 * cs - 1)) != 0) {
-            throw FormatError(path, "PLY: " + where + " has a negative size");
-          }
-          if (e.value_sizes[p] != 0 && n > left / e.value_sizes[p]) {
-            throw FormatError(path, "PLY: " + where + " announces " + std::to_string(n) +
-                                        " values, more than the " + std::to_string(left) +
-                                        " bytes left in the file hold");
-          }
-          skip(n * e.value_sizes[p], where);
-        }
-      }
-    }
+    check_ply_ascii_body(path, body_offset, header.elements);
+  } else if (std::any_of(header.elements.begin(), header.elements.end(),
+                         [](const PlyElement& e) { return e.lists; })) {
+    check_ply_binary_lists(path, body_offset, body, header.elements,
+                           header.format == "binary_big_endian");
   }
   return info;
 }

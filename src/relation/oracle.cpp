@@ -117,6 +117,252 @@ namespace relation {
 
 Backend library_backend() { return Backend{&make_kdtree_search, &convex_hull, &signed_distance_to_hull}; }
 
+namespace {
+
+// The bottom band of a cloud - its points within `bottom_band` of the lowest
+// one, whose indices go to `band` - and the band's spread along its narrower
+// horizontal axis: a face spreads in both directions, an edge or corner
+// does not.
+double bottom_band_spread(const Eigen::Matrix3Xf& p, double lowest_z, double bottom_band,
+                          std::vector<Eigen::Index>* band) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (Eigen::Index k = 0; k < p.cols(); ++k) {
+    if (p(2, k) <= lowest_z + bottom_band) {
+      band->push_back(k);
+      mean += p.col(k).head<2>().cast<double>();
+    }
+  }
+  mean /= static_cast<double>(band->size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (Eigen::Index k : *band) {
+    const Eigen::Vector2d d = p.col(k).head<2>().cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  cov /= static_cast<double>(band->size());
+  return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()[0]));
+}
+
+// The predicates of object i on its own, with its bottom band and the convex
+// hull of its xy footprint, which the pair predicates use.
+ObjectPredicates judge_object(const Backend& backend, const SceneModels& m, int i, const Eigen::Matrix3Xf& p,
+                              double ground_z, const RelationOptions& options,
+                              std::vector<Eigen::Index>* band, std::vector<Eigen::Vector2d>* hull) {
+  ObjectPredicates o;
+  o.num_points = p.cols();
+  o.spacing = m[i].spacing();
+  o.sampling_gap = m[i].sampling_gap();
+  o.lowest_z = p.row(2).minCoeff();
+  o.highest_z = p.row(2).maxCoeff();
+  o.centroid = p.cast<double>().rowwise().mean();
+  // The lowest sample of an edge or a corner lies up to about a spacing
+  // above the true lowest point, in this cloud or in the one that sets the
+  // ground.
+  o.on_ground = o.lowest_z - ground_z <= options.ground_tolerance + std::max(o.spacing, m[m.ground_object()].spacing());
+  principal_tilt(p, options.isotropy_ratio, &o.tilt_deg, &o.isotropic);
+  o.bottom_spread = bottom_band_spread(p, o.lowest_z, options.bottom_band, band);
+  o.flat_bottom = o.bottom_spread >= options.flat_face_spread;
+  o.tilted = !o.flat_bottom && (o.isotropic || o.tilt_deg >= options.tilt_threshold_deg);
+  *hull = backend.convex_hull(xy_of(p));
+  return o;
+}
+
+// The closest pair of points: every point of the smaller cloud against the
+// other cloud's tree, pruned by the best distance so far. The first pass is
+// bounded by `reach`, which the models answer mostly without searching;
+// only clouds farther apart than that need the unbounded pass.
+double min_distance(const SceneModels& m, const Eigen::Matrix3Xf* const clouds[2], double reach) {
+  const int small = clouds[0]->cols() <= clouds[1]->cols() ? 0 : 1;
+  const float first_bound = static_cast<float>(reach * reach);
+  float best = first_bound;
+  for (int pass = 0; pass < 2 && best >= first_bound; ++pass) {
+    if (pass == 1) best = std::numeric_limits<float>::infinity();
+    for (Eigen::Index k = 0; k < clouds[small]->cols(); ++k) {
+      best = std::min(best, m[1 - small].nearest_sq(clouds[small]->col(k), best));
+    }
+  }
+  return std::sqrt(static_cast<double>(best));
+}
+
+// The gap between the surfaces: near contact, the plane-fit distance of each
+// point to the other's surface (which is at least nearest - h, so only
+// points within contact_distance + h of the other can matter); farther
+// apart, the closest distance itself.
+double surface_gap(SceneModels& m, const Eigen::Matrix3Xf* const clouds[2], double closest,
+                   const RelationOptions& options) {
+  double gap = closest;
+  for (int i = 0; i < 2; ++i) {
+    const CloudModel& other = m[1 - i];
+    for (Eigen::Index k = 0; k < clouds[i]->cols(); ++k) {
+      const float bound = static_cast<float>(std::min(gap, options.contact_distance) + other.sampling_gap());
+      if (other.nearest_sq(clouds[i]->col(k), bound * bound) >= bound * bound) continue;
+      gap = std::min(gap, m.surface_of(i, k).distance);
+    }
+  }
+  return gap;
+}
+
+// How many points of object i's bottom band lie over the other's footprint,
+// and how many of those the other supports.
+struct BandCounts {
+  int in_footprint = 0;
+  int supported = 0;
+};
+
+BandCounts count_band_over(const Backend& backend, SceneModels& m, int i, const Eigen::Matrix3Xf& p,
+                           const std::vector<Eigen::Index>& band, const std::vector<Eigen::Vector2d>& other_hull,
+                           const RelationOptions& options) {
+  const CloudModel& other = m[1 - i];
+  const float reach = static_cast<float>(options.support_radius + other.sampling_gap());
+  BandCounts c;
+  for (Eigen::Index k : band) {
+    const Eigen::Vector3f point = p.col(k);
+    const bool over = (point.head<2>().array() >= other.lo().head<2>().array()).all() &&
+                      (point.head<2>().array() <= other.hi().head<2>().array()).all() &&
+                      backend.signed_distance_to_hull(other_hull, point.head<2>().cast<double>()) >= 0.0;
+    if (!over) continue;
+    ++c.in_footprint;
+    // Supported: over the other's footprint (so points just past an edge
+    // do not count through the edge's own points) and near its surface.
+    if (other.nearest_sq(point, reach * reach) < reach * reach &&
+        m.surface_of(i, k).distance <= options.support_radius) {
+      ++c.supported;
+    }
+  }
+  return c;
+}
+
+// The predicates of object i with respect to object j = 1 - i: the shares of
+// its bottom band, and whether it is inside the other or rests on it.
+PairPredicates judge_pair(const BandCounts& counts, std::size_t band_size, int i, const RelationSummary& r,
+                          const RelationOptions& options) {
+  const int j = 1 - i;
+  PairPredicates q;
+  const double band = static_cast<double>(band_size);
+  q.supported_share = counts.supported / band;
+  q.footprint_share = counts.in_footprint / band;
+  q.depth_below_top = r.objects[j].highest_z - r.objects[i].lowest_z;
+  // Inside rests on the container's floor, which is not below the
+  // container's own bottom: an object whose lowest point lies below the
+  // other's bottom band (a bowl under a can standing in it, the can's
+  // bottom on the bowl's floor) is not inside it, however its footprint
+  // and support read.
+  const bool above_bottom = r.objects[i].lowest_z >= r.objects[j].lowest_z - options.bottom_band;
+  // Carried by the other alone: off the ground, held by carrying contacts
+  // (all on the other object), stable on them or leaning. A flat bottom on
+  // a curved floor touches it near its edges only, so its support share
+  // stays low although the container carries it.
+  const SupportPredicates& held = r.plausibility.support[i];
+  const bool carried = !held.on_ground && held.carrying_contacts > 0 && (held.stable || held.leaning);
+  q.inside = q.depth_below_top >= options.inside_depth && q.footprint_share >= options.inside_footprint &&
+             (q.supported_share >= options.inside_support || carried) && above_bottom &&
+             !r.plausibility.interpenetrating;
+  q.rests_on = !r.objects[i].on_ground && q.supported_share > 0.0 &&
+               q.depth_below_top <= options.inside_depth;
+  return q;
+}
+
+void set_relation(Relation relation, int base, RelationSummary* r) {
+  r->relation = relation;
+  r->base = base;
+}
+
+// The object inside the other (if both read as inside, the one deeper below
+// the other's top), or -1.
+int inner_object(const RelationSummary& r) {
+  if (!r.pair[0].inside) return r.pair[1].inside ? 1 : -1;
+  return r.pair[1].inside && r.pair[1].depth_below_top > r.pair[0].depth_below_top ? 1 : 0;
+}
+
+// The object resting on top of the other (object 0 first), or -1.
+int upper_object(const RelationSummary& r) {
+  return r.pair[0].rests_on ? 0 : (r.pair[1].rests_on ? 1 : -1);
+}
+
+// Object `inner` is inside the other; inside_inclined when it is tilted.
+void decide_inside(int inner, RelationSummary* r, std::ostream& why) {
+  const ObjectPredicates& o = r->objects[inner];
+  const PairPredicates& q = r->pair[inner];
+  set_relation(o.tilted ? Relation::kInsideInclined : Relation::kInside, 1 - inner, r);
+  why << "object " << inner << "'s bottom lies in object " << 1 - inner << "'s footprint ("
+      << q.footprint_share << "), " << q.depth_below_top << " m below its top, supported by it ("
+      << q.supported_share << ")" << (o.tilted ? ", and it is tilted" : "");
+}
+
+// Object `upper` rests on the other; on_top_corner when the unsupported share
+// of its bottom band reaches corner_overhang.
+void decide_on_top(int upper, const RelationOptions& options, RelationSummary* r, std::ostream& why) {
+  const double over = 1.0 - r->pair[upper].supported_share;
+  set_relation(over >= options.corner_overhang ? Relation::kOnTopCorner : Relation::kOnTop, 1 - upper, r);
+  why << "object " << upper << " rests on top of object " << 1 - upper << " with overhang " << over
+      << (over >= options.corner_overhang ? " >= " : " < ") << options.corner_overhang;
+}
+
+// Both on the ground and in contact: inclined when one leans on the other,
+// else touching.
+void decide_in_contact(const RelationOptions& options, RelationSummary* r, std::ostream& why) {
+  // Tilted, or held up by the other while its axes are tilted: a plate
+  // leaning on a strip of its outer wall has a bottom band wide enough
+  // to read as a flat face, but it would fall without the other object
+  // (plausibility's `leaning`).
+  auto leans = [&](int i) {
+    const ObjectPredicates& o = r->objects[i];
+    return o.tilted || (r->plausibility.support[i].leaning && o.tilt_deg >= options.tilt_threshold_deg);
+  };
+  const bool t0 = leans(0), t1 = leans(1);
+  if (!t0 && !t1) {
+    set_relation(Relation::kTouching, -1, r);
+    why << "both upright on the ground, in contact (gap " << r->surface_gap << " m)";
+    return;
+  }
+  // The tilted one leans on the other; if both are, the more tilted.
+  const int leaner = t0 && t1 ? (r->objects[0].tilt_deg >= r->objects[1].tilt_deg ? 0 : 1) : (t0 ? 0 : 1);
+  set_relation(Relation::kInclined, 1 - leaner, r);
+  why << "both on the ground in contact; object " << leaner << " is tilted (" << r->objects[leaner].tilt_deg
+      << " deg, " << (r->objects[leaner].tilted ? "no flat bottom)" : "held up by the other)");
+}
+
+// Both on the ground: in contact, next to each other within
+// adjacency_distance, or unrelated.
+void decide_on_ground(const RelationOptions& options, RelationSummary* r, std::ostream& why) {
+  if (r->contact) {
+    decide_in_contact(options, r, why);
+  } else if (r->min_distance <= options.adjacency_distance) {
+    set_relation(Relation::kNextTo, -1, r);
+    why << "both on the ground, " << r->min_distance << " m apart";
+  } else {
+    set_relation(Relation::kNone, -1, r);
+    why << "both on the ground but " << r->min_distance << " m apart (> " << options.adjacency_distance << ")";
+  }
+}
+
+// The decision from the predicates, the first rule that applies: inside,
+// on top, then the rules for two objects on the ground; the reason names
+// the deciding values and any interpenetration.
+void decide_relation(const RelationOptions& options, RelationSummary* r) {
+  std::ostringstream why;
+  const int inner = inner_object(*r);
+  const int upper = upper_object(*r);
+  if (inner >= 0) {
+    decide_inside(inner, r, why);
+  } else if (upper >= 0) {
+    decide_on_top(upper, options, r, why);
+  } else if (r->objects[0].on_ground && r->objects[1].on_ground) {
+    decide_on_ground(options, r, why);
+  } else {
+    set_relation(Relation::kNone, -1, r);
+    why << "an object is off the ground without resting on or inside the other";
+  }
+  const PlausibilitySummary& pl = r->plausibility;
+  if (pl.interpenetrating) {
+    const int deeper = pl.penetration_depth[0] >= pl.penetration_depth[1] ? 0 : 1;
+    why << " (object " << deeper << " reaches " << pl.penetration_depth[deeper] << " m into object "
+        << 1 - deeper << "'s material)";
+  }
+  r->reason = why.str();
+}
+
+}  // namespace
+
 RelationSummary judge_relation(const Backend& backend, const Eigen::Matrix3Xf& cloud0,
                               const Eigen::Matrix3Xf& cloud1, const RelationOptions& options) {
   std::string why;
@@ -125,189 +371,30 @@ RelationSummary judge_relation(const Backend& backend, const Eigen::Matrix3Xf& c
   const double reach = std::max({options.contact_distance, options.support_radius,
                                  options.plausibility.contact_tolerance});
   SceneModels m(cloud0, cloud1, backend, options.sampling, reach);
-  const Eigen::Matrix3Xf* clouds[2] = {&cloud0, &cloud1};
+  const Eigen::Matrix3Xf* const clouds[2] = {&cloud0, &cloud1};
   RelationSummary r;
   r.options = options;
   r.ground_z = m.ground_z();
 
   std::vector<Eigen::Vector2d> hulls[2];
   std::vector<Eigen::Index> bands[2];
-
-  // ---- each object on its own
   for (int i = 0; i < 2; ++i) {
-    const Eigen::Matrix3Xf& p = *clouds[i];
-    ObjectPredicates& o = r.objects[i];
-    o.num_points = p.cols();
-    o.spacing = m[i].spacing();
-    o.sampling_gap = m[i].sampling_gap();
-    o.lowest_z = p.row(2).minCoeff();
-    o.highest_z = p.row(2).maxCoeff();
-    o.centroid = p.cast<double>().rowwise().mean();
-    // The lowest sample of an edge or a corner lies up to about a spacing
-    // above the true lowest point, in this cloud or in the one that sets the
-    // ground.
-    o.on_ground = o.lowest_z - r.ground_z <= options.ground_tolerance + std::max(o.spacing, m[m.ground_object()].spacing());
-    principal_tilt(p, options.isotropy_ratio, &o.tilt_deg, &o.isotropic);
-    // The bottom band and its spread along its narrower horizontal axis:
-    // a face spreads in both directions, an edge or corner does not.
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (Eigen::Index k = 0; k < p.cols(); ++k) {
-      if (p(2, k) <= o.lowest_z + options.bottom_band) {
-        bands[i].push_back(k);
-        mean += p.col(k).head<2>().cast<double>();
-      }
-    }
-    mean /= static_cast<double>(bands[i].size());
-    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-    for (Eigen::Index k : bands[i]) {
-      const Eigen::Vector2d d = p.col(k).head<2>().cast<double>() - mean;
-      cov += d * d.transpose();
-    }
-    cov /= static_cast<double>(bands[i].size());
-    o.bottom_spread = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()[0]));
-    o.flat_bottom = o.bottom_spread >= options.flat_face_spread;
-    o.tilted = !o.flat_bottom && (o.isotropic || o.tilt_deg >= options.tilt_threshold_deg);
-    hulls[i] = backend.convex_hull(xy_of(p));
+    r.objects[i] = judge_object(backend, m, i, *clouds[i], r.ground_z, options, &bands[i], &hulls[i]);
   }
 
-  // ---- closest points: every point of the smaller cloud against the other
-  // cloud's tree, pruned by the best distance so far. The first pass is
-  // bounded by `reach`, which the models answer mostly without searching;
-  // only clouds farther apart than that need the unbounded pass.
-  {
-    const int small = cloud0.cols() <= cloud1.cols() ? 0 : 1;
-    const float first_bound = static_cast<float>(reach * reach);
-    float best = first_bound;
-    for (int pass = 0; pass < 2 && best >= first_bound; ++pass) {
-      if (pass == 1) best = std::numeric_limits<float>::infinity();
-      for (Eigen::Index k = 0; k < clouds[small]->cols(); ++k) {
-        best = std::min(best, m[1 - small].nearest_sq(clouds[small]->col(k), best));
-      }
-    }
-    r.min_distance = std::sqrt(static_cast<double>(best));
-    // The gap between the surfaces: near contact, the plane-fit distance of
-    // each point to the other's surface (which is at least nearest - h, so
-    // only points within contact_distance + h of the other can matter).
-    r.surface_gap = r.min_distance;
-    for (int i = 0; i < 2; ++i) {
-      const CloudModel& other = m[1 - i];
-      for (Eigen::Index k = 0; k < clouds[i]->cols(); ++k) {
-        const float reach = static_cast<float>(std::min(r.surface_gap, options.contact_distance) + other.sampling_gap());
-        if (other.nearest_sq(clouds[i]->col(k), reach * reach) >= reach * reach) continue;
-        r.surface_gap = std::min(r.surface_gap, m.surface_of(i, k).distance);
-      }
-    }
-    r.contact = r.surface_gap <= options.contact_distance;
-  }
+  r.min_distance = min_distance(m, clouds, reach);
+  r.surface_gap = surface_gap(m, clouds, r.min_distance, options);
+  r.contact = r.surface_gap <= options.contact_distance;
 
-  // ---- physical plausibility; its interpenetration rules out "inside"
+  // Physical plausibility; its interpenetration rules out "inside".
   r.plausibility = assess_plausibility(m, backend, options.plausibility);
 
-  // ---- each object with respect to the other
   for (int i = 0; i < 2; ++i) {
-    const int j = 1 - i;
-    const Eigen::Matrix3Xf& p = *clouds[i];
-    const CloudModel& other = m[j];
-    PairPredicates& q = r.pair[i];
-    const float reach = static_cast<float>(options.support_radius + other.sampling_gap());
-    int supported = 0, in_footprint = 0;
-    for (Eigen::Index k : bands[i]) {
-      const Eigen::Vector3f point = p.col(k);
-      const bool over = (point.head<2>().array() >= other.lo().head<2>().array()).all() &&
-                        (point.head<2>().array() <= other.hi().head<2>().array()).all() &&
-                        backend.signed_distance_to_hull(hulls[j], point.head<2>().cast<double>()) >= 0.0;
-      if (!over) continue;
-      ++in_footprint;
-      // Supported: over the other's footprint (so points just past an edge
-      // do not count through the edge's own points) and near its surface.
-      if (other.nearest_sq(point, reach * reach) < reach * reach &&
-          m.surface_of(i, k).distance <= options.support_radius) {
-        ++supported;
-      }
-    }
-    const double band = static_cast<double>(bands[i].size());
-    q.supported_share = supported / band;
-    q.footprint_share = in_footprint / band;
-    q.depth_below_top = r.objects[j].highest_z - r.objects[i].lowest_z;
-    // Inside rests on the container's floor, which is not below the
-    // container's own bottom: an object whose lowest point lies below the
-    // other's bottom band (a bowl under a can standing in it, the can's
-    // bottom on the bowl's floor) is not inside it, however its footprint
-    // and support read.
-    const bool above_bottom = r.objects[i].lowest_z >= r.objects[j].lowest_z - options.bottom_band;
-    // Carried by the other alone: off the ground, held by carrying contacts
-    // (all on the other object), stable on them or leaning. A flat bottom on
-    // a curved floor touches it near its edges only, so its support share
-    // stays low although the container carries it.
-    const SupportPredicates& held = r.plausibility.support[i];
-    const bool carried = !held.on_ground && held.carrying_contacts > 0 && (held.stable || held.leaning);
-    q.inside = q.depth_below_top >= options.inside_depth && q.footprint_share >= options.inside_footprint &&
-               (q.supported_share >= options.inside_support || carried) && above_bottom &&
-               !r.plausibility.interpenetrating;
-    q.rests_on = !r.objects[i].on_ground && q.supported_share > 0.0 &&
-                 q.depth_below_top <= options.inside_depth;
+    const BandCounts counts = count_band_over(backend, m, i, *clouds[i], bands[i], hulls[1 - i], options);
+    r.pair[i] = judge_pair(counts, bands[i].size(), i, r, options);
   }
 
-  // ---- the decision
-  std::ostringstream why_s;
-  auto set = [&](Relation rel, int base) {
-    r.relation = rel;
-    r.base = base;
-  };
-  const int inside_i = r.pair[0].inside ? (r.pair[1].inside && r.pair[1].depth_below_top > r.pair[0].depth_below_top ? 1 : 0)
-                                        : (r.pair[1].inside ? 1 : -1);
-  const int rests_i = r.pair[0].rests_on ? 0 : (r.pair[1].rests_on ? 1 : -1);
-  if (inside_i >= 0) {
-    const ObjectPredicates& o = r.objects[inside_i];
-    set(o.tilted ? Relation::kInsideInclined : Relation::kInside, 1 - inside_i);
-    why_s << "object " << inside_i << "'s bottom lies in object " << 1 - inside_i << "'s footprint ("
-          << r.pair[inside_i].footprint_share << "), " << r.pair[inside_i].depth_below_top
-          << " m below its top, supported by it (" << r.pair[inside_i].supported_share << ")"
-          << (o.tilted ? ", and it is tilted" : "");
-  } else if (rests_i >= 0) {
-    const double over = 1.0 - r.pair[rests_i].supported_share;
-    set(over >= options.corner_overhang ? Relation::kOnTopCorner : Relation::kOnTop, 1 - rests_i);
-    why_s << "object " << rests_i << " rests on top of object " << 1 - rests_i << " with overhang " << over
-          << (over >= options.corner_overhang ? " >= " : " < ") << options.corner_overhang;
-  } else if (r.objects[0].on_ground && r.objects[1].on_ground) {
-    if (r.contact) {
-      // Tilted, or held up by the other while its axes are tilted: a plate
-      // leaning on a strip of its outer wall has a bottom band wide enough
-      // to read as a flat face, but it would fall without the other object
-      // (plausibility's `leaning`).
-      auto leans = [&](int i) {
-        const ObjectPredicates& o = r.objects[i];
-        return o.tilted || (r.plausibility.support[i].leaning && o.tilt_deg >= options.tilt_threshold_deg);
-      };
-      const bool t0 = leans(0), t1 = leans(1);
-      if (t0 || t1) {
-        // The tilted one leans on the other; if both are, the more tilted.
-        const int leaner = t0 && t1 ? (r.objects[0].tilt_deg >= r.objects[1].tilt_deg ? 0 : 1) : (t0 ? 0 : 1);
-        set(Relation::kInclined, 1 - leaner);
-        why_s << "both on the ground in contact; object " << leaner << " is tilted ("
-              << r.objects[leaner].tilt_deg << " deg, "
-              << (r.objects[leaner].tilted ? "no flat bottom)" : "held up by the other)");
-      } else {
-        set(Relation::kTouching, -1);
-        why_s << "both upright on the ground, in contact (gap " << r.surface_gap << " m)";
-      }
-    } else if (r.min_distance <= options.adjacency_distance) {
-      set(Relation::kNextTo, -1);
-      why_s << "both on the ground, " << r.min_distance << " m apart";
-    } else {
-      set(Relation::kNone, -1);
-      why_s << "both on the ground but " << r.min_distance << " m apart (> " << options.adjacency_distance << ")";
-    }
-  } else {
-    set(Relation::kNone, -1);
-    why_s << "an object is off the ground without resting on or inside the other";
-  }
-  if (r.plausibility.interpenetrating) {
-    const int deeper = r.plausibility.penetration_depth[0] >= r.plausibility.penetration_depth[1] ? 0 : 1;
-    why_s << " (object " << deeper << " reaches " << r.plausibility.penetration_depth[deeper] << " m into object "
-          << 1 - deeper << "'s material)";
-  }
-  r.reason = why_s.str();
+  decide_relation(options, &r);
   return r;
 }
 
