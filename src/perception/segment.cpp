@@ -195,6 +195,313 @@ bool lccp_split(const Cloud::Ptr& cluster, const Eigen::Vector3f& viewpoint, con
   return true;
 }
 
+// The options and the scan's layout, checked at the API boundary.
+void check_input(const Scan& scan, const SegmentationOptions& o, const std::string& origin) {
+  std::string why;
+  if (!o.IsValid(&why)) throw OptionsError("SegmentationOptions: " + why);
+  if (o.order == ObjectOrder::kLeftToRight && !scan.has_camera_pose) {
+    throw OptionsError("the left-to-right order needs the camera pose (a PCD VIEWPOINT or --camera-pose)");
+  }
+  const Eigen::Index n = scan.size();
+  if (n == 0) throw DataError(origin, "the scan has no points");
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!scan.points.col(i).allFinite()) {
+      throw DataError(origin, "point " + std::to_string(i) + " has a NaN or infinite coordinate");
+    }
+  }
+  if (!scan.pixels.empty() &&
+      (scan.pixels.size() != static_cast<std::size_t>(n) || scan.width < 1 || scan.height < 1)) {
+    throw DataError(origin, "the scan's layout does not match its points");
+  }
+}
+
+// The voxel grid (it bounds the cost of what follows; 0: off).
+Cloud::Ptr thin_out(const Eigen::Matrix3Xf& points, double voxel_size) {
+  Cloud::Ptr input = to_cloud(points);
+  if (!(voxel_size > 0.0)) return input;
+  Cloud::Ptr thin(new Cloud);
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(input);
+  const float leaf = static_cast<float>(voxel_size);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.filter(*thin);
+  return thin;
+}
+
+// The support plane by RANSAC (perpendicular to the given up when there is
+// one), unit normal towards the camera, else along the given up, else
+// along +z; `inliers` gets its thinned points.
+Eigen::Vector4d support_plane(const Cloud::Ptr& thin, const Scan& scan, const SegmentationOptions& o,
+                              const std::string& origin, pcl::PointIndices::Ptr* inliers) {
+  pcl::SACSegmentation<pcl::PointXYZ> sac;
+  sac.setOptimizeCoefficients(true);
+  const bool know_up = o.up.norm() > 0.0;
+  if (know_up) {
+    sac.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+    sac.setAxis(o.up.normalized().cast<float>());
+    sac.setEpsAngle(o.up_tolerance_deg * kDeg);
+  } else {
+    sac.setModelType(pcl::SACMODEL_PLANE);
+  }
+  sac.setMethodType(pcl::SAC_RANSAC);
+  sac.setDistanceThreshold(o.plane_distance);
+  sac.setMaxIterations(o.plane_iterations);
+  sac.setInputCloud(thin);
+  inliers->reset(new pcl::PointIndices);
+  pcl::ModelCoefficients coefficients;
+  sac.segment(**inliers, coefficients);
+  const std::size_t found = (*inliers)->indices.size();
+  const std::size_t need = static_cast<std::size_t>(std::ceil(o.min_plane_share * thin->size()));
+  if (coefficients.values.size() != 4 || found < std::max<std::size_t>(need, 3)) {
+    std::ostringstream s;
+    s << "no support plane found: the largest plane RANSAC found holds " << found << " of " << thin->size()
+      << " thinned points, fewer than the " << need << " needed (" << 100.0 * o.min_plane_share << "%)";
+    if (know_up) s << " among planes within " << o.up_tolerance_deg << " degrees of the given up";
+    throw DataError(origin, s.str());
+  }
+  Eigen::Vector4d plane(coefficients.values[0], coefficients.values[1], coefficients.values[2],
+                        coefficients.values[3]);
+  plane /= plane.head<3>().norm();
+  double sign = plane.z() >= 0.0 ? 1.0 : -1.0;
+  if (scan.has_camera_pose) {
+    sign = plane.head<3>().dot(scan.world_T_camera.translation) + plane.w() >= 0.0 ? 1.0 : -1.0;
+  } else if (know_up) {
+    sign = plane.head<3>().dot(o.up) >= 0.0 ? 1.0 : -1.0;
+  }
+  return plane * sign;
+}
+
+// The table frame: z the normal, x the input's x projected onto the table
+// (its y if x is nearly normal to it), origin the input origin's foot on
+// the plane. Returns table_T_input.
+Eigen::Isometry3d table_frame(const Eigen::Vector4d& plane) {
+  const Eigen::Vector3d nz = plane.head<3>();
+  Eigen::Vector3d nx = Eigen::Vector3d::UnitX() - nz.x() * nz;
+  if (nx.norm() < 0.3) nx = Eigen::Vector3d::UnitY() - nz.y() * nz;
+  nx.normalize();
+  Eigen::Matrix3d r;
+  r.col(0) = nx;
+  r.col(1) = nz.cross(nx);
+  r.col(2) = nz;
+  const Eigen::Vector3d foot = -plane.w() * nz;
+  Eigen::Isometry3d table_T_input = Eigen::Isometry3d::Identity();
+  table_T_input.linear() = r.transpose();
+  table_T_input.translation() = -r.transpose() * foot;
+  return table_T_input;
+}
+
+// What stands on the plane, in the table frame: its inliers out, then the
+// height band, then the statistical outlier removal. The filter acts here,
+// where the sensor's flying pixels between an object and the table would
+// bridge clusters (the table's own outliers need no filter: RANSAC ignores
+// them, and on the whole cloud the filter costs about ten times as much).
+Cloud::Ptr standing_on_plane(const Cloud::Ptr& thin, const pcl::PointIndices::Ptr& inliers,
+                             const Eigen::Isometry3d& table_T_input, const SegmentationOptions& o) {
+  Cloud::Ptr above(new Cloud);
+  pcl::ExtractIndices<pcl::PointXYZ> extract;
+  extract.setInputCloud(thin);
+  extract.setIndices(inliers);
+  extract.setNegative(true);
+  Cloud::Ptr rest(new Cloud);
+  extract.filter(*rest);
+  const Eigen::Isometry3f t = table_T_input.cast<float>();
+  for (const auto& p : *rest) {
+    pcl::PointXYZ q;
+    q.getVector3fMap() = t * p.getVector3fMap();
+    if (q.z > o.min_height && q.z < o.max_height) above->push_back(q);
+  }
+  if (o.outlier_neighbours > 0 && static_cast<int>(above->size()) > o.outlier_neighbours) {
+    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+    sor.setInputCloud(above);
+    sor.setMeanK(o.outlier_neighbours);
+    sor.setStddevMulThresh(o.outlier_std_ratio);
+    Cloud::Ptr kept(new Cloud);
+    sor.filter(*kept);
+    above = kept;
+  }
+  return above;
+}
+
+// Euclidean clusters of the points above the plane, largest first.
+std::vector<pcl::PointIndices> euclidean_clusters(const Cloud::Ptr& above, const SegmentationOptions& o) {
+  std::vector<pcl::PointIndices> found;
+  if (!above->empty()) {
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    tree->setInputCloud(above);
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+    ec.setClusterTolerance(o.cluster_tolerance);
+    ec.setMinClusterSize(o.min_cluster_points);
+    ec.setMaxClusterSize(std::numeric_limits<int>::max());
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(above);
+    ec.extract(found);
+  }
+  std::sort(found.begin(), found.end(),
+            [](const pcl::PointIndices& a, const pcl::PointIndices& b) { return a.indices.size() > b.indices.size(); });
+  return found;
+}
+
+// Every input point takes the cluster of the nearest clustered thinned
+// point (within a voxel's reach), or the table within the plane's band
+// (`labels`, one per input point). Returns each cluster's input points.
+std::vector<std::vector<int>> cluster_members(const Eigen::Matrix3Xf& table_points, const Cloud::Ptr& above,
+                                              const std::vector<pcl::PointIndices>& found,
+                                              const SegmentationOptions& o, std::vector<int>* labels) {
+  const Eigen::Index n = table_points.cols();
+  Cloud::Ptr clustered(new Cloud);
+  std::vector<int> cluster_of;
+  for (std::size_t c = 0; c < found.size(); ++c) {
+    for (int i : found[c].indices) {
+      clustered->push_back((*above)[static_cast<std::size_t>(i)]);
+      cluster_of.push_back(static_cast<int>(c));
+    }
+  }
+  labels->assign(static_cast<std::size_t>(n), kUnknownLabel);
+  std::vector<std::vector<int>> members(found.size());
+  const double reach = std::max(1.5 * o.voxel_size, o.cluster_tolerance);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  if (!clustered->empty()) tree.setInputCloud(clustered);
+  pcl::Indices nn(1);
+  std::vector<float> d2(1);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const float h = table_points(2, i);
+    if (std::fabs(h) <= o.plane_distance) (*labels)[static_cast<std::size_t>(i)] = kTableLabel;
+    if (clustered->empty() || h <= 0.5 * o.min_height || h >= o.max_height) continue;
+    pcl::PointXYZ q;
+    q.getVector3fMap() = table_points.col(i);
+    if (tree.nearestKSearch(q, 1, nn, d2) > 0 && d2[0] <= reach * reach) {
+      members[static_cast<std::size_t>(cluster_of[static_cast<std::size_t>(nn[0])])].push_back(static_cast<int>(i));
+      (*labels)[static_cast<std::size_t>(i)] = kUnknownLabel;
+    }
+  }
+  return members;
+}
+
+std::string listing(const std::vector<FoundCluster>& clusters) {
+  std::string s;
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    s += (c ? "; " : "") + std::string("cluster ") + std::to_string(c) + ": " + describe(clusters[c]);
+  }
+  return s;
+}
+
+// A cluster cut by the border of the scan is not a whole object (and may
+// be one of several pieces of it): checked before the count.
+void check_border(const Scan& scan, const Eigen::Matrix3Xf& table_points, const std::vector<std::vector<int>>& members,
+                  const std::vector<FoundCluster>& clusters, const SegmentationOptions& o, const std::string& origin) {
+  const bool organised = !scan.pixels.empty();
+  const Eigen::Vector2f lo = table_points.topRows<2>().rowwise().minCoeff();
+  const Eigen::Vector2f hi = table_points.topRows<2>().rowwise().maxCoeff();
+  for (std::size_t c = 0; c < members.size(); ++c) {
+    for (int i : members[c]) {
+      bool cut = false;
+      std::string where;
+      if (organised) {
+        const int u = scan.pixels[static_cast<std::size_t>(i)] % scan.width;
+        const int v = scan.pixels[static_cast<std::size_t>(i)] / scan.width;
+        cut = u < o.border_pixels || v < o.border_pixels || u >= scan.width - o.border_pixels ||
+              v >= scan.height - o.border_pixels;
+        where = "it touches the image border at pixel (" + std::to_string(u) + ", " + std::to_string(v) + ")";
+      } else {
+        const Eigen::Vector2f p = table_points.col(i).head<2>();
+        const float b = static_cast<float>(o.border_distance);
+        cut = (p - lo).minCoeff() <= b || (hi - p).minCoeff() <= b;
+        where = "it reaches the cloud's bounding box";
+      }
+      if (cut) {
+        throw DataError(origin, "an object (" + describe(clusters[c]) + ") is cut by the scan's border: " + where +
+                                    "; the scan must show both objects whole");
+      }
+    }
+  }
+}
+
+// One cluster's input points `m` split in two: by colour when its two
+// colour groups differ enough, else by LCCP on its thinned points `thin`
+// (each input point follows its nearest thinned point). Returns the split's
+// name ("colour", "lccp"), or an empty string with the reason in `why`.
+std::string split_cluster(const Scan& scan, const Eigen::Matrix3Xf& table_points, const std::vector<int>& m,
+                          const Cloud::Ptr& thin, const Eigen::Vector3f& viewpoint, const SegmentationOptions& o,
+                          std::vector<int> (&parts)[2], std::string* why) {
+  std::string reason;
+  std::vector<int> side;
+  if (scan.rgb.cols() == scan.size() && scan.size() > 0 && !m.empty()) {
+    const double separation = colour_two_means(scan.rgb, m, &side);
+    const long ones = std::count(side.begin(), side.end(), 1);
+    const double share = std::min<double>(ones, m.size() - ones) / m.size();
+    if (separation >= o.colour_separation && share >= o.min_split_share) {
+      for (std::size_t k = 0; k < m.size(); ++k) parts[side[k]].push_back(m[k]);
+      return "colour";
+    }
+    reason = "its colours differ by " + std::to_string(static_cast<int>(separation)) + " (< " +
+             std::to_string(static_cast<int>(o.colour_separation)) + ") and ";
+  }
+  std::string lccp_why;
+  if (lccp_split(thin, viewpoint, o, &side, &lccp_why)) {
+    const long ones = std::count(side.begin(), side.end(), 1);
+    const double share = std::min<double>(ones, side.size() - ones) / side.size();
+    if (share >= o.min_split_share) {
+      pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+      tree.setInputCloud(thin);
+      pcl::Indices nn(1);
+      std::vector<float> d2(1);
+      for (int i : m) {
+        pcl::PointXYZ q;
+        q.getVector3fMap() = table_points.col(i);
+        const int s = tree.nearestKSearch(q, 1, nn, d2) > 0 ? side[static_cast<std::size_t>(nn[0])] : 0;
+        parts[s].push_back(i);
+      }
+      if (!parts[0].empty() && !parts[1].empty()) return "lccp";
+    } else {
+      lccp_why = "the smaller LCCP part holds " + std::to_string(static_cast<int>(100 * share)) + "% of it";
+    }
+  }
+  *why = reason + lccp_why;
+  return std::string();
+}
+
+// Whether object 1 comes first under the order `o.order`.
+bool second_first(const FoundCluster (&objects)[2], std::size_t size0, std::size_t size1,
+                  const Eigen::Isometry3d& table_T_input, const SegmentationResult& result,
+                  const SegmentationOptions& o) {
+  switch (o.order) {
+    case ObjectOrder::kLargest:
+      return size1 > size0;
+    case ObjectOrder::kNearest: {
+      const Eigen::Vector3d target = table_T_input * o.nearest_point;
+      return (objects[1].centroid - target).norm() < (objects[0].centroid - target).norm();
+    }
+    case ObjectOrder::kLeftToRight: {
+      const Eigen::Isometry3d camera_T_table = result.table_T_camera.isometry().inverse();
+      const auto image_x = [&](const Eigen::Vector3d& c) {
+        const Eigen::Vector3d q = camera_T_table * c;
+        return q.z() > 0.0 ? q.x() / q.z() : q.x();
+      };
+      return image_x(objects[1].centroid) < image_x(objects[0].centroid);
+    }
+  }
+  return false;
+}
+
+// The objects into the result: labels, descriptions, and the scene (each
+// object's points about its centroid, the pose its centroid in the table frame).
+void fill_objects(const Eigen::Matrix3Xf& table_points, const std::vector<int> (&parts)[2],
+                  const FoundCluster (&objects)[2], const std::string& origin, SegmentationResult* result) {
+  const std::string stem = origin.empty() ? std::string("scan") : std::filesystem::path(origin).stem().string();
+  for (int k = 0; k < 2; ++k) {
+    result->objects[k] = objects[k];
+    for (int i : parts[k]) result->labels[static_cast<std::size_t>(i)] = k;
+    ObjectCloud& obj = result->scene.objects[k];
+    obj.name = stem + "#" + std::to_string(k);
+    obj.points.resize(3, static_cast<Eigen::Index>(parts[k].size()));
+    const Eigen::Vector3f c = objects[k].centroid.cast<float>();
+    for (std::size_t j = 0; j < parts[k].size(); ++j) {
+      obj.points.col(static_cast<Eigen::Index>(j)) = table_points.col(parts[k][j]) - c;
+    }
+    result->scene.poses[k] = Pose::Identity();
+    result->scene.poses[k].translation = objects[k].centroid;
+  }
+}
 }  // namespace
 
 bool SegmentationOptions::IsValid(std::string* why) const {
@@ -246,100 +553,15 @@ SegmentationResult segment_tabletop(const Eigen::Matrix3Xf& points, const Segmen
 SegmentationResult segment_tabletop(const Scan& scan, const SegmentationOptions& o,
                                     const std::string& origin) {
   const auto start = std::chrono::steady_clock::now();
-  std::string why;
-  if (!o.IsValid(&why)) throw OptionsError("SegmentationOptions: " + why);
-  if (o.order == ObjectOrder::kLeftToRight && !scan.has_camera_pose) {
-    throw OptionsError("the left-to-right order needs the camera pose (a PCD VIEWPOINT or --camera-pose)");
-  }
-  const Eigen::Index n = scan.size();
-  if (n == 0) throw DataError(origin, "the scan has no points");
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (!scan.points.col(i).allFinite()) {
-      throw DataError(origin, "point " + std::to_string(i) + " has a NaN or infinite coordinate");
-    }
-  }
-  const bool organised = !scan.pixels.empty();
-  if (organised && (scan.pixels.size() != static_cast<std::size_t>(n) || scan.width < 1 || scan.height < 1)) {
-    throw DataError(origin, "the scan's layout does not match its points");
-  }
-  const bool has_rgb = scan.rgb.cols() == n && n > 0;
-
-  // Thinning: the voxel grid (it bounds the cost of what follows); the
-  // statistical outlier removal acts on what stands on the plane, where the
-  // sensor's flying pixels between an object and the table would bridge
-  // clusters (the table's own outliers need no filter: RANSAC ignores
-  // them, and on the whole cloud the filter costs about ten times as much).
-  Cloud::Ptr input = to_cloud(scan.points);
-  Cloud::Ptr thin(new Cloud);
-  if (o.voxel_size > 0.0) {
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    grid.setInputCloud(input);
-    const float leaf = static_cast<float>(o.voxel_size);
-    grid.setLeafSize(leaf, leaf, leaf);
-    grid.filter(*thin);
-  } else {
-    *thin = *input;
-  }
+  check_input(scan, o, origin);
   SegmentationResult result;
+  const Cloud::Ptr thin = thin_out(scan.points, o.voxel_size);
   result.thinned_points = static_cast<int>(thin->size());
   if (thin->size() < 3) throw DataError(origin, "no support plane found: fewer than 3 points after thinning");
-
-  // The support plane.
-  pcl::SACSegmentation<pcl::PointXYZ> sac;
-  sac.setOptimizeCoefficients(true);
-  const bool know_up = o.up.norm() > 0.0;
-  if (know_up) {
-    sac.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
-    sac.setAxis(o.up.normalized().cast<float>());
-    sac.setEpsAngle(o.up_tolerance_deg * kDeg);
-  } else {
-    sac.setModelType(pcl::SACMODEL_PLANE);
-  }
-  sac.setMethodType(pcl::SAC_RANSAC);
-  sac.setDistanceThreshold(o.plane_distance);
-  sac.setMaxIterations(o.plane_iterations);
-  sac.setInputCloud(thin);
-  pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
-  pcl::ModelCoefficients coefficients;
-  sac.segment(*inliers, coefficients);
-  const std::size_t need = static_cast<std::size_t>(std::ceil(o.min_plane_share * thin->size()));
-  if (coefficients.values.size() != 4 || inliers->indices.size() < std::max<std::size_t>(need, 3)) {
-    std::ostringstream s;
-    s << "no support plane found: the largest plane RANSAC found holds " << inliers->indices.size()
-      << " of " << thin->size() << " thinned points, fewer than the " << need << " needed ("
-      << 100.0 * o.min_plane_share << "%)";
-    if (know_up) s << " among planes within " << o.up_tolerance_deg << " degrees of the given up";
-    throw DataError(origin, s.str());
-  }
+  pcl::PointIndices::Ptr inliers;
+  result.plane = support_plane(thin, scan, o, origin, &inliers);
   result.plane_points = static_cast<int>(inliers->indices.size());
-  Eigen::Vector4d plane(coefficients.values[0], coefficients.values[1], coefficients.values[2],
-                        coefficients.values[3]);
-  plane /= plane.head<3>().norm();
-  // The normal towards the camera, else along the given up, else along +z.
-  double sign = plane.z() >= 0.0 ? 1.0 : -1.0;
-  if (scan.has_camera_pose) {
-    sign = plane.head<3>().dot(scan.world_T_camera.translation) + plane.w() >= 0.0 ? 1.0 : -1.0;
-  } else if (know_up) {
-    sign = plane.head<3>().dot(o.up) >= 0.0 ? 1.0 : -1.0;
-  }
-  plane *= sign;
-  result.plane = plane;
-
-  // The table frame: z the normal, x the input's x projected onto the
-  // table (its y if x is nearly normal to it), origin the input origin's
-  // foot on the plane.
-  const Eigen::Vector3d nz = plane.head<3>();
-  Eigen::Vector3d nx = Eigen::Vector3d::UnitX() - nz.x() * nz;
-  if (nx.norm() < 0.3) nx = Eigen::Vector3d::UnitY() - nz.y() * nz;
-  nx.normalize();
-  Eigen::Matrix3d r;
-  r.col(0) = nx;
-  r.col(1) = nz.cross(nx);
-  r.col(2) = nz;
-  const Eigen::Vector3d foot = -plane.w() * nz;
-  Eigen::Isometry3d table_T_input = Eigen::Isometry3d::Identity();
-  table_T_input.linear() = r.transpose();
-  table_T_input.translation() = -r.transpose() * foot;
+  const Eigen::Isometry3d table_T_input = table_frame(result.plane);
   result.table_T_input = Pose::FromIsometry(table_T_input);
   if (scan.has_camera_pose) {
     result.has_camera_pose = true;
@@ -347,121 +569,11 @@ SegmentationResult segment_tabletop(const Scan& scan, const SegmentationOptions&
   }
   const Eigen::Matrix3Xf table_points = (table_T_input.cast<float>() * scan.points).eval();
 
-  // What stands on the plane: its inliers out, then the height band.
-  Cloud::Ptr above(new Cloud);
-  {
-    pcl::ExtractIndices<pcl::PointXYZ> extract;
-    extract.setInputCloud(thin);
-    extract.setIndices(inliers);
-    extract.setNegative(true);
-    Cloud::Ptr rest(new Cloud);
-    extract.filter(*rest);
-    const Eigen::Isometry3f t = table_T_input.cast<float>();
-    for (const auto& p : *rest) {
-      pcl::PointXYZ q;
-      q.getVector3fMap() = t * p.getVector3fMap();
-      if (q.z > o.min_height && q.z < o.max_height) above->push_back(q);
-    }
-  }
-  if (o.outlier_neighbours > 0 && static_cast<int>(above->size()) > o.outlier_neighbours) {
-    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
-    sor.setInputCloud(above);
-    sor.setMeanK(o.outlier_neighbours);
-    sor.setStddevMulThresh(o.outlier_std_ratio);
-    Cloud::Ptr kept(new Cloud);
-    sor.filter(*kept);
-    above = kept;
-  }
-  std::vector<pcl::PointIndices> found;
-  if (!above->empty()) {
-    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-    tree->setInputCloud(above);
-    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-    ec.setClusterTolerance(o.cluster_tolerance);
-    ec.setMinClusterSize(o.min_cluster_points);
-    ec.setMaxClusterSize(std::numeric_limits<int>::max());
-    ec.setSearchMethod(tree);
-    ec.setInputCloud(above);
-    ec.extract(found);
-  }
-  std::sort(found.begin(), found.end(),
-            [](const pcl::PointIndices& a, const pcl::PointIndices& b) { return a.indices.size() > b.indices.size(); });
-
-  // Every input point takes the cluster of the nearest clustered thinned
-  // point (within a voxel's reach), or the table within the plane's band.
-  Cloud::Ptr clustered(new Cloud);
-  std::vector<int> cluster_of;
-  for (std::size_t c = 0; c < found.size(); ++c) {
-    for (int i : found[c].indices) {
-      clustered->push_back((*above)[static_cast<std::size_t>(i)]);
-      cluster_of.push_back(static_cast<int>(c));
-    }
-  }
-  std::vector<int> point_cluster(static_cast<std::size_t>(n), -1);
-  result.labels.assign(static_cast<std::size_t>(n), kUnknownLabel);
-  {
-    const double reach = std::max(1.5 * o.voxel_size, o.cluster_tolerance);
-    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-    if (!clustered->empty()) tree.setInputCloud(clustered);
-    pcl::Indices nn(1);
-    std::vector<float> d2(1);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const float h = table_points(2, i);
-      if (std::fabs(h) <= o.plane_distance) {
-        result.labels[static_cast<std::size_t>(i)] = kTableLabel;
-      }
-      if (clustered->empty() || h <= 0.5 * o.min_height || h >= o.max_height) continue;
-      pcl::PointXYZ q;
-      q.getVector3fMap() = table_points.col(i);
-      if (tree.nearestKSearch(q, 1, nn, d2) > 0 && d2[0] <= reach * reach) {
-        point_cluster[static_cast<std::size_t>(i)] = cluster_of[static_cast<std::size_t>(nn[0])];
-        result.labels[static_cast<std::size_t>(i)] = kUnknownLabel;
-      }
-    }
-  }
-  std::vector<std::vector<int>> members(found.size());
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (point_cluster[static_cast<std::size_t>(i)] >= 0) {
-      members[static_cast<std::size_t>(point_cluster[static_cast<std::size_t>(i)])].push_back(static_cast<int>(i));
-    }
-  }
+  const Cloud::Ptr above = standing_on_plane(thin, inliers, table_T_input, o);
+  const std::vector<pcl::PointIndices> found = euclidean_clusters(above, o);
+  const std::vector<std::vector<int>> members = cluster_members(table_points, above, found, o, &result.labels);
   for (const auto& m : members) result.clusters.push_back(describe_points(table_points, m));
-  const auto listing = [&]() {
-    std::string s;
-    for (std::size_t c = 0; c < result.clusters.size(); ++c) {
-      s += (c ? "; " : "") + std::string("cluster ") + std::to_string(c) + ": " + describe(result.clusters[c]);
-    }
-    return s;
-  };
-
-  // A cluster cut by the border of the scan is not a whole object (and may
-  // be one of several pieces of it): checked before the count.
-  {
-    const Eigen::Vector2f lo = table_points.topRows<2>().rowwise().minCoeff();
-    const Eigen::Vector2f hi = table_points.topRows<2>().rowwise().maxCoeff();
-    for (std::size_t c = 0; c < members.size(); ++c) {
-      for (int i : members[c]) {
-        bool cut = false;
-        std::string where;
-        if (organised) {
-          const int u = scan.pixels[static_cast<std::size_t>(i)] % scan.width;
-          const int v = scan.pixels[static_cast<std::size_t>(i)] / scan.width;
-          cut = u < o.border_pixels || v < o.border_pixels || u >= scan.width - o.border_pixels ||
-                v >= scan.height - o.border_pixels;
-          where = "it touches the image border at pixel (" + std::to_string(u) + ", " + std::to_string(v) + ")";
-        } else {
-          const Eigen::Vector2f p = table_points.col(i).head<2>();
-          const float b = static_cast<float>(o.border_distance);
-          cut = (p - lo).minCoeff() <= b || (hi - p).minCoeff() <= b;
-          where = "it reaches the cloud's bounding box";
-        }
-        if (cut) {
-          throw DataError(origin, "an object (" + describe(result.clusters[c]) + ") is cut by the scan's border: " +
-                                      where + "; the scan must show both objects whole");
-        }
-      }
-    }
-  }
+  check_border(scan, table_points, members, result.clusters, o, origin);
 
   // Two objects: the two clusters, or one split in two.
   std::vector<int> parts[2];
@@ -471,57 +583,16 @@ SegmentationResult segment_tabletop(const Scan& scan, const SegmentationOptions&
     parts[1] = members[1];
   } else if (found.size() == 1) {
     std::string reason = "splitting is off";
-    bool split = false;
     if (o.split_contact) {
-      const std::vector<int>& m = members[0];
-      std::vector<int> side;
-      if (has_rgb && !m.empty()) {
-        const double separation = colour_two_means(scan.rgb, m, &side);
-        const long ones = std::count(side.begin(), side.end(), 1);
-        const double share = m.empty() ? 0.0 : std::min<double>(ones, m.size() - ones) / m.size();
-        if (separation >= o.colour_separation && share >= o.min_split_share) {
-          for (std::size_t k = 0; k < m.size(); ++k) parts[side[k]].push_back(m[k]);
-          result.split = "colour";
-          split = true;
-        } else {
-          reason = "its colours differ by " + std::to_string(static_cast<int>(separation)) + " (< " +
-                   std::to_string(static_cast<int>(o.colour_separation)) + ") and ";
-        }
-      }
-      if (!split) {
-        // LCCP on the cluster's thinned points; each input point follows its
-        // nearest thinned point.
-        Cloud::Ptr part(new Cloud);
-        for (int i : found[0].indices) part->push_back((*above)[static_cast<std::size_t>(i)]);
-        std::string lccp_why;
-        // The camera, else a point above the cluster (a view from above).
-        Eigen::Vector3f viewpoint = result.clusters[0].centroid.cast<float>() + Eigen::Vector3f(0, 0, 1);
-        if (scan.has_camera_pose) viewpoint = result.table_T_camera.translation.cast<float>();
-        if (lccp_split(part, viewpoint, o, &side, &lccp_why)) {
-          const long ones = std::count(side.begin(), side.end(), 1);
-          const double share = std::min<double>(ones, side.size() - ones) / side.size();
-          if (share >= o.min_split_share) {
-            pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-            tree.setInputCloud(part);
-            pcl::Indices nn(1);
-            std::vector<float> d2(1);
-            for (int i : m) {
-              pcl::PointXYZ q;
-              q.getVector3fMap() = table_points.col(i);
-              const int s = tree.nearestKSearch(q, 1, nn, d2) > 0 ? side[static_cast<std::size_t>(nn[0])] : 0;
-              parts[s].push_back(i);
-            }
-            result.split = "lccp";
-            split = parts[0].size() > 0 && parts[1].size() > 0;
-          } else {
-            lccp_why = "the smaller LCCP part holds " + std::to_string(static_cast<int>(100 * share)) + "% of it";
-          }
-        }
-        if (!split) reason = (reason == "splitting is off" ? std::string() : reason) + lccp_why;
-      }
+      Cloud::Ptr part(new Cloud);
+      for (int i : found[0].indices) part->push_back((*above)[static_cast<std::size_t>(i)]);
+      // The camera, else a point above the cluster (a view from above).
+      Eigen::Vector3f viewpoint = result.clusters[0].centroid.cast<float>() + Eigen::Vector3f(0, 0, 1);
+      if (scan.has_camera_pose) viewpoint = result.table_T_camera.translation.cast<float>();
+      result.split = split_cluster(scan, table_points, members[0], part, viewpoint, o, parts, &reason);
     }
-    if (!split) {
-      throw DataError(origin, "one object above the table where two are expected (" + listing() +
+    if (result.split.empty() || result.split == "none") {
+      throw DataError(origin, "one object above the table where two are expected (" + listing(result.clusters) +
                                   "); it could not be split: " + reason);
     }
   } else if (found.empty()) {
@@ -530,50 +601,15 @@ SegmentationResult segment_tabletop(const Scan& scan, const SegmentationOptions&
                                 std::to_string(o.min_cluster_points));
   } else {
     throw DataError(origin, std::to_string(found.size()) + " objects above the table where two are expected: " +
-                                listing());
+                                listing(result.clusters));
   }
 
   FoundCluster objects[2] = {describe_points(table_points, parts[0]), describe_points(table_points, parts[1])};
-
-  // The order.
-  bool swap = false;
-  switch (o.order) {
-    case ObjectOrder::kLargest:
-      swap = parts[1].size() > parts[0].size();
-      break;
-    case ObjectOrder::kNearest: {
-      const Eigen::Vector3d target = table_T_input * o.nearest_point;
-      swap = (objects[1].centroid - target).norm() < (objects[0].centroid - target).norm();
-      break;
-    }
-    case ObjectOrder::kLeftToRight: {
-      const Eigen::Isometry3d camera_T_table = result.table_T_camera.isometry().inverse();
-      const auto image_x = [&](const Eigen::Vector3d& c) {
-        const Eigen::Vector3d q = camera_T_table * c;
-        return q.z() > 0.0 ? q.x() / q.z() : q.x();
-      };
-      swap = image_x(objects[1].centroid) < image_x(objects[0].centroid);
-      break;
-    }
-  }
-  if (swap) {
+  if (second_first(objects, parts[0].size(), parts[1].size(), table_T_input, result, o)) {
     std::swap(parts[0], parts[1]);
     std::swap(objects[0], objects[1]);
   }
-  const std::string stem = origin.empty() ? std::string("scan") : std::filesystem::path(origin).stem().string();
-  for (int k = 0; k < 2; ++k) {
-    result.objects[k] = objects[k];
-    for (int i : parts[k]) result.labels[static_cast<std::size_t>(i)] = k;
-    ObjectCloud& obj = result.scene.objects[k];
-    obj.name = stem + "#" + std::to_string(k);
-    obj.points.resize(3, static_cast<Eigen::Index>(parts[k].size()));
-    const Eigen::Vector3f c = objects[k].centroid.cast<float>();
-    for (std::size_t j = 0; j < parts[k].size(); ++j) {
-      obj.points.col(static_cast<Eigen::Index>(j)) = table_points.col(parts[k][j]) - c;
-    }
-    result.scene.poses[k] = Pose::Identity();
-    result.scene.poses[k].translation = objects[k].centroid;
-  }
+  fill_objects(table_points, parts, objects, origin, &result);
   result.scene.validate(origin);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
