@@ -2,12 +2,13 @@
 // scan (voxel grid, statistical outlier removal), find the support plane
 // (RANSAC), keep what stands on it (a height band), cluster it (Euclidean
 // clusters), and split a cluster that holds two touching objects (colour,
-// else LCCP over supervoxels).
+// else LCCP over supervoxels, its segments merged into two).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -120,17 +121,31 @@ double colour_two_means(const Eigen::Matrix<std::uint8_t, 3, Eigen::Dynamic>& rg
   return (c0 - c1).norm();
 }
 
+// The segments of LCCP and how they touch: per segment its points and
+// centroid; per pair of adjacent segments (smaller label first) the
+// supervoxel adjacencies across their boundary and the sum of the angles
+// between the normals of those supervoxels.
+struct Segments {
+  struct Boundary {
+    int edges = 0;
+    double angle_sum = 0.0;
+  };
+  std::map<std::uint32_t, int> points;
+  std::map<std::uint32_t, Eigen::Vector3f> centroid;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, Boundary> boundary;
+};
+
 // LCCP over supervoxels of one cluster's thinned points: convex patches
 // joined across convex edges, cut at concave ones (Stein et al. 2014,
-// "Object Partitioning using Local Convexity"). The two largest segments
-// become the two objects; the other points join the nearer of them.
-// Returns false (with the reason) when it does not find two parts.
+// "Object Partitioning using Local Convexity"). `labels` gets one segment
+// label per point (0: in no supervoxel). Returns false (with the reason)
+// when it does not find two segments.
 //
 // The supervoxels' normals are turned towards the origin of their cloud, so
 // the cloud is shifted to put `viewpoint` (the camera) there: normals turned
 // away from the camera would make every convex edge look concave.
-bool lccp_split(const Cloud::Ptr& cluster, const Eigen::Vector3f& viewpoint, const SegmentationOptions& o,
-                std::vector<int>* side, std::string* why) {
+bool lccp_segments(const Cloud::Ptr& cluster, const Eigen::Vector3f& viewpoint, const SegmentationOptions& o,
+                   std::vector<std::uint32_t>* labels, Segments* segments, std::string* why) {
   Cloud::Ptr cloud(new Cloud(*cluster));
   for (auto& p : *cloud) p.getVector3fMap() -= viewpoint;
   pcl::SupervoxelClustering<pcl::PointXYZ> super(static_cast<float>(o.supervoxel_resolution),
@@ -157,38 +172,116 @@ bool lccp_split(const Cloud::Ptr& cluster, const Eigen::Vector3f& viewpoint, con
   pcl::PointCloud<pcl::PointXYZL>::Ptr labelled = super.getLabeledCloud();
   lccp.relabelCloud(*labelled);
   if (labelled->size() != cloud->size()) return fail(why, "LCCP labelled a different number of points");
-  std::map<std::uint32_t, int> count;
-  for (const auto& p : *labelled) {
-    if (p.label != 0) ++count[p.label];
-  }
-  if (count.size() < 2) return fail(why, "LCCP found one convex part");
-  std::vector<std::pair<int, std::uint32_t>> by_size;
-  for (const auto& [label, n] : count) by_size.emplace_back(n, label);
-  std::sort(by_size.rbegin(), by_size.rend());
-  const std::uint32_t first = by_size[0].second, second = by_size[1].second;
-  // The rest joins the nearer of the two largest parts.
-  std::vector<int> core_index;
-  std::vector<int> core_side;
+  labels->resize(labelled->size());
+  std::map<std::uint32_t, Eigen::Vector3f> sum;
   for (std::size_t i = 0; i < labelled->size(); ++i) {
     const std::uint32_t l = (*labelled)[i].label;
-    if (l == first || l == second) {
-      core_index.push_back(static_cast<int>(i));
-      core_side.push_back(l == first ? 0 : 1);
-    }
+    (*labels)[i] = l;
+    if (l == 0) continue;
+    ++segments->points[l];
+    sum.try_emplace(l, Eigen::Vector3f::Zero()).first->second += (*cluster)[i].getVector3fMap();
   }
+  if (segments->points.size() < 2) return fail(why, "LCCP found one convex part");
+  for (const auto& [l, s] : sum) segments->centroid[l] = s / static_cast<float>(segments->points[l]);
+  std::map<std::uint32_t, std::uint32_t> segment_of;
+  lccp.getSupervoxelToSegmentMap(segment_of);
+  for (const auto& [a, b] : adjacency) {
+    if (a >= b) continue;  // each adjacency once
+    const std::uint32_t sa = segment_of[a], sb = segment_of[b];
+    if (sa == sb) continue;
+    const Eigen::Vector3d na = supervoxels[a]->normal_.getNormalVector3fMap().cast<double>().normalized();
+    const Eigen::Vector3d nb = supervoxels[b]->normal_.getNormalVector3fMap().cast<double>().normalized();
+    Segments::Boundary& e = segments->boundary[{std::min(sa, sb), std::max(sa, sb)}];
+    ++e.edges;
+    e.angle_sum += std::acos(std::clamp(na.dot(nb), -1.0, 1.0));
+  }
+  return true;
+}
+
+// LCCP's segments merged into two groups (the group, 0 or 1, of each
+// label): the smallest group joins the neighbour across the smoothest
+// boundary between them (the least mean angle between the normals of the
+// supervoxels facing each other across it), until two groups are left; a
+// group without neighbours joins the one of the nearest centroid. The
+// pieces LCCP cuts out of one object (a mug's handle, the inside of a
+// bowl, a tray's walls) are mostly smaller than either object, and the
+// pieces of a curved object meet at gentler bends than two objects at their
+// contact (docs/results/perception.md compares the other rules tried).
+std::map<std::uint32_t, int> merge_to_two(const Segments& s) {
+  std::map<std::uint32_t, std::uint32_t> root;
+  std::map<std::uint32_t, int> size;
+  std::map<std::uint32_t, Eigen::Vector3f> centre;
+  for (const auto& [l, n] : s.points) root[l] = l, size[l] = n, centre[l] = s.centroid.at(l);
+  const auto find = [&](std::uint32_t l) {
+    while (root[l] != l) l = root[l];
+    return l;
+  };
+  while (size.size() > 2) {
+    std::uint32_t from = size.begin()->first;
+    for (const auto& [l, n] : size) {
+      if (n < size[from]) from = l;
+    }
+    // The boundaries of `from`'s group with the other groups.
+    std::map<std::uint32_t, Segments::Boundary> with;
+    for (const auto& [ab, e] : s.boundary) {
+      const std::uint32_t a = find(ab.first), b = find(ab.second);
+      if (a == b || (a != from && b != from)) continue;
+      Segments::Boundary& t = with[a == from ? b : a];
+      t.edges += e.edges;
+      t.angle_sum += e.angle_sum;
+    }
+    std::uint32_t into = from;
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [other, e] : with) {
+      const double mean_angle = e.angle_sum / e.edges;
+      if (mean_angle < best) best = mean_angle, into = other;
+    }
+    if (into == from) {
+      for (const auto& [l, c] : centre) {
+        const double d = (c - centre[from]).norm();
+        if (l != from && d < best) best = d, into = l;
+      }
+    }
+    centre[into] = (centre[into] * static_cast<float>(size[into]) + centre[from] * static_cast<float>(size[from])) /
+                   static_cast<float>(size[into] + size[from]);
+    size[into] += size[from];
+    size.erase(from);
+    centre.erase(from);
+    root[from] = into;
+  }
+  std::map<std::uint32_t, int> group;
+  const std::uint32_t first = size.begin()->first;
+  for (const auto& [l, n] : s.points) group[l] = find(l) == first ? 0 : 1;
+  return group;
+}
+
+// One cluster's thinned points split in two by LCCP, its segments merged
+// into two groups (merge_to_two): `side` gets 0 or 1 per point, the points
+// of no segment taking the side of their nearest segmented point. Returns
+// false (with the reason) when LCCP does not find two segments.
+bool lccp_split(const Cloud::Ptr& cluster, const Eigen::Vector3f& viewpoint, const SegmentationOptions& o,
+                std::vector<int>* side, std::string* why) {
+  std::vector<std::uint32_t> labels;
+  Segments segments;
+  if (!lccp_segments(cluster, viewpoint, o, &labels, &segments, why)) return false;
+  const std::map<std::uint32_t, int> group = merge_to_two(segments);
   Cloud::Ptr core(new Cloud);
-  for (int i : core_index) core->push_back((*cloud)[i]);
+  std::vector<int> core_side;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] == 0) continue;
+    core->push_back((*cluster)[i]);
+    core_side.push_back(group.at(labels[i]));
+  }
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud(core);
-  side->assign(cloud->size(), 0);
+  side->assign(cluster->size(), 0);
   pcl::Indices nn(1);
   std::vector<float> d2(1);
   std::size_t k = 0;
-  for (std::size_t i = 0; i < cloud->size(); ++i) {
-    const std::uint32_t l = (*labelled)[i].label;
-    if (l == first || l == second) {
+  for (std::size_t i = 0; i < cluster->size(); ++i) {
+    if (labels[i] != 0) {
       (*side)[i] = core_side[k++];
-    } else if (tree.nearestKSearch((*cloud)[i], 1, nn, d2) > 0) {
+    } else if (tree.nearestKSearch((*cluster)[i], 1, nn, d2) > 0) {
       (*side)[i] = core_side[static_cast<std::size_t>(nn[0])];
     }
   }

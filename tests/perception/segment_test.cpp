@@ -92,29 +92,32 @@ Rates measure(const std::vector<Scene>& scenes, double threshold, bool colour, c
 }
 
 TEST(Segmentation, ObjectsApartAreFoundWhole) {
-  // Measured: 35 of 40 (docs/results/perception.md); the bound leaves a
-  // margin for other compilers' last digits.
+  // Measured: 35 of 40, mean IoU 0.931 (docs/results/perception.md); the
+  // bounds leave a margin of one scan for other compilers' last digits.
   const Rates r = measure(generated(Relation::kNextTo, 20, 1), 0.9, false, "apart");
-  EXPECT_GE(r.passed, r.scans * 8 / 10);
-  EXPECT_GT(r.iou_sum / r.scans, 0.9);
+  EXPECT_GE(r.passed, 34);
+  EXPECT_GT(r.iou_sum / r.scans, 0.92);
 }
 
 TEST(Segmentation, ObjectsInContactAreSplitByShape) {
   std::vector<Scene> scenes = generated(Relation::kTouching, 10, 2);
   for (const Scene& s : generated(Relation::kOnTop, 10, 3)) scenes.push_back(s);
-  // Measured: 25 of 40; LCCP cuts some objects at their own concave edges
-  // (a mug's handle, a bowl's rim) and misses flat contacts.
+  // Measured: 30 of 40, mean IoU 0.768; LCCP cuts some objects at their
+  // own concave edges (a mug's handle, a bowl's inside) and the merge of its
+  // segments does not always join those pieces back. The bounds leave a
+  // margin of two scans: PCL's supervoxels are not exactly reproducible.
   const Rates r = measure(scenes, 0.8, false, "contact, depth only");
-  EXPECT_GE(r.passed, r.scans / 2);
+  EXPECT_GE(r.passed, 28);
+  EXPECT_GT(r.iou_sum / r.scans, 0.75);
 }
 
 TEST(Segmentation, ObjectsInContactAreSplitByColour) {
   std::vector<Scene> scenes = generated(Relation::kTouching, 10, 2);
   for (const Scene& s : generated(Relation::kOnTop, 10, 3)) scenes.push_back(s);
-  // Measured: 39 of 40.
+  // Measured: 39 of 40, mean IoU 0.936.
   const Rates r = measure(scenes, 0.8, true, "contact, colour");
-  EXPECT_GE(r.passed, r.scans * 9 / 10);
-  EXPECT_GT(r.iou_sum / r.scans, 0.9);
+  EXPECT_GE(r.passed, 38);
+  EXPECT_GT(r.iou_sum / r.scans, 0.92);
 }
 
 using testing::from_minus_y;
