@@ -75,6 +75,22 @@ enum class Family { kBox, kCan, kBottle, kBowl, kPlate, kMug, kTray };
 constexpr int kNumFamilies = 7;
 const char* family_name(Family family);
 
+// A stable rest of an object from a file (resting.hpp): the object frame's
+// direction that points down, the rotation that sets it so (the shortest
+// turn of `down` to -z), and how firmly it stands.
+struct RestingPose {
+  Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  double support_area = 0.0;  // m^2, convex hull of the contacts
+  double com_height = 0.0;    // m, centre of mass above the table
+  // Distance (m) of the centre of mass's projection inside the support
+  // polygon, and the tilt that tips the object over its nearest edge,
+  // atan(com_margin / com_height): larger is steadier.
+  double com_margin = 0.0;
+  double tip_deg = 0.0;
+  int drops = 0;  // drops that came to rest in it
+};
+
 struct ObjectModel {
   std::string name;  // no '_' (the Freiburg scene names split on it)
   Family family = Family::kBox;
@@ -103,6 +119,16 @@ struct ObjectModel {
   // the box centre (a mug's handle widens its box on one side).
   Eigen::Vector2d floor_centre = Eigen::Vector2d::Zero();
   Eigen::Vector2d opening_centre = Eigen::Vector2d::Zero();
+  // Objects from files: the file, its scale (metres per file unit), its
+  // stable rests in the file's frame (the upright first; resting.hpp), and
+  // the rotations of the object frame (upright) into those other rests the
+  // generator may also place it in (on a side, flat on top, 4 cm high, as
+  // the catalogue's lying boxes). Empty for the catalogues, whose boxes lie
+  // by can_lie.
+  std::string source_file;
+  double file_scale = 0.0;
+  std::vector<RestingPose> rests;
+  std::vector<Eigen::Matrix3d> lying;
 };
 
 // The fixed catalogue (28 objects of 7 families, sizes in metres).

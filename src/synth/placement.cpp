@@ -34,9 +34,12 @@ double box_distance(const ObjectModel& m, const Eigen::Vector3d& p) {
   return (p.cwiseAbs() - m.half_extent).cwiseMax(0.0).norm();
 }
 
-// A stable resting rotation: upright, or (boxes that may lie) on a side face.
+// A stable resting rotation: upright, or (boxes that may lie) on a side face:
+// a mesh from a file in one of the side rests the simulation found for it
+// (ObjectModel::lying), a catalogue box on one turned 90 degrees.
 Eigen::Matrix3d resting_rotation(const ObjectModel& m, bool allow_lying, Rng& rng) {
   if (!allow_lying || !m.can_lie || rng.chance(0.5)) return Eigen::Matrix3d::Identity();
+  if (!m.lying.empty()) return m.lying[static_cast<std::size_t>(rng.index(static_cast<int>(m.lying.size())))];
   const Eigen::Vector3d axis = rng.chance(0.5) ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   return Eigen::AngleAxisd(M_PI / 2, axis).matrix();
 }

@@ -12,6 +12,7 @@
 
 #include "relation/roles.hpp"
 #include "spatialrel/error.hpp"
+#include "synth/resting.hpp"
 
 namespace fs = std::filesystem;
 
@@ -79,8 +80,8 @@ TriangleMesh weld(const TriangleMesh& in) {
 
 std::vector<ObjectModel> build_objects(int random_objects, std::uint64_t random_object_seed,
                                        const std::vector<std::string>& dirs, double fit,
-                                       std::vector<std::string>* warnings) {
-  if (!dirs.empty()) return load_user_objects(dirs, fit, warnings);
+                                       std::vector<std::string>* warnings, double units) {
+  if (!dirs.empty()) return load_user_objects(dirs, fit, warnings, units);
   return random_objects > 0 ? build_random_catalog(random_object_seed, random_objects) : build_catalog();
 }
 
@@ -93,31 +94,39 @@ std::string object_name_of_stem(const std::string& stem) {
 }
 
 ObjectModel object_from_mesh(const std::string& name, TriangleMesh mesh, double fit, const std::string& path,
-                             std::vector<std::string>* warnings) {
+                             std::vector<std::string>* warnings, double units) {
   if (mesh.vertices.cols() == 0 || mesh.faces.cols() == 0) throw DataError(path, "the mesh has no triangles");
   if (!mesh.vertices.allFinite()) throw DataError(path, "the mesh has non-finite coordinates");
   if (!(fit > 0)) throw OptionsError("the size to fit objects to must be positive");
-  const Eigen::Vector3d lo = mesh.vertices.rowwise().minCoeff(), hi = mesh.vertices.rowwise().maxCoeff();
+  if (!(units >= 0) || !std::isfinite(units)) throw OptionsError("the file unit must be a positive length (m)");
+  Eigen::Vector3d lo = mesh.vertices.rowwise().minCoeff(), hi = mesh.vertices.rowwise().maxCoeff();
   const double largest = (hi - lo).maxCoeff();
   if (!(largest > 0)) throw DataError(path, "the mesh has zero extent");
-  mesh.vertices = (mesh.vertices.colwise() - (lo + hi) / 2) * (fit / largest);
+  // Fitted to `fit`, or kept at the file's size in `units` metres per unit.
+  const double scale = units > 0 ? units : fit / largest;
+  if (units > 0 && !(largest * scale >= kMinObjectSize && largest * scale <= kMaxObjectSize)) {
+    std::ostringstream why;
+    why << "the mesh is " << largest * scale << " m across at " << units << " m per file unit, outside ["
+        << kMinObjectSize << ", " << kMaxObjectSize << "] m: give the file's unit (--units 0.001 for millimetres, "
+        << "0.01 for centimetres) or scale it with --fit";
+    throw DataError(path, why.str());
+  }
+  mesh.vertices = (mesh.vertices.colwise() - (lo + hi) / 2) * scale;
   mesh = weld(mesh);
   if (mesh.faces.cols() == 0) throw DataError(path, "the mesh has only degenerate triangles");
 
   ObjectModel m;
   m.name = name;
-  m.half_extent = (hi - lo) * (fit / largest) / 2;
-  const Eigen::Vector3d size = 2 * m.half_extent;
+  m.source_file = path;
+  m.file_scale = scale;
   // A closed surface encloses its volume; a sheet (a plane, a single wall)
   // encloses none and cannot be tested for contact from both sides.
   double volume = signed_volume(mesh);
-  const double box_volume = size.prod();
-  if (!(std::abs(volume) > 1e-3 * box_volume)) {
+  if (!(std::abs(volume) > 1e-3 * ((hi - lo) * scale).prod())) {
     throw DataError(path, "the mesh encloses no volume (an open sheet?): objects must be closed surfaces");
   }
   if (volume < 0) {
     mesh.faces.row(1).swap(mesh.faces.row(2));  // faces were listed clockwise seen from outside
-    volume = -volume;
   }
   const int open = count_open_or_misoriented_edges(mesh);
   if (open > 0 && warnings) {
@@ -125,6 +134,25 @@ ObjectModel object_from_mesh(const std::string& name, TriangleMesh mesh, double 
                         " faces have an edge not shared by exactly two faces (the surface is not closed); "
                         "inside/outside tests near such gaps may refuse placements");
   }
+
+  // Upright: the mesh is dropped onto the table from several orientations
+  // and stood on its steadiest rest (resting.hpp), the file's own
+  // orientation when that is a firm rest; the frame is then centred on the
+  // upright bounding box.
+  std::string no_rest;
+  m.rests = find_resting_poses(mesh, RestSearchOptions(), nullptr, &no_rest);
+  Eigen::Matrix3d upright = Eigen::Matrix3d::Identity();
+  if (m.rests.empty()) {
+    if (warnings) warnings->push_back(path + ": no resting pose found (" + no_rest + "); kept as in the file");
+  } else {
+    upright = m.rests.front().rotation;
+    mesh.vertices = upright * mesh.vertices;
+  }
+  lo = mesh.vertices.rowwise().minCoeff();
+  hi = mesh.vertices.rowwise().maxCoeff();
+  mesh.vertices = mesh.vertices.colwise() - (lo + hi) / 2;
+  m.half_extent = (hi - lo) / 2;
+  const Eigen::Vector3d size = 2 * m.half_extent;
 
   // The facts from the upright surface, sampled as densely as the
   // generator's clouds (measure_shape's cells are 4 x the spacing, >= 4 mm).
@@ -155,7 +183,20 @@ ObjectModel object_from_mesh(const std::string& name, TriangleMesh mesh, double 
   }
   m.flat_top = f.flat_top && !m.container;
   m.elongated = f.elongated && !(m.container && flat);
-  m.can_lie = volume >= 0.97 * box_volume && width >= 0.04;
+  // The other rests it may be placed in: on a side (its down direction
+  // horizontal in the upright frame), flat on top and at least 4 cm high,
+  // as the catalogue's lying boxes.
+  for (std::size_t k = 1; k < m.rests.size(); ++k) {
+    const Eigen::Matrix3d turn = m.rests[k].rotation * upright.transpose();
+    const Eigen::Vector3d down = turn.transpose() * -Eigen::Vector3d::UnitZ();
+    if (std::abs(down.z()) > 0.2) continue;
+    const Eigen::Matrix3Xf turned = turn.cast<float>() * points;
+    const double height = turned.row(2).maxCoeff() - turned.row(2).minCoeff();
+    if (height < 0.04 || !relation::measure_shape(turned).flat_top) continue;
+    m.lying.push_back(turn);
+  }
+  m.can_lie = !m.lying.empty() && !m.container;
+  if (!m.can_lie) m.lying.clear();
 
   if (m.container) {
     m.family = m.round ? Family::kBowl : size.z() >= 0.5 * length ? Family::kMug : Family::kTray;
@@ -171,7 +212,7 @@ ObjectModel object_from_mesh(const std::string& name, TriangleMesh mesh, double 
 }
 
 std::vector<ObjectModel> load_user_objects(const std::vector<std::string>& dirs, double fit,
-                                           std::vector<std::string>* warnings) {
+                                           std::vector<std::string>* warnings, double units) {
   if (dirs.empty()) throw OptionsError("no object folders given");
   // (folder, stem) -> files of that stem; a std::map keeps the order of
   // paths, so the objects and their names do not depend on the file
@@ -222,7 +263,7 @@ std::vector<ObjectModel> load_user_objects(const std::vector<std::string>& dirs,
     std::string name = object_name_of_stem(key.second);
     for (int k = 2; names.count(name) != 0; ++k) name = object_name_of_stem(key.second) + std::to_string(k);
     names.insert(name);
-    out.push_back(object_from_mesh(name, std::move(mesh), fit, chosen->string(), warnings));
+    out.push_back(object_from_mesh(name, std::move(mesh), fit, chosen->string(), warnings, units));
   }
   if (out.empty()) {
     throw DataError(folders, "no usable object: no mesh files (.obj, .stl, .ply with faces, .off, .dae, .gltf, "

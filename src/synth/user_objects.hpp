@@ -13,10 +13,19 @@
 
 namespace spatialrel::synth {
 
-// An object model of `mesh` (z up, any units): scaled so that its largest
-// bounding-box side is `fit` metres, its frame at the bounding-box centre,
-// faces turned outwards if the file has them inwards, coincident vertices
-// merged. The facts (docs/dataset.md, "Objects from files"):
+// The sizes an object may have (m, its largest side): --fit's range, and
+// what a mesh kept at its file's size (--units) must measure.
+constexpr double kMinObjectSize = 0.01;
+constexpr double kMaxObjectSize = 2.0;
+
+// An object model of `mesh` (any orientation, any units): scaled so that
+// its largest bounding-box side is `fit` metres, or, with `units` > 0,
+// kept at its size with `units` metres per file unit (DataError naming the
+// file when that is outside [kMinObjectSize, kMaxObjectSize]); faces turned
+// outwards if the file has them inwards, coincident vertices merged; stood
+// on its steadiest rest found by the rigid-body simulation (resting.hpp;
+// ObjectModel::rests, the file's orientation when that is a firm rest) and
+// its frame put at the upright bounding-box centre. The facts (docs/dataset.md, "Objects from files"):
 //  * flat_top, elongated, and the cavity from relation::measure_shape on
 //    the surface sampled at 2 mm, upright;
 //  * container: a cavity whose floor is at least 1 cm below the rim and
@@ -25,8 +34,9 @@ namespace spatialrel::synth {
 //  * round: a footprint as wide in x as in y (within 8 %) whose farthest
 //    vertex from the vertical axis lies on the circle of that width (within
 //    8 %; a square's corners lie sqrt(2) farther out);
-//  * can_lie: the mesh fills its box (a cuboid may rest on any face) and
-//    lying it is at least 4 cm high, as the catalogue's boxes;
+//  * can_lie / lying: the rests on a side (found by the simulation) in
+//    which it has a flat top and is at least 4 cm high, as the catalogue's
+//    lying boxes;
 //  * flat containers (trays) do not lean, as in the catalogue;
 //  * family: the nearest of the catalogue's (bowl, mug, tray, plate, can,
 //    bottle, box) by those facts; it names the cloud folder and gives
@@ -34,7 +44,8 @@ namespace spatialrel::synth {
 // `path` names the file in errors. Throws DataError for a mesh without
 // volume (a single sheet) or of zero extent.
 ObjectModel object_from_mesh(const std::string& name, TriangleMesh mesh, double fit,
-                             const std::string& path, std::vector<std::string>* warnings = nullptr);
+                             const std::string& path, std::vector<std::string>* warnings = nullptr,
+                             double units = 0.0);
 
 // The objects of the mesh files in `dirs` (searched recursively; .obj, .stl,
 // .ply, .off, .dae, .gltf, .glb), sorted by path. Files of one stem in one
@@ -46,14 +57,14 @@ ObjectModel object_from_mesh(const std::string& name, TriangleMesh mesh, double 
 // does not exist, IoError / FormatError / DataError naming the file for
 // one that cannot be read, DataError when fewer than two objects remain.
 std::vector<ObjectModel> load_user_objects(const std::vector<std::string>& dirs, double fit,
-                                           std::vector<std::string>* warnings = nullptr);
+                                           std::vector<std::string>* warnings = nullptr, double units = 0.0);
 
 // The generator's objects by the options: the mesh files of `dirs` when
 // there are any, else `random_objects` > 0 random ones from
 // `random_object_seed`, else the fixed catalogue.
 std::vector<ObjectModel> build_objects(int random_objects, std::uint64_t random_object_seed,
                                        const std::vector<std::string>& dirs, double fit,
-                                       std::vector<std::string>* warnings = nullptr);
+                                       std::vector<std::string>* warnings = nullptr, double units = 0.0);
 
 // `stem` with only letters, digits and '-' kept ("object" if none remain).
 std::string object_name_of_stem(const std::string& stem);
