@@ -17,10 +17,14 @@ examples/<class>.pcd (one scene file per class). The same options always
 give byte-identical files from the same build. See docs/dataset.md.
 
 The objects are a fixed catalogue of kitchen objects, --random-objects new
-ones of the same kinds, or --objects: your own mesh files, scaled to --fit
-and described by facts read from their geometry (container, flat top,
-round, elongated); the scenes are spread over the classes those objects can
-show, and the classes they cannot are listed.)";
+ones of the same kinds, or --objects: your own mesh files in any
+orientation and unit, scaled to --fit (or kept at their size with --units),
+stood on their steadiest rest found by dropping them onto the table in the
+rigid-body simulation, and described by facts read from their geometry
+(container, flat top, round, elongated). The scenes are spread over the
+classes those objects can show; the classes they cannot are left out,
+listed with the reason and recorded in objects_info.json. Exit status 1
+when a file cannot be read or fewer than two classes can be made.)";
 
 }  // namespace
 
@@ -59,8 +63,14 @@ int main(int argc, char** argv) {
                  "use instead of the catalogue; repeatable. Point clouds are skipped with a warning")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->type_name("DIR");
-  app.add_option("--fit", o.object_fit, "--objects are scaled so that their largest side is this (m)")
+  auto* fit = app.add_option("--fit", o.object_fit, "--objects are scaled so that their largest side is this (m)")
+                  ->check(cli::kPositive)
+                  ->type_name("M");
+  app.add_option("--units", o.object_units,
+                 "keep the --objects' sizes, reading the files in this many metres per unit (0.001: "
+                 "millimetres); a mesh then outside 0.01-2 m is an error naming the file")
       ->check(cli::kPositive)
+      ->excludes(fit)
       ->type_name("M");
   app.add_flag("--fresh-objects", o.fresh_objects,
                "every scene draws two new random objects (of --random-objects' kinds, from "
@@ -94,6 +104,15 @@ int main(int argc, char** argv) {
     const spatialrel::SynthSummary summary = spatialrel::generate_dataset(out, o);
     for (const std::string& w : summary.warnings) std::cerr << "warning: " << w << "\n";
     std::cout << "wrote " << out << ": " << summary.BriefReport() << "\n";
+    if (!object_dirs.empty()) {
+      std::cout << "read " << summary.num_objects << " objects and found their rests in "
+                << summary.rest_search_seconds << " s:\n";
+    }
+    for (const std::string& line : summary.object_rests) std::cout << "  " << line << "\n";
+    if (!summary.impossible_classes.empty()) {
+      std::cout << "classes left out (" << summary.impossible_classes.size() << "):\n";
+      for (const std::string& c : summary.impossible_classes) std::cout << "  " << c << "\n";
+    }
     return 0;
   });
 }

@@ -51,6 +51,10 @@ struct SynthOptions {
   // random_objects.
   std::vector<std::string> object_dirs;
   double object_fit = 0.12;  // as spatialrel_bench_imitation --fit
+  // > 0: the files' sizes are kept instead, read as this many metres per
+  // file unit (0.001 for millimetres); a mesh whose largest side is then
+  // outside [0.01, 2] m is a DataError naming the file.
+  double object_units = 0.0;
   // Scenes in total, spread evenly over the classes the objects can show
   // (all seven for the catalogues; the first num_scenes % classes classes
   // get one more).
@@ -122,13 +126,20 @@ struct SynthSummary {
   std::vector<int> feasible_per_label;
   long long infeasible_placements = 0;
   // Classes no pair of the objects could show, each with the reason
-  // (e.g. "inside_inclined: no object is a container at least 4.5 cm deep");
-  // they have no scenes. Always empty for the catalogues.
+  // (e.g. "inside_inclined: no object is a container at least 4.5 cm deep",
+  // or "on_top: no plausible scene in 500 attempts at scene 12 ..." when a
+  // class's scene could not be placed); they have no scenes. Always empty
+  // for the catalogues.
   std::vector<std::string> impossible_classes;
   // Files skipped or read with reservations (SynthOptions::object_dirs), and
   // other notes on the output (e.g. no object-disjoint splits for fewer
   // than four objects).
   std::vector<std::string> warnings;
+  // With object_dirs: one line per object, its rests found by the
+  // simulation and the one it stands in ("mug: upright on the file's
+  // (0, 0, -1) of 3 stable rests, tips at 34 deg; lies in 1").
+  std::vector<std::string> object_rests;
+  double rest_search_seconds = 0.0;  // reading the files and finding their rests
 
   std::string BriefReport() const;
 };
@@ -194,9 +205,13 @@ class ObjectArranger {
 
 // Writes a dataset into `out_dir` (created if missing; existing dataset files
 // are overwritten). Throws OptionsError for invalid options, IoError when the
-// folder cannot be written, DataError if a class cannot be filled; with
-// object_dirs also the errors of load_user_objects (an object folder that
-// does not exist, a file that cannot be read, fewer than two objects).
+// folder cannot be written, DataError if a class cannot be filled (the
+// catalogues); with object_dirs a class whose scenes cannot all be placed
+// is left out instead (SynthSummary::impossible_classes; the scenes are
+// spread over the others, and objects_info.json records the objects' rests
+// and the classes left out), and the errors are those of load_user_objects
+// (an object folder that does not exist, a file that cannot be read, fewer
+// than two objects) and a DataError when fewer than two classes remain.
 SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& options = {});
 
 }  // namespace spatialrel

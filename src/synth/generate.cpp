@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "core/atomic_file.hpp"
 #include "spatialrel/dataset.hpp"
 #include "spatialrel/error.hpp"
@@ -61,6 +63,10 @@ bool SynthOptions::IsValid(std::string* why) const {
     if (d.empty()) return fail("object_dirs holds an empty folder name");
   }
   if (!(object_fit >= 0.01 && object_fit <= 2.0)) return fail("object_fit must be in [0.01, 2] m");
+  if (!(object_units >= 0.0 && object_units <= 1000.0)) {
+    return fail("object_units must be 0 (fit the objects to object_fit) or a length in (0, 1000] m per file unit");
+  }
+  if (object_units > 0.0 && object_dirs.empty()) return fail("object_units applies to object_dirs only");
   return true;
 }
 
@@ -447,6 +453,22 @@ std::vector<GeneratedScene> place_scenes(const synth::SceneSampler& sampler,
   return scenes;
 }
 
+// Removes from `classes` every class with a scene that failed (its first
+// failure, "<class>: <why> at scene i", joins `impossible`); whether one did.
+bool drop_failed_classes(const std::vector<GeneratedScene>& scenes, std::vector<int>* classes,
+                         std::vector<std::string>* impossible) {
+  std::vector<int> failed;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const GeneratedScene& g = scenes[i];
+    if (g.error.empty() || std::find(failed.begin(), failed.end(), g.label) != failed.end()) continue;
+    failed.push_back(g.label);
+    impossible->push_back(std::string(relation_name(static_cast<Relation>(g.label))) + ": " + g.error +
+                          " at scene " + std::to_string(i));
+  }
+  for (int l : failed) classes->erase(std::remove(classes->begin(), classes->end(), l), classes->end());
+  return !failed.empty();
+}
+
 // Throws the first scene that failed; else adds the scenes' attempts,
 // infeasible placements and feasible scenes per class to the summary.
 void tally_scenes(const std::vector<GeneratedScene>& scenes, const SynthOptions& options,
@@ -717,6 +739,60 @@ void write_examples(const SplitInputs& in, const std::vector<ObjectCloud>& cloud
   }
 }
 
+// objects_info.json, for the user's objects: each object's file, scale,
+// family and stable rests (the down direction in the file's frame, the
+// support, and whether the generator stands it so: "upright", "lying" or
+// unused), the classes shown and those left out with the reason.
+void write_objects_info(const std::string& out_dir, const SynthOptions& options,
+                        const std::vector<synth::ObjectModel>& catalog, const ObjectClouds& objects,
+                        const std::vector<int>& classes, const std::vector<std::string>& impossible) {
+  using nlohmann::json;
+  auto round_to = [](double v, double unit) { return std::round(v / unit) * unit; };
+  json info;
+  info["scale"] = options.object_units > 0 ? json{{"units_m", options.object_units}}
+                                          : json{{"fit_m", options.object_fit}};
+  json list = json::array();
+  for (std::size_t k = 0; k < catalog.size(); ++k) {
+    const synth::ObjectModel& m = catalog[k];
+    json o;
+    o["name"] = m.name;
+    o["file"] = m.source_file;
+    o["cloud"] = objects.files[k].generic_string();
+    o["family"] = synth::family_name(m.family);
+    o["metres_per_file_unit"] = m.file_scale;
+    o["size_m"] = {round_to(2 * m.half_extent.x(), 1e-5), round_to(2 * m.half_extent.y(), 1e-5),
+                   round_to(2 * m.half_extent.z(), 1e-5)};
+    json rests = json::array();
+    for (std::size_t r = 0; r < m.rests.size(); ++r) {
+      const synth::RestingPose& p = m.rests[r];
+      bool lying = false;
+      for (const Eigen::Matrix3d& l : m.lying) {
+        lying = lying || (l * m.rests.front().rotation - p.rotation).norm() < 1e-6;
+      }
+      rests.push_back({{"down_in_file", {round_to(p.down.x(), 1e-4), round_to(p.down.y(), 1e-4),
+                                          round_to(p.down.z(), 1e-4)}},
+                       {"support_area_cm2", round_to(p.support_area * 1e4, 1e-2)},
+                       {"com_height_m", round_to(p.com_height, 1e-5)},
+                       {"tip_deg", round_to(p.tip_deg, 0.1)},
+                       {"drops", p.drops},
+                       {"use", r == 0 ? "upright" : lying ? "lying" : "unused"}});
+    }
+    o["rests"] = rests;
+    list.push_back(o);
+  }
+  info["objects"] = list;
+  json shown = json::array();
+  for (int l : classes) shown.push_back(relation_name(static_cast<Relation>(l)));
+  info["classes"] = shown;
+  json left_out = json::array();
+  for (const std::string& c : impossible) {
+    const std::size_t colon = c.find(": ");
+    left_out.push_back({{"class", c.substr(0, colon)}, {"reason", colon == std::string::npos ? "" : c.substr(colon + 2)}});
+  }
+  info["classes_left_out"] = left_out;
+  core::write_file_atomically((fs::path(out_dir) / "objects_info.json").string(), info.dump(2) + "\n");
+}
+
 }  // namespace
 
 SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& options) {
@@ -734,15 +810,34 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
   std::vector<synth::ObjectModel> catalog;
   if (!fresh) {
     catalog = synth::build_objects(options.random_objects, options.random_object_seed, options.object_dirs,
-                                   options.object_fit, &summary.warnings);
+                                   options.object_fit, &summary.warnings, options.object_units);
+    summary.rest_search_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (const synth::ObjectModel& m : catalog) {
+      if (m.rests.empty()) continue;
+      const synth::RestingPose& up = m.rests.front();
+      char line[256];
+      std::snprintf(line, sizeof(line), "%s: upright on the file's (%.2f, %.2f, %.2f) of %zu stable rest%s, tips at %.0f deg%s",
+                    m.name.c_str(), up.down.x() + 0.0, up.down.y() + 0.0, up.down.z() + 0.0, m.rests.size(),
+                    m.rests.size() == 1 ? "" : "s", up.tip_deg,
+                    m.lying.empty() ? "" : ("; lies in " + std::to_string(m.lying.size())).c_str());
+      summary.object_rests.push_back(line);
+    }
   }
   const synth::PlacementOptions placement_options;
   const synth::SceneSampler sampler(catalog, placement_options);
 
-  const std::vector<int> classes = showable_classes(sampler, options, &summary.impossible_classes);
+  std::vector<int> classes = showable_classes(sampler, options, &summary.impossible_classes);
+  const bool user_objects = !options.object_dirs.empty();
   if (classes.empty()) {
     throw DataError(out_dir, "the objects cannot show any class; " + summary.impossible_classes.front());
   }
+  const auto too_few_classes = [&] {
+    std::string why = "the objects can show " + std::to_string(classes.size()) +
+                      " class(es), a dataset needs at least two; left out:";
+    for (const std::string& c : summary.impossible_classes) why += "\n  " + c;
+    return DataError(out_dir, why);
+  };
+  if (user_objects && classes.size() < 2) throw too_few_classes();
 
   // The object clouds are sampled first (the feasibility check judges the
   // clouds as written) and written once every scene has been placed, so
@@ -755,6 +850,15 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
     objects.add(catalog[k], sampled.cloud, sampled.spacing, &summary);
   }
   std::vector<GeneratedScene> scenes = place_scenes(sampler, placement_options, objects.clouds, classes, options);
+  // The user's objects: a class one of whose scenes found no plausible
+  // placement is left out with that scene's reason, and the scenes are
+  // placed again over the remaining classes (every scene's stream depends
+  // on its index and class only, so the dataset is the one the remaining
+  // classes give when they are the classes from the start).
+  while (user_objects && drop_failed_classes(scenes, &classes, &summary.impossible_classes)) {
+    if (classes.size() < 2) throw too_few_classes();
+    scenes = place_scenes(sampler, placement_options, objects.clouds, classes, options);
+  }
   tally_scenes(scenes, options, out_dir, &summary);
   if (fresh) adopt_fresh_objects(&scenes, &catalog, &objects, &summary);
   write_object_clouds(out_dir, objects);
@@ -772,6 +876,7 @@ SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& op
       fresh ? fresh_object_disjoint_splits(splits)
             : catalog_object_disjoint_splits(splits, catalog, classes, &summary.warnings);
   if (options.write_examples) write_examples(splits, objects.clouds, label_names);
+  if (user_objects) write_objects_info(out_dir, options, catalog, objects, classes, summary.impossible_classes);
 
   summary.num_objects = static_cast<int>(catalog.size());
   summary.num_scenes = options.num_scenes;
