@@ -747,7 +747,8 @@ void write_objects_info(const std::string& out_dir, const SynthOptions& options,
                         const std::vector<synth::ObjectModel>& catalog, const ObjectClouds& objects,
                         const std::vector<int>& classes, const std::vector<std::string>& impossible) {
   using nlohmann::json;
-  auto round_to = [](double v, double unit) { return std::round(v / unit) * unit; };
+  // Rounded to 1 / per (+ 0.0 turns -0 into 0).
+  auto round_to = [](double v, double per) { return std::round(v * per) / per + 0.0; };
   json info;
   info["scale"] = options.object_units > 0 ? json{{"units_m", options.object_units}}
                                           : json{{"fit_m", options.object_fit}};
@@ -760,8 +761,8 @@ void write_objects_info(const std::string& out_dir, const SynthOptions& options,
     o["cloud"] = objects.files[k].generic_string();
     o["family"] = synth::family_name(m.family);
     o["metres_per_file_unit"] = m.file_scale;
-    o["size_m"] = {round_to(2 * m.half_extent.x(), 1e-5), round_to(2 * m.half_extent.y(), 1e-5),
-                   round_to(2 * m.half_extent.z(), 1e-5)};
+    o["size_m"] = {round_to(2 * m.half_extent.x(), 1e5), round_to(2 * m.half_extent.y(), 1e5),
+                   round_to(2 * m.half_extent.z(), 1e5)};
     json rests = json::array();
     for (std::size_t r = 0; r < m.rests.size(); ++r) {
       const synth::RestingPose& p = m.rests[r];
@@ -769,11 +770,11 @@ void write_objects_info(const std::string& out_dir, const SynthOptions& options,
       for (const Eigen::Matrix3d& l : m.lying) {
         lying = lying || (l * m.rests.front().rotation - p.rotation).norm() < 1e-6;
       }
-      rests.push_back({{"down_in_file", {round_to(p.down.x(), 1e-4), round_to(p.down.y(), 1e-4),
-                                          round_to(p.down.z(), 1e-4)}},
-                       {"support_area_cm2", round_to(p.support_area * 1e4, 1e-2)},
-                       {"com_height_m", round_to(p.com_height, 1e-5)},
-                       {"tip_deg", round_to(p.tip_deg, 0.1)},
+      rests.push_back({{"down_in_file", {round_to(p.down.x(), 1e4), round_to(p.down.y(), 1e4),
+                                          round_to(p.down.z(), 1e4)}},
+                       {"support_area_cm2", round_to(p.support_area * 1e4, 1e2)},
+                       {"com_height_m", round_to(p.com_height, 1e5)},
+                       {"tip_deg", round_to(p.tip_deg, 10)},
                        {"drops", p.drops},
                        {"use", r == 0 ? "upright" : lying ? "lying" : "unused"}});
     }

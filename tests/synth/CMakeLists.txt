@@ -2,3 +2,5 @@ spatialrel_add_test(synth_test catalog_test.cpp placement_test.cpp generate_test
 spatialrel_add_test(relation_test relation_test.cpp real_objects_test.cpp)
 spatialrel_add_test(user_objects_test user_objects_test.cpp)
 spatialrel_add_test(resting_test resting_test.cpp)
+spatialrel_add_test(user_classes_test user_classes_test.cpp)
+target_link_libraries(user_classes_test PRIVATE nlohmann_json::nlohmann_json)
