@@ -53,3 +53,8 @@ add_dependencies(bench_imitation_tool_test spatialrel_bench_imitation spatialrel
 target_compile_definitions(bench_imitation_tool_test PRIVATE
   SPATIALREL_BENCH_IMITATION_APP="$<TARGET_FILE:spatialrel_bench_imitation>"
   SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>")
+
+spatialrel_add_test(synth_tool_test synth_tool_test.cpp)
+add_dependencies(synth_tool_test spatialrel_synth)
+target_compile_definitions(synth_tool_test PRIVATE
+  SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>")
