@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include "spatialrel/feasibility.hpp"
@@ -131,8 +132,11 @@ Eigen::Vector3d volume_centroid(const TriangleMesh& mesh) {
   return sum / volume;
 }
 
-std::vector<RestingPose> find_resting_poses(const TriangleMesh& mesh, const RestSearchOptions& options, int* drops,
-                                            std::string* why) {
+namespace {
+
+// The stable rests of `mesh` in its own frame, unsorted.
+std::vector<RestingPose> rests_in_frame(const TriangleMesh& mesh, const RestSearchOptions& options, int* drops,
+                                        std::string* why) {
   ObjectCloud object{"object", sample_surface(mesh, options.spacing, options.seed)};
   // Its centre of mass as the simulation weighs it (uniform surface
   // density); the static check below uses the solid's.
@@ -208,8 +212,7 @@ std::vector<RestingPose> find_resting_poses(const TriangleMesh& mesh, const Rest
   // motion when the first drop's time ran out, or balanced on an edge), and
   // its centre of mass is inside the contacts' polygon, not on its edge.
   const Eigen::Vector3d com = volume_centroid(mesh);
-  const double band = std::max(options.contact_band, 0.01 * (mesh.vertices.rowwise().maxCoeff() -
-                                                              mesh.vertices.rowwise().minCoeff()).maxCoeff());
+  const double band = options.contact_band;
   std::vector<char> stable(found.size(), 0);
 #pragma omp parallel for schedule(dynamic, 1)
   for (int k = 0; k < static_cast<int>(found.size()); ++k) {
@@ -242,17 +245,61 @@ std::vector<RestingPose> find_resting_poses(const TriangleMesh& mesh, const Rest
     measure_support(mesh, com, r.rotation, band, &r);
     rests.push_back(r);
   }
-  std::stable_sort(rests.begin(), rests.end(), [](const RestingPose& a, const RestingPose& b) {
-    if (std::abs(a.tip_deg - b.tip_deg) > 0.5) return a.tip_deg > b.tip_deg;
-    if (std::abs(a.support_area - b.support_area) > 1e-6) return a.support_area > b.support_area;
-    return a.com_height < b.com_height;
-  });
-  // The file's own orientation, when it stands firmly, is the upright the
-  // file's author gave (a cereal box standing rather than lying on its
-  // largest face).
-  for (std::size_t k = 0; k < rests.size(); ++k) {
+  return rests;
+}
+
+double box_volume(const Eigen::Matrix3Xd& v) { return (v.rowwise().maxCoeff() - v.rowwise().minCoeff()).prod(); }
+
+}  // namespace
+
+std::vector<RestingPose> find_resting_poses(const TriangleMesh& mesh, const RestSearchOptions& options, int* drops,
+                                            std::string* why) {
+  // The search runs in the frame that fits the object's box most tightly:
+  // the file's, or its principal axes when those fit clearly tighter (a
+  // mesh turned by an arbitrary rotation). The simulation's collision
+  // shape is a compound of boxes square to that frame (feasibility.hpp), so
+  // a flat face square to it stays flat instead of becoming a staircase.
+  Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();  // its axes as columns, in the file's frame
+  {
+    // The surface's second moments, integrated exactly over the triangles
+    // (for a triangle of area A and corners v_i: A / 12 (sum v_i v_i^T +
+    // (sum v_i)(sum v_i)^T)), so that a cuboid's axes come out exact.
+    double area = 0;
+    Eigen::Vector3d first = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+    for (Eigen::Index f = 0; f < mesh.faces.cols(); ++f) {
+      const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)), b = mesh.vertices.col(mesh.faces(1, f)),
+                            c = mesh.vertices.col(mesh.faces(2, f));
+      const double A = 0.5 * (b - a).cross(c - a).norm();
+      const Eigen::Vector3d sum = a + b + c;
+      area += A;
+      first += A * sum / 3.0;
+      second += A / 12.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + sum * sum.transpose());
+    }
+    const Eigen::Vector3d mean = first / std::max(area, 1e-300);
+    const Eigen::Matrix3d cov = second / std::max(area, 1e-300) - mean * mean.transpose();
+    Eigen::Matrix3d axes = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors();
+    if (axes.determinant() < 0) axes.col(0) = -axes.col(0);
+    if (box_volume(axes.transpose() * mesh.vertices) < options.principal_frame_share * box_volume(mesh.vertices)) {
+      frame = axes;
+    }
+  }
+  TriangleMesh work = mesh;
+  work.vertices = frame.transpose() * mesh.vertices;
+  std::vector<RestingPose> rests = rests_in_frame(work, options, drops, why);
+  for (RestingPose& r : rests) {
+    r.down = frame * r.down;
+    r.rotation = r.rotation * frame.transpose();
+  }
+  // The steadiest first: the rest that tips last (the largest support for
+  // the height of the centre of mass).
+  std::stable_sort(rests.begin(), rests.end(),
+                   [](const RestingPose& a, const RestingPose& b) { return a.tip_deg > b.tip_deg; });
+  // Among rests as steady as that (a cube's six faces), the file's own
+  // orientation, if it is one.
+  for (std::size_t k = 1; k < rests.size(); ++k) {
     if (rests[k].down.z() < -std::cos(options.same_rest_deg * kDeg) &&
-        rests[k].tip_deg >= options.keep_file_orientation_deg) {
+        rests[k].tip_deg >= rests.front().tip_deg - options.equivalent_tip_deg) {
       std::rotate(rests.begin(), rests.begin() + static_cast<std::ptrdiff_t>(k),
                   rests.begin() + static_cast<std::ptrdiff_t>(k) + 1);
       break;

@@ -37,17 +37,23 @@ struct RestSearchOptions {
   double settle_deg = 3.0;
   double settle_distance = 0.005;
   double support_margin = 0.001;
-  // Contacts: the vertices within this of the lowest one, at least
-  // contact_band m.
-  double contact_band = 0.0015;
-  // The file's own orientation (down = -z) is kept as the upright when it
-  // is a stable rest that tips only past this angle; otherwise the rest
-  // that tips last is the upright.
-  double keep_file_orientation_deg = 10.0;
+  // Contacts: the vertices within this of the lowest one (m). Tight, so that
+  // a can lying on its side touches along one facet of its wall (it rolls
+  // at a small tilt), not three.
+  double contact_band = 0.0005;
+  // The upright is the rest that tips last (RestingPose::tip_deg); the
+  // file's own orientation (down = -z) when it is a rest that tips within
+  // this of it (equivalent rests: a cube's faces).
+  double equivalent_tip_deg = 2.0;
+  // The search frame: the mesh's principal axes when its box in them is
+  // smaller than this share of its box in the file's frame, else the
+  // file's.
+  double principal_frame_share = 0.9;
 };
 
-// The stable rests of `mesh` (closed, metres), the upright first, then by
-// tipping angle (RestingPose::tip_deg), larger first. `drops` (optional)
+// The stable rests of `mesh` (closed, metres; down directions and rotations
+// in its frame), the upright first, then by tipping angle
+// (RestingPose::tip_deg), larger first. `drops` (optional)
 // receives the number of simulated drops. Empty when the simulation cannot
 // build a collision shape (a mesh too thin); `why` says why.
 std::vector<RestingPose> find_resting_poses(const TriangleMesh& mesh, const RestSearchOptions& options = {},

@@ -76,6 +76,33 @@ TriangleMesh weld(const TriangleMesh& in) {
   return out;
 }
 
+// Moves the upright rest to the front of `rests` (sorted steadiest first):
+//  1. a vessel stands opening up: the steadiest rest in which the surface
+//     has a cavity with a floor 1 cm below the rim (a bowl upside down on
+//     its rim is steadier, and useless as a container);
+//  2. else the file's own orientation when it is a firm rest (it tips only
+//     past kFirmRestDeg): the orientation the file's author gave, as a
+//     cereal box standing rather than lying on its largest face;
+//  3. else the steadiest rest (a bottle or a mug given lying on its side,
+//     where it barely rests, is stood on its base).
+void choose_upright(const TriangleMesh& mesh, std::vector<RestingPose>* rests) {
+  constexpr double kFirmRestDeg = 10.0;
+  if (rests->size() < 2) return;
+  const Eigen::Matrix3Xf points = sample_surface(mesh, 0.003, 1);
+  std::size_t chosen = rests->size();
+  for (std::size_t k = 0; k < rests->size() && chosen == rests->size(); ++k) {
+    const relation::ShapeFacts f = relation::measure_shape((*rests)[k].rotation.cast<float>() * points);
+    if (f.cavity_depth >= 0.01 && !f.floor_box.isEmpty() && f.floor_box.sizes().minCoeff() >= 0.01) chosen = k;
+  }
+  for (std::size_t k = 0; k < rests->size() && chosen == rests->size(); ++k) {
+    const RestingPose& r = (*rests)[k];
+    if (r.down.z() < -0.98 && r.tip_deg >= kFirmRestDeg) chosen = k;
+  }
+  if (chosen == rests->size()) chosen = 0;
+  std::rotate(rests->begin(), rests->begin() + static_cast<std::ptrdiff_t>(chosen),
+              rests->begin() + static_cast<std::ptrdiff_t>(chosen) + 1);
+}
+
 }  // namespace
 
 std::vector<ObjectModel> build_objects(int random_objects, std::uint64_t random_object_seed,
@@ -136,11 +163,11 @@ ObjectModel object_from_mesh(const std::string& name, TriangleMesh mesh, double 
   }
 
   // Upright: the mesh is dropped onto the table from several orientations
-  // and stood on its steadiest rest (resting.hpp), the file's own
-  // orientation when that is a firm rest; the frame is then centred on the
-  // upright bounding box.
+  // (resting.hpp) and stood on the rest choose_upright picks; the frame is
+  // then centred on the upright bounding box.
   std::string no_rest;
   m.rests = find_resting_poses(mesh, RestSearchOptions(), nullptr, &no_rest);
+  choose_upright(mesh, &m.rests);
   Eigen::Matrix3d upright = Eigen::Matrix3d::Identity();
   if (m.rests.empty()) {
     if (warnings) warnings->push_back(path + ": no resting pose found (" + no_rest + "); kept as in the file");

@@ -23,9 +23,10 @@ constexpr double kMaxObjectSize = 2.0;
 // kept at its size with `units` metres per file unit (DataError naming the
 // file when that is outside [kMinObjectSize, kMaxObjectSize]); faces turned
 // outwards if the file has them inwards, coincident vertices merged; stood
-// on its steadiest rest found by the rigid-body simulation (resting.hpp;
-// ObjectModel::rests, the file's orientation when that is a firm rest) and
-// its frame put at the upright bounding-box centre. The facts (docs/dataset.md, "Objects from files"):
+// on a rest found by the rigid-body simulation (resting.hpp;
+// ObjectModel::rests, the upright first): a vessel opening up, else the
+// file's orientation when that is a firm rest (tips only past 10 degrees),
+// else the steadiest; its frame put at the upright bounding-box centre. The facts (docs/dataset.md, "Objects from files"):
 //  * flat_top, elongated, and the cavity from relation::measure_shape on
 //    the surface sampled at 2 mm, upright;
 //  * container: a cavity whose floor is at least 1 cm below the rim and

@@ -45,6 +45,31 @@ TEST(RestingPoses, ACubeHasSixEqualRests) {
   EXPECT_NEAR((rests.front().down - -Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-9);
 }
 
+TEST(RestingPoses, ABoxTurnedAnyhowHasItsSixRests) {
+  // 12 x 7.5 x 4.5 cm, turned by an arbitrary rotation: the search finds
+  // its faces in the box's own axes.
+  TriangleMesh m = synth::make_box(Eigen::Vector3d(0.12, 0.075, 0.045));
+  const Eigen::Matrix3d turn = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(1.1, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX()))
+                                   .toRotationMatrix();
+  m.vertices = turn * m.vertices;
+  const auto rests = synth::find_resting_poses(m);
+  ASSERT_EQ(rests.size(), 6u);
+  // The steadiest: flat on its largest face, the centre of mass 2.25 cm up.
+  EXPECT_NEAR(std::abs(rests.front().down.dot(turn.col(2))), 1.0, 1e-3);
+  EXPECT_NEAR(rests.front().com_height, 0.0225, 5e-4);
+  EXPECT_NEAR(rests.front().support_area, 0.12 * 0.075, 5e-4);
+  // Its rotation sets the box square to the axes: its box is the box's.
+  const Eigen::Matrix3Xd upright = rests.front().rotation * m.vertices;
+  const Eigen::Vector3d size = upright.rowwise().maxCoeff() - upright.rowwise().minCoeff();
+  EXPECT_NEAR(size.prod(), 0.12 * 0.075 * 0.045, 1e-6);
+  // Three pairs of opposite faces, each tipping at atan(half side / half
+  // height) over its nearer edge: 59.0, 31.0 and 20.6 degrees.
+  EXPECT_NEAR(rests[0].tip_deg, std::atan(3.75 / 2.25) * 180 / M_PI, 0.2);
+  EXPECT_NEAR(rests[5].tip_deg, std::atan(2.25 / 6.0) * 180 / M_PI, 0.2);
+}
+
 TEST(RestingPoses, AConeStandsOnItsBaseNeverOnItsTip) {
   // Given upside down (tip down), as a file might hold it.
   TriangleMesh m = cone(0.04, 0.1);
