@@ -1,7 +1,9 @@
 // The classes a dataset of the user's objects holds: objects that cannot
 // show a class (two closed cubes have no cavity and do not lean) leave it
 // out with the reason, the dataset of the other classes loads, and
-// objects_info.json records the classes and the objects' rests.
+// objects_info.json records the classes and the objects' rests; a class one
+// of whose scenes cannot be placed is left out too, and fewer than two
+// classes are refused.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -114,6 +116,37 @@ TEST(UserClasses, ADatasetNeedsTwoClasses) {
     EXPECT_NE(std::string(e.what()).find("on_top:"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(out / "labels.tsv"));
+}
+
+TEST(UserClasses, AClassWhoseSceneCannotBePlacedIsLeftOut) {
+  // Eight placement tries per scene: the probe of on_top_corner succeeds,
+  // but one of its scenes finds no plausible placement in its eight. The
+  // class is left out, naming that scene, and the scenes are spread over
+  // the classes that remain.
+  TempDir objects("cubes8"), out("cubes8_out");
+  testing::write_text(objects / "big.obj", cube_obj(0.08));
+  testing::write_text(objects / "small.obj", cube_obj(0.04));
+  SynthOptions o;
+  o.object_dirs = {objects.path()};
+  o.object_units = 1.0;
+  o.num_scenes = 60;
+  o.num_splits = 2;
+  o.max_attempts_per_scene = 8;
+  o.write_examples = false;
+  const SynthSummary s = generate_dataset(out.path(), o);
+  ASSERT_TRUE(lists(s.impossible_classes, "on_top_corner: no plausible 'on_top_corner' scene in 8 attempts at scene"));
+  int shown = 0, scenes = 0;
+  for (std::size_t l = 0; l < s.label_names.size(); ++l) {
+    if (s.scenes_per_label[l] > 0) ++shown;
+    scenes += s.scenes_per_label[l];
+    EXPECT_EQ(s.scenes_per_label[l] == 0, lists(s.impossible_classes, s.label_names[l] + ":")) << s.label_names[l];
+  }
+  EXPECT_GE(shown, 2);
+  EXPECT_EQ(scenes, 60);
+  DatasetLoadOptions lo;
+  lo.load_clouds = false;
+  lo.num_splits = 2;
+  EXPECT_EQ(load_dataset(out.path(), lo).label_counts(), s.scenes_per_label);
 }
 
 }  // namespace
