@@ -16,7 +16,7 @@
 // library's default, 10 L-BFGS iterations, the paper's Adam loop) run on the
 // same combinations in the same run, each without and with the feasibility
 // terms and settling (--feasible), and with --oracle also with the oracle
-// filtering the settled results (Feasibility::relation_check), reported as
+// filtering the settled results (Selection::relation_check), reported as
 // "+oracle" columns. Every result is judged by assess_feasibility
 // (feasibility.hpp) on the imitator's table (the test scene's lowest point).
 #include <filesystem>
@@ -52,6 +52,7 @@ struct VariantFlags {
   std::string local_factors;
   bool oracle = false, settle_all = false;
   ImitationOptions::Candidates candidates;
+  ImitationOptions::Filters filters;
   int reference_turns = 1;
   std::string keep_supports;
   int threads = 1;
@@ -63,47 +64,49 @@ struct VariantFlags {
 VariantFlags variant_defaults() {
   const ImitationOptions o;
   VariantFlags f;
-  f.feasible_candidates = o.feasibility.candidates;
-  f.per_family = o.feasibility.per_family;
-  f.upright_weight = o.feasibility.upright_weight;
+  f.feasible_candidates = o.settling.count;
+  f.per_family = o.settling.per_family;
+  f.upright_weight = o.ranking.upright_weight;
   f.local_factors = o.candidates.local_factors == ImitationOptions::Candidates::Factors::kAll ? "all" : "pose";
-  f.reference_turns = o.reference_turns;
-  f.keep_supports = o.keep_supports ? "on" : "off";
-  f.fallback = o.feasibility.fallback_to_feasible ? "feasible" : "best";
+  f.reference_turns = o.ranking.reference_turns;
+  f.keep_supports = o.filters.keep_supports ? "on" : "off";
+  f.fallback = o.selection.fallback_to_feasible ? "feasible" : "best";
   return f;
 }
 
 // The imitator's options of a variant ("ceres+feasible+oracle"), from the
 // flags.
 ImitationOptions variant_options(const VariantFlags& f, const std::string& variant) {
+  using Refinement = ImitationOptions::Refinement;
   const std::string solver = variant.substr(0, variant.find('+'));
   ImitationOptions o;
-  parse_precision(f.precision, &o.precision);  // checked by the parser
-  o.threads = f.threads;
-  o.feasibility.enabled = variant.find("+feasible") != std::string::npos;
-  o.feasibility.candidates = f.feasible_candidates;
-  o.feasibility.per_family = f.per_family;
-  o.feasibility.upright_weight = f.upright_weight;
-  o.feasibility.stop_early = !f.settle_all;
+  parse_precision(f.precision, &o.execution.precision);  // checked by the parser
+  o.execution.threads = f.threads;
+  o.ranking.feasibility_terms = o.settling.enabled = variant.find("+feasible") != std::string::npos;
+  o.settling.count = f.feasible_candidates;
+  o.settling.per_family = f.per_family;
+  o.ranking.upright_weight = f.upright_weight;
+  o.settling.stop_early = !f.settle_all;
   o.candidates = f.candidates;
+  o.filters = f.filters;
   o.candidates.local_factors = f.local_factors == "pose" ? ImitationOptions::Candidates::Factors::kPose
                                                          : ImitationOptions::Candidates::Factors::kAll;
-  o.reference_turns = f.reference_turns;
-  o.keep_supports = f.keep_supports == "on";
-  o.feasibility.relation_check = variant.find("+oracle") != std::string::npos;
-  o.report_relations = false;  // the benchmark judges the result, once
-  o.feasibility.fallback_to_feasible = f.fallback == "feasible";
-  o.solver = solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
-  if (solver == "ceres") o.max_iterations = 10;
-  if (o.solver == ImitationOptions::Solver::kAdam) {
+  o.ranking.reference_turns = f.reference_turns;
+  o.filters.keep_supports = f.keep_supports == "on";
+  o.selection.relation_check = variant.find("+oracle") != std::string::npos;
+  o.execution.report_relations = false;  // the benchmark judges the result, once
+  o.selection.fallback_to_feasible = f.fallback == "feasible";
+  o.refinement.solver = solver == "adam" ? Refinement::Solver::kAdam : Refinement::Solver::kCeres;
+  if (solver == "ceres") o.refinement.max_iterations = 10;
+  if (o.refinement.solver == Refinement::Solver::kAdam) {
     // The paper's loop: the test scene as given, 300 Adam steps.
-    o.max_iterations = 300;
+    o.refinement.max_iterations = 300;
     o.candidates.enabled = false;
   }
-  if (f.iterations >= 0) o.max_iterations = f.iterations;
-  if (f.method == "steepest") o.ceres_method = ImitationOptions::CeresMethod::kSteepestDescentArmijo;
-  if (f.method == "ncg") o.ceres_method = ImitationOptions::CeresMethod::kConjugateGradientArmijo;
-  if (f.starts > 0) o.starts = f.starts;
+  if (f.iterations >= 0) o.refinement.max_iterations = f.iterations;
+  if (f.method == "steepest") o.refinement.ceres_method = Refinement::CeresMethod::kSteepestDescentArmijo;
+  if (f.method == "ncg") o.refinement.ceres_method = Refinement::CeresMethod::kConjugateGradientArmijo;
+  if (f.starts > 0) o.refinement.starts = f.starts;
   return o;
 }
 
@@ -136,7 +139,7 @@ void add_variant_flags(cli::App& app, Flags* flags) {
   app.add_option("--ceres-method", f->method, "lbfgs (Wolfe), steepest or ncg (Armijo)");
   app.add_option("--feasible", f->feasible_mode,
                  "off, on or both: each solver without and/or with the feasibility terms and the final "
-                 "settling (ImitationOptions::feasibility); 'both' runs them side by side")
+                 "settling (Ranking::feasibility_terms, Settling::enabled); 'both' runs them side by side")
       ->check(CLI::IsMember({"off", "on", "both"}));
   app.add_option("--feasible-candidates", f->feasible_candidates,
                  "with the feasibility terms: results dropped and checked in the final settling")
@@ -149,15 +152,15 @@ void add_variant_flags(cli::App& app, Flags* flags) {
       ->capture_default_str();
   app.add_option("--upright-weight", f->upright_weight,
                  "with the feasibility terms: weight of the upright prior in the ranking "
-                 "(Feasibility::upright_weight; 0: none)")
+                 "(Ranking::upright_weight; 0: none)")
       ->check(cli::kNonNegative)
       ->capture_default_str();
   app.add_flag("--settle-all", f->settle_all,
                "settle all --feasible-candidates results, not only until a feasible one is the closest "
-               "(Feasibility::stop_early off)");
+               "(Settling::stop_early off)");
   app.add_flag("--oracle", f->oracle,
                "also run each feasible variant with the relation oracle filtering the settled results "
-               "(Feasibility::relation_check; the oracle then takes part in the choice), in columns "
+               "(Selection::relation_check; the oracle then takes part in the choice), in columns "
                "marked +oracle");
   app.add_option("--fallback", f->fallback,
                  "in the +oracle variants, when no settled result is both feasible and shows the "
@@ -178,10 +181,11 @@ void add_candidate_flags(cli::App& app, VariantFlags* f) {
       ->capture_default_str();
   app.add_flag("--no-flips", [&candidates](std::int64_t) { candidates.flips = false; },
                "candidates: upright only (not upside down or on a side)");
-  app.add_flag("--lean-on-anything", [&candidates](std::int64_t) { candidates.lean_on_needs_room = false; },
+  ImitationOptions::Filters& filters = f->filters;
+  app.add_flag("--lean-on-anything", [&filters](std::int64_t) { filters.lean_on_needs_room = false; },
                "candidates: lean on any base, not only one the generator leans objects on (9 cm high, "
                "the leaning object elongated)");
-  app.add_flag("--lean-in-anywhere", [&candidates](std::int64_t) { candidates.lean_in_needs_room = false; },
+  app.add_flag("--lean-in-anywhere", [&filters](std::int64_t) { filters.lean_in_needs_room = false; },
                "candidates: lean the placed object inside any base, also one without the room for it");
   app.add_option("--random-candidates", candidates.random, "candidates: random placements")
       ->check(CLI::Range(0, 10000))

@@ -69,11 +69,12 @@ const char* const kFooter = R"(--json prints, instead of the text summary, one J
 content of poses.json ("reference", "test", "model", "relations" {"reference",
 "before", "after" each {"relation", "base"}, "match"}, "initial_distance",
 "final_distance", "termination", "message", "seconds", "cost_evaluations",
-"gradient_evaluations", "candidates", "unique_candidates", "chosen",
+"gradient_evaluations", "placements_ranked", "placements_distinct", "filters", "chosen",
 "selection", "oracle_assisted", "notes", "feasibility" {"feasible",
 "simulated", "reasons"}, "objects" [{"name", "initial", "final", "motion"}],
 "best_start" (an index into "starts"; -1 when an unrefined candidate won),
-"starts", "settled", "distances", "options") and "files" (the paths
+"starts", "settled", "distances", "units", "options" - every setting, nested
+by stage as imitation_option_table() lists them) and "files" (the paths
 written). "relations" "match" is the imitation's success: the same relation
 and, where the relation has one, the same base object.
 
@@ -83,6 +84,7 @@ problem), 2 usage error.
 Example:
   spatialrel_imitate can_in_bowl.pcd tray_and_box.pcd -o imitation
   spatialrel_imitate ref.pcd scan_in_mm.pcd --units mm
+  spatialrel_imitate --repeat imitation/poses.json -o again
 )";
 
 // How many steps of the kept start's trajectory the timeline shows between
@@ -94,13 +96,15 @@ struct Flags {
   std::string test;
   std::string model;  // empty: the bundled model
   std::string output = "imitation-output";
+  std::string options_file;  // --options
+  std::string repeat;        // --repeat
   std::string solver = "ceres";
   std::string ceres_method = "lbfgs";
   std::string kernel = "5";
   std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
   bool pin_object0 = false;
   bool yaw_only = false;
-  bool no_settle = false;
+  bool no_contact = false;
   bool any_supports = false;
   bool no_candidates = false;
   bool relation_check = false;
@@ -108,11 +112,11 @@ struct Flags {
   std::string units = "m";
   bool constant_normalization = false;
   bool json = false;
-  // on: the feasibility terms and the final settling (ImitationOptions::
-  // feasibility); the default is the library's.
-  std::string feasible = spatialrel::ImitationOptions().feasibility.enabled ? "on" : "off";
-  // With --feasible on, when no candidate is feasible and shows the relation.
-  std::string fallback = spatialrel::ImitationOptions().feasibility.fallback_to_feasible ? "feasible" : "best";
+  // on: the feasibility terms in the ranking and the settling (Ranking::
+  // feasibility_terms, Settling::enabled); the default is the library's.
+  std::string feasible = spatialrel::ImitationOptions().settling.enabled ? "on" : "off";
+  // With --relation-check, when no settled result is feasible and shows the relation.
+  std::string fallback = spatialrel::ImitationOptions().selection.fallback_to_feasible ? "feasible" : "best";
   spatialrel::ImitationOptions options;  // the numeric flags bind to it directly
 };
 
@@ -122,23 +126,31 @@ void declare(spatialrel::cli::App& app, Flags& f) {
   app.footer(kFooter);
   // Files are not checked here: a missing or bad file is an error of the
   // input (exit 1, reported by the library with the file), not of usage.
-  app.add_option("REF.pcd", f.reference, "reference scene")->required();
-  app.add_option("TEST.pcd", f.test, "test scene, whose objects move")->required();
+  app.add_option("REF.pcd", f.reference, "reference scene (not with --repeat)");
+  app.add_option("TEST.pcd", f.test, "test scene, whose objects move (not with --repeat)");
   app.add_option("--model", f.model, "model file (default: the bundled one)")->type_name("FILE");
   app.add_option("-o,--output", f.output, "output folder")->type_name("OUTDIR");
+  app.add_option("--options", f.options_file,
+                 "the imitator's settings from a JSON file: a poses.json (its \"options\") or an object of "
+                 "the same form; flags given as well override it")
+      ->type_name("FILE");
+  app.add_option("--repeat", f.repeat,
+                 "repeat the run a poses.json records: its scenes, model, unit and settings (flags given "
+                 "as well override them)")
+      ->type_name("POSES.json");
   app.add_option("--solver", f.solver, "ceres (L-BFGS) or adam (the paper's)")
       ->type_name("NAME")
       ->check(CLI::IsMember({"ceres", "adam"}));
   app.add_option("--ceres-method", f.ceres_method, "lbfgs (Wolfe), steepest or ncg (Armijo)")
       ->type_name("NAME")
       ->check(CLI::IsMember({"lbfgs", "steepest", "ncg"}));
-  app.add_option("--iterations", f.options.max_iterations, "solver iterations per start")
+  app.add_option("--iterations", f.options.refinement.max_iterations, "solver iterations per start")
       ->type_name("N")
       ->check(kNonNegative);
-  app.add_option("--starts", f.options.starts, "best candidates refined (with --iterations > 0)")
+  app.add_option("--starts", f.options.refinement.starts, "best candidates refined (with --iterations > 0)")
       ->type_name("N")
       ->check(kPositive);
-  app.add_option("--time-limit", f.options.max_seconds, "wall-time limit, 0: none")
+  app.add_option("--time-limit", f.options.execution.max_seconds, "wall-time limit, 0: none")
       ->type_name("S")
       ->check(kNonNegative);
   app.add_flag("--no-candidates", f.no_candidates,
@@ -156,7 +168,7 @@ void declare(spatialrel::cli::App& app, Flags& f) {
                "try every kind of placement, not only those that keep what rests on what in the "
                "reference (object i over the other where it rests on it there; beside or leaning "
                "where both stand on the table)");
-  app.add_flag("--no-settle", f.no_settle, "skip the contact stage");
+  app.add_flag("--no-contact", f.no_contact, "skip the contact stage on refined results");
   app.add_flag("--settle-all", f.settle_all,
                "with --feasible on: settle all the best results in the physics, not only until a "
                "feasible one is the closest");
@@ -171,7 +183,7 @@ void declare(spatialrel::cli::App& app, Flags& f) {
                  "best as it is")
       ->check(CLI::IsMember({"feasible", "best"}))
       ->capture_default_str();
-  app.add_option("--gain", f.options.image_axis_gain, "image-axis gain of the backward pass")
+  app.add_option("--gain", f.options.refinement.image_axis_gain, "image-axis gain of the backward pass")
       ->type_name("G")
       ->check(kPositive);
   app.add_option("--kernel", f.kernel, "image-axis kernel: 3, 5, 7, ... or sobel")->type_name("K");
@@ -182,11 +194,11 @@ void declare(spatialrel::cli::App& app, Flags& f) {
                  "the CPU has none)")
       ->check(CLI::IsMember({"fp32", "bf16"}).description(""))
       ->type_name("fp32|bf16");
-  app.add_option("--threads", f.options.threads, "threads, 0: the OpenMP default")
+  app.add_option("--threads", f.options.execution.threads, "threads, 0: the OpenMP default")
       ->type_name("N")
       ->check(kNonNegative);
-  app.add_option("--seed", f.options.seed, "random seed")->type_name("S")->check(kNonNegative);
-  app.add_option("--reference-turns", f.options.reference_turns,
+  app.add_option("--seed", f.options.execution.seed, "random seed")->type_name("S")->check(kNonNegative);
+  app.add_option("--reference-turns", f.options.ranking.reference_turns,
                  "the distance is the mean over the reference turned this many times about the vertical")
       ->type_name("N")
       ->check(CLI::Range(1, 36))
@@ -194,45 +206,59 @@ void declare(spatialrel::cli::App& app, Flags& f) {
   app.add_flag("--json", f.json, "the summary as JSON on stdout, nothing else");
 }
 
-// Turns the flags that do not map one to one into ImitationOptions.
-spatialrel::ImitationOptions imitation_options(const Flags& f) {
-  using spatialrel::GradientKernel;
+// --kernel: an odd size of the inverse-distance kernel, or "sobel".
+void apply_kernel(const std::string& kernel, spatialrel::ImitationOptions::Refinement* r) {
+  if (kernel == "sobel") {
+    r->gradient_kernel = spatialrel::GradientKernel::kSobel;
+    r->gradient_kernel_size = 3;
+    return;
+  }
+  r->gradient_kernel = spatialrel::GradientKernel::kInverseDistance;
+  std::size_t used = 0;
+  try {
+    r->gradient_kernel_size = std::stoi(kernel, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != kernel.size())
+    throw spatialrel::cli::UsageError("--kernel: '" + kernel + "' is neither an odd size nor 'sobel'");
+}
+
+// The settings: the library's defaults, or those of --options / --repeat,
+// then every flag given on the command line (the table of
+// imitation_option_table() names the setting of each flag).
+spatialrel::ImitationOptions imitation_options(const Flags& f, const CLI::App& app,
+                                               const spatialrel::ImitationOptions& base) {
   using spatialrel::ImitationOptions;
   using spatialrel::ObjectFreedom;
-  ImitationOptions o = f.options;
-  o.solver = f.solver == "adam" ? ImitationOptions::Solver::kAdam : ImitationOptions::Solver::kCeres;
-  o.ceres_method = f.ceres_method == "steepest" ? ImitationOptions::CeresMethod::kSteepestDescentArmijo
-                   : f.ceres_method == "ncg"    ? ImitationOptions::CeresMethod::kConjugateGradientArmijo
-                                                : ImitationOptions::CeresMethod::kLbfgsWolfe;
-  o.candidates.enabled = !f.no_candidates;
-  o.feasibility.relation_check = f.relation_check;
-  o.feasibility.stop_early = !f.settle_all;
-  spatialrel::parse_precision(f.precision, &o.precision);  // checked by the parser
-  o.feasibility.enabled = f.feasible == "on";
-  o.feasibility.fallback_to_feasible = f.fallback == "feasible";
-  if (f.kernel == "sobel") {
-    o.gradient_kernel = GradientKernel::kSobel;
-    o.gradient_kernel_size = 3;
-  } else {
-    o.gradient_kernel = GradientKernel::kInverseDistance;
-    std::size_t used = 0;
-    try {
-      o.gradient_kernel_size = std::stoi(f.kernel, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != f.kernel.size()) {
-      throw spatialrel::cli::UsageError("--kernel: '" + f.kernel +
-                                        "' is neither an odd size nor 'sobel'");
-    }
-  }
-  if (f.yaw_only) {
+  using Refinement = ImitationOptions::Refinement;
+  auto given = [&](const char* flag) { return app.count(flag) > 0; };
+  ImitationOptions o = base;
+  if (given("--solver")) o.refinement.solver = f.solver == "adam" ? Refinement::Solver::kAdam : Refinement::Solver::kCeres;
+  if (given("--ceres-method"))
+    o.refinement.ceres_method = f.ceres_method == "steepest" ? Refinement::CeresMethod::kSteepestDescentArmijo
+                                : f.ceres_method == "ncg"    ? Refinement::CeresMethod::kConjugateGradientArmijo
+                                                             : Refinement::CeresMethod::kLbfgsWolfe;
+  if (given("--iterations")) o.refinement.max_iterations = f.options.refinement.max_iterations;
+  if (given("--starts")) o.refinement.starts = f.options.refinement.starts;
+  if (given("--time-limit")) o.execution.max_seconds = f.options.execution.max_seconds;
+  if (given("--no-candidates")) o.candidates.enabled = false;
+  if (given("--relation-check")) o.selection.relation_check = true;
+  if (given("--settle-all")) o.settling.stop_early = false;
+  if (given("--precision")) spatialrel::parse_precision(f.precision, &o.execution.precision);  // checked by the parser
+  if (given("--feasible")) o.ranking.feasibility_terms = o.settling.enabled = f.feasible == "on";
+  if (given("--fallback")) o.selection.fallback_to_feasible = f.fallback == "feasible";
+  if (given("--kernel")) apply_kernel(f.kernel, &o.refinement);
+  if (given("--gain")) o.refinement.image_axis_gain = f.options.refinement.image_axis_gain;
+  if (given("--constant-normalization")) o.refinement.differentiate_normalization = false;
+  if (given("--threads")) o.execution.threads = f.options.execution.threads;
+  if (given("--seed")) o.execution.seed = f.options.execution.seed;
+  if (given("--reference-turns")) o.ranking.reference_turns = f.options.ranking.reference_turns;
+  if (given("--yaw-only"))
     for (ObjectFreedom& freedom : o.objects) freedom.rotation = ObjectFreedom::Rotation::kYawOnly;
-  }
-  if (f.pin_object0) o.objects[0] = {false, ObjectFreedom::Rotation::kFixed};
-  o.settle = !f.no_settle;
-  o.keep_supports = !f.any_supports;
-  o.differentiate_normalization = !f.constant_normalization;
+  if (given("--pin-object0")) o.objects[0] = {false, ObjectFreedom::Rotation::kFixed};
+  if (given("--no-contact")) o.refinement.contact = false;
+  if (given("--any-supports")) o.filters.keep_supports = false;
   std::string why;
   if (!o.IsValid(&why)) throw spatialrel::cli::UsageError(why);
   return o;
@@ -298,15 +324,6 @@ std::string distance_caption(double d) {
   return c.str();
 }
 
-bool same_poses(const std::array<spatialrel::Pose, 2>& a, const std::array<spatialrel::Pose, 2>& b) {
-  for (std::size_t i = 0; i < 2; ++i) {
-    if ((a[i].translation - b[i].translation).norm() > 1e-9 ||
-        (a[i].rotation.normalized().coeffs() - b[i].rotation.normalized().coeffs()).norm() > 1e-9)
-      return false;
-  }
-  return true;
-}
-
 // The reference | the test scene as given, unless the kept result's way
 // begins there | up to kTimelineSteps entries of that way (its candidate,
 // the solver's iterates, the settled scene), evenly spaced from its start |
@@ -331,7 +348,7 @@ std::vector<spatialrel::TimelinePanel> timeline_panels(const spatialrel::ModelFi
     panels.push_back({"reference", distance_caption(0.0), std::move(v)});
   }
   const int steps = static_cast<int>(s.trajectory.size()) - 1;
-  if (steps <= 0 || !same_poses(s.trajectory.front(), s.initial_poses)) {
+  if (steps <= 0 || !spatialrel::same_poses(s.trajectory.front(), s.initial_poses)) {
     panels.push_back({"test as given", distance_caption(s.initial_distance), project(s.initial_poses)});
   }
   std::vector<int> picked;
@@ -358,32 +375,64 @@ std::string relation_line(const std::string& what, const std::string& file,
 
 // ------------------------------------------------------------------- main
 
-int imitate_tool(const Flags& f) {
+// What a run reads: the scenes, the model, the unit and the settings - from
+// the command line, or from the record that --repeat names.
+struct Inputs {
+  std::string reference, test, model;
+  spatialrel::LengthUnit unit = spatialrel::LengthUnit::kMetre;
+  spatialrel::ImitationOptions options;
+};
+
+Inputs inputs_of(const Flags& f, const CLI::App& app) {
   using namespace spatialrel;
-  ImitationOptions options = imitation_options(f);
+  Inputs in;
+  ImitationOptions base;
+  if (!f.repeat.empty()) {
+    if (!f.reference.empty() || !f.test.empty())
+      throw cli::UsageError("--repeat takes the scenes from the record; give no REF.pcd or TEST.pcd");
+    const ImitationRecord record = read_imitation_poses(f.repeat);
+    in.reference = record.reference_file;
+    in.test = record.test_file;
+    in.model = record.model_file;
+    in.unit = record.units;
+    base = record.options;
+  } else if (f.reference.empty() || f.test.empty()) {
+    throw cli::UsageError("REF.pcd and TEST.pcd are required (or --repeat POSES.json)");
+  }
+  if (!f.options_file.empty()) base = read_imitation_options(f.options_file, base);
+  if (!f.reference.empty()) in.reference = f.reference, in.test = f.test;
+  if (!f.model.empty() || in.model.empty()) in.model = f.model.empty() ? cli::bundled_model_path() : f.model;
+  if (app.count("--units") > 0 || f.repeat.empty()) in.unit = length_unit_from_name(f.units);  // checked by the parser
+  in.options = imitation_options(f, app, base);
+  return in;
+}
+
+int imitate_tool(const Flags& f, const CLI::App& app) {
+  using namespace spatialrel;
+  const Inputs in = inputs_of(f, app);
+  ImitationOptions options = in.options;
   check_output_folder(f.output);
 
-  const std::string model_path = f.model.empty() ? spatialrel::cli::bundled_model_path() : f.model;
-  const ModelFile model = load_model(model_path);
-  check_model_fits(model_path, model);
-  const LengthUnit unit = length_unit_from_name(f.units);  // checked by the parser
-  const Scene reference = load_scene(f.reference, unit);
-  const Scene test = load_scene(f.test, unit);
+  const ModelFile model = load_model(in.model);
+  check_model_fits(in.model, model);
+  const Scene reference = load_scene(in.reference, in.unit);
+  const Scene test = load_scene(in.test, in.unit);
 
   // The oracle's verdict on the test scene as given; the summary holds its
   // verdicts on the reference and on the result (report_relations is on).
-  ImitationRun run{f.reference, f.test, model_path, unit, {}, judge_relation(test), std::nullopt};
+  ImitationRun run{in.reference, in.test, in.model, in.unit, {}, judge_relation(test), std::nullopt};
 
   // One progress line: start, iteration, the current and the best distance.
-  const long per_start = static_cast<long>(options.max_iterations) + 1;
-  cli::ProgressBar progress("imitate", per_start * options.starts);
+  const int starts = options.refinement.starts;
+  const long per_start = static_cast<long>(options.refinement.max_iterations) + 1;
+  cli::ProgressBar progress("imitate", per_start * starts);
   double best = std::numeric_limits<double>::infinity();
-  options.callback = [&](const ImitationIteration& it) {
+  options.execution.callback = [&](const ImitationIteration& it) {
     best = std::min(best, it.distance);
     std::ostringstream status;
-    status << "start " << it.start + 1 << "/" << options.starts << ", iteration " << it.iteration
+    status << "start " << it.start + 1 << "/" << starts << ", iteration " << it.iteration
            << ", d " << std::fixed << std::setprecision(3) << it.distance << " (best " << best << ")";
-    progress.update(std::min(per_start * options.starts,
+    progress.update(std::min(per_start * starts,
                              it.start * per_start + std::min<long>(it.iteration, per_start - 1) + 1),
                     status.str());
     return CallbackResult::kContinue;
@@ -394,10 +443,7 @@ int imitate_tool(const Flags& f) {
   // imitator's table (the test scene's lowest point).
   FeasibilitySummary feasibility = summary.feasibility;
   if (!summary.feasibility_checked) {
-    FeasibilityOptions fo;
-    fo.fixed_table = true;
-    fo.table_z = std::min(test.world_points(0).row(2).minCoeff(), test.world_points(1).row(2).minCoeff());
-    feasibility = assess_feasibility(summary.result, fo);
+    feasibility = assess_feasibility(summary.result, imitation_check(test));
     run.result_feasibility = feasibility;
   }
   run.options = options;
@@ -425,8 +471,8 @@ int imitate_tool(const Flags& f) {
                                                 {"timeline", files[3]}});
     return 0;
   }
-  std::cout << relation_line("reference  ", f.reference, summary.reference_relation)
-            << relation_line("before     ", f.test, *run.test_relation)
+  std::cout << relation_line("reference  ", in.reference, summary.reference_relation)
+            << relation_line("before     ", in.test, *run.test_relation)
             << relation_line("after      ", files[0], summary.result_relation)
             << (record.relations.match ? "the result shows the reference's relation\n"
                                        : "the result does not show the reference's relation\n")
@@ -443,5 +489,5 @@ int main(int argc, char** argv) {
   spatialrel::cli::App app("spatialrel_imitate", kSynopsis, kDescription);
   Flags flags;
   declare(app, flags);
-  return spatialrel::cli::run(app, argc, argv, [&] { return imitate_tool(flags); });
+  return spatialrel::cli::run(app, argc, argv, [&] { return imitate_tool(flags, app); });
 }

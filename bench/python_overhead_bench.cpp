@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
     std::vector<spatialrel::Scene> scenes;
     for (int k = 0; k < 64; ++k) scenes.push_back(k % 2 == 0 ? reference : test);
     spatialrel::ImitationOptions options;
-    options.threads = threads;
+    options.execution.threads = threads;
 
     for (int r = 0; r < repeats; ++r) {
       if (what == "embed" || what == "both") {

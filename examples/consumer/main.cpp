@@ -54,7 +54,7 @@ int main() {
   spatialrel::Scene test = scene;
   test.poses[1].translation = Eigen::Vector3d(0.4, 0.1, 0.0);
   spatialrel::ImitationOptions options;
-  options.max_iterations = 2;
+  options.refinement.max_iterations = 2;
   options.candidates.enabled = false;
   const spatialrel::ImitationSummary imitation = spatialrel::imitate(model, scene, test, options);
   std::cout << "imitation: " << imitation.BriefReport() << "\n";

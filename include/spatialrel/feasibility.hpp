@@ -45,13 +45,12 @@
 namespace spatialrel {
 
 struct FeasibilityOptions {
-  // Rule 1: interpenetration depth limit (m). Replaces
-  // plausibility.max_penetration.
-  double max_penetration = 0.002;
+  // Rule 1: the interpenetration depth limit is plausibility.max_penetration
+  // (below), 2 mm here.
   // Rule 2: the table. false: the plane through the scene's lowest point (an
   // object always stands on it). true: z = table_z; the scene's lowest point
   // must lie within the ground tolerance of it (above: floating) and at most
-  // max_penetration below it.
+  // plausibility.max_penetration below it.
   bool fixed_table = false;
   double table_z = 0.0;
   // Rule 3: the combined centroid of a stack must lie at least this far
@@ -99,8 +98,14 @@ struct FeasibilityOptions {
   int min_shape_points = 30;
   double min_thickness = 0.001;  // m: thinner along the narrowest principal axis is a single plane
 
-  // The oracle's contact and support rules and its cloud models.
-  PlausibilityOptions plausibility;
+  // The oracle's contact and support rules and its cloud models; its
+  // max_penetration is rule 1's limit, 2 mm (the oracle's own default is
+  // 5 mm: a feasible scene is held to less than a plausible one).
+  PlausibilityOptions plausibility = [] {
+    PlausibilityOptions p;
+    p.max_penetration = 0.002;
+    return p;
+  }();
   SamplingOptions sampling;
 
   bool IsValid(std::string* why) const;

@@ -90,30 +90,6 @@ struct ImitationRecord {
     bool dropped = false;
     bool feasible = false;
   };
-  // The options of the run under the tool's flag names.
-  struct Options {
-    std::string solver = "ceres";        // "ceres" or "adam"
-    std::string ceres_method = "lbfgs";  // "lbfgs", "steepest" or "ncg"
-    int iterations = 0;                  // ImitationOptions::max_iterations
-    int starts = 1;
-    bool candidates = true;              // Candidates::enabled
-    bool relation_check = false;
-    std::string units = "m";             // "m", "cm" or "mm"
-    double time_limit = 0;               // max_seconds
-    bool pin_object0 = false;            // object 0 neither translates nor rotates
-    bool yaw_only = false;               // no object rotates freely, some turn about z
-    bool settle = true;
-    bool feasible = true;                // Feasibility::enabled
-    bool settle_all = false;             // Feasibility::stop_early off (optional in a file: false)
-    std::string fallback = "feasible";   // "feasible" or "best" (fallback_to_feasible)
-    double gain = 10;                    // image_axis_gain
-    std::string kernel = "5";            // the kernel size, or "sobel"
-    bool differentiate_normalization = true;
-    std::string precision = "bf16";      // "fp32" or "bf16"
-    int threads = 0;
-    std::uint64_t seed = 1;
-  };
-
   std::string reference_file;
   std::string test_file;
   std::string model_file;
@@ -126,8 +102,9 @@ struct ImitationRecord {
   double seconds = 0;
   int cost_evaluations = 0;
   int gradient_evaluations = 0;
-  int candidates = 0;
-  int unique_candidates = 0;
+  int placements_ranked = 0;
+  int placements_distinct = 0;
+  std::vector<FilterReport> filters;
   std::string chosen;
   std::string selection;
   bool oracle_assisted = false;
@@ -137,17 +114,21 @@ struct ImitationRecord {
   std::vector<ImitationStartSummary> starts;
   std::vector<Settled> settled;
   std::vector<double> distances;  // the kept result's way (ImitationSummary::distances)
-  Options options;
+  // The run's settings, every one of them (imitation_option_table(); the
+  // callback aside), and the unit the scene files were read in: with the
+  // files above they repeat the run.
+  ImitationOptions options;
+  LengthUnit units = LengthUnit::kMetre;
 };
 
 // The record of an imitation. What neither the summary nor `run` holds is
 // judged here: the relation oracle's verdict on the test scene as given (the
 // summary's result in its initial poses) and, when the summary has no
-// feasibility check (ImitationOptions::feasibility.enabled off),
+// feasibility check (Settling::enabled off),
 // assess_feasibility of the result on the test scene's table (its lowest
 // point), which may run the rigid-body simulation. Throws
 // OptionsError when the summary has no relations
-// (ImitationOptions::report_relations was off), DataError for a summary
+// (Execution::report_relations was off), DataError for a summary
 // whose scene is unusable.
 ImitationRecord imitation_record(const ImitationSummary& summary, const ImitationRun& run);
 
@@ -172,8 +153,12 @@ void write_imitation_poses(const std::string& path, const ImitationSummary& summ
 // naming the file (see the top of this header).
 ImitationRecord read_imitation_poses(const std::string& path);
 
-// The names used in the file: "converged", "max_iterations", "time_limit",
-// "user_stop".
-const char* termination_name(ImitationSummary::Termination termination);
+
+// The imitator's settings of a JSON file - a poses.json (its "options") or
+// an object of the same form, with any subset of the settings - applied to
+// `base`. Throws IoError, FormatError (not JSON, not an object) or DataError
+// (an unknown setting or a value of the wrong type) naming the file and the
+// key. IsValid still judges the values' ranges.
+ImitationOptions read_imitation_options(const std::string& path, ImitationOptions base = {});
 
 }  // namespace spatialrel

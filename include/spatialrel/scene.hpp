@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <utility>
 #include <string>
 
 #include <Eigen/Core>
@@ -76,7 +77,21 @@ struct Scene {
   void validate(const std::string& origin = std::string()) const;
   // The largest side of the bounding box of both objects in their poses (m).
   double extent() const;
+  // The bounding box of object `i`, or of both objects (i = -1), in their
+  // poses, as its min and max corners.
+  std::pair<Eigen::Vector3d, Eigen::Vector3d> bounds(int i = -1) const;
+  // The lowest z of object `i`, or of both objects (i = -1), in their poses.
+  double lowest_z(int i = -1) const;
+  // The mean of object i's points in the world frame.
+  Eigen::Vector3d centroid(int i) const;
 };
+
+// Whether two pose pairs are the same: every translation within
+// `translation_tolerance` (m) and every rotation with 1 - |q_a . q_b| <=
+// `rotation_tolerance` for the normalised quaternions (q and -q are the
+// same rotation).
+bool same_poses(const std::array<Pose, 2>& a, const std::array<Pose, 2>& b, double translation_tolerance = 1e-9,
+                double rotation_tolerance = 1e-9);
 
 // Tabletop scenes: the extents (m) a scene must have for the oracle, the
 // feasibility check and the imitator, whose thresholds are in metres. A

@@ -1,9 +1,10 @@
 // imitate() and its summary (imitation.hpp).
 //
 // ImitationOptions is not mirrored as a Python class: imitate() takes
-// keyword arguments, mapped onto the struct in ONE place, kImitationSetters
-// below - one line per accepted name, named as the C++ field. To expose
-// another option, add a line there (and a word to docs/python.md).
+// keyword arguments that the library's one table of settings
+// (imitation_option_table(), imitation_options.hpp) reads, so every
+// setting is reachable from Python under its poses.json key.
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <optional>
@@ -16,21 +17,6 @@
 namespace spatialrel::python {
 
 namespace {
-
-using Setter = std::function<void(ImitationOptions&, const py::handle&)>;
-
-template <typename T>
-Setter field(T ImitationOptions::*member) {
-  return [member](ImitationOptions& o, const py::handle& v) { o.*member = v.cast<T>(); };
-}
-template <typename T>
-Setter feasibility_field(T ImitationOptions::Feasibility::*member) {
-  return [member](ImitationOptions& o, const py::handle& v) { o.feasibility.*member = v.cast<T>(); };
-}
-template <typename T>
-Setter candidates_field(T ImitationOptions::Candidates::*member) {
-  return [member](ImitationOptions& o, const py::handle& v) { o.candidates.*member = v.cast<T>(); };
-}
 
 // A string among `names` (or an int/enum the caster takes) -> the value.
 template <typename E>
@@ -73,132 +59,81 @@ ObjectFreedom freedom_from(const py::handle& v, int i) {
   return f;
 }
 
-// imitate()'s keyword arguments, by their ImitationOptions names.
-const std::map<std::string, Setter>& imitation_setters() {
-  static const std::map<std::string, Setter> setters = {
-      {"solver",
-       [](ImitationOptions& o, const py::handle& v) {
-         o.solver = choice<ImitationOptions::Solver>(v, "imitate: solver",
-                                                     {{"ceres", ImitationOptions::Solver::kCeres},
-                                                      {"adam", ImitationOptions::Solver::kAdam}});
-       }},
-      {"ceres_method",
-       [](ImitationOptions& o, const py::handle& v) {
-         o.ceres_method = choice<ImitationOptions::CeresMethod>(
-             v, "imitate: ceres_method",
-             {{"lbfgs_wolfe", ImitationOptions::CeresMethod::kLbfgsWolfe},
-              {"steepest_descent_armijo", ImitationOptions::CeresMethod::kSteepestDescentArmijo},
-              {"conjugate_gradient_armijo", ImitationOptions::CeresMethod::kConjugateGradientArmijo}});
-       }},
-      {"objects",
-       [](ImitationOptions& o, const py::handle& v) {
-         const py::sequence seq = py::reinterpret_borrow<py::sequence>(v);
-         if (!py::isinstance<py::sequence>(v) || py::isinstance<py::str>(v) || py::len(seq) != 2) {
-           throw py::type_error("imitate: objects: expected two freedoms, one per object");
-         }
-         o.objects = {freedom_from(seq[0], 0), freedom_from(seq[1], 1)};
-       }},
-      {"max_iterations", field(&ImitationOptions::max_iterations)},
-      {"max_seconds", field(&ImitationOptions::max_seconds)},
-      {"adam_translation_rate", field(&ImitationOptions::adam_translation_rate)},
-      {"adam_rotation_rate", field(&ImitationOptions::adam_rotation_rate)},
-      {"starts", field(&ImitationOptions::starts)},
-      {"gradient_kernel",
-       [](ImitationOptions& o, const py::handle& v) {
-         o.gradient_kernel = choice<GradientKernel>(
-             v, "imitate: gradient_kernel",
-             {{"inverse_distance", GradientKernel::kInverseDistance}, {"sobel", GradientKernel::kSobel}});
-       }},
-      {"gradient_kernel_size", field(&ImitationOptions::gradient_kernel_size)},
-      {"image_axis_gain", field(&ImitationOptions::image_axis_gain)},
-      {"differentiate_normalization", field(&ImitationOptions::differentiate_normalization)},
-      {"settle", field(&ImitationOptions::settle)},
-      {"precision", [](ImitationOptions& o, const py::handle& v) {
-         o.precision = precision_from(py::reinterpret_borrow<py::object>(v));
-       }},
-      {"reference_turns", field(&ImitationOptions::reference_turns)},
-      {"keep_supports", field(&ImitationOptions::keep_supports)},
-      {"report_relations", field(&ImitationOptions::report_relations)},
-      {"threads", field(&ImitationOptions::threads)},
-      {"seed", field(&ImitationOptions::seed)},
-      // candidates={...}: the nested struct, by its field names.
-      {"candidates.enabled", candidates_field(&ImitationOptions::Candidates::enabled)},
-      {"candidates.yaw_steps", candidates_field(&ImitationOptions::Candidates::yaw_steps)},
-      {"candidates.flips", candidates_field(&ImitationOptions::Candidates::flips)},
-      {"candidates.footprint_grid", candidates_field(&ImitationOptions::Candidates::footprint_grid)},
-      {"candidates.directions", candidates_field(&ImitationOptions::Candidates::directions)},
-      {"candidates.distances", candidates_field(&ImitationOptions::Candidates::distances)},
-      {"candidates.lean_deg", candidates_field(&ImitationOptions::Candidates::lean_deg)},
-      {"candidates.lean_in_needs_room", candidates_field(&ImitationOptions::Candidates::lean_in_needs_room)},
-      {"candidates.lean_on_needs_room", candidates_field(&ImitationOptions::Candidates::lean_on_needs_room)},
-      {"candidates.random", candidates_field(&ImitationOptions::Candidates::random)},
-      {"candidates.local_best", candidates_field(&ImitationOptions::Candidates::local_best)},
-      {"candidates.first_lean_deg", candidates_field(&ImitationOptions::Candidates::first_lean_deg)},
-      {"candidates.local_factors",
-       [](ImitationOptions& o, const py::handle& v) {
-         o.candidates.local_factors = choice<ImitationOptions::Candidates::Factors>(
-             v, "imitate: candidates.local_factors",
-             {{"all", ImitationOptions::Candidates::Factors::kAll},
-              {"pose", ImitationOptions::Candidates::Factors::kPose}});
-       }},
-      // feasibility={...}: the nested struct, by its field names.
-      {"feasibility.enabled", feasibility_field(&ImitationOptions::Feasibility::enabled)},
-      {"feasibility.candidates", feasibility_field(&ImitationOptions::Feasibility::candidates)},
-      {"feasibility.drop", feasibility_field(&ImitationOptions::Feasibility::drop)},
-      {"feasibility.per_family", feasibility_field(&ImitationOptions::Feasibility::per_family)},
-      {"feasibility.stop_early", feasibility_field(&ImitationOptions::Feasibility::stop_early)},
-      {"feasibility.relation_check", feasibility_field(&ImitationOptions::Feasibility::relation_check)},
-      {"feasibility.fallback_to_feasible", feasibility_field(&ImitationOptions::Feasibility::fallback_to_feasible)},
-      {"feasibility.penetration_weight", feasibility_field(&ImitationOptions::Feasibility::penetration_weight)},
-      {"feasibility.support_weight", feasibility_field(&ImitationOptions::Feasibility::support_weight)},
-      {"feasibility.upright_weight", feasibility_field(&ImitationOptions::Feasibility::upright_weight)},
-      {"feasibility.check",
-       [](ImitationOptions& o, const py::handle& v) {
-         py::object check = py::cast(o.feasibility.check);
-         if (py::isinstance<py::dict>(v)) {
-           apply_kwargs(check, v.cast<py::dict>(), "imitate: feasibility.check");
-           o.feasibility.check = check.cast<FeasibilityOptions>();
-         } else {
-           o.feasibility.check = v.cast<FeasibilityOptions>();
-         }
-       }},
-  };
-  return setters;
-}
-
-std::string accepted_names() {
-  std::string names;
-  for (const auto& s : imitation_setters()) names += (names.empty() ? "" : ", ") + s.first;
+// The groups of ImitationOptions, as imitate()'s dict keywords.
+const std::vector<std::string>& group_names() {
+  static const std::vector<std::string> names = {"candidates", "filters",   "ranking",  "refinement",
+                                                 "settling",   "selection", "execution"};
   return names;
 }
 
-void set_option(ImitationOptions& o, const std::string& name, const py::handle& value) {
-  const auto& setters = imitation_setters();
-  const auto it = setters.find(name);
-  if (it == setters.end()) {
-    throw py::type_error("imitate: unknown option '" + name + "'; the options are " + accepted_names() +
-                         ", callback");
-  }
+// A Python value as JSON text (through the json module; an enum, e.g. a
+// Precision, as its name).
+std::string json_of(const py::handle& value, const std::string& key) {
+  if (key == "execution.precision" && !py::isinstance<py::str>(value))
+    return std::string("\"") + to_string(precision_from(py::reinterpret_borrow<py::object>(value))) + "\"";
   try {
-    it->second(o, value);
-  } catch (const py::cast_error&) {
-    throw py::type_error("imitate: option '" + name + "' cannot take " +
-                         py::repr(value).cast<std::string>());
+    return py::module_::import("json").attr("dumps")(value).cast<std::string>();
+  } catch (const py::error_already_set&) {
+    throw py::type_error("imitate: option '" + key + "' cannot take " + py::repr(value).cast<std::string>());
   }
+}
+
+// One setting by its key in imitation_option_table(); a dict below a key
+// that is not a setting itself sets the settings under it
+// (settling={"check": {"friction": 0.4}}), a FeasibilityOptions object the
+// whole check.
+void set_option(ImitationOptions& o, const std::string& key, const py::handle& value) {
+  if (key == "settling.check" && !py::isinstance<py::dict>(value)) {
+    try {
+      o.settling.check = value.cast<FeasibilityOptions>();
+    } catch (const py::cast_error&) {
+      throw py::type_error("imitate: option 'settling.check' takes a FeasibilityOptions or a dict");
+    }
+    return;
+  }
+  bool known = false, group = false;
+  for (const ImitationOptionInfo& info : imitation_option_table()) {
+    known = known || info.key == key;
+    group = group || info.key.rfind(key + ".", 0) == 0;
+  }
+  if (!known && group && py::isinstance<py::dict>(value)) {
+    for (auto sub : value.cast<py::dict>()) set_option(o, key + "." + py::str(sub.first).cast<std::string>(), sub.second);
+    return;
+  }
+  if (!known) {
+    throw py::type_error("imitate: unknown option '" + key + "'; the settings are spatialrel.IMITATION_OPTIONS");
+  }
+  set_imitation_option(&o, key, json_of(value, key));
 }
 
 }  // namespace
 
+// imitate()'s keywords: objects, the groups as dicts by their settings'
+// names (imitation_option_table()), and the execution group's settings
+// also directly (threads=2).
 ImitationOptions imitation_options(const py::dict& kwargs) {
   ImitationOptions o;
   for (auto item : kwargs) {
     const std::string name = py::str(item.first);
-    if ((name == "feasibility" || name == "candidates") && py::isinstance<py::dict>(item.second)) {
-      for (auto sub : item.second.cast<py::dict>()) {
-        set_option(o, name + "." + py::str(sub.first).cast<std::string>(), sub.second);
+    const auto& groups = group_names();
+    if (name == "objects") {
+      const py::sequence seq = py::reinterpret_borrow<py::sequence>(item.second);
+      if (!py::isinstance<py::sequence>(item.second) || py::isinstance<py::str>(item.second) || py::len(seq) != 2) {
+        throw py::type_error("imitate: objects: expected two freedoms, one per object");
       }
-    } else {
+      o.objects = {freedom_from(seq[0], 0), freedom_from(seq[1], 1)};
+    } else if (std::find(groups.begin(), groups.end(), name) != groups.end()) {
+      if (!py::isinstance<py::dict>(item.second))
+        throw py::type_error("imitate: " + name + ": expected a dict of its settings");
       set_option(o, name, item.second);
+    } else {
+      bool execution = false;
+      for (const ImitationOptionInfo& info : imitation_option_table()) execution = execution || info.key == "execution." + name;
+      if (!execution)
+        throw py::type_error("imitate: unknown option '" + name + "'; the keywords are objects, candidates, filters, "
+                             "ranking, refinement, settling, selection, execution (dicts), the execution settings "
+                             "and callback");
+      set_option(o, "execution." + name, item.second);
     }
   }
   validate(o);
@@ -245,6 +180,14 @@ void bind_imitation(py::module_& m) {
                (c.feasible ? " feasible" : " infeasible") + ">";
       });
 
+  py::class_<FilterReport>(m, "FilterReport", "One filter of the placements: its name, how many reached it, how many it removed.")
+      .def_readonly("name", &FilterReport::name)
+      .def_readonly("seen", &FilterReport::seen)
+      .def_readonly("removed", &FilterReport::removed)
+      .def("__repr__", [](const FilterReport& f) {
+        return "<FilterReport '" + f.name + "': " + std::to_string(f.removed) + " of " + std::to_string(f.seen) + " removed>";
+      });
+
   py::class_<ImitationSummary>(m, "ImitationSummary",
                                "imitate()'s result, with the C++ names. Poses are Pose objects (pose.matrix: "
                                "4 x 4; pose.quaternion (w, x, y, z), pose.translation).")
@@ -274,8 +217,9 @@ void bind_imitation(py::module_& m) {
       .def_readonly("feasibility_checked", &ImitationSummary::feasibility_checked)
       .def_readonly("feasibility", &ImitationSummary::feasibility)
       .def_readonly("feasibility_cost", &ImitationSummary::feasibility_cost)
-      .def_readonly("candidates", &ImitationSummary::candidates)
-      .def_readonly("unique_candidates", &ImitationSummary::unique_candidates)
+      .def_readonly("placements_ranked", &ImitationSummary::placements_ranked)
+      .def_readonly("placements_distinct", &ImitationSummary::placements_distinct)
+      .def_readonly("filters", &ImitationSummary::filters, "What each filter removed before the ranking.")
       .def_readonly("ranked", &ImitationSummary::ranked)
       .def_readonly("settled", &ImitationSummary::settled)
       .def_readonly("selection", &ImitationSummary::selection)
@@ -308,8 +252,7 @@ void bind_imitation(py::module_& m) {
 
   m.attr("IMITATION_OPTIONS") = [] {
     py::list names;
-    for (const auto& s : imitation_setters()) names.append(s.first);
-    names.append("callback");
+    for (const ImitationOptionInfo& info : imitation_option_table()) names.append(info.key);
     return py::tuple(names);
   }();
 
@@ -333,7 +276,7 @@ void bind_imitation(py::module_& m) {
         // callback (a true result stops), check for Ctrl-C; an exception
         // stops the imitation and is raised when it returns.
         std::optional<py::error_already_set> error;
-        options.callback = [&callback, &error](const ImitationIteration& it) {
+        options.execution.callback = [&callback, &error](const ImitationIteration& it) {
           py::gil_scoped_acquire acquire;
           try {
             if (!callback.is_none() && py::bool_(callback(it))) return CallbackResult::kStop;
@@ -354,15 +297,18 @@ void bind_imitation(py::module_& m) {
       },
       py::arg("model"), py::arg("reference"), py::arg("test"),
       "Imitates the reference scene's relation with the test scene's objects (object i of the test "
-      "takes the role of object i of the reference); runs without the GIL. Keyword arguments, named "
-      "as the ImitationOptions fields (IMITATION_OPTIONS lists them): solver ('ceres'|'adam'), "
-      "ceres_method, objects (two of 'free'|'yaw_only'|'fixed'|'pinned' or {'translate', 'rotation'}), "
-      "candidates (a dict: enabled, yaw_steps, flips, footprint_grid, directions, distances, lean_deg, "
-      "lean_in_needs_room, lean_on_needs_room, random, local_best, first_lean_deg, local_factors), max_iterations, starts, max_seconds, gradient_kernel, gradient_kernel_size, "
-      "image_axis_gain, differentiate_normalization, settle, precision, reference_turns, keep_supports, report_relations, "
-      "threads, seed, "
-      "feasibility (a dict: enabled, candidates, per_family, drop, stop_early, relation_check, fallback_to_feasible, the weights, "
-      "check), callback(iteration) -> true to stop. Returns an ImitationSummary.");
+      "takes the role of object i of the reference); runs without the GIL. Keyword arguments: objects "
+      "(two of 'free'|'yaw_only'|'fixed'|'pinned' or {'translate', 'rotation'}); one dict per stage - "
+      "candidates, filters, ranking, refinement, settling (its check a FeasibilityOptions or a dict), "
+      "selection, execution - by the settings' names, IMITATION_OPTIONS listing every one as "
+      "'group.setting' (the keys of poses.json's options); the execution settings also directly "
+      "(threads, precision, seed, max_seconds, report_relations); callback(iteration) -> true to stop. "
+      "Returns an ImitationSummary.");
+  m.def(
+      "default_imitation_options",
+      [] { return py::module_::import("json").attr("loads")(imitation_options_to_json(ImitationOptions())); },
+      "Every setting of imitate() at its default, as a dict of the stages' dicts (as poses.json records them); "
+      "imitate(model, reference, test, **default_imitation_options()) runs with the defaults.");
   m.def(
       "metric_distance",
       [](const Model& model, const Scene& reference, const Scene& scene, const py::object& precision,

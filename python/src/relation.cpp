@@ -56,8 +56,7 @@ void bind_relation(py::module_& m) {
     OptionsClass<FeasibilityOptions> o(m, "FeasibilityOptions",
                                        "Physical feasibility: interpenetration, support, stability and a "
                                        "Bullet simulation (feasibility.hpp).");
-    o.def_field("max_penetration", &FeasibilityOptions::max_penetration)
-        .def_field("fixed_table", &FeasibilityOptions::fixed_table)
+    o.def_field("fixed_table", &FeasibilityOptions::fixed_table)
         .def_field("table_z", &FeasibilityOptions::table_z)
         .def_field("stack_com_margin", &FeasibilityOptions::stack_com_margin)
         .def_field("simulate", &FeasibilityOptions::simulate)

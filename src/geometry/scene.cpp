@@ -104,6 +104,35 @@ double Scene::extent() const {
   return static_cast<double>((hi - lo).maxCoeff());
 }
 
+std::pair<Eigen::Vector3d, Eigen::Vector3d> Scene::bounds(int i) const {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (int k = 0; k < 2; ++k) {
+    if (i >= 0 && k != i) continue;
+    const Eigen::Matrix3Xf w = world_points(k);
+    lo = lo.cwiseMin(w.rowwise().minCoeff().cast<double>());
+    hi = hi.cwiseMax(w.rowwise().maxCoeff().cast<double>());
+  }
+  return {lo, hi};
+}
+
+double Scene::lowest_z(int i) const {
+  if (i >= 0) return world_points(i).row(2).minCoeff();
+  return std::min(lowest_z(0), lowest_z(1));
+}
+
+Eigen::Vector3d Scene::centroid(int i) const { return world_points(i).rowwise().mean().cast<double>(); }
+
+bool same_poses(const std::array<Pose, 2>& a, const std::array<Pose, 2>& b, double translation_tolerance,
+                double rotation_tolerance) {
+  for (std::size_t i = 0; i < 2; ++i) {
+    if ((a[i].translation - b[i].translation).norm() > translation_tolerance) return false;
+    const double dot = std::abs(a[i].rotation.normalized().dot(b[i].rotation.normalized()));
+    if (1 - dot > rotation_tolerance) return false;
+  }
+  return true;
+}
+
 void check_tabletop_extent(const Scene& scene, const std::string& origin) {
   const double e = scene.extent();
   if (e >= kMinSceneExtent && e <= kMaxSceneExtent) return;

@@ -42,24 +42,12 @@ const char* up_name(int up) {
 
 int degrees(double radians) { return static_cast<int>(std::lround(radians * 180 / M_PI)) % 360; }
 
-double lowest_z(const Scene& s, int i) { return s.world_points(i).row(2).minCoeff(); }
-
 // The values of a grid of n points over [-1, 1] (just 0 for n = 1).
 std::vector<double> grid_values(int n) {
   if (n <= 1) return {0.0};
   std::vector<double> v;
   for (int k = 0; k < n; ++k) v.push_back(-1.0 + 2.0 * k / (n - 1));
   return v;
-}
-
-bool same_poses(const std::array<Pose, 2>& a, const std::array<Pose, 2>& b, double tolerance) {
-  for (int i = 0; i < 2; ++i) {
-    if ((a[i].translation - b[i].translation).norm() > tolerance) return false;
-    // q and -q are the same rotation.
-    const double dot = std::abs(a[i].rotation.normalized().dot(b[i].rotation.normalized()));
-    if (dot < 1 - 1e-9) return false;
-  }
-  return true;
 }
 
 }  // namespace
@@ -106,39 +94,14 @@ std::string Placement::family() const {
   return p.name(1);
 }
 
-CandidateGenerator::CandidateGenerator(const Scene& test, double table_z, double cell,
-                                       const ImitationOptions::Candidates& options,
-                                       const std::array<ObjectFreedom, 2>& freedom, int resting)
-    : test_(test),
-      table_z_(table_z),
-      cell_(cell),
-      options_(options),
-      freedom_(freedom),
-      resting_(resting) {
-  for (int b = 0; b < 2; ++b) {
-    if (options_.lean_in_needs_room)
-      lean_in_base_[static_cast<std::size_t>(b)] = role_obstacle(test_, Relation::kInsideInclined, b).empty();
-    if (options_.lean_on_needs_room)
-      lean_on_base_[static_cast<std::size_t>(b)] = role_obstacle(test_, Relation::kInclined, b).empty();
-  }
-}
-
-namespace {
-
-// The kinds that put the mover over the other object: on it, at its edge or
-// corner, or leaning inside it.
 bool placed_over(Placement::Kind kind) {
   return kind == Placement::Kind::kOver || kind == Placement::Kind::kOverEdge || kind == Placement::Kind::kLeanIn;
 }
 
-}  // namespace
-
-bool CandidateGenerator::keeps_supports(const Placement& p) const {
-  if (resting_ == kAnySupport || p.kind == Placement::Kind::kGiven) return true;
-  const bool over = placed_over(p.kind);
-  if (resting_ >= 0) return over && p.mover == resting_;
-  return !over;
-}
+CandidateGenerator::CandidateGenerator(const Scene& test, double table_z, double cell,
+                                       const ImitationOptions::Candidates& options,
+                                       const std::array<ObjectFreedom, 2>& freedom, PlacementFilters filters)
+    : test_(test), table_z_(table_z), cell_(cell), options_(options), freedom_(freedom), filters_(std::move(filters)) {}
 
 bool CandidateGenerator::allowed(const std::array<Pose, 2>& poses) const {
   for (int i = 0; i < 2; ++i) {
@@ -164,8 +127,6 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
   Scene s = test_;
   if (p.kind == Placement::Kind::kGiven) return Candidate{p, s.poses};
   const int m = p.mover, b = 1 - p.mover;
-  if (p.kind == Placement::Kind::kLeanIn && !lean_in_base_[static_cast<std::size_t>(b)]) return std::nullopt;
-  if (p.kind == Placement::Kind::kLean && !lean_on_base_[static_cast<std::size_t>(b)]) return std::nullopt;
   // A pinned object keeps its place in the contact stage.
   const int fixed = !freedom_[static_cast<std::size_t>(b)].translate ? b
                     : !freedom_[static_cast<std::size_t>(m)].translate ? m
@@ -180,7 +141,7 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
         p.kind == Placement::Kind::kLean ? Eigen::Vector3d::UnitZ().cross(-d) : Eigen::Vector3d::UnitZ().cross(d);
     rotate_object(&s, m, Eigen::Quaterniond(Eigen::AngleAxisd(p.tilt_deg * M_PI / 180, axis.normalized())));
   }
-  if (fixed != b) s.poses[static_cast<std::size_t>(b)].translation.z() -= lowest_z(s, b) - table_z_;
+  if (fixed != b) s.poses[static_cast<std::size_t>(b)].translation.z() -= s.lowest_z(b) - table_z_;
   const Eigen::Matrix3Xf pb = s.world_points(b);
   const Eigen::Vector3d lo = pb.rowwise().minCoeff().cast<double>(), hi = pb.rowwise().maxCoeff().cast<double>();
   const Eigen::Vector3d centre = (lo + hi) / 2, half = (hi - lo) / 2;
@@ -219,13 +180,13 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
     mover.translation.y() += centre.y() + offset.y() - c.y();
     // Above the base's highest point; the contact stage lowers it onto the
     // base's top or into its cavity.
-    mover.translation.z() += hi.z() + 4 * cell_ - lowest_z(s, m);
-    settle(&s, table_z_, cell_, fixed);
+    mover.translation.z() += hi.z() + 4 * cell_ - s.lowest_z(m);
+    rest_on_supports(&s, table_z_, cell_, fixed);
     if (p.kind == Placement::Kind::kLeanIn && fixed != m) {
       // Slid along the floor towards the lean until it meets the wall or
       // the rim (the floor under it, up to two cells above its lowest
       // point, does not stop it).
-      const double g = gap_ahead(s.world_points(b), s.world_points(m), d, cell_, lowest_z(s, m) + 2 * cell_);
+      const double g = gap_ahead(s.world_points(b), s.world_points(m), d, cell_, s.lowest_z(m) + 2 * cell_);
       if (std::isfinite(g) && g > 0) s.poses[static_cast<std::size_t>(m)].translation += (g - 0.5 * cell_) * d;
     }
   } else {
@@ -239,11 +200,11 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
     const double mover_back = (d.transpose().cast<float>() * pm).minCoeff();
     const double distance = p.kind == Placement::Kind::kBeside ? p.distance : 0.0;
     mover.translation += (base_front - mover_back + distance) * d;
-    mover.translation.z() -= lowest_z(s, m) - table_z_;
+    mover.translation.z() -= s.lowest_z(m) - table_z_;
     if (distance == 0) {
       // Extremes that touch leave curved or tilted shapes apart: slide the
       // mover on until its points meet the base's.
-      settle(&s, table_z_, cell_, fixed);
+      rest_on_supports(&s, table_z_, cell_, fixed);
       const double g = gap_along(s.world_points(b), s.world_points(m), d, cell_);
       if (std::isfinite(g)) s.poses[static_cast<std::size_t>(m)].translation -= g * d;
     }
@@ -252,18 +213,21 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
   return Candidate{p, s.poses};
 }
 
-void CandidateGenerator::add(const Placement& p, std::vector<Candidate>* out) const {
-  if (!keeps_supports(p)) return;
+void CandidateGenerator::add(const Placement& p, std::vector<Candidate>* out, FilterLog* log) const {
+  if (!filters_.keeps(p, log)) return;
+  FilterLog ignored;
+  FilterLog& l = log ? *log : ignored;
   std::optional<Candidate> c = realize(p);
-  if (!c) return;
-  for (const Candidate& o : *out)
-    if (same_poses(o.poses, c->poses, 0.5 * cell_)) return;
+  if (l.count("freedoms", !c)) return;
+  bool duplicate = false;
+  for (const Candidate& o : *out) duplicate = duplicate || same_poses(o.poses, c->poses, 0.5 * cell_, 1e-9);
+  if (l.count("duplicates", duplicate)) return;
   out->push_back(std::move(*c));
 }
 
-std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const {
+std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed, FilterLog* log) const {
   std::vector<Candidate> out;
-  add(Placement{}, &out);
+  add(Placement{}, &out, log);
   if (!options_.enabled) return out;
   using Kind = Placement::Kind;
   const std::vector<int> ups = options_.flips ? std::vector<int>{0, 1, 2, 4} : std::vector<int>{0};
@@ -274,7 +238,7 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const
       p.kind = Kind::kOver;
       p.mover = mover;
       p.up = up;
-      add(p, &out);
+      add(p, &out, log);
     }
     // Over an edge and over a corner.
     for (const auto& [u, v] : {std::pair{1.0, 0.0}, std::pair{1.0, 1.0}}) {
@@ -283,7 +247,7 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const
       p.mover = mover;
       p.u = u;
       p.v = v;
-      add(p, &out);
+      add(p, &out, log);
     }
     // Leaning inside the base (where it has a cavity) and on it, in two
     // directions (the metric does not see a common turn about the
@@ -293,14 +257,14 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const
       in.kind = Kind::kLeanIn;
       in.mover = mover;
       in.tilt_deg = tilt;
-      add(in, &out);
+      add(in, &out, log);
       for (int k = 0; k < 2; ++k) {
         Placement p;
         p.kind = Kind::kLean;
         p.mover = mover;
         p.direction = k * M_PI / 2;
         p.tilt_deg = tilt;
-        add(p, &out);
+        add(p, &out, log);
       }
     }
   }
@@ -316,7 +280,7 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const
       p.kind = Kind::kBeside;
       p.direction = k * M_PI / 2;
       p.distance = distance;
-      add(p, &out);
+      add(p, &out, log);
     }
   // Random placements over the whole space of the structured ones.
   core::Random rng(core::mix_seed(seed, 0x1A7E));
@@ -349,18 +313,18 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed) const
       case Kind::kLeanIn: p.tilt_deg = 10 + (max_lean - 10) * rng.uniform(); break;
       case Kind::kGiven: break;
     }
-    add(p, &out);
+    add(p, &out, log);
   }
   return out;
 }
 
-std::vector<Candidate> CandidateGenerator::around(const Placement& p) const {
+std::vector<Candidate> CandidateGenerator::around(const Placement& p, FilterLog* log) const {
   std::vector<Candidate> out;
   if (p.kind == Placement::Kind::kGiven) return out;
   auto vary = [&](auto change) {
     Placement q = p;
     change(q);
-    add(q, &out);
+    add(q, &out, log);
   };
   for (int y = 0; y < options_.yaw_steps; ++y)
     if (y != p.yaw) vary([&](Placement& q) { q.yaw = y; });

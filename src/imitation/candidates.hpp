@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "imitation/filters.hpp"
 #include "imitation/supports.hpp"
 #include "spatialrel/imitation.hpp"
 #include "spatialrel/scene.hpp"
@@ -62,6 +63,10 @@ struct Placement {
   std::string family() const;
 };
 
+// The kinds that put the mover over the other object: on it, at its edge or
+// corner, or leaning inside it.
+bool placed_over(Placement::Kind kind);
+
 struct Candidate {
   Placement placement;
   std::array<Pose, 2> poses;
@@ -69,46 +74,38 @@ struct Candidate {
 
 class CandidateGenerator {
  public:
-  // `table_z`: the test scene's table; `cell`: the contact stage's grid.
-  // `resting`: the object that rests on the other in the reference
-  // (resting_object, supports.hpp): only placements of it over the other
-  // are made; -1: only placements beside or leaning on the other;
-  // kAnySupport: all.
+  // `table_z`: the test scene's table; `cell`: the contact stage's grid;
+  // `filters`: the rules a placement must pass (filters.hpp; the default
+  // removes nothing).
   CandidateGenerator(const Scene& test, double table_z, double cell, const ImitationOptions::Candidates& options,
-                     const std::array<ObjectFreedom, 2>& freedom, int resting = kAnySupport);
+                     const std::array<ObjectFreedom, 2>& freedom, PlacementFilters filters = {});
 
   // The first round: the given scene first, then the structured placements
   // (both roles over and leaning, beside with object 1 as the mover) and
-  // `options.random` random ones drawn with `seed` (of the kinds and mover
-  // `resting` allows). Placements the freedoms or `resting` forbid are left
-  // out.
-  std::vector<Candidate> first_round(std::uint64_t seed) const;
+  // `options.random` random ones drawn with `seed`. Placements a filter or
+  // the freedoms remove, and duplicates, are left out and counted in `log`
+  // (may be null).
+  std::vector<Candidate> first_round(std::uint64_t seed, FilterLog* log = nullptr) const;
   // The second round around `p`: each factor varied alone over all its
   // values, and the roles swapped (Candidates::local_factors kAll); or
   // only the mover's yaw, up state, tilt and gap (kPose).
-  std::vector<Candidate> around(const Placement& p) const;
+  std::vector<Candidate> around(const Placement& p, FilterLog* log = nullptr) const;
   // The placement's poses, set onto their support; nullopt when the
   // freedoms forbid it (a pinned object would move, an object that may only
-  // turn about the vertical would tilt) and for a lean inside a base that
-  // cannot take it (Candidates::lean_in_needs_room).
+  // turn about the vertical would tilt). The filters are not asked.
   std::optional<Candidate> realize(const Placement& p) const;
 
   const ImitationOptions::Candidates& options() const { return options_; }
 
  private:
   bool allowed(const std::array<Pose, 2>& poses) const;
-  // Whether `p` keeps the reference's supports (`resting`).
-  bool keeps_supports(const Placement& p) const;
-  void add(const Placement& p, std::vector<Candidate>* out) const;
+  void add(const Placement& p, std::vector<Candidate>* out, FilterLog* log) const;
 
   Scene test_;
-  // Whether object b may be leaned into (Candidates::lean_in_needs_room)
-  // and leaned on (lean_on_needs_room).
-  std::array<bool, 2> lean_in_base_{{true, true}}, lean_on_base_{{true, true}};
   double table_z_, cell_;
   ImitationOptions::Candidates options_;
   std::array<ObjectFreedom, 2> freedom_;
-  int resting_;
+  PlacementFilters filters_;
 };
 
 }  // namespace spatialrel::imitation

@@ -86,8 +86,6 @@ class HeightField {
   std::unordered_map<long long, float> top_;
 };
 
-double lowest_z(const Scene& scene, int i) { return scene.world_points(i).row(2).minCoeff(); }
-
 // How far object `moving` can fall onto the table or onto `support`.
 double fall_distance(const Eigen::Matrix3Xf& moving, const HeightField& support, double table_z) {
   double fall = std::numeric_limits<double>::infinity();
@@ -106,12 +104,10 @@ double fall_distance(const Eigen::Matrix3Xf& moving, const HeightField& support,
 
 }  // namespace
 
-double lowest_point(const Scene& scene) { return std::min(lowest_z(scene, 0), lowest_z(scene, 1)); }
-
-void settle(Scene* scene, double table_z, double cell, int fixed_object) {
-  const int first = fixed_object >= 0 ? fixed_object : lowest_z(*scene, 0) <= lowest_z(*scene, 1) ? 0 : 1;
+void rest_on_supports(Scene* scene, double table_z, double cell, int fixed_object) {
+  const int first = fixed_object >= 0 ? fixed_object : scene->lowest_z(0) <= scene->lowest_z(1) ? 0 : 1;
   const int second = 1 - first;
-  if (first != fixed_object) scene->poses[first].translation.z() -= lowest_z(*scene, first) - table_z;
+  if (first != fixed_object) scene->poses[first].translation.z() -= scene->lowest_z(first) - table_z;
   const HeightField support(scene->world_points(first), cell);
   const double fall = fall_distance(scene->world_points(second), support, table_z);
   if (std::isfinite(fall)) scene->poses[second].translation.z() -= fall;

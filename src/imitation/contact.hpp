@@ -25,7 +25,7 @@ namespace spatialrel::imitation {
 // are beside or under the other object (a side contact, a handle), not over
 // it, and do not rest on it. `fixed_object` (0, 1 or -1 for none) does not
 // move; it is the first.
-void settle(Scene* scene, double table_z, double cell, int fixed_object = -1);
+void rest_on_supports(Scene* scene, double table_z, double cell, int fixed_object = -1);
 
 // How far `mover` can slide along the horizontal unit direction `direction`
 // (from `still` towards `mover` is +direction; the mover approaches along
@@ -48,8 +48,5 @@ double gap_ahead(const Eigen::Matrix3Xf& still, const Eigen::Matrix3Xf& mover, c
 // Turns object i about its own origin by `rotation` (a world-frame rotation,
 // applied after its current one).
 void rotate_object(Scene* scene, int i, const Eigen::Quaterniond& rotation);
-
-// Lowest z over both objects in their poses.
-double lowest_point(const Scene& scene);
 
 }  // namespace spatialrel::imitation

@@ -100,9 +100,9 @@ FeasibilityCost::FeasibilityCost(const Scene& test, double table_z, double lengt
                                  const ImitationOptions& options)
     : table_z_(table_z),
       scale_(length_scale),
-      w_pen_(options.feasibility.penetration_weight),
-      w_sup_(options.feasibility.support_weight),
-      w_up_(options.feasibility.upright_weight) {
+      w_pen_(options.ranking.penetration_weight),
+      w_sup_(options.ranking.support_weight),
+      w_up_(options.ranking.upright_weight) {
   for (int i = 0; i < 2; ++i) {
     points_[i] = test.objects[i].points.cast<double>();
     if (w_pen_ > 0 || w_sup_ > 0) {

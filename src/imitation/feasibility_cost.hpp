@@ -1,5 +1,5 @@
-// The imitator's feasibility terms (docs/method.md §12; ImitationOptions::feasibility
-// in imitation.hpp), a smooth stand-in for assess_feasibility that the
+// The imitator's feasibility terms (docs/method.md §12; ImitationOptions::Ranking
+// in imitation_options.hpp), a smooth stand-in for assess_feasibility that the
 // optimiser and the ranking can afford at every evaluation:
 //
 //   E = w_pen E_pen + w_sup E_sup + w_up E_up

@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.hpp"
 #include "spatialrel/error.hpp"
+#include "imitation/options_json.hpp"
 #include "spatialrel/feasibility.hpp"
 #include "spatialrel/network.hpp"
 
@@ -39,43 +40,6 @@ const char* unit_name(LengthUnit unit) {
 }
 
 ImitationRecord::Verdict verdict(const RelationSummary& r) { return {r.relation, r.base}; }
-
-ImitationRecord::Options record_options(const ImitationOptions& o, LengthUnit units) {
-  using Rotation = ObjectFreedom::Rotation;
-  ImitationRecord::Options r;
-  r.solver = o.solver == ImitationOptions::Solver::kAdam ? "adam" : "ceres";
-  switch (o.ceres_method) {
-    case ImitationOptions::CeresMethod::kLbfgsWolfe: r.ceres_method = "lbfgs"; break;
-    case ImitationOptions::CeresMethod::kSteepestDescentArmijo: r.ceres_method = "steepest"; break;
-    case ImitationOptions::CeresMethod::kConjugateGradientArmijo: r.ceres_method = "ncg"; break;
-  }
-  r.iterations = o.max_iterations;
-  r.starts = o.starts;
-  r.candidates = o.candidates.enabled;
-  r.relation_check = o.feasibility.relation_check;
-  r.units = unit_name(units);
-  r.time_limit = o.max_seconds;
-  r.pin_object0 = !o.objects[0].translate && o.objects[0].rotation == Rotation::kFixed;
-  // The tool's --yaw-only turns every object that may rotate about the
-  // vertical only (with --pin-object0 object 0 rotates not at all).
-  bool any_yaw = false, any_free = false;
-  for (const ObjectFreedom& f : o.objects) {
-    any_yaw |= f.rotation == Rotation::kYawOnly;
-    any_free |= f.rotation == Rotation::kFree;
-  }
-  r.yaw_only = any_yaw && !any_free;
-  r.settle = o.settle;
-  r.feasible = o.feasibility.enabled;
-  r.settle_all = !o.feasibility.stop_early;
-  r.fallback = o.feasibility.fallback_to_feasible ? "feasible" : "best";
-  r.gain = o.image_axis_gain;
-  r.kernel = o.gradient_kernel == GradientKernel::kSobel ? "sobel" : std::to_string(o.gradient_kernel_size);
-  r.differentiate_normalization = o.differentiate_normalization;
-  r.precision = to_string(o.precision);
-  r.threads = o.threads;
-  r.seed = o.seed;
-  return r;
-}
 
 // ------------------------------------------------------------------ writing
 
@@ -118,8 +82,11 @@ Json record_json(const ImitationRecord& r) {
   j["seconds"] = r.seconds;
   j["cost_evaluations"] = r.cost_evaluations;
   j["gradient_evaluations"] = r.gradient_evaluations;
-  j["candidates"] = r.candidates;
-  j["unique_candidates"] = r.unique_candidates;
+  j["placements_ranked"] = r.placements_ranked;
+  j["placements_distinct"] = r.placements_distinct;
+  Json filters = Json::array();
+  for (const FilterReport& f : r.filters) filters.push_back({{"name", f.name}, {"seen", f.seen}, {"removed", f.removed}});
+  j["filters"] = filters;
   j["chosen"] = r.chosen;
   j["selection"] = r.selection;
   j["oracle_assisted"] = r.oracle_assisted;
@@ -154,27 +121,8 @@ Json record_json(const ImitationRecord& r) {
   }
   j["settled"] = settled;
   j["distances"] = r.distances;
-  const ImitationRecord::Options& o = r.options;
-  j["options"] = {{"solver", o.solver},
-                  {"ceres_method", o.ceres_method},
-                  {"iterations", o.iterations},
-                  {"starts", o.starts},
-                  {"candidates", o.candidates},
-                  {"relation_check", o.relation_check},
-                  {"units", o.units},
-                  {"time_limit", o.time_limit},
-                  {"pin_object0", o.pin_object0},
-                  {"yaw_only", o.yaw_only},
-                  {"settle", o.settle},
-                  {"feasible", o.feasible},
-                  {"settle_all", o.settle_all},
-                  {"fallback", o.fallback},
-                  {"gain", o.gain},
-                  {"kernel", o.kernel},
-                  {"differentiate_normalization", o.differentiate_normalization},
-                  {"precision", o.precision},
-                  {"threads", o.threads},
-                  {"seed", o.seed}};
+  j["units"] = unit_name(r.units);
+  j["options"] = imitation::options_json(r.options);
   return j;
 }
 
@@ -368,8 +316,14 @@ ImitationRecord parse_record(const std::string& path, const std::string& text) {
   r.seconds = in.number(j, "seconds", top);
   r.cost_evaluations = in.count(j, "cost_evaluations", top);
   r.gradient_evaluations = in.count(j, "gradient_evaluations", top);
-  r.candidates = in.count(j, "candidates", top);
-  r.unique_candidates = in.count(j, "unique_candidates", top);
+  r.placements_ranked = in.count(j, "placements_ranked", top);
+  r.placements_distinct = in.count(j, "placements_distinct", top);
+  const Json& filters = in.array(j, "filters", top);
+  for (std::size_t k = 0; k < filters.size(); ++k) {
+    const std::string w = Reader::index("filters", k);
+    r.filters.push_back({in.string(filters[k], "name", w), in.count(filters[k], "seen", w),
+                         in.count(filters[k], "removed", w)});
+  }
   r.chosen = in.string(j, "chosen", top);
   r.selection = in.string(j, "selection", top);
   r.oracle_assisted = in.boolean(j, "oracle_assisted", top);
@@ -422,44 +376,18 @@ ImitationRecord parse_record(const std::string& path, const std::string& text) {
     r.distances.push_back(in.number(distances[k], Reader::index("distances", k)));
   }
 
+  const std::string units = in.name_of(j, "units", top, {"m", "cm", "mm"});
+  r.units = units == "mm" ? LengthUnit::kMillimetre : units == "cm" ? LengthUnit::kCentimetre : LengthUnit::kMetre;
   const Json& o = in.at(j, "options", top);
-  const std::string w = "options";
-  ImitationRecord::Options& opt = r.options;
-  opt.solver = in.name_of(o, "solver", w, {"ceres", "adam"});
-  opt.ceres_method = in.name_of(o, "ceres_method", w, {"lbfgs", "steepest", "ncg"});
-  opt.iterations = in.count(o, "iterations", w);
-  opt.starts = in.count(o, "starts", w);
-  opt.candidates = in.boolean(o, "candidates", w);
-  opt.relation_check = in.boolean(o, "relation_check", w);
-  opt.units = in.name_of(o, "units", w, {"m", "cm", "mm"});
-  opt.time_limit = in.number(o, "time_limit", w);
-  opt.pin_object0 = in.boolean(o, "pin_object0", w);
-  opt.yaw_only = in.boolean(o, "yaw_only", w);
-  opt.settle = in.boolean(o, "settle", w);
-  opt.feasible = in.boolean(o, "feasible", w);
-  opt.settle_all = o.contains("settle_all") && in.boolean(o, "settle_all", w);  // absent in older records
-  opt.fallback = in.name_of(o, "fallback", w, {"feasible", "best"});
-  opt.gain = in.number(o, "gain", w);
-  opt.kernel = in.string(o, "kernel", w);
-  opt.differentiate_normalization = in.boolean(o, "differentiate_normalization", w);
-  opt.precision = in.name_of(o, "precision", w, {"fp32", "bf16"});
-  opt.threads = in.count(o, "threads", w);
-  opt.seed = in.unsigned_integer(o, "seed", w);
+  try {
+    imitation::apply_options_json(&r.options, o, "options");
+  } catch (const OptionsError& e) {
+    throw DataError(path, e.what());
+  }
   return r;
 }
 
 }  // namespace
-
-const char* termination_name(ImitationSummary::Termination termination) {
-  using T = ImitationSummary::Termination;
-  switch (termination) {
-    case T::kConverged: return "converged";
-    case T::kMaxIterations: return "max_iterations";
-    case T::kTimeLimit: return "time_limit";
-    case T::kUserStop: return "user_stop";
-  }
-  return "unknown";
-}
 
 ImitationRecord imitation_record(const ImitationSummary& s, const ImitationRun& run) {
   if (!s.relations_reported) {
@@ -484,11 +412,7 @@ ImitationRecord imitation_record(const ImitationSummary& s, const ImitationRun& 
   if (!s.feasibility_checked && run.result_feasibility) {
     feasibility = *run.result_feasibility;
   } else if (!s.feasibility_checked) {
-    // The imitator's table: the lowest point of the test scene.
-    FeasibilityOptions fo;
-    fo.fixed_table = true;
-    fo.table_z = std::min(test.world_points(0).row(2).minCoeff(), test.world_points(1).row(2).minCoeff());
-    feasibility = assess_feasibility(s.result, fo);
+    feasibility = assess_feasibility(s.result, imitation_check(test));
   }
   r.feasibility = {feasibility.feasible, feasibility.simulated, feasibility.reasons};
 
@@ -499,8 +423,9 @@ ImitationRecord imitation_record(const ImitationSummary& s, const ImitationRun& 
   r.seconds = s.seconds;
   r.cost_evaluations = s.cost_evaluations;
   r.gradient_evaluations = s.gradient_evaluations;
-  r.candidates = s.candidates;
-  r.unique_candidates = s.unique_candidates;
+  r.placements_ranked = s.placements_ranked;
+  r.placements_distinct = s.placements_distinct;
+  r.filters = s.filters;
   r.chosen = s.chosen;
   r.selection = s.selection;
   r.oracle_assisted = s.oracle_assisted;
@@ -514,7 +439,9 @@ ImitationRecord imitation_record(const ImitationSummary& s, const ImitationRun& 
     r.settled.push_back({c.name, c.distance_before, c.distance, c.dropped, c.feasible});
   }
   r.distances = s.distances;
-  r.options = record_options(run.options, run.units);
+  r.options = run.options;
+  r.options.execution.callback = nullptr;
+  r.units = run.units;
   return r;
 }
 
@@ -544,6 +471,24 @@ void write_imitation_poses(const std::string& path, const ImitationSummary& summ
 
 ImitationRecord read_imitation_poses(const std::string& path) {
   return parse_record(path, core::read_file(path, kMaxFileBytes));
+}
+
+ImitationOptions read_imitation_options(const std::string& path, ImitationOptions base) {
+  const std::string text = core::read_file(path, kMaxFileBytes);
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::exception&) {
+    throw FormatError(path, "not a JSON document");
+  }
+  if (!j.is_object()) throw FormatError(path, "expected a JSON object of imitation settings");
+  const auto options = j.find("options");
+  try {
+    imitation::apply_options_json(&base, options != j.end() ? *options : j, "options");
+  } catch (const OptionsError& e) {
+    throw DataError(path, e.what());
+  }
+  return base;
 }
 
 }  // namespace spatialrel

@@ -3,7 +3,7 @@
 // Sec. IV-B): psi -> rho -> G_W forward, then G_W's input gradient ->
 // rho's backward pass -> psi's Jacobians. With several reference
 // embeddings (the reference turned about the vertical,
-// ImitationOptions::reference_turns) d is the mean of the distances to
+// Ranking::reference_turns) d is the mean of the distances to
 // them, and its gradient the mean of theirs (docs/method.md §10).
 #pragma once
 

@@ -218,23 +218,23 @@ RunResult run_ceres_impl(MetricCost* cost, const FeasibilityCost* feasibility, c
   Eigen::Matrix<double, kAmbient, 1> x = parameters_from(start, unit);
   ceres::GradientProblem problem(new MetricFunction(cost, unit, feasibility), new PoseManifold(options.objects));
   ceres::GradientProblemSolver::Options o;
-  switch (options.ceres_method) {
-    case ImitationOptions::CeresMethod::kLbfgsWolfe:
+  switch (options.refinement.ceres_method) {
+    case ImitationOptions::Refinement::CeresMethod::kLbfgsWolfe:
       o.line_search_direction_type = ceres::LBFGS;
       o.line_search_type = ceres::WOLFE;
       break;
-    case ImitationOptions::CeresMethod::kSteepestDescentArmijo:
+    case ImitationOptions::Refinement::CeresMethod::kSteepestDescentArmijo:
       o.line_search_direction_type = ceres::STEEPEST_DESCENT;
       o.line_search_type = ceres::ARMIJO;
       break;
-    case ImitationOptions::CeresMethod::kConjugateGradientArmijo:
+    case ImitationOptions::Refinement::CeresMethod::kConjugateGradientArmijo:
       o.line_search_direction_type = ceres::NONLINEAR_CONJUGATE_GRADIENT;
       o.line_search_type = ceres::ARMIJO;
       break;
   }
-  o.max_num_iterations = options.max_iterations;
-  if (options.max_seconds > 0)
-    o.max_solver_time_in_seconds = std::max(1e-3, options.max_seconds - recorder->elapsed());
+  o.max_num_iterations = options.refinement.max_iterations;
+  if (options.execution.max_seconds > 0)
+    o.max_solver_time_in_seconds = std::max(1e-3, options.execution.max_seconds - recorder->elapsed());
   // The distance changes in steps of whole pixels: relative changes below
   // 1e-4 are noise, and a gradient that small means no pixel would move.
   o.function_tolerance = 1e-4;
@@ -250,7 +250,7 @@ RunResult run_ceres_impl(MetricCost* cost, const FeasibilityCost* feasibility, c
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(o, problem, x.data(), &summary);
   run.hit_iteration_limit = summary.termination_type == ceres::NO_CONVERGENCE &&
-                            summary.iterations.size() > static_cast<std::size_t>(options.max_iterations);
+                            summary.iterations.size() > static_cast<std::size_t>(options.refinement.max_iterations);
   // The returned iterate is the last accepted one: line searches only accept
   // decreases, so it is also the best.
   const std::array<Pose, 2> final_poses = poses_from(x.data(), unit);
@@ -270,9 +270,9 @@ RunResult run_adam_impl(MetricCost* cost, const FeasibilityCost* feasibility, co
   Eigen::Matrix<double, kAmbient, 1> x = parameters_from(start, unit);
   Eigen::Matrix<double, kAmbient, 1> m = Eigen::Matrix<double, kAmbient, 1>::Zero(), v = m, rate;
   for (int i = 0; i < 2; ++i) {
-    rate.segment<3>(kTranslationAt[i]).setConstant(options.objects[i].translate ? options.adam_translation_rate : 0.0);
+    rate.segment<3>(kTranslationAt[i]).setConstant(options.objects[i].translate ? options.refinement.adam_translation_rate : 0.0);
     rate.segment<4>(kQuaternionAt[i]).setConstant(
-        options.objects[i].rotation == ObjectFreedom::Rotation::kFixed ? 0.0 : options.adam_rotation_rate);
+        options.objects[i].rotation == ObjectFreedom::Rotation::kFixed ? 0.0 : options.refinement.adam_rotation_rate);
     rate[kQuaternionAt[i]] = 0.0;  // w held fixed, as the reference code did
   }
   const double beta1 = 0.9, beta2 = 0.999, epsilon = 1e-8;
@@ -280,7 +280,7 @@ RunResult run_adam_impl(MetricCost* cost, const FeasibilityCost* feasibility, co
   Eigen::Matrix<double, kAmbient, 1> best = x;
   double best_distance = std::numeric_limits<double>::infinity();
   MetricFunction f(cost, unit, feasibility);
-  for (int step = 0; step <= options.max_iterations; ++step) {
+  for (int step = 0; step <= options.refinement.max_iterations; ++step) {
     double d = 0;
     Eigen::Matrix<double, kAmbient, 1> g;
     f.Evaluate(x.data(), &d, g.data());
@@ -290,7 +290,7 @@ RunResult run_adam_impl(MetricCost* cost, const FeasibilityCost* feasibility, co
     }
     const std::array<Pose, 2> poses = poses_from(x.data(), unit);
     if (!recorder->record(step, metric_part(feasibility, poses, d), poses, &run)) break;
-    if (step == options.max_iterations) {
+    if (step == options.refinement.max_iterations) {
       run.hit_iteration_limit = true;
       break;
     }
@@ -323,7 +323,7 @@ RunResult run_adam_impl(MetricCost* cost, const FeasibilityCost* feasibility, co
 
 RunResult refine(MetricCost* cost, const FeasibilityCost* feasibility, const std::array<Pose, 2>& start, double unit,
                  const ImitationOptions& options, Recorder* recorder) {
-  return options.solver == ImitationOptions::Solver::kCeres
+  return options.refinement.solver == ImitationOptions::Refinement::Solver::kCeres
              ? run_ceres_impl(cost, feasibility, start, unit, options, recorder)
              : run_adam_impl(cost, feasibility, start, unit, options, recorder);
 }

@@ -1,5 +1,5 @@
 // Stage 3 of the imitator: gradient refinement of a candidate
-// (ImitationOptions::max_iterations, ::solver). The cost is the metric
+// (ImitationOptions::Refinement). The cost is the metric
 // distance plus the feasibility terms; its gradient is analytic (the chain
 // G_W -> rho's backward pass -> psi's Jacobians, metric_cost.hpp). Ceres'
 // GradientProblemSolver on R^3 x S^3 per object (restricted by the
@@ -36,19 +36,19 @@ class Recorder {
   bool record(int iteration, double distance, const std::array<Pose, 2>& poses, RunResult* run) {
     run->distances.push_back(distance);
     run->trajectory.push_back(poses);
-    if (options_.callback) {
+    if (options_.execution.callback) {
       ImitationIteration it;
       it.start = index_;
       it.iteration = iteration;
       it.distance = distance;
       it.seconds = elapsed();
       it.poses = poses;
-      if (options_.callback(it) == CallbackResult::kStop) {
+      if (options_.execution.callback(it) == CallbackResult::kStop) {
         run->stopped_by_user = true;
         return false;
       }
     }
-    if (options_.max_seconds > 0 && elapsed() >= options_.max_seconds) {
+    if (options_.execution.max_seconds > 0 && elapsed() >= options_.execution.max_seconds) {
       run->out_of_time = true;
       return false;
     }

@@ -9,7 +9,7 @@ Selection select_result(const std::vector<SettledCandidate>& settled, const Imit
                         const std::function<bool(int)>& shows_relation) {
   Selection out;
   if (settled.empty()) return out;
-  const bool oracle = options.feasibility.relation_check;
+  const bool oracle = options.selection.relation_check;
   auto closest = [&](auto eligible) {
     int best = -1;
     double d = std::numeric_limits<double>::infinity();
@@ -32,7 +32,7 @@ Selection select_result(const std::vector<SettledCandidate>& settled, const Imit
     out.index = closest([&](int k) { return at(k).feasible; });
     out.supports_given_up = true;
     log << "none keeps the reference's supports; kept the closest feasible one";
-  } else if (oracle && options.feasibility.fallback_to_feasible && feasible > 0) {
+  } else if (oracle && options.selection.fallback_to_feasible && feasible > 0) {
     out.index = closest([&](int k) { return settled[static_cast<std::size_t>(k)].feasible; });
     log << "none shows the reference's relation to the oracle; kept the closest feasible one (the relation given up)";
   } else {

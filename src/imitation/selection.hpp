@@ -1,7 +1,7 @@
 // Stage 5 of the imitator: which settled result is the answer. The metric
 // decides: of the feasible settled results that keep the reference's
 // supports (SettledCandidate::keeps_supports), the one with the smallest
-// distance to the reference; when none keeps them, of the feasible ones. Only with Feasibility::relation_check (an
+// distance to the reference; when none keeps them, of the feasible ones. Only with Selection::relation_check (an
 // opt-in) does the relation oracle take part, as a filter.
 #pragma once
 
@@ -20,7 +20,7 @@ struct Selection {
   std::string log;         // how the choice was made, for ImitationSummary::selection
 };
 
-// `shows_relation(k)` is asked only with options.feasibility.relation_check:
+// `shows_relation(k)` is asked only with options.selection.relation_check:
 // whether settled result k shows the reference's relation and base.
 Selection select_result(const std::vector<SettledCandidate>& settled, const ImitationOptions& options,
                         const std::function<bool(int)>& shows_relation);

@@ -35,7 +35,7 @@ void settle_range(const Scene& test, double table_z, const std::vector<ResultToS
       Scene s = test;
       s.poses = r.poses;
       FeasibilitySummary report = assess_feasibility(s, check);
-      if (!report.feasible && options.feasibility.drop) {
+      if (!report.feasible && options.settling.drop) {
         // The result as it is first, dropped only when that is not
         // feasible: the drop's coarse collision shapes can tilt an object
         // that already rests (a box near a tray's wall).
@@ -87,7 +87,7 @@ std::vector<SettledCandidate> settle_results(const Scene& test, double table_z, 
                                              int resting) {
   std::vector<SettledCandidate> settled(results.size());
   reports->assign(results.size(), FeasibilitySummary{});
-  const bool stop_early = options.feasibility.stop_early && !options.feasibility.relation_check;
+  const bool stop_early = options.settling.stop_early && !options.selection.relation_check;
   const std::size_t wave = stop_early ? kWave : results.size();
   double best = std::numeric_limits<double>::infinity();  // closest feasible settled result
   std::size_t done = 0;

@@ -4,7 +4,7 @@
 // (each object only as its freedom allows) and checked again; the settled
 // scenes' distances are measured again, so that the selection compares
 // what a robot would build. The results are settled in rank order, in
-// parallel on the OpenMP threads, and with Feasibility::stop_early two at a
+// parallel on the OpenMP threads, and with Settling::stop_early two at a
 // time, only until a feasible one is as close as the rest were ranked; the
 // returned vector holds the settled ones, in rank order.
 #pragma once

@@ -1,7 +1,7 @@
 // What rests on what (docs/method.md §11, "Roles"): the imitation keeps the
 // reference's supports - an object that rests on the other object in the
 // reference rests on it in the result, and where both stand on the table
-// both stay there (ImitationOptions::keep_supports). This is the reference's
+// both stay there (Filters::keep_supports). This is the reference's
 // geometry, not a relation: the metric still decides how the object rests
 // (on top, at a corner, inside, leaning inside; beside, leaning on it).
 #pragma once

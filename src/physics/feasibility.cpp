@@ -75,7 +75,6 @@ bool FeasibilityOptions::IsValid(std::string* why) const {
     return false;
   };
   auto positive = [](double v) { return v > 0 && std::isfinite(v); };
-  if (!positive(max_penetration)) return fail("max_penetration must be positive");
   if (!std::isfinite(table_z)) return fail("table_z must be finite");
   if (!std::isfinite(stack_com_margin)) return fail("stack_com_margin must be finite");
   if (!positive(simulation_seconds) || simulation_seconds > 60) return fail("simulation_seconds must be in (0, 60]");
@@ -94,9 +93,7 @@ bool FeasibilityOptions::IsValid(std::string* why) const {
   if (min_shape_points < 4) return fail("min_shape_points must be >= 4");
   if (!(min_thickness >= 0) || !std::isfinite(min_thickness)) return fail("min_thickness must be >= 0");
   std::string inner;
-  PlausibilityOptions p = plausibility;
-  p.max_penetration = max_penetration;
-  if (!p.IsValid(&inner)) return fail("plausibility: " + inner);
+  if (!plausibility.IsValid(&inner)) return fail("plausibility: " + inner);
   if (!sampling.IsValid(&inner)) return fail("sampling: " + inner);
   return true;
 }
@@ -107,8 +104,7 @@ FeasibilitySummary assess_feasibility(const Scene& scene, const FeasibilityOptio
   scene.validate();
   FeasibilitySummary r;
   r.options = options;
-  PlausibilityOptions po = options.plausibility;
-  po.max_penetration = options.max_penetration;
+  const PlausibilityOptions& po = options.plausibility;
   const std::array<Eigen::Matrix3Xf, 2> world{scene.world_points(0), scene.world_points(1)};
   const relation::Backend backend = relation::library_backend();
   relation::SceneModels models(world[0], world[1], backend, options.sampling, po.contact_tolerance);
@@ -118,7 +114,7 @@ FeasibilitySummary assess_feasibility(const Scene& scene, const FeasibilityOptio
   r.interpenetrating = r.statics.interpenetrating;
   if (r.interpenetrating) {
     r.reasons.push_back("interpenetrating " + mm(std::max(r.statics.penetration_depth[0], r.statics.penetration_depth[1])) +
-                        " > " + mm(options.max_penetration));
+                        " > " + mm(options.plausibility.max_penetration));
   }
   // Rule 2: on the table, or touching the other which is on the table.
   r.ground_z = options.fixed_table ? options.table_z : models.ground_z();
@@ -135,7 +131,7 @@ FeasibilitySummary assess_feasibility(const Scene& scene, const FeasibilityOptio
     if (lowest - r.ground_z > tolerance) {
       r.off_table = true;
       r.reasons.push_back("floating " + mm(lowest - r.ground_z) + " above the table");
-    } else if (r.ground_z - lowest > options.max_penetration) {
+    } else if (r.ground_z - lowest > options.plausibility.max_penetration) {
       r.off_table = true;
       r.reasons.push_back("sunk " + mm(r.ground_z - lowest) + " into the table");
     }
@@ -232,7 +228,7 @@ std::string FeasibilitySummary::FullReport() const {
   s << BriefReport() << "\n";
   s << "table z " << ground_z << (options.fixed_table ? " (given)" : " (the scene's lowest point)") << "\n";
   s << "penetration depth " << statics.penetration_depth[0] << " / " << statics.penetration_depth[1] << " m (limit "
-    << options.max_penetration << ")\n";
+    << options.plausibility.max_penetration << ")\n";
   for (int i = 0; i < 2; ++i) {
     const std::size_t u = static_cast<std::size_t>(i);
     s << "object " << i << ": " << (unsupported[u] ? "unsupported" : "supported") << ", "

@@ -16,8 +16,6 @@ namespace {
 
 constexpr double kDegrees = 180.0 / M_PI;
 
-Eigen::Vector3d centroid(const Scene& s, int i) { return s.world_points(i).rowwise().mean().cast<double>(); }
-
 // The horizontal heading of an orientation's x axis (radians).
 double heading(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
 
@@ -68,7 +66,7 @@ struct Offset {
 
 Offset offset_of(const Scene& s, double min_offset) {
   Offset o;
-  Eigen::Vector3d d = centroid(s, 1) - centroid(s, 0);
+  Eigen::Vector3d d = s.centroid(1) - s.centroid(0);
   d.z() = 0;
   if (d.norm() >= min_offset) {
     o.has_direction = true;

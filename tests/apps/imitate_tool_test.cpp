@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -167,7 +168,15 @@ TEST_F(ImitateTool, ShortRunWritesConsistentOutputs) {
   EXPECT_DOUBLE_EQ(distances.back().get<double>(), poses.at("final_distance").get<double>());
   EXPECT_FALSE(poses.at("chosen").get<std::string>().empty());
   EXPECT_FALSE(poses.at("oracle_assisted").get<bool>());
-  EXPECT_GT(poses.at("candidates").get<int>(), 15);  // both rounds, placements that keep the supports
+  EXPECT_GT(poses.at("placements_ranked").get<int>(), 15);  // both rounds, placements that keep the supports
+  // The filters say what they removed: the supports kept remove placements here.
+  bool supports_listed = false;
+  for (const Json& f : poses.at("filters")) {
+    EXPECT_LE(f.at("removed").get<int>(), f.at("seen").get<int>());
+    supports_listed = supports_listed || (f.at("name") == "supports kept" && f.at("removed").get<int>() > 0);
+  }
+  EXPECT_TRUE(supports_listed) << poses.at("filters").dump();
+  EXPECT_THAT(r.out, HasSubstr("filter 'supports kept': "));
   const int best_start = poses.at("best_start").get<int>();
   if (best_start >= 0) {
     const Json& kept = poses.at("starts").at(static_cast<std::size_t>(best_start));
@@ -222,9 +231,9 @@ TEST_F(ImitateTool, JsonOnStdoutWithTheBundledModel) {
   EXPECT_THAT(j.at("termination").get<std::string>(),
               ::testing::AnyOf("converged", "max_iterations", "time_limit", "user_stop"));
   EXPECT_TRUE(std::isfinite(j.at("final_distance").get<double>()));
-  EXPECT_EQ(j.at("options").at("iterations").get<int>(), 5);
-  EXPECT_EQ(j.at("options").at("solver").get<std::string>(), "adam");
-  EXPECT_EQ(j.at("options").at("fallback").get<std::string>(), "feasible");  // the library's default
+  EXPECT_EQ(j.at("options").at("refinement").at("max_iterations").get<int>(), 5);
+  EXPECT_EQ(j.at("options").at("refinement").at("solver").get<std::string>(), "adam");
+  EXPECT_TRUE(j.at("options").at("selection").at("fallback_to_feasible").get<bool>());  // the library's default
   // The pinned object does not move.
   const Pose motion0 = pose_from(j.at("objects").at(0).at("motion"));
   EXPECT_LT(motion0.translation.norm(), 1e-9);
@@ -236,12 +245,13 @@ TEST_F(ImitateTool, JsonOnStdoutWithTheBundledModel) {
   Json printed = j;
   printed.erase("files");
   EXPECT_EQ(Json::parse(slurp(fs::path(out) / "poses.json")), printed);
-  // The options of the run under the flags' names; the pinned object 0.
+  // The settings of the run as the flags set them; the pinned object 0.
   const ImitationRecord record = read_imitation_poses((fs::path(out) / "poses.json").string());
-  EXPECT_EQ(record.options.solver, "adam");
-  EXPECT_TRUE(record.options.pin_object0);
-  EXPECT_FALSE(record.options.yaw_only);
-  EXPECT_EQ(record.options.kernel, "5");
+  EXPECT_EQ(record.options.refinement.solver, ImitationOptions::Refinement::Solver::kAdam);
+  EXPECT_FALSE(record.options.objects[0].translate);
+  EXPECT_EQ(record.options.objects[0].rotation, ObjectFreedom::Rotation::kFixed);
+  EXPECT_EQ(record.options.objects[1].rotation, ObjectFreedom::Rotation::kFree);
+  EXPECT_EQ(record.options.refinement.gradient_kernel_size, 5);
 }
 
 TEST_F(ImitateTool, BadInputFailsWithOneLineNamingTheFileAndNoOutput) {
@@ -352,6 +362,7 @@ TEST_F(ImitateTool, UsageErrorsExitWithTwoAndHelpWithZero) {
       {ref, test, "--seed", "-1"},
       {ref, test, "--model"},
       {ref, test, "--units", "inch"},
+      {ref, test, "--repeat", path("poses.json")},  // the scenes come from the record
   };
   for (std::vector<std::string> args : usages) {
     args.insert(args.end(), {"-o", out});
@@ -368,10 +379,85 @@ TEST_F(ImitateTool, UsageErrorsExitWithTwoAndHelpWithZero) {
   EXPECT_THAT(help.out, HasSubstr("usage: spatialrel_imitate REF.pcd TEST.pcd"));
   for (const char* flag :
        {"--model", "--output", "--solver", "--ceres-method", "--iterations", "--starts",
-        "--no-candidates", "--units", "--relation-check", "--time-limit", "--pin-object0", "--yaw-only", "--any-supports", "--no-settle", "--gain",
+        "--no-candidates", "--units", "--relation-check", "--time-limit", "--pin-object0", "--yaw-only", "--any-supports", "--no-contact", "--gain",
         "--kernel", "--constant-normalization", "--threads", "--seed", "--json"}) {
     EXPECT_THAT(help.out, HasSubstr(flag));
   }
+}
+
+// The flags and the table of settings agree: every flag the table names is
+// in the help, and every flag of the help that sets a setting is in the
+// table (the others are the run's inputs and outputs).
+TEST_F(ImitateTool, TheFlagsAreTheTableOfSettings) {
+  const auto help = run({"--help"});
+  ASSERT_EQ(help.exit_code, 0);
+  std::set<std::string> table_flags;
+  for (const ImitationOptionInfo& info : imitation_option_table()) {
+    std::istringstream flags(info.flag);
+    for (std::string flag; std::getline(flags, flag, ',');) {
+      flag.erase(0, flag.find_first_not_of(' '));
+      if (flag.empty()) continue;
+      table_flags.insert(flag);
+      EXPECT_THAT(help.out, HasSubstr(flag)) << info.key;
+    }
+  }
+  const std::set<std::string> not_settings = {"--help", "--model", "--output", "--options", "--repeat", "--units",
+                                              "--json"};
+  std::istringstream lines(help.out);
+  for (std::string line; std::getline(lines, line);) {
+    const auto at = line.find("--");
+    if (at == std::string::npos || line.find_first_not_of(" -,o", 0) < at) continue;  // not a flag's line
+    std::string flag = "--";
+    for (std::size_t k = at + 2; k < line.size() && (std::isalnum(static_cast<unsigned char>(line[k])) || line[k] == '-'); ++k)
+      flag += line[k];
+    if (not_settings.count(flag)) continue;
+    EXPECT_TRUE(table_flags.count(flag)) << flag << " sets no setting of imitation_option_table()";
+  }
+}
+
+// A poses.json repeats its run: --repeat takes the scenes, the model, the
+// unit and every setting from it and gives the same result; --options takes
+// the settings alone.
+TEST_F(ImitateTool, APosesFileRepeatsItsRun) {
+  const std::string first = path("first"), again = path("again"), opts = path("with-options");
+  std::vector<std::string> args = short_run(first);
+  args.insert(args.end(), {"--model", model(), "--any-supports", "--seed", "7", "--reference-turns", "2"});
+  const auto a = run(args);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const std::string poses = (fs::path(first) / "poses.json").string();
+  const auto b = run({"--repeat", poses, "-o", again});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const ImitationRecord x = read_imitation_poses(poses);
+  const ImitationRecord y = read_imitation_poses((fs::path(again) / "poses.json").string());
+  EXPECT_EQ(imitation_options_to_json(x.options), imitation_options_to_json(y.options));
+  EXPECT_FALSE(y.options.filters.keep_supports);
+  EXPECT_EQ(y.options.execution.seed, 7u);
+  EXPECT_EQ(y.options.ranking.reference_turns, 2);
+  EXPECT_EQ(y.reference_file, x.reference_file);
+  EXPECT_EQ(y.chosen, x.chosen);
+  EXPECT_DOUBLE_EQ(y.final_distance, x.final_distance);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_LT((y.objects[i].final_pose.translation - x.objects[i].final_pose.translation).norm(), 1e-12) << i;
+  }
+  // A flag given with --repeat overrides the record's setting.
+  const auto c = run({"--repeat", poses, "-o", path("fewer"), "--iterations", "0"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_EQ(read_imitation_poses(path("fewer") + "/poses.json").options.refinement.max_iterations, 0);
+  // --options: the settings of a file, on the scenes of the command line.
+  std::ofstream(path("settings.json")) << R"({"filters": {"keep_supports": false}, "execution": {"seed": 7, "threads": 2}})";
+  const auto d = run({path("on_top.pcd"), path("apart.pcd"), "--model", model(), "--options", path("settings.json"),
+                      "-o", opts});
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  const ImitationRecord z = read_imitation_poses(opts + "/poses.json");
+  EXPECT_FALSE(z.options.filters.keep_supports);
+  EXPECT_EQ(z.options.execution.seed, 7u);
+  // A bad settings file is an input error naming the file and the key.
+  std::ofstream(path("bad.json")) << R"({"ranking": {"upright": 1}})";
+  const auto e = run({path("on_top.pcd"), path("apart.pcd"), "--options", path("bad.json"), "-o", path("bad")});
+  EXPECT_EQ(e.exit_code, 1) << e.err;
+  EXPECT_THAT(e.err, HasSubstr(path("bad.json")));
+  EXPECT_THAT(e.err, HasSubstr("ranking.upright"));
+  EXPECT_FALSE(fs::exists(path("bad")));
 }
 
 }  // namespace

@@ -9,3 +9,8 @@ spatialrel_add_test(imitation_io_test imitation_io_test.cpp)
 target_link_libraries(imitation_io_test PRIVATE nlohmann_json::nlohmann_json)
 spatialrel_add_test(imitation_supports_test supports_test.cpp)
 spatialrel_add_test(imitation_matrix_test matrix_test.cpp)
+# The one table of the imitator's settings; the test reads its JSON with nlohmann-json.
+spatialrel_add_test(imitation_options_test options_test.cpp)
+target_link_libraries(imitation_options_test PRIVATE nlohmann_json::nlohmann_json)
+spatialrel_add_test(imitation_pipeline_test pipeline_test.cpp)
+target_link_libraries(imitation_pipeline_test PRIVATE OpenMP::OpenMP_CXX)  # the context sets the team size

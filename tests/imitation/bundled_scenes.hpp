@@ -25,10 +25,10 @@ inline const ModelFile& bundled_model() {
 inline Projector imitation_projector(const ModelFile& model = bundled_model()) {
   const ImitationOptions o;
   ProjectionOptions p = model.projection;
-  p.gradient_kernel = o.gradient_kernel;
-  p.gradient_kernel_size = o.gradient_kernel_size;
-  p.image_axis_gain = o.image_axis_gain;
-  p.differentiate_normalization = o.differentiate_normalization;
+  p.gradient_kernel = o.refinement.gradient_kernel;
+  p.gradient_kernel_size = o.refinement.gradient_kernel_size;
+  p.image_axis_gain = o.refinement.image_axis_gain;
+  p.differentiate_normalization = o.refinement.differentiate_normalization;
   return Projector(p);
 }
 

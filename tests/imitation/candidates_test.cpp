@@ -31,12 +31,13 @@ using testing::side_by_side;
 
 constexpr double kCell = 0.0025;
 
-// The default candidates but leaning on any base: the box scenes' bases are
-// too low for the generator to lean on (lean_on_needs_room, tested alone).
-ImitationOptions::Candidates lean_anywhere() {
-  ImitationOptions::Candidates o;
-  o.lean_on_needs_room = false;
-  return o;
+// The default filters but leaning on any base: the box scenes' bases are
+// too low for the generator to lean on (lean_on_needs_room, tested alone);
+// `resting` as supports.hpp's resting_object gives it (kAnySupport: any).
+imitation::PlacementFilters lean_anywhere(const Scene& test, int resting = imitation::kAnySupport) {
+  ImitationOptions::Filters f;
+  f.lean_on_needs_room = false;
+  return imitation::PlacementFilters(test, f, resting);
 }
 
 Scene with(const Scene& s, const std::array<Pose, 2>& poses) {
@@ -53,7 +54,7 @@ Eigen::Vector3d up(const Scene& s, int i) { return s.poses[i].rotation_matrix().
 
 TEST(Candidates, EachKindOfPlacementBuildsWhatItSays) {
   const Scene test = side_by_side();
-  const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), {});
+  const CandidateGenerator g(test, 0.0, kCell, {}, {}, lean_anywhere(test));
 
   Placement over;
   over.kind = Placement::Kind::kOver;
@@ -137,7 +138,7 @@ TEST(Candidates, TheFirstRoundKeepsTheReferencesSupports) {
   auto over = [](Kind k) { return k == Kind::kOver || k == Kind::kOverEdge || k == Kind::kLeanIn; };
   for (int resting : {1, 0, -1, imitation::kAnySupport}) {
     SCOPED_TRACE(resting);
-    const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), {}, resting);
+    const CandidateGenerator g(test, 0.0, kCell, {}, {}, lean_anywhere(test, resting));
     const std::vector<Candidate> first = g.first_round(3);
     ASSERT_GT(first.size(), 5u);
     EXPECT_EQ(first.front().placement.kind, Kind::kGiven);  // the test scene as given, always
@@ -169,7 +170,7 @@ TEST(Candidates, TheFirstRoundKeepsTheReferencesSupports) {
 
 TEST(Candidates, LeaningInsideTiltsTheMoverInTheCavityAgainstTheWall) {
   const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
-  const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), {});
+  const CandidateGenerator g(test, 0.0, kCell, {}, {}, lean_anywhere(test));
   Placement in;
   in.kind = Placement::Kind::kLeanIn;
   in.tilt_deg = 35;
@@ -190,8 +191,8 @@ TEST(Candidates, LeaningInsideTiltsTheMoverInTheCavityAgainstTheWall) {
 }
 
 // The first round's placements of `kind` with object 1 - base moving.
-int first_round_count(const Scene& test, const ImitationOptions::Candidates& o, Placement::Kind kind, int base) {
-  const CandidateGenerator g(test, 0.0, kCell, o, {});
+int first_round_count(const Scene& test, const ImitationOptions::Filters& f, Placement::Kind kind, int base) {
+  const CandidateGenerator g(test, 0.0, kCell, {}, {}, imitation::PlacementFilters(test, f, imitation::kAnySupport));
   int n = 0;
   for (const Candidate& c : g.first_round(1)) n += c.placement.kind == kind && c.placement.mover == 1 - base;
   return n;
@@ -201,7 +202,8 @@ int first_round_count(const Scene& test, const ImitationOptions::Candidates& o, 
 // (lean_in_needs_room), some when asked for anyway; into the bowl, yes.
 TEST(Candidates, LeanInsideOnlyABaseWithRoomForIt) {
   auto lean_ins = [](const Scene& test, bool needs_room, int base) {
-    ImitationOptions::Candidates o = lean_anywhere();
+    ImitationOptions::Filters o;
+    o.lean_on_needs_room = false;
     o.lean_in_needs_room = needs_room;
     return first_round_count(test, o, Placement::Kind::kLeanIn, base);
   };
@@ -220,7 +222,7 @@ TEST(Candidates, LeanInsideOnlyABaseWithRoomForIt) {
 // nothing against inclined with base b; with the rule off, in every case.
 TEST(Candidates, LeanOnOnlyABaseThatCanBeLeanedOn) {
   auto leans = [](const Scene& test, bool needs_room, int base) {
-    ImitationOptions::Candidates o;
+    ImitationOptions::Filters o;
     o.lean_on_needs_room = needs_room;
     return first_round_count(test, o, Placement::Kind::kLean, base);
   };
@@ -246,7 +248,7 @@ TEST(Candidates, FirstRoundCoversTheRelations) {
   // relation has a base - the metric only has to rank them.
   // Leaning on any base: the bowl is too low for the generator to lean on.
   const Scene test = bundled_pair("bowl", "can", {0.16, 0.02, 0});
-  const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), {});
+  const CandidateGenerator g(test, 0.0, kCell, {}, {}, lean_anywhere(test));
   const std::vector<Candidate> first = g.first_round(1);
   EXPECT_EQ(first.front().placement.kind, Placement::Kind::kGiven);
   std::set<std::pair<Relation, int>> seen;
@@ -290,7 +292,7 @@ TEST(Candidates, FirstRoundHoldsEachRelationForCataloguePairsThatCanShowIt) {
       s.poses[1].translation = {0.4, 0, -s.objects[1].points.row(2).minCoeff()};
       if (!role_obstacle(s, relation, base).empty()) continue;
       ++tried;
-      const CandidateGenerator g(s, 0.0, kCell * s.extent() / 0.3, lean_anywhere(), {});
+      const CandidateGenerator g(s, 0.0, kCell * s.extent() / 0.3, {}, {}, lean_anywhere(s));
       for (const Candidate& c : g.first_round(1))
         if (relation_matches(relation, base, judge_relation(with(s, c.poses)))) {
           ++held;
@@ -326,7 +328,7 @@ TEST(Candidates, RelationsNoClassNamesAreWithinReach) {
       {"10 cm in front of", reference({0.1, -0.14, 0.04}, none), no_yaw},
       {"on its side on", reference(on_top, Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()))), no_yaw},
   };
-  const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), {});
+  const CandidateGenerator g(test, 0.0, kCell, {}, {}, lean_anywhere(test));
   std::vector<Candidate> all = g.first_round(1);
   const std::size_t first = all.size();
   for (std::size_t k = 1; k < first; ++k)
@@ -340,9 +342,9 @@ TEST(Candidates, RelationsNoClassNamesAreWithinReach) {
 
 // The generator over `test` whose second round varies `factors`.
 CandidateGenerator varying(const Scene& test, ImitationOptions::Candidates::Factors factors) {
-  ImitationOptions::Candidates options = lean_anywhere();
+  ImitationOptions::Candidates options;
   options.local_factors = factors;
-  return CandidateGenerator(test, 0.0, kCell, options, {});
+  return CandidateGenerator(test, 0.0, kCell, options, {}, lean_anywhere(test));
 }
 
 TEST(Candidates, TheSecondRoundVariesOneFactorAtATime) {
@@ -374,10 +376,10 @@ TEST(Candidates, TheSecondRoundVariesOneFactorAtATime) {
 
 TEST(Candidates, TheFirstRoundLeansAtItsOwnTilts) {
   const Scene test = side_by_side();
-  ImitationOptions::Candidates options = lean_anywhere();
+  ImitationOptions::Candidates options;
   options.random = 0;
   options.first_lean_deg = {35.0, 50.0};
-  const CandidateGenerator g(test, 0.0, kCell, options, {});
+  const CandidateGenerator g(test, 0.0, kCell, options, {}, lean_anywhere(test));
   std::set<double> tilts;
   int leans = 0;
   for (const Candidate& c : g.first_round(1)) {
@@ -482,7 +484,7 @@ TEST(Candidates, RespectTheFreedoms) {
   std::array<ObjectFreedom, 2> freedom;
   freedom[0] = {false, ObjectFreedom::Rotation::kFixed};
   freedom[1].rotation = ObjectFreedom::Rotation::kYawOnly;
-  const CandidateGenerator g(test, 0.0, kCell, lean_anywhere(), freedom);
+  const CandidateGenerator g(test, 0.0, kCell, {}, freedom, lean_anywhere(test));
   std::vector<Candidate> all = g.first_round(3);
   for (const Candidate& c : g.around(all.back().placement)) all.push_back(c);
   ASSERT_GT(all.size(), 5u);
@@ -495,8 +497,8 @@ TEST(Candidates, RespectTheFreedoms) {
 
 TEST(Candidates, TheSeedDrawsTheRandomPlacements) {
   const Scene test = side_by_side();
-  ImitationOptions::Candidates o = lean_anywhere();
-  const CandidateGenerator g(test, 0.0, kCell, o, {});
+  ImitationOptions::Candidates o;
+  const CandidateGenerator g(test, 0.0, kCell, o, {}, lean_anywhere(test));
   const std::vector<Candidate> a = g.first_round(1), b = g.first_round(1), c = g.first_round(2);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k].poses[1].translation, b[k].poses[1].translation);
@@ -506,10 +508,10 @@ TEST(Candidates, TheSeedDrawsTheRandomPlacements) {
   EXPECT_TRUE(differs);
   o.random = 0;
   o.enabled = true;
-  const std::size_t structured = CandidateGenerator(test, 0.0, kCell, o, {}).first_round(1).size();
+  const std::size_t structured = CandidateGenerator(test, 0.0, kCell, o, {}, lean_anywhere(test)).first_round(1).size();
   EXPECT_LT(structured, a.size());
   o.enabled = false;
-  EXPECT_EQ(CandidateGenerator(test, 0.0, kCell, o, {}).first_round(1).size(), 1u);
+  EXPECT_EQ(CandidateGenerator(test, 0.0, kCell, o, {}, lean_anywhere(test)).first_round(1).size(), 1u);
 }
 
 }  // namespace

@@ -24,20 +24,20 @@ TEST(ContactStage, LowersABoxOntoAnotherAndIntoAContainer) {
   const float cell = 0.0025f;
   Scene hover = scene_from_world(box_surface(kBaseLo, kBaseHi, 0.005f),
                                  box_surface({0.06f, 0.06f, 0.15f}, {0.14f, 0.14f, 0.23f}, 0.005f));
-  imitation::settle(&hover, 0.0, cell);
+  imitation::rest_on_supports(&hover, 0.0, cell);
   EXPECT_NEAR(lowest(hover, 1), kBaseHi.z(), 1e-6);
   EXPECT_NEAR(lowest(hover, 0), 0.0, 1e-6);
   EXPECT_EQ(judge_relation(hover).relation, Relation::kOnTop);
   // Over an open box it falls to the floor.
   Scene over_container = scene_from_world(open_box(kBaseLo, kBaseHi, 0.005f),
                                           box_surface({0.06f, 0.06f, 0.15f}, {0.14f, 0.14f, 0.23f}, 0.005f));
-  imitation::settle(&over_container, 0.0, cell);
+  imitation::rest_on_supports(&over_container, 0.0, cell);
   EXPECT_NEAR(lowest(over_container, 1), 0.0, 1e-6);
   EXPECT_EQ(judge_relation(over_container).relation, Relation::kInside);
   // Both objects raised: the lower one goes to the table first.
   Scene raised = stacked();
   for (Pose& p : raised.poses) p.translation.z() += 0.05;
-  imitation::settle(&raised, 0.0, cell);
+  imitation::rest_on_supports(&raised, 0.0, cell);
   EXPECT_NEAR(lowest(raised, 0), 0.0, 1e-6);
   EXPECT_NEAR(lowest(raised, 1), kBaseHi.z(), 1e-6);
 }
@@ -48,7 +48,7 @@ TEST(ContactStage, ASideContactDoesNotLiftAnObject) {
   // bottom there is a wall beside it, not a support.
   Scene s = scene_from_world(box_surface(kBaseLo, kBaseHi, 0.005f),
                              box_surface({0.2005f, 0.06f, 0}, {0.28f, 0.14f, 0.08f}, 0.005f));
-  imitation::settle(&s, 0.0, 0.0025);
+  imitation::rest_on_supports(&s, 0.0, 0.0025);
   EXPECT_NEAR(lowest(s, 1), 0.0, 1e-6);
   EXPECT_EQ(judge_relation(s).relation, Relation::kTouching);
 }

@@ -37,10 +37,10 @@ Scene stack(double sink, double lift = 0.0) {
 
 ImitationOptions weights(double penetration, double support, double upright) {
   ImitationOptions o;
-  o.feasibility.enabled = true;
-  o.feasibility.penetration_weight = penetration;
-  o.feasibility.support_weight = support;
-  o.feasibility.upright_weight = upright;
+  o.settling.enabled = true;
+  o.ranking.penetration_weight = penetration;
+  o.ranking.support_weight = support;
+  o.ranking.upright_weight = upright;
   return o;
 }
 
@@ -182,10 +182,11 @@ TEST(FeasibleImitation, PutsTheCanIntoTheBowlFeasiblyByTheMetric) {
   EXPECT_DOUBLE_EQ(kept->distance, closest_feasible) << s.FullReport();
   EXPECT_NEAR(s.final_distance, metric_distance(bundled_model(), reference, s.result), 1e-6);
   // On by default; off, nothing is checked.
-  EXPECT_TRUE(ImitationOptions().feasibility.enabled);
-  EXPECT_FALSE(ImitationOptions().feasibility.relation_check);
+  EXPECT_TRUE(ImitationOptions().settling.enabled);
+  EXPECT_FALSE(ImitationOptions().selection.relation_check);
   ImitationOptions off;
-  off.feasibility.enabled = false;
+  off.settling.enabled = false;
+  off.ranking.feasibility_terms = false;
   const ImitationSummary plain = imitate(bundled_model(), reference, test, off);
   EXPECT_FALSE(plain.feasibility_checked);
   EXPECT_TRUE(plain.settled.empty());
@@ -200,14 +201,14 @@ TEST(FeasibleImitation, TheOracleOptInFallsBackWhenTheRelationIsOutOfReach) {
   ASSERT_EQ(judge_relation(reference).relation, Relation::kInside);
   const Scene test = bundled_pair("box", "can", {0.2, 0.02, 0});
   ImitationOptions o;
-  o.feasibility.relation_check = true;
-  ASSERT_TRUE(o.feasibility.fallback_to_feasible);
+  o.selection.relation_check = true;
+  ASSERT_TRUE(o.selection.fallback_to_feasible);
   const ImitationSummary s = imitate(bundled_model(), reference, test, o);
   EXPECT_TRUE(s.oracle_assisted);
   EXPECT_NE(s.selection.find("the relation given up"), std::string::npos) << s.selection;
   EXPECT_TRUE(s.feasibility.feasible) << s.selection << "\n" << s.feasibility.FullReport();
   EXPECT_NE(judge_relation(s.result).relation, Relation::kInside);
-  o.feasibility.fallback_to_feasible = false;
+  o.selection.fallback_to_feasible = false;
   const ImitationSummary best = imitate(bundled_model(), reference, test, o);
   EXPECT_NE(best.selection.find("as it is"), std::string::npos) << best.selection;
   EXPECT_EQ(best.selection.find("the relation given up"), std::string::npos) << best.selection;
@@ -216,17 +217,17 @@ TEST(FeasibleImitation, TheOracleOptInFallsBackWhenTheRelationIsOutOfReach) {
 TEST(FeasibleImitation, BadOptionsAreRefused) {
   ImitationOptions o;
   std::string why;
-  o.feasibility.penetration_weight = -1;
+  o.ranking.penetration_weight = -1;
   EXPECT_FALSE(o.IsValid(&why));
   o = ImitationOptions();
-  o.feasibility.candidates = 0;
+  o.settling.count = 0;
   EXPECT_FALSE(o.IsValid(&why));
   o = ImitationOptions();
-  o.feasibility.per_family = -1;
+  o.settling.per_family = -1;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("per_family"), std::string::npos) << why;
   o = ImitationOptions();
-  o.feasibility.check.max_displacement = 0;
+  o.settling.check.max_displacement = 0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("feasibility"), std::string::npos) << why;
 }

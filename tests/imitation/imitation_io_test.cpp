@@ -50,8 +50,9 @@ ImitationSummary made_up_summary() {
   s.best_start = 1;
   s.distances = {0.9, 0.5, 1.0 / 3.0, s.final_distance};
   s.starts = {{"first", 0.9, 0.8, 0.85, 12}, {"second", 0.7, 0.4, 0.41, 7}};
-  s.candidates = 321;
-  s.unique_candidates = 300;
+  s.placements_ranked = 321;
+  s.placements_distinct = 300;
+  s.filters = {{"supports kept", 31, 10}, {"duplicates", 21, 2}};
   s.settled = {{"a", 0.4, 0.42, true, true, {}}, {"b", 0.5, 0.6, false, false, {}}};
   s.selection = "the feasible settled result with the smallest distance";
   s.oracle_assisted = true;
@@ -78,25 +79,30 @@ ImitationRun made_up_run() {
   run.model_file = "models/default.srm";
   run.units = LengthUnit::kMillimetre;
   ImitationOptions& o = run.options;
-  o.solver = ImitationOptions::Solver::kAdam;
-  o.ceres_method = ImitationOptions::CeresMethod::kConjugateGradientArmijo;
-  o.max_iterations = 40;
-  o.starts = 3;
+  o.refinement.solver = ImitationOptions::Refinement::Solver::kAdam;
+  o.refinement.ceres_method = ImitationOptions::Refinement::CeresMethod::kConjugateGradientArmijo;
+  o.refinement.max_iterations = 40;
+  o.refinement.starts = 3;
   o.candidates.enabled = false;
-  o.feasibility.relation_check = true;
-  o.max_seconds = 2.5;
+  o.selection.relation_check = true;
+  o.execution.max_seconds = 2.5;
   o.objects[0] = {false, ObjectFreedom::Rotation::kFixed};  // --pin-object0
   o.objects[1].rotation = ObjectFreedom::Rotation::kYawOnly;  // --yaw-only
-  o.settle = false;
-  o.feasibility.stop_early = false;  // --settle-all
-  o.feasibility.fallback_to_feasible = false;
-  o.image_axis_gain = 7.5f;
-  o.gradient_kernel = GradientKernel::kSobel;
-  o.gradient_kernel_size = 3;
-  o.differentiate_normalization = false;
-  o.precision = Precision::kFp32;
-  o.threads = 2;
-  o.seed = (std::uint64_t{1} << 63) + 5;  // beyond int64
+  o.refinement.contact = false;
+  o.settling.stop_early = false;  // --settle-all
+  o.selection.fallback_to_feasible = false;
+  o.refinement.image_axis_gain = 7.5f;
+  o.refinement.gradient_kernel = GradientKernel::kSobel;
+  o.refinement.gradient_kernel_size = 3;
+  o.refinement.differentiate_normalization = false;
+  o.execution.precision = Precision::kFp32;
+  o.execution.threads = 2;
+  o.execution.seed = (std::uint64_t{1} << 63) + 5;  // beyond int64
+  o.candidates.distances = {0.0, 0.07};
+  o.candidates.local_factors = ImitationOptions::Candidates::Factors::kAll;
+  o.filters.lean_on_needs_room = false;
+  o.ranking.upright_weight = 0.125;
+  o.settling.check.friction = 0.45;
   return run;
 }
 
@@ -126,8 +132,14 @@ void expect_same_record(const ImitationRecord& a, const ImitationRecord& b) {
   EXPECT_DOUBLE_EQ(a.seconds, b.seconds);
   EXPECT_EQ(a.cost_evaluations, b.cost_evaluations);
   EXPECT_EQ(a.gradient_evaluations, b.gradient_evaluations);
-  EXPECT_EQ(a.candidates, b.candidates);
-  EXPECT_EQ(a.unique_candidates, b.unique_candidates);
+  EXPECT_EQ(a.placements_ranked, b.placements_ranked);
+  EXPECT_EQ(a.placements_distinct, b.placements_distinct);
+  ASSERT_EQ(a.filters.size(), b.filters.size());
+  for (std::size_t k = 0; k < a.filters.size(); ++k) {
+    EXPECT_EQ(a.filters[k].name, b.filters[k].name);
+    EXPECT_EQ(a.filters[k].seen, b.filters[k].seen);
+    EXPECT_EQ(a.filters[k].removed, b.filters[k].removed);
+  }
   EXPECT_EQ(a.chosen, b.chosen);
   EXPECT_EQ(a.selection, b.selection);
   EXPECT_EQ(a.oracle_assisted, b.oracle_assisted);
@@ -157,27 +169,9 @@ void expect_same_record(const ImitationRecord& a, const ImitationRecord& b) {
   }
   ASSERT_EQ(a.distances.size(), b.distances.size());
   for (std::size_t k = 0; k < a.distances.size(); ++k) EXPECT_DOUBLE_EQ(a.distances[k], b.distances[k]);
-  const ImitationRecord::Options &x = a.options, &y = b.options;
-  EXPECT_EQ(x.solver, y.solver);
-  EXPECT_EQ(x.ceres_method, y.ceres_method);
-  EXPECT_EQ(x.iterations, y.iterations);
-  EXPECT_EQ(x.starts, y.starts);
-  EXPECT_EQ(x.candidates, y.candidates);
-  EXPECT_EQ(x.relation_check, y.relation_check);
-  EXPECT_EQ(x.units, y.units);
-  EXPECT_DOUBLE_EQ(x.time_limit, y.time_limit);
-  EXPECT_EQ(x.pin_object0, y.pin_object0);
-  EXPECT_EQ(x.yaw_only, y.yaw_only);
-  EXPECT_EQ(x.settle, y.settle);
-  EXPECT_EQ(x.feasible, y.feasible);
-  EXPECT_EQ(x.settle_all, y.settle_all);
-  EXPECT_EQ(x.fallback, y.fallback);
-  EXPECT_DOUBLE_EQ(x.gain, y.gain);
-  EXPECT_EQ(x.kernel, y.kernel);
-  EXPECT_EQ(x.differentiate_normalization, y.differentiate_normalization);
-  EXPECT_EQ(x.precision, y.precision);
-  EXPECT_EQ(x.threads, y.threads);
-  EXPECT_EQ(x.seed, y.seed);
+  // Every setting (imitation_option_table()).
+  EXPECT_EQ(imitation_options_to_json(a.options), imitation_options_to_json(b.options));
+  EXPECT_EQ(a.units, b.units);
 }
 
 class ImitationIo : public ::testing::Test {
@@ -213,30 +207,12 @@ TEST_F(ImitationIo, RecordTakesTheSummaryAndTheRun) {
   EXPECT_EQ(r.relations.match,
             relation_matches(s.reference_relation.relation, s.reference_relation.base, s.result_relation));
   EXPECT_EQ(r.feasibility.reasons, s.feasibility.reasons);
-  // The options under the tool's names.
-  EXPECT_EQ(r.options.solver, "adam");
-  EXPECT_EQ(r.options.ceres_method, "ncg");
-  EXPECT_EQ(r.options.units, "mm");
-  EXPECT_TRUE(r.options.pin_object0);
-  EXPECT_TRUE(r.options.yaw_only);
-  EXPECT_EQ(r.options.fallback, "best");
-  EXPECT_TRUE(r.options.settle_all);
-  EXPECT_EQ(r.options.kernel, "sobel");
-  EXPECT_EQ(r.options.precision, "fp32");
-  EXPECT_EQ(r.options.seed, (std::uint64_t{1} << 63) + 5);
-  // The defaults read as the tool's default flags.
-  ImitationRun plain = made_up_run();
-  plain.options = ImitationOptions();
-  plain.units = LengthUnit::kMetre;
-  const ImitationRecord d = imitation_record(s, plain);
-  EXPECT_EQ(d.options.solver, "ceres");
-  EXPECT_EQ(d.options.ceres_method, "lbfgs");
-  EXPECT_EQ(d.options.units, "m");
-  EXPECT_FALSE(d.options.pin_object0);
-  EXPECT_FALSE(d.options.yaw_only);
-  EXPECT_EQ(d.options.kernel, "5");
-  EXPECT_EQ(d.options.fallback, "feasible");
-  EXPECT_FALSE(d.options.settle_all);
+  // Every setting of the run, and its unit.
+  EXPECT_EQ(imitation_options_to_json(r.options), imitation_options_to_json(made_up_run().options));
+  EXPECT_EQ(r.units, LengthUnit::kMillimetre);
+  EXPECT_EQ(r.options.refinement.solver, ImitationOptions::Refinement::Solver::kAdam);
+  EXPECT_EQ(r.options.execution.seed, (std::uint64_t{1} << 63) + 5);
+  EXPECT_FALSE(r.options.execution.callback);
 }
 
 TEST_F(ImitationIo, RecordJudgesWhatTheSummaryLacks) {
@@ -245,10 +221,12 @@ TEST_F(ImitationIo, RecordJudgesWhatTheSummaryLacks) {
   s.feasibility = FeasibilitySummary();
   ImitationRun run = made_up_run();
   // The result's feasibility on the test scene's table (its lowest point).
+  const Scene test = testing::side_by_side();
   FeasibilityOptions fo;
   fo.fixed_table = true;
-  const Scene test = testing::side_by_side();
   fo.table_z = std::min(test.world_points(0).row(2).minCoeff(), test.world_points(1).row(2).minCoeff());
+  EXPECT_EQ(imitation_check(test).table_z, fo.table_z);
+  EXPECT_TRUE(imitation_check(test).fixed_table);
   const FeasibilitySummary expected = assess_feasibility(s.result, fo);
   const ImitationRecord judged = imitation_record(s, run);
   EXPECT_EQ(judged.feasibility.feasible, expected.feasible);
@@ -281,16 +259,25 @@ TEST_F(ImitationIo, DocumentHasTheToolsKeysInTheToolsOrder) {
   EXPECT_EQ(keys, (std::vector<std::string>{
                       "reference", "test", "model", "relations", "feasibility", "initial_distance",
                       "final_distance", "termination", "message", "seconds", "cost_evaluations",
-                      "gradient_evaluations", "candidates", "unique_candidates", "chosen", "selection",
-                      "oracle_assisted", "notes", "objects", "best_start", "starts", "settled",
-                      "distances", "options"}));
-  std::vector<std::string> options;
-  for (const auto& item : j.at("options").items()) options.push_back(item.key());
-  EXPECT_EQ(options, (std::vector<std::string>{
-                         "solver", "ceres_method", "iterations", "starts", "candidates", "relation_check",
-                         "units", "time_limit", "pin_object0", "yaw_only", "settle", "feasible",
-                         "settle_all", "fallback", "gain", "kernel", "differentiate_normalization", "precision",
-                         "threads", "seed"}));
+                      "gradient_evaluations", "placements_ranked", "placements_distinct", "filters",
+                      "chosen", "selection", "oracle_assisted", "notes", "objects", "best_start", "starts",
+                      "settled", "distances", "units", "options"}));
+  // The settings nested by stage, every one of the table.
+  std::vector<std::string> groups;
+  for (const auto& item : j.at("options").items()) groups.push_back(item.key());
+  EXPECT_EQ(groups, (std::vector<std::string>{"objects", "candidates", "filters", "ranking", "refinement",
+                                              "settling", "selection", "execution"}));
+  for (const ImitationOptionInfo& info : imitation_option_table()) {
+    const Json* at = &j.at("options");
+    std::string rest = info.key;
+    for (std::size_t dot = rest.find('.'); dot != std::string::npos; dot = rest.find('.')) {
+      at = &at->at(rest.substr(0, dot));
+      rest = rest.substr(dot + 1);
+    }
+    EXPECT_TRUE(at->contains(rest)) << info.key;
+  }
+  EXPECT_EQ(j.at("units"), "mm");
+  EXPECT_EQ(j.at("filters").at(0).at("name"), "supports kept");
   const Json& object = j.at("objects").at(1);
   EXPECT_EQ(object.at("final").at("quaternion_wxyz").size(), 4u);
   EXPECT_EQ(j.at("relations").at("before").at("base"), nullptr);  // next to: no base
@@ -383,8 +370,13 @@ TEST_F(ImitationIo, DamagedFilesAreRefusedNamingTheFileAndTheKey) {
        "objects[1]: missing key \"motion\""},
       {"missing_base", edit([](Json& j) { j["relations"]["after"].erase("base"); }), ErrorKind::kFormat,
        "relations.after: missing key \"base\""},
-      {"missing_seed", edit([](Json& j) { j["options"].erase("seed"); }), ErrorKind::kFormat,
-       "options: missing key \"seed\""},
+      {"missing_options", edit([](Json& j) { j.erase("options"); }), ErrorKind::kFormat,
+       "missing key \"options\""},
+      {"unknown_option", edit([](Json& j) { j["options"]["ranking"]["upright"] = 0.1; }), ErrorKind::kData,
+       "unknown imitation option 'ranking.upright'"},
+      {"unknown_group", edit([](Json& j) { j["options"]["physics"] = Json::object(); }), ErrorKind::kData,
+       "unknown imitation option 'physics'"},
+      {"unknown_unit", edit([](Json& j) { j["units"] = "inch"; }), ErrorKind::kData, "units"},
       {"translation_string", edit([](Json& j) { j["objects"][0]["initial"]["translation"][2] = "0.1"; }),
        ErrorKind::kFormat, "objects[0].initial.translation[2]: expected a number"},
       {"distance_string", edit([](Json& j) { j["final_distance"] = "0.3"; }), ErrorKind::kFormat,
@@ -396,8 +388,10 @@ TEST_F(ImitationIo, DamagedFilesAreRefusedNamingTheFileAndTheKey) {
       {"one_object", edit([](Json& j) { j["objects"].erase(1); }), ErrorKind::kFormat, "expected 2 objects"},
       {"iterations_fraction", edit([](Json& j) { j["starts"][0]["iterations"] = 2.5; }), ErrorKind::kFormat,
        "starts[0].iterations: expected an integer"},
-      {"seed_negative", edit([](Json& j) { j["options"]["seed"] = -1; }), ErrorKind::kFormat,
-       "options.seed: expected a non-negative integer"},
+      {"seed_negative", edit([](Json& j) { j["options"]["execution"]["seed"] = -1; }), ErrorKind::kData,
+       "option 'execution.seed' takes an integer >= 0"},
+      {"weight_string", edit([](Json& j) { j["options"]["ranking"]["upright_weight"] = "0.1"; }), ErrorKind::kData,
+       "option 'ranking.upright_weight' takes a number"},
       {"three_number_quaternion", edit([](Json& j) { j["objects"][0]["final"]["quaternion_wxyz"].erase(3); }),
        ErrorKind::kFormat, "objects[0].final.quaternion_wxyz: expected 4 numbers"},
       {"non_unit_quaternion",
@@ -420,12 +414,13 @@ TEST_F(ImitationIo, DamagedFilesAreRefusedNamingTheFileAndTheKey) {
        ErrorKind::kData, "relations.reference.relation: unknown relation 'beneath'"},
       {"base_two", edit([](Json& j) { j["relations"]["after"]["base"] = 2; }), ErrorKind::kData,
        "relations.after.base: expected 0, 1 or null"},
-      {"unknown_solver", edit([](Json& j) { j["options"]["solver"] = "newton"; }), ErrorKind::kData,
-       "options.solver: 'newton' is not one of ceres, adam"},
+      {"unknown_solver", edit([](Json& j) { j["options"]["refinement"]["solver"] = "newton"; }), ErrorKind::kData,
+       "option 'refinement.solver' takes one of ceres, adam"},
       {"unknown_termination", edit([](Json& j) { j["termination"] = "done"; }), ErrorKind::kData,
        "termination"},
       {"best_start_out_of_range", edit([](Json& j) { j["best_start"] = 7; }), ErrorKind::kData, "best_start"},
-      {"negative_count", edit([](Json& j) { j["candidates"] = -3; }), ErrorKind::kData, "candidates: negative"},
+      {"negative_count", edit([](Json& j) { j["placements_ranked"] = -3; }), ErrorKind::kData,
+       "placements_ranked: negative"},
       {"integer_overflow", edit([](Json& j) { j["cost_evaluations"] = std::int64_t{1} << 40; }), ErrorKind::kData,
        "cost_evaluations: integer out of range"},
   };
@@ -451,16 +446,10 @@ TEST_F(ImitationIo, DamagedFilesAreRefusedNamingTheFileAndTheKey) {
   const std::string file = path("null_distance.json");
   std::ofstream(file) << edit([](Json& j) { j["distances"][0] = nullptr; })();
   EXPECT_TRUE(std::isnan(read_imitation_poses(file).distances[0]));
-  // settle_all may be absent (a record that does not name it): false. The
-  // made-up run settles all, so the good record says true. A value that is
-  // not a boolean is refused.
-  ASSERT_TRUE(Json::parse(good).at("options").at("settle_all").get<bool>());
-  const std::string without = path("without_settle_all.json");
-  std::ofstream(without) << edit([](Json& j) { j["options"].erase("settle_all"); })();
-  EXPECT_FALSE(read_imitation_poses(without).options.settle_all);
-  const std::string wrong = path("wrong_settle_all.json");
-  std::ofstream(wrong) << edit([](Json& j) { j["options"]["settle_all"] = "yes"; })();
-  EXPECT_THROW(read_imitation_poses(wrong), FormatError);
+  // A setting absent from the record keeps the library's default.
+  const std::string without = path("without_stop_early.json");
+  std::ofstream(without) << edit([](Json& j) { j["options"]["settling"].erase("stop_early"); })();
+  EXPECT_TRUE(read_imitation_poses(without).options.settling.stop_early);
 }
 
 }  // namespace

@@ -155,7 +155,7 @@ TEST(ImitationGradient, ReferenceTurnsAverageTheTurnedReferences) {
   EXPECT_THROW(metric_distance(model, reference, test, Precision::kFp32, 0), OptionsError);
   EXPECT_THROW(metric_distance(model, reference, test, Precision::kFp32, 37), OptionsError);
   ImitationOptions o;
-  o.reference_turns = 0;
+  o.ranking.reference_turns = 0;
   EXPECT_THROW(imitate(model, reference, test, o), OptionsError);
 }
 
@@ -170,7 +170,7 @@ TEST(Imitation, PutsTheCanIntoTheBowlLikeTheReference) {
   ASSERT_EQ(judge_relation(test).relation, Relation::kNextTo);
   int calls = 0;
   ImitationOptions o;
-  o.callback = [&](const ImitationIteration& it) {
+  o.execution.callback = [&](const ImitationIteration& it) {
     EXPECT_TRUE(std::isfinite(it.distance));
     ++calls;
     return CallbackResult::kContinue;
@@ -198,7 +198,7 @@ TEST(Imitation, PutsTheCanIntoTheBowlLikeTheReference) {
   EXPECT_EQ(s.settled[0].name, s.ranked[0].name);
   EXPECT_FALSE(s.ranked[0].family.empty());
   EXPECT_NE(s.FullReport().find("ranked 1 '" + s.ranked[0].name + "'"), std::string::npos) << s.FullReport();
-  EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, kDefaultPrecision, o.reference_turns), 1e-6);
+  EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, kDefaultPrecision, o.ranking.reference_turns), 1e-6);
   // The motions take every initial pose to its final pose.
   for (int i = 0; i < 2; ++i) {
     const Eigen::Matrix3Xf before = test.world_points(i);
@@ -227,18 +227,18 @@ TEST(Imitation, PrecisionOptionReachesTheNetwork) {
   for (Precision p : {Precision::kFp32, Precision::kBf16}) {
     SCOPED_TRACE(to_string(p));
     ImitationOptions o;
-    o.precision = p;
+    o.execution.precision = p;
     o.candidates.enabled = false;  // one candidate: the given scene
     const ImitationSummary s = imitate(model, reference, test, o);
-    EXPECT_DOUBLE_EQ(s.initial_distance, metric_distance(model, reference, test, p, o.reference_turns));
-    EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, p, o.reference_turns), 1e-6);
+    EXPECT_DOUBLE_EQ(s.initial_distance, metric_distance(model, reference, test, p, o.ranking.reference_turns));
+    EXPECT_NEAR(s.final_distance, metric_distance(model, reference, s.result, p, o.ranking.reference_turns), 1e-6);
   }
 }
 
 TEST(Imitation, RespectsTheFreedoms) {
   const ModelFile& model = bundled_model();
   ImitationOptions o;
-  o.max_iterations = 4;
+  o.refinement.max_iterations = 4;
   o.objects[0].translate = false;
   o.objects[0].rotation = ObjectFreedom::Rotation::kFixed;
   o.objects[1].rotation = ObjectFreedom::Rotation::kYawOnly;
@@ -262,7 +262,7 @@ TEST(Imitation, SaysSoWhenNoPlacementCanKeepTheSupports) {
   o.objects[1].rotation = ObjectFreedom::Rotation::kFixed;
   const Scene test = side_by_side();
   const ImitationSummary s = imitate(bundled_model(), stacked(), test, o);
-  EXPECT_GT(s.candidates, 10);
+  EXPECT_GT(s.placements_ranked, 10);
   EXPECT_EQ(s.final_poses[1].translation, test.poses[1].translation);
   ASSERT_FALSE(s.notes.empty());
   EXPECT_NE(s.notes.front().find("keeps the reference's supports"), std::string::npos) << s.notes.front();
@@ -273,7 +273,7 @@ TEST(Imitation, SaysSoWhenNoPlacementCanKeepTheSupports) {
 
 TEST(Imitation, CallbackStopsEarly) {
   ImitationOptions o;
-  o.callback = [](const ImitationIteration&) { return CallbackResult::kStop; };
+  o.execution.callback = [](const ImitationIteration&) { return CallbackResult::kStop; };
   const ImitationSummary s = imitate(bundled_model(), stacked(), side_by_side(), o);
   EXPECT_EQ(s.termination, ImitationSummary::Termination::kUserStop);
   EXPECT_EQ(s.starts.size(), 1u);
@@ -282,9 +282,9 @@ TEST(Imitation, CallbackStopsEarly) {
 
 TEST(Imitation, AdamModeLowersTheDistanceFromTheGivenArrangement) {
   ImitationOptions o;
-  o.solver = ImitationOptions::Solver::kAdam;
+  o.refinement.solver = ImitationOptions::Refinement::Solver::kAdam;
   o.candidates.enabled = false;
-  o.max_iterations = 30;
+  o.refinement.max_iterations = 30;
   const ImitationSummary s = imitate(bundled_model(), stacked(), side_by_side(), o);
   EXPECT_EQ(s.starts.size(), 1u);
   EXPECT_EQ(s.starts[0].name, "given");
@@ -293,8 +293,8 @@ TEST(Imitation, AdamModeLowersTheDistanceFromTheGivenArrangement) {
 
 TEST(Imitation, ConcurrentCallsAgreeWithASequentialOne) {
   ImitationOptions o;
-  o.threads = 1;
-  o.max_iterations = 3;
+  o.execution.threads = 1;
+  o.refinement.max_iterations = 3;
   const ImitationSummary alone = imitate(bundled_model(), stacked(), side_by_side(), o);
   ImitationSummary a, b;
   std::thread t1([&] { a = imitate(bundled_model(), stacked(), side_by_side(), o); });

@@ -113,7 +113,7 @@ TEST(ImitationMatrix, ImitatesEveryClassWithOtherCataloguePairs) {
   const ModelFile& model = bundled_model();
   const ObjectArranger catalogue;
   ImitationOptions options;
-  options.threads = 2;
+  options.execution.threads = 2;
 
   std::vector<Case> cases;
   std::ostringstream left_out;

@@ -60,7 +60,8 @@ using Ranking = StackedReference;
 using Settling = StackedReference;
 
 TEST_F(Ranking, IdenticalProjectionsAreEmbeddedOnceAndTheOrderIsByScore) {
-  const imitation::CandidateGenerator g(test_, 0.0, 0.0025, ImitationOptions::Candidates(), {});
+  const imitation::CandidateGenerator g(test_, 0.0, 0.0025, ImitationOptions::Candidates(), {},
+                                        imitation::PlacementFilters(test_, {}, imitation::kAnySupport));
   std::vector<imitation::Candidate> candidates = g.first_round(1);
   const std::size_t n = candidates.size();
   // The same placement twice, and one moved by far less than a pixel.
@@ -83,11 +84,12 @@ TEST_F(Ranking, IdenticalProjectionsAreEmbeddedOnceAndTheOrderIsByScore) {
 
 TEST_F(Ranking, TheUprightPriorAddsToTheScoreOfATurnedMover) {
   const ImitationOptions options;  // the defaults
-  ASSERT_GT(options.feasibility.upright_weight, 0.0);
-  const imitation::FeasibilityCost terms(test_, 0.0, options.feasibility.length_scale * test_.extent() / 0.3, options);
+  ASSERT_GT(options.ranking.upright_weight, 0.0);
+  const imitation::FeasibilityCost terms(test_, 0.0, options.ranking.length_scale * test_.extent() / 0.3, options);
   ImitationOptions::Candidates structured;
   structured.random = 0;
-  const imitation::CandidateGenerator g(test_, 0.0, 0.0025, structured, {});
+  const imitation::CandidateGenerator g(test_, 0.0, 0.0025, structured, {},
+                                        imitation::PlacementFilters(test_, {}, imitation::kAnySupport));
   const std::vector<imitation::RankedCandidate> ranked = imitation::rank_candidates(&cost_, &terms, g.first_round(1));
   int upside_down = 0, on_a_side = 0;
   for (const auto& r : ranked) {
@@ -97,7 +99,7 @@ TEST_F(Ranking, TheUprightPriorAddsToTheScoreOfATurnedMover) {
     // 1 - cos of the mover's tilt: 2 upside down, 1 on a side, 0 upright.
     const double expected = r.candidate.placement.up == 1 ? 2.0 : r.candidate.placement.up > 1 ? 1.0 : 0.0;
     EXPECT_NEAR(e.upright, expected, 1e-6) << r.candidate.placement.name(8);
-    EXPECT_GE(r.score - r.distance, options.feasibility.upright_weight * expected - 1e-9);
+    EXPECT_GE(r.score - r.distance, options.ranking.upright_weight * expected - 1e-9);
     upside_down += r.candidate.placement.up == 1;
     on_a_side += r.candidate.placement.up > 1;
   }
@@ -108,7 +110,7 @@ TEST_F(Ranking, TheUprightPriorAddsToTheScoreOfATurnedMover) {
 TEST_F(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
   const std::vector<imitation::ResultToSettle> results = {{"floating", floating_, 0.5}, {"stacked", stacked().poses, 0.4}};
   ImitationOptions o;
-  o.feasibility.stop_early = false;  // both, whatever their distances
+  o.settling.stop_early = false;  // both, whatever their distances
   std::vector<FeasibilitySummary> reports;
   const std::vector<SettledCandidate> s = imitation::settle_results(test_, 0.0, results, o, check_, &cost_, &reports);
   ASSERT_EQ(s.size(), 2u);
@@ -122,7 +124,7 @@ TEST_F(Settling, DropsAFloatingResultAndKeepsAFeasibleOne) {
   settled.poses = s[0].poses;
   EXPECT_NEAR(s[0].distance, metric_distance(model_, stacked(), settled, Precision::kFp32), 1e-5);
   EXPECT_DOUBLE_EQ(s[0].distance_before, 0.5);
-  o.feasibility.drop = false;
+  o.settling.drop = false;
   const std::vector<SettledCandidate> kept = imitation::settle_results(test_, 0.0, results, o, check_, &cost_, &reports);
   EXPECT_FALSE(kept[0].dropped);
   EXPECT_FALSE(kept[0].feasible);
@@ -142,7 +144,7 @@ TEST_F(Settling, StopsOnceAFeasibleResultIsAsCloseAsTheRestWereRanked) {
   const std::array<Pose, 2> apart = side_by_side().poses;
   const double d_stacked = cost_.evaluate(stacked().poses, nullptr);
   ImitationOptions o;
-  o.feasibility.drop = false;  // the floating result stays infeasible
+  o.settling.drop = false;  // the floating result stays infeasible
   std::vector<FeasibilitySummary> reports;
   // Ranked first and feasible: the first two (settled two at a time) and
   // no more - nothing after them was ranked closer.
@@ -175,10 +177,10 @@ TEST_F(Settling, StopsOnceAFeasibleResultIsAsCloseAsTheRestWereRanked) {
       {"stacked", stacked().poses, d_stacked}, {"floating", floating_, d_stacked}, {"apart", apart, d_stacked - 0.05}};
   EXPECT_EQ(imitation::settle_results(test_, 0.0, closer_later, o, check_, &cost_, &reports).size(), 3u);
   // Off: all of them; with the oracle in the choice: all of them.
-  o.feasibility.stop_early = false;
+  o.settling.stop_early = false;
   EXPECT_EQ(imitation::settle_results(test_, 0.0, first_feasible, o, check_, &cost_, &reports).size(), 4u);
-  o.feasibility.stop_early = true;
-  o.feasibility.relation_check = true;
+  o.settling.stop_early = true;
+  o.selection.relation_check = true;
   EXPECT_EQ(imitation::settle_results(test_, 0.0, first_feasible, o, check_, &cost_, &reports).size(), 4u);
 }
 
@@ -219,7 +221,7 @@ TEST(Selection, TheMetricDecidesAmongTheFeasibleResults) {
   EXPECT_EQ(asked, 0);  // the oracle is not consulted by default
   EXPECT_NE(sel.log.find("'d'"), std::string::npos) << sel.log;
   // Opted in: the oracle filters.
-  o.feasibility.relation_check = true;
+  o.selection.relation_check = true;
   EXPECT_EQ(imitation::select_result(s, o, oracle).index, 1);
   EXPECT_GT(asked, 0);
   // No feasible one shows the relation: the closest feasible one, or the
@@ -228,7 +230,7 @@ TEST(Selection, TheMetricDecidesAmongTheFeasibleResults) {
   const imitation::Selection given_up = imitation::select_result(s, o, never);
   EXPECT_EQ(given_up.index, 3);
   EXPECT_NE(given_up.log.find("the relation given up"), std::string::npos) << given_up.log;
-  o.feasibility.fallback_to_feasible = false;
+  o.selection.fallback_to_feasible = false;
   const imitation::Selection as_is = imitation::select_result(s, o, never);
   EXPECT_EQ(as_is.index, 0);
   EXPECT_FALSE(as_is.settled);

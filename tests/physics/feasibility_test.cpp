@@ -382,8 +382,10 @@ TEST(Feasibility, RejectsBadInput) {
   FeasibilityOptions o;
   std::string why;
   EXPECT_TRUE(o.IsValid(&why)) << why;
-  o.max_penetration = -1;
+  o.plausibility.max_penetration = -1;
   EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_penetration"), std::string::npos) << why;
+  EXPECT_DOUBLE_EQ(FeasibilityOptions().plausibility.max_penetration, 0.002);
   EXPECT_THROW(assess_feasibility(s, o), OptionsError);
   o = FeasibilityOptions();
   o.time_step = 0;

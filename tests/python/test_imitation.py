@@ -20,7 +20,10 @@ def test_summary_has_the_cpp_names(summary, apart):
     assert len(summary.final_poses) == 2 and len(summary.motions) == 2 and len(summary.initial_poses) == 2
     assert summary.termination in {"converged", "max_iterations", "time_limit", "user_stop"}
     assert summary.cost_evaluations > 0
-    assert summary.chosen and summary.candidates >= summary.unique_candidates > 0
+    assert summary.chosen and summary.placements_ranked >= summary.placements_distinct > 0
+    # the filters say what they removed before the ranking
+    assert summary.filters and all(0 <= f.removed <= f.seen for f in summary.filters)
+    assert "filter '" in summary.full_report()
     assert summary.settled and all(isinstance(c.feasible, bool) for c in summary.settled)
     # the best placements by score, best first; the settling took from them
     scores = [r.score for r in summary.ranked]
@@ -64,45 +67,74 @@ def test_reported_relations_and_distance_agree_with_the_library(summary, model, 
         and (not spatialrel.relation_has_base(reference.relation) or result.base == reference.base))
     assert model.distance(on_top, summary.result) == pytest.approx(summary.final_distance, rel=1e-4, abs=1e-6)
     # With the reference turned 4 times the distance is the mean over the turned copies.
-    four = spatialrel.imitate(model, on_top, apart, reference_turns=4, candidates={"enabled": False})
+    four = spatialrel.imitate(model, on_top, apart, ranking={"reference_turns": 4}, candidates={"enabled": False})
     assert spatialrel.metric_distance(model, on_top, four.result, reference_turns=4) == pytest.approx(
         four.final_distance, rel=1e-4, abs=1e-6)
 
 
 def test_options_are_mapped_and_validated(model, on_top, apart):
     with pytest.raises(spatialrel.OptionsError) as info:
-        spatialrel.imitate(model, on_top, apart, starts=0)
+        spatialrel.imitate(model, on_top, apart, refinement={"starts": 0})
     assert isinstance(info.value, ValueError) and "starts" in str(info.value)
     with pytest.raises(TypeError, match="unknown option 'iterations'"):
         spatialrel.imitate(model, on_top, apart, iterations=3)
-    with pytest.raises(spatialrel.OptionsError, match="'newton' is not one of adam, ceres"):
-        spatialrel.imitate(model, on_top, apart, solver="newton")
-    with pytest.raises(TypeError, match="feasibility.enabled"):
-        spatialrel.imitate(model, on_top, apart, feasibility={"enabled": "maybe"})
+    with pytest.raises(TypeError, match="unknown option 'max_iterations'"):
+        spatialrel.imitate(model, on_top, apart, max_iterations=3)
+    with pytest.raises(spatialrel.OptionsError, match="'refinement.solver' takes one of ceres, adam"):
+        spatialrel.imitate(model, on_top, apart, refinement={"solver": "newton"})
+    with pytest.raises(spatialrel.OptionsError, match="'settling.enabled' takes true or false"):
+        spatialrel.imitate(model, on_top, apart, settling={"enabled": "maybe"})
+    with pytest.raises(TypeError, match="expected a dict"):
+        spatialrel.imitate(model, on_top, apart, ranking=0.5)
     with pytest.raises(TypeError, match="unknown option 'candidates.grid'"):
         spatialrel.imitate(model, on_top, apart, candidates={"grid": 3})
     with pytest.raises(spatialrel.OptionsError, match="yaw_steps"):
         spatialrel.imitate(model, on_top, apart, candidates={"yaw_steps": 0})
-    with pytest.raises(spatialrel.OptionsError, match="'some' is not one of all, pose"):
+    with pytest.raises(spatialrel.OptionsError, match="takes one of all, pose"):
         spatialrel.imitate(model, on_top, apart, candidates={"local_factors": "some"})
     with pytest.raises(spatialrel.OptionsError, match="first_lean_deg"):
         spatialrel.imitate(model, on_top, apart, candidates={"first_lean_deg": [35.0, 95.0]})
-    for name in ("max_iterations", "feasibility.relation_check", "candidates.yaw_steps", "callback"):
+    for name in ("refinement.max_iterations", "selection.relation_check", "candidates.yaw_steps",
+                 "filters.keep_supports", "execution.threads", "settling.check.friction"):
         assert name in spatialrel.IMITATION_OPTIONS
+
+
+def test_every_setting_is_a_keyword(model, on_top, apart, summary):
+    """The keywords are the library's table of settings: every setting, as
+    poses.json records it, is accepted, and the defaults given as keywords
+    imitate as the defaults do."""
+    defaults = spatialrel.default_imitation_options()
+    keys = set()
+    for group, value in defaults.items():
+        if isinstance(value, dict):
+            stack = [(group, value)]
+            while stack:
+                prefix, d = stack.pop()
+                for k, v in d.items():
+                    (stack.append((f"{prefix}.{k}", v)) if isinstance(v, dict) else keys.add(f"{prefix}.{k}"))
+        else:
+            keys.add(group)
+    assert keys == set(spatialrel.IMITATION_OPTIONS)
+    defaults["execution"]["threads"] = 2
+    again = spatialrel.imitate(model, on_top, apart, **defaults)
+    assert again.final_distance == summary.final_distance and again.chosen == summary.chosen
 
 
 def test_keep_supports(model, on_top, apart, summary):
     # object 1 rests on object 0 in the reference: every placement ranked
     # puts it over object 0, and the result keeps it there
-    assert "keep_supports" in spatialrel.IMITATION_OPTIONS
+    assert "filters.keep_supports" in spatialrel.IMITATION_OPTIONS
+    supports = [f for f in summary.filters if f.name == "supports kept"]
+    assert len(supports) == 1 and supports[0].removed > 0
     assert all(r.name == "given" or r.name.startswith("1 over 0") for r in summary.ranked)
     assert all(isinstance(c.keeps_supports, bool) for c in summary.settled)
     assert any(c.keeps_supports and c.feasible for c in summary.settled)
     # Settling one result of each of 8 placement families, all of them, shows
     # which kinds were ranked beyond the best 10 of summary.ranked.
-    wide = {"per_family": 1, "candidates": 8, "stop_early": False}
-    kept = spatialrel.imitate(model, on_top, apart, feasibility=wide, threads=2)
-    free = spatialrel.imitate(model, on_top, apart, keep_supports=False, feasibility=wide, threads=2)
+    wide = {"per_family": 1, "count": 8, "stop_early": False}
+    kept = spatialrel.imitate(model, on_top, apart, settling=wide, threads=2)
+    free = spatialrel.imitate(model, on_top, apart, filters={"keep_supports": False}, settling=wide, threads=2)
+    assert "supports kept" not in [f.name for f in free.filters]
     assert len(kept.settled) == len(free.settled) == 8
     # kept: only placements of object 1 over object 0, and the given scene
     # (the two side by side), which does not keep the supports
@@ -111,7 +143,7 @@ def test_keep_supports(model, on_top, apart, summary):
     # not kept: the kinds keep_supports forbids are placed, ranked and
     # settled too - object 0 over object 1, the two beside each other - and
     # no result is held to the reference's supports
-    assert free.candidates > kept.candidates
+    assert free.placements_ranked > kept.placements_ranked
     assert any(c.name.startswith(("0 over 1", "1 beside 0", "0 beside 1")) for c in free.settled)
     assert all(c.keeps_supports for c in free.settled)
 
@@ -120,8 +152,9 @@ def test_adam_lowers_the_distance_from_the_given_arrangement(model, on_top, apar
     # the paper's loop: Adam from the test scene as it is (no candidates), with
     # object 0 pinned and object 1 turning about the vertical only
     s = spatialrel.imitate(
-        model, on_top, apart, solver="adam", objects=["pinned", {"translate": True, "rotation": "yaw_only"}],
-        candidates={"enabled": False}, max_iterations=30, feasibility={"enabled": False}, threads=2,
+        model, on_top, apart, objects=["pinned", {"translate": True, "rotation": "yaw_only"}],
+        refinement={"solver": "adam", "max_iterations": 30}, candidates={"enabled": False},
+        ranking={"feasibility_terms": False}, settling={"enabled": False}, threads=2,
     )
     assert not s.feasibility_checked
     assert len(s.starts) == 1 and s.starts[0].name == "given"
@@ -168,8 +201,8 @@ def test_callback_sees_iterations_and_can_stop(model, on_top, apart):
         assert len(iteration.poses) == 2
         return True  # stop at once
 
-    s = spatialrel.imitate(model, on_top, apart, max_iterations=20, callback=callback, threads=2,
-                           feasibility={"enabled": False})
+    s = spatialrel.imitate(model, on_top, apart, refinement={"max_iterations": 20}, callback=callback, threads=2,
+                           settling={"enabled": False})
     assert seen and s.termination == "user_stop"
 
 
@@ -178,16 +211,16 @@ def test_callback_exception_propagates(model, on_top, apart):
         raise KeyError("from the callback")
 
     with pytest.raises(KeyError, match="from the callback"):
-        spatialrel.imitate(model, on_top, apart, max_iterations=5, callback=callback, threads=2)
+        spatialrel.imitate(model, on_top, apart, refinement={"max_iterations": 5}, callback=callback, threads=2)
 
 
 def test_imitate_in_two_threads_gives_the_result_of_one(model, on_top, apart):
     """Two imitations in two Python threads at once (the GIL is released) give
     the result of one alone."""
-    alone = spatialrel.imitate(model, on_top, apart, threads=1, feasibility={"enabled": False})
+    alone = spatialrel.imitate(model, on_top, apart, threads=1, settling={"enabled": False})
 
     def work():
-        return spatialrel.imitate(model, on_top, apart, threads=1, feasibility={"enabled": False})
+        return spatialrel.imitate(model, on_top, apart, threads=1, settling={"enabled": False})
 
     for s, ticks in calls_while_ticking(work, work):
         # this thread kept running Python during each call

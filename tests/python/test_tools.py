@@ -35,7 +35,7 @@ def test_imitation_matches_spatialrel_imitate(tmp_path, model, on_top, apart):
                    "--iterations", "3", "--starts", "2", "--threads", "2", "--seed", "7")
     tool = json.loads(out.stdout)
     summary = spatialrel.imitate(model, spatialrel.load_scene(reference), spatialrel.load_scene(test),
-                                 max_iterations=3, starts=2, threads=2, seed=7)
+                                 refinement={"max_iterations": 3, "starts": 2}, threads=2, seed=7)
     assert summary.final_distance == tool["final_distance"]
     assert summary.initial_distance == tool["initial_distance"]
     assert list(summary.distances) == tool["distances"]
