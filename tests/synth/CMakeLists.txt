@@ -1,3 +1,4 @@
 spatialrel_add_test(synth_test catalog_test.cpp placement_test.cpp generate_test.cpp arranger_test.cpp shapes_test.cpp)
 spatialrel_add_test(relation_test relation_test.cpp real_objects_test.cpp)
 spatialrel_add_test(user_objects_test user_objects_test.cpp)
+spatialrel_add_test(shape_families_test shape_families_test.cpp)
