@@ -111,7 +111,7 @@ struct Flags {
   ImitationBenchmarkOptions benchmark;
   VariantFlags variant = variant_defaults();
   std::string model_path, out_csv;
-  std::string sets = "known,never-seen,beyond";
+  std::string sets = "known,never-seen,beyond,fresh";
 };
 
 void add_case_flags(cli::App& app, Flags* f) {
@@ -126,6 +126,18 @@ void add_case_flags(cli::App& app, Flags* f) {
   app.add_option("--objects", b.object_folders, "folders of never-seen objects (meshes, clouds); repeatable");
   app.add_option("--fit", b.fit, "never-seen objects are scaled so their largest side is this (m)")->check(cli::kPositive);
   app.add_option("--unseen-tests", b.unseen_tests, "test pairs per reference (never-seen objects)")->check(cli::kPositive);
+  app.add_option("--fresh-objects", b.fresh_objects,
+                 "objects of the procedural shape families (superquadrics, extrusions, revolved profiles, "
+                 "unions) drawn from --object-seed for the fresh set (0: none); pairs drawn at random, left "
+                 "out only when the generator's placer cannot show the relation with them")
+      ->check(CLI::Range(0, 1000));
+  app.add_option("--object-seed", b.object_seed, "random seed of the --fresh-objects (use one no tuning saw)")
+      ->capture_default_str();
+  app.add_option("--fresh-tests", b.fresh_tests, "test pairs per reference (fresh objects)")->check(cli::kPositive);
+  app.add_option("--fresh-attempts", b.fresh_attempts,
+                 "placement draws before a fresh pair is left out as unable to show the relation")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
 }
 
 void add_variant_flags(cli::App& app, Flags* flags) {
@@ -167,7 +179,7 @@ void add_variant_flags(cli::App& app, Flags* flags) {
       ->capture_default_str();
   app.add_option("--sets", flags->sets,
                  "comma-separated: known (dataset objects), never-seen (--objects), beyond (relations no "
-                 "class names, of the --objects files, judged by the relative pose)")
+                 "class names, of the --objects files, judged by the relative pose), fresh (--fresh-objects)")
       ->capture_default_str();
 }
 
@@ -256,14 +268,17 @@ std::vector<std::string> variant_names(const VariantFlags& f) {
 ImitationBenchmarkOptions benchmark_options(const Flags& f) {
   ImitationBenchmarkOptions o = f.benchmark;
   for (const std::string& name : variant_names(f.variant)) o.variants.push_back({name, variant_options(f.variant, name)});
-  o.known = o.never_seen = o.beyond = false;
+  o.known = o.never_seen = o.beyond = o.fresh = false;
   for (std::stringstream ss(f.sets); ss.good();) {
     std::string set;
     std::getline(ss, set, ',');
-    if (set != "known" && set != "never-seen" && set != "beyond")
-      throw cli::UsageError("--sets takes known, never-seen and beyond, not '" + set + "'");
-    (set == "known" ? o.known : set == "never-seen" ? o.never_seen : o.beyond) = true;
+    if (set != "known" && set != "never-seen" && set != "beyond" && set != "fresh")
+      throw cli::UsageError("--sets takes known, never-seen, beyond and fresh, not '" + set + "'");
+    (set == "known" ? o.known : set == "never-seen" ? o.never_seen : set == "beyond" ? o.beyond : o.fresh) = true;
   }
+  if (o.fresh && o.fresh_objects == 0 && f.sets.find("fresh") != std::string::npos &&
+      f.sets != Flags().sets)
+    throw cli::UsageError("--sets fresh needs --fresh-objects N");
   std::string why;
   if (!o.IsValid(&why)) throw cli::UsageError(why);
   return o;
@@ -298,7 +313,9 @@ std::string plan(const ImitationBenchmarkCases& cases, const ImitationBenchmarkO
   s << cases.count("beyond") << " combinations of relations no class names; " << cases.combinations.size()
     << " combinations (" << cases.left_out_total("known") << " known and " << cases.left_out_total("never-seen")
     << " never-seen pairs left out: their shapes cannot show the relation in "
-    << "the reference's roles), " << options.variants.size() << " solvers, " << options.jobs << " jobs\n";
+    << "the reference's roles; " << cases.left_out_total("fresh")
+    << " fresh pairs left out: the generator's placer could not show the relation with them), "
+    << options.variants.size() << " solvers, " << options.jobs << " jobs\n";
   return s.str();
 }
 

@@ -61,11 +61,29 @@ struct ImitationBenchmarkOptions {
   std::vector<std::string> object_folders;
   double fit = 0.12;
   int unseen_tests = 24;
-  // The object sets run ("known", "never-seen", "beyond"); the last two need
-  // object_folders.
+  // Fresh never-seen objects (the "fresh" set): `fresh_objects` objects of
+  // the procedural shape families of shape_families.hpp (superquadrics,
+  // extrusions, revolved profiles, unions of two primitives - kinds the
+  // generator's catalogue has none of), drawn from `object_seed`; no
+  // default was tuned on them, and a seed not used while tuning keeps it
+  // so. References: the first of each class, as for the folders' objects,
+  // each with `fresh_tests` ordered pairs drawn at random - not chosen by
+  // the imitator's role rules (role_obstacle). A drawn pair is left out
+  // only when the generator's placer finds no plausible scene of the
+  // reference's relation with it in `fresh_attempts` draws
+  // (FreshObjects::why_not_placeable in src/benchmark/fresh_objects.hpp):
+  // the physics showed it cannot stand; the reasons are counted. 0 objects:
+  // no fresh set.
+  int fresh_objects = 0;
+  std::uint64_t object_seed = 1;
+  int fresh_tests = 24;
+  int fresh_attempts = 100;
+  // The object sets run ("known", "never-seen", "beyond", "fresh"); the
+  // second and third need object_folders, the last fresh_objects.
   bool known = true;
   bool never_seen = true;
   bool beyond = true;
+  bool fresh = true;
   // At most this many combinations per object set (0: all).
   int limit = 0;
   // Seeds the sampling of the test pairs.
@@ -89,7 +107,7 @@ struct ImitationBenchmarkOptions {
 
 // A reference scene and a test pair to imitate it with.
 struct ImitationCombination {
-  std::string set;        // "known", "never-seen" or "beyond"
+  std::string set;        // "known", "never-seen", "beyond" or "fresh"
   std::string reference;  // the reference scene's name, or the relation's
   int label = -1;         // the reference's class (-1: beyond the classes)
   int base = -1;          // the reference's base object (-1: none, or symmetric)
@@ -111,6 +129,10 @@ struct ImitationBenchmarkCases {
   // relation in its roles, by what stands in the way (role_obstacle's
   // reason without its sizes), per set.
   std::map<std::string, int> left_out_known, left_out_unseen;
+  // Fresh pairs left out because the generator's placer could not put them
+  // into the reference's relation (ImitationBenchmarkOptions::fresh_objects),
+  // by reason.
+  std::map<std::string, int> left_out_fresh;
   // The dataset's class names (label i -> name).
   std::vector<std::string> label_names;
   // The relations beyond the classes, in the order of their table.
@@ -118,6 +140,7 @@ struct ImitationBenchmarkCases {
 
   int count(const std::string& set) const;  // combinations of one set
   int left_out_total(const std::string& set) const;
+  const std::map<std::string, int>& left_out(const std::string& set) const;
 };
 
 // One variant's imitation of one combination, as judged.
@@ -140,7 +163,9 @@ struct ImitationOutcome {
   bool by_frames = false;  // by pose: matches without the objects' symmetries
 };
 
-// The figures of the tables, per set of known or never-seen objects.
+// The figures of the tables, per set of known, never-seen or fresh objects.
+// A row's n counts the pairs asked; the pairs left out are not in it (for
+// the fresh set only those the physics showed cannot stand).
 struct ImitationSetTable {
   struct Cell {
     int ok = 0, ok_feasible = 0, implausible = 0;  // implausible: of the successes
@@ -183,7 +208,7 @@ struct ImitationBenchmarkSummary {
   std::vector<std::string> variants;
   // outcomes[combination][variant].
   std::vector<std::vector<ImitationOutcome>> outcomes;
-  std::vector<ImitationSetTable> sets;  // the known and never-seen sets that ran
+  std::vector<ImitationSetTable> sets;  // the known, never-seen and fresh sets that ran
   ImitationBeyondTable beyond;
 
   // The tables as spatialrel_bench_imitation prints them.

@@ -1,12 +1,13 @@
 // The combinations of the imitation benchmark (imitation_benchmark.hpp):
-// references of the dataset's classes with pairs of known and never-seen
-// objects, and references beyond the classes with pairs of the folders'
-// objects.
+// references of the dataset's classes with pairs of known, never-seen and
+// fresh objects, and references beyond the classes with pairs of the
+// folders' objects.
 #include <algorithm>
 #include <map>
 #include <random>
 #include <utility>
 
+#include "benchmark/fresh_objects.hpp"
 #include "benchmark/test_objects.hpp"
 #include "spatialrel/dataset.hpp"
 #include "spatialrel/error.hpp"
@@ -21,9 +22,13 @@ int ImitationBenchmarkCases::count(const std::string& set) const {
                                         [&](const ImitationCombination& c) { return c.set == set; }));
 }
 
+const std::map<std::string, int>& ImitationBenchmarkCases::left_out(const std::string& set) const {
+  return set == "known" ? left_out_known : set == "fresh" ? left_out_fresh : left_out_unseen;
+}
+
 int ImitationBenchmarkCases::left_out_total(const std::string& set) const {
   int n = 0;
-  for (const auto& [why, k] : set == "known" ? left_out_known : left_out_unseen) n += k;
+  for (const auto& [why, k] : left_out(set)) n += k;
   return n;
 }
 
@@ -97,6 +102,43 @@ void add_set(Sampler* s, const std::string& set, const std::vector<TestObject>& 
   }
 }
 
+// The fresh set: up to `tests_per_reference` ordered pairs of the fresh
+// objects per reference, drawn at random; a pair is left out only when the
+// generator's placer cannot put it into the reference's relation
+// (FreshObjects::why_not_placeable), counted by its reason.
+void add_fresh(Sampler* s, const benchmark::FreshObjects& fresh, const std::vector<int>& references,
+               int tests_per_reference, std::map<std::string, int>* excluded) {
+  const std::vector<TestObject>& objects = fresh.objects();
+  int added = 0;
+  for (int r : references) {
+    const DatasetScene& ds = s->dataset.scenes[static_cast<std::size_t>(r)];
+    const Scene ref = s->dataset.make_scene(static_cast<std::size_t>(r));
+    const Relation label = static_cast<Relation>(ds.label);
+    const int base = relation_has_base(label) ? (ds.base >= 0 ? ds.base : judge_relation(ref).base) : -1;
+    int taken = 0;
+    for (const auto& [a, b] : shuffled_pairs(s, "fresh", objects, ds)) {
+      if (taken == tests_per_reference) break;
+      if (s->limit > 0 && added >= s->limit) return;
+      const std::string why = fresh.why_not_placeable(label, a, b, base, s->rng());
+      if (!why.empty()) {
+        ++(*excluded)[why];
+        continue;
+      }
+      ImitationCombination c;
+      c.set = "fresh";
+      c.reference = ds.name;
+      c.label = ds.label;
+      c.base = base;
+      c.reference_scene = ref;
+      c.test_scene = benchmark::side_by_side(objects[a], objects[b]);
+      c.test_name = objects[a].name + "+" + objects[b].name;
+      s->out->push_back(std::move(c));
+      ++taken;
+      ++added;
+    }
+  }
+}
+
 // Relations no class names: references of the bundled objects (box, bowl,
 // can), test pairs of four other objects of the folders.
 void add_beyond(const std::vector<TestObject>& objects, std::vector<ImitationCombination>* out) {
@@ -162,6 +204,10 @@ ImitationBenchmarkCases make_imitation_benchmark_cases(const ImitationBenchmarkO
   if (folders && options.never_seen)
     add_set(&sampler, "never-seen", unseen, unseen_refs, options.unseen_tests, &cases.left_out_unseen);
   if (folders && options.beyond) add_beyond(unseen, &cases.combinations);
+  if (options.fresh && options.fresh_objects > 0) {
+    const benchmark::FreshObjects fresh(options.object_seed, options.fresh_objects, options.fresh_attempts);
+    add_fresh(&sampler, fresh, unseen_refs, options.fresh_tests, &cases.left_out_fresh);
+  }
   if (!options.only.empty()) {
     std::vector<ImitationCombination> kept;
     for (ImitationCombination& c : cases.combinations)

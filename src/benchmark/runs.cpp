@@ -32,6 +32,9 @@ bool ImitationBenchmarkOptions::IsValid(std::string* why) const {
   if (references_per_class < 1) return fail("references_per_class must be positive");
   if (known_tests < 1) return fail("known_tests must be positive");
   if (unseen_tests < 1) return fail("unseen_tests must be positive");
+  if (fresh_objects < 0 || fresh_objects > 1000) return fail("fresh_objects must be in [0, 1000]");
+  if (fresh_tests < 1) return fail("fresh_tests must be positive");
+  if (fresh_attempts < 1 || fresh_attempts > 100'000) return fail("fresh_attempts must be in [1, 100000]");
   if (!(fit > 0) || !std::isfinite(fit)) return fail("fit must be positive and finite");
   if (limit < 0) return fail("limit must not be negative");
   if (jobs < 1) return fail("jobs must be positive");

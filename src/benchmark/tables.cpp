@@ -49,7 +49,7 @@ ImitationSetTable::Row set_row(const ImitationBenchmarkSummary& s, const std::st
 ImitationSetTable tabulate_set(const ImitationBenchmarkSummary& s, const std::string& set) {
   ImitationSetTable t;
   t.set = set;
-  t.left_out = set == "known" ? s.cases.left_out_known : s.cases.left_out_unseen;
+  t.left_out = s.cases.left_out(set);
   for (int label = -1; label < static_cast<int>(s.cases.label_names.size()); ++label) {
     const std::string name = label < 0 ? "all" : s.cases.label_names[static_cast<std::size_t>(label)];
     ImitationSetTable::Row row =
@@ -133,7 +133,8 @@ void print_classes(std::ostream& out, const ImitationSetTable& t, const std::vec
 void print_set(std::ostream& out, const ImitationSetTable& t, const std::vector<std::string>& variants) {
   out << "\n" << t.set << " objects\n";
   if (!t.left_out.empty()) {
-    out << "pairs left out, their shapes cannot show the relation in the reference's roles:";
+    out << (t.set == "fresh" ? "pairs left out, the generator's placer could not put them into the relation:"
+                             : "pairs left out, their shapes cannot show the relation in the reference's roles:");
     const char* sep = " ";
     for (const auto& [why, n] : t.left_out) out << sep << why << " " << n, sep = "; ";
     out << "\n";
@@ -180,7 +181,7 @@ void print_beyond(std::ostream& out, const ImitationBeyondTable& t, const std::v
 
 void tabulate_imitation_benchmark(ImitationBenchmarkSummary* summary) {
   summary->sets.clear();
-  for (const std::string set : {"known", "never-seen"})
+  for (const std::string set : {"known", "never-seen", "fresh"})
     if (summary->cases.count(set) > 0) summary->sets.push_back(tabulate_set(*summary, set));
   summary->beyond = tabulate_beyond(*summary);
 }

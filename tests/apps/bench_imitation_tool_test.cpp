@@ -98,5 +98,30 @@ TEST_F(BenchImitationTool, AnOptionTheImitatorRefusesIsAUsageError) {
   EXPECT_FALSE(fs::exists(csv));
 }
 
+// The fresh set: shape family objects drawn from --object-seed, the pairs
+// the placer left out counted on stderr; one imitation of it runs.
+TEST_F(BenchImitationTool, FreshObjectsRunTheFreshSet) {
+  const fs::path csv = *dir_ / "fresh.csv";
+  const std::vector<std::string> a = {"--dataset", (*dir_ / "data").string(), "--sets", "fresh", "--fresh-objects",
+                                      "8", "--object-seed", "11", "--fresh-tests", "1", "--fresh-attempts", "20",
+                                      "--limit", "1", "--solvers", "default", "--precision", "fp32", "--jobs", "1",
+                                      "--csv", csv.string()};
+  const auto r = testing::run_tool(SPATIALREL_BENCH_IMITATION_APP, a, dir_->string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 combinations"));
+  EXPECT_THAT(r.err, HasSubstr("fresh pairs left out: the generator's placer could not show the relation"));
+  EXPECT_THAT(r.out, HasSubstr("\nfresh objects\n"));
+  const std::string lines = slurp(csv.string());
+  EXPECT_EQ(std::count(lines.begin(), lines.end(), '\n'), 2) << lines;
+  EXPECT_THAT(lines, HasSubstr("\nfresh,"));
+}
+
+TEST_F(BenchImitationTool, TheFreshSetWithoutObjectsIsAUsageError) {
+  const auto r = testing::run_tool(SPATIALREL_BENCH_IMITATION_APP,
+                                   {"--dataset", (*dir_ / "data").string(), "--sets", "fresh"}, dir_->string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("--sets fresh needs --fresh-objects N"));
+}
+
 }  // namespace
 }  // namespace spatialrel

@@ -145,6 +145,65 @@ TEST_F(ImitationBenchmarkCasesTest, BeyondTheClassesEveryRelationWithTheFourPair
   EXPECT_EQ(cases.combinations[0].name(), "beyond/upside down on/cereal+mug");
 }
 
+// The fresh set: pairs of shape family objects drawn at random, left out
+// only by the generator's placer, never by the imitator's role rules.
+TEST_F(ImitationBenchmarkCasesTest, FreshPairsAreLeftOutOnlyByThePlacer) {
+  ImitationBenchmarkOptions o = known_only();
+  o.known = false;
+  o.fresh_objects = 8;
+  o.object_seed = 11;
+  o.fresh_tests = 2;
+  o.fresh_attempts = 20;
+  const ImitationBenchmarkCases cases = make_imitation_benchmark_cases(o);
+  const Dataset d = load_dataset(dir_->path());
+  ASSERT_FALSE(cases.combinations.empty());
+  EXPECT_EQ(cases.count("fresh"), static_cast<int>(cases.combinations.size()));
+  const std::set<std::string> families = {"superquadric", "extrusion", "revolved", "union"};
+  std::map<std::string, int> per_reference;
+  for (const ImitationCombination& c : cases.combinations) {
+    SCOPED_TRACE(c.name());
+    EXPECT_EQ(c.set, "fresh");
+    const int k = d.scene_index(c.reference);
+    ASSERT_GE(k, 0);
+    EXPECT_EQ(c.label, d.scenes[static_cast<std::size_t>(k)].label);
+    for (int i = 0; i < 2; ++i) {
+      const std::string& name = c.test_scene.objects[static_cast<std::size_t>(i)].name;
+      EXPECT_EQ(families.count(name.substr(0, name.find_first_of("0123456789"))), 1u) << name;
+      EXPECT_NEAR(c.test_scene.world_points(i).row(2).minCoeff(), 0.0, 1e-5);  // on the table
+    }
+    EXPECT_NE(c.test_scene.objects[0].name, c.test_scene.objects[1].name);
+    ++per_reference[c.reference];
+  }
+  // One reference per class, each with at most fresh_tests pairs.
+  EXPECT_LE(per_reference.size(), d.label_names.size());
+  for (const auto& [reference, n] : per_reference) EXPECT_LE(n, o.fresh_tests) << reference;
+  // Every pair left out has one of the placer's reasons.
+  const std::set<std::string> placer = {"the placer finds no cavity in the base", "the placer's base is under 4.5 cm high",
+                                        "the placer's base is under 9 cm high", "the placer has no such roles",
+                                        "no plausible placement in 20 draws"};
+  for (const auto& [why, n] : cases.left_out_fresh) {
+    EXPECT_EQ(placer.count(why), 1u) << why;
+    EXPECT_GT(n, 0);
+  }
+  EXPECT_TRUE(cases.left_out_known.empty());
+  EXPECT_TRUE(cases.left_out_unseen.empty());
+  // Deterministic for the seeds; another object seed draws other objects.
+  std::vector<std::string> first;
+  for (const ImitationCombination& c : cases.combinations) first.push_back(c.name());
+  EXPECT_EQ(names(make_imitation_benchmark_cases(o)), first);
+  o.object_seed = 12;
+  EXPECT_NE(names(make_imitation_benchmark_cases(o)), first);
+  // The fresh set is off without objects or when not asked for.
+  o.fresh_objects = 0;
+  EXPECT_TRUE(make_imitation_benchmark_cases(o).combinations.empty());
+  o.fresh_objects = 8;
+  o.fresh = false;
+  EXPECT_TRUE(make_imitation_benchmark_cases(o).combinations.empty());
+  o.fresh = true;
+  o.fresh_attempts = 0;
+  EXPECT_THROW(make_imitation_benchmark_cases(o), OptionsError);
+}
+
 // A summary of given outcomes: two known combinations of class 0, one of
 // class 1, one beyond the classes; two variants.
 ImitationBenchmarkSummary given_outcomes() {
@@ -226,6 +285,31 @@ TEST(ImitationBenchmarkTables, PrintTheFiguresAndOneCsvLinePerImitation) {
   const std::string csv = s.Csv();
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 4 * 2);
   EXPECT_THAT(csv, HasSubstr("\nknown,ref2,1,-1,a+b,adam,none,1,0,0,1,\"\",3,"));
+}
+
+TEST(ImitationBenchmarkTables, TheFreshSetStatesThePairsThePlacerLeftOut) {
+  ImitationBenchmarkSummary s;
+  s.cases.label_names = {"on_top", "inside"};
+  s.cases.left_out_fresh = {{"no plausible placement in 100 draws", 3}, {"the placer finds no cavity in the base", 5}};
+  ImitationCombination c;
+  c.set = "fresh";
+  c.reference = "ref";
+  c.label = 1;
+  c.test_name = "revolved2+union3";
+  s.cases.combinations = {c, c};
+  s.variants = {"default"};
+  s.outcomes.assign(2, std::vector<ImitationOutcome>(1));
+  s.outcomes[0][0].success = s.outcomes[0][0].feasible = true;
+  tabulate_imitation_benchmark(&s);
+  ASSERT_EQ(s.sets.size(), 1u);
+  EXPECT_EQ(s.sets[0].set, "fresh");
+  EXPECT_EQ(s.sets[0].rows[0].n, 2);
+  EXPECT_EQ(s.sets[0].rows[0].cells[0].ok, 1);
+  EXPECT_EQ(s.cases.left_out_total("fresh"), 8);
+  const std::string text = s.Tables();
+  EXPECT_THAT(text, HasSubstr("\nfresh objects\n"));
+  EXPECT_THAT(text, HasSubstr("pairs left out, the generator's placer could not put them into the relation: "
+                              "no plausible placement in 100 draws 3; the placer finds no cavity in the base 5\n"));
 }
 
 }  // namespace
