@@ -1,11 +1,36 @@
 #include "benchmark/fresh_objects.hpp"
 
+#include <algorithm>
+#include <map>
+
 #include "synth/object_clouds.hpp"
 #include "synth/placement.hpp"
 #include "synth/rng.hpp"
 #include "synth/shape_families.hpp"
 
 namespace spatialrel::benchmark {
+
+namespace {
+
+// A placement failure without the objects' names and the figures (from
+// " (" on), so that failures of one kind count together: "object 'union3'
+// is not supported" -> "object is not supported".
+std::string failure_kind(const std::string& failure) {
+  std::string out;
+  for (std::size_t i = 0; i < failure.size(); ++i) {
+    if (failure[i] == '\'') {
+      const std::size_t close = failure.find('\'', i + 1);
+      if (close == std::string::npos) break;
+      i = close + (close + 1 < failure.size() && failure[close + 1] == ' ' ? 1 : 0);
+      continue;
+    }
+    if (failure.compare(i, 2, " (") == 0 || failure[i] == ':') break;
+    out += failure[i];
+  }
+  return out;
+}
+
+}  // namespace
 
 struct FreshObjects::Impl {
   std::vector<synth::ObjectModel> models;  // the sampler points into these
@@ -47,17 +72,22 @@ std::string FreshObjects::why_not_placeable(Relation relation, int a, int b, int
     const synth::ObjectModel& holder = *s.object(roles.front().first).model;
     const bool needs_cavity = relation == Relation::kInside || relation == Relation::kInsideInclined;
     if (needs_cavity && !holder.container) return "the placer finds no cavity in the base";
-    if (relation == Relation::kInsideInclined) return "the placer's base is under 4.5 cm high";
-    if (relation == Relation::kInclined) return "the placer's base is under 9 cm high";
+    if (relation == Relation::kInsideInclined) return "the placer needs a base 4.5 cm high";
+    if (relation == Relation::kInclined) return "the placer needs a base 9 cm high";
     return "the placer has no such roles";
   }
   synth::Rng rng(seed);
   synth::Placement placement;
+  std::map<std::string, int> failures;
   for (int t = 0; t < impl_->attempts; ++t) {
     const auto& [holder, other] = placeable[static_cast<std::size_t>(t) % placeable.size()];
-    if (s.try_place(relation, holder, other, rng, &placement)) return "";
+    std::string failure;
+    if (s.try_place(relation, holder, other, rng, &placement, &failure)) return "";
+    ++failures[failure_kind(failure)];
   }
-  return "no plausible placement in " + std::to_string(impl_->attempts) + " draws";
+  const auto most = std::max_element(failures.begin(), failures.end(),
+                                     [](const auto& x, const auto& y) { return x.second < y.second; });
+  return "no plausible placement in " + std::to_string(impl_->attempts) + " draws, most often: " + most->first;
 }
 
 }  // namespace spatialrel::benchmark

@@ -33,7 +33,10 @@ class FreshObjects {
   // role rules read: every object is offered as having a flat top and as
   // able to lean, so whether it carries or leans is left to the physics;
   // only a cavity (measured as the user's meshes' are) and the placer's
-  // heights to lean on remain its own conditions, named in the reason.
+  // heights to lean on remain its own conditions, named in the reason. A
+  // pair no draw places is refused with the placer's most frequent reason
+  // ("no plausible placement in 100 draws, most often: the meshes
+  // intersect").
   std::string why_not_placeable(Relation relation, int a, int b, int base, std::uint64_t seed) const;
 
  private:

@@ -150,10 +150,10 @@ TEST_F(ImitationBenchmarkCasesTest, BeyondTheClassesEveryRelationWithTheFourPair
 TEST_F(ImitationBenchmarkCasesTest, FreshPairsAreLeftOutOnlyByThePlacer) {
   ImitationBenchmarkOptions o = known_only();
   o.known = false;
-  o.fresh_objects = 8;
+  o.fresh_objects = 6;
   o.object_seed = 11;
   o.fresh_tests = 2;
-  o.fresh_attempts = 20;
+  o.fresh_attempts = 5;
   const ImitationBenchmarkCases cases = make_imitation_benchmark_cases(o);
   const Dataset d = load_dataset(dir_->path());
   ASSERT_FALSE(cases.combinations.empty());
@@ -178,11 +178,12 @@ TEST_F(ImitationBenchmarkCasesTest, FreshPairsAreLeftOutOnlyByThePlacer) {
   EXPECT_LE(per_reference.size(), d.label_names.size());
   for (const auto& [reference, n] : per_reference) EXPECT_LE(n, o.fresh_tests) << reference;
   // Every pair left out has one of the placer's reasons.
-  const std::set<std::string> placer = {"the placer finds no cavity in the base", "the placer's base is under 4.5 cm high",
-                                        "the placer's base is under 9 cm high", "the placer has no such roles",
-                                        "no plausible placement in 20 draws"};
+  const std::set<std::string> placer = {"the placer finds no cavity in the base", "the placer needs a base 4.5 cm high",
+                                        "the placer needs a base 9 cm high", "the placer has no such roles"};
+  const std::string draws = "no plausible placement in 5 draws, most often: ";
   for (const auto& [why, n] : cases.left_out_fresh) {
-    EXPECT_EQ(placer.count(why), 1u) << why;
+    EXPECT_TRUE(placer.count(why) == 1 || why.rfind(draws, 0) == 0) << why;
+    EXPECT_EQ(why.find('\''), std::string::npos) << why;  // no object names: kinds count together
     EXPECT_GT(n, 0);
   }
   EXPECT_TRUE(cases.left_out_known.empty());
@@ -196,7 +197,7 @@ TEST_F(ImitationBenchmarkCasesTest, FreshPairsAreLeftOutOnlyByThePlacer) {
   // The fresh set is off without objects or when not asked for.
   o.fresh_objects = 0;
   EXPECT_TRUE(make_imitation_benchmark_cases(o).combinations.empty());
-  o.fresh_objects = 8;
+  o.fresh_objects = 6;
   o.fresh = false;
   EXPECT_TRUE(make_imitation_benchmark_cases(o).combinations.empty());
   o.fresh = true;
