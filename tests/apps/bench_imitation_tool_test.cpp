@@ -104,8 +104,8 @@ TEST_F(BenchImitationTool, FreshObjectsRunTheFreshSet) {
   const fs::path csv = *dir_ / "fresh.csv";
   const std::vector<std::string> a = {"--dataset", (*dir_ / "data").string(), "--sets", "fresh", "--fresh-objects",
                                       "6", "--object-seed", "11", "--fresh-tests", "1", "--fresh-attempts", "5",
-                                      "--limit", "1", "--solvers", "default", "--precision", "fp32", "--jobs", "1",
-                                      "--csv", csv.string()};
+                                      "--limit", "1", "--solvers", "default", "--feasible", "on", "--precision",
+                                      "fp32", "--jobs", "1", "--csv", csv.string()};
   const auto r = testing::run_tool(SPATIALREL_BENCH_IMITATION_APP, a, dir_->string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("1 combinations"));

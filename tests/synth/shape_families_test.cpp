@@ -98,7 +98,8 @@ TEST(ShapeFamilies, CloudsAreOfTabletopSizeStandingOnTheirBaseAsDenseAsTheCatalo
                   hi.z() - f.floor_z < 0.01);
     }
   }
-  EXPECT_EQ(per_family, (std::map<std::string, int>{{"extrusion", 4}, {"revolved", 4}, {"superquadric", 4}, {"union", 4}}));
+  const std::map<std::string, int> four_each = {{"extrusion", 4}, {"revolved", 4}, {"superquadric", 4}, {"union", 4}};
+  EXPECT_EQ(per_family, four_each);
   int hollow = 0;
   for (const ShapeFamilyObject& o : objects) hollow += o.hollow;
   EXPECT_GE(hollow, 1);
