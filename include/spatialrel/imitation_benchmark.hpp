@@ -114,6 +114,10 @@ struct ImitationCombination {
   Scene reference_scene;
   Scene test_scene;
   std::string test_name;  // "object0+object1"
+  // Fresh set: what the imitator's role rules say of the pair
+  // (role_obstacle's reason; empty when they allow it). Not a reason to
+  // leave the pair out: the table counts these pairs and their successes.
+  std::string role_obstacle;
   // Judged by the relative pose (the "beyond" set), with these tolerances.
   bool by_pose = false;
   RelativePoseTolerances tolerances;
@@ -185,6 +189,10 @@ struct ImitationSetTable {
   std::map<std::string, int> left_out;
   std::vector<Row> rows;         // "all" first, then the classes with combinations
   std::vector<int> roles_swapped;  // per variant
+  // Combinations the imitator's role rules would refuse (fresh set;
+  // ImitationCombination::role_obstacle), and per variant their successes.
+  int role_refused = 0;
+  std::vector<int> role_refused_ok;
   std::vector<Reasons> reasons;  // per variant
 };
 

@@ -132,6 +132,7 @@ void add_fresh(Sampler* s, const benchmark::FreshObjects& fresh, const std::vect
       c.reference_scene = ref;
       c.test_scene = benchmark::side_by_side(objects[a], objects[b]);
       c.test_name = objects[a].name + "+" + objects[b].name;
+      c.role_obstacle = role_obstacle(c.test_scene, label, base);
       s->out->push_back(std::move(c));
       ++taken;
       ++added;

@@ -57,6 +57,12 @@ ImitationSetTable tabulate_set(const ImitationBenchmarkSummary& s, const std::st
     if (row.n > 0) t.rows.push_back(std::move(row));
   }
   t.roles_swapped.assign(s.variants.size(), 0);
+  t.role_refused_ok.assign(s.variants.size(), 0);
+  for (std::size_t c = 0; c < s.outcomes.size(); ++c) {
+    if (s.cases.combinations[c].set != set || s.cases.combinations[c].role_obstacle.empty()) continue;
+    ++t.role_refused;
+    for (std::size_t v = 0; v < s.variants.size(); ++v) t.role_refused_ok[v] += s.outcomes[c][v].success;
+  }
   t.reasons.resize(s.variants.size());
   for (std::size_t c = 0; c < s.outcomes.size(); ++c) {
     if (s.cases.combinations[c].set != set) continue;
@@ -144,6 +150,13 @@ void print_set(std::ostream& out, const ImitationSetTable& t, const std::vector<
   out << "\n" << t.set << " objects, the reference's relation with the other object as the base:";
   for (std::size_t v = 0; v < variants.size(); ++v) out << (v ? ", " : " ") << variants[v] << " " << t.roles_swapped[v];
   out << "\n";
+  if (t.set == "fresh") {
+    out << "fresh objects, pairs the imitator's role rules would refuse (asked and counted): " << t.role_refused
+        << ", of them right:";
+    for (std::size_t v = 0; v < variants.size(); ++v)
+      out << (v ? ", " : " ") << variants[v] << " " << t.role_refused_ok[v];
+    out << "\n";
+  }
   // Why successful imitations are infeasible (a result may have several
   // reasons); "no shape": an object without a collision shape, checked
   // statically only (not a reason by itself).

@@ -172,6 +172,7 @@ TEST_F(ImitationBenchmarkCasesTest, FreshPairsAreLeftOutOnlyByThePlacer) {
       EXPECT_NEAR(c.test_scene.world_points(i).row(2).minCoeff(), 0.0, 1e-5);  // on the table
     }
     EXPECT_NE(c.test_scene.objects[0].name, c.test_scene.objects[1].name);
+    EXPECT_EQ(c.role_obstacle, role_obstacle(c.test_scene, static_cast<Relation>(c.label), c.base));
     ++per_reference[c.reference];
   }
   // One reference per class, each with at most fresh_tests pairs.
@@ -298,6 +299,7 @@ TEST(ImitationBenchmarkTables, TheFreshSetStatesThePairsThePlacerLeftOut) {
   c.label = 1;
   c.test_name = "revolved2+union3";
   s.cases.combinations = {c, c};
+  s.cases.combinations[0].role_obstacle = "the base has no cavity at least 1 cm deep";
   s.variants = {"default"};
   s.outcomes.assign(2, std::vector<ImitationOutcome>(1));
   s.outcomes[0][0].success = s.outcomes[0][0].feasible = true;
@@ -307,10 +309,14 @@ TEST(ImitationBenchmarkTables, TheFreshSetStatesThePairsThePlacerLeftOut) {
   EXPECT_EQ(s.sets[0].rows[0].n, 2);
   EXPECT_EQ(s.sets[0].rows[0].cells[0].ok, 1);
   EXPECT_EQ(s.cases.left_out_total("fresh"), 8);
+  EXPECT_EQ(s.sets[0].role_refused, 1);
+  EXPECT_EQ(s.sets[0].role_refused_ok, std::vector<int>{1});
   const std::string text = s.Tables();
   EXPECT_THAT(text, HasSubstr("\nfresh objects\n"));
   EXPECT_THAT(text, HasSubstr("pairs left out, the generator's placer could not put them into the relation: "
                               "no plausible placement in 100 draws 3; the placer finds no cavity in the base 5\n"));
+  EXPECT_THAT(text, HasSubstr("pairs the imitator's role rules would refuse (asked and counted): 1, of them right: "
+                              "default 1\n"));
 }
 
 }  // namespace

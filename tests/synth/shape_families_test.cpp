@@ -104,7 +104,8 @@ TEST(ShapeFamilies, CloudsAreOfTabletopSizeStandingOnTheirBaseAsDenseAsTheCatalo
   for (const ShapeFamilyObject& o : objects) hollow += o.hollow;
   EXPECT_GE(hollow, 1);
   for (const ShapeFamilyObject& o : objects) {
-    if (o.hollow) EXPECT_TRUE(o.family == "extrusion" || o.family == "revolved") << o.name;
+    if (!o.hollow) continue;
+    EXPECT_TRUE(o.family == "extrusion" || o.family == "revolved") << o.name;
   }
 }
 
