@@ -8,6 +8,9 @@
 // in the object folders (side by side, as the paper placed its five models).
 // Only pairs whose shapes can show the reference's relation in its roles are
 // asked (role_obstacle in relation.hpp); the others are counted by reason.
+// Fresh objects: the same references with ordered pairs of procedural
+// shapes drawn from a seed (shape_families.hpp), drawn at random and left
+// out only when the generator's placer cannot put them into the relation.
 // Beyond the classes: references of relations the generator's seven classes
 // do not produce ("upside down on", "turned 45 deg on", ...), composed from
 // objects of the folders and judged by the relative pose
@@ -71,9 +74,11 @@ struct ImitationBenchmarkOptions {
   // the imitator's role rules (role_obstacle). A drawn pair is left out
   // only when the generator's placer finds no plausible scene of the
   // reference's relation with it in `fresh_attempts` draws
-  // (FreshObjects::why_not_placeable in src/benchmark/fresh_objects.hpp):
-  // the physics showed it cannot stand; the reasons are counted. 0 objects:
-  // no fresh set.
+  // (FreshObjects::why_not_placeable in src/benchmark/fresh_objects.hpp) -
+  // its physics (no intersection, support) and the few conditions it sets
+  // itself (a measured cavity to hold, a base 4.5 or 9 cm high to lean
+  // on) stand for "the relation cannot stand"; the reasons are counted.
+  // 0 objects: no fresh set.
   int fresh_objects = 0;
   std::uint64_t object_seed = 1;
   int fresh_tests = 24;
