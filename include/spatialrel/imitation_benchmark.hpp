@@ -8,6 +8,9 @@
 // in the object folders (side by side, as the paper placed its five models).
 // Only pairs whose shapes can show the reference's relation in its roles are
 // asked (role_obstacle in relation.hpp); the others are counted by reason.
+// Fresh objects: the same references with ordered pairs of procedural
+// shapes drawn from a seed (shape_families.hpp), drawn at random and left
+// out only when the generator's placer cannot put them into the relation.
 // Beyond the classes: references of relations the generator's seven classes
 // do not produce ("upside down on", "turned 45 deg on", ...), composed from
 // objects of the folders and judged by the relative pose
@@ -61,11 +64,31 @@ struct ImitationBenchmarkOptions {
   std::vector<std::string> object_folders;
   double fit = 0.12;
   int unseen_tests = 24;
-  // The object sets run ("known", "never-seen", "beyond"); the last two need
-  // object_folders.
+  // Fresh never-seen objects (the "fresh" set): `fresh_objects` objects of
+  // the procedural shape families of shape_families.hpp (superquadrics,
+  // extrusions, revolved profiles, unions of two primitives - kinds the
+  // generator's catalogue has none of), drawn from `object_seed`; no
+  // default was tuned on them, and a seed not used while tuning keeps it
+  // so. References: the first of each class, as for the folders' objects,
+  // each with `fresh_tests` ordered pairs drawn at random - not chosen by
+  // the imitator's role rules (role_obstacle). A drawn pair is left out
+  // only when the generator's placer finds no plausible scene of the
+  // reference's relation with it in `fresh_attempts` draws
+  // (FreshObjects::why_not_placeable in src/benchmark/fresh_objects.hpp) -
+  // its physics (no intersection, support) and the few conditions it sets
+  // itself (a measured cavity to hold, a base 4.5 or 9 cm high to lean
+  // on) stand for "the relation cannot stand"; the reasons are counted.
+  // 0 objects: no fresh set.
+  int fresh_objects = 0;
+  std::uint64_t object_seed = 1;
+  int fresh_tests = 24;
+  int fresh_attempts = 100;
+  // The object sets run ("known", "never-seen", "beyond", "fresh"); the
+  // second and third need object_folders, the last fresh_objects.
   bool known = true;
   bool never_seen = true;
   bool beyond = true;
+  bool fresh = true;
   // At most this many combinations per object set (0: all).
   int limit = 0;
   // Seeds the sampling of the test pairs.
@@ -89,13 +112,17 @@ struct ImitationBenchmarkOptions {
 
 // A reference scene and a test pair to imitate it with.
 struct ImitationCombination {
-  std::string set;        // "known", "never-seen" or "beyond"
+  std::string set;        // "known", "never-seen", "beyond" or "fresh"
   std::string reference;  // the reference scene's name, or the relation's
   int label = -1;         // the reference's class (-1: beyond the classes)
   int base = -1;          // the reference's base object (-1: none, or symmetric)
   Scene reference_scene;
   Scene test_scene;
   std::string test_name;  // "object0+object1"
+  // Fresh set: what the imitator's role rules say of the pair
+  // (role_obstacle's reason; empty when they allow it). Not a reason to
+  // leave the pair out: the table counts these pairs and their successes.
+  std::string role_obstacle;
   // Judged by the relative pose (the "beyond" set), with these tolerances.
   bool by_pose = false;
   RelativePoseTolerances tolerances;
@@ -111,6 +138,10 @@ struct ImitationBenchmarkCases {
   // relation in its roles, by what stands in the way (role_obstacle's
   // reason without its sizes), per set.
   std::map<std::string, int> left_out_known, left_out_unseen;
+  // Fresh pairs left out because the generator's placer could not put them
+  // into the reference's relation (ImitationBenchmarkOptions::fresh_objects),
+  // by reason.
+  std::map<std::string, int> left_out_fresh;
   // The dataset's class names (label i -> name).
   std::vector<std::string> label_names;
   // The relations beyond the classes, in the order of their table.
@@ -118,6 +149,7 @@ struct ImitationBenchmarkCases {
 
   int count(const std::string& set) const;  // combinations of one set
   int left_out_total(const std::string& set) const;
+  const std::map<std::string, int>& left_out(const std::string& set) const;
 };
 
 // One variant's imitation of one combination, as judged.
@@ -140,7 +172,9 @@ struct ImitationOutcome {
   bool by_frames = false;  // by pose: matches without the objects' symmetries
 };
 
-// The figures of the tables, per set of known or never-seen objects.
+// The figures of the tables, per set of known, never-seen or fresh objects.
+// A row's n counts the pairs asked; the pairs left out are not in it (for
+// the fresh set only those the physics showed cannot stand).
 struct ImitationSetTable {
   struct Cell {
     int ok = 0, ok_feasible = 0, implausible = 0;  // implausible: of the successes
@@ -160,6 +194,10 @@ struct ImitationSetTable {
   std::map<std::string, int> left_out;
   std::vector<Row> rows;         // "all" first, then the classes with combinations
   std::vector<int> roles_swapped;  // per variant
+  // Combinations the imitator's role rules would refuse (fresh set;
+  // ImitationCombination::role_obstacle), and per variant their successes.
+  int role_refused = 0;
+  std::vector<int> role_refused_ok;
   std::vector<Reasons> reasons;  // per variant
 };
 
@@ -183,7 +221,7 @@ struct ImitationBenchmarkSummary {
   std::vector<std::string> variants;
   // outcomes[combination][variant].
   std::vector<std::vector<ImitationOutcome>> outcomes;
-  std::vector<ImitationSetTable> sets;  // the known and never-seen sets that ran
+  std::vector<ImitationSetTable> sets;  // the known, never-seen and fresh sets that ran
   ImitationBeyondTable beyond;
 
   // The tables as spatialrel_bench_imitation prints them.

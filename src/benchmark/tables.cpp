@@ -49,7 +49,7 @@ ImitationSetTable::Row set_row(const ImitationBenchmarkSummary& s, const std::st
 ImitationSetTable tabulate_set(const ImitationBenchmarkSummary& s, const std::string& set) {
   ImitationSetTable t;
   t.set = set;
-  t.left_out = set == "known" ? s.cases.left_out_known : s.cases.left_out_unseen;
+  t.left_out = s.cases.left_out(set);
   for (int label = -1; label < static_cast<int>(s.cases.label_names.size()); ++label) {
     const std::string name = label < 0 ? "all" : s.cases.label_names[static_cast<std::size_t>(label)];
     ImitationSetTable::Row row =
@@ -57,6 +57,12 @@ ImitationSetTable tabulate_set(const ImitationBenchmarkSummary& s, const std::st
     if (row.n > 0) t.rows.push_back(std::move(row));
   }
   t.roles_swapped.assign(s.variants.size(), 0);
+  t.role_refused_ok.assign(s.variants.size(), 0);
+  for (std::size_t c = 0; c < s.outcomes.size(); ++c) {
+    if (s.cases.combinations[c].set != set || s.cases.combinations[c].role_obstacle.empty()) continue;
+    ++t.role_refused;
+    for (std::size_t v = 0; v < s.variants.size(); ++v) t.role_refused_ok[v] += s.outcomes[c][v].success;
+  }
   t.reasons.resize(s.variants.size());
   for (std::size_t c = 0; c < s.outcomes.size(); ++c) {
     if (s.cases.combinations[c].set != set) continue;
@@ -133,7 +139,8 @@ void print_classes(std::ostream& out, const ImitationSetTable& t, const std::vec
 void print_set(std::ostream& out, const ImitationSetTable& t, const std::vector<std::string>& variants) {
   out << "\n" << t.set << " objects\n";
   if (!t.left_out.empty()) {
-    out << "pairs left out, their shapes cannot show the relation in the reference's roles:";
+    out << (t.set == "fresh" ? "pairs left out, the generator's placer could not put them into the relation:"
+                             : "pairs left out, their shapes cannot show the relation in the reference's roles:");
     const char* sep = " ";
     for (const auto& [why, n] : t.left_out) out << sep << why << " " << n, sep = "; ";
     out << "\n";
@@ -143,6 +150,13 @@ void print_set(std::ostream& out, const ImitationSetTable& t, const std::vector<
   out << "\n" << t.set << " objects, the reference's relation with the other object as the base:";
   for (std::size_t v = 0; v < variants.size(); ++v) out << (v ? ", " : " ") << variants[v] << " " << t.roles_swapped[v];
   out << "\n";
+  if (t.set == "fresh") {
+    out << "fresh objects, pairs the imitator's role rules would refuse (asked and counted): " << t.role_refused
+        << ", of them right:";
+    for (std::size_t v = 0; v < variants.size(); ++v)
+      out << (v ? ", " : " ") << variants[v] << " " << t.role_refused_ok[v];
+    out << "\n";
+  }
   // Why successful imitations are infeasible (a result may have several
   // reasons); "no shape": an object without a collision shape, checked
   // statically only (not a reason by itself).
@@ -180,7 +194,7 @@ void print_beyond(std::ostream& out, const ImitationBeyondTable& t, const std::v
 
 void tabulate_imitation_benchmark(ImitationBenchmarkSummary* summary) {
   summary->sets.clear();
-  for (const std::string set : {"known", "never-seen"})
+  for (const std::string set : {"known", "never-seen", "fresh"})
     if (summary->cases.count(set) > 0) summary->sets.push_back(tabulate_set(*summary, set));
   summary->beyond = tabulate_beyond(*summary);
 }
