@@ -229,7 +229,7 @@ TEST(FeasibleImitation, BadOptionsAreRefused) {
   o = ImitationOptions();
   o.settling.check.max_displacement = 0;
   EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("feasibility"), std::string::npos) << why;
+  EXPECT_NE(why.find("settling.check: max_displacement"), std::string::npos) << why;
 }
 
 }  // namespace
