@@ -596,19 +596,10 @@ ObjectModel superquadric(const std::string& name, Family family, const Eigen::Ve
   return m;
 }
 
-// A random star-shaped outline: 5 to 9 vertices at angles 2 pi (k + j_k) / n
-// (jitter j_k in [-0.3, 0.3], so consecutive vertices stay less than 180
-// degrees apart) and radii 0.65 to 1 of the ellipse of half axes rx, ry.
-// Increasing angles about the origin make the polygon simple and
-// star-shaped about the origin.
+// The catalogue's random outlines: 5 to 9 vertices, jitter 0.3, radii 0.65
+// to 1 (star_outline in catalog.hpp).
 std::vector<Eigen::Vector2d> star_outline(Rng& rng, double rx, double ry) {
-  const int n = 5 + rng.index(5);
-  std::vector<Eigen::Vector2d> outline;
-  for (int k = 0; k < n; ++k) {
-    const double a = 2 * M_PI * (k + rng.uniform(-0.3, 0.3)) / n, r = rng.uniform(0.65, 1.0);
-    outline.emplace_back(rx * r * std::cos(a), ry * r * std::sin(a));
-  }
-  return outline;
+  return synth::star_outline(rng, rx, ry, 5, 5, 0.3, 0.65);
 }
 
 ObjectModel prism(const std::string& name, const std::vector<Eigen::Vector2d>& outline, double h) {
@@ -786,6 +777,17 @@ std::vector<ObjectModel> build_random_catalog(std::uint64_t seed, int count) {
 ObjectModel build_random_object(std::uint64_t stream, Family family, const std::string& name) {
   Rng rng(stream), shape(mix_seed(stream, 0x5ba9eull));
   return random_object(rng, shape, family, name);
+}
+
+std::vector<Eigen::Vector2d> star_outline(Rng& rng, double rx, double ry, int min_vertices, int more_vertices,
+                                          double jitter, double min_radius) {
+  const int n = min_vertices + rng.index(more_vertices);
+  std::vector<Eigen::Vector2d> outline;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * M_PI * (k + rng.uniform(-jitter, jitter)) / n, r = rng.uniform(min_radius, 1.0);
+    outline.emplace_back(rx * r * std::cos(a), ry * r * std::sin(a));
+  }
+  return outline;
 }
 
 }  // namespace spatialrel::synth

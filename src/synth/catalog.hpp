@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "spatialrel/io.hpp"
+#include "synth/rng.hpp"
 
 namespace spatialrel::synth {
 
@@ -16,6 +17,14 @@ namespace spatialrel::synth {
 //
 // All builders return closed, consistently oriented meshes (faces
 // counter-clockwise seen from outside).
+
+// A random star-shaped outline: min_vertices + [0, more_vertices) vertices
+// at angles 2 pi (k + j_k) / n, the jitter j_k in [-jitter, jitter] (below
+// 0.5, so consecutive vertices stay less than 180 degrees apart), and radii
+// min_radius to 1 of the ellipse of half axes rx, ry. Increasing angles
+// about the origin make the polygon simple and star-shaped about it.
+std::vector<Eigen::Vector2d> star_outline(Rng& rng, double rx, double ry, int min_vertices, int more_vertices,
+                                          double jitter, double min_radius);
 
 // An axis-aligned box with the given side lengths, centred at the origin.
 TriangleMesh make_box(const Eigen::Vector3d& size);

@@ -42,17 +42,10 @@ Draw superquadric(Rng& rng) {
   return d;
 }
 
-// A random star-shaped outline: 3 to 12 vertices at angles 2 pi (k + j) / n
-// with j in [-0.35, 0.35] (increasing angles: simple and star-shaped about
-// the origin) and radii 0.35 to 1 of the ellipse of half axes rx, ry.
+// A random star-shaped outline of 3 to 12 vertices, radii 0.35 to 1: wider
+// than the catalogue's (catalog.hpp).
 std::vector<Eigen::Vector2d> random_outline(Rng& rng, double rx, double ry) {
-  const int n = 3 + rng.index(10);
-  std::vector<Eigen::Vector2d> outline;
-  for (int k = 0; k < n; ++k) {
-    const double a = 2 * M_PI * (k + rng.uniform(-0.35, 0.35)) / n, r = rng.uniform(0.35, 1.0);
-    outline.emplace_back(rx * r * std::cos(a), ry * r * std::sin(a));
-  }
-  return outline;
+  return star_outline(rng, rx, ry, 3, 10, 0.35, 0.35);
 }
 
 // The outline extruded to a height of 4 to 30 cm; two in five open at the

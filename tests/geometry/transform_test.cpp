@@ -191,5 +191,40 @@ TEST(Transform, SceneWorldPointsApplyThePose) {
   EXPECT_LT((w.col(2) - Eigen::Vector3f(1, 0, 1)).norm(), 1e-6f);  // z stays, then +x
 }
 
+// A scene's shared geometry: bounds, lowest point and centroid in the
+// world frame, and pose pairs compared with tolerances.
+TEST(SceneGeometry, BoundsLowestPointAndCentroidAreThoseOfTheWorldPoints) {
+  Scene s;
+  s.objects[0].points = (Eigen::Matrix3Xf(3, 2) << 0, 1, 0, 2, 0, 3).finished();
+  s.objects[1].points = (Eigen::Matrix3Xf(3, 2) << -1, 1, -1, 1, -1, 1).finished();
+  s.poses[1] = Pose::FromAxisAngle(Eigen::Vector3d::UnitZ(), M_PI / 2, Eigen::Vector3d(5, 0, 2));
+  const auto [lo0, hi0] = s.bounds(0);
+  EXPECT_TRUE(lo0.isApprox(Eigen::Vector3d(0, 0, 0)));
+  EXPECT_TRUE(hi0.isApprox(Eigen::Vector3d(1, 2, 3)));
+  const auto [lo, hi] = s.bounds();
+  EXPECT_NEAR(lo.x(), 0, 1e-6);
+  EXPECT_NEAR(hi.x(), 6, 1e-6);
+  EXPECT_NEAR(lo.z(), 0, 1e-6);
+  EXPECT_NEAR(hi.z(), 3, 1e-6);
+  EXPECT_NEAR(s.lowest_z(1), 1, 1e-6);
+  EXPECT_NEAR(s.lowest_z(), 0, 1e-6);
+  EXPECT_TRUE(s.centroid(1).isApprox(Eigen::Vector3d(5, 0, 2), 1e-6));
+  EXPECT_NEAR((hi - lo).maxCoeff(), s.extent(), 1e-6);
+}
+
+TEST(SceneGeometry, SamePosesHaveTolerancesAndCountQAndMinusQAlike) {
+  std::array<Pose, 2> a{Pose(), Pose::FromAxisAngle(Eigen::Vector3d::UnitX(), 0.3, Eigen::Vector3d(0.1, 0, 0))};
+  std::array<Pose, 2> b = a;
+  b[1].rotation.coeffs() *= -1;  // the same rotation
+  EXPECT_TRUE(same_poses(a, b));
+  b[1].translation.x() += 1e-4;
+  EXPECT_FALSE(same_poses(a, b));
+  EXPECT_TRUE(same_poses(a, b, 2e-4));
+  b = a;
+  b[0] = Pose::FromAxisAngle(Eigen::Vector3d::UnitZ(), 0.01);
+  EXPECT_FALSE(same_poses(a, b));
+  EXPECT_TRUE(same_poses(a, b, 1e-9, 1e-4));
+}
+
 }  // namespace
 }  // namespace spatialrel
