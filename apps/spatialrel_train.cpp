@@ -51,6 +51,7 @@ struct Flags {
   long threads = 0;
   bool resume = false;
   std::string init;  // --init: start from this model's weights
+  double metric_span = -1;  // --metric-span (< 0: not given)
   spatialrel::cli::Processes* processes = nullptr;
   double log_seconds = 30.0;
   spatialrel::TrainingOptions o;
@@ -72,6 +73,7 @@ void apply_flags(Flags& flags) {
   if (flags.optimizer == "adam") o.optimizer.type = OptimizerOptions::Type::kAdam;
   o.keep_roles = flags.roles == "keep";
   parse_precision(flags.precision, &o.step.precision);
+  if (flags.metric_span >= 0) o.projection.metric_span = flags.metric_span;
   const cli::Processes& processes = *flags.processes;
   if (flags.threads > 0) {
     omp_set_num_threads(static_cast<int>(flags.threads));
@@ -133,6 +135,8 @@ std::map<std::string, std::string> shaping_settings(const Flags& flags, const st
                << (o.lean_near_miss ? "/lean" : "");
   std::ostringstream pose_contrasts;
   pose_contrasts << o.pose_contrast_probability;
+  std::ostringstream metric_span;
+  metric_span << o.projection.metric_span;
   return {{"training.loss", flags.loss},
           {"training.triplets", flags.triplets},
           {"training.optimizer", flags.optimizer},
@@ -144,6 +148,7 @@ std::map<std::string, std::string> shaping_settings(const Flags& flags, const st
           {"training.roles", flags.roles},
           {"training.same_objects", same_objects.str()},
           {"training.pose_contrasts", pose_contrasts.str()},
+          {"training.metric_span", metric_span.str()},
           // What runs, not what was asked for: bf16 is fp32 without AMX.
           {"training.precision", to_string(Network::effective_precision(o.step.precision))}};
 }
@@ -279,7 +284,13 @@ int run(Flags& flags) {
   std::optional<ModelFile> init;
   if (!flags.init.empty()) {
     init = load_model(flags.init, architecture);  // names the file and what differs
+    // The weights' projection, but for the metric span when --metric-span
+    // asks for another: a model of the scene's own scale is a warm start
+    // for a metric one whose span is about the scenes' size (recorded as
+    // training.metric_span beside training.init).
+    const double span = flags.metric_span >= 0 ? flags.metric_span : init->projection.metric_span;
     flags.o.projection = init->projection;
+    flags.o.projection.metric_span = span;
   }
   const std::string init_name =
       init ? std::filesystem::path(flags.init).filename().string() : std::string("none");
@@ -318,6 +329,11 @@ int main(int argc, char** argv) {
   app.add_option("--batch", f.o.batch_triplets, "triplets per step")->type_name("T");
   app.add_option("--resolution", f.o.projection.resolution, "projection and network input size")
       ->type_name("H");
+  app.add_option("--metric-span", f.metric_span,
+                 "the views' cube side (m): every scene at one metric scale, so the images keep absolute "
+                 "size and distance (docs/method.md §2); 0: each scene at its own scale, the paper's (default)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->type_name("M");
   app.add_option("--loss", f.loss,
                  "the reference code's softmax-ratio loss or eq. (4) of the paper (softmax: with "
                  "eq. (4) the pilot runs collapsed or diverged, see docs/results/metric.md)")

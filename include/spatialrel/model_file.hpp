@@ -1,19 +1,20 @@
 // Model files: a trained metric network with everything needed to use it or
 // to resume its training.
 //
-// Format (version 2, all numbers little-endian):
+// Format (version 3, all numbers little-endian):
 //   "SRNETMDL" magic (8 bytes), u32 format version, u32 reserved (0),
 //   u64 payload size, payload, u64 FNV-1a-64 checksum of all bytes before it.
 //   The payload holds, in order: the architecture (resolution, views,
 //   channels, input normalisation, both layer lists), the projection options
 //   the network was trained with (typed: depth bias, extent quantum, the
 //   gradient kernel and its settings, empty threshold, image-axis gain,
-//   whether the normalisation is differentiated), a key/value block of
+//   whether the normalisation is differentiated, the metric span), a key/value block of
 //   free-form settings (strings), the training metadata, the moving distance
 //   mean, the weights (float32) and, optionally, the optimiser's options and
 //   state. Version 1 files (no typed projection block; the projection's
 //   depth bias and extent quantum as the settings "projection.depth_bias" and
-//   "projection.extent_quantum") are still read.
+//   "projection.extent_quantum") and version 2 files (no metric span: each
+//   scene at its own scale) are still read.
 // Loading checks the magic, the version, the sizes (before allocating), the
 // checksum, the architecture and that the weights fit it; any failure
 // raises FormatError (IoError for an unreadable file) naming the file.
@@ -37,7 +38,7 @@ struct TrainingMetadata {
 };
 
 struct ModelFile {
-  static constexpr std::uint32_t kFormatVersion = 2;
+  static constexpr std::uint32_t kFormatVersion = 3;
 
   Network network;
   // Free-form key/value settings, e.g. "training.loss" -> "softmax". Keys and

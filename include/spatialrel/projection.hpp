@@ -41,6 +41,17 @@
 //                                             largest axis A: -s/span_A to its
 //                                             max point, +s/span_A to its min)
 // which matters when the object that moves is the one that sets the extent.
+//
+// Metric scale (metric_span > 0). The paper's s makes every scene fill the
+// cube, so the images show sizes and gaps only relative to the scene: two
+// boxes 10 cm apart look like two boxes of half the size 5 cm apart. With a
+// metric span S (m) the scale is fixed instead,
+//     s = (H - 2) / S,   p' = s (p - c) + (H - 2) / 2,
+// c the centre of the scene's box as above: one pixel is S / (H - 2) metres
+// in every scene, so the images keep absolute size and distance. Points with
+// a scaled coordinate outside [0, H - 2] (further than S / 2 from c along
+// some axis) are not drawn and get no gradient. dL/ds is then 0 and only
+// the centring term dL/dc of differentiate_normalization remains.
 #pragma once
 
 #include <array>
@@ -90,6 +101,11 @@ struct ProjectionOptions {
   float image_axis_gain = 1.0f;
   // Also differentiate through the scene's scale and centring (see above).
   bool differentiate_normalization = false;
+  // The side of the cube the views show, in metres: 0 scales each scene to
+  // its own extent (the paper's normalisation); > 0 a fixed metric scale
+  // that keeps absolute size (see above). A model records which it was
+  // trained with.
+  double metric_span = 0.0;
 
   bool IsValid(std::string* why) const;
 };

@@ -107,6 +107,7 @@ void bind_projection(py::module_& m) {
     o.def_field("resolution", &ProjectionOptions::resolution)
         .def_field("depth_bias", &ProjectionOptions::depth_bias)
         .def_field("extent_quantum", &ProjectionOptions::extent_quantum)
+        .def_field("metric_span", &ProjectionOptions::metric_span)
         .def_field("gradient_kernel", &ProjectionOptions::gradient_kernel)
         .def_field("gradient_kernel_size", &ProjectionOptions::gradient_kernel_size)
         .def_field("empty_threshold", &ProjectionOptions::empty_threshold)

@@ -704,6 +704,11 @@ void check_training_inputs(const Dataset& dataset, const std::vector<int>& scene
                        ", the options project with " + std::to_string(options.projection.depth_bias) +
                        " and " + std::to_string(options.projection.extent_quantum));
   }
+  if (model->projection.metric_span != options.projection.metric_span) {
+    throw OptionsError("the model was trained with metric span " + std::to_string(model->projection.metric_span) +
+                       " m (0: each scene at its own scale), the options project with " +
+                       std::to_string(options.projection.metric_span) + " m");
+  }
   index_labels(dataset, scenes, options.lean_near_miss);  // fails early when no triplet can be formed
 }
 

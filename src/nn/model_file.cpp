@@ -151,8 +151,8 @@ std::vector<LayerSpec> read_layers(Reader& r) {
   return layers;
 }
 
-// The projection block of version 2. The resolution is the architecture's
-// and is not stored twice.
+// The projection block (version 2; the metric span from version 3). The
+// resolution is the architecture's and is not stored twice.
 void write_projection(Writer& w, const ProjectionOptions& p) {
   w.f64(p.depth_bias);
   w.f64(p.extent_quantum);
@@ -161,9 +161,10 @@ void write_projection(Writer& w, const ProjectionOptions& p) {
   w.f64(p.empty_threshold);
   w.f64(p.image_axis_gain);
   w.u8(p.differentiate_normalization ? 1 : 0);
+  w.f64(p.metric_span);
 }
 
-ProjectionOptions read_projection(Reader& r, int resolution) {
+ProjectionOptions read_projection(Reader& r, int resolution, std::uint32_t version) {
   ProjectionOptions p;
   p.resolution = resolution;
   p.depth_bias = static_cast<float>(r.f64("projection depth bias"));
@@ -178,6 +179,7 @@ ProjectionOptions read_projection(Reader& r, int resolution) {
   const std::uint8_t differentiate = r.u8("projection normalisation flag");
   if (differentiate > 1) r.fail("invalid projection normalisation flag");
   p.differentiate_normalization = differentiate == 1;
+  if (version >= 3) p.metric_span = r.f64("projection metric span");
   std::string why;
   if (!p.IsValid(&why)) r.fail("invalid projection options: " + why);
   return p;
@@ -314,7 +316,7 @@ ModelFile load_model(const std::string& path) {
   nn::Plan plan;
   if (!nn::compile_plan(a, &plan, &why)) r.fail("invalid architecture: " + why);
   ProjectionOptions projection;
-  if (version >= 2) projection = read_projection(r, a.resolution);
+  if (version >= 2) projection = read_projection(r, a.resolution, version);
 
   std::map<std::string, std::string> settings;
   const std::uint32_t n_settings = r.u32("settings count");

@@ -54,6 +54,8 @@ Eigen::MatrixXf make_kernel_x(GradientKernel kind, int size) {
 // The scene normalisation of docs/method.md §2 computed on the world points.
 struct Normalization {
   float scale;
+  // A fixed metric scale: points outside the cube are not drawn.
+  bool clip;
   Eigen::Vector3f shift, min, max;
   std::array<Eigen::Index, 3> argmin, argmax;
 };
@@ -94,7 +96,8 @@ Normalization normalize(const Eigen::Matrix3Xf& pts, const ProjectionOptions& o)
     throw DataError("all points coincide; the scene has no extent to project");
   }
   const float cube = static_cast<float>(o.resolution - 2);
-  n.scale = cube / max_span;
+  n.clip = o.metric_span > 0.0;
+  n.scale = n.clip ? static_cast<float>(cube / o.metric_span) : cube / max_span;
   for (int a = 0; a < 3; ++a) {
     n.shift[a] = -n.min[a] * n.scale + (cube - span[a] * n.scale) / 2.0f;
   }
@@ -125,6 +128,13 @@ struct Landing {
   int pixel;  // row * H + col
   float value;
 };
+constexpr int kNotDrawn = -1;
+// Whether a scaled point lies outside the cube [0, H - 2]^3 (metric scale
+// only; with the scene's own scale every point is inside).
+inline bool outside(const float* q, int H) {
+  const float hi = static_cast<float>(H - 2);
+  return !(q[0] >= 0.0f && q[0] <= hi && q[1] >= 0.0f && q[1] <= hi && q[2] >= 0.0f && q[2] <= hi);
+}
 inline Landing land(const ViewAxes& va, const float* q, int H, float depth_bias) {
   const float inv_base = static_cast<float>(H - 1);
   auto read = [&](const AxisUse& a) { return a.inverted ? inv_base - q[a.axis] : q[a.axis]; };
@@ -161,6 +171,7 @@ void forward(const ProjectionOptions& o, const Eigen::Matrix3Xf& pts,
     for (Eigen::Index i = begin; i < end; ++i) {
       float q[3];
       scaled_point(pts, i, n, q);
+      if (n.clip && outside(q, H)) continue;
       for (int v = 0; v < 3; ++v) {
         const Landing l = land(kViews[v], q, H, o.depth_bias);
         float& cell = views[v][l.pixel];
@@ -203,6 +214,9 @@ bool ProjectionOptions::IsValid(std::string* why) const {
   }
   if (!std::isfinite(empty_threshold) || empty_threshold < 0.0f || empty_threshold >= depth_bias) {
     return fail("empty_threshold must be in [0, depth_bias)");
+  }
+  if (!(metric_span >= 0.0) || !(metric_span <= 100.0)) {
+    return fail("metric_span must be 0 (each scene's own scale) or a side in (0, 100] m");
   }
   return true;
 }
@@ -334,6 +348,7 @@ ProjectionGradient Projector::backward(const Scene& scene, const Projection& pro
   Normalization n{};
   n.scale = projection.scale_;
   n.shift = projection.shift_;
+  n.clip = options_.metric_span > 0.0;
   const Eigen::Index n0 = projection.object_sizes_[0];
   std::vector<std::int32_t> pixel_of(static_cast<std::size_t>(total));
   std::vector<std::int32_t> count(2 * plane);
@@ -345,6 +360,10 @@ ProjectionGradient Projector::backward(const Scene& scene, const Projection& pro
     for (Eigen::Index i = 0; i < total; ++i) {
       float q[3];
       scaled_point(projection.world_points_, i, n, q);
+      if (n.clip && outside(q, H)) {
+        pixel_of[static_cast<std::size_t>(i)] = kNotDrawn;
+        continue;
+      }
       const int pixel = land(va, q, H, options_.depth_bias).pixel;
       pixel_of[static_cast<std::size_t>(i)] = pixel;
       ++count[(i < n0 ? 0 : plane) + pixel];
@@ -353,6 +372,7 @@ ProjectionGradient Projector::backward(const Scene& scene, const Projection& pro
     const float* gx = axis_grad.along_x.data() + 2 * v * plane;  // both objects' channels
     const float* gy = axis_grad.along_y.data() + 2 * v * plane;
     for (Eigen::Index i = 0; i < total; ++i) {
+      if (pixel_of[static_cast<std::size_t>(i)] == kNotDrawn) continue;
       const std::size_t slot = (i < n0 ? 0 : plane) + pixel_of[static_cast<std::size_t>(i)];
       const float share = 1.0f / static_cast<float>(count[slot]);
       g_scaled(va.image_x.axis, i) += sx * share * gx[slot];
@@ -383,8 +403,10 @@ ProjectionGradient Projector::backward(const Scene& scene, const Projection& pro
       out.world_points(a, projection.argmin_[a]) += 0.5f * dL_dc[a];
       out.world_points(a, projection.argmax_[a]) += 0.5f * dL_dc[a];
     }
-    out.world_points(major, projection.argmax_[major]) += dL_ds * (-s / span[major]);
-    out.world_points(major, projection.argmin_[major]) += dL_ds * (s / span[major]);
+    if (options_.metric_span <= 0.0) {  // a metric scale does not depend on the points
+      out.world_points(major, projection.argmax_[major]) += dL_ds * (-s / span[major]);
+      out.world_points(major, projection.argmin_[major]) += dL_ds * (s / span[major]);
+    }
   }
 
   for (int i = 0; i < 2; ++i) {

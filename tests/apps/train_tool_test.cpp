@@ -325,6 +325,51 @@ TEST_F(TrainTool, InitFineTunesFromAnotherModel) {
   EXPECT_FALSE(fs::exists(dir_ / "init_bad.srm"));
 }
 
+// --metric-span trains a model whose projection keeps absolute size; the
+// model records it, and fine-tuning or resuming keeps it.
+TEST_F(TrainTool, MetricSpanIsRecordedAndKept) {
+  const std::string model = (dir_ / "metric.srm").string();
+  std::vector<std::string> args = train_args(model, 2);
+  args.insert(args.end(), {"--metric-span", "0.6", "--seed", "5"});
+  auto r = testing::run_tool(SPATIALREL_TRAIN_APP, args, dir_.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(load_model(model).projection.metric_span, 0.6);
+  // The same run at the scene's own scale learns other weights.
+  const std::string own = (dir_ / "own_scale.srm").string();
+  std::vector<std::string> own_args = train_args(own, 2);
+  own_args.insert(own_args.end(), {"--seed", "5"});
+  ASSERT_EQ(testing::run_tool(SPATIALREL_TRAIN_APP, own_args, dir_.string()).exit_code, 0);
+  EXPECT_EQ(load_model(own).projection.metric_span, 0.0);
+  EXPECT_GT((load_model(own).network.parameters() - load_model(model).network.parameters()).norm(), 0.0f);
+  // Fine-tuning takes the model's span, or the one asked for: a model of
+  // the scene's own scale warm-starts a metric one, the same weights at
+  // step 0.
+  std::vector<std::string> tune = train_args((dir_ / "metric_tuned.srm").string(), 1);
+  tune.insert(tune.end(), {"--init", model});
+  ASSERT_EQ(testing::run_tool(SPATIALREL_TRAIN_APP, tune, dir_.string()).exit_code, 0);
+  EXPECT_EQ(load_model((dir_ / "metric_tuned.srm").string()).projection.metric_span, 0.6);
+  tune = train_args((dir_ / "own_to_metric.srm").string(), 0);
+  tune.insert(tune.end(), {"--init", own, "--metric-span", "0.3"});
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, tune, dir_.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ModelFile warm = load_model((dir_ / "own_to_metric.srm").string());
+  EXPECT_EQ(warm.projection.metric_span, 0.3);
+  EXPECT_EQ(warm.settings.at("training.metric_span"), "0.3");
+  EXPECT_TRUE((warm.network.parameters().array() == load_model(own).network.parameters().array()).all());
+  // Resuming the metric run without the flag: the checkpoint's projection
+  // differs from the options'.
+  std::vector<std::string> resume = train_args(model, 3);
+  resume.insert(resume.end(), {"--seed", "5", "--resume"});
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, resume, dir_.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("training.metric_span = 0.6, not 0"));
+  r = testing::run_tool(SPATIALREL_TRAIN_APP, {"--dataset", (dir_ / "ds").string(), "--out",
+                                               (dir_ / "neg.srm").string(), "--metric-span", "-1"},
+                        dir_.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--metric-span"));
+}
+
 // Several --dataset train on their scenes as one dataset: the same weights
 // as training on a folder holding both.
 TEST_F(TrainTool, SeveralDatasetsTrainAsTheirJoinedFolder) {

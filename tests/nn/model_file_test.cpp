@@ -76,6 +76,7 @@ class nn_ModelFile : public ::testing::Test {
     m.projection.empty_threshold = 0.25f;
     m.projection.image_axis_gain = 10.0f;
     m.projection.differentiate_normalization = true;
+    m.projection.metric_span = 0.45;
     m.training = {"toy", 17, 99};
     m.network.set_distance_mean(0.75, 17);
     OptimizerOptions o;
@@ -119,6 +120,7 @@ TEST_F(nn_ModelFile, RoundTripKeepsEverything) {
   EXPECT_EQ(l.projection.empty_threshold, 0.25f);
   EXPECT_EQ(l.projection.image_axis_gain, 10.0f);
   EXPECT_TRUE(l.projection.differentiate_normalization);
+  EXPECT_EQ(l.projection.metric_span, 0.45);
   EXPECT_EQ(l.training.dataset, "toy");
   EXPECT_EQ(l.training.iterations, 17u);
   EXPECT_EQ(l.training.seed, 99u);
@@ -255,6 +257,33 @@ TEST_F(nn_ModelFile, ProjectionBlockIsValidated) {
   reseal(&bytes);
   write(path("k.srnet"), bytes);
   expect_error<FormatError>(path("k.srnet"), "unknown gradient kernel 9");
+}
+
+TEST_F(nn_ModelFile, VersionTwoFilesReadAsEachSceneAtItsOwnScale) {
+  // A version 2 file is a version 3 file without the metric span (the last
+  // f64 of the projection block): rewrite one so and read it back.
+  save_model(path("m.srnet"), sample());
+  std::string bytes = read(path("m.srnet"));
+  const NetworkArchitecture a = tiny();
+  const std::size_t block_at =
+      24 + 3 * 4 + 2 * 8 + 4 + a.view_layers.size() * 20 + 4 + a.fusion_layers.size() * 20;
+  const std::size_t span_at = block_at + 8 + 8 + 4 + 4 + 8 + 8 + 1;
+  double span = 0;
+  std::memcpy(&span, bytes.data() + span_at, 8);
+  ASSERT_EQ(span, 0.45);  // the field is where the format says
+  bytes.erase(span_at, 8);
+  bytes[8] = 2;
+  std::uint64_t payload = 0;
+  std::memcpy(&payload, bytes.data() + 16, 8);
+  payload -= 8;
+  std::memcpy(bytes.data() + 16, &payload, 8);
+  reseal(&bytes);
+  write(path("v2.srnet"), bytes);
+  const ModelFile l = load_model(path("v2.srnet"), tiny());
+  EXPECT_EQ(l.projection.metric_span, 0.0);
+  EXPECT_EQ(l.projection.image_axis_gain, 10.0f);
+  EXPECT_EQ(l.training.dataset, "toy");
+  EXPECT_EQ(l.network.parameters(), sample().network.parameters());
 }
 
 TEST_F(nn_ModelFile, SavingIntoAMissingFolderIsAnIoError) {

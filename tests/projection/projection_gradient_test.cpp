@@ -219,6 +219,56 @@ TEST(ProjectionGradient, DepthAxisPathMatchesFiniteDifferences) {
   }
 }
 
+TEST(ProjectionGradient, MetricSpanKeepsTheDescentDirections) {
+  // A fixed metric scale (1.5 m cube: 1 px = 1.5 / 98 m): the same descent
+  // checks, including moving the frame, which sets every extent and so moves
+  // the centre c - the differentiated centring carries that move.
+  ProjectionOptions o;
+  o.metric_span = 1.5;
+  o.differentiate_normalization = true;
+  const Projector projector(o);
+  const double pixel = 1.5 / 98.0;
+  for (const MoveCase& m : all_moves()) {
+    for (int mover : {0, 1}) {
+      const Scene scene = box_in_frame(mover);
+      const Eigen::Vector3d move = Eigen::Vector3d::Unit(m.axis) * m.pixels * pixel;
+      EXPECT_GT(cosine(translation_descent(projector, scene, m.object, move), move), 0.9)
+          << "object " << m.object << " axis " << m.axis << " px " << m.pixels << " mover " << mover;
+    }
+  }
+}
+
+TEST(ProjectionGradient, MetricSpanDepthAxisPathMatchesFiniteDifferences) {
+  // As DepthAxisPathMatchesFiniteDifferences, at a metric scale of 1.5 m.
+  ProjectionOptions o;
+  o.metric_span = 1.5;
+  const Projector projector(o);
+  const double pixel = 1.5 / 98.0;
+  for (int view = 0; view < 3; ++view) {
+    const Scene scene = box_in_frame(1);
+    const Projection p = projector.project(scene);
+    const int channel = 2 * view + 1;
+    const std::size_t plane = 100 * 100;
+    std::vector<float> g(p.images().size(), 0.0f);
+    std::fill(g.begin() + channel * plane, g.begin() + (channel + 1) * plane, 0.5f);
+    const Eigen::Vector3d analytic = projector.backward(scene, p, as_vector(g)).translation[1];
+    auto loss = [&](const Scene& s) {
+      const Projection q = projector.project(s);
+      double sum = 0;
+      for (std::size_t k = 0; k < plane; ++k) sum += 0.5 * q.images()[channel * plane + k];
+      return sum;
+    };
+    const int depth_axis = view == 0 ? 2 : (view == 1 ? 1 : 0);
+    const double e = 1e-3 * pixel;
+    Scene plus = scene, minus = scene;
+    plus.poses[1].translation[depth_axis] += e;
+    minus.poses[1].translation[depth_axis] -= e;
+    const double numeric = (loss(plus) - loss(minus)) / (2 * e);
+    ASSERT_GT(std::abs(numeric), 0.0);
+    EXPECT_NEAR(analytic[depth_axis], numeric, 1e-2 * std::abs(numeric)) << "view " << view;
+  }
+}
+
 TEST(ProjectionGradient, ImageAxisKernelSignsAndEmptyPixelMask) {
   // One object pixel row; an impulse of dL/dU right of a pixel means moving
   // that pixel's content one step along +x raises L: positive x estimate.

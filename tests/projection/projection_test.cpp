@@ -319,6 +319,91 @@ TEST(Projector, RejectsBadScenesWithDataError) {
   }
 }
 
+// ------------------------------------------------------------ metric scale
+
+// Two boxes 0.1 x 0.1 x 0.1 with a gap of `gap` along y, all lengths times
+// `k`.
+Scene two_cubes(float gap, float k) {
+  return scene_from_world(solid_box(Eigen::Vector3f(0, 0, 0) * k, Eigen::Vector3f(0.1f, 0.1f, 0.1f) * k, 0.004f * k),
+                          solid_box(Eigen::Vector3f(0, 0.1f + gap, 0) * k,
+                                    Eigen::Vector3f(0.1f, 0.2f + gap, 0.1f) * k, 0.004f * k));
+}
+
+// The first and last non-empty column of row `row` of a channel (-1 if none).
+std::pair<int, int> columns_of_row(const Projection& p, int channel, int row) {
+  int first = -1, last = -1;
+  for (int c = 0; c < p.resolution(); ++c)
+    if (p.at(channel, row, c) > 0) {
+      if (first < 0) first = c;
+      last = c;
+    }
+  return {first, last};
+}
+
+TEST(MetricSpan, KeepsAbsoluteSizeAndDistance) {
+  // The scene's own scale: a scene and the same scene twice as large give
+  // the same images. A metric span of 0.98 m (1 px = 1 cm): the gap and the
+  // sizes come out in centimetres.
+  ProjectionOptions own;
+  own.extent_quantum = 0.0;
+  ProjectionOptions metric = own;
+  metric.metric_span = 0.98;
+  const Scene small = two_cubes(0.05f, 1.0f), large = two_cubes(0.05f, 2.0f);
+  EXPECT_EQ(Projector(own).project(small).images(), Projector(own).project(large).images());
+  const Projection ps = Projector(metric).project(small), pl = Projector(metric).project(large);
+  EXPECT_NEAR(ps.scale(), 100.0f, 1e-3f);
+  EXPECT_NE(ps.images(), pl.images());
+  // U0 (top): columns are y. The middle row of the objects: object 0 spans
+  // 10 px, the gap 5 px; twice as large, 20 and 10.
+  const int row = static_cast<int>(std::lround(ps.scale() * 0.05f + ps.shift()[0]));
+  const auto [a0, a1] = columns_of_row(ps, 0, row);
+  const auto [b0, b1] = columns_of_row(ps, 1, row);
+  EXPECT_NEAR(a1 - a0, 10, 1);
+  EXPECT_NEAR(b0 - a1, 5, 1);
+  const int row_l = static_cast<int>(std::lround(pl.scale() * 0.1f + pl.shift()[0]));
+  const auto [c0, c1] = columns_of_row(pl, 0, row_l);
+  const auto [d0, d1] = columns_of_row(pl, 1, row_l);
+  EXPECT_NEAR(c1 - c0, 20, 1);
+  EXPECT_NEAR(d0 - c1, 10, 1);
+  (void)b1;
+  (void)d1;
+  // Both scenes sit centred in the cube: the centre of the scene's box is
+  // pixel (H - 2) / 2 = 49.
+  EXPECT_NEAR(ps.scale() * 0.125f + ps.shift()[1], 49.0f, 1e-3f);
+  EXPECT_NEAR(pl.scale() * 0.25f + pl.shift()[1], 49.0f, 1e-3f);
+}
+
+TEST(MetricSpan, PointsBeyondTheCubeAreNotDrawnAndGetNoGradient) {
+  // A 2 m bar along y beside a small cube, seen through a 1 m cube: only the
+  // middle metre of the bar is drawn, and no pixel of the border row or
+  // column is filled by the clipped ends (clamping would pile them there).
+  const Scene s = scene_from_world(solid_box({0, -1, 0}, {0.05f, 1, 0.05f}, 0.01f),
+                                   solid_box({0.1f, -0.05f, 0}, {0.2f, 0.05f, 0.1f}, 0.01f));
+  ProjectionOptions o;
+  o.extent_quantum = 0.0;
+  o.metric_span = 1.0;
+  const Projector projector(o);
+  const Projection p = projector.project(s);
+  int bar_pixels = 0;
+  for (int r = 0; r < 100; ++r)
+    for (int c = 0; c < 100; ++c) {
+      if (p.at(0, r, c) > 0) ++bar_pixels;
+      EXPECT_EQ(p.at(0, r, 99), 0.0f) << r;  // y' <= 98: column 99 is never reached
+    }
+  // The bar's middle metre: 99 columns (0..98) by 5 or 6 rows.
+  EXPECT_GE(bar_pixels, 99 * 5);
+  EXPECT_LE(bar_pixels, 99 * 7);
+  // An image gradient everywhere: the clipped points get none.
+  std::vector<float> g(p.images().size(), 1.0f);
+  const ProjectionGradient grad = projector.backward(s, p, testing::as_vector(g));
+  const Eigen::Matrix3Xf world = s.world_points(0);
+  for (Eigen::Index i = 0; i < world.cols(); ++i) {
+    if (std::abs(world(1, i)) > 0.5f + 0.011f) {
+      ASSERT_EQ(grad.world_points.col(i).norm(), 0.0f) << "point " << i << " at y " << world(1, i);
+    }
+  }
+}
+
 TEST(ProjectionOptions, ValidatesRanges) {
   std::string why;
   ProjectionOptions o;
@@ -335,6 +420,14 @@ TEST(ProjectionOptions, ValidatesRanges) {
   o.resolution = 2;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_THROW(Projector{o}, OptionsError);
+  o = ProjectionOptions();
+  o.metric_span = -0.3;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("metric_span"), std::string::npos);
+  o.metric_span = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(o.IsValid(&why));
+  o.metric_span = 0.6;
+  EXPECT_TRUE(o.IsValid(&why));
 }
 
 }  // namespace

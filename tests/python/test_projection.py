@@ -85,3 +85,18 @@ def test_projection_options_are_validated(on_top):
 def test_project_batch_error_names_the_scene(on_top):
     with pytest.raises(spatialrel.DataError, match="item 1 of the scenes is a str"):
         spatialrel.project([on_top, "not a scene"])
+
+
+def test_metric_span_keeps_absolute_size(on_top):
+    # each scene at its own scale: the scene and its double give the same
+    # images; at a metric span they differ, and the scale is (H - 2) / span
+    world = [on_top.world_points(i) for i in range(2)]
+    double = spatialrel.Scene(2.0 * world[0], 2.0 * world[1])
+    same = spatialrel.Scene(world[0], world[1])
+    own = spatialrel.Projector(resolution=32, extent_quantum=0.0)
+    np.testing.assert_array_equal(own.project_images(same), own.project_images(double))
+    metric = spatialrel.Projector(resolution=32, metric_span=0.6)
+    assert metric.project(same).scale == pytest.approx(30 / 0.6, rel=1e-6)
+    assert not np.array_equal(metric.project_images(same), metric.project_images(double))
+    with pytest.raises(spatialrel.OptionsError, match="metric_span"):
+        spatialrel.Projector(metric_span=-1.0)
