@@ -19,6 +19,11 @@
 // filtering the settled results (Selection::relation_check), reported as
 // "+oracle" columns. Every result is judged by assess_feasibility
 // (feasibility.hpp) on the imitator's table (the test scene's lowest point).
+// With --views the reference and the test scene are each also seen from one
+// depth camera, and every variant also imitates the views as seen
+// ("@view") and completed ("@completed"), the poses it returns applied to
+// the complete objects to judge it; every table then counts the results
+// that put an object through the table or through the other one.
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -31,6 +36,7 @@
 #include "spatialrel/imitation.hpp"
 #include "spatialrel/imitation_benchmark.hpp"
 #include "spatialrel/model_file.hpp"
+#include "spatialrel/perception.hpp"
 #include "spatialrel/synth.hpp"
 
 namespace fs = std::filesystem;
@@ -112,6 +118,7 @@ ImitationOptions variant_options(const VariantFlags& f, const std::string& varia
 
 struct Flags {
   ImitationBenchmarkOptions benchmark;
+  std::string completion = "columns";
   VariantFlags variant = variant_defaults();
   std::string model_path, out_csv;
   std::string sets = "known,never-seen,beyond,fresh";
@@ -244,6 +251,16 @@ void add_run_flags(cli::App& app, Flags* f) {
                  "write each combination's reference and test scene, and each variant's result scene "
                  "and full report, into this folder (NNN-reference.pcd, NNN-test.pcd, NNN-VARIANT.pcd, "
                  "NNN-VARIANT.txt)");
+  app.add_flag("--views", b.views,
+               "also imitate the reference and the test scene each seen from one depth camera (drawn "
+               "from --view-seed), as seen (@view) and completed (@completed), judged on the complete "
+               "objects in the poses returned");
+  app.add_option("--view-seed", b.view_seed, "seed of the cameras of --views")->capture_default_str();
+  app.add_option("--completion", f->completion,
+                 "with --views: how the @completed columns complete the views: columns (the camera's "
+                 "shadow down to the table) or revolve (also a solid of revolution where the view fits one)")
+      ->check(CLI::IsMember({"columns", "revolve"}))
+      ->capture_default_str();
   app.add_option("--precision", f->variant.precision, "arithmetic of the network: fp32, or bf16 on AMX tiles")
       ->check(CLI::IsMember({"fp32", "bf16"}).description(""))
       ->type_name("fp32|bf16");
@@ -271,6 +288,7 @@ std::vector<std::string> variant_names(const VariantFlags& f) {
 // error, not a failure after the benchmark has started.
 ImitationBenchmarkOptions benchmark_options(const Flags& f) {
   ImitationBenchmarkOptions o = f.benchmark;
+  o.completion.method = completion_method_from_name(f.completion);
   for (const std::string& name : variant_names(f.variant)) o.variants.push_back({name, variant_options(f.variant, name)});
   o.known = o.never_seen = o.beyond = o.fresh = false;
   for (std::stringstream ss(f.sets); ss.good();) {
@@ -360,7 +378,11 @@ int run(const Flags& flags, int argc, char** argv) {
   if (!temp.empty()) fs::remove_all(temp);
   std::cout << cli::provenance(argc, argv) << "# model: " << fs::path(model_path).filename().string()
             << ", precision " << flags.variant.precision << ", jobs " << options.jobs << ", threads "
-            << flags.variant.threads << "\n";
+            << flags.variant.threads
+            << (options.views ? ", views: camera seed " + std::to_string(options.view_seed) + ", completion " +
+                                    flags.completion
+                              : std::string())
+            << "\n";
   std::cout << summary.Tables();
   if (!flags.out_csv.empty()) cli::write_text_file(flags.out_csv, summary.Csv());
   return 0;

@@ -30,6 +30,7 @@
 #include "spatialrel/imitation_io.hpp"
 #include "spatialrel/io.hpp"
 #include "spatialrel/model_file.hpp"
+#include "spatialrel/perception.hpp"
 #include "spatialrel/projection.hpp"
 #include "spatialrel/relation.hpp"
 #include "spatialrel/visualize.hpp"
@@ -63,7 +64,19 @@ Writes to OUTDIR (created only when the imitation succeeded):
                   the result, three views each, object 0 red, object 1
                   green, with their distances
 and prints the relation the oracle sees in the reference, in the test scene
-and in the result. A progress line goes to stderr.)";
+and in the result. A progress line goes to stderr.
+
+Both scenes are thinned by a voxel grid (--voxel) before anything is
+projected or simulated: the metric's 64 px views resolve no finer, and the
+time then does not grow with the density of the clouds.
+
+With --complete-views the scenes are one depth camera's views (what
+spatialrel_segment writes: the table at z = 0, the camera's pose in the PCD
+VIEWPOINT): each object's unseen part is completed before the imitation -
+the camera's shadow below its seen surface, down to the table
+(complete_scene_views in perception.hpp) - keeping each object's frame, so
+the motions move the real objects. result.pcd and timeline.png show the
+completed shapes. A reference without a VIEWPOINT is taken as complete.)";
 
 const char* const kFooter = R"(--json prints, instead of the text summary, one JSON object on stdout: the
 content of poses.json ("reference", "test", "model", "relations" {"reference",
@@ -112,6 +125,11 @@ struct Flags {
   std::string units = "m";
   bool constant_normalization = false;
   bool json = false;
+  // --complete-views: complete the scenes as one camera's views.
+  bool complete_views = false;
+  std::string completion = "columns";
+  double table_z = 0.0;
+  double voxel = 0.003;
   // on: the feasibility terms in the ranking and the settling (Ranking::
   // feasibility_terms, Settling::enabled); the default is the library's.
   std::string feasible = spatialrel::ImitationOptions().settling.enabled ? "on" : "off";
@@ -204,6 +222,42 @@ void declare(spatialrel::cli::App& app, Flags& f) {
       ->check(CLI::Range(1, 36))
       ->capture_default_str();
   app.add_flag("--json", f.json, "the summary as JSON on stdout, nothing else");
+  app.add_flag("--complete-views", f.complete_views,
+               "the scenes are one camera's views (the camera's pose in each PCD's VIEWPOINT, as "
+               "spatialrel_segment writes it): complete each object's unseen part, down to the table, "
+               "before the imitation");
+  app.add_option("--completion", f.completion,
+                 "with --complete-views: columns (the camera's shadow down to the table) or revolve "
+                 "(also a solid of revolution where the view fits one)")
+      ->check(CLI::IsMember({"columns", "revolve"}))
+      ->capture_default_str();
+  app.add_option("--table-z", f.table_z,
+                 "with --complete-views: the table's height in the scenes' frame (spatialrel_segment's: 0)")
+      ->type_name("Z")
+      ->capture_default_str();
+  app.add_option("--voxel", f.voxel,
+                 "thin both scenes by a voxel grid of this side (m) before the imitation; 0: off")
+      ->type_name("S")
+      ->check(CLI::Range(0.0, 0.05))
+      ->capture_default_str();
+}
+
+// --complete-views: the scene of `path` completed as the view its VIEWPOINT
+// records. Without a recorded camera the test scene is an error and the
+// reference is used as it is (a complete scene).
+spatialrel::Scene completed_view(const Flags& f, const std::string& path, const spatialrel::Scene& scene,
+                                 bool required) {
+  using namespace spatialrel;
+  CameraOptions camera;
+  camera.use_pose = true;
+  if (!read_scene_viewpoint(path, &camera.world_T_camera)) {
+    if (!required) return scene;
+    throw DataError(path, "--complete-views needs the camera's pose, and the file's VIEWPOINT is the PCD "
+                          "default (none recorded); spatialrel_segment writes it");
+  }
+  CompletionOptions options;
+  options.method = completion_method_from_name(f.completion);
+  return complete_scene_views(scene, camera, f.table_z, options, path);
 }
 
 // --kernel: an odd size of the inverse-distance kernel, or "sobel".
@@ -415,8 +469,17 @@ int imitate_tool(const Flags& f, const CLI::App& app) {
 
   const ModelFile model = load_model(in.model);
   check_model_fits(in.model, model);
-  const Scene reference = load_scene(in.reference, in.unit);
-  const Scene test = load_scene(in.test, in.unit);
+  Scene reference = load_scene(in.reference, in.unit);
+  Scene test = load_scene(in.test, in.unit);
+  if (f.complete_views) {
+    if (in.unit != LengthUnit::kMetre) throw cli::UsageError("--complete-views reads scenes in metres (--units m)");
+    reference = completed_view(f, in.reference, reference, false);
+    test = completed_view(f, in.test, test, true);
+  }
+  // What the imitator projects and simulates; the result is written with
+  // the scene's own points in the poses found.
+  const Scene reference_used = f.voxel > 0.0 ? thin_scene(reference, f.voxel) : reference;
+  const Scene test_used = f.voxel > 0.0 ? thin_scene(test, f.voxel) : test;
 
   // The oracle's verdict on the test scene as given; the summary holds its
   // verdicts on the reference and on the result (report_relations is on).
@@ -437,7 +500,8 @@ int imitate_tool(const Flags& f, const CLI::App& app) {
                     status.str());
     return CallbackResult::kContinue;
   };
-  const ImitationSummary summary = imitate(model, reference, test, options);
+  ImitationSummary summary = imitate(model, reference_used, test_used, options);
+  summary.result.objects = test.objects;
   progress.finish(distance_caption(summary.final_distance));
   // The verdict with or without --feasible: the library's definition on the
   // imitator's table (the test scene's lowest point).

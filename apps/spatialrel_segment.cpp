@@ -25,7 +25,8 @@ plane is found by RANSAC, the points standing on it are clustered, and a
 single cluster where two objects touch is split (by colour when the scan has
 rgb, else by its convex parts, LCCP). The scene is written in the table's
 frame: z up (the table's normal, towards the camera), the table at z = 0, x
-and y those of the scan's frame projected onto the table.
+and y those of the scan's frame projected onto the table; its VIEWPOINT is
+the camera's pose in that frame (for spatialrel_imitate --complete-views).
 
 The camera pose (for the normal's direction and --order left-to-right) is the
 PCD's VIEWPOINT unless --camera-pose gives it.)";
@@ -96,9 +97,16 @@ int segment(Flags f) {
             << (scan.rgb.cols() > 0 ? ", rgb" : "") << ")\n";
   const SegmentationResult result = segment_tabletop(scan, f.options, f.scan);
   std::cout << result.BriefReport() << "\n";
-  save_scene(f.output, result.scene, f.ascii ? PcdEncoding::kAscii : PcdEncoding::kBinary);
+  // The camera's pose in the table frame goes with the scene (its VIEWPOINT),
+  // for spatialrel_imitate --complete-views.
+  if (result.has_camera_pose) {
+    save_viewed_scene(f.output, result.scene, result.table_T_camera, f.ascii);
+  } else {
+    save_scene(f.output, result.scene, f.ascii ? PcdEncoding::kAscii : PcdEncoding::kBinary);
+  }
   std::cout << "wrote " << f.output << " (" << result.scene.objects[0].size() + result.scene.objects[1].size()
-            << " points, table frame)\n";
+            << " points, table frame" << (result.has_camera_pose ? ", the camera's pose as its VIEWPOINT" : "")
+            << ")\n";
   return 0;
 }
 

@@ -24,10 +24,24 @@
 // assess_feasibility (feasibility.hpp) on the imitator's table (the test
 // scene's lowest point).
 //
+// From one camera's view (ImitationBenchmarkOptions::views): the reference
+// and the test scene of every combination are each seen by a depth camera
+// drawn from the seed (render_view; its labels give each object's seen
+// points, kept in the object's frame), and every variant also imitates the
+// views as seen ("NAME@view") and the views completed ("NAME@completed",
+// complete_scene_views in perception.hpp). Such a result is judged by
+// applying the poses it returns to the complete objects - what a robot
+// would build - beside the variant's run on the complete clouds of the same
+// combination; and every result is checked for an object through the table
+// (its lowest point more than through_tolerance below the test scene's
+// table) or through the other object (the oracle's penetration depth more
+// than through_tolerance).
+//
 // Thread safety: run_imitation_benchmark runs `jobs` imitations at a time on
 // threads of its own; the model is only read.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -37,6 +51,7 @@
 
 #include "spatialrel/imitation.hpp"
 #include "spatialrel/model_file.hpp"
+#include "spatialrel/perception.hpp"
 #include "spatialrel/relation.hpp"
 #include "spatialrel/scene.hpp"
 
@@ -102,8 +117,21 @@ struct ImitationBenchmarkOptions {
   // A folder (made if missing) for each combination's reference and test
   // scene and each variant's result scene and full report:
   // NNN-reference.pcd, NNN-test.pcd, NNN-VARIANT.pcd, NNN-VARIANT.txt.
-  // Empty: none written.
+  // Empty: none written. With views also NNN-reference-view.pcd,
+  // NNN-test-view.pcd and NNN-test-completed.pcd.
   std::string scenes;
+
+  // From one camera's view (the header's comment): each scene seen by
+  // `camera` (its pose drawn from view_seed and the combination), the views
+  // completed with `completion`; an object seen by fewer than
+  // min_seen_points points is seen again from the next camera drawn.
+  bool views = false;
+  CameraOptions camera;
+  CompletionOptions completion;
+  std::uint64_t view_seed = 1;
+  int min_seen_points = 30;
+  // An object through the table or the other object by more than this (m).
+  double through_tolerance = 0.005;
 
   // Ranges, and every variant's ImitationOptions::IsValid (whose reason is
   // passed on as it is).
@@ -126,6 +154,22 @@ struct ImitationCombination {
   // Judged by the relative pose (the "beyond" set), with these tolerances.
   bool by_pose = false;
   RelativePoseTolerances tolerances;
+
+  // With ImitationBenchmarkOptions::views: the views of both scenes and
+  // their completions, each object in its own frame at its pose.
+  struct Views {
+    Scene reference, test;
+    Scene reference_completed, test_completed;
+    std::array<Pose, 2> cameras;  // world_T_camera of the reference's and the test's view
+    double reference_table = 0, test_table = 0;  // the tables they were seen on (the lowest points)
+    // Per test object, the completion's error against the complete object
+    // by each method (CompletionMethod kNone, kColumns, kRevolve), and
+    // whether kRevolve found a solid of revolution.
+    std::array<std::array<CompletionError, 3>, 2> errors;
+    std::array<bool, 2> revolved{{false, false}};
+  };
+  bool has_views = false;
+  Views views;
 
   // "set/reference/test", what ImitationBenchmarkOptions::only matches.
   std::string name() const;
@@ -170,6 +214,12 @@ struct ImitationOutcome {
   int settled = 0;         // results settled in the physics
   std::string pose_match;  // by pose: RelativePoseMatch::BriefReport
   bool by_frames = false;  // by pose: matches without the objects' symmetries
+  // The (complete) result's lowest point below the test scene's table (m,
+  // > 0 below it) and the deepest penetration of one object into the other
+  // (the oracle's penetration_depth, m); beyond through_tolerance an object
+  // went through the table or through the other.
+  double below_table = 0, penetration = 0;
+  bool through_table = false, through_other = false;
 };
 
 // The figures of the tables, per set of known, never-seen or fresh objects.
@@ -199,6 +249,20 @@ struct ImitationSetTable {
   int role_refused = 0;
   std::vector<int> role_refused_ok;
   std::vector<Reasons> reasons;  // per variant
+  // Per variant: results through the table, through the other object, and
+  // the worst of each (m).
+  std::vector<int> through_table, through_other;
+  std::vector<double> worst_below_table, worst_penetration;
+  // With views, per CompletionMethod (kNone, kColumns, kRevolve), over the
+  // test scenes' objects: the mean |bottom gap|, the objects whose
+  // completion ends more than through_tolerance above the true bottom, the
+  // mean distances true -> completed and completed -> true (m), and the
+  // objects the revolution completed.
+  struct Completion {
+    int objects = 0, short_of_bottom = 0, revolved = 0;
+    double mean_bottom_gap = 0, true_to_completed = 0, completed_to_true = 0;
+  };
+  std::vector<Completion> completion;
 };
 
 // The relations beyond the classes, per relation.
@@ -223,6 +287,8 @@ struct ImitationBenchmarkSummary {
   std::vector<std::vector<ImitationOutcome>> outcomes;
   std::vector<ImitationSetTable> sets;  // the known, never-seen and fresh sets that ran
   ImitationBeyondTable beyond;
+  bool views = false;               // ImitationBenchmarkOptions::views
+  double through_tolerance = 0.005;  // ImitationBenchmarkOptions::through_tolerance
 
   // The tables as spatialrel_bench_imitation prints them.
   std::string Tables() const;

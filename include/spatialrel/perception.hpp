@@ -12,6 +12,7 @@
 // Lengths in metres throughout, as in scene.hpp.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -241,6 +242,125 @@ SegmentationResult segment_tabletop(const Eigen::Matrix3Xf& points,
 // `per_object` (optional) receives both, in the truth's order.
 double object_iou(const std::vector<int>& truth, const std::vector<int>& found,
                   double per_object[2] = nullptr);
+
+// ------------------------------------------------------------------ completion
+//
+// One camera sees the front of each object; what it does not see is bounded
+// by two facts (docs/results/perception.md, "Completing a viewed object"):
+// the object stood on the table when it was seen, and nothing lay between
+// the camera and the surface it saw. So the unseen part lies above the table
+// and inside the camera's shadow - behind the seen surface along each ray.
+// complete_view fills that shadow: below every seen point a column of points
+// down to the table, each kept only where it projects behind the depth
+// observed at its pixel (in front of it the camera saw free space; a pixel
+// where nothing of the object, nor of an occluder, was seen is free space
+// too - the table or the background was seen through it). A solid of
+// revolution about a vertical axis, where the seen points fit one, may be
+// added (kRevolve); its copies of the seen surface obey the same free-space
+// test.
+
+enum class CompletionMethod {
+  kNone,     // the seen points as they are (thinned)
+  kColumns,  // the camera's shadow below the seen surface, down to the table
+  kRevolve,  // kColumns, and where the seen points fit a vertical solid of
+             // revolution, the seen surface turned about its axis
+};
+
+// "none", "columns", "revolve"; completion_method_from_name throws
+// OptionsError for anything else.
+const char* completion_method_name(CompletionMethod method);
+CompletionMethod completion_method_from_name(const std::string& name);
+
+struct CompletionOptions {
+  CompletionMethod method = CompletionMethod::kColumns;
+  // The seen points are first thinned by a voxel grid of this side (PCL's
+  // VoxelGrid), and so is the completed cloud; it bounds the cost for any
+  // density of the scan (0: no thinning).
+  double voxel_size = 0.003;
+  // The step of the columns and of the revolution (m); 0: the thinned seen
+  // points' median distance to their 4th nearest neighbour.
+  double spacing = 0.0;
+  // A completed point is in front of the observed surface, hence in free
+  // space, when it is nearer to the camera than the depth observed at its
+  // pixel by more than this (m): it absorbs the sensor's axial noise.
+  double depth_margin = 0.005;
+  // The observed depth image: each seen point covers a disc of
+  // splat_scale * spacing * f / z pixels (f the camera's focal length), so
+  // that a surface has no holes between its samples.
+  double splat_scale = 1.5;
+  // kRevolve: circles fitted to horizontal slabs of the seen points (at
+  // least 12 points and slab_height each) about one common vertical axis
+  // must leave an RMS radial residual of at most max_revolve_residual of
+  // their radius, cover at least min_revolve_arc_deg about the axis, and
+  // have a radius of at most max_revolve_radius (m).
+  double slab_height = 0.01;
+  double max_revolve_residual = 0.06;
+  double min_revolve_arc_deg = 100.0;
+  double max_revolve_radius = 0.2;
+
+  bool IsValid(std::string* why) const;
+};
+
+// What complete_view did.
+struct CompletionReport {
+  int seen = 0;       // seen points after thinning
+  int added = 0;      // points the completion kept (before the final thinning)
+  int points = 0;     // of the completed cloud
+  double spacing = 0.0;
+  bool revolved = false;  // kRevolve found a solid of revolution
+  Eigen::Vector2d axis = Eigen::Vector2d::Zero();  // its axis (x, y), when revolved
+};
+
+// Completes one object's seen points (world frame, z up) as a camera of
+// `camera`'s focal lengths at `camera.world_T_camera` saw them, the table at
+// z = table_z; `occluders` are the other points the camera saw in front of
+// the table (the other object): a completed point behind them is kept. The
+// result is in the world frame and contains the (thinned) seen points.
+// Throws OptionsError for invalid options or a camera without a pose
+// (camera.use_pose false: the completion needs to know where the camera
+// was), DataError naming `origin` when the object has no points or a
+// coordinate that is not finite, or when the camera is not above the table.
+Eigen::Matrix3Xf complete_view(const Eigen::Matrix3Xf& seen, const CameraOptions& camera, double table_z,
+                               const CompletionOptions& options = {},
+                               const Eigen::Matrix3Xf& occluders = Eigen::Matrix3Xf(),
+                               const std::string& origin = std::string(), CompletionReport* report = nullptr);
+
+// Both objects of a viewed scene completed (complete_view, each with the
+// other as its occluder), each in its own frame: the poses are the scene's,
+// so poses found for the completed scene move the real objects. `report`
+// (optional) receives both objects' reports. Throws as complete_view and
+// DataError for an invalid scene (Scene::validate).
+Scene complete_scene_views(const Scene& scene, const CameraOptions& camera, double table_z,
+                           const CompletionOptions& options = {}, const std::string& origin = std::string(),
+                           std::array<CompletionReport, 2>* report = nullptr);
+
+// A completion against the object it stands for (both world frame): the
+// lowest points' difference (completed minus true: > 0 the completion stops
+// above the true bottom), the mean distance from the true object's points
+// to the completion (what of the object it misses) and from the
+// completion's points to the true object (what it adds that is not there).
+struct CompletionError {
+  double bottom_gap = 0.0;
+  double true_to_completed = 0.0;
+  double completed_to_true = 0.0;
+  double chamfer() const { return 0.5 * (true_to_completed + completed_to_true); }
+};
+CompletionError completion_error(const Eigen::Matrix3Xf& completed, const Eigen::Matrix3Xf& truth);
+
+// Each object's points thinned by a voxel grid of side `voxel_size` in its
+// own frame (PCL's VoxelGrid: a voxel's points become their centroid); the
+// poses unchanged. An object with fewer points than voxels keeps its own.
+// Throws OptionsError unless voxel_size > 0.
+Scene thin_scene(const Scene& scene, double voxel_size);
+
+// A scene file with the camera that saw it: the scene as save_scene writes
+// it, its PCD VIEWPOINT the camera's pose in the scene's frame (what
+// spatialrel_segment writes). read_scene_viewpoint returns false when the
+// file's VIEWPOINT is the PCD default (the identity: no camera recorded).
+// Binary PCD, or ASCII with `ascii`. IoError / FormatError naming `path`.
+void save_viewed_scene(const std::string& path, const Scene& scene, const Pose& world_T_camera,
+                       bool ascii = false);
+bool read_scene_viewpoint(const std::string& path, Pose* world_T_camera);
 
 // ------------------------------------------------------------------ scan files
 

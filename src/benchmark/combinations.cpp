@@ -9,6 +9,7 @@
 
 #include "benchmark/fresh_objects.hpp"
 #include "benchmark/test_objects.hpp"
+#include "benchmark/views.hpp"
 #include "spatialrel/dataset.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/imitation_benchmark.hpp"
@@ -214,6 +215,16 @@ ImitationBenchmarkCases make_imitation_benchmark_cases(const ImitationBenchmarkO
     for (ImitationCombination& c : cases.combinations)
       if (c.name().find(options.only) != std::string::npos) kept.push_back(std::move(c));
     cases.combinations = std::move(kept);
+  }
+  if (options.views) {
+    // Each combination's cameras from its name (FNV-1a), so that --only and
+    // --limit do not change what a combination's cameras see.
+    for (ImitationCombination& c : cases.combinations) {
+      std::uint64_t h = 1469598103934665603ull;
+      for (const char ch : c.name()) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
+      c.views = benchmark::make_views(options, c, h);
+      c.has_views = true;
+    }
   }
   return cases;
 }

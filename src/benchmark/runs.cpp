@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "benchmark/judging.hpp"
+#include "spatialrel/perception.hpp"
 #include "core/atomic_file.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/imitation_benchmark.hpp"
@@ -38,6 +39,15 @@ bool ImitationBenchmarkOptions::IsValid(std::string* why) const {
   if (!(fit > 0) || !std::isfinite(fit)) return fail("fit must be positive and finite");
   if (limit < 0) return fail("limit must not be negative");
   if (jobs < 1) return fail("jobs must be positive");
+  if (!(through_tolerance >= 0.0 && through_tolerance <= 0.1)) return fail("through_tolerance must be in [0, 0.1] m");
+  if (views) {
+    std::string inner;
+    CameraOptions drawn = camera;
+    drawn.use_pose = false;
+    if (!drawn.IsValid(&inner)) return fail("camera: " + inner);
+    if (!completion.IsValid(&inner)) return fail("completion: " + inner);
+    if (min_seen_points < 1) return fail("min_seen_points must be positive");
+  }
   for (const ImitationBenchmarkVariant& v : variants) {
     if (v.name.empty()) return fail("every variant needs a name");
     if (!v.options.IsValid(why)) return false;
@@ -63,16 +73,27 @@ void write_cases(const std::string& dir, const ImitationBenchmarkCases& cases) {
   for (std::size_t c = 0; c < cases.combinations.size(); ++c) {
     save_scene(scene_file(dir, c, "reference", ".pcd"), cases.combinations[c].reference_scene);
     save_scene(scene_file(dir, c, "test", ".pcd"), cases.combinations[c].test_scene);
+    if (!cases.combinations[c].has_views) continue;
+    const ImitationCombination::Views& v = cases.combinations[c].views;
+    save_viewed_scene(scene_file(dir, c, "reference-view", ".pcd"), v.reference, v.cameras[0]);
+    save_viewed_scene(scene_file(dir, c, "test-view", ".pcd"), v.test, v.cameras[1]);
+    save_viewed_scene(scene_file(dir, c, "test-completed", ".pcd"), v.test_completed, v.cameras[1]);
   }
 }
 
 // A variant's result of combination `c` and its full report, headed by the
 // outcome.
+// A result on views is written as the complete objects in its poses.
 void write_result(const std::string& dir, std::size_t c, const ImitationCombination& combination,
-                  const ImitationOutcome& out, const ImitationSummary& r) {
+                  const ImitationOutcome& out, const ImitationSummary& r, bool on_complete) {
   std::string file_variant = out.variant;
   std::replace(file_variant.begin(), file_variant.end(), '+', '-');
-  save_scene(scene_file(dir, c, file_variant, ".pcd"), r.result);
+  Scene shown = r.result;
+  if (on_complete) {
+    shown = combination.test_scene;
+    shown.poses = r.result.poses;
+  }
+  save_scene(scene_file(dir, c, file_variant, ".pcd"), shown);
   std::ostringstream report;
   report << combination.set << " '" << combination.reference << "' with " << combination.test_name << ", "
          << out.variant << ": " << (out.success ? "success" : "failure") << ", result "
@@ -82,13 +103,36 @@ void write_result(const std::string& dir, std::size_t c, const ImitationCombinat
   core::write_file_atomically(scene_file(dir, c, file_variant, ".txt"), report.str());
 }
 
-// Runs the (combination, variant) jobs on `options.jobs` threads, each
+// A column of the tables: a variant on the complete scenes, on the views as
+// seen, or on the views completed.
+enum class Input { kComplete, kView, kCompleted };
+struct Column {
+  std::string name;
+  std::size_t variant = 0;
+  Input input = Input::kComplete;
+};
+
+std::vector<Column> columns_of(const ImitationBenchmarkOptions& options) {
+  std::vector<Column> columns;
+  for (std::size_t v = 0; v < options.variants.size(); ++v) {
+    const std::string& name = options.variants[v].name;
+    columns.push_back({name, v, Input::kComplete});
+    if (options.views) {
+      columns.push_back({name + "@view", v, Input::kView});
+      columns.push_back({name + "@completed", v, Input::kCompleted});
+    }
+  }
+  return columns;
+}
+
+// Runs the (combination, column) jobs on `options.jobs` threads, each
 // taking the next job; the first failure stops the others from taking more
 // and is rethrown once they have ended.
 void run_jobs(const ImitationBenchmarkOptions& options, const ModelFile& model, ImitationBenchmarkSummary* summary,
               const std::function<void(const ImitationBenchmarkProgress&)>& on_progress) {
   const std::vector<ImitationCombination>& combos = summary->cases.combinations;
-  const std::size_t variants = options.variants.size(), total = combos.size() * variants;
+  const std::vector<Column> columns = columns_of(options);
+  const std::size_t variants = columns.size(), total = combos.size() * variants;
   std::atomic<std::size_t> next{0}, done{0};
   std::atomic<int> successes{0};
   std::mutex lock;
@@ -97,11 +141,21 @@ void run_jobs(const ImitationBenchmarkOptions& options, const ModelFile& model, 
     for (std::size_t job; (job = next++) < total;) {
       const std::size_t c = job / variants, s = job % variants;
       try {
-        const ImitationBenchmarkVariant& variant = options.variants[s];
-        const ImitationSummary r = imitate(model, combos[c].reference_scene, combos[c].test_scene, variant.options);
+        const Column& column = columns[s];
+        const ImitationBenchmarkVariant& variant = options.variants[column.variant];
+        const ImitationCombination& k = combos[c];
+        const bool viewed = column.input != Input::kComplete;
+        if (viewed && !k.has_views) throw InternalError("a combination without views in a run of views");
+        const Scene& reference = column.input == Input::kView        ? k.views.reference
+                                 : column.input == Input::kCompleted ? k.views.reference_completed
+                                                                     : k.reference_scene;
+        const Scene& test = column.input == Input::kView        ? k.views.test
+                            : column.input == Input::kCompleted ? k.views.test_completed
+                                                                : k.test_scene;
+        const ImitationSummary r = imitate(model, reference, test, variant.options);
         ImitationOutcome& out = summary->outcomes[c][s];
-        out = benchmark::judge_imitation(combos[c], variant.name, r);
-        if (!options.scenes.empty()) write_result(options.scenes, c, combos[c], out, r);
+        out = benchmark::judge_imitation(k, column.name, r, options.through_tolerance, viewed);
+        if (!options.scenes.empty()) write_result(options.scenes, c, k, out, r, viewed);
         successes += out.success;
       } catch (...) {
         std::lock_guard<std::mutex> l(lock);
@@ -128,11 +182,13 @@ ImitationBenchmarkSummary run_imitation_benchmark(
   if (!options.IsValid(&why)) throw OptionsError(why);
   ImitationBenchmarkSummary summary;
   summary.cases = std::move(cases);
-  for (const ImitationBenchmarkVariant& v : options.variants) summary.variants.push_back(v.name);
+  for (const Column& column : columns_of(options)) summary.variants.push_back(column.name);
+  summary.views = options.views;
+  summary.through_tolerance = options.through_tolerance;
   const std::size_t n = summary.cases.combinations.size();
-  summary.outcomes.assign(n, std::vector<ImitationOutcome>(options.variants.size()));
+  summary.outcomes.assign(n, std::vector<ImitationOutcome>(summary.variants.size()));
   if (!options.scenes.empty()) write_cases(options.scenes, summary.cases);
-  if (on_progress) on_progress({0, n * options.variants.size(), 0});
+  if (on_progress) on_progress({0, n * summary.variants.size(), 0});
   run_jobs(options, model, &summary, on_progress);
   tabulate_imitation_benchmark(&summary);
   return summary;

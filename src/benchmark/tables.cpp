@@ -1,6 +1,7 @@
 // The tables of the imitation benchmark (imitation_benchmark.hpp): their
 // figures from the outcomes, the tables as text and the CSV.
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -79,6 +80,41 @@ ImitationSetTable tabulate_set(const ImitationBenchmarkSummary& s, const std::st
       r.moved += o.moved;
       r.no_shape += o.no_shape;
     }
+  }
+  t.through_table.assign(s.variants.size(), 0);
+  t.through_other.assign(s.variants.size(), 0);
+  t.worst_below_table.assign(s.variants.size(), 0.0);
+  t.worst_penetration.assign(s.variants.size(), 0.0);
+  t.completion.assign(3, {});
+  for (std::size_t c = 0; c < s.outcomes.size(); ++c) {
+    const ImitationCombination& k = s.cases.combinations[c];
+    if (k.set != set) continue;
+    for (std::size_t v = 0; v < s.variants.size(); ++v) {
+      const ImitationOutcome& o = s.outcomes[c][v];
+      t.through_table[v] += o.through_table;
+      t.through_other[v] += o.through_other;
+      t.worst_below_table[v] = std::max(t.worst_below_table[v], o.below_table);
+      t.worst_penetration[v] = std::max(t.worst_penetration[v], o.penetration);
+    }
+    if (!k.has_views) continue;
+    for (std::size_t m = 0; m < 3; ++m) {
+      for (std::size_t i = 0; i < 2; ++i) {
+        const CompletionError& e = k.views.errors[i][m];
+        ImitationSetTable::Completion& row = t.completion[m];
+        ++row.objects;
+        row.short_of_bottom += e.bottom_gap > s.through_tolerance;
+        row.revolved += m == 2 && k.views.revolved[i];
+        row.mean_bottom_gap += std::fabs(e.bottom_gap);
+        row.true_to_completed += e.true_to_completed;
+        row.completed_to_true += e.completed_to_true;
+      }
+    }
+  }
+  for (ImitationSetTable::Completion& row : t.completion) {
+    if (row.objects == 0) continue;
+    row.mean_bottom_gap /= row.objects;
+    row.true_to_completed /= row.objects;
+    row.completed_to_true /= row.objects;
   }
   return t;
 }
@@ -172,6 +208,39 @@ void print_set(std::ostream& out, const ImitationSetTable& t, const std::vector<
   }
 }
 
+// Per variant: results whose objects went through the table or through
+// each other, and the worst of each; with views, how the completion methods
+// reconstruct the test scenes' objects.
+void print_through(std::ostream& out, const ImitationSetTable& t, const std::vector<std::string>& variants,
+                   bool views, double tolerance) {
+  const double mm = 1000.0;
+  out << "\n" << t.set << " objects, every result (complete objects in the poses returned): through the table "
+      << "(lowest point more than " << tolerance * mm << " mm below it) or through the other object (penetration "
+      << "more than " << tolerance * mm << " mm)\n";
+  out << std::left << std::setw(30) << "variant" << std::right << std::setw(8) << "n" << std::setw(10) << "table"
+      << std::setw(13) << "worst mm" << std::setw(10) << "other" << std::setw(13) << "worst mm" << "\n";
+  const int n = t.rows.empty() ? 0 : t.rows.front().n;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    out << std::left << std::setw(30) << variants[v] << std::right << std::setw(8) << n << std::setw(10)
+        << t.through_table[v] << std::setw(13) << t.worst_below_table[v] * mm << std::setw(10) << t.through_other[v]
+        << std::setw(13) << t.worst_penetration[v] * mm << "\n";
+  }
+  if (!views || t.completion.empty() || t.completion[0].objects == 0) return;
+  out << "\n" << t.set << " objects, the test scenes' objects completed from their view, against the complete "
+      << "object: mean |bottom gap|, objects whose completion ends more than " << tolerance * mm
+      << " mm above the true bottom, mean distance true -> completed and completed -> true\n";
+  out << std::left << std::setw(12) << "completion" << std::right << std::setw(9) << "objects" << std::setw(14)
+      << "|gap| mm" << std::setw(12) << "short" << std::setw(14) << "true->c mm" << std::setw(14) << "c->true mm"
+      << std::setw(10) << "revolved" << "\n";
+  const char* names[3] = {"none", "columns", "revolve"};
+  for (std::size_t m = 0; m < 3; ++m) {
+    const ImitationSetTable::Completion& c = t.completion[m];
+    out << std::left << std::setw(12) << names[m] << std::right << std::setw(9) << c.objects << std::setw(14)
+        << c.mean_bottom_gap * mm << std::setw(12) << c.short_of_bottom << std::setw(14) << c.true_to_completed * mm
+        << std::setw(14) << c.completed_to_true * mm << std::setw(10) << c.revolved << "\n";
+  }
+}
+
 // Relations no class names, per relation: matched within the pose
 // tolerances (relative yaw 15 deg where it matters, up vectors 20 deg,
 // direction 20 deg, gap 2 cm).
@@ -202,7 +271,10 @@ void tabulate_imitation_benchmark(ImitationBenchmarkSummary* summary) {
 std::string ImitationBenchmarkSummary::Tables() const {
   std::ostringstream out;
   out << std::fixed << std::setprecision(1);
-  for (const ImitationSetTable& t : sets) print_set(out, t, variants);
+  for (const ImitationSetTable& t : sets) {
+    print_set(out, t, variants);
+    print_through(out, t, variants, views, through_tolerance);
+  }
   if (!beyond.rows.empty()) print_beyond(out, beyond, variants);
   return out.str();
 }
@@ -210,7 +282,8 @@ std::string ImitationBenchmarkSummary::Tables() const {
 std::string ImitationBenchmarkSummary::Csv() const {
   std::ostringstream f;
   f << "set,reference,label,base,test,solver,relation,success,roles_swapped,plausible,feasible,reasons,seconds,"
-       "initial_distance,final_distance,evaluations,settled,ranking_seconds,settling_seconds\n";
+       "initial_distance,final_distance,evaluations,settled,ranking_seconds,settling_seconds,below_table,penetration,"
+       "through_table,through_other\n";
   for (std::size_t c = 0; c < outcomes.size(); ++c) {
     const ImitationCombination& k = cases.combinations[c];
     for (const ImitationOutcome& o : outcomes[c])
@@ -218,7 +291,8 @@ std::string ImitationBenchmarkSummary::Csv() const {
         << "," << relation_name(o.relation) << "," << o.success << "," << o.roles_swapped << "," << o.plausible << ","
         << o.feasible << ",\"" << (o.pose_match.empty() ? o.reasons : o.pose_match) << "\"," << o.seconds << ","
         << o.initial_distance << "," << o.final_distance << "," << o.evaluations << "," << o.settled << ","
-        << o.ranking_seconds << "," << o.settling_seconds << "\n";
+        << o.ranking_seconds << "," << o.settling_seconds << "," << o.below_table << "," << o.penetration << ","
+        << o.through_table << "," << o.through_other << "\n";
   }
   return f.str();
 }
