@@ -77,6 +77,7 @@ void write_cases(const std::string& dir, const ImitationBenchmarkCases& cases) {
     const ImitationCombination::Views& v = cases.combinations[c].views;
     save_viewed_scene(scene_file(dir, c, "reference-view", ".pcd"), v.reference, v.cameras[0]);
     save_viewed_scene(scene_file(dir, c, "test-view", ".pcd"), v.test, v.cameras[1]);
+    save_viewed_scene(scene_file(dir, c, "reference-completed", ".pcd"), v.reference_completed, v.cameras[0]);
     save_viewed_scene(scene_file(dir, c, "test-completed", ".pcd"), v.test_completed, v.cameras[1]);
   }
 }

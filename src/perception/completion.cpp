@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -152,6 +153,74 @@ struct DepthImage {
   std::vector<float> depth;
 };
 
+// What a column below a seen point stops on: the table, or the other
+// object where the point lies over it (inside the horizontal convex hull of
+// its seen points) - the object may have stood on it. Where it stood, the
+// other's top is hidden under it, so the floor is the highest of the
+// other's seen points below the column within `reach` of it.
+struct SupportMap {
+  SupportMap(const Eigen::Matrix3Xf& pts, double cell, double reach) : cell(cell), reach(reach) {
+    for (Eigen::Index j = 0; j < pts.cols(); ++j) heights[key(pts(0, j), pts(1, j))].push_back(pts.col(j));
+    hull = convex_hull(pts);
+  }
+  static std::vector<Eigen::Vector2f> convex_hull(const Eigen::Matrix3Xf& pts) {
+    std::vector<Eigen::Vector2f> p;
+    for (Eigen::Index j = 0; j < pts.cols(); ++j) p.emplace_back(pts(0, j), pts(1, j));
+    std::sort(p.begin(), p.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+      return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+    });
+    if (p.size() < 3) return {};
+    const auto cross = [](const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+      return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+    };
+    std::vector<Eigen::Vector2f> h(2 * p.size());
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+      h[k++] = p[i];
+    }
+    for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+      while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+      h[k++] = p[i - 1];
+    }
+    h.resize(k - 1);
+    return h;
+  }
+  bool over(float x, float y) const {
+    if (hull.size() < 3) return false;
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      const Eigen::Vector2f& a = hull[i];
+      const Eigen::Vector2f& b = hull[(i + 1) % hull.size()];
+      if ((b.x() - a.x()) * (y - a.y()) - (b.y() - a.y()) * (x - a.x()) < 0) return false;
+    }
+    return true;
+  }
+  std::int64_t key(double x, double y) const {
+    return key_of(static_cast<long long>(std::floor(x / cell)), static_cast<long long>(std::floor(y / cell)));
+  }
+  static std::int64_t key_of(long long i, long long j) { return (static_cast<std::int64_t>(i) << 32) ^ (j & 0xffffffffll); }
+  // The floor below (x, y, z): `table` unless the point is over the other.
+  float floor_below(float x, float y, float z, float table) const {
+    if (!over(x, y)) return table;
+    const long long i = static_cast<long long>(std::floor(x / cell)), j = static_cast<long long>(std::floor(y / cell));
+    const long long r = static_cast<long long>(std::ceil(reach / cell));
+    float best = table;
+    for (long long a = i - r; a <= i + r; ++a) {
+      for (long long b = j - r; b <= j + r; ++b) {
+        const auto it = heights.find(key_of(a, b));
+        if (it == heights.end()) continue;
+        for (const Eigen::Vector3f& h : it->second) {
+          if (h.z() < z && h.z() > best && std::hypot(h.x() - x, h.y() - y) <= reach) best = h.z();
+        }
+      }
+    }
+    return best;
+  }
+  double cell, reach;
+  std::unordered_map<std::int64_t, std::vector<Eigen::Vector3f>> heights;
+  std::vector<Eigen::Vector2f> hull;
+};
+
 // A circle x^2 + y^2 + a x + b y + c = 0 through points by least squares
 // (Kasa's fit); false when degenerate.
 bool fit_circle(const std::vector<Eigen::Vector2d>& xy, Eigen::Vector2d* centre, double* radius) {
@@ -284,13 +353,16 @@ Eigen::Matrix3Xf complete_view(const Eigen::Matrix3Xf& seen_in, const CameraOpti
   std::vector<Eigen::Vector3f> added;
   if (o.method != CompletionMethod::kNone) {
     DepthImage image(camera, world_T_camera);
-    image.build(seen, voxel_thin(occluders, o.voxel_size), o.splat_scale * spacing, 2.0);
-    const float floor_z = static_cast<float>(table_z);
+    const Eigen::Matrix3Xf others = voxel_thin(occluders, o.voxel_size);
+    image.build(seen, others, o.splat_scale * spacing, 2.0);
+    const SupportMap support(others, std::max(spacing, 0.005), 0.03);
+    const float table = static_cast<float>(table_z);
     // Columns: below each seen point, one point per spacing down to the
-    // table (the last one on it), kept where the camera could not have
-    // seen it.
+    // table or to the other object's seen surface below it (the last one
+    // on it), kept where the camera could not have seen it.
     for (Eigen::Index j = 0; j < seen.cols(); ++j) {
       const Eigen::Vector3f p = seen.col(j);
+      const float floor_z = support.floor_below(p.x(), p.y(), p.z() - static_cast<float>(spacing), table);
       if (!(p.z() > floor_z)) continue;
       const int steps = static_cast<int>(std::ceil((p.z() - floor_z) / spacing));
       for (int k = 1; k <= steps; ++k) {
@@ -314,7 +386,7 @@ Eigen::Matrix3Xf complete_view(const Eigen::Matrix3Xf& seen_in, const CameraOpti
           const double a = a0 + 2 * kPi * k / turns;
           const Eigen::Vector3f q(static_cast<float>(axis.x() + radius * std::cos(a)),
                                   static_cast<float>(axis.y() + radius * std::sin(a)), seen(2, j));
-          if (q.z() >= floor_z && image.hidden(q, o.depth_margin)) added.push_back(q);
+          if (q.z() >= table && image.hidden(q, o.depth_margin)) added.push_back(q);
         }
       }
     }
