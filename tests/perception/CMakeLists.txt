@@ -1,4 +1,4 @@
-spatialrel_add_test(perception_test camera_test.cpp segment_test.cpp)
+spatialrel_add_test(perception_test camera_test.cpp completion_test.cpp segment_test.cpp)
 # The segmentation tool as a user runs it, on scans of spatialrel_scene --view.
 if(TARGET spatialrel_segment)
   spatialrel_add_test(segment_tool_test segment_tool_test.cpp)
