@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -121,6 +122,56 @@ TEST_F(BenchImitationTool, TheFreshSetWithoutObjectsIsAUsageError) {
                                    {"--dataset", (*dir_ / "data").string(), "--sets", "fresh"}, dir_->string());
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_THAT(r.err, HasSubstr("--sets fresh needs --fresh-objects N"));
+}
+
+// The number in column `column` (0: the name) of the row named `row` of the
+// table that follows the line containing `title`; -1 when there is none.
+double table_cell(const std::string& out, const std::string& title, const std::string& row, int column) {
+  std::size_t at = out.find(title);
+  if (at == std::string::npos) return -1;
+  std::istringstream lines(out.substr(at));
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string x; words >> x;) w.push_back(x);
+    if (!w.empty() && w[0] == row && static_cast<int>(w.size()) > column) return std::stod(w[column]);
+  }
+  return -1;
+}
+
+// --views: the reference and the test scene each seen from one camera, the
+// variant run on the complete scenes, the views as seen and the views
+// completed, each judged on the complete objects. In this case (a torus and
+// a mug imitating a mug on a book) the imitation of the views as seen
+// rests the mug's lowest seen point on the table and its real bottom ends
+// up 6 mm through it; completed, the mug stays above the table.
+TEST_F(BenchImitationTool, ViewsCountResultsThroughTheTable) {
+  const fs::path csv = *dir_ / "views.csv";
+  const std::vector<std::string> a = {"--dataset", (*dir_ / "data").string(), "--objects",
+                                      testing::source_path("data/objects"), "--sets", "never-seen", "--only",
+                                      "never-seen/book_coffeemug_14/torus+mug", "--solvers", "default", "--feasible",
+                                      "on", "--precision", "fp32", "--jobs", "1", "--views", "--csv", csv.string()};
+  const auto r = testing::run_tool(SPATIALREL_BENCH_IMITATION_APP, a, dir_->string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 combinations"));
+  EXPECT_THAT(r.out, HasSubstr("default+feasible@completed"));
+  const std::string title = "every result (complete objects in the poses returned): through the table";
+  ASSERT_THAT(r.out, HasSubstr(title));
+  // Columns: variant, n, through the table, its worst (mm), through the other, its worst.
+  EXPECT_EQ(table_cell(r.out, title, "default+feasible", 2), 0) << r.out;
+  EXPECT_EQ(table_cell(r.out, title, "default+feasible@view", 2), 1) << r.out;
+  EXPECT_GT(table_cell(r.out, title, "default+feasible@view", 3), 5.0) << r.out;
+  EXPECT_EQ(table_cell(r.out, title, "default+feasible@completed", 2), 0) << r.out;
+  EXPECT_LT(table_cell(r.out, title, "default+feasible@completed", 3), 5.0) << r.out;
+  // The completion table: the seen points alone miss much of the objects.
+  EXPECT_THAT(r.out, HasSubstr("the test scenes' objects completed from their view"));
+  EXPECT_GT(table_cell(r.out, "completed from their view", "none", 4),
+            table_cell(r.out, "completed from their view", "columns", 4)) << r.out;
+  // One CSV line per column, with the counts of the table.
+  const std::string lines = slurp(csv.string());
+  EXPECT_EQ(std::count(lines.begin(), lines.end(), '\n'), 4) << lines;
+  EXPECT_THAT(lines, HasSubstr("through_table,through_other\n"));
+  EXPECT_THAT(lines, HasSubstr("default+feasible@view,"));
 }
 
 }  // namespace
