@@ -401,8 +401,10 @@ TEST_F(ImitateTool, TheFlagsAreTheTableOfSettings) {
       EXPECT_THAT(help.out, HasSubstr(flag)) << info.key;
     }
   }
+  // The run's inputs and outputs, and how the scenes are prepared before
+  // the imitator sees them (thinned, completed from their views).
   const std::set<std::string> not_settings = {"--help", "--model", "--output", "--options", "--repeat", "--units",
-                                              "--json"};
+                                              "--json", "--voxel", "--complete-views", "--completion", "--table-z"};
   std::istringstream lines(help.out);
   for (std::string line; std::getline(lines, line);) {
     const auto at = line.find("--");
