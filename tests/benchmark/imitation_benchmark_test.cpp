@@ -289,6 +289,31 @@ TEST(ImitationBenchmarkTables, PrintTheFiguresAndOneCsvLinePerImitation) {
   EXPECT_THAT(csv, HasSubstr("\nknown,ref2,1,-1,a+b,adam,none,1,0,0,1,\"\",3,"));
 }
 
+// Results through the table or the other object are counted per variant,
+// with the worst of each; the views' completion table needs views.
+TEST(ImitationBenchmarkTables, CountResultsThroughTheTableOrTheOther) {
+  ImitationBenchmarkSummary s = given_outcomes();
+  s.outcomes[0][0].through_table = true;
+  s.outcomes[0][0].below_table = 0.012;
+  s.outcomes[1][0].through_table = true;
+  s.outcomes[1][0].below_table = 0.03;
+  s.outcomes[2][1].through_other = true;
+  s.outcomes[2][1].penetration = 0.02;
+  s.outcomes[3][1].through_table = true;  // the beyond set: not in the known table
+  tabulate_imitation_benchmark(&s);
+  const ImitationSetTable& known = s.sets.at(0);
+  ASSERT_EQ(known.set, "known");
+  EXPECT_EQ(known.through_table, (std::vector<int>{2, 0}));
+  EXPECT_EQ(known.through_other, (std::vector<int>{0, 1}));
+  EXPECT_DOUBLE_EQ(known.worst_below_table[0], 0.03);
+  EXPECT_DOUBLE_EQ(known.worst_penetration[1], 0.02);
+  const std::string text = s.Tables();
+  EXPECT_THAT(text, HasSubstr("known objects, every result (complete objects in the poses returned): through the table"));
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("completed from their view")));
+  const std::string csv = s.Csv();
+  EXPECT_THAT(csv, HasSubstr(",0.03,0,1,0\n"));
+}
+
 TEST(ImitationBenchmarkTables, TheFreshSetStatesThePairsThePlacerLeftOut) {
   ImitationBenchmarkSummary s;
   s.cases.label_names = {"on_top", "inside"};
