@@ -251,8 +251,9 @@ double object_iou(const std::vector<int>& truth, const std::vector<int>& found,
 // the camera and the surface it saw. So the unseen part lies above the table
 // and inside the camera's shadow - behind the seen surface along each ray.
 // complete_view fills that shadow: below every seen point a column of points
-// down to the table, each kept only where it projects behind the depth
-// observed at its pixel (in front of it the camera saw free space; a pixel
+// down to the table, or to the other object's seen surface below it (an
+// object may stand on the other), each kept only where it projects behind
+// the depth observed at its pixel (in front of it the camera saw free space; a pixel
 // where nothing of the object, nor of an occluder, was seen is free space
 // too - the table or the background was seen through it). A solid of
 // revolution about a vertical axis, where the seen points fit one, may be
