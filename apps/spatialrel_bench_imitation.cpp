@@ -134,7 +134,13 @@ void add_case_flags(cli::App& app, Flags* f) {
                  "unions) drawn from --object-seed for the fresh set (0: none); pairs drawn at random, left "
                  "out only when the generator's placer cannot show the relation with them")
       ->check(CLI::Range(0, 1000));
-  app.add_option("--object-seed", b.object_seed, "random seed of the --fresh-objects (use one no tuning saw)")
+  app.add_option("--beyond-objects", b.beyond_objects,
+                 "shape-family objects of --object-seed the beyond set's test pairs are drawn from")
+      ->check(CLI::Range(2, 1000));
+  app.add_option("--beyond-tests", b.beyond_tests, "test pairs per reference (beyond the classes)")
+      ->check(cli::kNonNegative);
+  app.add_option("--object-seed", b.object_seed,
+                 "random seed of the --fresh-objects and the beyond set's objects (use one no tuning saw)")
       ->capture_default_str();
   app.add_option("--fresh-tests", b.fresh_tests, "test pairs per reference (fresh objects)")->check(cli::kPositive);
   app.add_option("--fresh-attempts", b.fresh_attempts,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "spatialrel/continuous_relation.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/io.hpp"
 #include "spatialrel/perception.hpp"
@@ -98,6 +99,7 @@ struct Flags {
   std::string view, view_pose;
   std::uint64_t view_seed = 1;
   bool view_colour = false;
+  std::string place;  // --place: a relation beyond the classes
 };
 
 int compose(const Flags& flags) {
@@ -105,6 +107,9 @@ int compose(const Flags& flags) {
   common.origin = parse_origin("origin", flags.origin);
   spatialrel::ObjectLoadOptions options[2] = {common, common};
   spatialrel::Pose poses[2];
+  if (!flags.place.empty() && (!flags.pose[0].empty() || !flags.pose[1].empty())) {
+    throw UsageError("--place sets both poses: give it or --pose0 / --pose1, not both");
+  }
   for (int i = 0; i < 2; ++i) {
     const std::string k = std::to_string(i);
     options[i].scale = flags.scale[i];
@@ -128,6 +133,15 @@ int compose(const Flags& flags) {
     }
     std::cout << "object " << i << ": " << flags.inputs[i] << " (" << summary.format << ", "
               << scene.objects[i].size() << " points, scale " << summary.applied_scale << ")\n";
+  }
+  if (!flags.place.empty()) {
+    try {
+      scene = spatialrel::compose_relation(scene.objects[0], scene.objects[1],
+                                           spatialrel::parse_continuous_relation(flags.place));
+    } catch (const spatialrel::OptionsError& e) {
+      throw UsageError(std::string("--place: ") + e.what());
+    }
+    std::cout << "object 1 " << spatialrel::parse_continuous_relation(flags.place).name() << " object 0\n";
   }
   const auto encoding = ascii        ? spatialrel::PcdEncoding::kAscii
                         : compressed ? spatialrel::PcdEncoding::kBinaryCompressed
@@ -169,6 +183,11 @@ int main(int argc, char** argv) {
     app.add_option("--pose" + std::to_string(i), f.pose[i], pose_help[i])
         ->type_name("x,y,z[,qw,qx,qy,qz]");
   }
+  app.add_option("--place", f.place,
+                 "set OBJECT1 relative to OBJECT0 by a relation no class names (continuous_relation.hpp): "
+                 "on or beside, its up state, turn about the vertical, direction from OBJECT0 (0 = +x, "
+                 "270 = in front, -y) and gap (m), e.g. beside,gap=0.1,direction=270,yaw=45")
+      ->type_name("on|beside[,up=upright|upside-down|side][,yaw=DEG][,direction=DEG][,gap=M]");
   app.add_option("--spacing", f.common.point_spacing, "mesh sampling distance, in scaled units")
       ->check(spatialrel::cli::kPositive)
       ->type_name("S");

@@ -12,8 +12,10 @@
 // shapes drawn from a seed (shape_families.hpp), drawn at random and left
 // out only when the generator's placer cannot put them into the relation.
 // Beyond the classes: references of relations the generator's seven classes
-// do not produce ("upside down on", "turned 45 deg on", ...), composed from
-// objects of the folders and judged by the relative pose
+// do not produce ("upside down on", "turned 45 deg on", "10 cm in front
+// of", ...; continuous_relation.hpp), composed from the bundled objects of
+// the folders, imitated with ordered pairs of shape-family objects drawn at
+// random from the object seed, and judged by the relative pose
 // (compare_relative_poses) instead of the oracle.
 //
 // Success (relation_matches in relation.hpp): the oracle names the
@@ -81,6 +83,11 @@ struct ImitationBenchmarkOptions {
   // 0 objects: no fresh set.
   int fresh_objects = 0;
   std::uint64_t object_seed = 1;
+  // Beyond the classes: `beyond_tests` ordered pairs per reference, drawn
+  // at random (seeded by `seed`) from `beyond_objects` shape-family objects
+  // of `object_seed`.
+  int beyond_objects = 12;
+  int beyond_tests = 4;
   int fresh_tests = 24;
   int fresh_attempts = 100;
   // The object sets run ("known", "never-seen", "beyond", "fresh"); the

@@ -141,25 +141,30 @@ void add_fresh(Sampler* s, const benchmark::FreshObjects& fresh, const std::vect
 }
 
 // Relations no class names: references of the bundled objects (box, bowl,
-// can), test pairs of four other objects of the folders.
-void add_beyond(const std::vector<TestObject>& objects, std::vector<ImitationCombination>* out) {
+// can), each imitated with `tests` ordered pairs of `objects` (the shape
+// families' objects of the object seed) drawn at random - none left out.
+void add_beyond(const std::vector<TestObject>& references, const std::vector<TestObject>& objects, int tests,
+                std::uint64_t seed, std::vector<ImitationCombination>* out) {
   std::map<std::string, TestObject> by_name;
-  for (const TestObject& o : objects) by_name.emplace(o.name, o);
-  const std::vector<std::pair<std::string, std::string>> pairs = {
-      {"cereal", "mug"}, {"jenga", "milk"}, {"cereal", "jenga"}, {"jenga", "mug"}};
+  for (const TestObject& o : references) by_name.emplace(o.name, o);
+  std::mt19937_64 rng(seed);
+  const int n = static_cast<int>(objects.size());
   for (const benchmark::BeyondRelation& r : benchmark::beyond_relations()) {
-    if (!by_name.count(r.object0) || !by_name.count(r.object1)) continue;
+    if (!by_name.count(r.object0) || !by_name.count(r.object1) || n < 2) continue;
     const Scene ref = benchmark::beyond_reference(r, by_name.at(r.object0), by_name.at(r.object1));
-    for (const auto& [a, b] : pairs) {
-      if (!by_name.count(a) || !by_name.count(b)) continue;
+    for (int k = 0; k < tests; ++k) {
+      const int a = std::uniform_int_distribution<int>(0, n - 1)(rng);
+      const int b = (a + std::uniform_int_distribution<int>(1, n - 1)(rng)) % n;
+      const TestObject& oa = objects[static_cast<std::size_t>(a)];
+      const TestObject& ob = objects[static_cast<std::size_t>(b)];
       ImitationCombination c;
       c.set = "beyond";
-      c.reference = r.name;
+      c.reference = r.name();
       c.by_pose = true;
-      c.tolerances = r.tolerances;
+      c.tolerances = r.relation.tolerances();
       c.reference_scene = ref;
-      c.test_scene = benchmark::side_by_side(by_name.at(a), by_name.at(b));
-      c.test_name = a + "+" + b;
+      c.test_scene = benchmark::side_by_side(oa, ob);
+      c.test_name = oa.name + "+" + ob.name;
       out->push_back(std::move(c));
     }
   }
@@ -191,7 +196,7 @@ ImitationBenchmarkCases make_imitation_benchmark_cases(const ImitationBenchmarkO
   const Dataset dataset = load_dataset(options.dataset, lo);
   ImitationBenchmarkCases cases;
   cases.label_names = dataset.label_names;
-  for (const benchmark::BeyondRelation& r : benchmark::beyond_relations()) cases.beyond_relations.push_back(r.name);
+  for (const benchmark::BeyondRelation& r : benchmark::beyond_relations()) cases.beyond_relations.push_back(r.name());
   std::vector<int> known_refs, unseen_refs;
   pick_references(dataset, options.split, options.references_per_class, &known_refs, &unseen_refs);
   Sampler sampler{dataset, std::mt19937_64(options.seed), options.limit, &cases.combinations};
@@ -204,7 +209,10 @@ ImitationBenchmarkCases make_imitation_benchmark_cases(const ImitationBenchmarkO
       folders ? benchmark::objects_of_folders(options.object_folders, options.fit) : std::vector<TestObject>();
   if (folders && options.never_seen)
     add_set(&sampler, "never-seen", unseen, unseen_refs, options.unseen_tests, &cases.left_out_unseen);
-  if (folders && options.beyond) add_beyond(unseen, &cases.combinations);
+  if (folders && options.beyond && options.beyond_tests > 0) {
+    const benchmark::FreshObjects shapes(options.object_seed, options.beyond_objects, options.fresh_attempts);
+    add_beyond(unseen, shapes.objects(), options.beyond_tests, options.seed, &cases.combinations);
+  }
   if (options.fresh && options.fresh_objects > 0) {
     const benchmark::FreshObjects fresh(options.object_seed, options.fresh_objects, options.fresh_attempts);
     add_fresh(&sampler, fresh, unseen_refs, options.fresh_tests, &cases.left_out_fresh);

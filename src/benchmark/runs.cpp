@@ -34,6 +34,8 @@ bool ImitationBenchmarkOptions::IsValid(std::string* why) const {
   if (unseen_tests < 1) return fail("unseen_tests must be positive");
   if (fresh_objects < 0 || fresh_objects > 1000) return fail("fresh_objects must be in [0, 1000]");
   if (fresh_tests < 1) return fail("fresh_tests must be positive");
+  if (beyond_objects < 2 || beyond_objects > 1000) return fail("beyond_objects must be in [2, 1000]");
+  if (beyond_tests < 0) return fail("beyond_tests must not be negative");
   if (fresh_attempts < 1 || fresh_attempts > 100'000) return fail("fresh_attempts must be in [1, 100000]");
   if (!(fit > 0) || !std::isfinite(fit)) return fail("fit must be positive and finite");
   if (limit < 0) return fail("limit must not be negative");

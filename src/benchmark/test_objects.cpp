@@ -85,38 +85,37 @@ std::vector<TestObject> objects_of_folders(const std::vector<std::string>& folde
 }
 
 std::vector<BeyondRelation> beyond_relations() {
-  RelativePoseTolerances no_yaw;
-  no_yaw.yaw_deg = 180;  // the relative yaw is not part of these relations
-  RelativePoseTolerances yaw = no_yaw;
-  yaw.yaw_deg = 15;
-  yaw.yaw_period_deg = 180;  // a box turned by half a turn looks the same
-  const Eigen::Quaterniond none = Eigen::Quaterniond::Identity();
+  using Support = ContinuousRelation::Support;
+  using Up = ContinuousRelation::Up;
+  auto on = [](Up up, double yaw) {
+    ContinuousRelation r;
+    r.support = Support::kOnTop;
+    r.up = up;
+    r.yaw_deg = yaw;
+    return r;
+  };
+  auto beside = [](double direction, double gap, Up up, double yaw) {
+    ContinuousRelation r;
+    r.direction_deg = direction;
+    r.gap = gap;
+    r.up = up;
+    r.yaw_deg = yaw;
+    return r;
+  };
   return {
-      {"upside down on", "box", "bowl", Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())), false,
-       {}, 0, no_yaw},
-      {"turned 45 deg on", "box", "box", Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ())),
-       false, {}, 0, yaw},
-      {"10 cm in front of", "box", "can", none, true, -Eigen::Vector3d::UnitY(), 0.10, no_yaw},
-      {"on its side on", "box", "can", Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY())),
-       false, {}, 0, no_yaw},
+      {"box", "bowl", on(Up::kUpsideDown, 0)},
+      {"box", "box", on(Up::kUpright, 45)},
+      {"box", "can", beside(270, 0.10, Up::kUpright, 0)},
+      {"box", "can", on(Up::kOnSide, 0)},
+      {"box", "bowl", beside(0, 0.20, Up::kUpright, 0)},
+      {"can", "box", beside(90, 0.02, Up::kUpright, 0)},
+      {"box", "box", beside(180, 0.05, Up::kUpright, 45)},
+      {"bowl", "can", beside(270, 0.05, Up::kOnSide, 0)},
   };
 }
 
 Scene beyond_reference(const BeyondRelation& r, const TestObject& a, const TestObject& b) {
-  Scene s;
-  s.objects = {a.cloud, b.cloud};
-  s.poses[1].rotation = r.turn;
-  const Eigen::Matrix3Xf pa = s.world_points(0), pb = s.world_points(1);
-  const Eigen::Vector3d lo = pb.rowwise().minCoeff().cast<double>(), hi = pb.rowwise().maxCoeff().cast<double>();
-  Eigen::Vector3d t(-(lo.x() + hi.x()) / 2, -(lo.y() + hi.y()) / 2, -lo.z());
-  if (r.beside) {
-    const Eigen::RowVector3f d = r.direction.transpose().cast<float>();
-    t += ((d * pa).maxCoeff() - (d * pb).minCoeff() + r.gap) * r.direction;
-  } else {
-    t.z() += pa.row(2).maxCoeff();
-  }
-  s.poses[1].translation = t;
-  return s;
+  return compose_relation(a.cloud, b.cloud, r.relation);
 }
 
 }  // namespace spatialrel::benchmark

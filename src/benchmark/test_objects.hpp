@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "spatialrel/continuous_relation.hpp"
 #include "spatialrel/dataset.hpp"
 #include "spatialrel/relation.hpp"
 #include "spatialrel/scene.hpp"
@@ -36,25 +37,20 @@ std::vector<TestObject> objects_of_dataset(const Dataset& dataset);
 // a path that is not a folder.
 std::vector<TestObject> objects_of_folders(const std::vector<std::string>& folders, double fit);
 
-// A reference of a relation the generator's seven classes do not produce,
-// composed from two upright objects as the scene tool does (object 0 at the
-// origin, object 1 turned by `turn`, then set on object 0's top, centred, or
-// beside it along `direction` with a gap of `gap`); judged by the relative
-// pose (compare_relative_poses) with `tolerances`.
+// A reference of a relation the generator's seven classes do not produce:
+// `relation` (continuous_relation.hpp) composed from the bundled objects
+// `object0` (the base or neighbour) and `object1`; judged by the relative
+// pose (compare_relative_poses) with the relation's tolerances.
 struct BeyondRelation {
-  std::string name;
   std::string object0, object1;  // the reference's objects (file stems)
-  Eigen::Quaterniond turn;
-  bool beside = false;
-  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
-  double gap = 0;
-  RelativePoseTolerances tolerances;
+  ContinuousRelation relation;
+  std::string name() const { return relation.name(); }
 };
 
+// Eight relations: turns (upside down, on a side, 45 degrees about the
+// vertical), gaps (2, 5, 10 and 20 cm) in four directions, and both.
 std::vector<BeyondRelation> beyond_relations();
 
-// The reference scene of `r` with objects a (object 0) and b (object 1), each
-// frame at its bounding box's bottom centre before the turn.
 Scene beyond_reference(const BeyondRelation& r, const TestObject& a, const TestObject& b);
 
 }  // namespace spatialrel::benchmark

@@ -2,7 +2,7 @@
 # compile). It is built apart because CGAL requires -frounding-math, which
 # must not reach the rest of the library: it blocks floating-point
 # optimisations in the projection and network kernels.
-target_sources(spatialrel PRIVATE catalog.cpp placement.cpp object_clouds.cpp generate.cpp arranger.cpp
+target_sources(spatialrel PRIVATE catalog.cpp placement.cpp object_clouds.cpp generate.cpp arranger.cpp continuous_relation.cpp
                             user_objects.cpp resting.cpp shape_families.cpp shape_family_clouds.cpp)
 add_library(spatialrel_cgal OBJECT collider.cpp)
 set_target_properties(spatialrel_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)

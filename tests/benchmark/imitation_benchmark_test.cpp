@@ -127,22 +127,40 @@ TEST_F(ImitationBenchmarkCasesTest, TheSeedDecidesThePairsAndLimitAndOnlyNarrowT
   EXPECT_EQ(names(make_imitation_benchmark_cases(o)), std::vector<std::string>{first[1]});
 }
 
-TEST_F(ImitationBenchmarkCasesTest, BeyondTheClassesEveryRelationWithTheFourPairs) {
+TEST_F(ImitationBenchmarkCasesTest, BeyondTheClassesEveryRelationWithPairsOfShapes) {
   ImitationBenchmarkOptions o = known_only();
   o.known = false;
   o.beyond = true;
+  o.beyond_objects = 5;
+  o.object_seed = 3;
   o.object_folders = {testing::source_path("data/objects")};
   const ImitationBenchmarkCases cases = make_imitation_benchmark_cases(o);
-  ASSERT_EQ(cases.combinations.size(), cases.beyond_relations.size() * 4);
-  std::set<std::string> relations;
+  ASSERT_EQ(cases.beyond_relations.size(), 8u);
+  ASSERT_EQ(cases.combinations.size(), 8u * 4);
+  std::set<std::string> relations, pairs;
   for (const ImitationCombination& c : cases.combinations) {
     EXPECT_EQ(c.set, "beyond");
     EXPECT_TRUE(c.by_pose);
     EXPECT_EQ(c.label, -1);
     relations.insert(c.reference);
+    pairs.insert(c.test_name);
+    // Each reference is what its relation says, by the judge's own measure.
+    EXPECT_TRUE(compare_relative_poses(c.reference_scene, c.reference_scene, c.tolerances).matches) << c.name();
+    EXPECT_EQ(c.tolerances.distance, 0.02);
+    EXPECT_EQ(c.tolerances.up_deg, 40.0);
   }
   EXPECT_EQ(relations, std::set<std::string>(cases.beyond_relations.begin(), cases.beyond_relations.end()));
-  EXPECT_EQ(cases.combinations[0].name(), "beyond/upside down on/cereal+mug");
+  EXPECT_GT(pairs.size(), 4u);  // drawn afresh for each reference, not one fixed list
+  for (const char* r : {"upside down on", "turned 45 deg on", "10 cm in front of", "20 cm right of"})
+    EXPECT_TRUE(relations.count(r)) << r;
+  // Another object seed, other shapes.
+  o.object_seed = 4;
+  const Scene other = make_imitation_benchmark_cases(o).combinations[0].test_scene;
+  const Scene& first = cases.combinations[0].test_scene;
+  EXPECT_TRUE(other.objects[0].points.cols() != first.objects[0].points.cols() ||
+              !other.objects[0].points.isApprox(first.objects[0].points));
+  o.beyond_tests = 0;
+  EXPECT_TRUE(make_imitation_benchmark_cases(o).combinations.empty());
 }
 
 // The fresh set: pairs of shape family objects drawn at random, left out

@@ -1332,6 +1332,35 @@ TEST_F(SceneToolTest, ComposesASceneFromTwoObjects) {
   EXPECT_EQ(read_all(out).find("DATA binary\n") != std::string::npos, true);
 }
 
+TEST_F(SceneToolTest, PlaceComposesARelationBeyondTheClasses) {
+  // A can lying on its side 10 cm in front of (-y) a box fitted to 10 cm.
+  const std::string out = path("placed.pcd");
+  std::string err;
+  ASSERT_EQ(run("'" + real_mesh("jenga.obj") + "' '" + real_mesh("can.stl") + "' -o '" + out +
+                    "' --fit0 0.1 --fit1 0.08 --spacing 0.004 --place beside,gap=0.1,direction=270,up=side",
+                &err),
+            0)
+      << err;
+  const Scene s = load_scene(out);
+  const Eigen::Matrix3Xf w0 = s.world_points(0), w1 = s.world_points(1);
+  EXPECT_NEAR(w0.row(1).minCoeff() - w1.row(1).maxCoeff(), 0.1, 2e-3);
+  EXPECT_NEAR(w0.row(2).minCoeff(), 0.0, 1e-5);
+  EXPECT_NEAR(w1.row(2).minCoeff(), 0.0, 1e-5);
+  // On its side: the can's 8 cm length now lies horizontally.
+  EXPECT_LT(extent(w1).z(), 0.07);
+  EXPECT_EQ(run("'" + real_mesh("can.stl") + "' '" + real_mesh("can.stl") + "' -o '" + out +
+                    "' --place beside,gap=far",
+                &err),
+            2);
+  EXPECT_THAT(err, HasSubstr("gap 'far' is not a number"));
+  EXPECT_EQ(run("'" + real_mesh("can.stl") + "' '" + real_mesh("can.stl") + "' -o '" + path("p2.pcd") +
+                    "' --place on --pose1 0,0,1",
+                &err),
+            2);
+  EXPECT_THAT(err, HasSubstr("--place sets both poses"));
+  EXPECT_FALSE(fs::exists(path("p2.pcd")));
+}
+
 TEST_F(SceneToolTest, BadInputExitsWithOneAndWritesNothing) {
   const std::string out = path("scene.pcd");
   const std::string good = "'" + real_mesh("can.stl") + "'";
