@@ -8,6 +8,7 @@
 
 #include "cli.hpp"
 #include "spatialrel/dataset.hpp"
+#include "spatialrel/error.hpp"
 #include "spatialrel/evaluation.hpp"
 #include "spatialrel/model_file.hpp"
 #include "spatialrel/visualize.hpp"
@@ -24,7 +25,14 @@ evaluated on the same scenes.
 A model must not have seen the test scenes: train one model per split and
 name them with {split}, e.g. --model models/split{split}.srm. A model
 without {split} is evaluated on every split given (only meaningful when it
-was trained on none of them).)";
+was trained on none of them).
+
+--views: the dataset has depth-camera views (spatialrel_synth --views;
+views.tsv): each test scene with a view is also embedded as its camera saw
+it, and 3-out-of-5 is reported for complete scenes among complete ones,
+views among views, and views among the complete scenes (a view's own
+complete scene excluded), with the baseline on complete scenes and on
+views.)";
 
 std::vector<int> parse_splits(const std::string& text) {
   std::vector<int> out;
@@ -75,6 +83,7 @@ struct Flags {
   std::string splits;  // empty: not given
   std::string kind = "random";
   bool all_scenes = false;
+  bool views = false;
   std::string plot;
   std::string precision = spatialrel::to_string(spatialrel::kDefaultPrecision);
 };
@@ -92,7 +101,17 @@ int run(const Flags& flags) {
   DatasetLoadOptions lo;
   lo.splits = kind == "object" ? SplitKind::kObjectDisjoint : SplitKind::kRandom;
   lo.num_splits = *std::max_element(splits.begin(), splits.end());  // 0 for --all-scenes
+  lo.load_views = flags.views;
   const Dataset dataset = load_dataset(dataset_dir, lo);
+  if (flags.views && !dataset.has_views()) {
+    throw DataError(dataset_dir, "--views: the dataset has no views (views.tsv; spatialrel_synth --views-only "
+                                 "--out DIR adds them)");
+  }
+  // --views: per split, 3-out-of-5 of complete / views / views among
+  // complete / baseline complete / baseline views, and views by relation
+  // and base.
+  std::vector<std::vector<double>> v3(6);
+  std::vector<std::string> view_rows;
 
   std::vector<double> l3, l5, b3, b5, r3, r5, rb3, rb5;  // r: relation and base
   const int L = dataset.num_labels();
@@ -112,6 +131,22 @@ int run(const Flags& flags) {
     Precision precision = kDefaultPrecision;
     parse_precision(flags.precision, &precision);  // checked by the parser
     const SplitEvaluation e = evaluate_scenes(dataset, test, model, precision);  // its own projection
+    if (flags.views) {
+      const ViewEvaluation ve = evaluate_views(dataset, test, model, precision);
+      const double row[6] = {100 * ve.complete.three_of_five,         100 * ve.views.three_of_five,
+                             100 * ve.views_to_complete.three_of_five, 100 * ve.baseline_complete.three_of_five,
+                             100 * ve.baseline_views.three_of_five,    100 * ve.views_roles.three_of_five};
+      std::ostringstream line;
+      line << std::fixed << std::setprecision(1) << std::setw(5)
+           << (all_scenes ? std::string("all") : std::to_string(k)) << std::setw(8) << ve.scenes;
+      for (int c = 0; c < 6; ++c) {
+        if (c == 5 && !ve.has_roles) continue;
+        v3[static_cast<std::size_t>(c)].push_back(row[c]);
+        line << std::setw(c == 0 ? 14 : 12) << row[c];
+      }
+      if (ve.without_view > 0) line << "   (" << ve.without_view << " without a view)";
+      view_rows.push_back(line.str());
+    }
     l3.push_back(100 * e.learned.three_of_five);
     l5.push_back(100 * e.learned.five_of_five);
     b3.push_back(100 * e.baseline.three_of_five);
@@ -148,6 +183,17 @@ int run(const Flags& flags) {
               << "       baseline 3-out-of-5 " << mean(rb3) << " % +- " << stddev(rb3) << ", 5-out-of-5 "
               << mean(rb5) << " % +- " << stddev(rb5) << " (relation and base)\n";
   }
+  if (flags.views) {
+    std::cout << "\nsingle views, learned 3-out-of-5 (queries among references): complete among complete, views "
+                 "among views, views among complete; the baseline's; views by relation and base\n"
+              << "split  scenes  compl/compl  view/view  view/compl  base c/c   base v/v   v/v roles\n";
+    for (const std::string& r : view_rows) std::cout << r << "\n";
+    std::cout << "views  learned 3-out-of-5: complete " << mean(v3[0]) << " %, views " << mean(v3[1])
+              << " %, views among complete " << mean(v3[2]) << " %; baseline complete " << mean(v3[3])
+              << " %, views " << mean(v3[4]) << " %";
+    if (!v3[5].empty()) std::cout << "; views by relation and base " << mean(v3[5]) << " %";
+    std::cout << "\n";
+  }
   std::cout << "\nconfusion of the learned metric (rows: true label, columns: majority of the 5 "
                "nearest), summed over the splits\n";
   std::cout << std::setw(18) << "";
@@ -183,6 +229,9 @@ int main(int argc, char** argv) {
                "evaluate every scene of the dataset as one test set (for a model trained on "
                "another dataset, e.g. one generated with another seed)")
       ->excludes(splits);
+  app.add_flag("--views", f.views,
+               "also evaluate on the dataset's depth-camera views (views.tsv): views among views and among "
+               "complete scenes, beside complete scenes");
   app.add_option("--plot", f.plot, "2-D embedding plot of the first split's test scenes")
       ->type_name("FILE.png");
   app.add_option("--precision", f.precision,

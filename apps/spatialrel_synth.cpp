@@ -1,8 +1,11 @@
 // spatialrel_synth: writes the procedural household-scene dataset.
+#include <algorithm>
+#include <cstdint>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "camera_flags.hpp"
 #include "cli.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/synth.hpp"
@@ -24,7 +27,18 @@ rigid-body simulation, and described by facts read from their geometry
 (container, flat top, round, elongated). The scenes are spread over the
 classes those objects can show; the classes they cannot are left out,
 listed with the reason and recorded in objects_info.json. Exit status 1
-when a file cannot be read or fewer than two classes can be made.)";
+when a file cannot be read or fewer than two classes can be made.
+
+--views also renders every scene as one depth camera sees it (a camera
+over the table at the --view-distance, --view-elevation and --view-azimuth
+drawn per scene from --view-seed; both objects and the table occlude; the
+sensor's noise) and writes the objects' visible points to views/SCENE.pcd
+(x y z label, the scene's frame, VIEWPOINT the camera's pose) with the
+index views.tsv, beside the complete scenes. A scene in which an object
+shows fewer than --view-min-points points is seen by another camera, up to
+--view-draws; after that it is left out of the views and counted.
+--views-only adds the views to the dataset already in --out (any dataset
+in the Freiburg layout).)";
 
 }  // namespace
 
@@ -90,7 +104,33 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"off", "report", "require"}))
       ->capture_default_str()
       ->type_name("off|report|require");
+  bool views = false, views_only = false;
+  std::uint64_t view_seed = 1;
+  cli::CameraFlags camera;
+  auto* views_flag = app.add_flag("--views", views, "also write each scene's depth-camera view (views/, views.tsv)");
+  app.add_flag("--views-only", views_only, "only write the views of the dataset already in --out")
+      ->excludes(views_flag);
+  app.add_option("--view-seed", view_seed, "seed of the cameras (scene i's from this seed and i)")
+      ->check(cli::kNonNegative)
+      ->type_name("S");
+  camera.add_to(app, true);
   return cli::run(app, argc, argv, [&] {
+    spatialrel::DatasetViewOptions view_options;
+    const bool any_views = views || views_only;
+    const bool camera_given = std::any_of(app.get_options().begin(), app.get_options().end(), [](const CLI::Option* opt) {
+      const std::string& name = opt->get_name();
+      return name.rfind("--view-", 0) == 0 && opt->count() > 0;
+    });
+    if (camera_given && !any_views) throw cli::UsageError("the --view-* flags need --views or --views-only");
+    if (any_views) {
+      view_options.view = camera.options();
+      view_options.seed = view_seed;
+    }
+    if (views_only) {
+      const spatialrel::DatasetViewSummary v = spatialrel::write_dataset_views(out, view_options);
+      std::cout << "wrote the views of " << out << ": " << v.BriefReport() << "\n";
+      return 0;
+    }
     o.write_examples = !no_examples;
     using F = spatialrel::SynthOptions::FeasibilityCheck;
     o.feasibility = feasibility == "require" ? F::kRequire : feasibility == "report" ? F::kReport : F::kOff;
@@ -112,6 +152,10 @@ int main(int argc, char** argv) {
     if (!summary.impossible_classes.empty()) {
       std::cout << "classes left out (" << summary.impossible_classes.size() << "):\n";
       for (const std::string& c : summary.impossible_classes) std::cout << "  " << c << "\n";
+    }
+    if (views) {
+      const spatialrel::DatasetViewSummary v = spatialrel::write_dataset_views(out, view_options);
+      std::cout << "wrote the views: " << v.BriefReport() << "\n";
     }
     return 0;
   });

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <vector>
 
+#include "camera_flags.hpp"
 #include "cli.hpp"
 #include "processes.hpp"
 #include "spatialrel/dataset.hpp"
@@ -53,6 +54,8 @@ struct Flags {
   std::string init;  // --init: start from this model's weights
   spatialrel::cli::Processes* processes = nullptr;
   double log_seconds = 30.0;
+  spatialrel::cli::CameraFlags camera;
+  bool camera_given = false;
   spatialrel::TrainingOptions o;
 };
 
@@ -78,6 +81,10 @@ void apply_flags(Flags& flags) {
   } else if (processes.local_size() > 1 && std::getenv("OMP_NUM_THREADS") == nullptr) {
     // The cores of this machine shared among its ranks.
     omp_set_num_threads(std::max(1, omp_get_max_threads() / processes.local_size()));
+  }
+  if (flags.camera_given && !(o.view_share > 0)) throw cli::UsageError("the --view-* flags need --view-share > 0");
+  if (o.view_share > 0) {
+    o.views = flags.camera.options();
   }
   o.checkpoint_path = flags.out;
   std::string why;
@@ -133,6 +140,9 @@ std::map<std::string, std::string> shaping_settings(const Flags& flags, const st
                << (o.lean_near_miss ? "/lean" : "");
   std::ostringstream pose_contrasts;
   pose_contrasts << o.pose_contrast_probability;
+  std::ostringstream views;
+  views << o.view_share;
+  if (o.view_share > 0) views << "; " << cli::CameraFlags::describe(o.views);
   return {{"training.loss", flags.loss},
           {"training.triplets", flags.triplets},
           {"training.optimizer", flags.optimizer},
@@ -144,6 +154,7 @@ std::map<std::string, std::string> shaping_settings(const Flags& flags, const st
           {"training.roles", flags.roles},
           {"training.same_objects", same_objects.str()},
           {"training.pose_contrasts", pose_contrasts.str()},
+          {"training.views", views.str()},
           // What runs, not what was asked for: bf16 is fp32 without AMX.
           {"training.precision", to_string(Network::effective_precision(o.step.precision))}};
 }
@@ -228,6 +239,10 @@ void announce(const Flags& flags, const TrainingData& data, const spatialrel::Mo
               << " labels, from step " << model.training.iterations << " to " << o.iterations << ", "
               << o.batch_triplets << " triplets per step, " << omp_get_max_threads() << " threads, kernels "
               << Network::kernel_isa(o.step.precision) << "\n";
+    if (o.view_share > 0) {
+      std::cerr << "single views: each scene with probability " << o.view_share << " seen by a depth camera ("
+                << cli::CameraFlags::describe(o.views) << ")\n";
+    }
   }
 }
 
@@ -351,6 +366,15 @@ int main(int argc, char** argv) {
                  "away (docs/method.md §6)")
       ->check(CLI::Range(0.0, 1.0))
       ->type_name("P");
+  app.add_option("--view-share", f.o.view_share,
+                 "probability that a scene of a triplet is replaced by a fresh depth camera's view of it "
+                 "(the camera: the --view-* flags; docs/method.md §6)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->type_name("P");
+  // The trainer's redraws (fewer than a dataset's: a scene no camera shows
+  // stays complete).
+  f.camera.draws = spatialrel::TrainingOptions{}.views.max_draws;
+  f.camera.add_to(app, false);
   app.add_option("--optimizer", f.optimizer, "SGD with momentum and warm restarts, or Adam")
       ->check(CLI::IsMember({"sgd", "adam"}).description(""))
       ->type_name("sgd|adam");
@@ -388,5 +412,11 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", f.resume,
                "continue the model in --out (the options that shape training must be the ones "
                "it was started with)");
-  return cli::run(app, argc, argv, [&] { return run(f); });
+  return cli::run(app, argc, argv, [&] {
+    for (const CLI::Option* opt : app.get_options()) {
+      const std::string& name = opt->get_name();
+      if (name.rfind("--view-", 0) == 0 && name != "--view-share" && opt->count() > 0) f.camera_given = true;
+    }
+    return run(f);
+  });
 }

@@ -29,6 +29,12 @@ struct NeighbourStats {
 // Euclidean distance, k = 5 (fewer when there are not enough scenes).
 NeighbourStats neighbour_stats(const Eigen::MatrixXd& points, const std::vector<int>& labels,
                                int num_labels);
+// The same for `queries` among `references` (one column per scene each):
+// the k nearest references of every query. Query i and reference i are the
+// same scene (seen otherwise) and so never neighbours of each other; the
+// two sets must have the same size.
+NeighbourStats neighbour_stats_against(const Eigen::MatrixXd& queries, const Eigen::MatrixXd& references,
+                                       const std::vector<int>& labels, int num_labels);
 
 // Hand-made features of a scene's relation, invariant to the object order
 // and to rotations about z (up to the axis-aligned box overlaps):
@@ -67,5 +73,28 @@ SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& 
 // the way a model is meant to be evaluated.
 SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& test,
                                 const ModelFile& model, Precision precision = kDefaultPrecision);
+
+// kNN on single views (dataset.hpp, Dataset::views): the test scenes that
+// have a view, each embedded complete and as its camera saw it.
+struct ViewEvaluation {
+  int scenes = 0;        // test scenes with a view
+  int without_view = 0;  // test scenes without one (left out)
+  NeighbourStats complete;           // complete scenes among complete scenes
+  NeighbourStats views;              // views among views
+  NeighbourStats views_to_complete;  // views among the complete scenes (the query's own excluded)
+  NeighbourStats baseline_complete;  // the hand-made baseline, complete among complete
+  NeighbourStats baseline_views;     // and views among views
+  // With base objects (as SplitEvaluation): views among views by relation and base.
+  bool has_roles = false;
+  NeighbourStats views_roles;
+  Eigen::MatrixXf complete_embeddings, view_embeddings;  // in the order of `labels`
+  std::vector<int> labels;
+};
+
+// Embeds the scenes `test` of `dataset` that have a view, complete and
+// viewed, with the model's own projection. Throws DataError when fewer than
+// two of them have a view.
+ViewEvaluation evaluate_views(const Dataset& dataset, const std::vector<int>& test, const ModelFile& model,
+                              Precision precision = kDefaultPrecision);
 
 }  // namespace spatialrel

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "spatialrel/dataset.hpp"
 #include "spatialrel/relation.hpp"
 #include "spatialrel/scene.hpp"
 
@@ -213,5 +214,40 @@ class ObjectArranger {
 // (an object folder that does not exist, a file that cannot be read, fewer
 // than two objects) and a DataError when fewer than two classes remain.
 SynthSummary generate_dataset(const std::string& out_dir, const SynthOptions& options = {});
+
+// ---------------------------------------------------- depth-camera views
+
+// The views of a dataset (dataset.hpp: views.tsv, views/SCENE.pcd): each
+// scene seen from one depth camera (render_view: the scene on a table at its
+// lowest point, a z-buffer in which both objects and the table occlude, the
+// sensor's noise), scene i's cameras drawn from core::mix_seed(seed, i).
+struct DatasetViewOptions {
+  ViewOptions view;
+  std::uint64_t seed = 1;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct DatasetViewSummary {
+  int scenes = 0;          // in the dataset
+  int viewed = 0;          // written to views.tsv
+  int redrawn = 0;         // viewed, but not by the first camera drawn
+  std::vector<std::string> left_out;  // no camera of max_draws showed both objects
+  long long total_points = 0;  // over the views' objects
+  int min_points_per_object = 0;
+  int max_points_per_object = 0;
+  double seconds = 0.0;
+
+  std::string BriefReport() const;
+};
+
+// Renders a view of every scene of the dataset in `root` (its complete
+// clouds and poses) and writes views/SCENE.pcd and views.tsv there, in
+// scenes.txt order; a scene no camera showed well enough is left out of
+// views.tsv (DatasetViewSummary::left_out). The same dataset and options
+// give the same files, whatever the thread count. Throws OptionsError for
+// invalid options, the errors of load_dataset, IoError when the files
+// cannot be written.
+DatasetViewSummary write_dataset_views(const std::string& root, const DatasetViewOptions& options = {});
 
 }  // namespace spatialrel

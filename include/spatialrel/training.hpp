@@ -93,6 +93,18 @@ struct TrainingOptions {
   // in the batch-all loss. 0: no pose contrasts (the bundled model's
   // stages).
   double pose_contrast_probability = 0.0;
+  // Single views (docs/method.md §6): with this probability each scene of
+  // each triplet is replaced, after its augmentation, by what a fresh depth
+  // camera sees of it (render_scene_view with `views`: the scene on a table
+  // at its lowest point, both objects and the table occluding, the sensor's
+  // noise; the camera drawn from (seed, step, column)), so that the distance
+  // follows the relation and not the viewpoint or what is hidden. A scene
+  // no camera of views.max_draws shows with views.min_points points of each
+  // object stays complete. Where views.camera.point_spacing is 0 the
+  // splats take the larger of the two objects' estimate_point_spacing,
+  // worked out once per object. 0: complete scenes only.
+  double view_share = 0.0;
+  ViewOptions views{CameraOptions{}, 50, 3};
   // Every random choice of step k derives from (seed, k) alone, so a run
   // that is stopped and resumed gives the same weights as one that is not
   // (with any thread count, see gradient_blocks).
@@ -205,8 +217,10 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
 // The scenes of one training step, exposed for tests and tools: 3 * T scenes
 // (anchor, positive, negative, ...) for step `iteration`, with their labels;
 // a negative replaced by a random transform gets the label -1 - its column.
+// `viewed` (optional) receives per scene whether it is a single view
+// (TrainingOptions::view_share).
 std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int>& scenes,
                                    const TrainingOptions& options, std::uint64_t iteration,
-                                   std::vector<int>* labels = nullptr);
+                                   std::vector<int>* labels = nullptr, std::vector<bool>* viewed = nullptr);
 
 }  // namespace spatialrel

@@ -1,1 +1,1 @@
-target_sources(spatialrel PRIVATE dataset.cpp)
+target_sources(spatialrel PRIVATE dataset.cpp views.cpp)

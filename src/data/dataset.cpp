@@ -260,6 +260,47 @@ std::vector<int> parse_split_list(const std::string& path, const std::string& te
   return into;
 }
 
+std::vector<ViewEntry> parse_views(const std::string& path, const std::string& text, const NameIndex& scene_index) {
+  const std::vector<std::string> lines = split_lines(text);
+  if (lines.empty()) throw FormatError(path, "empty file (a header line is expected)");
+  std::vector<ViewEntry> views;
+  std::set<int> seen;
+  for (std::size_t li = 1; li < lines.size(); ++li) {
+    const std::string line = trim(lines[li]);
+    if (line.empty()) continue;
+    const std::vector<std::string> f = split(line, '\t');
+    if (f.size() != 5) {
+      throw FormatError(where(path, li), "expected SCENE<TAB>tx,ty,tz<TAB>qw,qx,qy,qz<TAB>N0<TAB>N1, got " +
+                                             std::to_string(f.size()) + " fields");
+    }
+    ViewEntry v;
+    const std::string name = trim(f[0]);
+    v.scene = scene_index(name);
+    if (v.scene < 0) throw DataError(where(path, li), "view of unknown scene '" + name + "'");
+    if (!seen.insert(v.scene).second) throw DataError(where(path, li), "scene '" + name + "' has a second view");
+    const auto t = parse_numbers(f[1], 3, path, li, "camera position");
+    const auto q = parse_numbers(f[2], 4, path, li, "camera rotation");
+    const Eigen::Quaterniond rotation(q[0], q[1], q[2], q[3]);
+    if (rotation.norm() < 1e-9) throw DataError(where(path, li), "zero camera quaternion");
+    v.world_T_camera.translation = Eigen::Vector3d(t[0], t[1], t[2]);
+    v.world_T_camera.rotation = rotation;
+    for (int k = 0; k < 2; ++k) {
+      const std::string value = trim(f[static_cast<std::size_t>(3 + k)]);
+      char* end = nullptr;
+      errno = 0;
+      const long n = std::strtol(value.c_str(), &end, 10);
+      if (value.empty() || end != value.c_str() + value.size() || errno == ERANGE || n < 1 || n > 100'000'000) {
+        throw DataError(where(path, li), "point count '" + value + "' of object " + std::to_string(k) +
+                                             " is not an integer >= 1");
+      }
+      v.points[k] = static_cast<int>(n);
+    }
+    views.push_back(v);
+  }
+  if (views.empty()) throw DataError(path, "no views");
+  return views;
+}
+
 }  // namespace data
 
 Dataset merge_datasets(std::vector<Dataset> parts) {
@@ -300,8 +341,11 @@ Dataset merge_datasets(std::vector<Dataset> parts) {
   for (std::size_t k = 0; k < parts.size(); ++k) {
     // A scene's name holds its objects' names, so distinct objects make
     // distinct scene names.
+    const int view_offset = static_cast<int>(d.views.size());
+    for (SceneView& v : parts[k].views) d.views.push_back(std::move(v));
     for (DatasetScene& s : parts[k].scenes) {
       for (int& id : s.object_ids) id = new_id[k][static_cast<std::size_t>(id)];
+      if (s.view >= 0) s.view += view_offset;
       d.scene_by_name_[s.name] = static_cast<int>(d.scenes.size());
       d.scenes.push_back(std::move(s));
     }
@@ -390,6 +434,41 @@ Dataset load_dataset(const std::string& root, const DatasetLoadOptions& options)
     }
   } else {
     for (int l = 0; l <= max_label; ++l) d.label_names.push_back("label " + std::to_string(l));
+  }
+
+  // ---- views.tsv and views/: each scene's depth-camera view, if any
+  const fs::path views_path = base / "views.tsv";
+  if (options.load_views && fs::exists(views_path, ec)) {
+    core::require_regular_file(views_path.string());
+    const std::vector<data::ViewEntry> entries =
+        data::parse_views(views_path.string(), core::read_file(views_path.string(), kMaxTextBytes), scene_index);
+    for (const data::ViewEntry& entry : entries) {
+      DatasetScene& s = d.scenes[static_cast<std::size_t>(entry.scene)];
+      SceneView view;
+      view.world_T_camera = entry.world_T_camera;
+      for (std::size_t j = 0; j < 2; ++j) view.objects[j].name = s.object_names[j];
+      if (options.load_clouds) {
+        const fs::path file = base / "views" / view_file_name(s.name);
+        require_file(file);
+        const Scan scan = read_scan(file.string());
+        Scene frame;  // the scene's poses: the view's points go into its objects' frames
+        for (std::size_t j = 0; j < 2; ++j) {
+          frame.objects[j].name = s.object_names[j];
+          frame.poses[j] = s.poses[j];
+        }
+        view = scan_to_view(scan, frame, file.string());
+        view.world_T_camera = entry.world_T_camera;
+        for (int j = 0; j < 2; ++j) {
+          if (view.objects[static_cast<std::size_t>(j)].size() != entry.points[j]) {
+            throw DataError(file.string(), "object " + std::to_string(j) + " has " +
+                                               std::to_string(view.objects[static_cast<std::size_t>(j)].size()) +
+                                               " points, views.tsv says " + std::to_string(entry.points[j]));
+          }
+        }
+      }
+      s.view = static_cast<int>(d.views.size());
+      d.views.push_back(std::move(view));
+    }
   }
 
   // ---- splits

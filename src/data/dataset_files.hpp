@@ -39,4 +39,16 @@ int parse_labels(const std::string& path, const std::string& text, const NameInd
 std::vector<int> parse_split_list(const std::string& path, const std::string& text,
                                   const NameIndex& scene_index);
 
+// One line of views.tsv.
+struct ViewEntry {
+  int scene = -1;
+  Pose world_T_camera;
+  int points[2] = {0, 0};
+};
+
+// views.tsv: a header line, then SCENE<TAB>tx,ty,tz<TAB>qw,qx,qy,qz<TAB>N0<TAB>N1
+// per view. An unknown scene, a scene twice, a zero quaternion or a point
+// count below 1 is a DataError; a file without views is one too.
+std::vector<ViewEntry> parse_views(const std::string& path, const std::string& text, const NameIndex& scene_index);
+
 }  // namespace spatialrel::data

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 
@@ -42,28 +43,36 @@ double tilt_deg(const Eigen::Matrix3Xf& pts) {
 
 }  // namespace
 
-NeighbourStats neighbour_stats(const Eigen::MatrixXd& points, const std::vector<int>& labels,
-                               int num_labels) {
-  const Eigen::Index n = points.cols();
-  if (static_cast<std::size_t>(n) != labels.size()) {
-    throw OptionsError("neighbour_stats: " + std::to_string(n) + " points but " +
-                       std::to_string(labels.size()) + " labels");
+namespace {
+
+// The kNN statistics of `queries` among `references`; with `paired`, query
+// i and reference i are one scene and never neighbours of each other
+// (neighbour_stats: the same points, a scene is not its own neighbour).
+NeighbourStats knn_stats(const Eigen::MatrixXd& queries, const Eigen::MatrixXd& references,
+                         const std::vector<int>& labels, int num_labels, const char* what) {
+  const Eigen::Index n = queries.cols();
+  if (static_cast<std::size_t>(n) != labels.size() || references.cols() != n) {
+    throw OptionsError(std::string(what) + ": " + std::to_string(n) + " queries, " +
+                       std::to_string(references.cols()) + " references but " + std::to_string(labels.size()) +
+                       " labels");
   }
+  if (queries.rows() != references.rows()) throw OptionsError(std::string(what) + ": queries and references differ in size");
   NeighbourStats s;
   s.scenes = static_cast<int>(n);
   s.confusion.assign(static_cast<std::size_t>(num_labels), std::vector<int>(num_labels, 0));
   if (n < 2) return s;
   const int k = static_cast<int>(std::min<Eigen::Index>(5, n - 1));
-  const Eigen::VectorXd sq = points.colwise().squaredNorm();
-  const Eigen::MatrixXd gram = points.transpose() * points;
+  const Eigen::VectorXd sq = queries.colwise().squaredNorm();
+  const Eigen::VectorXd sr = references.colwise().squaredNorm();
+  const Eigen::MatrixXd gram = queries.transpose() * references;
   int three = 0, five = 0;
   std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
     const int li = labels[static_cast<std::size_t>(i)];
-    if (li < 0 || li >= num_labels) throw OptionsError("label out of range in neighbour_stats");
+    if (li < 0 || li >= num_labels) throw OptionsError(std::string("label out of range in ") + what);
     order.resize(static_cast<std::size_t>(n));
     std::iota(order.begin(), order.end(), Eigen::Index(0));
-    auto dist = [&](Eigen::Index j) { return sq[i] + sq[j] - 2 * gram(i, j); };
+    auto dist = [&](Eigen::Index j) { return sq[i] + sr[j] - 2 * gram(i, j); };
     order.erase(order.begin() + i);
     std::partial_sort(order.begin(), order.begin() + k, order.end(),
                       [&](Eigen::Index a, Eigen::Index b) {
@@ -90,6 +99,18 @@ NeighbourStats neighbour_stats(const Eigen::MatrixXd& points, const std::vector<
   s.three_of_five = static_cast<double>(three) / static_cast<double>(n);
   s.five_of_five = static_cast<double>(five) / static_cast<double>(n);
   return s;
+}
+
+}  // namespace
+
+NeighbourStats neighbour_stats(const Eigen::MatrixXd& points, const std::vector<int>& labels,
+                               int num_labels) {
+  return knn_stats(points, points, labels, num_labels, "neighbour_stats");
+}
+
+NeighbourStats neighbour_stats_against(const Eigen::MatrixXd& queries, const Eigen::MatrixXd& references,
+                                       const std::vector<int>& labels, int num_labels) {
+  return knn_stats(queries, references, labels, num_labels, "neighbour_stats_against");
 }
 
 std::vector<std::string> baseline_feature_names() {
@@ -185,6 +206,62 @@ SplitEvaluation evaluate_scenes(const Dataset& dataset, const std::vector<int>& 
     }
   e.mean_similar = n_same ? same / n_same : 0;
   e.mean_dissimilar = n_diff ? diff / n_diff : 0;
+  return e;
+}
+
+namespace {
+
+// Each row of `features` standardised (the baseline's features have
+// different units).
+void standardise(Eigen::MatrixXd* features) {
+  for (Eigen::Index r = 0; r < features->rows(); ++r) {
+    const double mean = features->row(r).mean();
+    const double sd = std::sqrt((features->row(r).array() - mean).square().mean());
+    features->row(r) = (features->row(r).array() - mean) / (sd > 1e-12 ? sd : 1.0);
+  }
+}
+
+}  // namespace
+
+ViewEvaluation evaluate_views(const Dataset& dataset, const std::vector<int>& test, const ModelFile& model,
+                              Precision precision) {
+  const std::vector<int> viewed = dataset.scenes_with_views(test);
+  ViewEvaluation e;
+  e.scenes = static_cast<int>(viewed.size());
+  e.without_view = static_cast<int>(test.size() - viewed.size());
+  if (viewed.size() < 2) {
+    throw DataError(dataset.root, "evaluation on views needs at least two test scenes with a view (" +
+                                      std::to_string(viewed.size()) + " of " + std::to_string(test.size()) +
+                                      " have one; views.tsv missing?)");
+  }
+  const Projector projector(model.projection);
+  const Eigen::Index n = static_cast<Eigen::Index>(viewed.size());
+  std::vector<Scene> complete, views;
+  Eigen::MatrixXd fc(9, n), fv(9, n);
+  std::vector<int> roles;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const std::size_t i = static_cast<std::size_t>(viewed[static_cast<std::size_t>(k)]);
+    complete.push_back(dataset.make_scene(i));
+    views.push_back(dataset.make_view_scene(i));
+    fc.col(k) = baseline_features(complete.back());
+    fv.col(k) = baseline_features(views.back());
+    const DatasetScene& d = dataset.scenes[i];
+    e.labels.push_back(d.label);
+    e.has_roles = e.has_roles || d.base >= 0;
+    roles.push_back(3 * d.label + d.base + 1);
+  }
+  e.complete_embeddings = metric::embed_scenes(model.network, projector, complete, precision);
+  e.view_embeddings = metric::embed_scenes(model.network, projector, views, precision);
+  const int labels = std::max(dataset.num_labels(), *std::max_element(e.labels.begin(), e.labels.end()) + 1);
+  const Eigen::MatrixXd c = e.complete_embeddings.cast<double>(), v = e.view_embeddings.cast<double>();
+  e.complete = neighbour_stats(c, e.labels, labels);
+  e.views = neighbour_stats(v, e.labels, labels);
+  e.views_to_complete = neighbour_stats_against(v, c, e.labels, labels);
+  standardise(&fc);
+  standardise(&fv);
+  e.baseline_complete = neighbour_stats(fc, e.labels, labels);
+  e.baseline_views = neighbour_stats(fv, e.labels, labels);
+  if (e.has_roles) e.views_roles = neighbour_stats(v, roles, 3 * labels);
   return e;
 }
 

@@ -259,6 +259,8 @@ bool TrainingOptions::IsValid(std::string* why) const {
   if (!(near_miss_share >= 0 && near_miss_share <= 1)) return fail("near_miss_share must be in [0, 1]");
   if (!(pose_contrast_probability >= 0 && pose_contrast_probability <= 1))
     return fail("pose_contrast_probability must be in [0, 1]");
+  if (!(view_share >= 0 && view_share <= 1)) return fail("view_share must be in [0, 1]");
+  if (view_share > 0 && !views.IsValid(&sub)) return fail("views: " + sub);
   return true;
 }
 
@@ -509,6 +511,69 @@ std::vector<Scene> sample_step(const Dataset& dataset, const std::vector<int>& s
   return out;
 }
 
+// ------------------------------------------------ single views
+// (TrainingOptions::view_share)
+
+// estimate_point_spacing per object name (names are unique in a dataset).
+using SpacingCache = std::map<std::string, double>;
+
+// Replaces each scene of `columns` [begin, end) of a step, with probability
+// view_share, by a camera's view of it. The choice of every column of the
+// step is drawn first from its own stream (so the choices do not depend on
+// the range, and a share of 0 draws nothing: the step's scenes are those of
+// a run without views), and each camera from (seed, step, column), so the
+// views do not depend on the thread that renders them.
+void view_columns(std::vector<Scene>* columns, std::ptrdiff_t begin, std::ptrdiff_t end,
+                  const TrainingOptions& options, std::uint64_t iteration, SpacingCache* spacings,
+                  std::vector<bool>* viewed) {
+  const std::size_t n = columns->size();
+  if (viewed) viewed->assign(n, false);
+  if (!(options.view_share > 0)) return;
+  Random choose = stream(options.seed, iteration, 3);
+  std::vector<int> chosen;
+  for (std::size_t c = 0; c < n; ++c) {
+    const bool view = choose.uniform() < options.view_share;
+    if (view && static_cast<std::ptrdiff_t>(c) >= begin && static_cast<std::ptrdiff_t>(c) < end) {
+      chosen.push_back(static_cast<int>(c));
+    }
+  }
+  const std::uint64_t camera_seed = stream(options.seed, iteration, 4).next();
+  std::vector<double> spacing(chosen.size(), options.views.camera.point_spacing);
+  if (options.views.camera.point_spacing <= 0) {
+    for (std::size_t m = 0; m < chosen.size(); ++m) {
+      const Scene& s = (*columns)[static_cast<std::size_t>(chosen[m])];
+      for (const ObjectCloud& o : s.objects) {
+        auto it = spacings->find(o.name);
+        if (it == spacings->end()) it = spacings->emplace(o.name, estimate_point_spacing(o.points)).first;
+        spacing[m] = std::max(spacing[m], it->second);
+      }
+    }
+  }
+  std::vector<char> done(chosen.size(), 0);
+  std::exception_ptr failure;
+  std::mutex mutex;
+#pragma omp parallel for schedule(dynamic)
+  for (std::size_t m = 0; m < chosen.size(); ++m) {
+    try {
+      Scene& s = (*columns)[static_cast<std::size_t>(chosen[m])];
+      ViewOptions v = options.views;
+      v.camera.point_spacing = spacing[m];
+      SceneView view;
+      if (render_scene_view(s, v, core::mix_seed(camera_seed, static_cast<std::uint64_t>(chosen[m])), &view) > 0) {
+        s = apply_view(s, view);
+        done[m] = 1;
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (!failure) failure = std::current_exception();
+    }
+  }
+  if (failure) std::rethrow_exception(failure);
+  if (viewed) {
+    for (std::size_t m = 0; m < chosen.size(); ++m) (*viewed)[static_cast<std::size_t>(chosen[m])] = done[m] != 0;
+  }
+}
+
 // ------------------------------------------------ the data-parallel step
 
 // This rank's share of every step: blocks [first_block, end_block) of B,
@@ -733,9 +798,12 @@ void summarise(const std::vector<TripletStats>& history, TrainingSummary* summar
 
 std::vector<Scene> sample_triplets(const Dataset& dataset, const std::vector<int>& scenes,
                                    const TrainingOptions& options, std::uint64_t iteration,
-                                   std::vector<int>* labels) {
+                                   std::vector<int>* labels, std::vector<bool>* viewed) {
   VisibilityCache visibility;
-  return sample_step(dataset, scenes, options, iteration, labels, &visibility);
+  std::vector<Scene> out = sample_step(dataset, scenes, options, iteration, labels, &visibility);
+  SpacingCache spacings;
+  view_columns(&out, 0, static_cast<std::ptrdiff_t>(out.size()), options, iteration, &spacings, viewed);
+  return out;
 }
 
 TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
@@ -764,6 +832,7 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
     summary.checkpoints.push_back(options.checkpoint_path);
   };
   VisibilityCache visibility;
+  SpacingCache spacings;
   while (model->training.iterations < options.iterations) {
     if (any_rank(comm, callbacks.should_stop && callbacks.should_stop())) {
       summary.stopped = true;
@@ -772,6 +841,8 @@ TrainingSummary train(const Dataset& dataset, const std::vector<int>& scenes,
     const std::uint64_t k = model->training.iterations;
     std::vector<int> labels;
     std::vector<Scene> triplets = sample_step(dataset, scenes, options, k, &labels, &visibility);
+    // Only this rank's columns are projected, so only they are viewed.
+    view_columns(&triplets, step.share().first_column, step.share().end_column, options, k, &spacings, nullptr);
     const TripletStats stats = step.run(std::move(triplets), labels, k, dataset.root);
     history.push_back(stats);
     model->training.iterations = k + 1;

@@ -3,7 +3,8 @@
 # must not reach the rest of the library: it blocks floating-point
 # optimisations in the projection and network kernels.
 target_sources(spatialrel PRIVATE catalog.cpp placement.cpp object_clouds.cpp generate.cpp arranger.cpp
-                            user_objects.cpp resting.cpp shape_families.cpp shape_family_clouds.cpp)
+                            user_objects.cpp resting.cpp shape_families.cpp shape_family_clouds.cpp
+                            views.cpp)
 add_library(spatialrel_cgal OBJECT collider.cpp)
 set_target_properties(spatialrel_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(spatialrel_cgal PRIVATE cxx_std_17)
