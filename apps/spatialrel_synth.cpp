@@ -117,9 +117,10 @@ int main(int argc, char** argv) {
   return cli::run(app, argc, argv, [&] {
     spatialrel::DatasetViewOptions view_options;
     const bool any_views = views || views_only;
-    const bool camera_given = std::any_of(app.get_options().begin(), app.get_options().end(), [](const CLI::Option* opt) {
-      const std::string& name = opt->get_name();
-      return name.rfind("--view-", 0) == 0 && opt->count() > 0;
+    const std::vector<CLI::Option*> options = app.get_options();
+    const bool camera_given = std::any_of(options.begin(), options.end(), [](const CLI::Option* opt) {
+      const std::vector<std::string>& names = opt->get_lnames();
+      return !names.empty() && names[0].rfind("view-", 0) == 0 && opt->count() > 0;
     });
     if (camera_given && !any_views) throw cli::UsageError("the --view-* flags need --views or --views-only");
     if (any_views) {

@@ -414,8 +414,10 @@ int main(int argc, char** argv) {
                "it was started with)");
   return cli::run(app, argc, argv, [&] {
     for (const CLI::Option* opt : app.get_options()) {
-      const std::string& name = opt->get_name();
-      if (name.rfind("--view-", 0) == 0 && name != "--view-share" && opt->count() > 0) f.camera_given = true;
+      const std::vector<std::string>& names = opt->get_lnames();
+      if (!names.empty() && names[0].rfind("view-", 0) == 0 && names[0] != "view-share" && opt->count() > 0) {
+        f.camera_given = true;
+      }
     }
     return run(f);
   });

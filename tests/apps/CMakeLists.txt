@@ -58,3 +58,10 @@ spatialrel_add_test(synth_tool_test synth_tool_test.cpp)
 add_dependencies(synth_tool_test spatialrel_synth)
 target_compile_definitions(synth_tool_test PRIVATE
   SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>")
+
+spatialrel_add_test(views_tool_test views_tool_test.cpp)
+add_dependencies(views_tool_test spatialrel_train spatialrel_eval spatialrel_synth)
+target_compile_definitions(views_tool_test PRIVATE
+  SPATIALREL_TRAIN_APP="$<TARGET_FILE:spatialrel_train>"
+  SPATIALREL_EVAL_APP="$<TARGET_FILE:spatialrel_eval>"
+  SPATIALREL_SYNTH_APP="$<TARGET_FILE:spatialrel_synth>")

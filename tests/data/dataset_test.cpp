@@ -299,3 +299,76 @@ TEST(Dataset, InvalidOptions) {
 
 }  // namespace
 }  // namespace spatialrel
+
+// ------------------------------------------------------------- views
+
+namespace spatialrel {
+namespace {
+
+// A view of scene box_can_2 (object 2 at (0.2, 0, 0) turned 90 degrees
+// about z): two points of object 1, one of object 2, one of the table
+// (dropped), world frame, VIEWPOINT at (0, -1, 0.5).
+void write_view(const TempDir& d, const std::string& counts = "2\t1") {
+  write_text(d / "views.tsv", "scene\tcamera_position\tcamera_rotation_wxyz\tpoints0\tpoints1\n"
+                              "box_can_2\t0,-1,0.5\t0.5,-0.5,0.5,-0.5\t" + counts + "\n");
+  write_text(d / "views/box_can_2.pcd",
+             "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F I\nCOUNT 1 1 1 1\n"
+             "WIDTH 4\nHEIGHT 1\nVIEWPOINT 0 -1 0.5 0.5 -0.5 0.5 -0.5\nPOINTS 4\nDATA ascii\n"
+             "0 0 0 0\n0.1 0 0 0\n0.2 0.02 0 1\n0.5 0.5 -0.1 2\n");
+}
+
+TEST(DatasetViews, ViewsLoadInTheScenesPosesBesideTheCompleteScenes) {
+  const TempDir d("ds_views");
+  write_dataset(d);
+  write_view(d);
+  const Dataset ds = load_dataset(d.path());
+  ASSERT_TRUE(ds.has_views());
+  const int i = ds.scene_index("box_can_2");
+  EXPECT_EQ(ds.scenes[static_cast<std::size_t>(i)].view, 0);
+  EXPECT_EQ(ds.scenes[static_cast<std::size_t>(ds.scene_index("box_can_1"))].view, -1);
+  EXPECT_EQ(ds.scenes_with_views({0, 1, 2}), std::vector<int>{i});
+  const Scene complete = ds.make_scene(static_cast<std::size_t>(i));
+  const Scene view = ds.make_view_scene(static_cast<std::size_t>(i));
+  EXPECT_EQ(view.poses, complete.poses);
+  EXPECT_EQ(view.objects[0].name, "box");
+  ASSERT_EQ(view.objects[0].size(), 2);
+  ASSERT_EQ(view.objects[1].size(), 1);
+  // The world points are those of the file.
+  EXPECT_LT((view.world_points(1).col(0) - Eigen::Vector3f(0.2f, 0.02f, 0)).norm(), 1e-6f);
+  EXPECT_LT((view.objects[1].points.col(0) - Eigen::Vector3f(0.02f, 0, 0)).norm(), 1e-6f);  // turned back
+  EXPECT_EQ(complete.objects[0].size(), 4);
+  const Pose& camera = ds.views[0].world_T_camera;
+  EXPECT_EQ(camera.translation, Eigen::Vector3d(0, -1, 0.5));
+  // Without the clouds: the camera poses alone.
+  DatasetLoadOptions names;
+  names.load_clouds = false;
+  const Dataset listed = load_dataset(d.path(), names);
+  EXPECT_EQ(listed.views.size(), 1u);
+  EXPECT_EQ(listed.views[0].objects[0].size(), 0);
+  EXPECT_THROW(listed.make_view_scene(static_cast<std::size_t>(i)), DataError);
+  EXPECT_THROW(ds.make_view_scene(0), DataError);
+}
+
+TEST(DatasetViews, BadIndexLinesAndMismatchedFilesAreErrorsNamingThem) {
+  const TempDir d("ds_views_bad");
+  write_dataset(d);
+  write_view(d, "3\t1");
+  EXPECT_THAT(error_of<DataError>(d.path()), HasSubstr("box_can_2.pcd: object 0 has 2 points, views.tsv says 3"));
+  write_view(d, "2");
+  EXPECT_THAT(error_of<FormatError>(d.path()), HasSubstr("views.tsv:2: expected SCENE"));
+  write_view(d, "2\t0");
+  EXPECT_THAT(error_of<DataError>(d.path()), HasSubstr("views.tsv:2: point count '0'"));
+  write_text(d / "views.tsv", "h\nnone_such_7\t0,0,0\t1,0,0,0\t1\t1\n");
+  EXPECT_THAT(error_of<DataError>(d.path()), HasSubstr("views.tsv:2: view of unknown scene 'none_such_7'"));
+  write_text(d / "views.tsv", "h\nbox_can_2\t0,0,0\t1,0,0,0\t2\t1\nbox_can_2\t0,0,0\t1,0,0,0\t2\t1\n");
+  EXPECT_THAT(error_of<DataError>(d.path()), HasSubstr("views.tsv:3: scene 'box_can_2' has a second view"));
+  write_text(d / "views.tsv", "h\nbox_can_1\t0,0,0\t1,0,0,0\t2\t1\n");
+  EXPECT_THAT(error_of<IoError>(d.path()), HasSubstr("views/box_can_1.pcd: missing"));
+  // Told to skip the views, the dataset loads.
+  DatasetLoadOptions skip;
+  skip.load_views = false;
+  EXPECT_FALSE(load_dataset(d.path(), skip).has_views());
+}
+
+}  // namespace
+}  // namespace spatialrel
