@@ -368,7 +368,7 @@ int main(int argc, char** argv) {
       ->type_name("P");
   app.add_option("--view-share", f.o.view_share,
                  "probability that a scene of a triplet is replaced by a fresh depth camera's view of it "
-                 "(the camera: the --view-* flags; docs/method.md §6)")
+                 "(the camera: the --view-* flags; docs/dataset.md, \"Depth-camera views\")")
       ->check(CLI::Range(0.0, 1.0))
       ->type_name("P");
   // The trainer's redraws (fewer than a dataset's: a scene no camera shows

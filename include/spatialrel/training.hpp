@@ -93,8 +93,8 @@ struct TrainingOptions {
   // in the batch-all loss. 0: no pose contrasts (the bundled model's
   // stages).
   double pose_contrast_probability = 0.0;
-  // Single views (docs/method.md §6): with this probability each scene of
-  // each triplet is replaced, after its augmentation, by what a fresh depth
+  // Single views (docs/dataset.md, "Depth-camera views"): with this
+  // probability each scene of each triplet is replaced, after its augmentation, by what a fresh depth
   // camera sees of it (render_scene_view with `views`: the scene on a table
   // at its lowest point, both objects and the table occluding, the sensor's
   // noise; the camera drawn from (seed, step, column)), so that the distance
