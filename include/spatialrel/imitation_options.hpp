@@ -73,6 +73,12 @@ struct ImitationOptions {
     // imitated as well as all four in the benchmark, with fewer placements
     // to rank (docs/results/imitation.md).
     std::vector<double> first_lean_deg{40.0};
+    // Over an edge or a corner: the shares of the overhang that holds
+    // (docs/method.md §11: 0 the mover's edge level with the base's top, 1
+    // its centroid a margin inside the top's hull, from the two clouds) the
+    // first round takes, and the second round with local_factors kAll; the
+    // random placements draw between the smallest and the largest.
+    std::vector<double> overhang_shares{0.5, 0.8};
     // Placements drawn at random over all of the above (seeded by
     // Execution::seed) beside the structured first round.
     int random = 8;
@@ -103,15 +109,20 @@ struct ImitationOptions {
     // placement of that kind is possible (the freedoms), every kind is tried
     // and the summary says so.
     bool keep_supports = true;
+    // The generator's sampling rules for leaning (role_obstacle,
+    // relation.hpp), off by default: what a pair can show is decided by the
+    // physics instead - leans are made on every base at a tilt that holds and
+    // settled, and a lean inside is kept only where the mover went into the
+    // base ("into the base"), docs/method.md §11.
     // "room to lean in": a lean inside only a base that can take the mover
     // so (role_obstacle for inside_inclined: a cavity at least 1 cm deep
     // whose opening the mover passes, 4.4 cm of height inside, a long axis
     // to lean along).
-    bool lean_in_needs_room = true;
+    bool lean_in_needs_room = false;
     // "room to lean on": a lean on only a base that can be leaned on so
     // (role_obstacle for inclined: a base 9 cm high, a mover with a long
     // axis to lean along).
-    bool lean_on_needs_room = true;
+    bool lean_on_needs_room = false;
 
     bool IsValid(std::string* why) const;
   };

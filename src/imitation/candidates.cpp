@@ -9,6 +9,7 @@
 
 #include "core/random.hpp"
 #include "imitation/contact.hpp"
+#include "imitation/overhang.hpp"
 #include "spatialrel/relation.hpp"
 
 namespace spatialrel::imitation {
@@ -16,6 +17,18 @@ namespace spatialrel::imitation {
 namespace {
 
 constexpr int kUpStates = 6;
+// The base's top support region: its points within this many contact cells
+// of its highest (overhang.hpp); the mover's centroid is kept this many
+// cells inside its hull, so that the sampling of the top's border and the
+// drop's coarse collision shapes do not tip it.
+constexpr double kTopBand = 2.0;
+constexpr double kOverhangMargin = 2.0;
+// A lean's contact with the base's top edge at least this share of the
+// mover's length above its centroid (least_lean_tilt_deg).
+constexpr double kLeanContactMargin = 0.15;
+// A lean inside went into the base when the mover's lowest point lies this
+// many contact cells below the base's highest.
+constexpr double kIntoBaseCells = 2.0;
 
 // The turn that puts an object into up state `up` (see Placement::up).
 Eigen::Quaterniond up_turn(int up) {
@@ -66,7 +79,7 @@ std::string Placement::name(int yaw_steps) const {
       break;
     case Kind::kOverEdge:
       s << mover << " over " << base << "'s " << (u != 0 && v != 0 ? "corner" : "edge") << " (" << std::lround(u)
-        << ", " << std::lround(v) << "), " << std::lround(100 * inward) << " % in";
+        << ", " << std::lround(v) << "), " << std::lround(100 * share) << " % of the overhang that holds";
       break;
     case Kind::kLeanIn:
       s << mover << " leaning " << std::lround(tilt_deg) << " deg in " << base << " towards " << degrees(direction)
@@ -135,11 +148,13 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
   // Orientation: the up state in the world frame, then the yaw, then a tilt.
   const double yaw = 2 * M_PI * p.yaw / std::max(1, options_.yaw_steps);
   rotate_object(&s, m, Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * up_turn(p.up));
-  if (p.tilt_deg != 0) {
+  Placement made = p;
+  if (p.kind == Placement::Kind::kLean) made.tilt_deg = lean_tilt_deg(m, p.up, p.tilt_deg);
+  if (made.tilt_deg != 0) {
     // Leaning: the top moves towards the base, which lies at -d.
     const Eigen::Vector3d axis =
         p.kind == Placement::Kind::kLean ? Eigen::Vector3d::UnitZ().cross(-d) : Eigen::Vector3d::UnitZ().cross(d);
-    rotate_object(&s, m, Eigen::Quaterniond(Eigen::AngleAxisd(p.tilt_deg * M_PI / 180, axis.normalized())));
+    rotate_object(&s, m, Eigen::Quaterniond(Eigen::AngleAxisd(made.tilt_deg * M_PI / 180, axis.normalized())));
   }
   if (fixed != b) s.poses[static_cast<std::size_t>(b)].translation.z() -= s.lowest_z(b) - table_z_;
   const Eigen::Matrix3Xf pb = s.world_points(b);
@@ -161,10 +176,13 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
       const Eigen::Vector2d room = (half - mover_half).head<2>().cwiseMax(0.0);
       offset = Eigen::Vector2d(p.u * room.x(), p.v * room.y());
     } else if (p.kind == Placement::Kind::kOverEdge) {
-      // The mover's centre `inward` of its half extent inside the edge: it
-      // overhangs by about (1 - inward) / 2 of its footprint at an edge,
-      // more at a corner (the generator's on_top_corner, placement.cpp).
-      offset = Eigen::Vector2d(p.u * (half.x() - p.inward * mover_half.x()), p.v * (half.y() - p.inward * mover_half.y()));
+      // The mover's centroid `share` of the way from where its edge is level
+      // with the base's top to the farthest it holds (overhang.hpp), on the
+      // ray from the top's centre towards the edge or corner; the offset is
+      // of the box centre c, so the centroid's place in the box is added.
+      const Overhang o = edge_overhang(pb, pm, p.u, p.v, kTopBand * cell_, kOverhangMargin * cell_);
+      const Eigen::Vector2d centroid = pm.topRows<2>().rowwise().mean().cast<double>();
+      offset = o.centre + o.offset(p.share) * o.direction + (c.head<2>() - centroid) - centre.head<2>();
     } else {
       // Leaning inside: the mover's foot (its lowest point) goes down a
       // fifth of the base's half extent from its centre towards the lean,
@@ -210,7 +228,20 @@ std::optional<Candidate> CandidateGenerator::realize(const Placement& p) const {
     }
   }
   if (!allowed(s.poses)) return std::nullopt;
-  return Candidate{p, s.poses};
+  return Candidate{made, s.poses};
+}
+
+double CandidateGenerator::lean_tilt_deg(int mover, int up, double tilt_deg) const {
+  // The mover as it stands before the tilt (the yaw does not change its
+  // heights), the base on the table.
+  Scene s = test_;
+  rotate_object(&s, mover, up_turn(up));
+  const Eigen::Matrix3Xf pm = s.world_points(mover), pb = s.world_points(1 - mover);
+  const double foot = pm.row(2).minCoeff();
+  const double length = pm.row(2).maxCoeff() - foot, centroid = pm.row(2).mean() - foot;
+  const double base_height = pb.row(2).maxCoeff() - pb.row(2).minCoeff();
+  const double least = least_lean_tilt_deg(base_height, length, centroid, kLeanContactMargin);
+  return std::min(std::max(tilt_deg, least), std::max(tilt_deg, kMaxLeanDeg));
 }
 
 void CandidateGenerator::add(const Placement& p, std::vector<Candidate>* out, FilterLog* log) const {
@@ -219,6 +250,15 @@ void CandidateGenerator::add(const Placement& p, std::vector<Candidate>* out, Fi
   FilterLog& l = log ? *log : ignored;
   std::optional<Candidate> c = realize(p);
   if (l.count("freedoms", !c)) return;
+  if (p.kind == Placement::Kind::kLeanIn) {
+    // Leaning inside needs something to lean in: the mover, lowered, reaches
+    // below the base's top (a cavity took it); on a flat top it would stand
+    // tilted on an edge, not in the base.
+    Scene s = test_;
+    s.poses = c->poses;
+    const double top = s.world_points(1 - p.mover).row(2).maxCoeff();
+    if (l.count("into the base", s.lowest_z(p.mover) > top - kIntoBaseCells * cell_)) return;
+  }
   bool duplicate = false;
   for (const Candidate& o : *out) duplicate = duplicate || same_poses(o.poses, c->poses, 0.5 * cell_, 1e-9);
   if (l.count("duplicates", duplicate)) return;
@@ -240,15 +280,18 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed, Filte
       p.up = up;
       add(p, &out, log);
     }
-    // Over an edge and over a corner.
-    for (const auto& [u, v] : {std::pair{1.0, 0.0}, std::pair{1.0, 1.0}}) {
-      Placement p;
-      p.kind = Kind::kOverEdge;
-      p.mover = mover;
-      p.u = u;
-      p.v = v;
-      add(p, &out, log);
-    }
+    // Over an edge and over a corner, at each share of the overhang that
+    // holds.
+    for (const auto& [u, v] : {std::pair{1.0, 0.0}, std::pair{1.0, 1.0}})
+      for (double share : options_.overhang_shares) {
+        Placement p;
+        p.kind = Kind::kOverEdge;
+        p.mover = mover;
+        p.u = u;
+        p.v = v;
+        p.share = share;
+        add(p, &out, log);
+      }
     // Leaning inside the base (where it has a cavity) and on it, in two
     // directions (the metric does not see a common turn about the
     // vertical; the second round tries the others).
@@ -285,6 +328,11 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed, Filte
   // Random placements over the whole space of the structured ones.
   core::Random rng(core::mix_seed(seed, 0x1A7E));
   const double max_lean = options_.lean_deg.empty() ? 35.0 : *std::max_element(options_.lean_deg.begin(), options_.lean_deg.end());
+  double least_share = 0.5, most_share = 0.5;
+  if (!options_.overhang_shares.empty()) {
+    least_share = *std::min_element(options_.overhang_shares.begin(), options_.overhang_shares.end());
+    most_share = *std::max_element(options_.overhang_shares.begin(), options_.overhang_shares.end());
+  }
   for (int k = 0; k < options_.random; ++k) {
     Placement p;
     const int kind = static_cast<int>(rng.index(5));
@@ -303,7 +351,7 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed, Filte
         const int e = static_cast<int>(rng.index(8));  // 4 edges, 4 corners
         const int ex[] = {1, -1, 0, 0, 1, 1, -1, -1}, ey[] = {0, 0, 1, -1, 1, -1, 1, -1};
         p.u = ex[e], p.v = ey[e];
-        p.inward = 0.2 + 0.4 * rng.uniform();
+        p.share = least_share + (most_share - least_share) * rng.uniform();
         break;
       }
       case Kind::kBeside:
@@ -349,8 +397,8 @@ std::vector<Candidate> CandidateGenerator::around(const Placement& p, FilterLog*
       const int ex[] = {1, -1, 0, 0, 1, 1, -1, -1}, ey[] = {0, 0, 1, -1, 1, -1, 1, -1};
       for (int e = 0; e < 8; ++e)
         if (ex[e] != p.u || ey[e] != p.v) vary([&](Placement& q) { q.u = ex[e], q.v = ey[e]; });
-      for (double inward : {0.2, 0.4, 0.6})
-        if (inward != p.inward) vary([&](Placement& q) { q.inward = inward; });
+      for (double share : options_.overhang_shares)
+        if (share != p.share) vary([&](Placement& q) { q.share = share; });
       break;
     }
     case Placement::Kind::kBeside:

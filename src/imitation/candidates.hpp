@@ -42,16 +42,21 @@ struct Placement {
   // its footprint leaves on the base's (the difference of their half
   // extents along x, y): within [-1, 1] it stays wholly over the base.
   // kOverEdge: the edge (u or v in {-1, 1}, the other 0) or corner (both)
-  // the mover's centre is put at, `inward` of its half extent inside it.
+  // the mover overhangs, by `share` of the overhang that holds (overhang.hpp:
+  // from its edge level with the base's top, 0, to its centroid a margin
+  // inside the top's hull, 1).
   double u = 0, v = 0;
-  double inward = 0.4;
+  double share = 0.5;
   // kBeside, kLean: direction from the base to the mover; kLeanIn: the
   // direction the mover leans in (radians from +x).
   double direction = 0;
   // kBeside: the gap between the objects (m).
   double distance = 0;
   // kOver, kLean, kLeanIn: the mover's tilt (degrees); kOver and kLeanIn
-  // tilt its top towards `direction`, kLean towards the base.
+  // tilt its top towards `direction`, kLean towards the base. A lean on a
+  // base too low to hold it at this tilt is made at the least tilt that
+  // holds (overhang.hpp, least_lean_tilt_deg), which the realised
+  // candidate's placement records.
   double tilt_deg = 0;
 
   // E.g. "1 over 0 at (0.6, 0.6), upside down, yaw 45".
@@ -92,8 +97,18 @@ class CandidateGenerator {
   std::vector<Candidate> around(const Placement& p, FilterLog* log = nullptr) const;
   // The placement's poses, set onto their support; nullopt when the
   // freedoms forbid it (a pinned object would move, an object that may only
-  // turn about the vertical would tilt). The filters are not asked.
+  // turn about the vertical would tilt). The filters are not asked. The
+  // candidate's placement is `p` but for a lean's tilt raised to the least
+  // that holds.
   std::optional<Candidate> realize(const Placement& p) const;
+  // The tilt (degrees) a lean of object `mover` in up state `up` on the
+  // other is made at when `tilt_deg` is asked: at least the least tilt at
+  // which the other's top edge holds it above its centroid
+  // (least_lean_tilt_deg), at most kMaxLeanDeg.
+  double lean_tilt_deg(int mover, int up, double tilt_deg) const;
+  // The steepest tilt a lean is raised to (degrees): the generator leans
+  // plates by up to 70.
+  static constexpr double kMaxLeanDeg = 70.0;
 
   const ImitationOptions::Candidates& options() const { return options_; }
 

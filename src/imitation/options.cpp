@@ -27,6 +27,9 @@ bool ImitationOptions::Candidates::IsValid(std::string* why) const {
     if (!(t > 0 && t < 90)) return fail(why, "candidates.lean_deg must be in (0, 90) degrees");
   for (double t : first_lean_deg)
     if (!(t > 0 && t < 90)) return fail(why, "candidates.first_lean_deg must be in (0, 90) degrees");
+  if (overhang_shares.empty()) return fail(why, "candidates.overhang_shares must not be empty");
+  for (double t : overhang_shares)
+    if (!(t >= 0 && t <= 1)) return fail(why, "candidates.overhang_shares must be in [0, 1]");
   if (random < 0 || random > 10000) return fail(why, "candidates.random must be in [0, 10000]");
   if (local_best < 0 || local_best > 100) return fail(why, "candidates.local_best must be in [0, 100]");
   return true;

@@ -186,6 +186,7 @@ std::vector<OptionEntry> make_table() {
   t.push_back(field("candidates.distances", "", &O::candidates, &C::distances));
   t.push_back(field("candidates.lean_deg", "", &O::candidates, &C::lean_deg));
   t.push_back(field("candidates.first_lean_deg", "", &O::candidates, &C::first_lean_deg));
+  t.push_back(field("candidates.overhang_shares", "", &O::candidates, &C::overhang_shares));
   t.push_back(field("candidates.random", "", &O::candidates, &C::random));
   t.push_back(field("candidates.local_best", "", &O::candidates, &C::local_best));
   t.push_back(choice("candidates.local_factors", "", &O::candidates, &C::local_factors, {"all", "pose"},

@@ -41,8 +41,9 @@ int pinned_object(const ImitationOptions& options) {
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 Hypothesis hypothesis_of(const RankedCandidate& r, int yaw_steps) {
-  return {r.candidate.placement.name(yaw_steps), r.candidate.placement.family(), r.candidate.poses, r.distance,
-          r.score, -1, {r.distance}, {r.candidate.poses}};
+  const Placement& p = r.candidate.placement;
+  return {p.name(yaw_steps), p.family(), r.candidate.poses, r.distance, r.score, -1, {r.distance},
+          {r.candidate.poses}, p.kind, p.mover};
 }
 
 }  // namespace
@@ -189,7 +190,8 @@ void refine(Context* c, std::vector<Hypothesis>* pool, ImitationSummary* summary
       if (o.contact) rest_on_supports(&refined, c->table_z, c->cell, c->pinned);
       s.settled_distance = c->cost.evaluate(refined.poses, nullptr);
       Hypothesis h{s.name + " (refined)", start.family + " (refined)", refined.poses, s.settled_distance,
-                   c->score(refined.poses, s.settled_distance), static_cast<int>(k), run.distances, run.trajectory};
+                   c->score(refined.poses, s.settled_distance), static_cast<int>(k), run.distances, run.trajectory,
+                   start.kind, start.mover};
       h.distances.push_back(s.settled_distance);
       h.trajectory.push_back(refined.poses);
       pool->push_back(std::move(h));
@@ -220,6 +222,8 @@ std::vector<std::size_t> settle(Context* c, const std::vector<Hypothesis>& pool,
   summary->settled = settle_results(c->test, c->table_z, to_settle, c->options, c->check, &c->cost, &reports,
                                     c->resting);
   summary->settling_seconds = seconds_since(began);
+  for (std::size_t k = 0; k < summary->settled.size(); ++k)
+    c->settled_kinds.emplace_back(pool[picked[k]].kind, pool[picked[k]].mover);
   return std::vector<std::size_t>(picked.begin(), picked.begin() + static_cast<std::ptrdiff_t>(summary->settled.size()));
 }
 

@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "imitation/candidates.hpp"
@@ -102,6 +103,9 @@ class Context {
   // The generator of both rounds, with the filters; its log.
   std::optional<CandidateGenerator> generator;
   FilterLog filter_log;
+  // The settled results' kinds of placement and movers, in
+  // ImitationSummary::settled's order.
+  std::vector<std::pair<Placement::Kind, int>> settled_kinds;
   // How the refinement ended.
   bool hit_iteration_limit = false, stopped_by_user = false, out_of_time = false;
 
@@ -120,6 +124,10 @@ struct Hypothesis {
   // contact stage, the settled and the gauged result).
   std::vector<double> distances;
   std::vector<std::array<Pose, 2>> trajectory;
+  // The kind of placement it came from and its mover (report.cpp names the
+  // kinds the physics refused).
+  Placement::Kind kind = Placement::Kind::kGiven;
+  int mover = 1;
 };
 
 // The hypothesis chosen and the poses of its result (settled, or as ranked).

@@ -9,13 +9,83 @@ namespace spatialrel::imitation {
 
 namespace {
 
-// Notes on roles the test objects cannot take (ImitationSummary::notes).
-std::vector<std::string> role_notes(const RelationSummary& wanted, const RelationSummary& got, const Scene& test) {
+// The kind of placement that shows `relation` (with a base), and what it is
+// called in a note; kGiven for the relations whose placements stand by
+// construction (on top, inside).
+Placement::Kind kind_showing(Relation relation, const char** what) {
+  switch (relation) {
+    case Relation::kInclined: *what = "lean"; return Placement::Kind::kLean;
+    case Relation::kInsideInclined: *what = "lean inside"; return Placement::Kind::kLeanIn;
+    case Relation::kOnTopCorner: *what = "overhang"; return Placement::Kind::kOverEdge;
+    default: *what = ""; return Placement::Kind::kGiven;
+  }
+}
+
+std::string centimetres(double metres) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(1);
+  s << 100 * metres << " cm";
+  return s.str();
+}
+
+// What the physics showed of the placements of the reference's relation
+// when the result does not show it: none settled, every one settled fell
+// (with the sizes that decide it), or some stood but the metric kept
+// another.
+std::string physics_note(const Context& c, const ImitationSummary& summary, Relation relation, int base) {
+  const char* what = "";
+  const Placement::Kind kind = kind_showing(relation, &what);
+  if (kind == Placement::Kind::kGiven) return "";
+  const int mover = 1 - base;
+  int tried = 0, stood = 0;
+  for (std::size_t k = 0; k < c.settled_kinds.size() && k < summary.settled.size(); ++k)
+    if (c.settled_kinds[k].first == kind && c.settled_kinds[k].second == mover) {
+      ++tried;
+      stood += summary.settled[k].feasible;
+    }
+  std::ostringstream note;
+  if (tried == 0) {
+    note << "no " << what << " of object " << mover << " on object " << base << " was among the "
+         << summary.settled.size() << " results settled: the metric ranked others closer";
+    return note.str();
+  }
+  if (stood > 0) {
+    note << stood << " of " << tried << " settled " << what << " (object " << mover << " on object " << base
+         << ") stood; the metric found another result closer";
+    return note.str();
+  }
+  const Eigen::Matrix3Xf pb = c.test.world_points(base), pm = c.test.world_points(mover);
+  const Eigen::Vector3f base_size = pb.rowwise().maxCoeff() - pb.rowwise().minCoeff();
+  const Eigen::Vector3f mover_size = pm.rowwise().maxCoeff() - pm.rowwise().minCoeff();
+  note << "every " << what << " settled (" << tried << ") fell: ";
+  if (kind == Placement::Kind::kOverEdge) {
+    note << "the base's top is " << centimetres(base_size.x()) << " x " << centimetres(base_size.y())
+         << ", the other object " << centimetres(mover_size.x()) << " x " << centimetres(mover_size.y());
+  } else {
+    note << "the base is " << centimetres(base_size.z()) << " high, the " << (kind == Placement::Kind::kLean ? "leaning " : "")
+         << "object " << centimetres(mover_size.maxCoeff()) << " long";
+  }
+  return note.str();
+}
+
+// Notes on roles the test objects cannot take (ImitationSummary::notes): for
+// a lean or an overhang what the physics showed of its placements, for the
+// other relations with a base what the shapes lack (role_obstacle).
+std::vector<std::string> role_notes(const Context& c, const ImitationSummary& summary, const RelationSummary& wanted,
+                                    const RelationSummary& got) {
   std::vector<std::string> notes;
   if (!relation_has_base(wanted.relation) || wanted.base < 0) return notes;
   const int other = 1 - wanted.base;
-  const std::string obstacle = role_obstacle(test, wanted.relation, wanted.base);
-  if (!obstacle.empty()) notes.push_back(obstacle + ", in the reference's roles");
+  const bool shown = relation_matches(wanted.relation, wanted.base, got);
+  const char* what = "";
+  if (kind_showing(wanted.relation, &what) != Placement::Kind::kGiven) {
+    const std::string note = shown ? "" : physics_note(c, summary, wanted.relation, wanted.base);
+    if (!note.empty()) notes.push_back(note);
+  } else {
+    const std::string obstacle = role_obstacle(c.test, wanted.relation, wanted.base);
+    if (!obstacle.empty()) notes.push_back(obstacle + ", in the reference's roles");
+  }
   if (got.relation == wanted.relation && got.base == other) {
     notes.push_back(std::string("the result shows '") + relation_name(wanted.relation) + "' with object " +
                     std::to_string(other) + " as the base: the roles are swapped");
@@ -43,7 +113,7 @@ void report_relations(Context* c, ImitationSummary* summary) {
   summary->result_relation = judge_relation(summary->result);
   const RelationSummary& wanted = summary->reference_relation;
   summary->roles_kept = relation_matches(wanted.relation, wanted.base, summary->result_relation);
-  const std::vector<std::string> roles = role_notes(wanted, summary->result_relation, c->test);
+  const std::vector<std::string> roles = role_notes(*c, *summary, wanted, summary->result_relation);
   summary->notes.insert(summary->notes.end(), roles.begin(), roles.end());
 }
 

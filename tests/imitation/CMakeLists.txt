@@ -14,3 +14,4 @@ spatialrel_add_test(imitation_options_test options_test.cpp)
 target_link_libraries(imitation_options_test PRIVATE nlohmann_json::nlohmann_json)
 spatialrel_add_test(imitation_pipeline_test pipeline_test.cpp)
 target_link_libraries(imitation_pipeline_test PRIVATE OpenMP::OpenMP_CXX)  # the context sets the team size
+spatialrel_add_test(imitation_overhang_test overhang_test.cpp)

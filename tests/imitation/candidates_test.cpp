@@ -31,12 +31,14 @@ using testing::side_by_side;
 
 constexpr double kCell = 0.0025;
 
-// The default filters but leaning on any base: the box scenes' bases are
-// too low for the generator to lean on (lean_on_needs_room, tested alone);
-// `resting` as supports.hpp's resting_object gives it (kAnySupport: any).
+// The default filters, which lean on any base (the generator's rule that
+// the box scenes' bases are too low to lean on, lean_on_needs_room, is off
+// by default and tested alone); `resting` as supports.hpp's resting_object
+// gives it (kAnySupport: any).
 imitation::PlacementFilters lean_anywhere(const Scene& test, int resting = imitation::kAnySupport) {
   ImitationOptions::Filters f;
-  f.lean_on_needs_room = false;
+  EXPECT_FALSE(f.lean_on_needs_room);
+  EXPECT_FALSE(f.lean_in_needs_room);
   return imitation::PlacementFilters(test, f, resting);
 }
 
@@ -99,21 +101,24 @@ TEST(Candidates, EachKindOfPlacementBuildsWhatItSays) {
   EXPECT_NEAR(lo(l, 1).z(), 0.0, 1e-5);
   EXPECT_LT(lo(l, 1).x() - hi(l, 0).x(), 0.005);
 
-  // Over the base's corner, 40 % of its half extent inside each edge: it
+  // Over the base's corner at half the overhang that holds: the 8 cm cube's
+  // centroid may go to 2 cells (5 mm) inside the square top's corner, i.e.
+  // overhang by 4 - 0.5 cm on each side; half of that is 1.75 cm. It
   // overhangs on two sides, the oracle's on_top_corner; over the +x edge
   // only on one.
   Placement corner;
   corner.kind = Placement::Kind::kOverEdge;
   corner.u = 1, corner.v = 1;
+  corner.share = 0.5;
   const Scene c = with(test, g.realize(corner)->poses);
   EXPECT_NEAR(lo(c, 1).z(), kBaseHi.z(), 1e-5);
-  EXPECT_NEAR(hi(c, 1).x() - kBaseHi.x(), 0.6 * 0.04, 1e-4);
-  EXPECT_NEAR(hi(c, 1).y() - kBaseHi.y(), 0.6 * 0.04, 1e-4);
+  EXPECT_NEAR(hi(c, 1).x() - kBaseHi.x(), 0.5 * (0.04 - 2 * kCell), 1e-4);
+  EXPECT_NEAR(hi(c, 1).y() - kBaseHi.y(), 0.5 * (0.04 - 2 * kCell), 1e-4);
   EXPECT_EQ(judge_relation(c).relation, Relation::kOnTopCorner);
   Placement edge = corner;
   edge.v = 0;
   const Scene e = with(test, g.realize(edge)->poses);
-  EXPECT_NEAR(hi(e, 1).x() - kBaseHi.x(), 0.6 * 0.04, 1e-4);
+  EXPECT_NEAR(hi(e, 1).x() - kBaseHi.x(), 0.5 * (0.04 - 2 * kCell), 1e-4);
   EXPECT_NEAR((lo(e, 1) + hi(e, 1)).y() / 2, (lo(e, 0) + hi(e, 0)).y() / 2, 1e-4);
   // Over the base anywhere on the grid of its room: wholly over the top.
   Placement off = over;
@@ -124,7 +129,7 @@ TEST(Candidates, EachKindOfPlacementBuildsWhatItSays) {
   EXPECT_EQ(judge_relation(o).relation, Relation::kOnTop);
 
   EXPECT_EQ(over.name(8), "1 over 0");
-  EXPECT_EQ(corner.name(8), "1 over 0's corner (1, 1), 40 % in");
+  EXPECT_EQ(corner.name(8), "1 over 0's corner (1, 1), 50 % of the overhang that holds");
   EXPECT_EQ(flipped.name(8), "1 over 0, upside down, yaw 45");
   EXPECT_EQ(beside.name(8), "1 beside 0 at -90 deg, 10.0 cm");
 }
@@ -198,23 +203,25 @@ int first_round_count(const Scene& test, const ImitationOptions::Filters& f, Pla
   return n;
 }
 
-// Leaning inside only where the base has room for it: none into a box
-// (lean_in_needs_room), some when asked for anyway; into the bowl, yes.
-TEST(Candidates, LeanInsideOnlyABaseWithRoomForIt) {
+// Leaning inside only where the mover goes into the base ("into the
+// base"): none into a box, whose flat top would leave it tilted on an edge,
+// whether or not the generator's rule (lean_in_needs_room) is on; into the
+// bowl, yes, with the rule or without.
+TEST(Candidates, LeanInsideOnlyWhereTheMoverGoesIntoTheBase) {
   auto lean_ins = [](const Scene& test, bool needs_room, int base) {
     ImitationOptions::Filters o;
-    o.lean_on_needs_room = false;
     o.lean_in_needs_room = needs_room;
     return first_round_count(test, o, Placement::Kind::kLeanIn, base);
   };
   const Scene boxes = side_by_side();
   ASSERT_FALSE(role_obstacle(boxes, Relation::kInsideInclined, 0).empty());
   EXPECT_EQ(lean_ins(boxes, true, 0), 0);
-  EXPECT_GT(lean_ins(boxes, false, 0), 0);
+  EXPECT_EQ(lean_ins(boxes, false, 0), 0);
   const Scene bowl_and_can = bundled_pair("bowl", "can", {0.16, 0.02, 0});
   ASSERT_TRUE(role_obstacle(bowl_and_can, Relation::kInsideInclined, 0).empty());
   EXPECT_GT(lean_ins(bowl_and_can, true, 0), 0);
-  EXPECT_EQ(lean_ins(bowl_and_can, true, 1), 0);  // the can has no cavity
+  EXPECT_GT(lean_ins(bowl_and_can, false, 0), 0);
+  EXPECT_EQ(lean_ins(bowl_and_can, false, 1), 0);  // the can has no cavity
 }
 
 // Leaning on only a base that can be leaned on (lean_on_needs_room): a lean
@@ -260,11 +267,12 @@ TEST(Candidates, FirstRoundCoversTheRelations) {
     EXPECT_EQ(seen.count({r, 0}), 1u) << relation_name(r) << " in the bowl (base 0)";
   EXPECT_EQ(seen.count({Relation::kOnTop, 1}), 1u) << "the bowl on the can (base 1)";
   for (Relation r : {Relation::kTouching, Relation::kNextTo}) EXPECT_EQ(seen.count({r, -1}), 1u) << relation_name(r);
-  // The given scene, 9 structured placements in each role (4 up states
-  // over the other, its edge and corner, one lean inside, two leans on
-  // it), 8 beside and 8 at random, less the few that coincide.
-  EXPECT_GT(first.size(), 30u);
-  EXPECT_LE(first.size(), 35u);
+  // The given scene, 11 structured placements in each role (4 up states
+  // over the other, its edge and corner at two shares of the overhang, one
+  // lean inside where the mover goes into the other, two leans on it), 8
+  // beside and 8 at random, less the few that coincide.
+  EXPECT_GT(first.size(), 33u);
+  EXPECT_LE(first.size(), 40u);
 }
 
 // Over pairs of the generator's catalogue that can show a relation in the
@@ -385,14 +393,20 @@ TEST(Candidates, TheFirstRoundLeansAtItsOwnTilts) {
   for (const Candidate& c : g.first_round(1)) {
     if (c.placement.kind != Placement::Kind::kLean) continue;
     ++leans;
-    tilts.insert(c.placement.tilt_deg);
-    // The second round still tries every tilt of lean_deg.
-    std::set<double> around{c.placement.tilt_deg};
-    for (const Candidate& d : g.around(c.placement))
-      if (d.placement.kind == Placement::Kind::kLean) around.insert(d.placement.tilt_deg);
-    EXPECT_EQ(around, std::set<double>(options.lean_deg.begin(), options.lean_deg.end()));
+    const Placement& p = c.placement;
+    tilts.insert(p.tilt_deg);
+    // The second round still tries every tilt of lean_deg, each raised to
+    // the least that holds (lean_tilt_deg: a box on its side, 20 cm high,
+    // leans on the 8 cm cube only steeply).
+    std::set<double> around{p.tilt_deg}, wanted{p.tilt_deg};
+    for (double t : options.lean_deg) wanted.insert(g.lean_tilt_deg(p.mover, p.up, t));
+    for (const Candidate& d : g.around(p))
+      if (d.placement.kind == Placement::Kind::kLean && d.placement.up == p.up) around.insert(d.placement.tilt_deg);
+    EXPECT_EQ(around, wanted) << p.name(8);
   }
+  // Both bases hold either mover above its centroid at any tilt.
   EXPECT_EQ(tilts, std::set<double>({35.0, 50.0}));
+  EXPECT_GT(g.lean_tilt_deg(0, 4, 20.0), 50.0);  // the box on its side on the cube
   EXPECT_EQ(leans, 2 * 2 * 2);  // both roles, two directions, two tilts
 }
 
@@ -419,7 +433,7 @@ TEST(Candidates, APoseOnlySecondRoundVariesTheTurnTiltAndGap) {
       EXPECT_EQ(q.direction, p.direction) << q.name(8);
       EXPECT_EQ(q.u, p.u) << q.name(8);
       EXPECT_EQ(q.v, p.v) << q.name(8);
-      EXPECT_EQ(q.inward, p.inward) << q.name(8);
+      EXPECT_EQ(q.share, p.share) << q.name(8);
       const int changed = (q.yaw != p.yaw) + (q.up != p.up) + (q.tilt_deg != p.tilt_deg) + (q.distance != p.distance);
       EXPECT_EQ(changed, 1) << q.name(8);
       yaws += q.yaw != p.yaw;

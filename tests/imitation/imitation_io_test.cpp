@@ -100,7 +100,7 @@ ImitationRun made_up_run() {
   o.execution.seed = (std::uint64_t{1} << 63) + 5;  // beyond int64
   o.candidates.distances = {0.0, 0.07};
   o.candidates.local_factors = ImitationOptions::Candidates::Factors::kAll;
-  o.filters.lean_on_needs_room = false;
+  o.filters.lean_on_needs_room = true;  // off by default
   o.ranking.upright_weight = 0.125;
   o.settling.check.friction = 0.45;
   return run;
