@@ -11,14 +11,17 @@
 // passes through the stages, one file each in src/imitation/, each with its
 // group of ImitationOptions (imitation_options.hpp):
 //   1. generate (candidates.cpp): placements of one object relative to the
-//      other over the relative pose - over the other (its footprint, edges
-//      and corners), beside it in several directions and at several gaps,
-//      leaning on it or inside it; upright, upside down or on a side, at
-//      several yaws - each set onto what supports it (contact.cpp);
+//      other over the relative pose - over the other (its footprint, and
+//      its edges and corners at shares of the overhang that holds, from the
+//      two clouds), beside it in several directions and at several gaps,
+//      leaning on it at a tilt its top edge holds, or inside it; upright,
+//      upside down or on a side, at several yaws - each set onto what
+//      supports it (contact.cpp, overhang.cpp);
 //   2. filter (filters.cpp): named rules remove placements before the
-//      metric sees them - the reference's supports kept (supports.cpp), room
-//      to lean, the objects' freedoms, duplicates; the summary lists what
-//      each removed;
+//      metric sees them - the reference's supports kept (supports.cpp), the
+//      objects' freedoms, a lean inside that did not go into the base,
+//      duplicates (the generator's rules of room to lean only when asked);
+//      the summary lists what each removed;
 //   3. rank (ranking.cpp): every placement's distance, in batched forward
 //      passes (identical projections embedded once), plus the feasibility
 //      terms; a second round varies the best one factor at a time;

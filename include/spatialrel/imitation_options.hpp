@@ -244,6 +244,18 @@ struct ImitationOptions {
     // relation: true keeps the closest feasible one, false the best ranked
     // result as it is. Acts only with relation_check.
     bool fallback_to_feasible = true;
+    // A local search around the chosen feasible settled result
+    // (src/imitation/local_search.hpp): this many rounds, each moving the
+    // placed object by +-local_step along x and y and turning it by
+    // +-local_turn_deg about the vertical, setting it onto its support,
+    // measuring d and checking the closer moves in the physics; a move is
+    // kept when d drops and the scene stays feasible with the same supports,
+    // the step halved when none is. 0: none.
+    int local_search_rounds = 0;
+    // The local search's step in a 30 cm scene, scaled with the scene (m),
+    // and its turn (degrees). Act with local_search_rounds > 0.
+    double local_step = 0.01;
+    double local_turn_deg = 10.0;
 
     bool IsValid(std::string* why) const;
   };

@@ -16,8 +16,10 @@ bool FilterLog::count(const char* name, bool removed) {
   return removed;
 }
 
-PlacementFilters::PlacementFilters(const Scene& test, const ImitationOptions::Filters& options, int resting)
+PlacementFilters::PlacementFilters(const Scene& test, const ImitationOptions::Filters& options, int resting,
+                                   int leaning)
     : resting_(options.keep_supports ? resting : kAnySupport),
+      leaning_(options.keep_supports && resting == -1 ? leaning : -1),
       lean_in_rule_(options.lean_in_needs_room),
       lean_on_rule_(options.lean_on_needs_room) {
   for (int b = 0; b < 2; ++b) {
@@ -34,7 +36,8 @@ bool PlacementFilters::keeps(const Placement& p, FilterLog* log) const {
   FilterLog& l = log ? *log : ignored;
   if (resting_ != kAnySupport) {
     const bool over = placed_over(p.kind);
-    const bool kept = resting_ >= 0 ? over && p.mover == resting_ : !over;
+    const bool kept = resting_ >= 0 ? over && p.mover == resting_
+                                     : !over && (p.kind != Placement::Kind::kLean || leaning_ < 0 || p.mover == leaning_);
     if (l.count("supports kept", !kept)) return false;
   }
   const std::size_t base = static_cast<std::size_t>(1 - p.mover);

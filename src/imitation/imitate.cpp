@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include "imitation/local_search.hpp"
 #include "imitation/pipeline.hpp"
 #include "spatialrel/error.hpp"
 
@@ -55,7 +56,9 @@ ImitationSummary imitate(const ModelFile& model, const Scene& reference, const S
   std::vector<imitation::Hypothesis> pool = imitation::rank(&context, first, &summary);
   imitation::refine(&context, &pool, &summary);
   const std::vector<std::size_t> settled = imitation::settle(&context, pool, &summary);
-  imitation::report(&context, imitation::select(&context, pool, settled, &summary), &summary);
+  imitation::Choice choice = imitation::select(&context, pool, settled, &summary);
+  imitation::local_search(&context, &choice, choice.hypothesis.mover, &summary);
+  imitation::report(&context, std::move(choice), &summary);
   return summary;
 }
 

@@ -71,7 +71,14 @@ bool ImitationOptions::Settling::IsValid(std::string* why) const {
   return true;
 }
 
-bool ImitationOptions::Selection::IsValid(std::string*) const { return true; }
+bool ImitationOptions::Selection::IsValid(std::string* why) const {
+  if (local_search_rounds < 0 || local_search_rounds > 100)
+    return fail(why, "selection.local_search_rounds must be in [0, 100]");
+  if (!(local_step > 0) || !std::isfinite(local_step)) return fail(why, "selection.local_step must be > 0");
+  if (!(local_turn_deg >= 0 && local_turn_deg <= 180))
+    return fail(why, "selection.local_turn_deg must be in [0, 180] degrees");
+  return true;
+}
 
 bool ImitationOptions::Execution::IsValid(std::string* why) const {
   if (threads < 0) return fail(why, "execution.threads must be >= 0");

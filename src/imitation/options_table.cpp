@@ -242,6 +242,9 @@ std::vector<OptionEntry> make_table() {
   t.push_back(check_field("min_thickness", &FO::min_thickness));
   t.push_back(field("selection.relation_check", "--relation-check", &O::selection, &Se::relation_check));
   t.push_back(field("selection.fallback_to_feasible", "--fallback", &O::selection, &Se::fallback_to_feasible));
+  t.push_back(field("selection.local_search_rounds", "", &O::selection, &Se::local_search_rounds));
+  t.push_back(field("selection.local_step", "", &O::selection, &Se::local_step));
+  t.push_back(field("selection.local_turn_deg", "", &O::selection, &Se::local_turn_deg));
   t.push_back(field("execution.threads", "--threads", &O::execution, &X::threads));
   t.push_back(choice("execution.precision", "--precision", &O::execution, &X::precision, {"fp32", "bf16"},
                      {Precision::kFp32, Precision::kBf16}));

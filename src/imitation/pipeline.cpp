@@ -106,7 +106,8 @@ Context::Context(const ModelFile& model_, const Scene& reference_, const Scene& 
                                                           options_)
                       : nullptr),
       check(imitation_check(test_, options_.settling.check)),
-      resting(options_.filters.keep_supports ? resting_object(reference_) : kAnySupport) {}
+      resting(options_.filters.keep_supports ? resting_object(reference_) : kAnySupport),
+      leaning(options_.filters.keep_supports ? leaning_object(reference_) : -1) {}
 
 double Context::penalty(const std::array<Pose, 2>& poses) const {
   return feasibility ? feasibility->evaluate(poses, nullptr).total : 0.0;
@@ -124,7 +125,7 @@ std::vector<Candidate> generate(Context* c, ImitationSummary* summary) {
   auto make = [&] {
     c->filter_log = FilterLog();
     c->generator.emplace(c->test, c->table_z, c->cell, o.candidates, o.objects,
-                         PlacementFilters(c->test, o.filters, c->resting));
+                         PlacementFilters(c->test, o.filters, c->resting, c->leaning));
     return c->generator->first_round(o.execution.seed, &c->filter_log);
   };
   std::vector<Candidate> first = make();
@@ -132,6 +133,7 @@ std::vector<Candidate> generate(Context* c, ImitationSummary* summary) {
     // Only the given scene: the freedoms allow no placement that keeps the supports.
     summary->notes.push_back("no placement the freedoms allow keeps the reference's supports; every kind was tried");
     c->resting = kAnySupport;
+    c->leaning = -1;
     first = make();
   }
   return first;
@@ -248,6 +250,7 @@ Choice select(Context* c, const std::vector<Hypothesis>& pool, const std::vector
   const SettledCandidate& s = summary->settled[static_cast<std::size_t>(sel.index)];
   Choice choice{pool[settled[static_cast<std::size_t>(sel.index)]], {}};
   choice.poses = sel.settled ? s.poses : choice.hypothesis.poses;
+  choice.feasible = sel.settled && s.feasible;
   if (sel.settled && s.dropped) {
     choice.hypothesis.distances.push_back(s.distance);
     choice.hypothesis.trajectory.push_back(choice.poses);

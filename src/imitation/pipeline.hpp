@@ -100,6 +100,9 @@ class Context {
   // The reference's resting object asked for by "supports kept"
   // (kAnySupport when it is off, or when no placement can keep it).
   int resting;
+  // The reference's leaning object asked for by "supports kept" where both
+  // stand on the table (leaning_object(); -1: either, or not asked).
+  int leaning;
   // The generator of both rounds, with the filters; its log.
   std::optional<CandidateGenerator> generator;
   FilterLog filter_log;
@@ -134,6 +137,8 @@ struct Hypothesis {
 struct Choice {
   Hypothesis hypothesis;
   std::array<Pose, 2> poses;
+  // A feasible settled result (the local search starts only from one).
+  bool feasible = false;
 };
 
 // Generate and filter: the first round's placements (the given scene first).

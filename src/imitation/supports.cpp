@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include "relation/hull2d.hpp"
+
 namespace spatialrel::imitation {
 
 namespace {
@@ -14,6 +16,8 @@ constexpr float kReach = 0.01f;    // horizontal reach from a bottom point to wh
 constexpr float kLevel = 0.001f;   // heights this close count as level
 constexpr float kLift = 0.0025f;   // above the table by more: lifted (a container's floor is 5.5 mm and more)
 constexpr float kCentre = 0.005f;  // reach from a bottom's centre to a floor under it
+constexpr double kHeldOut = 0.005;  // a leaning object's centroid at least this far outside its ground contacts
+constexpr float kNear = 0.01f;      // a leaning object comes this close to what holds it
 
 struct Bottom {
   float lowest = 0;
@@ -76,6 +80,36 @@ int resting_object(const Scene& scene) {
   const float rise = bottom[1].lowest - bottom[0].lowest;
   if (std::abs(rise) > kLevel) return rise > 0 ? 1 : 0;
   return footprint(p[1]) < footprint(p[0]) ? 1 : 0;
+}
+
+int leaning_object(const Scene& scene) {
+  if (resting_object(scene) != -1) return -1;
+  const std::array<Eigen::Matrix3Xf, 2> p = {scene.world_points(0), scene.world_points(1)};
+  const float table = std::min(p[0].row(2).minCoeff(), p[1].row(2).minCoeff());
+  bool leans[2] = {false, false};
+  for (int a = 0; a < 2; ++a) {
+    const Eigen::Matrix3Xf& pa = p[static_cast<std::size_t>(a)];
+    const Eigen::Matrix3Xf& pb = p[static_cast<std::size_t>(1 - a)];
+    std::vector<Eigen::Vector2d> ground;
+    for (Eigen::Index k = 0; k < pa.cols(); ++k)
+      if (pa(2, k) <= table + kBottom) ground.emplace_back(pa(0, k), pa(1, k));
+    if (ground.empty()) continue;
+    const Eigen::Vector2d centroid = pa.topRows<2>().rowwise().mean().cast<double>();
+    if (relation::signed_distance_to_hull(relation::convex_hull(ground), centroid) > -kHeldOut) continue;
+    // Near the other: some of a's points within kNear of one of b's (b's
+    // points thinned to at most 2,048).
+    const Eigen::Index step = std::max<Eigen::Index>(1, pb.cols() / 2048);
+    const Eigen::Vector3f lo = pb.rowwise().minCoeff().array() - kNear, hi = pb.rowwise().maxCoeff().array() + kNear;
+    bool near = false;
+    for (Eigen::Index k = 0; k < pa.cols() && !near; ++k) {
+      const Eigen::Vector3f q = pa.col(k);
+      if ((q.array() < lo.array()).any() || (q.array() > hi.array()).any()) continue;
+      for (Eigen::Index j = 0; j < pb.cols() && !near; j += step) near = (pb.col(j) - q).squaredNorm() <= kNear * kNear;
+    }
+    leans[a] = near;
+  }
+  if (leans[0] == leans[1]) return -1;
+  return leans[0] ? 0 : 1;
 }
 
 }  // namespace spatialrel::imitation

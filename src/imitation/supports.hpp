@@ -26,4 +26,13 @@ inline constexpr int kAnySupport = -2;
 // (docs/method.md §11, "Supports").
 int resting_object(const Scene& scene);
 
+// 0 or 1: where both stand on the table, that object leans on the other -
+// the other holds it up: its centroid (xy) lies more than 5 mm outside the
+// convex hull of its ground contacts (its points within 2 mm of the
+// table), and it comes within 1 cm of the other; -1: neither does, or both.
+// An object on a face has its centroid over that face; one resting on an
+// edge or a rim, tilted, has it beside the edge, where only the other keeps
+// it from falling (docs/method.md §11, "Supports").
+int leaning_object(const Scene& scene);
+
 }  // namespace spatialrel::imitation

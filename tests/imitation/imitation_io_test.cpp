@@ -361,7 +361,7 @@ TEST_F(ImitationIo, DamagedFilesAreRefusedNamingTheFileAndTheKey) {
   const std::vector<Case> cases = {
       {"not_json", text("this is not JSON\n"), ErrorKind::kFormat, "not a JSON document"},
       {"empty", text(""), ErrorKind::kFormat, "not a JSON document"},
-      {"truncated", text(good.substr(0, good.size() / 2)), ErrorKind::kFormat, "unexpected end of input"},
+      {"truncated", text(good.substr(0, good.rfind('\n', good.size() / 2))), ErrorKind::kFormat, "unexpected end of input"},
       {"truncated_at_the_end", text(good.substr(0, good.size() - 3)), ErrorKind::kFormat, "not a JSON document"},
       {"binary", text(std::string("\x89PNG\r\n\x1a\n\0\0", 10)), ErrorKind::kFormat, "not a JSON document"},
       {"array", text("[1, 2, 3]"), ErrorKind::kFormat, "expected a JSON object"},

@@ -271,6 +271,25 @@ TEST(Imitation, SaysSoWhenNoPlacementCanKeepTheSupports) {
   for (const std::string& n : free.notes) EXPECT_EQ(n.find("supports"), std::string::npos) << n;
 }
 
+// The local search around the chosen result (Selection::local_search_rounds)
+// keeps a feasible result that keeps the reference's supports, no farther
+// from the reference than without it, and says what it did.
+TEST(Imitation, TheLocalSearchKeepsTheResultFeasibleAndNoFarther) {
+  Scene reference = stacked();
+  reference.poses[1].translation += Eigen::Vector3d(0.05, 0.04, 0);  // off the centre of the top
+  const Scene test = side_by_side();
+  ImitationOptions o;
+  o.execution.threads = 2;
+  const ImitationSummary plain = imitate(bundled_model(), reference, test, o);
+  o.selection.local_search_rounds = 4;
+  const ImitationSummary searched = imitate(bundled_model(), reference, test, o);
+  ASSERT_NE(searched.selection.find("local search"), std::string::npos) << searched.FullReport();
+  EXPECT_EQ(plain.selection.find("local search"), std::string::npos);
+  EXPECT_TRUE(searched.feasibility.feasible) << searched.FullReport();
+  EXPECT_EQ(judge_relation(searched.result).base, 0) << searched.FullReport();
+  EXPECT_LE(searched.final_distance, plain.final_distance + 0.01) << searched.FullReport() << plain.FullReport();
+}
+
 TEST(Imitation, CallbackStopsEarly) {
   ImitationOptions o;
   o.execution.callback = [](const ImitationIteration&) { return CallbackResult::kStop; };

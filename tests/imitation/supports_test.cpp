@@ -54,6 +54,24 @@ void check_generated(int random_objects) {
     }
   }
   EXPECT_EQ(wrong, 0);
+  // The leaning object: never where one rests on the other, nor beside or
+  // touching; in nearly every inclined scene the non-base object (a box
+  // tilted near its balance has its centroid over its edge: either).
+  int inclined = 0, named = 0;
+  for (std::size_t k = 0; k < d.scenes.size(); ++k) {
+    const DatasetScene& s = d.scenes[k];
+    const Relation r = relation_from_name(d.label_names[static_cast<std::size_t>(s.label)]);
+    const int got = imitation::leaning_object(d.make_scene(k));
+    if (r == Relation::kInclined) {
+      ++inclined;
+      EXPECT_NE(got, s.base) << s.name;
+      named += got == 1 - s.base;
+    } else {
+      EXPECT_EQ(got, -1) << s.name << " (" << relation_name(r) << ")";
+    }
+  }
+  EXPECT_GT(inclined, 10);
+  EXPECT_GE(named, inclined * 8 / 10);
 }
 
 TEST(Supports, TheGeneratorsScenesRestAsTheirRelationsSay) { check_generated(0); }
