@@ -280,18 +280,21 @@ std::vector<Candidate> CandidateGenerator::first_round(std::uint64_t seed, Filte
       p.up = up;
       add(p, &out, log);
     }
-    // Over an edge and over a corner, at each share of the overhang that
-    // holds.
-    for (const auto& [u, v] : {std::pair{1.0, 0.0}, std::pair{1.0, 1.0}})
-      for (double share : options_.overhang_shares) {
-        Placement p;
-        p.kind = Kind::kOverEdge;
-        p.mover = mover;
-        p.u = u;
-        p.v = v;
-        p.share = share;
-        add(p, &out, log);
-      }
+    // Over an edge and over a corner, at the largest share of the overhang
+    // that holds (the most unlike a placement on top; the second round and
+    // the random placements take the others): more placements of one kind
+    // here push other kinds out of the settling.
+    for (const auto& [u, v] : {std::pair{1.0, 0.0}, std::pair{1.0, 1.0}}) {
+      Placement p;
+      p.kind = Kind::kOverEdge;
+      p.mover = mover;
+      p.u = u;
+      p.v = v;
+      p.share = options_.overhang_shares.empty()
+                    ? 0.8
+                    : *std::max_element(options_.overhang_shares.begin(), options_.overhang_shares.end());
+      add(p, &out, log);
+    }
     // Leaning inside the base (where it has a cavity) and on it, in two
     // directions (the metric does not see a common turn about the
     // vertical; the second round tries the others).
