@@ -267,10 +267,10 @@ TEST(Candidates, FirstRoundCoversTheRelations) {
     EXPECT_EQ(seen.count({r, 0}), 1u) << relation_name(r) << " in the bowl (base 0)";
   EXPECT_EQ(seen.count({Relation::kOnTop, 1}), 1u) << "the bowl on the can (base 1)";
   for (Relation r : {Relation::kTouching, Relation::kNextTo}) EXPECT_EQ(seen.count({r, -1}), 1u) << relation_name(r);
-  // The given scene, 11 structured placements in each role (4 up states
-  // over the other, its edge and corner at two shares of the overhang, one
-  // lean inside where the mover goes into the other, two leans on it), 8
-  // beside and 8 at random, less the few that coincide.
+  // The given scene, 9 structured placements in each role (4 up states
+  // over the other, its edge and corner at the largest share of the
+  // overhang, one lean inside where the mover goes into the other, two
+  // leans on it), 8 beside and 8 at random, less the few that coincide.
   EXPECT_GT(first.size(), 33u);
   EXPECT_LE(first.size(), 40u);
 }
