@@ -27,6 +27,9 @@ bool ImitationOptions::Candidates::IsValid(std::string* why) const {
     if (!(t > 0 && t < 90)) return fail(why, "candidates.lean_deg must be in (0, 90) degrees");
   for (double t : first_lean_deg)
     if (!(t > 0 && t < 90)) return fail(why, "candidates.first_lean_deg must be in (0, 90) degrees");
+  if (overhang_shares.empty()) return fail(why, "candidates.overhang_shares must not be empty");
+  for (double t : overhang_shares)
+    if (!(t >= 0 && t <= 1)) return fail(why, "candidates.overhang_shares must be in [0, 1]");
   if (random < 0 || random > 10000) return fail(why, "candidates.random must be in [0, 10000]");
   if (local_best < 0 || local_best > 100) return fail(why, "candidates.local_best must be in [0, 100]");
   return true;
@@ -68,7 +71,14 @@ bool ImitationOptions::Settling::IsValid(std::string* why) const {
   return true;
 }
 
-bool ImitationOptions::Selection::IsValid(std::string*) const { return true; }
+bool ImitationOptions::Selection::IsValid(std::string* why) const {
+  if (local_search_rounds < 0 || local_search_rounds > 100)
+    return fail(why, "selection.local_search_rounds must be in [0, 100]");
+  if (!(local_step > 0) || !std::isfinite(local_step)) return fail(why, "selection.local_step must be > 0");
+  if (!(local_turn_deg >= 0 && local_turn_deg <= 180))
+    return fail(why, "selection.local_turn_deg must be in [0, 180] degrees");
+  return true;
+}
 
 bool ImitationOptions::Execution::IsValid(std::string* why) const {
   if (threads < 0) return fail(why, "execution.threads must be >= 0");

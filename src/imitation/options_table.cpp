@@ -186,6 +186,7 @@ std::vector<OptionEntry> make_table() {
   t.push_back(field("candidates.distances", "", &O::candidates, &C::distances));
   t.push_back(field("candidates.lean_deg", "", &O::candidates, &C::lean_deg));
   t.push_back(field("candidates.first_lean_deg", "", &O::candidates, &C::first_lean_deg));
+  t.push_back(field("candidates.overhang_shares", "", &O::candidates, &C::overhang_shares));
   t.push_back(field("candidates.random", "", &O::candidates, &C::random));
   t.push_back(field("candidates.local_best", "", &O::candidates, &C::local_best));
   t.push_back(choice("candidates.local_factors", "", &O::candidates, &C::local_factors, {"all", "pose"},
@@ -241,6 +242,9 @@ std::vector<OptionEntry> make_table() {
   t.push_back(check_field("min_thickness", &FO::min_thickness));
   t.push_back(field("selection.relation_check", "--relation-check", &O::selection, &Se::relation_check));
   t.push_back(field("selection.fallback_to_feasible", "--fallback", &O::selection, &Se::fallback_to_feasible));
+  t.push_back(field("selection.local_search_rounds", "", &O::selection, &Se::local_search_rounds));
+  t.push_back(field("selection.local_step", "", &O::selection, &Se::local_step));
+  t.push_back(field("selection.local_turn_deg", "", &O::selection, &Se::local_turn_deg));
   t.push_back(field("execution.threads", "--threads", &O::execution, &X::threads));
   t.push_back(choice("execution.precision", "--precision", &O::execution, &X::precision, {"fp32", "bf16"},
                      {Precision::kFp32, Precision::kBf16}));

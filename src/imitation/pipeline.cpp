@@ -41,8 +41,9 @@ int pinned_object(const ImitationOptions& options) {
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 Hypothesis hypothesis_of(const RankedCandidate& r, int yaw_steps) {
-  return {r.candidate.placement.name(yaw_steps), r.candidate.placement.family(), r.candidate.poses, r.distance,
-          r.score, -1, {r.distance}, {r.candidate.poses}};
+  const Placement& p = r.candidate.placement;
+  return {p.name(yaw_steps), p.family(), r.candidate.poses, r.distance, r.score, -1, {r.distance},
+          {r.candidate.poses}, p.kind, p.mover};
 }
 
 }  // namespace
@@ -105,7 +106,8 @@ Context::Context(const ModelFile& model_, const Scene& reference_, const Scene& 
                                                           options_)
                       : nullptr),
       check(imitation_check(test_, options_.settling.check)),
-      resting(options_.filters.keep_supports ? resting_object(reference_) : kAnySupport) {}
+      resting(options_.filters.keep_supports ? resting_object(reference_) : kAnySupport),
+      leaning(options_.filters.keep_supports ? leaning_object(reference_) : -1) {}
 
 double Context::penalty(const std::array<Pose, 2>& poses) const {
   return feasibility ? feasibility->evaluate(poses, nullptr).total : 0.0;
@@ -123,7 +125,7 @@ std::vector<Candidate> generate(Context* c, ImitationSummary* summary) {
   auto make = [&] {
     c->filter_log = FilterLog();
     c->generator.emplace(c->test, c->table_z, c->cell, o.candidates, o.objects,
-                         PlacementFilters(c->test, o.filters, c->resting));
+                         PlacementFilters(c->test, o.filters, c->resting, c->leaning));
     return c->generator->first_round(o.execution.seed, &c->filter_log);
   };
   std::vector<Candidate> first = make();
@@ -131,6 +133,7 @@ std::vector<Candidate> generate(Context* c, ImitationSummary* summary) {
     // Only the given scene: the freedoms allow no placement that keeps the supports.
     summary->notes.push_back("no placement the freedoms allow keeps the reference's supports; every kind was tried");
     c->resting = kAnySupport;
+    c->leaning = -1;
     first = make();
   }
   return first;
@@ -189,7 +192,8 @@ void refine(Context* c, std::vector<Hypothesis>* pool, ImitationSummary* summary
       if (o.contact) rest_on_supports(&refined, c->table_z, c->cell, c->pinned);
       s.settled_distance = c->cost.evaluate(refined.poses, nullptr);
       Hypothesis h{s.name + " (refined)", start.family + " (refined)", refined.poses, s.settled_distance,
-                   c->score(refined.poses, s.settled_distance), static_cast<int>(k), run.distances, run.trajectory};
+                   c->score(refined.poses, s.settled_distance), static_cast<int>(k), run.distances, run.trajectory,
+                   start.kind, start.mover};
       h.distances.push_back(s.settled_distance);
       h.trajectory.push_back(refined.poses);
       pool->push_back(std::move(h));
@@ -220,6 +224,8 @@ std::vector<std::size_t> settle(Context* c, const std::vector<Hypothesis>& pool,
   summary->settled = settle_results(c->test, c->table_z, to_settle, c->options, c->check, &c->cost, &reports,
                                     c->resting);
   summary->settling_seconds = seconds_since(began);
+  for (std::size_t k = 0; k < summary->settled.size(); ++k)
+    c->settled_kinds.emplace_back(pool[picked[k]].kind, pool[picked[k]].mover);
   return std::vector<std::size_t>(picked.begin(), picked.begin() + static_cast<std::ptrdiff_t>(summary->settled.size()));
 }
 
@@ -244,6 +250,7 @@ Choice select(Context* c, const std::vector<Hypothesis>& pool, const std::vector
   const SettledCandidate& s = summary->settled[static_cast<std::size_t>(sel.index)];
   Choice choice{pool[settled[static_cast<std::size_t>(sel.index)]], {}};
   choice.poses = sel.settled ? s.poses : choice.hypothesis.poses;
+  choice.feasible = sel.settled && s.feasible;
   if (sel.settled && s.dropped) {
     choice.hypothesis.distances.push_back(s.distance);
     choice.hypothesis.trajectory.push_back(choice.poses);

@@ -100,7 +100,7 @@ ImitationRun made_up_run() {
   o.execution.seed = (std::uint64_t{1} << 63) + 5;  // beyond int64
   o.candidates.distances = {0.0, 0.07};
   o.candidates.local_factors = ImitationOptions::Candidates::Factors::kAll;
-  o.filters.lean_on_needs_room = false;
+  o.filters.lean_on_needs_room = true;  // off by default
   o.ranking.upright_weight = 0.125;
   o.settling.check.friction = 0.45;
   return run;
@@ -361,7 +361,7 @@ TEST_F(ImitationIo, DamagedFilesAreRefusedNamingTheFileAndTheKey) {
   const std::vector<Case> cases = {
       {"not_json", text("this is not JSON\n"), ErrorKind::kFormat, "not a JSON document"},
       {"empty", text(""), ErrorKind::kFormat, "not a JSON document"},
-      {"truncated", text(good.substr(0, good.size() / 2)), ErrorKind::kFormat, "unexpected end of input"},
+      {"truncated", text(good.substr(0, good.rfind('\n', good.size() / 2))), ErrorKind::kFormat, "unexpected end of input"},
       {"truncated_at_the_end", text(good.substr(0, good.size() - 3)), ErrorKind::kFormat, "not a JSON document"},
       {"binary", text(std::string("\x89PNG\r\n\x1a\n\0\0", 10)), ErrorKind::kFormat, "not a JSON document"},
       {"array", text("[1, 2, 3]"), ErrorKind::kFormat, "expected a JSON object"},

@@ -54,6 +54,25 @@ void check_generated(int random_objects) {
     }
   }
   EXPECT_EQ(wrong, 0);
+  // The leaning object: never where one rests on the other, nor beside or
+  // touching, never the base; in most inclined scenes (15 of 20 with seed
+  // 5) the non-base object, else either (a box tilted near its balance has
+  // its centroid over its edge, within 5 mm of its ground contacts).
+  int inclined = 0, named = 0;
+  for (std::size_t k = 0; k < d.scenes.size(); ++k) {
+    const DatasetScene& s = d.scenes[k];
+    const Relation r = relation_from_name(d.label_names[static_cast<std::size_t>(s.label)]);
+    const int got = imitation::leaning_object(d.make_scene(k));
+    if (r == Relation::kInclined) {
+      ++inclined;
+      EXPECT_NE(got, s.base) << s.name;
+      named += got == 1 - s.base;
+    } else {
+      EXPECT_EQ(got, -1) << s.name << " (" << relation_name(r) << ")";
+    }
+  }
+  EXPECT_GT(inclined, 10);
+  EXPECT_GE(named, inclined * 7 / 10);
 }
 
 TEST(Supports, TheGeneratorsScenesRestAsTheirRelationsSay) { check_generated(0); }
