@@ -207,11 +207,12 @@ void add_candidate_flags(cli::App& app, VariantFlags* f) {
   app.add_flag("--no-flips", [&candidates](std::int64_t) { candidates.flips = false; },
                "candidates: upright only (not upside down or on a side)");
   ImitationOptions::Filters& filters = f->filters;
-  app.add_flag("--lean-on-anything", [&filters](std::int64_t) { filters.lean_on_needs_room = false; },
-               "candidates: lean on any base, not only one the generator leans objects on (9 cm high, "
-               "the leaning object elongated)");
-  app.add_flag("--lean-in-anywhere", [&filters](std::int64_t) { filters.lean_in_needs_room = false; },
-               "candidates: lean the placed object inside any base, also one without the room for it");
+  app.add_flag("--lean-on-rule", [&filters](std::int64_t) { filters.lean_on_needs_room = true; },
+               "filters: lean only on a base the generator leans objects on (9 cm high, the leaning object "
+               "elongated) instead of letting the physics decide");
+  app.add_flag("--lean-in-rule", [&filters](std::int64_t) { filters.lean_in_needs_room = true; },
+               "filters: lean inside only a base with the room the generator gives it instead of letting "
+               "the physics decide");
   app.add_option("--random-candidates", candidates.random, "candidates: random placements")
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
