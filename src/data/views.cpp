@@ -122,7 +122,8 @@ int render_scene_view(const Scene& scene, const ViewOptions& options, std::uint6
 }
 
 double estimate_point_spacing(const Eigen::Matrix3Xf& points) {
-  // The estimate of camera.cpp: brute force over the cloud for each sample.
+  // Brute force over the cloud for each sample (a few tens of millions of
+  // operations for the generator's clouds); render_view uses it too.
   constexpr int k = 6, samples = 300;
   const Eigen::Index n = points.cols();
   if (n <= k) return 0.0;

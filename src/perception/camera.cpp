@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "core/random.hpp"
+#include "spatialrel/dataset.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/perception.hpp"
 
@@ -30,29 +31,6 @@ bool fail(std::string* why, const std::string& text) {
 
 bool finite_range(double lo, double hi) { return std::isfinite(lo) && std::isfinite(hi) && lo <= hi; }
 
-// Median distance from up to `samples` points of `points` to their k-th
-// nearest neighbour among all of them (brute force over the object: a few
-// tens of millions of operations for the generator's clouds).
-double median_knn_distance(const Eigen::Matrix3Xf& points, int k, int samples) {
-  const Eigen::Index n = points.cols();
-  if (n <= k) return 0.0;
-  const Eigen::Index step = std::max<Eigen::Index>(1, n / samples);
-  std::vector<double> d;
-  std::vector<float> best;
-  for (Eigen::Index i = 0; i < n; i += step) {
-    best.assign(static_cast<std::size_t>(k), std::numeric_limits<float>::infinity());
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const float s = (points.col(j) - points.col(i)).squaredNorm();
-      if (j == i || !(s > 0.0f) || s >= best.back()) continue;
-      best.back() = s;
-      std::sort(best.begin(), best.end());
-    }
-    if (std::isfinite(best.back())) d.push_back(std::sqrt(static_cast<double>(best.back())));
-  }
-  if (d.empty()) return 0.0;
-  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
-  return d[d.size() / 2];
-}
 
 // RGB of a hue (degrees) at fixed saturation and value.
 Eigen::Vector3d hue_rgb(double hue_deg, double s, double v) {
@@ -166,7 +144,7 @@ void splat_object(const Eigen::Matrix3Xf& world, int k, const Eigen::Isometry3d&
   const CameraOptions& cam = zb->cam;
   const int w = zb->w, h = zb->h;
   double spacing = cam.point_spacing;
-  if (spacing <= 0.0) spacing = median_knn_distance(world, 6, 300);
+  if (spacing <= 0.0) spacing = estimate_point_spacing(world);
   const Eigen::Matrix3Xd q = to_camera * world.cast<double>();
   for (Eigen::Index j = 0; j < q.cols(); ++j) {
     const double z = q(2, j);

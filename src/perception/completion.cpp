@@ -20,6 +20,7 @@
 #include <pcl/point_types.h>
 
 #include "core/atomic_file.hpp"
+#include "relation/hull2d.hpp"
 #include "spatialrel/error.hpp"
 #include "spatialrel/perception.hpp"
 
@@ -163,37 +164,15 @@ struct SupportMap {
     for (Eigen::Index j = 0; j < pts.cols(); ++j) heights[key(pts(0, j), pts(1, j))].push_back(pts.col(j));
     hull = convex_hull(pts);
   }
-  static std::vector<Eigen::Vector2f> convex_hull(const Eigen::Matrix3Xf& pts) {
-    std::vector<Eigen::Vector2f> p;
+  static std::vector<Eigen::Vector2d> convex_hull(const Eigen::Matrix3Xf& pts) {
+    std::vector<Eigen::Vector2d> p;
     for (Eigen::Index j = 0; j < pts.cols(); ++j) p.emplace_back(pts(0, j), pts(1, j));
-    std::sort(p.begin(), p.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-      return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-    });
-    if (p.size() < 3) return {};
-    const auto cross = [](const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-      return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-    };
-    std::vector<Eigen::Vector2f> h(2 * p.size());
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-      h[k++] = p[i];
-    }
-    for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-      while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-      h[k++] = p[i - 1];
-    }
-    h.resize(k - 1);
+    std::vector<Eigen::Vector2d> h = relation::convex_hull(std::move(p));
+    if (h.size() < 3) h.clear();
     return h;
   }
   bool over(float x, float y) const {
-    if (hull.size() < 3) return false;
-    for (std::size_t i = 0; i < hull.size(); ++i) {
-      const Eigen::Vector2f& a = hull[i];
-      const Eigen::Vector2f& b = hull[(i + 1) % hull.size()];
-      if ((b.x() - a.x()) * (y - a.y()) - (b.y() - a.y()) * (x - a.x()) < 0) return false;
-    }
-    return true;
+    return hull.size() >= 3 && relation::signed_distance_to_hull(hull, Eigen::Vector2d(x, y)) >= 0.0;
   }
   std::int64_t key(double x, double y) const {
     return key_of(static_cast<long long>(std::floor(x / cell)), static_cast<long long>(std::floor(y / cell)));
@@ -218,7 +197,7 @@ struct SupportMap {
   }
   double cell, reach;
   std::unordered_map<std::int64_t, std::vector<Eigen::Vector3f>> heights;
-  std::vector<Eigen::Vector2f> hull;
+  std::vector<Eigen::Vector2d> hull;
 };
 
 // A circle x^2 + y^2 + a x + b y + c = 0 through points by least squares

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "relation/hull2d.hpp"
 #include "spatialrel/feasibility.hpp"
 #include "synth/rng.hpp"
 
@@ -14,29 +15,6 @@ namespace spatialrel::synth {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-
-// The 2-D convex hull of `p` (Andrew's monotone chain), counter-clockwise.
-std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  if (p.size() < 3) return p;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
 
 // The support of `mesh` turned by `r` and resting on its lowest vertex:
 // the contacts' hull area, the centre of mass's height and its signed
@@ -53,7 +31,7 @@ void measure_support(const TriangleMesh& mesh, const Eigen::Vector3d& com, const
   const Eigen::Vector3d c = r * com;
   const Eigen::Vector2d q = c.head<2>();
   rest->com_height = c.z() - low;
-  const std::vector<Eigen::Vector2d> h = convex_hull(contacts);
+  const std::vector<Eigen::Vector2d> h = relation::convex_hull(contacts);
   double area = 0.0;
   for (std::size_t i = 0; i < h.size() && h.size() >= 3; ++i) {
     const Eigen::Vector2d& a = h[i];
