@@ -55,8 +55,11 @@ fs::path* BenchImitationTool::dir_ = nullptr;
 
 TEST_F(BenchImitationTool, OnlyRunsTheNamedCaseAndScenesWritesItsFiles) {
   const fs::path scenes = *dir_ / "scenes";
-  std::vector<std::string> a = args("beyond/upside down on/cereal+mug");
-  a.insert(a.end(), {"--scenes", scenes.string(), "--csv", (*dir_ / "one.csv").string()});
+  // One pair of shapes for the relation (the pairs are drawn from the
+  // object seed): the one combination "beyond/upside down on/A+B".
+  std::vector<std::string> a = args("beyond/upside down on/");
+  a.insert(a.end(), {"--beyond-tests", "1", "--beyond-objects", "4", "--scenes", scenes.string(), "--csv",
+                     (*dir_ / "one.csv").string()});
   const auto r = testing::run_tool(SPATIALREL_BENCH_IMITATION_APP, a, dir_->string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("1 combinations"));
@@ -67,14 +70,16 @@ TEST_F(BenchImitationTool, OnlyRunsTheNamedCaseAndScenesWritesItsFiles) {
   // The CSV: its header and one imitation.
   const std::string csv = slurp((*dir_ / "one.csv").string());
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2) << csv;
-  EXPECT_THAT(csv, HasSubstr("beyond,upside down on,-1,-1,cereal+mug,default+feasible,"));
+  EXPECT_THAT(csv, HasSubstr("beyond,upside down on,-1,-1,"));
+  EXPECT_THAT(csv, HasSubstr(",default+feasible,"));
   for (const char* name : {"000-reference.pcd", "000-test.pcd", "000-default-feasible.pcd"}) {
     SCOPED_TRACE(name);
     ASSERT_TRUE(fs::is_regular_file(scenes / name));
     EXPECT_EQ(load_scene((scenes / name).string()).objects.size(), 2u);
   }
   const std::string report = slurp((scenes / "000-default-feasible.txt").string());
-  EXPECT_THAT(report, StartsWith("beyond 'upside down on' with cereal+mug, default+feasible: "));
+  EXPECT_THAT(report, StartsWith("beyond 'upside down on' with "));
+  EXPECT_THAT(report, HasSubstr(", default+feasible: "));
   EXPECT_THAT(report, HasSubstr("ranked 1 '"));
   EXPECT_THAT(report, HasSubstr("stages: ranking"));
   // Nothing else was run.
