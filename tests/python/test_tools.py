@@ -27,12 +27,13 @@ def test_scene_written_by_spatialrel_scene(tmp_path, data_dir):
 
 
 def test_imitation_matches_spatialrel_imitate(tmp_path, model, on_top, apart):
-    """The same inputs and options give the tool's final poses and distance."""
+    """The same inputs and options give the tool's final poses and distance (the tool's
+    --voxel thinning off: the library imitates the clouds as they are given)."""
     reference, test = tmp_path / "on_top.pcd", tmp_path / "apart.pcd"
     spatialrel.save_scene(reference, on_top)
     spatialrel.save_scene(test, apart)
     out = run_tool("imitate", reference, test, "--model", model.path, "-o", tmp_path / "out", "--json",
-                   "--iterations", "3", "--starts", "2", "--threads", "2", "--seed", "7")
+                   "--iterations", "3", "--starts", "2", "--threads", "2", "--seed", "7", "--voxel", "0")
     tool = json.loads(out.stdout)
     summary = spatialrel.imitate(model, spatialrel.load_scene(reference), spatialrel.load_scene(test),
                                  refinement={"max_iterations": 3, "starts": 2}, threads=2, seed=7)
