@@ -21,6 +21,11 @@ add_library(spatialrel_readers STATIC
   ${PROJECT_SOURCE_DIR}/src/geometry/mesh_io.cpp
   ${PROJECT_SOURCE_DIR}/src/geometry/scene.cpp
   ${PROJECT_SOURCE_DIR}/src/data/dataset.cpp
+  # A dataset's depth-camera views (views.tsv, views/*.pcd) are read as
+  # scans and rendered with the camera model.
+  ${PROJECT_SOURCE_DIR}/src/data/views.cpp
+  ${PROJECT_SOURCE_DIR}/src/perception/scan_io.cpp
+  ${PROJECT_SOURCE_DIR}/src/perception/camera.cpp
   # The model file's reader builds a Network and an Optimizer from what it
   # read. The kernels are the portable ones only (no run-time dispatch to
   # AVX units): the targets never run the network.
