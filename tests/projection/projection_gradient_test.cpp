@@ -184,12 +184,13 @@ TEST(ProjectionGradient, RotationDescentTurnsTowardTheTarget) {
       }
 }
 
-TEST(ProjectionGradient, DepthAxisPathMatchesFiniteDifferences) {
-  // With dL/dU constant over one channel the image-axis estimates vanish
-  // inside the object (the kernels are antisymmetric), so only the exact
-  // depth path is left: L = c * sum U_channel and moving the object along
-  // the view's depth axis by e changes L by c * pixels * s * e * sign.
-  const Projector projector;
+// With dL/dU constant over one channel the image-axis estimates vanish
+// inside the object (the kernels are antisymmetric), so only the exact
+// depth path is left: L = c * sum U_channel and moving the object along
+// the view's depth axis by e changes L by c * pixels * s * e * sign.
+// `pixel` is one pixel in world units at the options' scale.
+void expect_depth_path_matches_finite_differences(const ProjectionOptions& options, double pixel) {
+  const Projector projector(options);
   for (int view = 0; view < 3; ++view) {
     const Scene scene = box_in_frame(1);
     const Projection p = projector.project(scene);
@@ -205,11 +206,12 @@ TEST(ProjectionGradient, DepthAxisPathMatchesFiniteDifferences) {
       return sum;
     };
     const int depth_axis = view == 0 ? 2 : (view == 1 ? 1 : 0);
-    const double e = 1e-3 * kPixel;  // far below a pixel: no pixel changes
+    const double e = 1e-3 * pixel;  // far below a pixel: no pixel changes
     Scene plus = scene, minus = scene;
     plus.poses[1].translation[depth_axis] += e;
     minus.poses[1].translation[depth_axis] -= e;
     const double numeric = (loss(plus) - loss(minus)) / (2 * e);
+    ASSERT_GT(std::abs(numeric), 0.0) << "view " << view;
     EXPECT_NEAR(analytic[depth_axis], numeric, 1e-2 * std::abs(numeric)) << "view " << view;
     for (int a = 0; a < 3; ++a) {
       if (a != depth_axis) {
@@ -217,6 +219,10 @@ TEST(ProjectionGradient, DepthAxisPathMatchesFiniteDifferences) {
       }
     }
   }
+}
+
+TEST(ProjectionGradient, DepthAxisPathMatchesFiniteDifferences) {
+  expect_depth_path_matches_finite_differences(ProjectionOptions(), kPixel);
 }
 
 TEST(ProjectionGradient, MetricSpanKeepsTheDescentDirections) {
@@ -239,34 +245,10 @@ TEST(ProjectionGradient, MetricSpanKeepsTheDescentDirections) {
 }
 
 TEST(ProjectionGradient, MetricSpanDepthAxisPathMatchesFiniteDifferences) {
-  // As DepthAxisPathMatchesFiniteDifferences, at a metric scale of 1.5 m.
+  // The same at a metric scale of 1.5 m (1 px = 1.5 / 98 m).
   ProjectionOptions o;
   o.metric_span = 1.5;
-  const Projector projector(o);
-  const double pixel = 1.5 / 98.0;
-  for (int view = 0; view < 3; ++view) {
-    const Scene scene = box_in_frame(1);
-    const Projection p = projector.project(scene);
-    const int channel = 2 * view + 1;
-    const std::size_t plane = 100 * 100;
-    std::vector<float> g(p.images().size(), 0.0f);
-    std::fill(g.begin() + channel * plane, g.begin() + (channel + 1) * plane, 0.5f);
-    const Eigen::Vector3d analytic = projector.backward(scene, p, as_vector(g)).translation[1];
-    auto loss = [&](const Scene& s) {
-      const Projection q = projector.project(s);
-      double sum = 0;
-      for (std::size_t k = 0; k < plane; ++k) sum += 0.5 * q.images()[channel * plane + k];
-      return sum;
-    };
-    const int depth_axis = view == 0 ? 2 : (view == 1 ? 1 : 0);
-    const double e = 1e-3 * pixel;
-    Scene plus = scene, minus = scene;
-    plus.poses[1].translation[depth_axis] += e;
-    minus.poses[1].translation[depth_axis] -= e;
-    const double numeric = (loss(plus) - loss(minus)) / (2 * e);
-    ASSERT_GT(std::abs(numeric), 0.0);
-    EXPECT_NEAR(analytic[depth_axis], numeric, 1e-2 * std::abs(numeric)) << "view " << view;
-  }
+  expect_depth_path_matches_finite_differences(o, 1.5 / 98.0);
 }
 
 TEST(ProjectionGradient, ImageAxisKernelSignsAndEmptyPixelMask) {
